@@ -1,0 +1,323 @@
+//! Redirection controllers as three parts (paper section "Heuristic Algorithms"): a
+//! translation gain, a reset policy and a curvature gain. Each part is a small trait so any of
+//! them can be a heuristic, an RL policy, or an action set from outside (the trainer).
+
+use crate::error::Error;
+use crate::math::{angle_of, dir, rotate, signed_angle};
+use crate::space::Space;
+use glam::Vec2;
+use std::f32::consts::{FRAC_PI_2, PI};
+
+/// Smallest translation gain (Steinicke et al. 2010's detection threshold).
+pub const MIN_TRANSLATION: f32 = 0.86;
+/// Largest translation gain.
+pub const MAX_TRANSLATION: f32 = 1.26;
+/// Largest curvature gain magnitude, per metre: a 7.5 m radius.
+pub const MAX_CURVATURE: f32 = 1.0 / 7.5;
+
+/// The simulated user: physical and virtual poses and the current virtual target.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct User {
+    pub phys_pos: Vec2,
+    /// Physical heading, radians counter-clockwise from +x, in (-pi, pi]. Set it with
+    /// `set_phys_heading`, which keeps `phys_dir` in step.
+    pub phys_heading: f32,
+    /// Unit vector of `phys_heading`, cached: every part reads it each step.
+    pub phys_dir: Vec2,
+    pub virt_pos: Vec2,
+    pub virt_heading: f32,
+    /// The current virtual target.
+    pub target: Vec2,
+    /// Virtual distance left to the target.
+    pub remaining: f32,
+}
+
+impl User {
+    /// Unit vector of the physical heading.
+    #[inline]
+    pub fn phys_dir(&self) -> Vec2 {
+        self.phys_dir
+    }
+
+    /// Sets the physical heading (wrapped to (-pi, pi]) and its unit vector.
+    pub fn set_phys_heading(&mut self, a: f32) {
+        self.phys_heading = crate::math::wrap_angle(a);
+        self.phys_dir = dir(self.phys_heading);
+    }
+}
+
+/// What a part may read when it decides.
+pub struct Context<'a> {
+    pub user: &'a User,
+    pub space: &'a Space,
+    pub reset_buffer: f32,
+    /// Steps walked so far.
+    pub step: u64,
+    /// Gains applied at the previous step.
+    pub last_translation: f32,
+    pub last_curvature: f32,
+    /// The action in [-1, 1] given from outside (the trainer) for an `External` part.
+    pub action: f32,
+}
+
+impl Context<'_> {
+    /// Vector from the user to the room centre.
+    pub fn to_centre(&self) -> Vec2 {
+        self.space.centre() - self.user.phys_pos
+    }
+}
+
+/// Chooses the translation gain `g_T` (virtual over physical distance) each step.
+pub trait TranslationGain: Send {
+    fn gain(&mut self, ctx: &Context) -> Result<f32, Error>;
+    /// Forgets any state (a new journey).
+    fn restart(&mut self) {}
+}
+
+/// Chooses the curvature gain `g_C` (radians of physical turn per physical metre, positive
+/// clockwise seen from above) each step.
+pub trait CurvatureGain: Send {
+    fn gain(&mut self, ctx: &Context) -> Result<f32, Error>;
+    fn restart(&mut self) {}
+}
+
+/// Chooses the new physical heading (absolute, radians) at a reset.
+pub trait ResetPolicy: Send {
+    fn heading(&mut self, ctx: &Context) -> Result<f32, Error>;
+    fn restart(&mut self) {}
+}
+
+// ---------------------------------------------------------------- translation gains
+
+/// No translation gain: `g_T` = 1.
+pub struct NoTranslation;
+impl TranslationGain for NoTranslation {
+    fn gain(&mut self, _: &Context) -> Result<f32, Error> {
+        Ok(1.0)
+    }
+}
+
+/// Center-based translation gain (CTG, Azmandian et al. 2015): 1.26 while walking away from
+/// the centre (dot(to_centre, heading) < 0), else 1.
+pub struct Ctg;
+impl TranslationGain for Ctg {
+    fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        Ok(if ctx.to_centre().dot(ctx.user.phys_dir()) < 0.0 { MAX_TRANSLATION } else { 1.0 })
+    }
+}
+
+/// Advanced CTG (ACTG, the paper's Algorithm 1): `g_T = 1.06 - 0.2 cos(alpha)`, alpha the angle
+/// between the heading and the direction to the centre; 1.06 at the centre itself.
+pub struct Actg;
+impl TranslationGain for Actg {
+    fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        let c = ctx.to_centre();
+        let len = c.length();
+        let cos = if len < 1e-6 { 0.0 } else { c.dot(ctx.user.phys_dir()) / len };
+        Ok(1.06 - 0.2 * cos)
+    }
+}
+
+/// The trainer's action: `g_T = 1.06 + 0.2 a` (SPEC section 6).
+pub struct ExternalTranslation;
+impl TranslationGain for ExternalTranslation {
+    fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        Ok(translation_from_action(ctx.action))
+    }
+}
+
+/// Maps an action in [-1, 1] (clipped) to a translation gain.
+pub fn translation_from_action(a: f32) -> f32 {
+    1.06 + 0.2 * a.clamp(-1.0, 1.0)
+}
+
+// ---------------------------------------------------------------- reset policies
+
+/// 2:1 turn (Williams et al. 2007): turn 180 degrees physically.
+pub struct TwoToOne;
+impl ResetPolicy for TwoToOne {
+    fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
+        Ok(ctx.user.phys_heading + PI)
+    }
+}
+
+/// Turn-to-centre (T2C; Peck et al. 2010's "to-center"): face the room centre.
+pub struct TurnToCentre;
+impl ResetPolicy for TurnToCentre {
+    fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
+        let c = ctx.to_centre();
+        Ok(if c.length_squared() < 1e-12 { ctx.user.phys_heading + PI } else { angle_of(c) })
+    }
+}
+
+/// To-corner: face the room corner (boundary vertex) farthest from the user.
+pub struct TurnToCorner;
+impl ResetPolicy for TurnToCorner {
+    fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
+        let p = ctx.user.phys_pos;
+        let far = ctx
+            .space
+            .boundary()
+            .iter()
+            .copied()
+            .fold(p, |best, v| if (v - p).length_squared() > (best - p).length_squared() { v } else { best });
+        Ok(angle_of(far - p))
+    }
+}
+
+/// Turn-to-furthest (T2F, the paper's proposal): face the direction with the longest free
+/// straight line from the user, walls and obstacles included.
+pub struct TurnToFurthest;
+impl ResetPolicy for TurnToFurthest {
+    fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
+        Ok(ctx.space.furthest_free(ctx.user.phys_pos, ctx.reset_buffer).0)
+    }
+}
+
+/// The trainer's action: turn `(180 a) mod 360` degrees from the current heading.
+pub struct ExternalReset;
+impl ResetPolicy for ExternalReset {
+    fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
+        Ok(ctx.user.phys_heading + reset_turn_from_action(ctx.action))
+    }
+}
+
+/// Maps an action in [-1, 1] (clipped) to a reset turn, radians counter-clockwise.
+pub fn reset_turn_from_action(a: f32) -> f32 {
+    PI * a.clamp(-1.0, 1.0)
+}
+
+// ---------------------------------------------------------------- curvature gains
+
+/// No curvature gain.
+pub struct NoCurvature;
+impl CurvatureGain for NoCurvature {
+    fn gain(&mut self, _: &Context) -> Result<f32, Error> {
+        Ok(0.0)
+    }
+}
+
+/// Bearing (degrees) under which steering fades: multiply by sin(90 deg x bearing / 45 deg).
+pub const STEER_BEARING_DAMPEN_DEG: f32 = 45.0;
+/// Distance (m) to the steering target under which steering fades linearly.
+pub const STEER_DISTANCE_DAMPEN: f32 = 1.25;
+/// S2C uses a temporary target once the centre is this far behind (degrees).
+pub const S2C_TEMP_BEARING_DEG: f32 = 160.0;
+/// cos(160 degrees).
+const S2C_TEMP_COS: f32 = -0.939_692_6;
+/// Distance (m) of S2C's temporary target.
+pub const S2C_TEMP_DISTANCE: f32 = 4.0;
+/// Per-step smoothing weight of a new steering value: the toolkits' 0.875/0.125 per frame at
+/// 60 fps, over the 6 frames of a 0.1 m step at 1 m/s: 1 - 0.875^6.
+pub const STEER_SMOOTHING: f32 = 1.0 - 0.875 * 0.875 * 0.875 * 0.875 * 0.875 * 0.875;
+
+/// The shared rule of the steer-to family (Hodgson & Bachmann's S2C/S2O as the redirected-
+/// walking toolkits code them): full gain toward `target`, faded at small bearings and near
+/// the target, then smoothed.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Steering {
+    last: f32,
+}
+
+impl Steering {
+    /// The curvature gain steering a user at `pos` heading `heading_dir` toward `target`.
+    pub fn toward(&mut self, pos: Vec2, heading_dir: Vec2, target: Vec2) -> f32 {
+        let want = target - pos;
+        let dist = want.length();
+        let raw = if dist < 1e-6 {
+            0.0
+        } else {
+            let cross = heading_dir.perp_dot(want);
+            let mut g = MAX_CURVATURE;
+            // Bearing <= 45 degrees; only then is the angle itself needed.
+            if heading_dir.dot(want) >= dist * core::f32::consts::FRAC_1_SQRT_2 {
+                let bearing_deg = libm::atan2f(cross.abs(), heading_dir.dot(want)).to_degrees();
+                g *= libm::sinf(FRAC_PI_2 * bearing_deg / STEER_BEARING_DAMPEN_DEG);
+            }
+            if dist < STEER_DISTANCE_DAMPEN {
+                g *= dist / STEER_DISTANCE_DAMPEN;
+            }
+            // Counter-clockwise turns are negative (positive g_C is clockwise).
+            if cross > 0.0 { -g } else { g }
+        };
+        self.last = (1.0 - STEER_SMOOTHING) * self.last + STEER_SMOOTHING * raw;
+        self.last
+    }
+}
+
+/// Steer-to-centre (S2C; Razzaque 2005, Hodgson et al. 2011): steer the heading toward the
+/// room centre; when the centre is 160 degrees or more behind, steer toward a temporary
+/// target 4 m away at 90 degrees to the centre's side, kept until the bearing drops below 160.
+#[derive(Default)]
+pub struct SteerToCentre {
+    steering: Steering,
+    temp_target: Option<Vec2>,
+}
+
+impl CurvatureGain for SteerToCentre {
+    fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        let (p, h) = (ctx.user.phys_pos, ctx.user.phys_dir());
+        let to_c = ctx.to_centre();
+        let len = to_c.length();
+        // Bearing < 160 degrees, i.e. cos(bearing) > cos(160 deg), without an atan2.
+        if h.dot(to_c) > len * S2C_TEMP_COS {
+            self.temp_target = None;
+        } else if self.temp_target.is_none() {
+            let side = if h.perp_dot(to_c) >= 0.0 { FRAC_PI_2 } else { -FRAC_PI_2 };
+            self.temp_target = Some(p + S2C_TEMP_DISTANCE * rotate(h, side));
+        }
+        let target = self.temp_target.unwrap_or(ctx.space.centre());
+        Ok(self.steering.toward(p, h, target))
+    }
+    fn restart(&mut self) {
+        *self = Self::default();
+    }
+}
+
+/// Steer-to-orbit (S2O; Hodgson & Bachmann 2013): steer toward the nearer (smaller bearing)
+/// tangent point of a circle around the centre, or from inside it, toward the points 60
+/// degrees ahead on it. The radius is a third of the room's smaller side (5 m in 15 x 15 m).
+#[derive(Default)]
+pub struct SteerToOrbit {
+    steering: Steering,
+}
+
+impl CurvatureGain for SteerToOrbit {
+    fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        let (p, h) = (ctx.user.phys_pos, ctx.user.phys_dir());
+        let c = ctx.space.centre();
+        let ext = ctx.space.extent();
+        let r = ext.x.min(ext.y) / 3.0;
+        let off = p - c;
+        let d = off.length();
+        let (a, b) = if d > r {
+            // Tangent points: at angle +-acos(r/d) from the direction centre -> user.
+            let t = libm::acosf(r / d);
+            let u = off / d;
+            (c + r * rotate(u, t), c + r * rotate(u, -t))
+        } else {
+            let base = if d < 1e-6 { h } else { off / d };
+            let sixty = PI / 3.0;
+            (c + r * rotate(base, sixty), c + r * rotate(base, -sixty))
+        };
+        let bearing = |q: Vec2| signed_angle(h, q - p).abs();
+        let target = if bearing(a) <= bearing(b) { a } else { b };
+        Ok(self.steering.toward(p, h, target))
+    }
+    fn restart(&mut self) {
+        *self = Self::default();
+    }
+}
+
+/// The trainer's action: `g_C = 0.1333 a`.
+pub struct ExternalCurvature;
+impl CurvatureGain for ExternalCurvature {
+    fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        Ok(curvature_from_action(ctx.action))
+    }
+}
+
+/// Maps an action in [-1, 1] (clipped) to a curvature gain.
+pub fn curvature_from_action(a: f32) -> f32 {
+    MAX_CURVATURE * a.clamp(-1.0, 1.0)
+}

@@ -1,0 +1,126 @@
+//! What a journey is judged by: resets (the paper's headline metric), distances, reset
+//! angles, and the step-to-step change of the gains (the paper's "oscillation").
+
+use serde::{Deserialize, Serialize};
+
+/// Running totals, updated by the simulation each step and at each reset.
+#[derive(Clone, Debug, Default)]
+pub struct Metrics {
+    pub resets: u64,
+    pub steps: u64,
+    pub physical_m: f64,
+    pub virtual_m: f64,
+    virtual_since_reset: f64,
+    /// Virtual metres walked between consecutive resets (the first from the start).
+    pub intervals: Vec<f32>,
+    angle_sum: f64,
+    angle_sq_sum: f64,
+    abs_dgc_sum: f64,
+    abs_dgt_sum: f64,
+    pub fallbacks: u64,
+}
+
+impl Metrics {
+    /// Records one step.
+    pub fn record_step(&mut self, physical: f32, virtual_: f32, dgt: f32, dgc: f32) {
+        self.steps += 1;
+        self.physical_m += physical as f64;
+        self.virtual_m += virtual_ as f64;
+        self.virtual_since_reset += virtual_ as f64;
+        self.abs_dgt_sum += dgt.abs() as f64;
+        self.abs_dgc_sum += dgc.abs() as f64;
+    }
+
+    /// Records one reset that turned the user by `angle_deg` in [0, 360).
+    pub fn record_reset(&mut self, angle_deg: f32, fallback: bool) {
+        self.resets += 1;
+        self.intervals.push(self.virtual_since_reset as f32);
+        self.virtual_since_reset = 0.0;
+        self.angle_sum += angle_deg as f64;
+        self.angle_sq_sum += (angle_deg as f64) * (angle_deg as f64);
+        self.fallbacks += fallback as u64;
+    }
+
+    /// The figures reported for a journey.
+    pub fn summary(&self) -> Summary {
+        let n = self.resets as f64;
+        let (mean_i, median_i) = if self.intervals.is_empty() {
+            (None, None)
+        } else {
+            let mut v = self.intervals.clone();
+            v.sort_by(f32::total_cmp);
+            let m = v.len();
+            let median = if m % 2 == 1 { v[m / 2] as f64 } else { (v[m / 2 - 1] as f64 + v[m / 2] as f64) / 2.0 };
+            (Some(v.iter().map(|x| *x as f64).sum::<f64>() / m as f64), Some(median))
+        };
+        let (amean, asd) = if self.resets == 0 {
+            (None, None)
+        } else {
+            let mean = self.angle_sum / n;
+            let var = (self.angle_sq_sum / n - mean * mean).max(0.0);
+            (Some(mean), Some(var.sqrt()))
+        };
+        let s = self.steps.max(1) as f64;
+        Summary {
+            resets: self.resets,
+            steps: self.steps,
+            physical_m: self.physical_m,
+            virtual_m: self.virtual_m,
+            resets_per_100m: if self.physical_m > 0.0 { self.resets as f64 * 100.0 / self.physical_m } else { 0.0 },
+            mean_virtual_m_between_resets: mean_i,
+            median_virtual_m_between_resets: median_i,
+            reset_angle_mean_deg: amean,
+            reset_angle_sd_deg: asd,
+            mean_abs_delta_curvature: self.abs_dgc_sum / s,
+            mean_abs_delta_translation: self.abs_dgt_sum / s,
+            fallback_resets: self.fallbacks,
+        }
+    }
+}
+
+/// A journey's results, as `rdw eval --json` prints them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub resets: u64,
+    pub steps: u64,
+    pub physical_m: f64,
+    pub virtual_m: f64,
+    /// Resets per 100 m walked physically.
+    pub resets_per_100m: f64,
+    pub mean_virtual_m_between_resets: Option<f64>,
+    pub median_virtual_m_between_resets: Option<f64>,
+    pub reset_angle_mean_deg: Option<f64>,
+    pub reset_angle_sd_deg: Option<f64>,
+    /// Mean |delta g_C| per step (per metre units of g_C): the oscillation figure.
+    pub mean_abs_delta_curvature: f64,
+    /// Mean |delta g_T| per step.
+    pub mean_abs_delta_translation: f64,
+    /// Resets whose chosen heading was blocked, so T2F's heading was used instead.
+    pub fallback_resets: u64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_by_hand() {
+        let mut m = Metrics::default();
+        for _ in 0..10 {
+            m.record_step(0.1, 0.12, 0.01, -0.02);
+        }
+        m.record_reset(90.0, false);
+        for _ in 0..20 {
+            m.record_step(0.1, 0.1, 0.0, 0.0);
+        }
+        m.record_reset(270.0, true);
+        let s = m.summary();
+        assert_eq!((s.resets, s.steps, s.fallback_resets), (2, 30, 1));
+        assert!((s.physical_m - 3.0).abs() < 1e-6);
+        assert!((s.mean_virtual_m_between_resets.unwrap() - 1.6).abs() < 1e-5);
+        assert!((s.median_virtual_m_between_resets.unwrap() - 1.6).abs() < 1e-5);
+        assert!((s.reset_angle_mean_deg.unwrap() - 180.0).abs() < 1e-9);
+        assert!((s.reset_angle_sd_deg.unwrap() - 90.0).abs() < 1e-9);
+        assert!((s.mean_abs_delta_curvature - 0.2 / 30.0).abs() < 1e-7);
+    }
+}

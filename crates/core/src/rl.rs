@@ -1,0 +1,247 @@
+//! The paper's RL interface (SPEC section 6): the 64-value observation, the action mappings
+//! (in `controller`), the per-step reward, and a gym-like environment for one RL-controlled
+//! part. These are the only definitions: the trainer, the RL parts and the page use them.
+
+use crate::controller::{MAX_CURVATURE, User};
+use crate::error::Error;
+use crate::math::signed_angle;
+use crate::parts::Controller;
+use crate::path::PathModel;
+use crate::scenario::Scenario;
+use crate::sim::Sim;
+use crate::space::Space;
+use std::f32::consts::PI;
+
+/// Range-finder rays in the observation.
+pub const RAYS: usize = 60;
+/// Observation length.
+pub const OBS_SIZE: usize = 64;
+/// Reward of one reset.
+pub const RESET_REWARD: f32 = -45.0;
+
+/// Which part the RL policy controls.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Component {
+    Curvature,
+    Translation,
+    Reset,
+}
+
+impl Component {
+    pub fn from_name(s: &str) -> Result<Self, Error> {
+        match s {
+            "curvature" => Ok(Component::Curvature),
+            "translation" => Ok(Component::Translation),
+            "reset" => Ok(Component::Reset),
+            _ => Err(Error::invalid("component", format!("unknown component '{s}' (allowed: curvature, translation, reset)"))),
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Component::Curvature => "curvature",
+            Component::Translation => "translation",
+            Component::Reset => "reset",
+        }
+    }
+    /// The heuristic with this part replaced by the trainer's action (paper Table "Algorithm used").
+    pub fn controller(self) -> Controller {
+        let (t, r, c) = match self {
+            Component::Curvature => ("actg", "t2f", "external"),
+            Component::Translation => ("external", "t2f", "s2c"),
+            Component::Reset => ("actg", "external", "s2c"),
+        };
+        Controller::from_names(t, r, c).expect("built-in names")
+    }
+}
+
+/// The 60 range-finder distances (metres), one every 6 degrees counter-clockwise from the
+/// heading, capped at the room's diagonal.
+pub fn rays(space: &Space, user: &User) -> [f32; RAYS] {
+    let max = space.diagonal();
+    let step = 2.0 * PI / RAYS as f32;
+    std::array::from_fn(|k| space.ray(user.phys_pos, user.phys_heading + step * k as f32, max))
+}
+
+/// The observation of SPEC section 6 from precomputed rays.
+pub fn observe_with(space: &Space, user: &User, rays: &[f32; RAYS], prev_action: f32) -> [f32; OBS_SIZE] {
+    let (lo, hi) = space.bounds();
+    let mid = (lo + hi) / 2.0;
+    let half = (hi - lo) / 2.0;
+    let mut o = [0.0f32; OBS_SIZE];
+    o[0] = (user.phys_pos.x - mid.x) / half.x;
+    o[1] = (user.phys_pos.y - mid.y) / half.y;
+    let to_c = space.centre() - user.phys_pos;
+    o[2] = if to_c.length_squared() < 1e-12 { 0.0 } else { signed_angle(to_c, user.phys_dir()) / PI };
+    let diag = space.diagonal();
+    for k in 0..RAYS {
+        o[3 + k] = rays[k] / diag;
+    }
+    o[63] = prev_action;
+    o
+}
+
+/// The 64-value observation: position, angle to the centre, 60 rays, previous action.
+pub fn observe(space: &Space, user: &User, prev_action: f32) -> [f32; OBS_SIZE] {
+    observe_with(space, user, &rays(space, user), prev_action)
+}
+
+/// The inputs of one step's reward.
+#[derive(Clone, Copy, Debug)]
+pub struct RewardInput<'a> {
+    pub curvature: f32,
+    pub last_curvature: f32,
+    pub translation: f32,
+    pub last_translation: f32,
+    /// Whether a reset happened (or became due) in this step.
+    pub reset: bool,
+    /// The rays after the step.
+    pub rays: &'a [f32; RAYS],
+}
+
+/// The near-obstacle term: 0.2 (d_min / d_max - 1) over the 60 rays, in [-0.2, 0].
+pub fn near_obstacle_reward(rays: &[f32; RAYS]) -> f32 {
+    let (mn, mx) = rays.iter().fold((f32::MAX, 0.0f32), |(a, b), &r| (a.min(r), b.max(r)));
+    if mx <= 0.0 { -0.2 } else { 0.2 * (mn / mx - 1.0) }
+}
+
+/// The per-step reward of SPEC section 6 for the part `component` controls.
+pub fn reward(component: Component, r: &RewardInput) -> f32 {
+    let mut total = near_obstacle_reward(r.rays);
+    if r.reset {
+        total += RESET_REWARD;
+    }
+    match component {
+        Component::Curvature => {
+            let g = r.curvature / MAX_CURVATURE;
+            let dg = (r.curvature - r.last_curvature) / MAX_CURVATURE;
+            total += -0.01 * g * g - 0.1 * dg.abs();
+        }
+        Component::Translation => {
+            let g = (r.translation - 1.0) / 0.26;
+            let dg = (r.translation - r.last_translation) / 0.26;
+            total += -0.01 * g * g - 0.1 * dg.abs();
+        }
+        Component::Reset => {}
+    }
+    total
+}
+
+/// One transition of `Env::step`.
+#[derive(Clone, Debug)]
+pub struct Transition {
+    pub obs: [f32; OBS_SIZE],
+    pub reward: f32,
+    /// The episode reached its length.
+    pub done: bool,
+    /// Simulation steps this transition covered (1, or more for the reset part).
+    pub sim_steps: u64,
+    /// Resets in this transition.
+    pub resets: u64,
+}
+
+/// A gym-like environment: one simulation whose `component` part takes the agent's action.
+/// Curvature and translation act every step; the reset part acts at resets only, and a
+/// decision's reward sums everything up to and including the next reset (SPEC section 6).
+pub struct Env {
+    scenario: Scenario,
+    path: PathModel,
+    component: Component,
+    episode_steps: u64,
+    sim: Sim,
+    prev_action: f32,
+}
+
+impl Env {
+    /// An environment on `scenario` (its room, obstacles and path; its controller is replaced).
+    /// Each episode lasts `episode_steps` simulation steps with freshly placed obstacles.
+    pub fn new(scenario: Scenario, path: PathModel, component: Component, episode_steps: u64) -> Result<Self, Error> {
+        if episode_steps == 0 {
+            return Err(Error::invalid("episode_steps", "must be at least 1"));
+        }
+        let sim = Sim::new(&scenario, path.clone(), component.controller())?;
+        Ok(Env { scenario, path, component, episode_steps, sim, prev_action: 0.0 })
+    }
+
+    pub fn component(&self) -> Component {
+        self.component
+    }
+    pub fn sim(&self) -> &Sim {
+        &self.sim
+    }
+
+    /// Starts an episode with `seed` and returns the first observation.
+    pub fn reset(&mut self, seed: u64) -> Result<[f32; OBS_SIZE], Error> {
+        let mut sc = self.scenario.clone();
+        sc.seed = seed;
+        self.sim = Sim::new(&sc, self.path.clone(), self.component.controller())?;
+        self.prev_action = 0.0;
+        match self.component {
+            Component::Reset => {
+                // Walk to the first reset decision.
+                let (obs, _, _, _) = self.walk_to_decision()?;
+                Ok(obs)
+            }
+            _ => {
+                self.sim.prepare()?;
+                Ok(observe(self.sim.space(), self.sim.user(), 0.0))
+            }
+        }
+    }
+
+    /// Walks heuristically until a reset is due or the episode ends; returns the observation
+    /// there, the summed reward, whether the episode ended, and the steps walked.
+    fn walk_to_decision(&mut self) -> Result<([f32; OBS_SIZE], f32, bool, u64), Error> {
+        let mut total = 0.0;
+        let mut n = 0;
+        loop {
+            if self.sim.steps() >= self.episode_steps {
+                let obs = observe(self.sim.space(), self.sim.user(), self.prev_action);
+                return Ok((obs, total, true, n));
+            }
+            self.sim.ensure_target();
+            if self.sim.blocked() {
+                let r = rays(self.sim.space(), self.sim.user());
+                total += RESET_REWARD;
+                return Ok((observe_with(self.sim.space(), self.sim.user(), &r, self.prev_action), total, false, n));
+            }
+            self.sim.step()?;
+            n += 1;
+            total += near_obstacle_reward(&rays(self.sim.space(), self.sim.user()));
+        }
+    }
+
+    /// Applies `action` (clipped to [-1, 1]) and advances to the next decision.
+    pub fn step(&mut self, action: f32) -> Result<Transition, Error> {
+        let a = if action.is_finite() {
+            action.clamp(-1.0, 1.0)
+        } else {
+            return Err(Error::Part { part: self.component.name().into(), step: self.sim.steps(), message: format!("action is {action}") });
+        };
+        self.sim.set_action(a);
+        let resets_before = self.sim.metrics().resets;
+        let t = match self.component {
+            Component::Reset => {
+                self.sim.prepare()?; // the due reset, with this action
+                self.prev_action = a;
+                let (obs, reward, done, n) = self.walk_to_decision()?;
+                Transition { obs, reward, done, sim_steps: n, resets: 0 }
+            }
+            _ => {
+                let (last_t, last_c) = self.sim.last_gains();
+                let info = self.sim.step()?;
+                // Settle the next target and any reset now, so this action is charged for it.
+                let reset = self.sim.prepare()?.is_some();
+                self.prev_action = a;
+                let r = rays(self.sim.space(), self.sim.user());
+                let reward = reward(
+                    self.component,
+                    &RewardInput { curvature: info.curvature, last_curvature: last_c, translation: info.translation, last_translation: last_t, reset, rays: &r },
+                );
+                let obs = observe_with(self.sim.space(), self.sim.user(), &r, a);
+                Transition { obs, reward, done: self.sim.steps() >= self.episode_steps, sim_steps: 1, resets: 0 }
+            }
+        };
+        Ok(Transition { resets: self.sim.metrics().resets - resets_before, ..t })
+    }
+}

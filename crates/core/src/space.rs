@@ -1,0 +1,427 @@
+//! The physical (tracked) space: a simple-polygon boundary and axis-aligned rectangular
+//! obstacles, with the three geometric queries the simulation needs (ray cast, clearance,
+//! containment), all answered by parry2d.
+//!
+//! Every wall and obstacle edge is kept as one flat list of parry2d `Segment`s: for the few
+//! edges of a room (4 to 12 walls, 4 per obstacle) a linear scan beats a BVH, and a reset
+//! buffer turns each segment into a `Capsule` of that radius, so "how far can the user walk
+//! before coming within the buffer" is one ray cast either way.
+
+use crate::error::Error;
+use crate::math::{angle_of, dir};
+use glam::Vec2;
+use parry2d::query::{PointQuery, Ray, RayCast};
+use parry2d::bounding_volume::Aabb;
+use parry2d::shape::{Capsule, Segment};
+use serde::{Deserialize, Serialize};
+
+/// Edges are lengthened by this much (m) at both ends so a ray through a shared vertex
+/// cannot slip between two edges' floating-point ends.
+const EDGE_OVERLAP: f32 = 1e-4;
+
+/// An edge, lengthened by `EDGE_OVERLAP` at both ends.
+fn edge(a: Vec2, b: Vec2) -> Segment {
+    let d = (b - a).normalize_or_zero() * EDGE_OVERLAP;
+    Segment::new(a - d, b + d)
+}
+
+/// Margin (m) kept between the user and the buffer so that the user never starts a ray cast
+/// exactly on a surface, where casts are ill-defined.
+pub const SURFACE_EPS: f32 = 1e-3;
+
+/// An axis-aligned rectangular obstacle (the paper's 2.5 m "cubes" seen from above).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Obstacle {
+    /// Centre (x, z) in metres.
+    pub centre: Vec2,
+    /// Half the width (x) and half the depth (z), metres.
+    pub half: Vec2,
+}
+
+impl Obstacle {
+    /// A square obstacle of side `size` centred on `centre`.
+    pub fn square(centre: Vec2, size: f32) -> Self {
+        Obstacle { centre, half: Vec2::splat(size / 2.0) }
+    }
+
+    /// Corners, counter-clockwise.
+    pub fn corners(&self) -> [Vec2; 4] {
+        let (c, h) = (self.centre, self.half);
+        [
+            Vec2::new(c.x - h.x, c.y - h.y),
+            Vec2::new(c.x + h.x, c.y - h.y),
+            Vec2::new(c.x + h.x, c.y + h.y),
+            Vec2::new(c.x - h.x, c.y + h.y),
+        ]
+    }
+
+    /// Whether `p` is inside or on the obstacle.
+    pub fn contains(&self, p: Vec2) -> bool {
+        let d = (p - self.centre).abs();
+        d.x <= self.half.x && d.y <= self.half.y
+    }
+}
+
+/// Named room shapes. Sizes are in metres; the shapes other than `Rect` are drawn on a
+/// `size` x `size` square centred on the origin.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RoomShape {
+    /// A `width` x `depth` rectangle centred on the origin (the paper: 15 x 15).
+    Rect { width: f32, depth: f32 },
+    /// An L: the square minus its upper-right quarter.
+    L { size: f32 },
+    /// A T: a bar across the top third and a stem a third wide.
+    T { size: f32 },
+    /// A plus-shaped cross with arms a third of the size wide.
+    Cross { size: f32 },
+    /// Any simple polygon (x, z), either orientation.
+    Polygon(Vec<Vec2>),
+}
+
+impl RoomShape {
+    /// The boundary vertices.
+    pub fn vertices(&self) -> Vec<Vec2> {
+        let v = |pts: &[(f32, f32)], s: f32| pts.iter().map(|&(x, z)| Vec2::new(x * s, z * s)).collect();
+        match self {
+            RoomShape::Rect { width, depth } => {
+                let (w, d) = (width / 2.0, depth / 2.0);
+                vec![Vec2::new(-w, -d), Vec2::new(w, -d), Vec2::new(w, d), Vec2::new(-w, d)]
+            }
+            // Unit shapes on [-0.5, 0.5]^2, scaled.
+            RoomShape::L { size } => v(
+                &[(-0.5, -0.5), (0.5, -0.5), (0.5, 0.0), (0.0, 0.0), (0.0, 0.5), (-0.5, 0.5)],
+                *size,
+            ),
+            RoomShape::T { size } => {
+                let t = 1.0 / 6.0;
+                v(
+                    &[(-t, -0.5), (t, -0.5), (t, 0.5 - 2.0 * t), (0.5, 0.5 - 2.0 * t), (0.5, 0.5), (-0.5, 0.5), (-0.5, 0.5 - 2.0 * t), (-t, 0.5 - 2.0 * t)],
+                    *size,
+                )
+            }
+            RoomShape::Cross { size } => {
+                let t = 1.0 / 6.0;
+                v(
+                    &[(-t, -0.5), (t, -0.5), (t, -t), (0.5, -t), (0.5, t), (t, t), (t, 0.5), (-t, 0.5), (-t, t), (-0.5, t), (-0.5, -t), (-t, -t)],
+                    *size,
+                )
+            }
+            RoomShape::Polygon(p) => p.clone(),
+        }
+    }
+}
+
+/// The tracked space: boundary, obstacles and the precomputed edge list.
+#[derive(Clone, Debug)]
+pub struct Space {
+    boundary: Vec<Vec2>,
+    obstacles: Vec<Obstacle>,
+    walls: Vec<Segment>,
+    /// Per obstacle: its box (a cheap first test for rays and the exact distance) and edges.
+    obstacle_edges: Vec<(Aabb, [Segment; 4])>,
+    centre: Vec2,
+    bbox_min: Vec2,
+    bbox_max: Vec2,
+}
+
+fn signed_area(p: &[Vec2]) -> f32 {
+    let n = p.len();
+    (0..n).map(|i| p[i].perp_dot(p[(i + 1) % n])).sum::<f32>() / 2.0
+}
+
+fn centroid(p: &[Vec2], area: f32) -> Vec2 {
+    let n = p.len();
+    let mut c = Vec2::ZERO;
+    for i in 0..n {
+        let (a, b) = (p[i], p[(i + 1) % n]);
+        c += (a + b) * a.perp_dot(b);
+    }
+    c / (6.0 * area)
+}
+
+impl Space {
+    /// Builds a room from a boundary polygon, with no obstacles. Fails on fewer than three
+    /// vertices, a zero area, or edges that cross.
+    pub fn new(shape: &RoomShape) -> Result<Self, Error> {
+        let mut boundary = shape.vertices();
+        if boundary.len() < 3 {
+            return Err(Error::invalid("room.polygon", "needs at least 3 vertices"));
+        }
+        if boundary.iter().any(|v| !v.is_finite()) {
+            return Err(Error::invalid("room.polygon", "vertices must be finite numbers"));
+        }
+        let n = boundary.len();
+        for i in 0..n {
+            for j in i + 1..n {
+                let adjacent = j == i + 1 || (i == 0 && j == n - 1);
+                if adjacent {
+                    continue;
+                }
+                let (a, b) = (boundary[i], boundary[(i + 1) % n]);
+                let (c, d) = (boundary[j], boundary[(j + 1) % n]);
+                if parry2d::utils::segments_intersection2d(a, b, c, d, 1e-6).is_some() {
+                    return Err(Error::invalid(
+                        "room.polygon",
+                        format!("is self-intersecting: edge {i} crosses edge {j}"),
+                    ));
+                }
+            }
+        }
+        let mut area = signed_area(&boundary);
+        if area.abs() < 1e-3 {
+            return Err(Error::invalid("room.polygon", "has zero area"));
+        }
+        if area < 0.0 {
+            boundary.reverse();
+            area = -area;
+        }
+        let centre = centroid(&boundary, area);
+        let bbox_min = boundary.iter().fold(Vec2::splat(f32::MAX), |m, v| m.min(*v));
+        let bbox_max = boundary.iter().fold(Vec2::splat(f32::MIN), |m, v| m.max(*v));
+        let walls = (0..n).map(|i| edge(boundary[i], boundary[(i + 1) % n])).collect();
+        Ok(Space { boundary, obstacles: Vec::new(), walls, obstacle_edges: Vec::new(), centre, bbox_min, bbox_max })
+    }
+
+    /// The boundary, counter-clockwise.
+    pub fn boundary(&self) -> &[Vec2] {
+        &self.boundary
+    }
+
+    /// The current obstacles.
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+
+    /// The room centre used by S2C, T2C, CTG and ACTG: the area centroid of the boundary
+    /// (the middle of a rectangle).
+    pub fn centre(&self) -> Vec2 {
+        self.centre
+    }
+
+    /// Lower-left and upper-right corners of the bounding box.
+    pub fn bounds(&self) -> (Vec2, Vec2) {
+        (self.bbox_min, self.bbox_max)
+    }
+
+    /// Width (x) and depth (z) of the bounding box.
+    pub fn extent(&self) -> Vec2 {
+        self.bbox_max - self.bbox_min
+    }
+
+    /// Length of the bounding box's diagonal, the observation's distance scale.
+    pub fn diagonal(&self) -> f32 {
+        self.extent().length()
+    }
+
+    /// Whether `p` is inside the boundary (on it counts as inside).
+    pub fn inside_boundary(&self, p: Vec2) -> bool {
+        parry2d::utils::point_in_poly2d(p, &self.boundary)
+    }
+
+    /// Whether an obstacle lies fully inside the boundary: its corners inside and no wall
+    /// vertex strictly inside it (which catches the reflex corner of an L).
+    pub fn obstacle_fits(&self, o: &Obstacle) -> bool {
+        o.half.x > 0.0
+            && o.half.y > 0.0
+            && o.corners().iter().all(|c| self.inside_boundary(*c))
+            && !self.boundary.iter().any(|v| {
+                let d = (*v - o.centre).abs();
+                d.x < o.half.x && d.y < o.half.y
+            })
+    }
+
+    /// Replaces the obstacles. Each must fit inside the room (field `obstacles[i]`).
+    pub fn set_obstacles(&mut self, obstacles: Vec<Obstacle>) -> Result<(), Error> {
+        for (i, o) in obstacles.iter().enumerate() {
+            if !o.centre.is_finite() || !o.half.is_finite() || o.half.x <= 0.0 || o.half.y <= 0.0 {
+                return Err(Error::invalid(format!("obstacles[{i}]"), "needs a finite centre and a positive size"));
+            }
+            if !self.obstacle_fits(o) {
+                return Err(Error::invalid(
+                    format!("obstacles[{i}]"),
+                    format!(
+                        "at ({}, {}) with size {} x {} is not fully inside the room",
+                        o.centre.x,
+                        o.centre.y,
+                        o.half.x * 2.0,
+                        o.half.y * 2.0
+                    ),
+                ));
+            }
+        }
+        self.obstacle_edges = obstacles
+            .iter()
+            .map(|o| {
+                let c = o.corners();
+                (Aabb::new(o.centre - o.half, o.centre + o.half), std::array::from_fn(|k| edge(c[k], c[(k + 1) % 4])))
+            })
+            .collect();
+        self.obstacles = obstacles;
+        Ok(())
+    }
+
+    /// Whether `p` is in the walkable area: inside the boundary and outside every obstacle.
+    pub fn is_free(&self, p: Vec2) -> bool {
+        self.inside_boundary(p) && !self.obstacles.iter().any(|o| o.contains(p))
+    }
+
+    /// Distance from `p` to the nearest wall or obstacle, 0 if `p` is not free.
+    pub fn clearance(&self, p: Vec2) -> f32 {
+        if !self.is_free(p) {
+            return 0.0;
+        }
+        let walls = self.walls.iter().map(|s| s.distance_to_local_point(p, true));
+        let boxes = self.obstacle_edges.iter().map(|(b, _)| b.distance_to_local_point(p, true));
+        walls.chain(boxes).fold(f32::MAX, f32::min)
+    }
+
+    /// How far the user at `origin` can walk along the unit vector `d` before coming within
+    /// `buffer` of a wall or an obstacle; `max` if nothing is closer. `origin` must be free and
+    /// farther than `buffer` from every edge.
+    pub fn free_length(&self, origin: Vec2, d: Vec2, buffer: f32, max: f32) -> f32 {
+        let ray = Ray::new(origin, d);
+        let mut best = max;
+        let cast = |s: &Segment, best: &mut f32| {
+            let t = if buffer <= 0.0 {
+                s.cast_local_ray(&ray, *best, true)
+            } else {
+                Capsule::new(s.a, s.b, buffer).cast_local_ray(&ray, *best, true)
+            };
+            if let Some(t) = t {
+                *best = t;
+            }
+        };
+        for s in &self.walls {
+            cast(s, &mut best);
+        }
+        for (b, edges) in &self.obstacle_edges {
+            // Skip the four edges when the ray misses the (buffer-grown) box.
+            let grown = Aabb::new(b.mins - Vec2::splat(buffer + EDGE_OVERLAP), b.maxs + Vec2::splat(buffer + EDGE_OVERLAP));
+            if grown.cast_local_ray(&ray, best, true).is_some() {
+                for s in edges {
+                    cast(s, &mut best);
+                }
+            }
+        }
+        best
+    }
+
+    /// Distance to the first wall or obstacle along a heading (no buffer): one range-finder
+    /// ray, as used by the RL observation.
+    pub fn ray(&self, origin: Vec2, heading: f32, max: f32) -> f32 {
+        self.free_length(origin, dir(heading), 0.0, max)
+    }
+
+    /// Every corner of the scene: wall vertices and obstacle corners.
+    pub fn vertices(&self) -> impl Iterator<Item = Vec2> + '_ {
+        self.boundary.iter().copied().chain(self.obstacles.iter().flat_map(|o| o.corners()))
+    }
+
+    /// The heading with the longest free straight line from `p` (what T2F turns to), and
+    /// that length. Exact rather than a 1-degree scan: along a single edge the hit distance
+    /// grows away from the edge's normal, so the longest line points at a scene corner or
+    /// grazes past one; we cast 0.01 degrees either side of each corner. With a
+    /// buffer the corners are rounded, so a 1-degree scan is added to the candidates.
+    pub fn furthest_free(&self, p: Vec2, buffer: f32) -> (f32, f32) {
+        const GRAZE: f32 = 1.745e-4; // 0.01 degree
+        let max = self.diagonal() * 2.0;
+        let mut best = (0.0f32, -1.0f32);
+        let mut consider = |a: f32| {
+            let len = self.free_length(p, dir(a), buffer, max);
+            if len > best.1 {
+                best = (a, len);
+            }
+        };
+        for v in self.vertices() {
+            let off = v - p;
+            if off.length_squared() < 1e-12 {
+                continue;
+            }
+            let a = angle_of(off);
+            consider(a - GRAZE);
+            consider(a + GRAZE);
+        }
+        if buffer > 0.0 {
+            for k in 0..360 {
+                consider((k as f32).to_radians());
+            }
+        }
+        (crate::math::wrap_angle(best.0), best.1.max(0.0))
+    }
+
+    /// A coarse check that the room leaves somewhere to walk: the largest clearance over a
+    /// 64 x 64 grid of the bounding box.
+    pub fn max_clearance_estimate(&self) -> f32 {
+        let (lo, ext) = (self.bbox_min, self.extent());
+        let mut best = 0.0f32;
+        for i in 0..64 {
+            for j in 0..64 {
+                let p = lo + ext * Vec2::new((i as f32 + 0.5) / 64.0, (j as f32 + 0.5) / 64.0);
+                best = best.max(self.clearance(p));
+            }
+        }
+        best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f32::consts::PI;
+
+    fn room15() -> Space {
+        Space::new(&RoomShape::Rect { width: 15.0, depth: 15.0 }).unwrap()
+    }
+
+    #[test]
+    fn rect_queries() {
+        let s = room15();
+        assert_eq!(s.centre(), Vec2::ZERO);
+        assert!((s.clearance(Vec2::new(5.0, 0.0)) - 2.5).abs() < 1e-5);
+        assert!((s.ray(Vec2::ZERO, 0.0, 100.0) - 7.5).abs() < 1e-5);
+        assert!((s.ray(Vec2::ZERO, PI / 4.0, 100.0) - 7.5 * 2f32.sqrt()).abs() < 1e-4);
+        assert!(!s.is_free(Vec2::new(8.0, 0.0)));
+    }
+
+    #[test]
+    fn buffer_shortens_free_length() {
+        let s = room15();
+        let l = s.free_length(Vec2::ZERO, Vec2::X, 0.5, 100.0);
+        assert!((l - 7.0).abs() < 1e-4, "{l}");
+    }
+
+    #[test]
+    fn obstacle_blocks_ray_and_must_fit() {
+        let mut s = room15();
+        s.set_obstacles(vec![Obstacle::square(Vec2::new(3.0, 0.0), 2.0)]).unwrap();
+        assert!((s.ray(Vec2::ZERO, 0.0, 100.0) - 2.0).abs() < 1e-5);
+        assert!(!s.is_free(Vec2::new(3.0, 0.5)));
+        let err = s.set_obstacles(vec![Obstacle::square(Vec2::new(7.0, 0.0), 2.0)]).unwrap_err();
+        assert!(err.to_string().contains("obstacles[0]"), "{err}");
+    }
+
+    #[test]
+    fn furthest_free_points_at_far_corner() {
+        let s = room15();
+        let (a, len) = s.furthest_free(Vec2::new(5.0, 5.0), 0.0);
+        // From (5,5) the far corner (-7.5,-7.5) is at 225 degrees, 12.5*sqrt(2) away.
+        assert!((len - 12.5 * 2f32.sqrt()).abs() < 1e-2, "{len}");
+        assert!((crate::math::wrap_angle(a - 1.25 * PI)).abs() < 1e-3, "{a}");
+    }
+
+    #[test]
+    fn self_intersecting_polygon_is_rejected() {
+        let bow = RoomShape::Polygon(vec![Vec2::new(0.0, 0.0), Vec2::new(4.0, 4.0), Vec2::new(4.0, 0.0), Vec2::new(0.0, 4.0)]);
+        let err = Space::new(&bow).unwrap_err().to_string();
+        assert!(err.contains("self-intersecting"), "{err}");
+    }
+
+    #[test]
+    fn l_shape_centre_and_fit() {
+        let s = Space::new(&RoomShape::L { size: 15.0 }).unwrap();
+        assert!((s.centre() - Vec2::new(-1.25, -1.25)).length() < 1e-4);
+        // Straddles the reflex corner at (0,0): corners inside but the corner pokes in.
+        assert!(!s.obstacle_fits(&Obstacle::square(Vec2::new(0.5, 0.5), 2.0)));
+        assert!(s.obstacle_fits(&Obstacle::square(Vec2::new(-3.0, -3.0), 2.0)));
+    }
+}
