@@ -1,0 +1,229 @@
+//! The paper's experiments: many journeys run over the cores (rayon), then a Markdown table
+//! with the paper's figures beside ours, a CSV of every run and an SVG bar chart.
+
+use crate::plot;
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use rdw_core::{Controller, Error, Scenario, Sim, Summary};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Which {
+    /// CTG/ACTG x T2C/T2F with S2C, 0-3 obstacles, random paths (paper section "Preliminary Simulation").
+    Preliminary,
+}
+
+#[derive(Args)]
+pub struct ExperimentArgs {
+    which: Which,
+    /// Folder for the table (.md), the runs (.csv) and the chart (.svg).
+    #[arg(long)]
+    out: PathBuf,
+    /// Steps per journey (1,000,000 = 100 km, the paper's).
+    #[arg(long, default_value_t = 1_000_000)]
+    steps: u64,
+    /// Journeys (seeds) per cell, averaged.
+    #[arg(long, default_value_t = 1)]
+    seeds: u64,
+    /// First seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+/// A progress bar on stderr (hidden when stderr is not a terminal).
+pub fn bar(len: u64, what: &str) -> ProgressBar {
+    let b = ProgressBar::new(len);
+    b.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {percent}% {per_sec} eta {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    b.set_message(what.to_string());
+    b
+}
+
+/// One journey of an experiment.
+pub struct Job {
+    /// Row label, e.g. "(ACTG, T2F, S2C)".
+    pub controller: String,
+    pub scenario: Scenario,
+}
+
+/// A finished journey.
+pub struct Run {
+    pub controller: String,
+    pub scenario: Scenario,
+    pub summary: Summary,
+}
+
+/// Runs the jobs over the cores with one progress bar counting steps.
+pub fn run_jobs(jobs: Vec<Job>) -> Result<Vec<Run>, Error> {
+    let total: u64 = jobs.iter().map(|j| j.scenario.steps).sum();
+    let bar = bar(total, "journeys");
+    let out: Result<Vec<Run>, Error> = jobs
+        .into_par_iter()
+        .map(|j| {
+            let s = &j.scenario;
+            let c = Controller::from_names(&s.controller.translation, &s.controller.reset, &s.controller.curvature)?;
+            let mut sim = Sim::new(s, crate::load::path_model(&s.path)?, c)?;
+            let mut left = s.steps;
+            while left > 0 {
+                let n = left.min(50_000);
+                sim.run(n)?;
+                bar.inc(n);
+                left -= n;
+            }
+            Ok(Run { controller: j.controller, scenario: j.scenario, summary: sim.summary() })
+        })
+        .collect();
+    bar.finish_and_clear();
+    out
+}
+
+/// Writes a file, naming it in the error.
+pub fn write(path: &PathBuf, text: &str) -> Result<(), Error> {
+    std::fs::write(path, text).map_err(|e| Error::invalid("out", format!("cannot write {}: {e}", path.display())))
+}
+
+/// The CSV of every run.
+pub fn runs_csv(runs: &[Run]) -> String {
+    let mut s = String::from("controller,translation,reset,curvature,path,obstacles,seed,steps,resets,physical_m,virtual_m,mean_virtual_m_between_resets,median_virtual_m_between_resets,reset_angle_mean_deg,reset_angle_sd_deg,mean_abs_delta_curvature,mean_abs_delta_translation\n");
+    let o = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.4}"));
+    for r in runs {
+        let (sc, m) = (&r.scenario, &r.summary);
+        let _ = writeln!(
+            s,
+            "\"{}\",{},{},{},{},{},{},{},{},{:.2},{:.2},{},{},{},{},{:.7},{:.7}",
+            r.controller,
+            sc.controller.translation,
+            sc.controller.reset,
+            sc.controller.curvature,
+            sc.path,
+            sc.obstacles.random,
+            sc.seed,
+            m.steps,
+            m.resets,
+            m.physical_m,
+            m.virtual_m,
+            o(m.mean_virtual_m_between_resets),
+            o(m.median_virtual_m_between_resets),
+            o(m.reset_angle_mean_deg),
+            o(m.reset_angle_sd_deg),
+            m.mean_abs_delta_curvature,
+            m.mean_abs_delta_translation
+        );
+    }
+    s
+}
+
+/// Mean and sample SD of the resets of the runs matching `f`, and mean |dg_C|, |dg_T|.
+fn cell(runs: &[Run], f: impl Fn(&Run) -> bool) -> (f64, f64, f64, f64) {
+    let v: Vec<&Run> = runs.iter().filter(|r| f(r)).collect();
+    let n = v.len().max(1) as f64;
+    let mean = v.iter().map(|r| r.summary.resets as f64).sum::<f64>() / n;
+    let sd = if v.len() > 1 { (v.iter().map(|r| (r.summary.resets as f64 - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { 0.0 };
+    let dc = v.iter().map(|r| r.summary.mean_abs_delta_curvature).sum::<f64>() / n;
+    let dt = v.iter().map(|r| r.summary.mean_abs_delta_translation).sum::<f64>() / n;
+    (mean, sd, dc, dt)
+}
+
+pub fn run(a: &ExperimentArgs) -> Result<(), Error> {
+    std::fs::create_dir_all(&a.out).map_err(|e| Error::invalid("out", format!("cannot create {}: {e}", a.out.display())))?;
+    if a.steps == 0 || a.seeds == 0 {
+        return Err(Error::invalid("steps/seeds", "must be at least 1"));
+    }
+    match a.which {
+        Which::Preliminary => preliminary(a),
+    }
+}
+
+const PRELIM: [(&str, &str); 4] = [("ctg", "t2c"), ("ctg", "t2f"), ("actg", "t2c"), ("actg", "t2f")];
+
+fn preliminary(a: &ExperimentArgs) -> Result<(), Error> {
+    let mut jobs = Vec::new();
+    for (t, r) in PRELIM {
+        for obstacles in 0..=3 {
+            for k in 0..a.seeds {
+                let mut s = Scenario { steps: a.steps, seed: a.seed + k, ..Scenario::default() };
+                s.obstacles.random = obstacles;
+                s.controller.translation = t.into();
+                s.controller.reset = r.into();
+                s.controller.curvature = "s2c".into();
+                jobs.push(Job { controller: format!("({}, {}, S2C)", t.to_uppercase(), r.to_uppercase()), scenario: s });
+            }
+        }
+    }
+    let t0 = std::time::Instant::now();
+    let runs = run_jobs(jobs)?;
+    let secs = t0.elapsed().as_secs_f64();
+
+    let get = |t: &str, r: &str, n: usize| cell(&runs, |x| x.scenario.controller.translation == t && x.scenario.controller.reset == r && x.scenario.obstacles.random == n);
+    let km = a.steps as f64 / 10_000.0;
+    let mut md = String::new();
+    let _ = writeln!(md, "# Preliminary simulation: heuristic combinations with S2C\n");
+    let _ = writeln!(
+        md,
+        "Command: `rdw experiment preliminary --out {} --steps {} --seeds {} --seed {}` ({km:.0} km per journey, random path, 15 x 15 m, {} seed(s) per cell, {secs:.1} s wall time).\n",
+        a.out.display(),
+        a.steps,
+        a.seeds,
+        a.seed,
+        a.seeds
+    );
+    let _ = writeln!(md, "## Resets per journey (mean{} over seeds)\n", if a.seeds > 1 { " +- SD" } else { "" });
+    let _ = writeln!(md, "| controller | 0 obstacles | 1 | 2 | 3 | 0 -> 3 |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    let mut series = Vec::new();
+    for (t, r) in PRELIM {
+        let cells: Vec<(f64, f64, f64, f64)> = (0..=3).map(|n| get(t, r, n)).collect();
+        let fmt = |c: &(f64, f64, f64, f64)| if a.seeds > 1 { format!("{:.0} +- {:.0}", c.0, c.1) } else { format!("{:.0}", c.0) };
+        let _ = writeln!(
+            md,
+            "| ({}, {}, S2C) | {} | {} | {} | {} | {:+.1} % |",
+            t.to_uppercase(),
+            r.to_uppercase(),
+            fmt(&cells[0]),
+            fmt(&cells[1]),
+            fmt(&cells[2]),
+            fmt(&cells[3]),
+            100.0 * (cells[3].0 / cells[0].0 - 1.0)
+        );
+        series.push((format!("({}, {}, S2C)", t.to_uppercase(), r.to_uppercase()), cells.iter().map(|c| c.0).collect::<Vec<f64>>()));
+    }
+    let _ = writeln!(md, "\n## Gain oscillation (mean |delta g| per step), same runs\n");
+    let _ = writeln!(md, "| controller | obstacles | mean abs delta g_C (1/m) | mean abs delta g_T |");
+    let _ = writeln!(md, "|---|---|---|---|");
+    for (t, r) in PRELIM {
+        for n in 0..=3 {
+            let c = get(t, r, n);
+            let _ = writeln!(md, "| ({}, {}, S2C) | {n} | {:.6} | {:.6} |", t.to_uppercase(), r.to_uppercase(), c.2, c.3);
+        }
+    }
+    let gain = |t: &str| {
+        let (t2c, t2f) = (get(t, "t2c", 3).0, get(t, "t2f", 3).0);
+        100.0 * (1.0 - t2f / t2c)
+    };
+    let heur0 = get("actg", "t2f", 0).0 * 1_000_000.0 / a.steps as f64;
+    let best_everywhere = (0..=3).all(|n| PRELIM.iter().all(|(t, r)| get("actg", "t2f", n).0 <= get(t, r, n).0));
+    let _ = writeln!(md, "\n## Against the paper\n");
+    let _ = writeln!(md, "| claim | paper | ours |");
+    let _ = writeln!(md, "|---|---|---|");
+    let _ = writeln!(md, "| (ACTG, T2F, S2C), 0 obstacles, resets per 100 km | 3994 | {heur0:.0} ({:+.1} %) |", 100.0 * (heur0 / 3994.0 - 1.0));
+    for (t, r) in PRELIM {
+        let inc = 100.0 * (get(t, r, 3).0 / get(t, r, 0).0 - 1.0);
+        let _ = writeln!(md, "| ({}, {}, S2C) resets, 0 -> 3 obstacles | about double{} | {inc:+.1} % |", t.to_uppercase(), r.to_uppercase(), if (t, r) == ("actg", "t2f") { " (+110 % in Simulation 2)" } else { "" });
+    }
+    let _ = writeln!(md, "| T2F fewer resets than T2C at 3 obstacles, with CTG | 20.5 % | {:.1} % |", gain("ctg"));
+    let _ = writeln!(md, "| T2F fewer resets than T2C at 3 obstacles, with ACTG | 26.8 % | {:.1} % |", gain("actg"));
+    let _ = writeln!(md, "| (ACTG, T2F, S2C) fewest resets in every room | yes | {} |", if best_everywhere { "yes" } else { "no" });
+    let _ = writeln!(md, "\nChart: `preliminary.svg`; every run: `preliminary.csv`.");
+
+    write(&a.out.join("preliminary.md"), &md)?;
+    write(&a.out.join("preliminary.csv"), &runs_csv(&runs))?;
+    plot::grouped_bars(&a.out.join("preliminary.svg"), "Resets per journey, S2C curvature (preliminary simulation)", &["0", "1", "2", "3"], "obstacles", &series)?;
+    print!("{md}");
+    eprintln!("wrote {}/preliminary.{{md,csv,svg}}", a.out.display());
+    Ok(())
+}
