@@ -1,0 +1,72 @@
+//! Property tests over random layouts: whatever the room, obstacles, buffer and controller,
+//! the user never ends a step inside an obstacle, outside the room, or inside the buffer.
+
+use proptest::prelude::*;
+use rdw_core::{Obstacle, Scenario, Vec2, sim_from_scenario};
+
+fn scenario() -> impl Strategy<Value = Scenario> {
+    (
+        prop::sample::select(vec!["rect", "L", "T", "cross"]),
+        6.0f32..20.0,
+        0usize..4,
+        0.5f32..3.0,
+        prop::sample::select(vec![0.0f32, 0.2, 0.5]),
+        prop::sample::select(vec!["none", "ctg", "actg"]),
+        prop::sample::select(vec!["2to1", "t2c", "corner", "t2f"]),
+        prop::sample::select(vec!["none", "s2c", "s2o"]),
+        prop::sample::select(vec!["random", "office", "exploration-small", "long-walk"]),
+        any::<u64>(),
+    )
+        .prop_map(|(shape, size, n, osize, buffer, t, r, c, path, seed)| {
+            let mut s = Scenario { steps: 3_000, seed, reset_buffer: buffer, path: path.into(), ..Scenario::default() };
+            s.room.shape = shape.into();
+            s.room.size = size;
+            s.room.width = size;
+            s.room.depth = size * 0.8;
+            s.obstacles.random = n;
+            s.obstacles.size = osize.min(size / 4.0);
+            s.obstacles.replace_every = 500;
+            s.controller.translation = t.into();
+            s.controller.reset = r.into();
+            s.controller.curvature = c.into();
+            if shape != "rect" {
+                // The centroid of an L is inside; of T and cross too. Start there.
+                s.start = None;
+            }
+            s
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, .. ProptestConfig::default() })]
+    #[test]
+    fn user_stays_in_free_space(s in scenario()) {
+        let mut sim = match sim_from_scenario(&s) {
+            Ok(sim) => sim,
+            // Placement can legitimately fail in tight rooms; it must say so clearly.
+            Err(e) => { prop_assert!(e.to_string().contains("obstacles"), "{e}"); return Ok(()); }
+        };
+        for _ in 0..s.steps {
+            sim.step().map_err(|e| TestCaseError::fail(e.to_string()))?;
+            let p = sim.user().phys_pos;
+            let space = sim.space();
+            prop_assert!(space.inside_boundary(p), "outside the room at {p:?}");
+            prop_assert!(!space.obstacles().iter().any(|o: &Obstacle| o.contains(p)), "inside an obstacle at {p:?}");
+            prop_assert!(space.clearance(p) >= s.reset_buffer, "within the buffer at {p:?}: {}", space.clearance(p));
+        }
+    }
+}
+
+#[test]
+fn fixed_obstacles_are_walked_around() {
+    let mut s = Scenario { steps: 20_000, ..Scenario::default() };
+    s.obstacles.fixed = vec![rdw_core::scenario::FixedObstacle { x: 3.0, z: 0.0, size: Some(2.0), width: None, depth: None }];
+    let mut sim = sim_from_scenario(&s).unwrap();
+    let o = sim.space().obstacles()[0];
+    for _ in 0..s.steps {
+        sim.step().unwrap();
+        assert!(!o.contains(sim.user().phys_pos));
+    }
+    assert!(sim.summary().resets > 0);
+    let _ = Vec2::ZERO;
+}

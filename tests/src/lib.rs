@@ -1,0 +1,122 @@
+//! Shared helpers of the cross-crate tests, also compiled to wasm32 by `rdw-det-wasm` so the
+//! browser-free determinism check runs the very same code on both targets.
+
+use rdw_core::rl::{Component, Env};
+use rdw_core::{PathModel, Scenario, Sim, sim_from_scenario};
+
+/// FNV-1a over 32-bit words: a cheap, portable fingerprint of a trajectory.
+#[derive(Clone, Copy)]
+pub struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    pub fn word(&mut self, w: u32) {
+        for b in w.to_le_bytes() {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    pub fn f32(&mut self, x: f32) {
+        self.word(x.to_bits());
+    }
+    pub fn hex(&self) -> String {
+        format!("{:016x}", self.0)
+    }
+}
+
+/// Runs `sim` for `steps`, hashing the physical pose after every step.
+pub fn fingerprint_sim(sim: &mut Sim, steps: u64) -> Result<serde_json::Value, rdw_core::Error> {
+    let mut h = Fnv::default();
+    for _ in 0..steps {
+        sim.step()?;
+        let u = sim.user();
+        h.f32(u.phys_pos.x);
+        h.f32(u.phys_pos.y);
+        h.f32(u.phys_heading);
+    }
+    let u = sim.user();
+    Ok(serde_json::json!({
+        "trajectory_fnv": h.hex(),
+        "final": [u.phys_pos.x, u.phys_pos.y, u.phys_heading],
+        "summary": sim.summary(),
+    }))
+}
+
+/// The scenarios of the determinism check: several rooms, paths and every heuristic part.
+pub fn determinism_cases() -> Vec<(&'static str, Scenario)> {
+    let mut cases = Vec::new();
+    let base = Scenario { steps: 200_000, seed: 7, ..Scenario::default() };
+    cases.push(("heuristic-0obst", base.clone()));
+    let mut s = base.clone();
+    s.obstacles.random = 3;
+    cases.push(("heuristic-3obst", s));
+    let mut s = base.clone();
+    s.steps = 100_000;
+    s.room.shape = "L".into();
+    s.reset_buffer = 0.3;
+    s.path = "exploration-small".into();
+    s.controller.translation = "ctg".into();
+    s.controller.reset = "2to1".into();
+    s.controller.curvature = "s2o".into();
+    s.obstacles.random = 1;
+    s.obstacles.size = 1.5;
+    cases.push(("L-buffer-s2o", s));
+    let mut s = Scenario::user_study();
+    s.steps = 50_000;
+    s.path = "office".into();
+    s.controller.reset = "t2c".into();
+    cases.push(("user-study-t2c", s));
+    let mut s = base.clone();
+    s.steps = 50_000;
+    s.room.shape = "cross".into();
+    s.path = "long-walk".into();
+    s.controller.reset = "corner".into();
+    cases.push(("cross-corner-longwalk", s));
+    cases
+}
+
+/// The RL environment's observations and rewards under a fixed action sequence.
+pub fn env_fingerprint(component: Component, steps: u64) -> Result<serde_json::Value, rdw_core::Error> {
+    let mut sc = Scenario::default();
+    sc.obstacles.random = 2;
+    let mut env = Env::new(sc, PathModel::Random, component, 2_000)?;
+    let mut h = Fnv::default();
+    let mut obs = env.reset(3)?;
+    let mut total = 0.0f64;
+    for k in 0..steps {
+        for o in obs {
+            h.f32(o);
+        }
+        let a = libm_sin(k as f32 * 0.37);
+        let t = env.step(a)?;
+        h.f32(t.reward);
+        total += t.reward as f64;
+        obs = if t.done { env.reset(k + 11)? } else { t.obs };
+    }
+    Ok(serde_json::json!({ "obs_reward_fnv": h.hex(), "reward_sum": total }))
+}
+
+/// A portable sine for the action sequence (std's may differ between targets).
+fn libm_sin(x: f32) -> f32 {
+    // Taylor series around the nearest multiple of 2 pi is plenty for a test signal.
+    let x = x % std::f32::consts::TAU - std::f32::consts::PI;
+    let x2 = x * x;
+    -(x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0)))))
+}
+
+/// The whole determinism report, one JSON object; native and wasm32 must print the same.
+pub fn determinism_report() -> Result<String, rdw_core::Error> {
+    let mut out = serde_json::Map::new();
+    for (name, s) in determinism_cases() {
+        let mut sim = sim_from_scenario(&s)?;
+        out.insert(name.into(), fingerprint_sim(&mut sim, s.steps)?);
+    }
+    out.insert("env-curvature".into(), env_fingerprint(Component::Curvature, 3_000)?);
+    out.insert("env-reset".into(), env_fingerprint(Component::Reset, 60)?);
+    Ok(serde_json::to_string_pretty(&serde_json::Value::Object(out)).expect("json"))
+}
