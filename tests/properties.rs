@@ -47,7 +47,12 @@ proptest! {
             Err(e) => { prop_assert!(e.to_string().contains("obstacles"), "{e}"); return Ok(()); }
         };
         for _ in 0..s.steps {
-            sim.step().map_err(|e| TestCaseError::fail(e.to_string()))?;
+            match sim.step() {
+                Ok(_) => {}
+                // A tight room may run out of obstacle layouts; that must be the clear error.
+                Err(e @ rdw_core::Error::Placement { .. }) => { prop_assert!(e.to_string().starts_with("obstacles:")); return Ok(()); }
+                Err(e) => return Err(TestCaseError::fail(e.to_string())),
+            }
             let p = sim.user().phys_pos;
             let space = sim.space();
             prop_assert!(space.inside_boundary(p), "outside the room at {p:?}");
@@ -69,4 +74,23 @@ fn fixed_obstacles_are_walked_around() {
     }
     assert!(sim.summary().resets > 0);
     let _ = Vec2::ZERO;
+}
+
+/// Long journeys on the paper's preset with every reset policy: the invariant holds at every
+/// one of 300,000 steps (an escape through a wall at a grazing angle once took ~100 km to show).
+#[test]
+fn long_journeys_stay_inside() {
+    for reset in ["t2f", "t2c", "2to1", "corner"] {
+        for obstacles in [0usize, 3] {
+            let mut s = Scenario { steps: 300_000, seed: 21 + obstacles as u64, ..Scenario::default() };
+            s.obstacles.random = obstacles;
+            s.controller.reset = reset.into();
+            let mut sim = sim_from_scenario(&s).unwrap();
+            for k in 0..s.steps {
+                sim.step().unwrap_or_else(|e| panic!("{reset}/{obstacles}: {e}"));
+                let p = sim.user().phys_pos;
+                assert!(sim.space().is_free(p), "{reset}/{obstacles}: left the free space at step {k}: {p:?}");
+            }
+        }
+    }
 }

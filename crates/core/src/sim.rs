@@ -230,6 +230,15 @@ impl Sim {
         u.remaining = leg.distance;
     }
 
+    /// Whether a full step from `p` along the unit vector `d` is allowed: the path stays
+    /// outside the buffer (one ray cast against buffer-grown edges) and the end point keeps
+    /// `SURFACE_EPS` more. The end-point test also catches a ray so nearly parallel to a wall
+    /// that the cast misses it.
+    fn step_ok(&self, p: Vec2, d: Vec2) -> bool {
+        let need = STEP + SURFACE_EPS;
+        self.space.free_length(p, d, self.buffer, need) >= need && self.space.clearance(p + STEP * d) >= self.buffer + SURFACE_EPS
+    }
+
     /// Whether the next full step along the current heading would bring the user within
     /// the reset buffer of a wall or obstacle (the reset check of SPEC section 2).
     pub fn blocked(&mut self) -> bool {
@@ -240,8 +249,7 @@ impl Sim {
         {
             return false;
         }
-        let need = STEP + SURFACE_EPS;
-        if self.space.free_length(p, d, self.buffer, need) < need {
+        if !self.step_ok(p, d) {
             return true;
         }
         let r = self.space.clearance(p) - self.buffer - SURFACE_EPS;
@@ -257,16 +265,24 @@ impl Sim {
             return Err(Error::Part { part: "reset".into(), step: self.step, message: format!("heading is {chosen}") });
         }
         let p = self.user.phys_pos;
-        let need = STEP + SURFACE_EPS;
         let mut new = wrap_angle(chosen);
         let mut fallback = false;
-        if self.space.free_length(p, dir(new), self.buffer, need) < need {
-            let (a, len) = self.space.furthest_free(p, self.buffer);
-            if len < need {
-                return Err(Error::Trapped { step: self.step, x: p.x, z: p.y });
-            }
-            new = a;
+        if !self.step_ok(p, dir(new)) {
             fallback = true;
+            new = self.space.furthest_free(p, self.buffer).0;
+            if !self.step_ok(p, dir(new)) {
+                // T2F's line grazes a wall right beside the user: take the longest allowed
+                // step direction of a 1-degree scan instead.
+                let best = (0..360)
+                    .map(|k| (k as f32).to_radians())
+                    .filter(|a| self.step_ok(p, dir(*a)))
+                    .map(|a| (a, self.space.free_length(p, dir(a), self.buffer, f32::MAX)))
+                    .max_by(|x, y| x.1.total_cmp(&y.1));
+                match best {
+                    Some((a, _)) => new = wrap_angle(a),
+                    None => return Err(Error::Trapped { step: self.step, x: p.x, z: p.y }),
+                }
+            }
         }
         self.user.set_phys_heading(new);
         let angle = wrap_deg_360(wrap_angle(new - old).to_degrees());
@@ -375,7 +391,9 @@ impl Sim {
             if trial.set_obstacles(all).is_err() {
                 continue;
             }
-            if trial.clearance(p) > self.buffer + SURFACE_EPS && trial.furthest_free(p, self.buffer).1 >= need {
+            let (a, _) = trial.furthest_free(p, self.buffer);
+            let can_step = trial.free_length(p, dir(a), self.buffer, need) >= need && trial.clearance(p + STEP * dir(a)) >= self.buffer + SURFACE_EPS;
+            if trial.clearance(p) > self.buffer + SURFACE_EPS && can_step {
                 self.space = trial;
                 self.safe_disc = None;
                 return Ok(());
