@@ -118,6 +118,12 @@ pub fn runs_csv(runs: &[Run]) -> String {
     s
 }
 
+/// Mean fallback resets (blocked chosen heading) of the runs matching `f`.
+fn fallbacks(runs: &[Run], f: impl Fn(&Run) -> bool) -> f64 {
+    let v: Vec<&Run> = runs.iter().filter(|r| f(r)).collect();
+    v.iter().map(|r| r.summary.fallback_resets as f64).sum::<f64>() / v.len().max(1) as f64
+}
+
 /// Mean and sample SD of the resets of the runs matching `f`, and mean |dg_C|, |dg_T|.
 fn cell(runs: &[Run], f: impl Fn(&Run) -> bool) -> (f64, f64, f64, f64) {
     let v: Vec<&Run> = runs.iter().filter(|r| f(r)).collect();
@@ -205,6 +211,12 @@ fn preliminary(a: &ExperimentArgs) -> Result<(), Error> {
         let (t2c, t2f) = (get(t, "t2c", 3).0, get(t, "t2f", 3).0);
         100.0 * (1.0 - t2f / t2c)
     };
+    let fb = |t: &str, r: &str, n: usize| fallbacks(&runs, |x| x.scenario.controller.translation == t && x.scenario.controller.reset == r && x.scenario.obstacles.random == n);
+    // If a blocked chosen heading cost a second reset instead of falling back to T2F.
+    let gain_twice = |t: &str| {
+        let (t2c, t2f) = (get(t, "t2c", 3).0 + fb(t, "t2c", 3), get(t, "t2f", 3).0 + fb(t, "t2f", 3));
+        100.0 * (1.0 - t2f / t2c)
+    };
     let heur0 = get("actg", "t2f", 0).0 * 1_000_000.0 / a.steps as f64;
     let best_everywhere = (0..=3).all(|n| PRELIM.iter().all(|(t, r)| get("actg", "t2f", n).0 <= get(t, r, n).0));
     let _ = writeln!(md, "\n## Against the paper\n");
@@ -217,7 +229,17 @@ fn preliminary(a: &ExperimentArgs) -> Result<(), Error> {
     }
     let _ = writeln!(md, "| T2F fewer resets than T2C at 3 obstacles, with CTG | 20.5 % | {:.1} % |", gain("ctg"));
     let _ = writeln!(md, "| T2F fewer resets than T2C at 3 obstacles, with ACTG | 26.8 % | {:.1} % |", gain("actg"));
+    let _ = writeln!(md, "| same, with CTG, counting a blocked T2C heading as a second reset | 20.5 % | {:.1} % |", gain_twice("ctg"));
+    let _ = writeln!(md, "| same, with ACTG, counting a blocked T2C heading as a second reset | 26.8 % | {:.1} % |", gain_twice("actg"));
     let _ = writeln!(md, "| (ACTG, T2F, S2C) fewest resets in every room | yes | {} |", if best_everywhere { "yes" } else { "no" });
+    let _ = writeln!(
+        md,
+        "\nResets whose chosen heading was blocked (the spec falls back to T2F's heading and counts one reset), at 3 obstacles: (CTG, T2C) {:.0}, (ACTG, T2C) {:.0}, (CTG, T2F) {:.0}, (ACTG, T2F) {:.0}.",
+        fb("ctg", "t2c", 3),
+        fb("actg", "t2c", 3),
+        fb("ctg", "t2f", 3),
+        fb("actg", "t2f", 3)
+    );
     let _ = writeln!(md, "\nChart: `preliminary.svg`; every run: `preliminary.csv`.");
 
     write(&a.out.join("preliminary.md"), &md)?;
