@@ -398,38 +398,30 @@ mod tests {
         assert!(free >= best_scan - 1e-3, "{free} < {best_scan}");
     }
 
+    /// The gain once smoothing has settled at a fixed pose.
+    fn settled(part: &mut dyn CurvatureGain, u: &User, s: &Space) -> f32 {
+        (0..50).map(|_| part.gain(&ctx(u, s)).unwrap()).last().unwrap()
+    }
+
     #[test]
     fn s2c_turns_toward_centre_and_fades() {
         let s = room();
         // Centre to the left (heading +z at (5,0): centre at 180 deg, i.e. +90 deg CCW).
         let u = user(Vec2::new(5.0, 0.0), 90.0);
-        let mut s2c = SteerToCentre::default();
-        let mut g = 0.0;
-        for _ in 0..50 {
-            g = s2c.gain(&ctx(&u, &s)).unwrap();
-        }
+        let g = settled(&mut SteerToCentre::default(), &u, &s);
         // Counter-clockwise turn: negative g_C, full strength (bearing 90 > 45, far from centre).
         assert!((g + MAX_CURVATURE).abs() < 1e-4, "{g}");
         // Centre to the right: positive.
         let u = user(Vec2::new(-5.0, 0.0), 90.0);
-        let mut s2c = SteerToCentre::default();
-        for _ in 0..50 {
-            g = s2c.gain(&ctx(&u, &s)).unwrap();
-        }
+        let g = settled(&mut SteerToCentre::default(), &u, &s);
         assert!((g - MAX_CURVATURE).abs() < 1e-4, "{g}");
         // Bearing 22.5 degrees: sin(45 deg) of the maximum.
         let u = user(Vec2::new(5.0, 0.0), 180.0 - 22.5);
-        let mut s2c = SteerToCentre::default();
-        for _ in 0..50 {
-            g = s2c.gain(&ctx(&u, &s)).unwrap();
-        }
+        let g = settled(&mut SteerToCentre::default(), &u, &s);
         assert!((g.abs() - MAX_CURVATURE * std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-4, "{g}");
         // 0.625 m from the centre at bearing 90: half strength.
         let u = user(Vec2::new(0.625, 0.0), 90.0);
-        let mut s2c = SteerToCentre::default();
-        for _ in 0..50 {
-            g = s2c.gain(&ctx(&u, &s)).unwrap();
-        }
+        let g = settled(&mut SteerToCentre::default(), &u, &s);
         assert!((g.abs() - MAX_CURVATURE * 0.5).abs() < 1e-4, "{g}");
     }
 
@@ -461,11 +453,7 @@ mod tests {
         // At (7,0) facing the centre, the tangent points of the 5 m circle lie 45.6 degrees
         // either side; bearing > 45 so the gain is full strength.
         let u = user(Vec2::new(7.0, 0.0), 180.0);
-        let mut s2o = SteerToOrbit::default();
-        let mut g = 0.0;
-        for _ in 0..50 {
-            g = s2o.gain(&ctx(&u, &s)).unwrap();
-        }
+        let g = settled(&mut SteerToOrbit::default(), &u, &s);
         assert!((g.abs() - MAX_CURVATURE).abs() < 1e-3, "{g}");
     }
 
