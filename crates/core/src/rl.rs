@@ -245,3 +245,76 @@ impl Env {
         Ok(Transition { resets: self.sim.metrics().resets - resets_before, ..t })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::space::RoomShape;
+    use glam::Vec2;
+
+    fn centre_user(heading: f32) -> (Space, User) {
+        let s = Space::new(&RoomShape::Rect { width: 15.0, depth: 15.0 }).unwrap();
+        let mut u = User { phys_pos: Vec2::new(3.75, 0.0), phys_heading: 0.0, phys_dir: Vec2::X, virt_pos: Vec2::ZERO, virt_heading: 0.0, target: Vec2::ZERO, remaining: 0.0 };
+        u.set_phys_heading(heading);
+        (s, u)
+    }
+
+    #[test]
+    fn observation_by_hand() {
+        // At (3.75, 0) facing +z: the centre is to the left (+90 deg from the heading).
+        let (s, u) = centre_user(PI / 2.0);
+        let o = observe(&s, &u, 0.25);
+        let diag = 15.0 * 2f32.sqrt();
+        assert!((o[0] - 0.5).abs() < 1e-6 && o[1].abs() < 1e-6);
+        // Angle from the direction to the centre (-x) to the heading (+z): -90 deg -> -0.5.
+        assert!((o[2] + 0.5).abs() < 1e-5, "{}", o[2]);
+        // Ray 0 along +z: 7.5 m; ray 15 (90 deg CCW, -x): 11.25 m; ray 45 (+x): 3.75 m.
+        assert!((o[3] - 7.5 / diag).abs() < 1e-5);
+        assert!((o[3 + 15] - 11.25 / diag).abs() < 1e-5);
+        assert!((o[3 + 45] - 3.75 / diag).abs() < 1e-5);
+        assert_eq!(o[63], 0.25);
+        assert!(o.iter().all(|x| (-1.0..=1.0).contains(x)));
+    }
+
+    #[test]
+    fn reward_by_hand() {
+        let (s, u) = centre_user(0.0);
+        let r = rays(&s, &u);
+        // Nearest wall 3.75 m (ray 0), farthest the corners: sqrt(11.25^2 + 7.5^2) = 13.52 m.
+        let near = near_obstacle_reward(&r);
+        let far = (11.25f32 * 11.25 + 7.5 * 7.5).sqrt();
+        // The 6-degree rays miss the exact corner direction, so allow a little.
+        assert!((near - 0.2 * (3.75 / far - 1.0)).abs() < 5e-3, "{near}");
+        let input = RewardInput { curvature: MAX_CURVATURE, last_curvature: 0.0, translation: 1.26, last_translation: 1.0, reset: true, rays: &r };
+        assert!((reward(Component::Curvature, &input) - (near - 45.0 - 0.01 - 0.1)).abs() < 1e-4);
+        assert!((reward(Component::Translation, &input) - (near - 45.0 - 0.01 - 0.1)).abs() < 1e-4);
+        assert!((reward(Component::Reset, &input) - (near - 45.0)).abs() < 1e-4);
+    }
+
+    #[test]
+    fn env_steps_and_reset_decisions() {
+        let sc = Scenario { steps: 0, ..Scenario::default() };
+        let mut env = Env::new(sc.clone(), PathModel::Random, Component::Curvature, 500).unwrap();
+        env.reset(1).unwrap();
+        let (mut n, mut resets, mut total) = (0, 0, 0.0);
+        loop {
+            let t = env.step(1.0).unwrap();
+            n += 1;
+            resets += t.resets;
+            total += t.reward;
+            if t.done {
+                break;
+            }
+        }
+        assert_eq!(n, 500);
+        assert!(resets > 0 && total < -45.0 * resets as f32 + 1.0, "{resets} {total}");
+        assert!(env.step(f32::NAN).is_err());
+
+        let mut env = Env::new(sc, PathModel::Random, Component::Reset, 3_000).unwrap();
+        env.reset(2).unwrap();
+        let t = env.step(0.0).unwrap();
+        assert!(t.sim_steps > 1, "a reset decision spans the walk to the next reset");
+        assert_eq!(t.resets, 1);
+        assert!(t.reward <= -45.0, "{}", t.reward);
+    }
+}
