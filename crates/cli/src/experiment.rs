@@ -5,7 +5,7 @@ use crate::plot;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use rdw_core::{Controller, Error, Scenario, Sim, Summary};
+use rdw_core::{Error, Scenario, Sim, Summary};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -13,6 +13,12 @@ use std::path::PathBuf;
 pub enum Which {
     /// CTG/ACTG x T2C/T2F with S2C, 0-3 obstacles, random paths (paper section "Preliminary Simulation").
     Preliminary,
+    /// Simulation 1: the heuristic against RL-curvature, RL-reset and RL-translation, no obstacles.
+    Sim1,
+    /// Simulation 2: heuristic, RL trained without obstacles, RL retrained with n, at 0-3 obstacles.
+    Sim2,
+    /// Simulation 3: heuristic against RL-curvature on each path type, no obstacles.
+    Sim3,
 }
 
 #[derive(Args)]
@@ -30,6 +36,24 @@ pub struct ExperimentArgs {
     /// First seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Folder of the RL models (sim1-3): rl-curvature.onnx, rl-reset.onnx, rl-translation.onnx, rl-curvature-obs{1,2,3}.onnx.
+    #[arg(long, default_value = "models")]
+    pub models: PathBuf,
+}
+
+impl ExperimentArgs {
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    pub fn seeds(&self) -> u64 {
+        self.seeds
+    }
+    pub fn first_seed(&self) -> u64 {
+        self.seed
+    }
+    pub fn out(&self) -> &PathBuf {
+        &self.out
+    }
 }
 
 /// A progress bar on stderr (hidden when stderr is not a terminal).
@@ -66,8 +90,7 @@ pub fn run_jobs(jobs: Vec<Job>) -> Result<Vec<Run>, Error> {
         .into_par_iter()
         .map(|j| {
             let s = &j.scenario;
-            let c = Controller::from_names(&s.controller.translation, &s.controller.reset, &s.controller.curvature)?;
-            let mut sim = Sim::new(s, crate::load::path_model(&s.path)?, c)?;
+            let mut sim = Sim::new(s, crate::load::path_model(&s.path)?, crate::load::controller(s)?)?;
             let mut left = s.steps;
             while left > 0 {
                 let n = left.min(50_000);
@@ -125,7 +148,7 @@ fn fallbacks(runs: &[Run], f: impl Fn(&Run) -> bool) -> f64 {
 }
 
 /// Mean and sample SD of the resets of the runs matching `f`, and mean |dg_C|, |dg_T|.
-fn cell(runs: &[Run], f: impl Fn(&Run) -> bool) -> (f64, f64, f64, f64) {
+pub fn cell(runs: &[Run], f: impl Fn(&Run) -> bool) -> (f64, f64, f64, f64) {
     let v: Vec<&Run> = runs.iter().filter(|r| f(r)).collect();
     let n = v.len().max(1) as f64;
     let mean = v.iter().map(|r| r.summary.resets as f64).sum::<f64>() / n;
@@ -142,6 +165,9 @@ pub fn run(a: &ExperimentArgs) -> Result<(), Error> {
     }
     match a.which {
         Which::Preliminary => preliminary(a),
+        Which::Sim1 => crate::sims::sim1(a),
+        Which::Sim2 => crate::sims::sim2(a),
+        Which::Sim3 => crate::sims::sim3(a),
     }
 }
 

@@ -62,7 +62,8 @@ pub fn path_model(name: &str) -> Result<PathModel, Error> {
     PathModel::replay(legs)
 }
 
-/// Builds the scenario's controller from its part names.
+/// Builds the scenario's controller from its part names; `rl:FILE` loads an ONNX policy.
 pub fn controller(s: &Scenario) -> Result<Controller, Error> {
-    Controller::from_names(&s.controller.translation, &s.controller.reset, &s.controller.curvature)
+    let c = &s.controller;
+    rdw_policy::controller_with_policies(&c.translation, &c.reset, &c.curvature, |f| rdw_policy::read_file(Path::new(f)))
 }

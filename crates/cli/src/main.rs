@@ -3,6 +3,7 @@
 mod experiment;
 mod load;
 mod plot;
+mod sims;
 
 use clap::{Args, Parser, Subcommand};
 use rdw_core::{Error, Scenario, Sim, Summary, TraceRow};
@@ -65,16 +66,16 @@ pub struct ScenarioArgs {
 struct EvalArgs {
     #[command(flatten)]
     scenario: ScenarioArgs,
-    /// Controller preset: heuristic = (ACTG, T2F, S2C); none = no gains with 2:1 resets.
+    /// Controller preset: heuristic = (ACTG, T2F, S2C); none = no gains with 2:1 resets; rl:FILE = a joint model setting all three parts.
     #[arg(long)]
     controller: Option<String>,
-    /// Translation gain: none, ctg, actg.
+    /// Translation gain: none, ctg, actg, or rl:FILE (an ONNX policy).
     #[arg(long)]
     translation: Option<String>,
-    /// Reset policy: 2to1, t2c, corner, t2f.
+    /// Reset policy: 2to1, t2c, corner, t2f, or rl:FILE.
     #[arg(long)]
     reset: Option<String>,
-    /// Curvature gain: none, s2c, s2o.
+    /// Curvature gain: none, s2c, s2o, or rl:FILE.
     #[arg(long)]
     curvature: Option<String>,
     /// Write a CSV trace (positions, gains, resets) to this file.
@@ -174,7 +175,12 @@ fn eval(a: &EvalArgs) -> Result<(), Error> {
             s.controller.reset = "2to1".into();
             s.controller.curvature = "none".into();
         }
-        Some(other) => return Err(Error::invalid("controller", format!("unknown controller '{other}' (allowed: heuristic, none)"))),
+        Some(joint) if joint.starts_with("rl:") => {
+            s.controller.translation = joint.into();
+            s.controller.reset = joint.into();
+            s.controller.curvature = joint.into();
+        }
+        Some(other) => return Err(Error::invalid("controller", format!("unknown controller '{other}' (allowed: heuristic, none, rl:FILE for a joint model)"))),
     }
     if let Some(v) = &a.translation {
         s.controller.translation = v.clone();

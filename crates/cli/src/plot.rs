@@ -29,6 +29,7 @@ pub fn grouped_bars(path: &Path, title: &str, categories: &[&str], x_label: &str
         })
         .x_desc(x_label)
         .y_desc("resets")
+        .y_label_formatter(&|y| format!("{y:.0}"))
         .draw()
         .map_err(|e| err(e.to_string()))?;
     let k = series.len().max(1) as f64;

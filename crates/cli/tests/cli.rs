@@ -64,6 +64,10 @@ fn bad_input_exits_2_with_one_line_naming_the_field() {
     let bow = dir.join("bow.toml");
     std::fs::write(&bow, "[room]\nshape = \"polygon\"\npolygon = [[0,0],[4,4],[4,0],[0,4]]\n").unwrap();
     let replay = format!("replay:{}", bad_csv.display());
+    let junk = dir.join("junk.onnx");
+    std::fs::write(&junk, b"this is not a model").unwrap();
+    let junk_rl = format!("rl:{}", junk.display());
+    let missing_rl = format!("rl:{}", dir.join("missing.onnx").display());
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["eval", "--translation", "fast"], "allowed: none, ctg, actg"),
         (vec!["eval", "--reset", "t2x"], "allowed: 2to1"),
@@ -78,6 +82,9 @@ fn bad_input_exits_2_with_one_line_naming_the_field() {
         (vec!["eval", "--start", "abc"], "X,Z,HEADING_DEG"),
         (vec!["eval", "--path", &replay], "line 3"),
         (vec!["eval", "--obstacles", "3", "--obstacle-size", "14.9"], "could not place"),
+        (vec!["eval", "--curvature", &junk_rl], "curvature: rl:"),
+        (vec!["eval", "--reset", &missing_rl], "reset: rl:"),
+        (vec!["experiment", "sim1", "--out", dir.to_str().unwrap(), "--models", dir.to_str().unwrap()], "is missing (train it"),
     ];
     for (args, needle) in cases {
         let (code, _, err) = rdw(&args);

@@ -1,0 +1,214 @@
+//! Writes a feed-forward Gaussian policy as an ONNX file with the names and constants of
+//! Unity ML-Agents 2.x (SPEC section 6), from plain weights, with tract-onnx's protobuf types.
+//!
+//! The graph, for an input `obs_0` of shape [batch, n]:
+//! `x = clip((obs_0 - mean) * inv_std, -clip_obs, clip_obs)` (clip_obs 5 as in ML-Agents), then per hidden layer
+//! `x = tanh(x W^T + b)`, then the head `mu = x W^T + b`, and
+//! `deterministic_continuous_actions = clip(mu, -1, 1)`. `continuous_actions` is the same
+//! tensor (a deterministic export: no noise is sampled inside the graph). Three constant
+//! outputs follow ML-Agents: `version_number` = 3, `memory_size` = 0 and
+//! `continuous_action_output_shape` = k, each a float32 tensor of shape [1].
+
+use prost::Message;
+use tract_onnx::pb;
+
+/// Input name.
+pub const INPUT: &str = "obs_0";
+/// The deterministic action output.
+pub const DETERMINISTIC: &str = "deterministic_continuous_actions";
+/// The (here also deterministic) action output.
+pub const STOCHASTIC: &str = "continuous_actions";
+/// ML-Agents' model export version written in `version_number`.
+pub const VERSION_NUMBER: f32 = 3.0;
+/// ML-Agents' clip of normalised observations.
+pub const CLIP_OBS: f32 = 5.0;
+
+/// One dense layer: `y = x W^T + b`, `w` row-major `[outputs][inputs]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dense {
+    pub inputs: usize,
+    pub outputs: usize,
+    pub w: Vec<f32>,
+    pub b: Vec<f32>,
+}
+
+/// The policy's mean network and its observation normalisation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MlpPolicy {
+    /// Observation length n.
+    pub obs_size: usize,
+    /// Running mean of the observations (n values).
+    pub obs_mean: Vec<f32>,
+    /// 1 / sqrt(var + eps) of the observations (n values).
+    pub obs_inv_std: Vec<f32>,
+    /// Normalised observations are clipped to +-this (ML-Agents: 5).
+    pub clip_obs: f32,
+    /// Hidden layers, each followed by tanh.
+    pub hidden: Vec<Dense>,
+    /// The action-mean head (k outputs), followed by clip(-1, 1).
+    pub head: Dense,
+}
+
+impl MlpPolicy {
+    /// The number of actions k.
+    pub fn actions(&self) -> usize {
+        self.head.outputs
+    }
+
+    /// Checks that the sizes fit together.
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.obs_size;
+        if self.obs_mean.len() != n || self.obs_inv_std.len() != n {
+            return Err(format!("normalisation has {} / {} values, {n} expected", self.obs_mean.len(), self.obs_inv_std.len()));
+        }
+        let mut prev = n;
+        for (i, l) in self.hidden.iter().chain(std::iter::once(&self.head)).enumerate() {
+            if l.inputs != prev || l.w.len() != l.inputs * l.outputs || l.b.len() != l.outputs {
+                return Err(format!("layer {i}: {} inputs ({} expected), {} weights, {} biases for {} outputs", l.inputs, prev, l.w.len(), l.b.len(), l.outputs));
+            }
+            prev = l.outputs;
+        }
+        Ok(())
+    }
+
+    /// The forward pass on one observation, in plain Rust (the graph's reference semantics).
+    pub fn forward(&self, obs: &[f32]) -> Vec<f32> {
+        let mut x: Vec<f32> = obs
+            .iter()
+            .zip(&self.obs_mean)
+            .zip(&self.obs_inv_std)
+            .map(|((o, m), s)| ((o - m) * s).clamp(-self.clip_obs, self.clip_obs))
+            .collect();
+        for l in &self.hidden {
+            x = dense(l, &x).into_iter().map(f32::tanh).collect();
+        }
+        dense(&self.head, &x).into_iter().map(|v| v.clamp(-1.0, 1.0)).collect()
+    }
+
+    /// The ONNX file.
+    pub fn to_onnx(&self) -> Result<Vec<u8>, String> {
+        self.check()?;
+        Ok(model_proto(self).encode_to_vec())
+    }
+}
+
+fn dense(l: &Dense, x: &[f32]) -> Vec<f32> {
+    (0..l.outputs).map(|o| l.b[o] + l.w[o * l.inputs..(o + 1) * l.inputs].iter().zip(x).map(|(w, v)| w * v).sum::<f32>()).collect()
+}
+
+const FLOAT: i32 = pb::tensor_proto::DataType::Float as i32;
+
+fn tensor(name: &str, dims: &[usize], data: &[f32]) -> pb::TensorProto {
+    pb::TensorProto {
+        name: name.into(),
+        dims: dims.iter().map(|&d| d as i64).collect(),
+        data_type: FLOAT,
+        raw_data: data.iter().flat_map(|v| v.to_le_bytes()).collect(),
+        ..Default::default()
+    }
+}
+
+fn node(op: &str, name: &str, inputs: &[&str], output: &str, attribute: Vec<pb::AttributeProto>) -> pb::NodeProto {
+    pb::NodeProto {
+        input: inputs.iter().map(|s| s.to_string()).collect(),
+        output: vec![output.into()],
+        name: name.into(),
+        op_type: op.into(),
+        attribute,
+        ..Default::default()
+    }
+}
+
+fn int_attr(name: &str, i: i64) -> pb::AttributeProto {
+    pb::AttributeProto { name: name.into(), r#type: pb::attribute_proto::AttributeType::Int as i32, i, ..Default::default() }
+}
+
+fn constant(output: &str, value: f32) -> pb::NodeProto {
+    let attr = pb::AttributeProto {
+        name: "value".into(),
+        r#type: pb::attribute_proto::AttributeType::Tensor as i32,
+        t: Some(tensor(output, &[1], &[value])),
+        ..Default::default()
+    };
+    node("Constant", output, &[], output, vec![attr])
+}
+
+fn value_info(name: &str, dims: &[Result<usize, &str>]) -> pb::ValueInfoProto {
+    use pb::tensor_shape_proto::{Dimension, dimension::Value};
+    let dim = dims
+        .iter()
+        .map(|d| Dimension {
+            value: Some(match d {
+                Ok(v) => Value::DimValue(*v as i64),
+                Err(p) => Value::DimParam(p.to_string()),
+            }),
+            ..Default::default()
+        })
+        .collect();
+    pb::ValueInfoProto {
+        name: name.into(),
+        r#type: Some(pb::TypeProto {
+            value: Some(pb::type_proto::Value::TensorType(pb::type_proto::Tensor { elem_type: FLOAT, shape: Some(pb::TensorShapeProto { dim }) })),
+            ..Default::default()
+        }),
+        ..Default::default()
+    }
+}
+
+fn model_proto(p: &MlpPolicy) -> pb::ModelProto {
+    let n = p.obs_size;
+    let k = p.actions();
+    let mut init = vec![
+        tensor("obs_mean", &[n], &p.obs_mean),
+        tensor("obs_inv_std", &[n], &p.obs_inv_std),
+        tensor("obs_clip_lo", &[], &[-p.clip_obs]),
+        tensor("obs_clip_hi", &[], &[p.clip_obs]),
+        tensor("action_lo", &[], &[-1.0]),
+        tensor("action_hi", &[], &[1.0]),
+    ];
+    let mut nodes = vec![
+        node("Sub", "normalise_sub", &[INPUT, "obs_mean"], "obs_centred", vec![]),
+        node("Mul", "normalise_mul", &["obs_centred", "obs_inv_std"], "obs_scaled", vec![]),
+        node("Clip", "normalise_clip", &["obs_scaled", "obs_clip_lo", "obs_clip_hi"], "x0", vec![]),
+    ];
+    let mut x = "x0".to_string();
+    for (i, l) in p.hidden.iter().enumerate() {
+        let (w, b, h, y) = (format!("hidden{i}.weight"), format!("hidden{i}.bias"), format!("h{i}"), format!("x{}", i + 1));
+        init.push(tensor(&w, &[l.outputs, l.inputs], &l.w));
+        init.push(tensor(&b, &[l.outputs], &l.b));
+        nodes.push(node("Gemm", &format!("hidden{i}"), &[&x, &w, &b], &h, vec![int_attr("transB", 1)]));
+        nodes.push(node("Tanh", &format!("hidden{i}_tanh"), &[&h], &y, vec![]));
+        x = y;
+    }
+    init.push(tensor("mu.weight", &[k, p.head.inputs], &p.head.w));
+    init.push(tensor("mu.bias", &[k], &p.head.b));
+    nodes.push(node("Gemm", "mu", &[&x, "mu.weight", "mu.bias"], "mu_out", vec![int_attr("transB", 1)]));
+    nodes.push(node("Clip", "action_clip", &["mu_out", "action_lo", "action_hi"], DETERMINISTIC, vec![]));
+    nodes.push(node("Identity", "continuous_actions_identity", &[DETERMINISTIC], STOCHASTIC, vec![]));
+    nodes.push(constant("version_number", VERSION_NUMBER));
+    nodes.push(constant("memory_size", 0.0));
+    nodes.push(constant("continuous_action_output_shape", k as f32));
+
+    let graph = pb::GraphProto {
+        node: nodes,
+        name: "rdw_policy".into(),
+        initializer: init,
+        input: vec![value_info(INPUT, &[Err("batch"), Ok(n)])],
+        output: vec![
+            value_info("version_number", &[Ok(1)]),
+            value_info("memory_size", &[Ok(1)]),
+            value_info(STOCHASTIC, &[Err("batch"), Ok(k)]),
+            value_info("continuous_action_output_shape", &[Ok(1)]),
+            value_info(DETERMINISTIC, &[Err("batch"), Ok(k)]),
+        ],
+        ..Default::default()
+    };
+    pb::ModelProto {
+        ir_version: 7,
+        opset_import: vec![pb::OperatorSetIdProto { domain: String::new(), version: 13 }],
+        producer_name: "rdw-playground".into(),
+        producer_version: env!("CARGO_PKG_VERSION").into(),
+        graph: Some(graph),
+        ..Default::default()
+    }
+}

@@ -1,0 +1,163 @@
+//! Loading, checking and running ONNX policies, alone and as controller parts in a `Sim`.
+
+use prost::Message;
+use rdw_core::{Controller, PathModel, Scenario, Sim};
+use rdw_policy::onnx::{DETERMINISTIC, Dense, MlpPolicy};
+use rdw_policy::{Error, Policy, RlCurvature, controller_with_policies};
+use std::sync::Arc;
+use tract_onnx::pb;
+
+/// Deterministic pseudo-random numbers in [-s, s] (xorshift), no dependency needed.
+fn values(seed: &mut u64, n: usize, s: f32) -> Vec<f32> {
+    (0..n)
+        .map(|_| {
+            *seed ^= *seed << 13;
+            *seed ^= *seed >> 7;
+            *seed ^= *seed << 17;
+            ((*seed >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0) * s
+        })
+        .collect()
+}
+
+fn dense(seed: &mut u64, inputs: usize, outputs: usize) -> Dense {
+    let s = 1.0 / (inputs as f32).sqrt();
+    Dense { inputs, outputs, w: values(seed, inputs * outputs, s), b: values(seed, outputs, 0.1) }
+}
+
+fn tiny(obs: usize, k: usize, seed: u64) -> MlpPolicy {
+    let mut s = seed | 1;
+    MlpPolicy {
+        obs_size: obs,
+        obs_mean: values(&mut s, obs, 0.2),
+        obs_inv_std: values(&mut s, obs, 0.5).into_iter().map(|v| 1.0 + v).collect(),
+        clip_obs: 5.0,
+        hidden: vec![dense(&mut s, obs, 16), dense(&mut s, 16, 16)],
+        head: dense(&mut s, 16, k),
+    }
+}
+
+/// A model whose action is NaN: NaN head weights and no clip after the head.
+fn nan_model() -> Vec<u8> {
+    let mut p = tiny(64, 1, 9);
+    p.head.w[0] = f32::NAN;
+    let mut proto = pb::ModelProto::decode(&*p.to_onnx().unwrap()).unwrap();
+    let g = proto.graph.as_mut().unwrap();
+    g.node.retain(|n| n.name != "action_clip" && n.name != "continuous_actions_identity");
+    for n in &mut g.node {
+        if n.name == "mu" {
+            n.output = vec![DETERMINISTIC.into()];
+        }
+    }
+    g.output.retain(|o| o.name != "continuous_actions");
+    proto.encode_to_vec()
+}
+
+fn err(r: Result<Controller, rdw_core::Error>) -> String {
+    match r {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn obs(seed: u64) -> [f32; 64] {
+    let mut s = seed | 1;
+    values(&mut s, 64, 1.0).try_into().unwrap()
+}
+
+#[test]
+fn tiny_model_loads_and_acts_like_the_reference() {
+    let p = tiny(64, 1, 1);
+    let policy = Policy::from_bytes(&p.to_onnx().unwrap(), 1).unwrap();
+    assert_eq!(policy.actions(), 1);
+    for i in 0..20 {
+        let o = obs(i + 5);
+        let a = policy.act(&o).unwrap();
+        let r = p.forward(&o);
+        assert_eq!(a.len(), 1);
+        assert!((a[0] - r[0]).abs() <= 1e-5, "tract {} vs reference {}", a[0], r[0]);
+        assert!((-1.0..=1.0).contains(&a[0]));
+    }
+}
+
+#[test]
+fn thirty_inputs_is_an_error_with_both_numbers() {
+    let bytes = tiny(30, 1, 2).to_onnx().unwrap();
+    let err = Policy::from_bytes(&bytes, 1).unwrap_err().to_string();
+    assert_eq!(err, "model input obs_0 has 30 values, 64 expected");
+}
+
+#[test]
+fn wrong_action_count_is_an_error_with_both_numbers() {
+    let bytes = tiny(64, 1, 3).to_onnx().unwrap();
+    let err = Policy::from_bytes(&bytes, 3).unwrap_err().to_string();
+    assert_eq!(err, "model output deterministic_continuous_actions has 1 columns, 3 expected");
+}
+
+#[test]
+fn garbage_and_truncated_bytes_are_errors_not_panics() {
+    for bad in [&b""[..], b"not an onnx model at all \xff\xfe\x00\x01", &[0x0a, 0xff, 0xff, 0xff, 0x0f]] {
+        let e = Policy::from_bytes(bad, 1).unwrap_err();
+        assert!(matches!(e, Error::Corrupt(_)), "{e}");
+    }
+    let good = tiny(64, 1, 4).to_onnx().unwrap();
+    for cut in [good.len() / 3, good.len() / 2, good.len() - 7] {
+        assert!(Policy::from_bytes(&good[..cut], 1).is_err());
+    }
+    // A graph output produced by no node (tract would index a missing name).
+    let mut proto = pb::ModelProto::decode(&*good).unwrap();
+    proto.graph.as_mut().unwrap().node.retain(|n| n.name != "action_clip");
+    let e = Policy::from_bytes(&proto.encode_to_vec(), 1).unwrap_err().to_string();
+    assert!(e.contains("produced by no node"), "{e}");
+}
+
+#[test]
+fn nan_action_stops_the_sim_with_the_step() {
+    let policy = Arc::new(Policy::from_bytes(&nan_model(), 1).unwrap().with_label("nan.onnx"));
+    assert!(matches!(policy.act(&obs(1)), Err(Error::NonFinite { index: 0, .. })));
+    let mut c = Controller::heuristic();
+    c.curvature = Box::new(RlCurvature::new(policy));
+    let mut sim = Sim::new(&Scenario::default(), PathModel::Random, c).unwrap();
+    let err = sim.run(10).unwrap_err();
+    match &err {
+        rdw_core::Error::Part { part, step, message } => {
+            assert_eq!((part.as_str(), *step), ("curvature", 0));
+            assert!(message.contains("nan.onnx") && message.contains("NaN"), "{message}");
+        }
+        e => panic!("unexpected {e}"),
+    }
+    assert!(err.to_string().starts_with("curvature at step 0:"), "{err}");
+}
+
+#[test]
+fn controller_with_policies_loads_rl_parts_and_heuristics() {
+    let single = tiny(64, 1, 5).to_onnx().unwrap();
+    let joint = tiny(64, 3, 6).to_onnx().unwrap();
+    let load = |name: &str| match name {
+        "single.onnx" => Ok(single.clone()),
+        "joint.onnx" => Ok(joint.clone()),
+        _ => Err(Error::Io { path: name.into(), message: "No such file".into() }),
+    };
+    let scenario = Scenario { steps: 2000, ..Scenario::default() };
+    let run = |c: Controller| {
+        let mut sim = Sim::new(&scenario, PathModel::Random, c).unwrap();
+        sim.run(scenario.steps).unwrap();
+        sim.summary()
+    };
+    for (t, r, c) in [
+        ("actg", "t2f", "rl:single.onnx"),
+        ("rl:single.onnx", "t2f", "s2c"),
+        ("actg", "rl:single.onnx", "s2c"),
+        ("rl:joint.onnx", "rl:joint.onnx", "rl:joint.onnx"),
+    ] {
+        let a = run(controller_with_policies(t, r, c, load).unwrap());
+        let b = run(controller_with_policies(t, r, c, load).unwrap());
+        assert_eq!(a, b, "deterministic for ({t}, {r}, {c})");
+        assert_eq!(a.steps, 2000);
+    }
+    let e = err(controller_with_policies("actg", "t2f", "rl:missing.onnx", load));
+    assert!(e.starts_with("curvature: rl:missing.onnx: missing.onnx: No such file"), "{e}");
+    let e = err(controller_with_policies("actg", "t2f", "rl:joint.onnx", load));
+    assert!(e.contains("3 columns, 1 expected") && e.contains("joint model"), "{e}");
+    let e = err(controller_with_policies("actg", "t2f", "s2x", load));
+    assert!(e.contains("unknown curvature 's2x'"), "{e}");
+}

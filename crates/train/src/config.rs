@@ -1,0 +1,180 @@
+//! The training configuration: every key of `--config FILE.toml`, with the paper's PPO
+//! settings (SPEC section 6, ML-Agents meanings) as defaults, and the RL Zoo's Pendulum-v1
+//! settings for `--pendulum`. Unknown keys are errors.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    /// curvature, translation, reset, or pendulum (the PPO validation task).
+    pub component: String,
+    /// Random 2.5 m square obstacles in the 15 x 15 m room, placed anew every episode and
+    /// every 1000 steps (the scenario default).
+    pub obstacles: usize,
+    pub path: String,
+    /// Simulation steps in all (for the reset part: steps walked, not decisions).
+    pub steps: u64,
+    pub seed: u64,
+    /// Environments stepped in parallel.
+    pub envs: usize,
+    /// Simulation steps per episode.
+    pub episode_steps: u64,
+    /// Experiences per update.
+    pub buffer_size: usize,
+    /// Minibatch size.
+    pub batch_size: usize,
+    pub epochs: usize,
+    /// PPO clip epsilon.
+    pub clip: f64,
+    pub gamma: f64,
+    /// GAE lambda.
+    pub lambda: f64,
+    pub learning_rate: f64,
+    /// linear (ML-Agents: learning rate to 1e-10, entropy to 1e-5, clip to 0.1 at the end)
+    /// or constant.
+    pub schedule: String,
+    /// Entropy coefficient (ML-Agents' beta).
+    pub entropy: f64,
+    pub value_coef: f64,
+    /// Clip the value update like the policy's (ML-Agents does).
+    pub value_clip: bool,
+    /// Global gradient-norm clip; 0 is off (ML-Agents has none).
+    pub max_grad_norm: f64,
+    /// Experiences per trajectory chunk before bootstrapping with the value.
+    pub time_horizon: usize,
+    pub hidden: usize,
+    pub layers: usize,
+    /// Running mean / variance normalisation of observations (exported inside the ONNX graph).
+    pub normalize: bool,
+    pub init_log_std: f64,
+    /// Updates between checkpoints.
+    pub checkpoint_every: u64,
+    /// Length of the evaluation written to the card, in simulation steps (1e6 = 100 km).
+    pub eval_steps: u64,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            component: "curvature".into(),
+            obstacles: 0,
+            path: "random".into(),
+            steps: 16_000_000,
+            seed: 1,
+            envs: 16,
+            episode_steps: 10_000,
+            buffer_size: 20_480,
+            batch_size: 2_048,
+            epochs: 3,
+            clip: 0.2,
+            gamma: 0.995,
+            lambda: 0.995,
+            learning_rate: 3e-4,
+            schedule: "linear".into(),
+            entropy: 5e-3,
+            value_coef: 0.5,
+            value_clip: true,
+            max_grad_norm: 0.0,
+            time_horizon: 256,
+            hidden: 128,
+            layers: 2,
+            normalize: true,
+            init_log_std: 0.0,
+            checkpoint_every: 5,
+            eval_steps: 1_000_000,
+        }
+    }
+}
+
+impl Config {
+    /// RL Baselines3 Zoo's tuned PPO for Pendulum-v1 (hyperparams/ppo.yml): 4 envs, 1e5 steps,
+    /// n_steps 1024, gae_lambda 0.95, gamma 0.9, 10 epochs, ent_coef 0, lr 1e-3, clip 0.2,
+    /// with SB3's defaults for the rest (batch 64, 2 x 64 tanh, vf_coef 0.5, grad clip 0.5).
+    /// The Zoo also uses gSDE, which this trainer does not have.
+    pub fn pendulum() -> Self {
+        Config {
+            component: "pendulum".into(),
+            steps: 100_000,
+            envs: 4,
+            episode_steps: 200,
+            buffer_size: 4_096,
+            batch_size: 64,
+            epochs: 10,
+            gamma: 0.9,
+            lambda: 0.95,
+            learning_rate: 1e-3,
+            schedule: "constant".into(),
+            entropy: 0.0,
+            value_clip: false,
+            max_grad_norm: 0.5,
+            time_horizon: 1_024,
+            hidden: 64,
+            normalize: false,
+            checkpoint_every: 1_000,
+            eval_steps: 10 * 200,
+            ..Config::default()
+        }
+    }
+
+    pub fn from_toml(text: &str) -> Result<Self, String> {
+        toml::from_str(text).map_err(|e| e.to_string().replace('\n', " ").trim().to_string())
+    }
+
+    /// Checks ranges and relations; the message names the key.
+    pub fn check(&self) -> Result<(), String> {
+        let pos = |k: &str, v: f64| if v > 0.0 && v.is_finite() { Ok(()) } else { Err(format!("{k} must be positive, got {v}")) };
+        match self.component.as_str() {
+            "curvature" | "translation" | "reset" | "pendulum" => {}
+            c => return Err(format!("component: unknown '{c}' (allowed: curvature, translation, reset)")),
+        }
+        pos("steps", self.steps as f64)?;
+        pos("envs", self.envs as f64)?;
+        pos("episode_steps", self.episode_steps as f64)?;
+        pos("batch_size", self.batch_size as f64)?;
+        pos("epochs", self.epochs as f64)?;
+        pos("time_horizon", self.time_horizon as f64)?;
+        pos("hidden", self.hidden as f64)?;
+        pos("layers", self.layers as f64)?;
+        pos("learning_rate", self.learning_rate)?;
+        pos("checkpoint_every", self.checkpoint_every as f64)?;
+        if self.buffer_size < self.batch_size || self.buffer_size % self.envs != 0 {
+            return Err(format!("buffer_size ({}) must be a multiple of envs ({}) and at least batch_size ({})", self.buffer_size, self.envs, self.batch_size));
+        }
+        for (k, v) in [("gamma", self.gamma), ("lambda", self.lambda)] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(format!("{k} must be in [0, 1], got {v}"));
+            }
+        }
+        if !(self.clip > 0.0 && self.clip < 1.0) {
+            return Err(format!("clip must be in (0, 1), got {}", self.clip));
+        }
+        if !matches!(self.schedule.as_str(), "linear" | "constant") {
+            return Err(format!("schedule: unknown '{}' (allowed: linear, constant)", self.schedule));
+        }
+        if !(self.entropy >= 0.0 && self.value_coef >= 0.0 && self.max_grad_norm >= 0.0) {
+            return Err("entropy, value_coef and max_grad_norm must be 0 or more".into());
+        }
+        Ok(())
+    }
+
+    /// The keys whose values differ from `other`'s, for the resume check (the checkpoint
+    /// interval and the evaluation length do not change training and may differ).
+    pub fn differences(&self, other: &Config) -> Vec<String> {
+        let a = toml::Value::try_from(self).expect("config serialises");
+        let b = toml::Value::try_from(other).expect("config serialises");
+        let (Some(a), Some(b)) = (a.as_table(), b.as_table()) else { return vec![] };
+        a.iter().filter(|(k, v)| !matches!(k.as_str(), "checkpoint_every" | "eval_steps") && b.get(*k) != Some(v)).map(|(k, v)| format!("{k} = {v} (checkpoint: {})", b.get(k).map(|x| x.to_string()).unwrap_or_default())).collect()
+    }
+
+    /// Learning rate, entropy coefficient and clip at `progress` in [0, 1].
+    pub fn scheduled(&self, progress: f64) -> (f64, f32, f32) {
+        let (e0, c0) = (self.entropy as f32, self.clip as f32);
+        if self.schedule == "constant" {
+            return (self.learning_rate, e0, c0);
+        }
+        let p = progress.clamp(0.0, 1.0);
+        let lin = |from: f64, to: f64| (from - to) * (1.0 - p) + to;
+        (lin(self.learning_rate, 1e-10), lin(self.entropy, 1e-5_f64.min(self.entropy)) as f32, lin(self.clip, 0.1f64.min(self.clip)) as f32)
+    }
+}

@@ -1,0 +1,151 @@
+//! Training environments: the redirected-walking `rdw_core::Env` and gymnasium's
+//! Pendulum-v1 (the PPO validation task).
+
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use rdw_core::{Component, Env, PathModel, Scenario};
+
+/// One step's outcome.
+#[derive(Clone, Debug)]
+pub struct StepOut {
+    pub obs: Vec<f32>,
+    pub reward: f32,
+    /// The episode reached its length (a time limit: the trainer bootstraps with the value).
+    pub done: bool,
+    pub sim_steps: u64,
+    pub resets: u64,
+    /// Physical metres walked in this step.
+    pub metres: f64,
+}
+
+pub trait TrainEnv: Send {
+    fn obs_size(&self) -> usize;
+    fn actions(&self) -> usize;
+    fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String>;
+    /// `action` is the raw Gaussian sample; the environment clips it.
+    fn step(&mut self, action: &[f32]) -> Result<StepOut, String>;
+}
+
+/// The paper's room (15 x 15 m) with `obstacles` random obstacles, one RL-controlled part.
+pub fn scenario(obstacles: usize, path: &str) -> Scenario {
+    let mut s = Scenario { path: path.into(), ..Scenario::default() };
+    s.obstacles.random = obstacles;
+    s
+}
+
+pub struct RdwEnv {
+    env: Env,
+}
+
+impl RdwEnv {
+    pub fn new(component: Component, obstacles: usize, path: &str, episode_steps: u64) -> Result<Self, String> {
+        let sc = scenario(obstacles, path);
+        let pm = PathModel::from_name(path).map_err(|e| e.to_string())?;
+        Ok(RdwEnv { env: Env::new(sc, pm, component, episode_steps).map_err(|e| e.to_string())? })
+    }
+}
+
+impl TrainEnv for RdwEnv {
+    fn obs_size(&self) -> usize {
+        rdw_core::OBS_SIZE
+    }
+    fn actions(&self) -> usize {
+        1
+    }
+    fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String> {
+        self.env.reset(seed).map(|o| o.to_vec()).map_err(|e| e.to_string())
+    }
+    fn step(&mut self, action: &[f32]) -> Result<StepOut, String> {
+        let before = self.env.sim().metrics().physical_m;
+        let t = self.env.step(action[0]).map_err(|e| e.to_string())?;
+        let metres = self.env.sim().metrics().physical_m - before;
+        Ok(StepOut { obs: t.obs.to_vec(), reward: t.reward, done: t.done, sim_steps: t.sim_steps, resets: t.resets, metres })
+    }
+}
+
+/// gymnasium's Pendulum-v1: max_speed 8, max_torque 2, dt 0.05, g 10, m 1, l 1, 200-step
+/// episodes, reward -(th^2 + 0.1 thdot^2 + 0.001 u^2), observation [cos th, sin th, thdot].
+/// The action in [-1, 1] is scaled to the torque range.
+pub struct Pendulum {
+    th: f32,
+    thdot: f32,
+    t: u64,
+    episode_steps: u64,
+}
+
+impl Pendulum {
+    pub const MAX_SPEED: f32 = 8.0;
+    pub const MAX_TORQUE: f32 = 2.0;
+    pub const DT: f32 = 0.05;
+    pub const G: f32 = 10.0;
+    pub const M: f32 = 1.0;
+    pub const L: f32 = 1.0;
+
+    pub fn new(episode_steps: u64) -> Self {
+        Pendulum { th: 0.0, thdot: 0.0, t: 0, episode_steps }
+    }
+    fn obs(&self) -> Vec<f32> {
+        vec![self.th.cos(), self.th.sin(), self.thdot]
+    }
+    /// Sets the state (for tests).
+    pub fn set_state(&mut self, th: f32, thdot: f32) {
+        self.th = th;
+        self.thdot = thdot;
+    }
+}
+
+fn angle_normalize(x: f32) -> f32 {
+    let two_pi = 2.0 * std::f32::consts::PI;
+    (x + std::f32::consts::PI).rem_euclid(two_pi) - std::f32::consts::PI
+}
+
+impl TrainEnv for Pendulum {
+    fn obs_size(&self) -> usize {
+        3
+    }
+    fn actions(&self) -> usize {
+        1
+    }
+    fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String> {
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
+        self.th = (rng.random::<f32>() * 2.0 - 1.0) * std::f32::consts::PI;
+        self.thdot = rng.random::<f32>() * 2.0 - 1.0;
+        self.t = 0;
+        Ok(self.obs())
+    }
+    fn step(&mut self, action: &[f32]) -> Result<StepOut, String> {
+        let u = Self::MAX_TORQUE * action[0].clamp(-1.0, 1.0);
+        let (th, thdot) = (self.th, self.thdot);
+        let cost = angle_normalize(th).powi(2) + 0.1 * thdot * thdot + 0.001 * u * u;
+        let new_thdot = (thdot + (3.0 * Self::G / (2.0 * Self::L) * th.sin() + 3.0 / (Self::M * Self::L * Self::L) * u) * Self::DT)
+            .clamp(-Self::MAX_SPEED, Self::MAX_SPEED);
+        self.th = th + new_thdot * Self::DT;
+        self.thdot = new_thdot;
+        self.t += 1;
+        Ok(StepOut { obs: self.obs(), reward: -cost, done: self.t >= self.episode_steps, sim_steps: 1, resets: 0, metres: 0.0 })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pendulum_matches_gymnasium_equations() {
+        let mut p = Pendulum::new(200);
+        p.set_state(1.0, 0.5);
+        let s = p.step(&[0.25]).unwrap(); // u = 0.5
+        let thdot = 0.5 + (15.0 * 1.0f32.sin() + 3.0 * 0.5) * 0.05;
+        assert!((s.obs[2] - thdot).abs() < 1e-6);
+        assert!((s.obs[0] - (1.0 + thdot * 0.05).cos()).abs() < 1e-6);
+        assert!((s.reward + (1.0 + 0.1 * 0.25 + 0.001 * 0.25)).abs() < 1e-6);
+        // Speed is clipped at 8, and the angle is normalised in the cost.
+        p.set_state(7.0, 7.9);
+        let s = p.step(&[1.0]).unwrap();
+        assert_eq!(s.obs[2], 8.0);
+        assert!((s.reward + (angle_normalize(7.0).powi(2) + 0.1 * 7.9 * 7.9 + 0.004)).abs() < 1e-4);
+        let mut p = Pendulum::new(3);
+        p.reset(1).unwrap();
+        assert!(!p.step(&[0.0]).unwrap().done && !p.step(&[0.0]).unwrap().done && p.step(&[0.0]).unwrap().done);
+    }
+}

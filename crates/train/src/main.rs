@@ -1,0 +1,126 @@
+//! `train`: PPO for one RL part of the redirection controller (or Pendulum-v1), exported as
+//! an ML-Agents-style ONNX policy with a JSON card, a CSV learning curve and its SVG plot.
+
+use clap::Parser;
+use std::path::PathBuf;
+use train::config::Config;
+use train::{Fail, Job};
+
+#[derive(Parser, Debug)]
+#[command(name = "train", about = "Train an RL redirection controller part with PPO (SPEC section 6)")]
+struct Cli {
+    /// curvature, translation or reset.
+    #[arg(long)]
+    component: Option<String>,
+    /// Random obstacles in the 15 x 15 m room.
+    #[arg(long)]
+    obstacles: Option<usize>,
+    #[arg(long)]
+    path: Option<String>,
+    /// Simulation steps in all.
+    #[arg(long)]
+    steps: Option<u64>,
+    #[arg(long)]
+    seed: Option<u64>,
+    /// GAE lambda (the paper prints 0.995; ML-Agents' default is 0.95).
+    #[arg(long)]
+    lambda: Option<f64>,
+    /// Parallel environments.
+    #[arg(long)]
+    envs: Option<usize>,
+    /// Simulation steps per episode.
+    #[arg(long)]
+    episode_steps: Option<u64>,
+    /// Steps of the evaluation on the card (1000000 = 100 km).
+    #[arg(long)]
+    eval_steps: Option<u64>,
+    /// The model file to write (NAME.onnx; NAME.json, NAME.csv and NAME.svg go beside it).
+    #[arg(long)]
+    out: PathBuf,
+    /// A TOML file with any of the configuration keys (flags given win over it).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Checkpoint file (default: NAME.ckpt.json beside the model).
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// Continue from the checkpoint (it must have the same configuration).
+    #[arg(long)]
+    resume: bool,
+    /// Start afresh even though a checkpoint exists.
+    #[arg(long)]
+    overwrite: bool,
+    /// Validate PPO on Pendulum-v1 with the RL Zoo's settings instead.
+    #[arg(long)]
+    pendulum: bool,
+    /// No progress output.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn job(cli: Cli) -> Result<Job, Fail> {
+    let base = if cli.pendulum { Config::pendulum() } else { Config::default() };
+    let mut cfg = match &cli.config {
+        None => base,
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| Fail::Input(format!("--config {}: {e}", p.display())))?;
+            // Keys and types are checked on the file itself, so errors give its own lines.
+            Config::from_toml(&text).map_err(|e| Fail::Input(format!("--config {}: {e}", p.display())))?;
+            let file: toml::Table = text.parse().map_err(|e: toml::de::Error| Fail::Input(format!("--config {}: {}", p.display(), e.to_string().replace('\n', " "))))?;
+            let mut merged = toml::Table::try_from(&base).expect("config serialises");
+            merged.extend(file);
+            Config::from_toml(&toml::to_string(&merged).expect("table serialises")).map_err(|e| Fail::Input(format!("--config {}: {e}", p.display())))?
+        }
+    };
+    if let Some(v) = cli.component {
+        cfg.component = v;
+    }
+    if let Some(v) = cli.obstacles {
+        cfg.obstacles = v;
+    }
+    if let Some(v) = cli.path {
+        cfg.path = v;
+    }
+    if let Some(v) = cli.steps {
+        cfg.steps = v;
+    }
+    if let Some(v) = cli.seed {
+        cfg.seed = v;
+    }
+    if let Some(v) = cli.lambda {
+        cfg.lambda = v;
+    }
+    if let Some(v) = cli.envs {
+        cfg.envs = v;
+    }
+    if let Some(v) = cli.episode_steps {
+        cfg.episode_steps = v;
+    }
+    if let Some(v) = cli.eval_steps {
+        cfg.eval_steps = v;
+    }
+    if cli.pendulum && cfg.component != "pendulum" {
+        return Err(Fail::Input("--pendulum trains Pendulum-v1; leave --component out".into()));
+    }
+    if !cli.pendulum && cfg.component == "pendulum" {
+        return Err(Fail::Input("component: use --pendulum for the Pendulum-v1 validation".into()));
+    }
+    let checkpoint = cli.checkpoint.unwrap_or_else(|| cli.out.with_extension("ckpt.json"));
+    Ok(Job { config: cfg, out: cli.out, checkpoint, resume: cli.resume, overwrite: cli.overwrite, quiet: cli.quiet })
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = job(cli).and_then(|j| train::run(&j).map(|card| (j, card)));
+    match result {
+        Ok((j, card)) => {
+            println!("wrote {} and its card, curve and plot", j.out.display());
+            if let Some(e) = card.get("evaluation") {
+                println!("evaluation: {}", serde_json::to_string(e).unwrap_or_default());
+            }
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(e.exit_code());
+        }
+    }
+}

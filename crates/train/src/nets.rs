@@ -1,0 +1,228 @@
+//! The actor-critic: a Gaussian policy (tanh MLP for the mean, a state-independent log-std)
+//! and a separate tanh MLP critic, as plain parameter vectors with Adam state. The trainer
+//! runs them in candle (autodiff) for updates and in plain Rust for rollouts; both are the
+//! same function, and `to_policy` exports the mean network with its normalisation.
+
+use candle_core::{Device, Tensor, Var};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use rdw_policy::onnx::{CLIP_OBS, Dense, MlpPolicy};
+use serde::{Deserialize, Serialize};
+
+/// One parameter tensor with its Adam moments. Dense weights are stored [inputs][outputs].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Param {
+    pub name: String,
+    pub shape: Vec<usize>,
+    pub data: Vec<f32>,
+    pub m: Vec<f32>,
+    pub v: Vec<f32>,
+}
+
+impl Param {
+    fn new(name: String, shape: Vec<usize>, data: Vec<f32>) -> Self {
+        let n = data.len();
+        Param { name, shape, data, m: vec![0.0; n], v: vec![0.0; n] }
+    }
+}
+
+/// Running mean and variance of observations (Welford/Chan, batched), ML-Agents style.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Normalizer {
+    pub enabled: bool,
+    pub count: f64,
+    pub mean: Vec<f64>,
+    pub m2: Vec<f64>,
+}
+
+impl Normalizer {
+    pub fn new(n: usize, enabled: bool) -> Self {
+        Normalizer { enabled, count: 0.0, mean: vec![0.0; n], m2: vec![0.0; n] }
+    }
+    /// Folds a batch of observations (rows of `n`) into the statistics.
+    pub fn update(&mut self, rows: &[f32]) {
+        if !self.enabled {
+            return;
+        }
+        let n = self.mean.len();
+        let b = (rows.len() / n) as f64;
+        if b == 0.0 {
+            return;
+        }
+        for j in 0..n {
+            let col = rows.iter().skip(j).step_by(n).map(|&x| x as f64);
+            let bm = col.clone().sum::<f64>() / b;
+            let bm2 = col.map(|x| (x - bm) * (x - bm)).sum::<f64>();
+            let total = self.count + b;
+            let d = bm - self.mean[j];
+            self.mean[j] += d * b / total;
+            self.m2[j] += bm2 + d * d * self.count * b / total;
+        }
+        self.count += b;
+    }
+    pub fn mean_f32(&self) -> Vec<f32> {
+        if !self.enabled {
+            return vec![0.0; self.mean.len()];
+        }
+        self.mean.iter().map(|&m| m as f32).collect()
+    }
+    pub fn inv_std(&self) -> Vec<f32> {
+        if !self.enabled || self.count < 2.0 {
+            return vec![1.0; self.mean.len()];
+        }
+        self.m2.iter().map(|&m2| (1.0 / (m2 / self.count + 1e-5).sqrt()) as f32).collect()
+    }
+    pub fn clip(&self) -> f32 {
+        if self.enabled { CLIP_OBS } else { f32::MAX }
+    }
+}
+
+/// Parameters of the actor (first) and the critic.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Nets {
+    pub obs: usize,
+    pub actions: usize,
+    pub hidden: usize,
+    pub layers: usize,
+    pub params: Vec<Param>,
+    /// Adam steps taken.
+    pub t: u64,
+}
+
+fn normal(rng: &mut Pcg64Mcg) -> f32 {
+    let u1 = rng.random::<f32>().max(1e-12);
+    let u2 = rng.random::<f32>();
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f32::consts::PI * u2).cos()
+}
+
+impl Nets {
+    /// LeCun-normal hidden layers; the policy head scaled by 0.01 (near-zero initial mean),
+    /// the value head by 1; zero biases; log-std `init_log_std`.
+    pub fn new(obs: usize, actions: usize, hidden: usize, layers: usize, init_log_std: f32, seed: u64) -> Self {
+        let mut rng = Pcg64Mcg::seed_from_u64(seed ^ 0x6e65_7473);
+        let mut params = Vec::new();
+        for (net, out, head_gain) in [("actor", actions, 0.01f32), ("critic", 1, 1.0)] {
+            let mut inp = obs;
+            for l in 0..=layers {
+                let o = if l == layers { out } else { hidden };
+                let gain = if l == layers { head_gain } else { 1.0 };
+                let s = gain / (inp as f32).sqrt();
+                let w = (0..inp * o).map(|_| s * normal(&mut rng)).collect();
+                params.push(Param::new(format!("{net}.{l}.weight"), vec![inp, o], w));
+                params.push(Param::new(format!("{net}.{l}.bias"), vec![o], vec![0.0; o]));
+                inp = o;
+            }
+            if net == "actor" {
+                params.push(Param::new("actor.log_std".into(), vec![actions], vec![init_log_std; actions]));
+            }
+        }
+        Nets { obs, actions, hidden, layers, params, t: 0 }
+    }
+
+    /// Number of dense layers per network.
+    fn depth(&self) -> usize {
+        self.layers + 1
+    }
+    fn actor_layers(&self) -> &[Param] {
+        &self.params[..2 * self.depth()]
+    }
+    pub fn log_std(&self) -> &[f32] {
+        &self.params[2 * self.depth()].data
+    }
+    fn critic_layers(&self) -> &[Param] {
+        &self.params[2 * self.depth() + 1..]
+    }
+
+    /// Plain forward of one normalised observation: (action mean, value).
+    pub fn forward(&self, x: &[f32]) -> (Vec<f32>, f32) {
+        (mlp(self.actor_layers(), x), mlp(self.critic_layers(), x)[0])
+    }
+    pub fn value(&self, x: &[f32]) -> f32 {
+        mlp(self.critic_layers(), x)[0]
+    }
+
+    /// The candle variables, in `params` order.
+    pub fn vars(&self) -> candle_core::Result<Vec<Var>> {
+        self.params.iter().map(|p| Var::from_vec(p.data.clone(), p.shape.clone(), &Device::Cpu)).collect()
+    }
+
+    /// The exported policy: normalisation, the mean network, clip(-1, 1).
+    pub fn to_policy(&self, norm: &Normalizer) -> MlpPolicy {
+        let dense = |w: &Param, b: &Param| {
+            let (i, o) = (w.shape[0], w.shape[1]);
+            let mut t = vec![0.0; i * o];
+            for r in 0..i {
+                for c in 0..o {
+                    t[c * i + r] = w.data[r * o + c];
+                }
+            }
+            Dense { inputs: i, outputs: o, w: t, b: b.data.clone() }
+        };
+        let a = self.actor_layers();
+        let mut layers: Vec<Dense> = a.chunks(2).map(|p| dense(&p[0], &p[1])).collect();
+        let head = layers.pop().expect("a head layer");
+        MlpPolicy { obs_size: self.obs, obs_mean: norm.mean_f32(), obs_inv_std: norm.inv_std(), clip_obs: norm.clip(), hidden: layers, head }
+    }
+}
+
+/// A tanh MLP over [w, b] pairs, linear last layer; w is [inputs][outputs].
+fn mlp(layers: &[Param], x: &[f32]) -> Vec<f32> {
+    let mut x = x.to_vec();
+    let n = layers.len() / 2;
+    for (l, p) in layers.chunks(2).enumerate() {
+        let (w, b) = (&p[0], &p[1]);
+        let o = w.shape[1];
+        let mut y = b.data.clone();
+        for (i, &xi) in x.iter().enumerate() {
+            let row = &w.data[i * o..(i + 1) * o];
+            for (yj, wj) in y.iter_mut().zip(row) {
+                *yj += xi * wj;
+            }
+        }
+        if l + 1 < n {
+            y.iter_mut().for_each(|v| *v = v.tanh());
+        }
+        x = y;
+    }
+    x
+}
+
+/// Normalises raw observations (rows) in plain Rust, as the graph does.
+pub fn normalize_rows(norm: &Normalizer, rows: &[f32]) -> Vec<f32> {
+    let (m, s, c) = (norm.mean_f32(), norm.inv_std(), norm.clip());
+    let n = m.len();
+    rows.iter().enumerate().map(|(i, &x)| ((x - m[i % n]) * s[i % n]).clamp(-c, c)).collect()
+}
+
+/// The candle forward of a tanh MLP over variables `[w, b, w, b, ...]`.
+pub fn mlp_tensor(vars: &[Var], x: &Tensor) -> candle_core::Result<Tensor> {
+    let n = vars.len() / 2;
+    let mut h = x.clone();
+    for l in 0..n {
+        h = h.matmul(vars[2 * l].as_tensor())?.broadcast_add(vars[2 * l + 1].as_tensor())?;
+        if l + 1 < n {
+            h = h.tanh()?;
+        }
+    }
+    Ok(h)
+}
+
+/// The trainer's deterministic action in candle, from raw observations [batch, n]:
+/// normalisation, the mean network, clip(-1, 1). This is what the ONNX export must equal.
+pub fn deterministic_tensor(nets: &Nets, vars: &[Var], norm: &Normalizer, raw: &Tensor) -> candle_core::Result<Tensor> {
+    let dev = Device::Cpu;
+    let n = nets.obs;
+    let mean = Tensor::from_vec(norm.mean_f32(), (1, n), &dev)?;
+    let inv = Tensor::from_vec(norm.inv_std(), (1, n), &dev)?;
+    let c = norm.clip() as f64;
+    let x = raw.broadcast_sub(&mean)?.broadcast_mul(&inv)?.clamp(-c, c)?;
+    mlp_tensor(&vars[..2 * nets.depth()], &x)?.clamp(-1.0, 1.0)
+}
+
+/// Actor mean, log-std and critic value in candle for normalised observations.
+pub fn actor_critic_tensor(nets: &Nets, vars: &[Var], x: &Tensor) -> candle_core::Result<(Tensor, Tensor, Tensor)> {
+    let d = 2 * nets.depth();
+    let mu = mlp_tensor(&vars[..d], x)?;
+    let v = mlp_tensor(&vars[d + 1..], x)?.squeeze(1)?;
+    Ok((mu, vars[d].as_tensor().clone(), v))
+}

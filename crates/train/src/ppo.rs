@@ -1,0 +1,383 @@
+//! PPO (clipped surrogate, GAE, ML-Agents meanings of the settings): rollouts from parallel
+//! environments in plain Rust (rayon), updates in candle with Adam.
+
+use crate::config::Config;
+use crate::envs::TrainEnv;
+use crate::nets::{Nets, Normalizer, actor_critic_tensor, normalize_rows};
+use candle_core::{Device, Tensor};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+const LN_2PI: f64 = 1.837_877_066_409_345_3;
+
+/// One row of the learning curve.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    pub update: u64,
+    /// Simulation steps so far.
+    pub steps: u64,
+    /// Decisions (experiences) so far.
+    pub experiences: u64,
+    pub wall_s: f64,
+    pub steps_per_s: f64,
+    /// Reward per simulation step in this update times the episode length.
+    pub episode_reward: f64,
+    /// Mean return of the episodes finished lately (up to 32); none before the first.
+    pub finished_episode_reward: Option<f64>,
+    pub resets_per_100m: f64,
+    pub policy_loss: f64,
+    pub value_loss: f64,
+    pub entropy: f64,
+    pub approx_kl: f64,
+    pub clip_fraction: f64,
+    pub learning_rate: f64,
+    pub std: f64,
+    /// Seconds of this update: wall time of the rollout, CPU time in environments and in the
+    /// rollout's forward passes (summed over threads), and the update's forward, backward and
+    /// optimiser parts.
+    pub t_rollout: f64,
+    pub t_env: f64,
+    pub t_act: f64,
+    pub t_forward: f64,
+    pub t_backward: f64,
+    pub t_optimizer: f64,
+}
+
+impl Row {
+    pub const CSV_HEADER: &'static str = "update,steps,experiences,wall_s,steps_per_s,episode_reward,finished_episode_reward,resets_per_100m,policy_loss,value_loss,entropy,approx_kl,clip_fraction,learning_rate,std,t_rollout,t_env,t_act,t_forward,t_backward,t_optimizer";
+    pub fn csv(&self) -> String {
+        format!(
+            "{},{},{},{:.2},{:.1},{:.4},{},{:.4},{:.5},{:.5},{:.5},{:.6},{:.4},{:.3e},{:.4},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+            self.update, self.steps, self.experiences, self.wall_s, self.steps_per_s, self.episode_reward, self.finished_episode_reward.map(|v| format!("{v:.4}")).unwrap_or_default(),
+            self.resets_per_100m, self.policy_loss, self.value_loss, self.entropy, self.approx_kl, self.clip_fraction, self.learning_rate,
+            self.std, self.t_rollout, self.t_env, self.t_act, self.t_forward, self.t_backward, self.t_optimizer
+        )
+    }
+}
+
+/// One experience.
+struct Rec {
+    obs: Vec<f32>,
+    action: Vec<f32>,
+    logp: f32,
+    value: f32,
+    reward: f32,
+    done: bool,
+    /// The value of the observation after a final step (bootstrap of a time limit).
+    final_value: f32,
+}
+
+/// An environment with its running episode.
+pub struct Slot {
+    env: Box<dyn TrainEnv>,
+    obs: Vec<f32>,
+    index: u64,
+    episode: u64,
+    ep_reward: f64,
+    base_seed: u64,
+}
+
+fn episode_seed(base: u64, env: u64, episode: u64) -> u64 {
+    let mut x = base.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ env.wrapping_mul(0xbf58_476d_1ce4_e5b9) ^ episode.wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^= x >> 31;
+    x
+}
+
+pub fn normal(rng: &mut Pcg64Mcg) -> f32 {
+    let u1 = rng.random::<f32>().max(1e-12);
+    let u2 = rng.random::<f32>();
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f32::consts::PI * u2).cos()
+}
+
+impl Slot {
+    pub fn new(mut env: Box<dyn TrainEnv>, index: u64, episode: u64, base_seed: u64) -> Result<Self, String> {
+        let obs = env.reset(episode_seed(base_seed, index, episode))?;
+        Ok(Slot { env, obs, index, episode, ep_reward: 0.0, base_seed })
+    }
+}
+
+/// What one environment's rollout gave.
+struct Collected {
+    recs: Vec<Rec>,
+    last_value: f32,
+    finished: Vec<f64>,
+    sim_steps: u64,
+    resets: u64,
+    metres: f64,
+    reward: f64,
+    t_env: f64,
+    t_act: f64,
+}
+
+fn collect(slot: &mut Slot, steps: usize, nets: &Nets, norm: &Normalizer, rng: &mut Pcg64Mcg) -> Result<Collected, String> {
+    let std: Vec<f32> = nets.log_std().iter().map(|l| l.exp()).collect();
+    let log_std_sum: f32 = nets.log_std().iter().sum();
+    let k = nets.actions;
+    let mut c = Collected { recs: Vec::with_capacity(steps), last_value: 0.0, finished: vec![], sim_steps: 0, resets: 0, metres: 0.0, reward: 0.0, t_env: 0.0, t_act: 0.0 };
+    for _ in 0..steps {
+        let t0 = Instant::now();
+        let x = normalize_rows(norm, &slot.obs);
+        let (mu, value) = nets.forward(&x);
+        let mut action = vec![0.0; k];
+        let mut logp = -log_std_sum - 0.5 * LN_2PI as f32 * k as f32;
+        for j in 0..k {
+            let z = normal(rng);
+            action[j] = mu[j] + std[j] * z;
+            logp -= 0.5 * z * z;
+        }
+        let t1 = Instant::now();
+        let out = slot.env.step(&action)?;
+        let t2 = Instant::now();
+        c.t_env += (t2 - t1).as_secs_f64();
+        slot.ep_reward += out.reward as f64;
+        c.sim_steps += out.sim_steps;
+        c.resets += out.resets;
+        c.metres += out.metres;
+        c.reward += out.reward as f64;
+        let mut final_value = 0.0;
+        let obs = std::mem::replace(&mut slot.obs, out.obs);
+        if out.done {
+            final_value = nets.value(&normalize_rows(norm, &slot.obs));
+            c.finished.push(slot.ep_reward);
+            slot.ep_reward = 0.0;
+            slot.episode += 1;
+            let t3 = Instant::now();
+            slot.obs = slot.env.reset(episode_seed(slot.base_seed, slot.index, slot.episode))?;
+            c.t_env += t3.elapsed().as_secs_f64();
+        }
+        c.recs.push(Rec { obs, action, logp, value, reward: out.reward, done: out.done, final_value });
+        c.t_act += (t1 - t0).as_secs_f64() + (Instant::now() - t2).as_secs_f64();
+    }
+    c.last_value = nets.value(&normalize_rows(norm, &slot.obs));
+    Ok(c)
+}
+
+/// The trainer's state: everything a checkpoint holds besides the environments.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct State {
+    pub config: Config,
+    pub nets: Nets,
+    pub norm: Normalizer,
+    pub steps: u64,
+    pub experiences: u64,
+    pub update: u64,
+    pub wall_s: f64,
+    pub recent_episodes: Vec<f64>,
+    pub history: Vec<Row>,
+}
+
+impl State {
+    pub fn new(config: Config, obs: usize, actions: usize) -> Self {
+        let nets = Nets::new(obs, actions, config.hidden, config.layers, config.init_log_std as f32, config.seed);
+        let norm = Normalizer::new(obs, config.normalize);
+        State { config, nets, norm, steps: 0, experiences: 0, update: 0, wall_s: 0.0, recent_episodes: vec![], history: vec![] }
+    }
+}
+
+/// One PPO iteration: a rollout of `buffer_size` experiences, GAE, `epochs` passes of
+/// minibatch updates, then the observation statistics. Returns the learning-curve row.
+pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
+    let cfg = state.config.clone();
+    let start = Instant::now();
+    let per_env = cfg.buffer_size / slots.len();
+    let (nets, norm) = (&state.nets, &state.norm);
+    let update = state.update;
+    let collected: Vec<Collected> = slots
+        .par_iter_mut()
+        .map(|s| {
+            let mut rng = Pcg64Mcg::seed_from_u64(episode_seed(cfg.seed ^ 0x726f_6c6c, s.index, update));
+            collect(s, per_env, nets, norm, &mut rng)
+        })
+        .collect::<Result<_, _>>()?;
+    let t_rollout = start.elapsed().as_secs_f64();
+
+    // GAE per environment, cut at episode ends and every time_horizon experiences.
+    let n = state.nets.obs;
+    let k = state.nets.actions;
+    let total = per_env * slots.len();
+    let mut obs = Vec::with_capacity(total * n);
+    let mut act = Vec::with_capacity(total * k);
+    let (mut logp, mut vold, mut adv, mut ret) = (vec![], vec![], vec![], vec![]);
+    let mut row = Row { update: state.update + 1, ..Row::default() };
+    let (mut sim_steps, mut resets, mut metres, mut reward) = (0u64, 0u64, 0.0f64, 0.0f64);
+    for c in &collected {
+        let mut a = vec![0.0f32; c.recs.len()];
+        let mut gae = 0.0f32;
+        for t in (0..c.recs.len()).rev() {
+            let r = &c.recs[t];
+            let next_v = if r.done { r.final_value } else if t + 1 < c.recs.len() { c.recs[t + 1].value } else { c.last_value };
+            let cut = r.done || (t + 1) % cfg.time_horizon == 0 || t + 1 == c.recs.len();
+            let (gamma, lambda) = (cfg.gamma as f32, cfg.lambda as f32);
+            let delta = r.reward + gamma * next_v - r.value;
+            gae = delta + if cut { 0.0 } else { gamma * lambda * gae };
+            a[t] = gae;
+        }
+        for (r, a) in c.recs.iter().zip(a) {
+            obs.extend_from_slice(&r.obs);
+            act.extend_from_slice(&r.action);
+            logp.push(r.logp);
+            vold.push(r.value);
+            adv.push(a);
+            ret.push(a + r.value);
+        }
+        sim_steps += c.sim_steps;
+        resets += c.resets;
+        metres += c.metres;
+        reward += c.reward;
+        row.t_env += c.t_env;
+        row.t_act += c.t_act;
+        state.recent_episodes.extend(&c.finished);
+    }
+    let keep = state.recent_episodes.len().saturating_sub(32);
+    state.recent_episodes.drain(..keep);
+
+    // The update.
+    let progress = state.steps as f64 / cfg.steps as f64;
+    let (lr, beta, eps) = cfg.scheduled(progress);
+    let x_all = normalize_rows(&state.norm, &obs);
+    let dev = Device::Cpu;
+    let mut rng = Pcg64Mcg::seed_from_u64(episode_seed(cfg.seed ^ 0x7570_6461, 0, update));
+    let batches = total / cfg.batch_size;
+    let (mut pl, mut vl, mut ent, mut kl, mut cf, mut count) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for _ in 0..cfg.epochs {
+        let mut idx: Vec<usize> = (0..total).collect();
+        for i in (1..total).rev() {
+            idx.swap(i, rng.random_range(0..=i));
+        }
+        for b in 0..batches {
+            let ids = &idx[b * cfg.batch_size..(b + 1) * cfg.batch_size];
+            let t0 = Instant::now();
+            let bs = ids.len();
+            let gather = |src: &[f32], w: usize| ids.iter().flat_map(|&i| src[i * w..(i + 1) * w].iter().copied()).collect::<Vec<f32>>();
+            let mut a_b = gather(&adv, 1);
+            let m = a_b.iter().sum::<f32>() / bs as f32;
+            let sd = (a_b.iter().map(|v| (v - m) * (v - m)).sum::<f32>() / bs as f32).sqrt();
+            a_b.iter_mut().for_each(|v| *v = (*v - m) / (sd + 1e-8));
+            let e = |r: candle_core::Error| r.to_string();
+            let x = Tensor::from_vec(gather(&x_all, n), (bs, n), &dev).map_err(e)?;
+            let a = Tensor::from_vec(gather(&act, k), (bs, k), &dev).map_err(e)?;
+            let lp_old = Tensor::from_vec(gather(&logp, 1), bs, &dev).map_err(e)?;
+            let advt = Tensor::from_vec(a_b, bs, &dev).map_err(e)?;
+            let rt = Tensor::from_vec(gather(&ret, 1), bs, &dev).map_err(e)?;
+            let vo = Tensor::from_vec(gather(&vold, 1), bs, &dev).map_err(e)?;
+            let vars = state.nets.vars().map_err(e)?;
+            let step = || -> candle_core::Result<_> {
+                let (mu, log_std, v) = actor_critic_tensor(&state.nets, &vars, &x)?;
+                let z = a.broadcast_sub(&mu)?.broadcast_div(&log_std.exp()?)?;
+                let lp = z.sqr()?.affine(-0.5, -0.5 * LN_2PI)?.broadcast_sub(&log_std)?.sum(1)?;
+                let diff = lp.sub(&lp_old)?;
+                let ratio = diff.exp()?;
+                let s1 = ratio.mul(&advt)?;
+                let s2 = ratio.clamp(1.0 - eps as f64, 1.0 + eps as f64)?.mul(&advt)?;
+                let pg = s1.minimum(&s2)?.mean_all()?.neg()?;
+                let v_loss = if cfg.value_clip {
+                    let vc = vo.add(&v.sub(&vo)?.clamp(-eps as f64, eps as f64)?)?;
+                    rt.sub(&v)?.sqr()?.maximum(&rt.sub(&vc)?.sqr()?)?.mean_all()?
+                } else {
+                    rt.sub(&v)?.sqr()?.mean_all()?
+                };
+                let entropy = log_std.affine(1.0, 0.5 * (1.0 + LN_2PI))?.sum_all()?;
+                let loss = pg.add(&v_loss.affine(cfg.value_coef, 0.0)?)?.sub(&entropy.affine(beta as f64, 0.0)?)?;
+                let approx_kl = diff.neg()?.mean_all()?;
+                let clipped = ratio.affine(1.0, -1.0)?.abs()?.gt(eps as f64)?.to_dtype(candle_core::DType::F32)?.mean_all()?;
+                Ok((loss, pg, v_loss, entropy, approx_kl, clipped))
+            };
+            let (loss, pg, v_loss, entropy, approx_kl, clipped) = step().map_err(e)?;
+            let t1 = Instant::now();
+            let grads = loss.backward().map_err(e)?;
+            let t2 = Instant::now();
+            let mut g: Vec<Vec<f32>> = Vec::with_capacity(vars.len());
+            for (var, p) in vars.iter().zip(&state.nets.params) {
+                g.push(match grads.get(var.as_tensor()) {
+                    Some(t) => t.flatten_all().and_then(|t| t.to_vec1::<f32>()).map_err(e)?,
+                    None => vec![0.0; p.data.len()],
+                });
+            }
+            adam(&mut state.nets, &g, lr, cfg.max_grad_norm as f32);
+            row.t_forward += (t1 - t0).as_secs_f64();
+            row.t_backward += (t2 - t1).as_secs_f64();
+            row.t_optimizer += t2.elapsed().as_secs_f64();
+            let s = |t: Tensor| t.to_scalar::<f32>().map(|v| v as f64).map_err(e);
+            pl += s(pg)?;
+            vl += s(v_loss)?;
+            ent += s(entropy)?;
+            kl += s(approx_kl)?;
+            cf += s(clipped)?;
+            count += 1.0;
+        }
+    }
+    state.norm.update(&obs);
+    state.steps += sim_steps;
+    state.experiences += total as u64;
+    state.update += 1;
+    state.wall_s += start.elapsed().as_secs_f64();
+    let avg = |v: f64| if count > 0.0 { v / count } else { 0.0 };
+    let recent = &state.recent_episodes;
+    row.steps = state.steps;
+    row.experiences = state.experiences;
+    row.wall_s = state.wall_s;
+    row.steps_per_s = sim_steps as f64 / start.elapsed().as_secs_f64();
+    row.episode_reward = reward / sim_steps.max(1) as f64 * cfg.episode_steps as f64;
+    row.finished_episode_reward = (!recent.is_empty()).then(|| recent.iter().sum::<f64>() / recent.len() as f64);
+    row.resets_per_100m = if metres > 0.0 { resets as f64 * 100.0 / metres } else { 0.0 };
+    row.policy_loss = avg(pl);
+    row.value_loss = avg(vl);
+    row.entropy = avg(ent);
+    row.approx_kl = avg(kl);
+    row.clip_fraction = avg(cf);
+    row.learning_rate = lr;
+    row.std = state.nets.log_std().iter().map(|l| l.exp() as f64).sum::<f64>() / k as f64;
+    row.t_rollout = t_rollout;
+    state.history.push(row.clone());
+    Ok(row)
+}
+
+/// Adam (beta 0.9 / 0.999, eps 1e-8) with an optional global gradient-norm clip.
+fn adam(nets: &mut Nets, grads: &[Vec<f32>], lr: f64, max_norm: f32) {
+    let (b1, b2, eps) = (0.9f32, 0.999f32, 1e-8f32);
+    let mut scale = 1.0f32;
+    if max_norm > 0.0 {
+        let norm = grads.iter().flatten().map(|g| g * g).sum::<f32>().sqrt();
+        if norm > max_norm {
+            scale = max_norm / (norm + 1e-6);
+        }
+    }
+    nets.t += 1;
+    let t = nets.t as i32;
+    let (c1, c2) = (1.0 - b1.powi(t), 1.0 - b2.powi(t));
+    let lr = lr as f32;
+    for (p, g) in nets.params.iter_mut().zip(grads) {
+        for i in 0..p.data.len() {
+            let gi = g[i] * scale;
+            p.m[i] = b1 * p.m[i] + (1.0 - b1) * gi;
+            p.v[i] = b2 * p.v[i] + (1.0 - b2) * gi * gi;
+            p.data[i] -= lr * (p.m[i] / c1) / ((p.v[i] / c2).sqrt() + eps);
+        }
+    }
+}
+
+/// The deterministic policy's mean return over `episodes` fresh episodes (for Pendulum).
+pub fn evaluate_return(state: &State, make: &(dyn Fn() -> Box<dyn TrainEnv> + Sync), episodes: u64, seed: u64) -> Result<f64, String> {
+    let returns: Vec<f64> = (0..episodes)
+        .into_par_iter()
+        .map(|i| {
+            let mut env = make();
+            let mut obs = env.reset(episode_seed(seed ^ 0x6576_616c, 9999, i))?;
+            let mut total = 0.0;
+            loop {
+                let (mu, _) = state.nets.forward(&normalize_rows(&state.norm, &obs));
+                let mu: Vec<f32> = mu.iter().map(|m| m.clamp(-1.0, 1.0)).collect();
+                let out = env.step(&mu)?;
+                total += out.reward as f64;
+                obs = out.obs;
+                if out.done {
+                    return Ok(total);
+                }
+            }
+        })
+        .collect::<Result<_, String>>()?;
+    Ok(returns.iter().sum::<f64>() / episodes as f64)
+}

@@ -1,0 +1,84 @@
+//! What the page hands the module by name before it builds a walk: ONNX policies (`rl:NAME`
+//! parts) and recorded walks (`replay:NAME` paths). Both are kept per wasm instance, so the
+//! page and its benchmark worker each register what they use.
+
+use rdw_core::path::{legs_from_positions, parse_positions_csv};
+use rdw_core::{Controller, Error, PathModel};
+use std::cell::RefCell;
+use std::collections::HashMap;
+
+thread_local! {
+    static MODELS: RefCell<HashMap<String, (Vec<u8>, usize)>> = RefCell::new(HashMap::new());
+    static WALKS: RefCell<HashMap<String, PathModel>> = RefCell::new(HashMap::new());
+}
+
+/// Checks an ONNX policy and keeps it under `name`. Returns its number of actions:
+/// 1 (one part) or 3 (a joint model).
+#[cfg(feature = "rl")]
+pub fn add_model(name: &str, bytes: Vec<u8>) -> Result<usize, String> {
+    let k = match rdw_policy::Policy::from_bytes(&bytes, 1) {
+        Ok(_) => 1,
+        Err(one) => match rdw_policy::Policy::from_bytes(&bytes, 3) {
+            Ok(_) => 3,
+            Err(_) => return Err(format!("{name}: {one}")),
+        },
+    };
+    MODELS.with(|m| m.borrow_mut().insert(name.to_string(), (bytes, k)));
+    Ok(k)
+}
+
+#[cfg(not(feature = "rl"))]
+pub fn add_model(name: &str, _bytes: Vec<u8>) -> Result<usize, String> {
+    Err(format!("{name}: this build has no RL support (feature `rl` off)"))
+}
+
+/// The bytes of a registered model.
+pub fn model_bytes(name: &str) -> Option<Vec<u8>> {
+    MODELS.with(|m| m.borrow().get(name).map(|v| v.0.clone()))
+}
+
+/// The registered models: (name, actions).
+pub fn models() -> Vec<(String, usize)> {
+    let mut v: Vec<(String, usize)> = MODELS.with(|m| m.borrow().iter().map(|(k, v)| (k.clone(), v.1)).collect());
+    v.sort();
+    v
+}
+
+/// Parses a recorded walk (`x, z` lines) and keeps it as the path `replay:NAME`. Returns
+/// its length in metres.
+pub fn add_walk(name: &str, csv: &str) -> Result<f32, Error> {
+    let legs = legs_from_positions(&parse_positions_csv(name, csv)?);
+    let length = legs.iter().map(|l| l.distance).sum();
+    let model = PathModel::replay(legs)?;
+    WALKS.with(|w| w.borrow_mut().insert(name.to_string(), model));
+    Ok(length)
+}
+
+/// A path by name: the core's generated paths, or `replay:NAME` of a registered walk.
+pub fn path(name: &str) -> Result<PathModel, Error> {
+    match name.strip_prefix("replay:") {
+        Some(walk) => WALKS
+            .with(|w| w.borrow().get(walk).cloned())
+            .ok_or_else(|| Error::invalid("path", format!("no recorded walk '{walk}' is loaded"))),
+        None => PathModel::from_name(name),
+    }
+}
+
+/// A controller from part names: heuristics by the core's names, `rl:NAME` for a registered model.
+pub fn controller(t: &str, r: &str, c: &str) -> Result<Controller, Error> {
+    #[cfg(feature = "rl")]
+    {
+        rdw_policy::controller_with_policies(t, r, c, |name| {
+            MODELS
+                .with(|m| m.borrow().get(name).map(|v| v.0.clone()))
+                .ok_or_else(|| rdw_policy::Error::Io { path: name.into(), message: "no such model is loaded".into() })
+        })
+    }
+    #[cfg(not(feature = "rl"))]
+    {
+        if let Some((part, _)) = [("translation", t), ("reset", r), ("curvature", c)].iter().find(|(_, n)| n.starts_with("rl:")) {
+            return Err(Error::invalid(*part, "this build has no RL support (feature `rl` off)"));
+        }
+        Controller::from_names(t, r, c)
+    }
+}

@@ -1,0 +1,103 @@
+//! Reading a scenario that came from outside (the page's URL): each broken part is named
+//! and replaced by its default, and the rest is kept.
+
+use crate::assets;
+use rdw_core::{Error, Scenario, Sim};
+use serde_json::Value;
+
+/// The scenario with each broken part replaced, and one line per part replaced.
+pub fn lenient(text: &str) -> (Scenario, Vec<String>) {
+    let mut problems = Vec::new();
+    let mut s = Scenario::default();
+    let obj = match serde_json::from_str::<Value>(text) {
+        Ok(Value::Object(o)) => o,
+        Ok(_) => return (s, vec!["scenario: not a JSON object; using the defaults".into()]),
+        Err(e) => return (s, vec![format!("scenario: not readable JSON ({e}); using the defaults")]),
+    };
+    for (key, value) in obj {
+        let Ok(Value::Object(mut base)) = serde_json::to_value(&s) else { break };
+        base.insert(key.clone(), value);
+        match serde_json::from_value::<Scenario>(Value::Object(base)) {
+            Ok(next) => s = next,
+            Err(e) => problems.push(format!("{key}: {e}; using the default")),
+        }
+    }
+    // Values that parse but do not make a walk: drop the part named in the error, try again.
+    for _ in 0..64 {
+        let Err(e) = check(&s) else { return (s, problems) };
+        let d = Scenario::default();
+        let field = match &e {
+            Error::Invalid { field, .. } => field.clone(),
+            Error::Placement { .. } => "obstacles".into(),
+            Error::Part { part, .. } => part.clone(),
+            Error::Trapped { .. } => "start".into(),
+        };
+        problems.push(format!("{e}; using the default"));
+        let idx = field.strip_prefix("obstacles.fixed[").and_then(|r| r.split(']').next()).and_then(|i| i.parse::<usize>().ok());
+        match (field.split('.').next().unwrap_or(""), idx) {
+            (_, Some(i)) if i < s.obstacles.fixed.len() => {
+                s.obstacles.fixed.remove(i);
+            }
+            ("room", _) => s.room = d.room,
+            ("obstacles", _) => s.obstacles = d.obstacles,
+            ("reset_buffer", _) => s.reset_buffer = d.reset_buffer,
+            ("start", _) if s.start.is_some() => s.start = None,
+            ("start", _) => {
+                // The room centre is covered: drop the fixed obstacles at it, or all of them.
+                let before = s.obstacles.fixed.len();
+                if let Ok(space) = (Scenario { obstacles: Default::default(), ..s.clone() }).space() {
+                    let (c, m) = (space.centre(), s.reset_buffer + 0.2);
+                    let size = s.obstacles.size;
+                    s.obstacles.fixed.retain(|o| {
+                        let (w, d) = (o.width.or(o.size).unwrap_or(size), o.depth.or(o.size).unwrap_or(size));
+                        (o.x - c.x).abs() > w / 2.0 + m || (o.z - c.y).abs() > d / 2.0 + m
+                    });
+                }
+                if s.obstacles.fixed.len() == before {
+                    s.obstacles = d.obstacles;
+                }
+            }
+            ("path", _) => s.path = d.path,
+            ("translation", _) => s.controller.translation = d.controller.translation,
+            ("reset", _) => s.controller.reset = d.controller.reset,
+            ("curvature", _) => s.controller.curvature = d.controller.curvature,
+            _ => {
+                let _ = std::mem::replace(&mut s, d);
+                problems.push("scenario: using the defaults".into());
+                return (s, problems);
+            }
+        }
+    }
+    (Scenario::default(), problems)
+}
+
+/// Whether a walk can start from the scenario.
+pub fn check(s: &Scenario) -> Result<(), Error> {
+    let c = &s.controller;
+    Sim::new(s, assets::path(&s.path)?, assets::controller(&c.translation, &c.reset, &c.curvature)?).map(|_| ())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn broken_parts_are_named_and_the_rest_kept() {
+        let (s, p) = lenient(r#"{"seed": 7, "room": {"shape": "hexagon"}, "path": "office", "obstacles": {"fixed": [{"x": 0, "z": 3, "size": 1}, {"x": 40, "z": 0, "size": 2}]}}"#);
+        assert_eq!(s.seed, 7);
+        assert_eq!(s.path, "office");
+        assert_eq!(s.room, Scenario::default().room);
+        assert_eq!(s.obstacles.fixed.len(), 1);
+        assert!(p.iter().any(|m| m.contains("room.shape")), "{p:?}");
+        assert!(p.iter().any(|m| m.contains("obstacles.fixed[1]")), "{p:?}");
+        let (s, p) = lenient("{\"seed\": \"x\", \"oops\": 1}");
+        assert_eq!(s, Scenario::default());
+        assert_eq!(p.len(), 2, "{p:?}");
+        // Obstacles covering the room centre (the default start) are dropped, the rest kept.
+        let (s, p) = lenient(r#"{"obstacles": {"fixed": [{"x": 0.2, "z": 0, "size": 1}, {"x": 4, "z": 4, "size": 1}]}}"#);
+        assert_eq!(s.obstacles.fixed.len(), 1, "{p:?}");
+        assert_eq!(s.obstacles.fixed[0].x, 4.0);
+        let (_, p) = lenient("not json");
+        assert!(p[0].starts_with("scenario:"));
+    }
+}
