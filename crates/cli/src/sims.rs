@@ -60,7 +60,7 @@ fn header(md: &mut String, title: &str, cmd: &str, a: &ExperimentArgs, secs: f64
     let _ = writeln!(md, "# {title}\n");
     let _ = writeln!(
         md,
-        "Command: `rdw experiment {cmd} --out {} --steps {} --seeds {} --seed {} --models {}` ({:.0} km per journey, 15 x 15 m, random obstacles re-placed every 100 m, {} seed(s) per cell, {secs:.1} s). Resets are scaled to 100 km.\n",
+        "Command: `rdw experiment {cmd} --out {} --steps {} --seeds {} --seed {} --models {}` ({:.0} km per journey, 15 x 15 m, obstacles (where any) re-placed every 100 m, {} seed(s) per cell, {secs:.1} s). Resets are scaled to 100 km.\n",
         a.out().display(),
         a.steps(),
         a.seeds(),
