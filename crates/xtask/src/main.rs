@@ -16,7 +16,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("workspace root")
+    // `cargo run` sets CARGO_MANIFEST_DIR at run time too; prefer it, because with a build
+    // folder shared between clones the compile-time path may be another clone's.
+    let manifest = std::env::var_os("CARGO_MANIFEST_DIR").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")));
+    manifest.join("../..").canonicalize().expect("workspace root")
 }
 
 fn target_dir() -> PathBuf {
