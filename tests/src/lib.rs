@@ -92,21 +92,13 @@ pub fn env_fingerprint(component: Component, steps: u64) -> Result<serde_json::V
         for o in obs {
             h.f32(o);
         }
-        let a = libm_sin(k as f32 * 0.37);
+        let a = libm::sinf(k as f32 * 0.37);
         let t = env.step(a)?;
         h.f32(t.reward);
         total += t.reward as f64;
         obs = if t.done { env.reset(k + 11)? } else { t.obs };
     }
     Ok(serde_json::json!({ "obs_reward_fnv": h.hex(), "reward_sum": total }))
-}
-
-/// A portable sine for the action sequence (std's may differ between targets).
-fn libm_sin(x: f32) -> f32 {
-    // Taylor series around the nearest multiple of 2 pi is plenty for a test signal.
-    let x = x % std::f32::consts::TAU - std::f32::consts::PI;
-    let x2 = x * x;
-    -(x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0)))))
 }
 
 /// The whole determinism report, one JSON object; native and wasm32 must print the same.

@@ -230,13 +230,9 @@ impl Sim {
         u.remaining = leg.distance;
     }
 
-    /// Whether a full step from `p` along the unit vector `d` is allowed: the path stays
-    /// outside the buffer (one ray cast against buffer-grown edges) and the end point keeps
-    /// `SURFACE_EPS` more. The end-point test also catches a ray so nearly parallel to a wall
-    /// that the cast misses it.
+    /// Whether a full step from `p` along `d` is allowed (`Space::step_ok` with this run's buffer).
     fn step_ok(&self, p: Vec2, d: Vec2) -> bool {
-        let need = STEP + SURFACE_EPS;
-        self.space.free_length(p, d, self.buffer, need) >= need && self.space.clearance(p + STEP * d) >= self.buffer + SURFACE_EPS
+        self.space.step_ok(p, d, STEP, self.buffer)
     }
 
     /// Whether the next full step along the current heading would bring the user within
@@ -340,7 +336,7 @@ impl Sim {
             self.place_obstacles()?;
             relayout = true;
         }
-        if (self.trace_stride > 0 && self.step % self.trace_stride == 0) || (self.trace_stride > 0 && reset.is_some()) {
+        if self.trace_stride > 0 && (self.step % self.trace_stride == 0 || reset.is_some()) {
             self.trace.push(self.trace_row(reset.is_some()));
         }
         Ok(StepInfo { reset_angle_deg: reset.map(|r| r.0), fallback: reset.is_some_and(|r| r.1), translation: gt, curvature: gc, relayout })
@@ -376,7 +372,6 @@ impl Sim {
         let (lo, hi) = self.space.bounds();
         let half = l.size / 2.0;
         let p = self.user.phys_pos;
-        let need = STEP + SURFACE_EPS;
         for _ in 0..MAX_PLACEMENT_DRAWS {
             let mut all = self.fixed.clone();
             for _ in 0..l.count {
@@ -392,8 +387,7 @@ impl Sim {
                 continue;
             }
             let (a, _) = trial.furthest_free(p, self.buffer);
-            let can_step = trial.free_length(p, dir(a), self.buffer, need) >= need && trial.clearance(p + STEP * dir(a)) >= self.buffer + SURFACE_EPS;
-            if trial.clearance(p) > self.buffer + SURFACE_EPS && can_step {
+            if trial.clearance(p) > self.buffer + SURFACE_EPS && trial.step_ok(p, dir(a), STEP, self.buffer) {
                 self.space = trial;
                 self.safe_disc = None;
                 return Ok(());

@@ -306,6 +306,15 @@ impl Space {
         best
     }
 
+    /// Whether a full step of `step` metres from `p` along the unit vector `d` is allowed: the
+    /// path stays outside the buffer (one ray cast against buffer-grown edges) and the end point
+    /// keeps `SURFACE_EPS` more. The end-point test also catches a ray so nearly parallel to a
+    /// wall that the cast misses it.
+    pub fn step_ok(&self, p: Vec2, d: Vec2, step: f32, buffer: f32) -> bool {
+        let need = step + SURFACE_EPS;
+        self.free_length(p, d, buffer, need) >= need && self.clearance(p + step * d) >= buffer + SURFACE_EPS
+    }
+
     /// Distance to the first wall or obstacle along a heading (no buffer): one range-finder
     /// ray, as used by the RL observation.
     pub fn ray(&self, origin: Vec2, heading: f32, max: f32) -> f32 {

@@ -101,7 +101,6 @@ fn copy_dir(from: &Path, to: &Path) -> Result<(), String> {
 /// Builds `out/www`: the wasm module (profile `web`, simd128) through wasm-bindgen, the page's
 /// static files, and the ONNX models of `models/` with their `index.json`.
 fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
-    ensure_wasm_target()?;
     ensure_web_tools(false)?;
     let mut build = cargo();
     build.args(["build", "--profile", "web", "--target", "wasm32-unknown-unknown", "-p", "rdw-web", "--lib"]);
