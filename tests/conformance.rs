@@ -4,7 +4,10 @@
 use rdw_core::{Scenario, sim_from_scenario};
 
 fn resets(translation: &str, reset: &str, obstacles: usize, seed: u64) -> u64 {
-    let mut s = Scenario { seed, ..Scenario::default() };
+    let mut s = Scenario {
+        seed,
+        ..Scenario::default()
+    };
     s.obstacles.random = obstacles;
     s.controller.translation = translation.into();
     s.controller.reset = reset.into();
@@ -23,7 +26,10 @@ fn heuristic_no_obstacles_is_near_the_papers_3994() {
 fn resets_grow_with_obstacles() {
     let r: Vec<u64> = (0..=3).map(|n| resets("actg", "t2f", n, 2)).collect();
     assert!(r.windows(2).all(|w| w[1] > w[0]), "{r:?}");
-    assert!(r[3] as f64 > 1.6 * r[0] as f64, "{r:?}: the paper roughly doubles");
+    assert!(
+        r[3] as f64 > 1.6 * r[0] as f64,
+        "{r:?}: the paper roughly doubles"
+    );
 }
 
 #[test]

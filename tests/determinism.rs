@@ -10,7 +10,11 @@ fn native_matches_golden() {
         std::fs::write(path, &report).unwrap();
     }
     let golden = std::fs::read_to_string(path).expect("golden file; bless with RDW_BLESS=1");
-    assert_eq!(report.trim(), golden.trim(), "native run differs from {path}");
+    assert_eq!(
+        report.trim(),
+        golden.trim(),
+        "native run differs from {path}"
+    );
 }
 
 #[test]
@@ -22,5 +26,11 @@ fn same_seed_same_run_other_seed_other_run() {
         rdw_tests::fingerprint_sim(&mut sim, s.steps).unwrap()
     };
     assert_eq!(run(&s), run(&s));
-    assert_ne!(run(&s)["trajectory_fnv"], run(&rdw_core::Scenario { seed: s.seed + 1, ..s.clone() })["trajectory_fnv"]);
+    assert_ne!(
+        run(&s)["trajectory_fnv"],
+        run(&rdw_core::Scenario {
+            seed: s.seed + 1,
+            ..s.clone()
+        })["trajectory_fnv"]
+    );
 }

@@ -6,15 +6,26 @@ use std::path::Path;
 #[test]
 fn scenarios_match_expected() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    let mut names: Vec<_> = std::fs::read_dir(&dir).unwrap().flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
+    let mut names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
     names.sort();
-    assert!(names.len() >= 4, "expected scenario files in {}", dir.display());
+    assert!(
+        names.len() >= 4,
+        "expected scenario files in {}",
+        dir.display()
+    );
     let bless = std::env::var_os("RDW_BLESS").is_some();
     let mut failures = Vec::new();
     for p in names {
         let text = std::fs::read_to_string(&p).unwrap();
-        let s = rdw_core::Scenario::from_toml(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-        let mut sim = rdw_core::sim_from_scenario(&s).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        let s =
+            rdw_core::Scenario::from_toml(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        let mut sim =
+            rdw_core::sim_from_scenario(&s).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
         sim.run(s.steps).unwrap();
         let got = serde_json::to_string_pretty(&sim.summary()).unwrap();
         let exp_path = p.with_extension("expected.json");
@@ -23,7 +34,10 @@ fn scenarios_match_expected() {
         }
         let want = std::fs::read_to_string(&exp_path).unwrap_or_default();
         if want.trim() != got.trim() {
-            failures.push(format!("{}:\n--- expected\n{want}\n--- got\n{got}", p.display()));
+            failures.push(format!(
+                "{}:\n--- expected\n{want}\n--- got\n{got}",
+                p.display()
+            ));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
@@ -35,13 +49,22 @@ fn bad_scenarios_are_clear_errors() {
         ("reset_bufer = 0.5", "reset_bufer"),
         ("[controller]\nreset = \"t2x\"", "allowed"),
         ("path = \"spiral\"", "unknown path"),
-        ("[room]\nshape = \"polygon\"\npolygon = [[0,0],[4,4],[4,0],[0,4]]", "self-intersecting"),
+        (
+            "[room]\nshape = \"polygon\"\npolygon = [[0,0],[4,4],[4,0],[0,4]]",
+            "self-intersecting",
+        ),
         ("[[obstacles.fixed]]\nx = 0.0\nz = 0.0\nsize = 2.0", "start"),
         ("[obstacles]\nrandom = 3\nsize = 14.9", "could not place"),
     ];
     for (text, needle) in cases {
-        let err = rdw_core::Scenario::from_toml(text).and_then(|s| rdw_core::sim_from_scenario(&s).map(|_| ())).unwrap_err().to_string();
-        assert!(err.contains(needle), "'{text}' gave '{err}', expected it to mention '{needle}'");
+        let err = rdw_core::Scenario::from_toml(text)
+            .and_then(|s| rdw_core::sim_from_scenario(&s).map(|_| ()))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains(needle),
+            "'{text}' gave '{err}', expected it to mention '{needle}'"
+        );
         assert!(!err.contains('\n'), "one-line errors: {err}");
     }
 }

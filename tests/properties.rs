@@ -18,7 +18,13 @@ fn scenario() -> impl Strategy<Value = Scenario> {
         any::<u64>(),
     )
         .prop_map(|(shape, size, n, osize, buffer, t, r, c, path, seed)| {
-            let mut s = Scenario { steps: 3_000, seed, reset_buffer: buffer, path: path.into(), ..Scenario::default() };
+            let mut s = Scenario {
+                steps: 3_000,
+                seed,
+                reset_buffer: buffer,
+                path: path.into(),
+                ..Scenario::default()
+            };
             s.room.shape = shape.into();
             s.room.size = size;
             s.room.width = size;
@@ -64,8 +70,17 @@ proptest! {
 
 #[test]
 fn fixed_obstacles_are_walked_around() {
-    let mut s = Scenario { steps: 20_000, ..Scenario::default() };
-    s.obstacles.fixed = vec![rdw_core::scenario::FixedObstacle { x: 3.0, z: 0.0, size: Some(2.0), width: None, depth: None }];
+    let mut s = Scenario {
+        steps: 20_000,
+        ..Scenario::default()
+    };
+    s.obstacles.fixed = vec![rdw_core::scenario::FixedObstacle {
+        x: 3.0,
+        z: 0.0,
+        size: Some(2.0),
+        width: None,
+        depth: None,
+    }];
     let mut sim = sim_from_scenario(&s).unwrap();
     let o = sim.space().obstacles()[0];
     for _ in 0..s.steps {
@@ -82,14 +97,22 @@ fn fixed_obstacles_are_walked_around() {
 fn long_journeys_stay_inside() {
     for reset in ["t2f", "t2c", "2to1", "corner"] {
         for obstacles in [0usize, 3] {
-            let mut s = Scenario { steps: 300_000, seed: 21 + obstacles as u64, ..Scenario::default() };
+            let mut s = Scenario {
+                steps: 300_000,
+                seed: 21 + obstacles as u64,
+                ..Scenario::default()
+            };
             s.obstacles.random = obstacles;
             s.controller.reset = reset.into();
             let mut sim = sim_from_scenario(&s).unwrap();
             for k in 0..s.steps {
-                sim.step().unwrap_or_else(|e| panic!("{reset}/{obstacles}: {e}"));
+                sim.step()
+                    .unwrap_or_else(|e| panic!("{reset}/{obstacles}: {e}"));
                 let p = sim.user().phys_pos;
-                assert!(sim.space().is_free(p), "{reset}/{obstacles}: left the free space at step {k}: {p:?}");
+                assert!(
+                    sim.space().is_free(p),
+                    "{reset}/{obstacles}: left the free space at step {k}: {p:?}"
+                );
             }
         }
     }

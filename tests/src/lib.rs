@@ -50,7 +50,11 @@ pub fn fingerprint_sim(sim: &mut Sim, steps: u64) -> Result<serde_json::Value, r
 /// The scenarios of the determinism check: several rooms, paths and every heuristic part.
 pub fn determinism_cases() -> Vec<(&'static str, Scenario)> {
     let mut cases = Vec::new();
-    let base = Scenario { steps: 200_000, seed: 7, ..Scenario::default() };
+    let base = Scenario {
+        steps: 200_000,
+        seed: 7,
+        ..Scenario::default()
+    };
     cases.push(("heuristic-0obst", base.clone()));
     let mut s = base.clone();
     s.obstacles.random = 3;
@@ -81,7 +85,10 @@ pub fn determinism_cases() -> Vec<(&'static str, Scenario)> {
 }
 
 /// The RL environment's observations and rewards under a fixed action sequence.
-pub fn env_fingerprint(component: Component, steps: u64) -> Result<serde_json::Value, rdw_core::Error> {
+pub fn env_fingerprint(
+    component: Component,
+    steps: u64,
+) -> Result<serde_json::Value, rdw_core::Error> {
     let mut sc = Scenario::default();
     sc.obstacles.random = 2;
     let mut env = Env::new(sc, PathModel::Random, component, 2_000)?;
@@ -108,7 +115,10 @@ pub fn determinism_report() -> Result<String, rdw_core::Error> {
         let mut sim = sim_from_scenario(&s)?;
         out.insert(name.into(), fingerprint_sim(&mut sim, s.steps)?);
     }
-    out.insert("env-curvature".into(), env_fingerprint(Component::Curvature, 3_000)?);
+    out.insert(
+        "env-curvature".into(),
+        env_fingerprint(Component::Curvature, 3_000)?,
+    );
     out.insert("env-reset".into(), env_fingerprint(Component::Reset, 60)?);
     Ok(serde_json::to_string_pretty(&serde_json::Value::Object(out)).expect("json"))
 }

@@ -90,7 +90,11 @@ pub fn run_jobs(jobs: Vec<Job>) -> Result<Vec<Run>, Error> {
         .into_par_iter()
         .map(|j| {
             let s = &j.scenario;
-            let mut sim = Sim::new(s, crate::load::path_model(&s.path)?, crate::load::controller(s)?)?;
+            let mut sim = Sim::new(
+                s,
+                crate::load::path_model(&s.path)?,
+                crate::load::controller(s)?,
+            )?;
             let mut left = s.steps;
             while left > 0 {
                 let n = left.min(50_000);
@@ -98,7 +102,11 @@ pub fn run_jobs(jobs: Vec<Job>) -> Result<Vec<Run>, Error> {
                 bar.inc(n);
                 left -= n;
             }
-            Ok(Run { controller: j.controller, scenario: j.scenario, summary: sim.summary() })
+            Ok(Run {
+                controller: j.controller,
+                scenario: j.scenario,
+                summary: sim.summary(),
+            })
         })
         .collect();
     bar.finish_and_clear();
@@ -107,12 +115,15 @@ pub fn run_jobs(jobs: Vec<Job>) -> Result<Vec<Run>, Error> {
 
 /// Writes a file, naming it in the error.
 pub fn write(path: &PathBuf, text: &str) -> Result<(), Error> {
-    std::fs::write(path, text).map_err(|e| Error::invalid("out", format!("cannot write {}: {e}", path.display())))
+    std::fs::write(path, text)
+        .map_err(|e| Error::invalid("out", format!("cannot write {}: {e}", path.display())))
 }
 
 /// The CSV of every run.
 pub fn runs_csv(runs: &[Run]) -> String {
-    let mut s = String::from("controller,translation,reset,curvature,path,obstacles,seed,steps,resets,physical_m,virtual_m,mean_virtual_m_between_resets,median_virtual_m_between_resets,reset_angle_mean_deg,reset_angle_sd_deg,mean_abs_delta_curvature,mean_abs_delta_translation\n");
+    let mut s = String::from(
+        "controller,translation,reset,curvature,path,obstacles,seed,steps,resets,physical_m,virtual_m,mean_virtual_m_between_resets,median_virtual_m_between_resets,reset_angle_mean_deg,reset_angle_sd_deg,mean_abs_delta_curvature,mean_abs_delta_translation\n",
+    );
     let o = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.4}"));
     for r in runs {
         let (sc, m) = (&r.scenario, &r.summary);
@@ -144,7 +155,10 @@ pub fn runs_csv(runs: &[Run]) -> String {
 /// Mean fallback resets (blocked chosen heading) of the runs matching `f`.
 fn fallbacks(runs: &[Run], f: impl Fn(&Run) -> bool) -> f64 {
     let v: Vec<&Run> = runs.iter().filter(|r| f(r)).collect();
-    v.iter().map(|r| r.summary.fallback_resets as f64).sum::<f64>() / v.len().max(1) as f64
+    v.iter()
+        .map(|r| r.summary.fallback_resets as f64)
+        .sum::<f64>()
+        / v.len().max(1) as f64
 }
 
 /// Mean and sample SD of the resets of the runs matching `f`, and mean |dg_C|, |dg_T|.
@@ -152,14 +166,31 @@ pub fn cell(runs: &[Run], f: impl Fn(&Run) -> bool) -> (f64, f64, f64, f64) {
     let v: Vec<&Run> = runs.iter().filter(|r| f(r)).collect();
     let n = v.len().max(1) as f64;
     let mean = v.iter().map(|r| r.summary.resets as f64).sum::<f64>() / n;
-    let sd = if v.len() > 1 { (v.iter().map(|r| (r.summary.resets as f64 - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { 0.0 };
-    let dc = v.iter().map(|r| r.summary.mean_abs_delta_curvature).sum::<f64>() / n;
-    let dt = v.iter().map(|r| r.summary.mean_abs_delta_translation).sum::<f64>() / n;
+    let sd = if v.len() > 1 {
+        (v.iter()
+            .map(|r| (r.summary.resets as f64 - mean).powi(2))
+            .sum::<f64>()
+            / (n - 1.0))
+            .sqrt()
+    } else {
+        0.0
+    };
+    let dc = v
+        .iter()
+        .map(|r| r.summary.mean_abs_delta_curvature)
+        .sum::<f64>()
+        / n;
+    let dt = v
+        .iter()
+        .map(|r| r.summary.mean_abs_delta_translation)
+        .sum::<f64>()
+        / n;
     (mean, sd, dc, dt)
 }
 
 pub fn run(a: &ExperimentArgs) -> Result<(), Error> {
-    std::fs::create_dir_all(&a.out).map_err(|e| Error::invalid("out", format!("cannot create {}: {e}", a.out.display())))?;
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| Error::invalid("out", format!("cannot create {}: {e}", a.out.display())))?;
     if a.steps == 0 || a.seeds == 0 {
         return Err(Error::invalid("steps/seeds", "must be at least 1"));
     }
@@ -171,19 +202,31 @@ pub fn run(a: &ExperimentArgs) -> Result<(), Error> {
     }
 }
 
-const PRELIM: [(&str, &str); 4] = [("ctg", "t2c"), ("ctg", "t2f"), ("actg", "t2c"), ("actg", "t2f")];
+const PRELIM: [(&str, &str); 4] = [
+    ("ctg", "t2c"),
+    ("ctg", "t2f"),
+    ("actg", "t2c"),
+    ("actg", "t2f"),
+];
 
 fn preliminary(a: &ExperimentArgs) -> Result<(), Error> {
     let mut jobs = Vec::new();
     for (t, r) in PRELIM {
         for obstacles in 0..=3 {
             for k in 0..a.seeds {
-                let mut s = Scenario { steps: a.steps, seed: a.seed + k, ..Scenario::default() };
+                let mut s = Scenario {
+                    steps: a.steps,
+                    seed: a.seed + k,
+                    ..Scenario::default()
+                };
                 s.obstacles.random = obstacles;
                 s.controller.translation = t.into();
                 s.controller.reset = r.into();
                 s.controller.curvature = "s2c".into();
-                jobs.push(Job { controller: format!("({}, {}, S2C)", t.to_uppercase(), r.to_uppercase()), scenario: s });
+                jobs.push(Job {
+                    controller: format!("({}, {}, S2C)", t.to_uppercase(), r.to_uppercase()),
+                    scenario: s,
+                });
             }
         }
     }
@@ -191,10 +234,19 @@ fn preliminary(a: &ExperimentArgs) -> Result<(), Error> {
     let runs = run_jobs(jobs)?;
     let secs = t0.elapsed().as_secs_f64();
 
-    let get = |t: &str, r: &str, n: usize| cell(&runs, |x| x.scenario.controller.translation == t && x.scenario.controller.reset == r && x.scenario.obstacles.random == n);
+    let get = |t: &str, r: &str, n: usize| {
+        cell(&runs, |x| {
+            x.scenario.controller.translation == t
+                && x.scenario.controller.reset == r
+                && x.scenario.obstacles.random == n
+        })
+    };
     let km = a.steps as f64 / 10_000.0;
     let mut md = String::new();
-    let _ = writeln!(md, "# Preliminary simulation: heuristic combinations with S2C\n");
+    let _ = writeln!(
+        md,
+        "# Preliminary simulation: heuristic combinations with S2C\n"
+    );
     let _ = writeln!(
         md,
         "Command: `rdw experiment preliminary --out {} --steps {} --seeds {} --seed {}` ({km:.0} km per journey, random path, 15 x 15 m, {} seed(s) per cell, {secs:.1} s wall time).\n",
@@ -204,13 +256,23 @@ fn preliminary(a: &ExperimentArgs) -> Result<(), Error> {
         a.seed,
         a.seeds
     );
-    let _ = writeln!(md, "## Resets per journey (mean{} over seeds)\n", if a.seeds > 1 { " +- SD" } else { "" });
+    let _ = writeln!(
+        md,
+        "## Resets per journey (mean{} over seeds)\n",
+        if a.seeds > 1 { " +- SD" } else { "" }
+    );
     let _ = writeln!(md, "| controller | 0 obstacles | 1 | 2 | 3 | 0 -> 3 |");
     let _ = writeln!(md, "|---|---|---|---|---|---|");
     let mut series = Vec::new();
     for (t, r) in PRELIM {
         let cells: Vec<(f64, f64, f64, f64)> = (0..=3).map(|n| get(t, r, n)).collect();
-        let fmt = |c: &(f64, f64, f64, f64)| if a.seeds > 1 { format!("{:.0} +- {:.0}", c.0, c.1) } else { format!("{:.0}", c.0) };
+        let fmt = |c: &(f64, f64, f64, f64)| {
+            if a.seeds > 1 {
+                format!("{:.0} +- {:.0}", c.0, c.1)
+            } else {
+                format!("{:.0}", c.0)
+            }
+        };
         let _ = writeln!(
             md,
             "| ({}, {}, S2C) | {} | {} | {} | {} | {:+.1} % |",
@@ -222,42 +284,105 @@ fn preliminary(a: &ExperimentArgs) -> Result<(), Error> {
             fmt(&cells[3]),
             100.0 * (cells[3].0 / cells[0].0 - 1.0)
         );
-        series.push((format!("({}, {}, S2C)", t.to_uppercase(), r.to_uppercase()), cells.iter().map(|c| c.0).collect::<Vec<f64>>()));
+        series.push((
+            format!("({}, {}, S2C)", t.to_uppercase(), r.to_uppercase()),
+            cells.iter().map(|c| c.0).collect::<Vec<f64>>(),
+        ));
     }
-    let _ = writeln!(md, "\n## Gain oscillation (mean |delta g| per step), same runs\n");
-    let _ = writeln!(md, "| controller | obstacles | mean abs delta g_C (1/m) | mean abs delta g_T |");
+    let _ = writeln!(
+        md,
+        "\n## Gain oscillation (mean |delta g| per step), same runs\n"
+    );
+    let _ = writeln!(
+        md,
+        "| controller | obstacles | mean abs delta g_C (1/m) | mean abs delta g_T |"
+    );
     let _ = writeln!(md, "|---|---|---|---|");
     for (t, r) in PRELIM {
         for n in 0..=3 {
             let c = get(t, r, n);
-            let _ = writeln!(md, "| ({}, {}, S2C) | {n} | {:.6} | {:.6} |", t.to_uppercase(), r.to_uppercase(), c.2, c.3);
+            let _ = writeln!(
+                md,
+                "| ({}, {}, S2C) | {n} | {:.6} | {:.6} |",
+                t.to_uppercase(),
+                r.to_uppercase(),
+                c.2,
+                c.3
+            );
         }
     }
     let gain = |t: &str| {
         let (t2c, t2f) = (get(t, "t2c", 3).0, get(t, "t2f", 3).0);
         100.0 * (1.0 - t2f / t2c)
     };
-    let fb = |t: &str, r: &str, n: usize| fallbacks(&runs, |x| x.scenario.controller.translation == t && x.scenario.controller.reset == r && x.scenario.obstacles.random == n);
+    let fb = |t: &str, r: &str, n: usize| {
+        fallbacks(&runs, |x| {
+            x.scenario.controller.translation == t
+                && x.scenario.controller.reset == r
+                && x.scenario.obstacles.random == n
+        })
+    };
     // If a blocked chosen heading cost a second reset instead of falling back to T2F.
     let gain_twice = |t: &str| {
-        let (t2c, t2f) = (get(t, "t2c", 3).0 + fb(t, "t2c", 3), get(t, "t2f", 3).0 + fb(t, "t2f", 3));
+        let (t2c, t2f) = (
+            get(t, "t2c", 3).0 + fb(t, "t2c", 3),
+            get(t, "t2f", 3).0 + fb(t, "t2f", 3),
+        );
         100.0 * (1.0 - t2f / t2c)
     };
     let heur0 = get("actg", "t2f", 0).0 * 1_000_000.0 / a.steps as f64;
-    let best_everywhere = (0..=3).all(|n| PRELIM.iter().all(|(t, r)| get("actg", "t2f", n).0 <= get(t, r, n).0));
+    let best_everywhere = (0..=3).all(|n| {
+        PRELIM
+            .iter()
+            .all(|(t, r)| get("actg", "t2f", n).0 <= get(t, r, n).0)
+    });
     let _ = writeln!(md, "\n## Against the paper\n");
     let _ = writeln!(md, "| claim | paper | ours |");
     let _ = writeln!(md, "|---|---|---|");
-    let _ = writeln!(md, "| (ACTG, T2F, S2C), 0 obstacles, resets per 100 km | 3994 | {heur0:.0} ({:+.1} %) |", 100.0 * (heur0 / 3994.0 - 1.0));
+    let _ = writeln!(
+        md,
+        "| (ACTG, T2F, S2C), 0 obstacles, resets per 100 km | 3994 | {heur0:.0} ({:+.1} %) |",
+        100.0 * (heur0 / 3994.0 - 1.0)
+    );
     for (t, r) in PRELIM {
         let inc = 100.0 * (get(t, r, 3).0 / get(t, r, 0).0 - 1.0);
-        let _ = writeln!(md, "| ({}, {}, S2C) resets, 0 -> 3 obstacles | about double{} | {inc:+.1} % |", t.to_uppercase(), r.to_uppercase(), if (t, r) == ("actg", "t2f") { " (+110 % in Simulation 2)" } else { "" });
+        let _ = writeln!(
+            md,
+            "| ({}, {}, S2C) resets, 0 -> 3 obstacles | about double{} | {inc:+.1} % |",
+            t.to_uppercase(),
+            r.to_uppercase(),
+            if (t, r) == ("actg", "t2f") {
+                " (+110 % in Simulation 2)"
+            } else {
+                ""
+            }
+        );
     }
-    let _ = writeln!(md, "| T2F fewer resets than T2C at 3 obstacles, with CTG | 20.5 % | {:.1} % |", gain("ctg"));
-    let _ = writeln!(md, "| T2F fewer resets than T2C at 3 obstacles, with ACTG | 26.8 % | {:.1} % |", gain("actg"));
-    let _ = writeln!(md, "| same, with CTG, counting a blocked T2C heading as a second reset | 20.5 % | {:.1} % |", gain_twice("ctg"));
-    let _ = writeln!(md, "| same, with ACTG, counting a blocked T2C heading as a second reset | 26.8 % | {:.1} % |", gain_twice("actg"));
-    let _ = writeln!(md, "| (ACTG, T2F, S2C) fewest resets in every room | yes | {} |", if best_everywhere { "yes" } else { "no" });
+    let _ = writeln!(
+        md,
+        "| T2F fewer resets than T2C at 3 obstacles, with CTG | 20.5 % | {:.1} % |",
+        gain("ctg")
+    );
+    let _ = writeln!(
+        md,
+        "| T2F fewer resets than T2C at 3 obstacles, with ACTG | 26.8 % | {:.1} % |",
+        gain("actg")
+    );
+    let _ = writeln!(
+        md,
+        "| same, with CTG, counting a blocked T2C heading as a second reset | 20.5 % | {:.1} % |",
+        gain_twice("ctg")
+    );
+    let _ = writeln!(
+        md,
+        "| same, with ACTG, counting a blocked T2C heading as a second reset | 26.8 % | {:.1} % |",
+        gain_twice("actg")
+    );
+    let _ = writeln!(
+        md,
+        "| (ACTG, T2F, S2C) fewest resets in every room | yes | {} |",
+        if best_everywhere { "yes" } else { "no" }
+    );
     let _ = writeln!(
         md,
         "\nResets whose chosen heading was blocked (the spec falls back to T2F's heading and counts one reset), at 3 obstacles: (CTG, T2C) {:.0}, (ACTG, T2C) {:.0}, (CTG, T2F) {:.0}, (ACTG, T2F) {:.0}.",
@@ -266,11 +391,20 @@ fn preliminary(a: &ExperimentArgs) -> Result<(), Error> {
         fb("ctg", "t2f", 3),
         fb("actg", "t2f", 3)
     );
-    let _ = writeln!(md, "\nChart: `preliminary.svg`; every run: `preliminary.csv`.");
+    let _ = writeln!(
+        md,
+        "\nChart: `preliminary.svg`; every run: `preliminary.csv`."
+    );
 
     write(&a.out.join("preliminary.md"), &md)?;
     write(&a.out.join("preliminary.csv"), &runs_csv(&runs))?;
-    plot::grouped_bars(&a.out.join("preliminary.svg"), "Resets per journey, S2C curvature (preliminary simulation)", &["0", "1", "2", "3"], "obstacles", &series)?;
+    plot::grouped_bars(
+        &a.out.join("preliminary.svg"),
+        "Resets per journey, S2C curvature (preliminary simulation)",
+        &["0", "1", "2", "3"],
+        "obstacles",
+        &series,
+    )?;
     print!("{md}");
     eprintln!("wrote {}/preliminary.{{md,csv,svg}}", a.out.display());
     Ok(())

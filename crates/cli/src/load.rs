@@ -7,8 +7,10 @@ use std::path::{Path, PathBuf};
 
 /// Reads a scenario TOML file.
 pub fn scenario_file(path: &Path) -> Result<Scenario, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::invalid("scenario", format!("cannot read {}: {e}", path.display())))?;
-    Scenario::from_toml(&text).map_err(|e| Error::invalid(format!("scenario {}", path.display()), e.to_string()))
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::invalid("scenario", format!("cannot read {}: {e}", path.display())))?;
+    Scenario::from_toml(&text)
+        .map_err(|e| Error::invalid(format!("scenario {}", path.display()), e.to_string()))
 }
 
 /// Reads a room file: a TOML `[room]` table (and optionally `[obstacles]` and
@@ -28,34 +30,52 @@ fn replay_files(p: &Path) -> Result<Vec<PathBuf>, Error> {
         return Ok(vec![p.to_path_buf()]);
     }
     if !p.is_dir() {
-        return Err(Error::invalid("path", format!("replay: {} is neither a file nor a folder", p.display())));
+        return Err(Error::invalid(
+            "path",
+            format!("replay: {} is neither a file nor a folder", p.display()),
+        ));
     }
     let mut out = Vec::new();
     let mut stack = vec![p.to_path_buf()];
     while let Some(d) = stack.pop() {
-        let rd = std::fs::read_dir(&d).map_err(|e| Error::invalid("path", format!("replay: cannot read {}: {e}", d.display())))?;
+        let rd = std::fs::read_dir(&d).map_err(|e| {
+            Error::invalid("path", format!("replay: cannot read {}: {e}", d.display()))
+        })?;
         for e in rd.flatten() {
             let q = e.path();
             if q.is_dir() {
                 stack.push(q);
-            } else if q.file_name().is_some_and(|n| n == "user_virtual_positions.csv") {
+            } else if q
+                .file_name()
+                .is_some_and(|n| n == "user_virtual_positions.csv")
+            {
                 out.push(q);
             }
         }
     }
     out.sort();
     if out.is_empty() {
-        return Err(Error::invalid("path", format!("replay: no user_virtual_positions.csv under {}", p.display())));
+        return Err(Error::invalid(
+            "path",
+            format!(
+                "replay: no user_virtual_positions.csv under {}",
+                p.display()
+            ),
+        ));
     }
     Ok(out)
 }
 
 /// Resolves a path name or `replay:FILE_OR_DIR` to a path model.
 pub fn path_model(name: &str) -> Result<PathModel, Error> {
-    let Some(target) = name.strip_prefix("replay:") else { return PathModel::from_name(name) };
+    let Some(target) = name.strip_prefix("replay:") else {
+        return PathModel::from_name(name);
+    };
     let mut legs = Vec::new();
     for f in replay_files(Path::new(target))? {
-        let text = std::fs::read_to_string(&f).map_err(|e| Error::invalid("path", format!("replay: cannot read {}: {e}", f.display())))?;
+        let text = std::fs::read_to_string(&f).map_err(|e| {
+            Error::invalid("path", format!("replay: cannot read {}: {e}", f.display()))
+        })?;
         let pts = parse_positions_csv(&f.display().to_string(), &text)?;
         legs.extend(legs_from_positions(&pts));
     }
@@ -65,5 +85,7 @@ pub fn path_model(name: &str) -> Result<PathModel, Error> {
 /// Builds the scenario's controller from its part names; `rl:FILE` loads an ONNX policy.
 pub fn controller(s: &Scenario) -> Result<Controller, Error> {
     let c = &s.controller;
-    rdw_policy::controller_with_policies(&c.translation, &c.reset, &c.curvature, |f| rdw_policy::read_file(Path::new(f)))
+    rdw_policy::controller_with_policies(&c.translation, &c.reset, &c.curvature, |f| {
+        rdw_policy::read_file(Path::new(f))
+    })
 }

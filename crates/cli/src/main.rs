@@ -12,7 +12,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "rdw", version, about = "Redirected-walking controllers: evaluate, compare, reproduce (Chang et al. 2021)")]
+#[command(
+    name = "rdw",
+    version,
+    about = "Redirected-walking controllers: evaluate, compare, reproduce (Chang et al. 2021)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -121,10 +125,16 @@ impl ScenarioArgs {
             s.seed = v;
         }
         if let Some(v) = &self.start {
-            let parts: Vec<Result<f32, _>> = v.split(',').map(|x| x.trim().parse::<f32>()).collect();
+            let parts: Vec<Result<f32, _>> =
+                v.split(',').map(|x| x.trim().parse::<f32>()).collect();
             match parts.as_slice() {
                 [Ok(x), Ok(z), Ok(h)] => s.start = Some([*x, *z, *h]),
-                _ => return Err(Error::invalid("start", format!("expected X,Z,HEADING_DEG (three numbers), got '{v}'"))),
+                _ => {
+                    return Err(Error::invalid(
+                        "start",
+                        format!("expected X,Z,HEADING_DEG (three numbers), got '{v}'"),
+                    ));
+                }
             }
         }
         Ok(s)
@@ -148,11 +158,20 @@ fn apply_room(s: &mut Scenario, r: &str) -> Result<(), Error> {
         }
         _ => {
             let dims: Vec<&str> = r.split(['x', 'X']).collect();
-            let (Some(w), Some(d)) = (dims.first().and_then(|w| w.parse::<f32>().ok()), dims.get(1).and_then(|d| d.parse::<f32>().ok())) else {
-                return Err(Error::invalid("room", format!("unknown room '{r}' (allowed: {presets})")));
+            let (Some(w), Some(d)) = (
+                dims.first().and_then(|w| w.parse::<f32>().ok()),
+                dims.get(1).and_then(|d| d.parse::<f32>().ok()),
+            ) else {
+                return Err(Error::invalid(
+                    "room",
+                    format!("unknown room '{r}' (allowed: {presets})"),
+                ));
             };
             if dims.len() != 2 {
-                return Err(Error::invalid("room", format!("unknown room '{r}' (allowed: {presets})")));
+                return Err(Error::invalid(
+                    "room",
+                    format!("unknown room '{r}' (allowed: {presets})"),
+                ));
             }
             s.room.shape = "rect".into();
             s.room.width = w;
@@ -180,7 +199,14 @@ fn eval(a: &EvalArgs) -> Result<(), Error> {
             s.controller.reset = joint.into();
             s.controller.curvature = joint.into();
         }
-        Some(other) => return Err(Error::invalid("controller", format!("unknown controller '{other}' (allowed: heuristic, none, rl:FILE for a joint model)"))),
+        Some(other) => {
+            return Err(Error::invalid(
+                "controller",
+                format!(
+                    "unknown controller '{other}' (allowed: heuristic, none, rl:FILE for a joint model)"
+                ),
+            ));
+        }
     }
     if let Some(v) = &a.translation {
         s.controller.translation = v.clone();
@@ -198,9 +224,12 @@ fn eval(a: &EvalArgs) -> Result<(), Error> {
     let mut trace_out = match &a.trace {
         Some(p) => {
             sim.set_trace_stride(a.trace_stride.max(1));
-            let f = std::fs::File::create(p).map_err(|e| Error::invalid("trace", format!("cannot create {}: {e}", p.display())))?;
+            let f = std::fs::File::create(p).map_err(|e| {
+                Error::invalid("trace", format!("cannot create {}: {e}", p.display()))
+            })?;
             let mut w = std::io::BufWriter::new(f);
-            writeln!(w, "{}", TraceRow::CSV_HEADER).map_err(|e| Error::invalid("trace", e.to_string()))?;
+            writeln!(w, "{}", TraceRow::CSV_HEADER)
+                .map_err(|e| Error::invalid("trace", e.to_string()))?;
             Some(w)
         }
         None => None,
@@ -242,18 +271,38 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 }
 
 fn print_summary(label: &str, s: &Scenario, m: &Summary, seconds: f64) {
-    println!("controller {label}, path {}, {} random obstacle(s), seed {}", s.path, s.obstacles.random, s.seed);
+    println!(
+        "controller {label}, path {}, {} random obstacle(s), seed {}",
+        s.path, s.obstacles.random, s.seed
+    );
     println!("  resets                          {}", m.resets);
     println!("  resets per 100 m                {:.3}", m.resets_per_100m);
     println!("  steps                           {}", m.steps);
     println!("  physical distance (m)           {:.1}", m.physical_m);
     println!("  virtual distance (m)            {:.1}", m.virtual_m);
-    println!("  virtual m between resets        mean {}  median {}", opt(m.mean_virtual_m_between_resets, 2), opt(m.median_virtual_m_between_resets, 2));
-    println!("  reset angle (deg)               mean {}  SD {}", opt(m.reset_angle_mean_deg, 1), opt(m.reset_angle_sd_deg, 1));
-    println!("  mean |delta g_C| per step       {:.6}", m.mean_abs_delta_curvature);
-    println!("  mean |delta g_T| per step       {:.6}", m.mean_abs_delta_translation);
+    println!(
+        "  virtual m between resets        mean {}  median {}",
+        opt(m.mean_virtual_m_between_resets, 2),
+        opt(m.median_virtual_m_between_resets, 2)
+    );
+    println!(
+        "  reset angle (deg)               mean {}  SD {}",
+        opt(m.reset_angle_mean_deg, 1),
+        opt(m.reset_angle_sd_deg, 1)
+    );
+    println!(
+        "  mean |delta g_C| per step       {:.6}",
+        m.mean_abs_delta_curvature
+    );
+    println!(
+        "  mean |delta g_T| per step       {:.6}",
+        m.mean_abs_delta_translation
+    );
     println!("  fallback resets (heading blocked) {}", m.fallback_resets);
-    println!("  wall time                       {seconds:.3} s ({:.2} M steps/s)", m.steps as f64 / seconds.max(1e-9) / 1e6);
+    println!(
+        "  wall time                       {seconds:.3} s ({:.2} M steps/s)",
+        m.steps as f64 / seconds.max(1e-9) / 1e6
+    );
 }
 
 fn main() -> ExitCode {

@@ -5,11 +5,21 @@ use rdw_core::Error;
 use std::path::Path;
 
 /// A grouped bar chart: one group per category, one bar per series.
-pub fn grouped_bars(path: &Path, title: &str, categories: &[&str], x_label: &str, series: &[(String, Vec<f64>)]) -> Result<(), Error> {
+pub fn grouped_bars(
+    path: &Path,
+    title: &str,
+    categories: &[&str],
+    x_label: &str,
+    series: &[(String, Vec<f64>)],
+) -> Result<(), Error> {
     let err = |e: String| Error::invalid("out", format!("cannot draw {}: {e}", path.display()));
     let root = SVGBackend::new(path, (900, 540)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let max = series.iter().flat_map(|s| s.1.iter().copied()).fold(0.0f64, f64::max) * 1.15;
+    let max = series
+        .iter()
+        .flat_map(|s| s.1.iter().copied())
+        .fold(0.0f64, f64::max)
+        * 1.15;
     let n = categories.len() as f64;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 22))
@@ -25,7 +35,11 @@ pub fn grouped_bars(path: &Path, title: &str, categories: &[&str], x_label: &str
         .x_labels(categories.len() * 2 + 1)
         .x_label_formatter(&|x| {
             let i = x.floor() as usize;
-            if (x - i as f64 - 0.5).abs() < 0.26 { cats.get(i).cloned().unwrap_or_default() } else { String::new() }
+            if (x - i as f64 - 0.5).abs() < 0.26 {
+                cats.get(i).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
         })
         .x_desc(x_label)
         .y_desc("resets")

@@ -18,19 +18,38 @@ fn model(a: &ExperimentArgs, name: &str, train: &str) -> Result<String, Error> {
     if !p.is_file() {
         return Err(Error::invalid(
             "models",
-            format!("{} is missing (train it: cargo run --release -p train -- {train} --out {})", p.display(), p.display()),
+            format!(
+                "{} is missing (train it: cargo run --release -p train -- {train} --out {})",
+                p.display(),
+                p.display()
+            ),
         ));
     }
     Ok(format!("rl:{}", p.display()))
 }
 
 fn heuristic() -> Ctl {
-    Ctl { label: "heuristic", parts: ["actg".into(), "t2f".into(), "s2c".into()] }
+    Ctl {
+        label: "heuristic",
+        parts: ["actg".into(), "t2f".into(), "s2c".into()],
+    }
 }
 
-fn rl_curvature(a: &ExperimentArgs, file: &str, label: &'static str, obstacles: usize) -> Result<Ctl, Error> {
-    let m = model(a, file, &format!("--component curvature --obstacles {obstacles} --steps 16000000"))?;
-    Ok(Ctl { label, parts: ["actg".into(), "t2f".into(), m] })
+fn rl_curvature(
+    a: &ExperimentArgs,
+    file: &str,
+    label: &'static str,
+    obstacles: usize,
+) -> Result<Ctl, Error> {
+    let m = model(
+        a,
+        file,
+        &format!("--component curvature --obstacles {obstacles} --steps 16000000"),
+    )?;
+    Ok(Ctl {
+        label,
+        parts: ["actg".into(), "t2f".into(), m],
+    })
 }
 
 fn jobs(a: &ExperimentArgs, ctls: &[&Ctl], obstacles: &[usize], paths: &[&str]) -> Vec<Job> {
@@ -39,12 +58,20 @@ fn jobs(a: &ExperimentArgs, ctls: &[&Ctl], obstacles: &[usize], paths: &[&str]) 
         for &n in obstacles {
             for p in paths {
                 for k in 0..a.seeds() {
-                    let mut s = Scenario { steps: a.steps(), seed: a.first_seed() + k, path: (*p).into(), ..Scenario::default() };
+                    let mut s = Scenario {
+                        steps: a.steps(),
+                        seed: a.first_seed() + k,
+                        path: (*p).into(),
+                        ..Scenario::default()
+                    };
                     s.obstacles.random = n;
                     s.controller.translation = c.parts[0].clone();
                     s.controller.reset = c.parts[1].clone();
                     s.controller.curvature = c.parts[2].clone();
-                    v.push(Job { controller: c.label.into(), scenario: s });
+                    v.push(Job {
+                        controller: c.label.into(),
+                        scenario: s,
+                    });
                 }
             }
         }
@@ -83,8 +110,14 @@ fn angle_stats(runs: &[Run], label: &str) -> (f64, f64) {
     let v: Vec<&Run> = runs.iter().filter(|r| r.controller == label).collect();
     let n = v.len().max(1) as f64;
     (
-        v.iter().filter_map(|r| r.summary.reset_angle_mean_deg).sum::<f64>() / n,
-        v.iter().filter_map(|r| r.summary.reset_angle_sd_deg).sum::<f64>() / n,
+        v.iter()
+            .filter_map(|r| r.summary.reset_angle_mean_deg)
+            .sum::<f64>()
+            / n,
+        v.iter()
+            .filter_map(|r| r.summary.reset_angle_sd_deg)
+            .sum::<f64>()
+            / n,
     )
 }
 
@@ -92,14 +125,50 @@ fn angle_stats(runs: &[Run], label: &str) -> (f64, f64) {
 pub fn sim1(a: &ExperimentArgs) -> Result<(), Error> {
     let h = heuristic();
     let c = rl_curvature(a, "rl-curvature.onnx", "RL-curvature", 0)?;
-    let r = Ctl { label: "RL-reset", parts: ["actg".into(), model(a, "rl-reset.onnx", "--component reset --obstacles 0 --steps 16000000")?, "s2c".into()] };
-    let t = Ctl { label: "RL-translation", parts: [model(a, "rl-translation.onnx", "--component translation --obstacles 0 --steps 16000000")?, "t2f".into(), "s2c".into()] };
+    let r = Ctl {
+        label: "RL-reset",
+        parts: [
+            "actg".into(),
+            model(
+                a,
+                "rl-reset.onnx",
+                "--component reset --obstacles 0 --steps 16000000",
+            )?,
+            "s2c".into(),
+        ],
+    };
+    let t = Ctl {
+        label: "RL-translation",
+        parts: [
+            model(
+                a,
+                "rl-translation.onnx",
+                "--component translation --obstacles 0 --steps 16000000",
+            )?,
+            "t2f".into(),
+            "s2c".into(),
+        ],
+    };
     let ctls = [(&h, 3994.0), (&c, 3996.0), (&r, 4226.0), (&t, 4152.0)];
     let t0 = std::time::Instant::now();
-    let runs = run_jobs(jobs(a, &ctls.iter().map(|x| x.0).collect::<Vec<_>>(), &[0], &["random"]))?;
+    let runs = run_jobs(jobs(
+        a,
+        &ctls.iter().map(|x| x.0).collect::<Vec<_>>(),
+        &[0],
+        &["random"],
+    ))?;
     let mut md = String::new();
-    header(&mut md, "Simulation 1: one part replaced by RL, no obstacles", "sim1", a, t0.elapsed().as_secs_f64());
-    let _ = writeln!(md, "| controller | parts (translation, reset, curvature) | resets / 100 km | paper | ours vs paper | reset angle mean +- SD (deg) | mean abs delta g_C | mean abs delta g_T |");
+    header(
+        &mut md,
+        "Simulation 1: one part replaced by RL, no obstacles",
+        "sim1",
+        a,
+        t0.elapsed().as_secs_f64(),
+    );
+    let _ = writeln!(
+        md,
+        "| controller | parts (translation, reset, curvature) | resets / 100 km | paper | ours vs paper | reset angle mean +- SD (deg) | mean abs delta g_C | mean abs delta g_T |"
+    );
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
     let mut series = Vec::new();
     for (ctl, paper) in ctls {
@@ -119,14 +188,29 @@ pub fn sim1(a: &ExperimentArgs) -> Result<(), Error> {
         );
         series.push((ctl.label.to_string(), vec![ours, paper]));
     }
-    let _ = writeln!(md, "\nChart: `sim1.svg` (ours, then the paper's, per controller).");
-    plot::grouped_bars(&a.out().join("sim1.svg"), "Simulation 1: resets per 100 km, no obstacles", &["ours", "paper"], "", &series)?;
+    let _ = writeln!(
+        md,
+        "\nChart: `sim1.svg` (ours, then the paper's, per controller)."
+    );
+    plot::grouped_bars(
+        &a.out().join("sim1.svg"),
+        "Simulation 1: resets per 100 km, no obstacles",
+        &["ours", "paper"],
+        "",
+        &series,
+    )?;
     finish(a, "sim1", &md, &runs)
 }
 
 fn short(part: &str) -> String {
     match part.strip_prefix("rl:") {
-        Some(f) => format!("RL ({})", Path::new(f).file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()),
+        Some(f) => format!(
+            "RL ({})",
+            Path::new(f)
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        ),
         None => part.to_uppercase(),
     }
 }
@@ -147,15 +231,37 @@ pub fn sim2(a: &ExperimentArgs) -> Result<(), Error> {
         all.extend(jobs(a, &[c], &[i + 1], &["random"]));
     }
     let runs = run_jobs(all)?;
-    let get = |label: &str, n: usize| cell(&runs, |x| x.controller == label && x.scenario.obstacles.random == n);
+    let get = |label: &str, n: usize| {
+        cell(&runs, |x| {
+            x.controller == label && x.scenario.obstacles.random == n
+        })
+    };
     let (h0, r0) = (get(h.label, 0).0, get(rl0.label, 0).0);
     let paper = [[39.4, 33.9, 23.3], [73.4, 60.3, 46.6], [110.0, 91.7, 67.4]];
     let mut md = String::new();
-    header(&mut md, "Simulation 2: obstacles", "sim2", a, t0.elapsed().as_secs_f64());
-    let _ = writeln!(md, "Increase of resets over the same controller with no obstacles (both RL columns over the no-obstacle model at 0 obstacles: {:.0} resets / 100 km; heuristic: {:.0}).\n", per_100km(a, r0), per_100km(a, h0));
-    let _ = writeln!(md, "| obstacles | heuristic | paper | RL trained without obstacles | paper | RL retrained with n obstacles | paper |");
+    header(
+        &mut md,
+        "Simulation 2: obstacles",
+        "sim2",
+        a,
+        t0.elapsed().as_secs_f64(),
+    );
+    let _ = writeln!(
+        md,
+        "Increase of resets over the same controller with no obstacles (both RL columns over the no-obstacle model at 0 obstacles: {:.0} resets / 100 km; heuristic: {:.0}).\n",
+        per_100km(a, r0),
+        per_100km(a, h0)
+    );
+    let _ = writeln!(
+        md,
+        "| obstacles | heuristic | paper | RL trained without obstacles | paper | RL retrained with n obstacles | paper |"
+    );
     let _ = writeln!(md, "|---|---|---|---|---|---|---|");
-    let mut series = vec![("heuristic".to_string(), vec![]), ("RL trained without obstacles".to_string(), vec![]), ("RL retrained with n".to_string(), vec![])];
+    let mut series = vec![
+        ("heuristic".to_string(), vec![]),
+        ("RL trained without obstacles".to_string(), vec![]),
+        ("RL retrained with n".to_string(), vec![]),
+    ];
     for n in 1..=3 {
         let (hh, rr, rt) = (get(h.label, n), get(rl0.label, n), get(re[n - 1].label, n));
         let inc = |x: f64, base: f64| 100.0 * (x / base - 1.0);
@@ -178,18 +284,36 @@ pub fn sim2(a: &ExperimentArgs) -> Result<(), Error> {
         series[2].1.push(per_100km(a, rt.0));
     }
     let _ = writeln!(md, "\n## Gain oscillation, same runs\n");
-    let _ = writeln!(md, "| controller | obstacles | resets / 100 km | mean abs delta g_C | mean abs delta g_T |");
+    let _ = writeln!(
+        md,
+        "| controller | obstacles | resets / 100 km | mean abs delta g_C | mean abs delta g_T |"
+    );
     let _ = writeln!(md, "|---|---|---|---|---|");
     for label in [h.label, rl0.label, re[0].label, re[1].label, re[2].label] {
         for n in 0..=3 {
             let c = get(label, n);
-            if runs.iter().any(|x| x.controller == label && x.scenario.obstacles.random == n) {
-                let _ = writeln!(md, "| {label} | {n} | {:.0} | {:.6} | {:.6} |", per_100km(a, c.0), c.2, c.3);
+            if runs
+                .iter()
+                .any(|x| x.controller == label && x.scenario.obstacles.random == n)
+            {
+                let _ = writeln!(
+                    md,
+                    "| {label} | {n} | {:.0} | {:.6} | {:.6} |",
+                    per_100km(a, c.0),
+                    c.2,
+                    c.3
+                );
             }
         }
     }
     let _ = writeln!(md, "\nChart: `sim2.svg`.");
-    plot::grouped_bars(&a.out().join("sim2.svg"), "Simulation 2: resets per 100 km with obstacles", &["1", "2", "3"], "obstacles", &series)?;
+    plot::grouped_bars(
+        &a.out().join("sim2.svg"),
+        "Simulation 2: resets per 100 km with obstacles",
+        &["1", "2", "3"],
+        "obstacles",
+        &series,
+    )?;
     finish(a, "sim2", &md, &runs)
 }
 
@@ -197,16 +321,40 @@ pub fn sim2(a: &ExperimentArgs) -> Result<(), Error> {
 pub fn sim3(a: &ExperimentArgs) -> Result<(), Error> {
     let h = heuristic();
     let c = rl_curvature(a, "rl-curvature.onnx", "RL-curvature", 0)?;
-    let paths = ["office", "exploration-small", "exploration-large", "long-walk", "random"];
-    let verdict = ["RL worse", "RL worse", "RL slightly better", "RL better", "equal (Simulation 1)"];
+    let paths = [
+        "office",
+        "exploration-small",
+        "exploration-large",
+        "long-walk",
+        "random",
+    ];
+    let verdict = [
+        "RL worse",
+        "RL worse",
+        "RL slightly better",
+        "RL better",
+        "equal (Simulation 1)",
+    ];
     let t0 = std::time::Instant::now();
     let runs = run_jobs(jobs(a, &[&h, &c], &[0], &paths))?;
     let get = |label: &str, p: &str| cell(&runs, |x| x.controller == label && x.scenario.path == p);
     let mut md = String::new();
-    header(&mut md, "Simulation 3: path types, no obstacles", "sim3", a, t0.elapsed().as_secs_f64());
-    let _ = writeln!(md, "| path | heuristic resets / 100 km | RL-curvature | RL vs heuristic | paper | heuristic mean abs delta g_C | RL mean abs delta g_C |");
+    header(
+        &mut md,
+        "Simulation 3: path types, no obstacles",
+        "sim3",
+        a,
+        t0.elapsed().as_secs_f64(),
+    );
+    let _ = writeln!(
+        md,
+        "| path | heuristic resets / 100 km | RL-curvature | RL vs heuristic | paper | heuristic mean abs delta g_C | RL mean abs delta g_C |"
+    );
     let _ = writeln!(md, "|---|---|---|---|---|---|---|");
-    let mut series = vec![("heuristic".to_string(), vec![]), ("RL-curvature".to_string(), vec![])];
+    let mut series = vec![
+        ("heuristic".to_string(), vec![]),
+        ("RL-curvature".to_string(), vec![]),
+    ];
     for (p, v) in paths.iter().zip(verdict) {
         let (hh, rr) = (get(h.label, p), get(c.label, p));
         let _ = writeln!(
@@ -222,6 +370,12 @@ pub fn sim3(a: &ExperimentArgs) -> Result<(), Error> {
         series[1].1.push(per_100km(a, rr.0));
     }
     let _ = writeln!(md, "\nChart: `sim3.svg`.");
-    plot::grouped_bars(&a.out().join("sim3.svg"), "Simulation 3: resets per 100 km by path", &paths, "path", &series)?;
+    plot::grouped_bars(
+        &a.out().join("sim3.svg"),
+        "Simulation 3: resets per 100 km by path",
+        &paths,
+        "path",
+        &series,
+    )?;
     finish(a, "sim3", &md, &runs)
 }

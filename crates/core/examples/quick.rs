@@ -12,5 +12,10 @@ fn main() {
     let t0 = std::time::Instant::now();
     sim.run(s.steps).unwrap();
     let dt = t0.elapsed().as_secs_f64();
-    println!("{:?}\n{:.3}s {:.2} Msteps/s", sim.summary(), dt, s.steps as f64 / dt / 1e6);
+    println!(
+        "{:?}\n{:.3}s {:.2} Msteps/s",
+        sim.summary(),
+        dt,
+        s.steps as f64 / dt / 1e6
+    );
 }

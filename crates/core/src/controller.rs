@@ -102,7 +102,11 @@ impl TranslationGain for NoTranslation {
 pub struct Ctg;
 impl TranslationGain for Ctg {
     fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        Ok(if ctx.to_centre().dot(ctx.user.phys_dir()) < 0.0 { MAX_TRANSLATION } else { 1.0 })
+        Ok(if ctx.to_centre().dot(ctx.user.phys_dir()) < 0.0 {
+            MAX_TRANSLATION
+        } else {
+            1.0
+        })
     }
 }
 
@@ -113,7 +117,11 @@ impl TranslationGain for Actg {
     fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
         let c = ctx.to_centre();
         let len = c.length();
-        let cos = if len < 1e-6 { 0.0 } else { c.dot(ctx.user.phys_dir()) / len };
+        let cos = if len < 1e-6 {
+            0.0
+        } else {
+            c.dot(ctx.user.phys_dir()) / len
+        };
         Ok(1.06 - 0.2 * cos)
     }
 }
@@ -146,7 +154,11 @@ pub struct TurnToCentre;
 impl ResetPolicy for TurnToCentre {
     fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
         let c = ctx.to_centre();
-        Ok(if c.length_squared() < 1e-12 { ctx.user.phys_heading + PI } else { angle_of(c) })
+        Ok(if c.length_squared() < 1e-12 {
+            ctx.user.phys_heading + PI
+        } else {
+            angle_of(c)
+        })
     }
 }
 
@@ -155,12 +167,13 @@ pub struct TurnToCorner;
 impl ResetPolicy for TurnToCorner {
     fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
         let p = ctx.user.phys_pos;
-        let far = ctx
-            .space
-            .boundary()
-            .iter()
-            .copied()
-            .fold(p, |best, v| if (v - p).length_squared() > (best - p).length_squared() { v } else { best });
+        let far = ctx.space.boundary().iter().copied().fold(p, |best, v| {
+            if (v - p).length_squared() > (best - p).length_squared() {
+                v
+            } else {
+                best
+            }
+        });
         Ok(angle_of(far - p))
     }
 }
@@ -170,7 +183,10 @@ impl ResetPolicy for TurnToCorner {
 pub struct TurnToFurthest;
 impl ResetPolicy for TurnToFurthest {
     fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
-        Ok(ctx.space.furthest_free(ctx.user.phys_pos, ctx.reset_buffer).0)
+        Ok(ctx
+            .space
+            .furthest_free(ctx.user.phys_pos, ctx.reset_buffer)
+            .0)
     }
 }
 
@@ -263,7 +279,11 @@ impl CurvatureGain for SteerToCentre {
         if h.dot(to_c) > len * S2C_TEMP_COS {
             self.temp_target = None;
         } else if self.temp_target.is_none() {
-            let side = if h.perp_dot(to_c) >= 0.0 { FRAC_PI_2 } else { -FRAC_PI_2 };
+            let side = if h.perp_dot(to_c) >= 0.0 {
+                FRAC_PI_2
+            } else {
+                -FRAC_PI_2
+            };
             self.temp_target = Some(p + S2C_TEMP_DISTANCE * rotate(h, side));
         }
         let target = self.temp_target.unwrap_or(ctx.space.centre());
@@ -328,17 +348,37 @@ mod tests {
     use crate::space::{Obstacle, RoomShape};
 
     fn room() -> Space {
-        Space::new(&RoomShape::Rect { width: 15.0, depth: 15.0 }).unwrap()
+        Space::new(&RoomShape::Rect {
+            width: 15.0,
+            depth: 15.0,
+        })
+        .unwrap()
     }
 
     fn user(pos: Vec2, heading_deg: f32) -> User {
-        let mut u = User { phys_pos: pos, phys_heading: 0.0, phys_dir: Vec2::X, virt_pos: Vec2::ZERO, virt_heading: 0.0, target: Vec2::ZERO, remaining: 0.0 };
+        let mut u = User {
+            phys_pos: pos,
+            phys_heading: 0.0,
+            phys_dir: Vec2::X,
+            virt_pos: Vec2::ZERO,
+            virt_heading: 0.0,
+            target: Vec2::ZERO,
+            remaining: 0.0,
+        };
         u.set_phys_heading(heading_deg.to_radians());
         u
     }
 
     fn ctx<'a>(u: &'a User, s: &'a Space) -> Context<'a> {
-        Context { user: u, space: s, reset_buffer: 0.0, step: 0, last_translation: 1.0, last_curvature: 0.0, action: 0.0 }
+        Context {
+            user: u,
+            space: s,
+            reset_buffer: 0.0,
+            step: 0,
+            last_translation: 1.0,
+            last_curvature: 0.0,
+            action: 0.0,
+        }
     }
 
     #[test]
@@ -386,7 +426,11 @@ mod tests {
         // User at the east wall; an obstacle covers the west and the centre. T2F must not
         // face the centre (blocked at 2.25 m) but a long free line past the obstacle.
         let mut s = room();
-        s.set_obstacles(vec![Obstacle { centre: Vec2::new(0.0, 0.0), half: Vec2::new(3.0, 3.0) }]).unwrap();
+        s.set_obstacles(vec![Obstacle {
+            centre: Vec2::new(0.0, 0.0),
+            half: Vec2::new(3.0, 3.0),
+        }])
+        .unwrap();
         let u = user(Vec2::new(7.0, 0.0), 0.0);
         let c = ctx(&u, &s);
         let h = TurnToFurthest.heading(&c).unwrap();
@@ -394,13 +438,18 @@ mod tests {
         assert!(free > 12.0, "free line {free} at {} deg", h.to_degrees());
         assert!(s.ray(u.phys_pos, PI, 100.0) < 4.1);
         // It also beats every direction of a 0.5-degree scan.
-        let best_scan = (0..720).map(|k| s.ray(u.phys_pos, (k as f32 * 0.5).to_radians(), 100.0)).fold(0.0, f32::max);
+        let best_scan = (0..720)
+            .map(|k| s.ray(u.phys_pos, (k as f32 * 0.5).to_radians(), 100.0))
+            .fold(0.0, f32::max);
         assert!(free >= best_scan - 1e-3, "{free} < {best_scan}");
     }
 
     /// The gain once smoothing has settled at a fixed pose.
     fn settled(part: &mut dyn CurvatureGain, u: &User, s: &Space) -> f32 {
-        (0..50).map(|_| part.gain(&ctx(u, s)).unwrap()).last().unwrap()
+        (0..50)
+            .map(|_| part.gain(&ctx(u, s)).unwrap())
+            .last()
+            .unwrap()
     }
 
     #[test]
@@ -418,7 +467,10 @@ mod tests {
         // Bearing 22.5 degrees: sin(45 deg) of the maximum.
         let u = user(Vec2::new(5.0, 0.0), 180.0 - 22.5);
         let g = settled(&mut SteerToCentre::default(), &u, &s);
-        assert!((g.abs() - MAX_CURVATURE * std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-4, "{g}");
+        assert!(
+            (g.abs() - MAX_CURVATURE * std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-4,
+            "{g}"
+        );
         // 0.625 m from the centre at bearing 90: half strength.
         let u = user(Vec2::new(0.625, 0.0), 90.0);
         let g = settled(&mut SteerToCentre::default(), &u, &s);
@@ -431,7 +483,10 @@ mod tests {
         let u = user(Vec2::new(5.0, 0.0), 90.0);
         let mut s2c = SteerToCentre::default();
         let first = s2c.gain(&ctx(&u, &s)).unwrap();
-        assert!((first + STEER_SMOOTHING * MAX_CURVATURE).abs() < 1e-6, "{first}");
+        assert!(
+            (first + STEER_SMOOTHING * MAX_CURVATURE).abs() < 1e-6,
+            "{first}"
+        );
         assert!((STEER_SMOOTHING - (1.0 - 0.875f32.powi(6))).abs() < 1e-6);
     }
 
@@ -444,7 +499,10 @@ mod tests {
         let mut s2c = SteerToCentre::default();
         let g = s2c.gain(&ctx(&u, &s)).unwrap();
         assert!(s2c.temp_target.is_some());
-        assert!((g.abs() - STEER_SMOOTHING * MAX_CURVATURE).abs() < 1e-5, "{g}");
+        assert!(
+            (g.abs() - STEER_SMOOTHING * MAX_CURVATURE).abs() < 1e-5,
+            "{g}"
+        );
     }
 
     #[test]

@@ -31,6 +31,10 @@ pub use space::{Obstacle, RoomShape, Space};
 /// whose controller parts are heuristics named in it.
 pub fn sim_from_scenario(s: &Scenario) -> Result<Sim, Error> {
     let path = PathModel::from_name(&s.path)?;
-    let c = Controller::from_names(&s.controller.translation, &s.controller.reset, &s.controller.curvature)?;
+    let c = Controller::from_names(
+        &s.controller.translation,
+        &s.controller.reset,
+        &s.controller.curvature,
+    )?;
     Sim::new(s, path, c)
 }

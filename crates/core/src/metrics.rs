@@ -50,8 +50,15 @@ impl Metrics {
             let mut v = self.intervals.clone();
             v.sort_by(f32::total_cmp);
             let m = v.len();
-            let median = if m % 2 == 1 { v[m / 2] as f64 } else { (v[m / 2 - 1] as f64 + v[m / 2] as f64) / 2.0 };
-            (Some(v.iter().map(|x| *x as f64).sum::<f64>() / m as f64), Some(median))
+            let median = if m % 2 == 1 {
+                v[m / 2] as f64
+            } else {
+                (v[m / 2 - 1] as f64 + v[m / 2] as f64) / 2.0
+            };
+            (
+                Some(v.iter().map(|x| *x as f64).sum::<f64>() / m as f64),
+                Some(median),
+            )
         };
         let (amean, asd) = if self.resets == 0 {
             (None, None)
@@ -66,7 +73,11 @@ impl Metrics {
             steps: self.steps,
             physical_m: self.physical_m,
             virtual_m: self.virtual_m,
-            resets_per_100m: if self.physical_m > 0.0 { self.resets as f64 * 100.0 / self.physical_m } else { 0.0 },
+            resets_per_100m: if self.physical_m > 0.0 {
+                self.resets as f64 * 100.0 / self.physical_m
+            } else {
+                0.0
+            },
             mean_virtual_m_between_resets: mean_i,
             median_virtual_m_between_resets: median_i,
             reset_angle_mean_deg: amean,

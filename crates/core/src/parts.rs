@@ -46,7 +46,10 @@ pub fn curvature(name: &str) -> Result<Box<dyn CurvatureGain>, Error> {
 }
 
 fn unknown(field: &str, name: &str, allowed: &str) -> Error {
-    Error::invalid(field, format!("unknown {field} '{name}' (allowed: {allowed})"))
+    Error::invalid(
+        field,
+        format!("unknown {field} '{name}' (allowed: {allowed})"),
+    )
 }
 
 /// A redirection controller: one part each for translation, reset and curvature, with the
@@ -60,12 +63,20 @@ pub struct Controller {
 
 impl Controller {
     /// Builds the three parts by name.
-    pub fn from_names(translation_name: &str, reset_name: &str, curvature_name: &str) -> Result<Self, Error> {
+    pub fn from_names(
+        translation_name: &str,
+        reset_name: &str,
+        curvature_name: &str,
+    ) -> Result<Self, Error> {
         Ok(Controller {
             translation: translation(translation_name)?,
             reset: reset(reset_name)?,
             curvature: curvature(curvature_name)?,
-            names: [translation_name.into(), reset_name.into(), curvature_name.into()],
+            names: [
+                translation_name.into(),
+                reset_name.into(),
+                curvature_name.into(),
+            ],
         })
     }
 
@@ -76,7 +87,12 @@ impl Controller {
 
     /// "(ACTG, T2F, S2C)"-style label.
     pub fn label(&self) -> String {
-        format!("({}, {}, {})", self.names[0].to_uppercase(), self.names[1].to_uppercase(), self.names[2].to_uppercase())
+        format!(
+            "({}, {}, {})",
+            self.names[0].to_uppercase(),
+            self.names[1].to_uppercase(),
+            self.names[2].to_uppercase()
+        )
     }
 
     /// Forgets every part's state.

@@ -39,7 +39,8 @@ pub enum PathModel {
 }
 
 /// The names `PathModel::from_name` accepts.
-pub const PATH_NAMES: &str = "office, exploration-small, exploration-large, long-walk, random, straight, replay:FILE_OR_DIR";
+pub const PATH_NAMES: &str =
+    "office, exploration-small, exploration-large, long-walk, random, straight, replay:FILE_OR_DIR";
 
 impl PathModel {
     /// Parses a generated path's name (replays are built with `replay`).
@@ -52,7 +53,10 @@ impl PathModel {
             "random" => PathModel::Random,
             "straight" => PathModel::Straight,
             other => {
-                return Err(Error::invalid("path", format!("unknown path '{other}' (allowed: {PATH_NAMES})")));
+                return Err(Error::invalid(
+                    "path",
+                    format!("unknown path '{other}' (allowed: {PATH_NAMES})"),
+                ));
             }
         })
     }
@@ -73,7 +77,10 @@ impl PathModel {
     /// A replay of recorded legs; fails if there are none.
     pub fn replay(legs: Vec<Leg>) -> Result<Self, Error> {
         if legs.is_empty() {
-            return Err(Error::invalid("path", "the replay holds no walk of 0.5 m or more"));
+            return Err(Error::invalid(
+                "path",
+                "the replay holds no walk of 0.5 m or more",
+            ));
         }
         Ok(PathModel::Replay(legs.into()))
     }
@@ -105,11 +112,26 @@ impl PathGen {
                 let turn = if u() < 0.5 { -FRAC_PI_2 } else { FRAC_PI_2 };
                 Leg { turn, distance }
             }
-            PathModel::ExplorationSmall => Leg { distance: 2.0 + 4.0 * u(), turn: any_dir(&mut u) },
-            PathModel::ExplorationLarge => Leg { distance: 8.0 + 4.0 * u(), turn: any_dir(&mut u) },
-            PathModel::LongWalk => Leg { distance: 1000.0, turn: any_dir(&mut u) },
-            PathModel::Random => Leg { distance: 2.0 + 10.0 * u(), turn: any_dir(&mut u) },
-            PathModel::Straight => Leg { distance: 1.0e6, turn: 0.0 },
+            PathModel::ExplorationSmall => Leg {
+                distance: 2.0 + 4.0 * u(),
+                turn: any_dir(&mut u),
+            },
+            PathModel::ExplorationLarge => Leg {
+                distance: 8.0 + 4.0 * u(),
+                turn: any_dir(&mut u),
+            },
+            PathModel::LongWalk => Leg {
+                distance: 1000.0,
+                turn: any_dir(&mut u),
+            },
+            PathModel::Random => Leg {
+                distance: 2.0 + 10.0 * u(),
+                turn: any_dir(&mut u),
+            },
+            PathModel::Straight => Leg {
+                distance: 1.0e6,
+                turn: 0.0,
+            },
             PathModel::Replay(legs) => {
                 let leg = legs[self.cursor % legs.len()];
                 self.cursor = (self.cursor + 1) % legs.len();
@@ -132,17 +154,29 @@ pub fn parse_positions_csv(name: &str, text: &str) -> Result<Vec<Vec2>, Error> {
         if line.is_empty() {
             continue;
         }
-        let bad = || Error::invalid(format!("{name} line {}", i + 1), format!("expected 'x, z' (two numbers), found '{line}'"));
+        let bad = || {
+            Error::invalid(
+                format!("{name} line {}", i + 1),
+                format!("expected 'x, z' (two numbers), found '{line}'"),
+            )
+        };
         let mut it = line.split(',').map(str::trim);
-        let (Some(x), Some(z), None) = (it.next(), it.next(), it.next()) else { return Err(bad()) };
-        let (Ok(x), Ok(z)) = (x.parse::<f32>(), z.parse::<f32>()) else { return Err(bad()) };
+        let (Some(x), Some(z), None) = (it.next(), it.next(), it.next()) else {
+            return Err(bad());
+        };
+        let (Ok(x), Ok(z)) = (x.parse::<f32>(), z.parse::<f32>()) else {
+            return Err(bad());
+        };
         if !x.is_finite() || !z.is_finite() {
             return Err(bad());
         }
         out.push(Vec2::new(x, z));
     }
     if out.len() < 2 {
-        return Err(Error::invalid(name, "a recorded walk needs at least two positions"));
+        return Err(Error::invalid(
+            name,
+            "a recorded walk needs at least two positions",
+        ));
     }
     Ok(out)
 }
@@ -164,7 +198,10 @@ pub fn legs_from_positions(points: &[Vec2]) -> Vec<Leg> {
             None => 0.0,
             Some(pd) => signed_angle(pd, d),
         };
-        legs.push(Leg { turn, distance: d.length() });
+        legs.push(Leg {
+            turn,
+            distance: d.length(),
+        });
         prev = Some(d);
     }
     legs
@@ -193,17 +230,29 @@ mod tests {
 
     #[test]
     fn csv_errors_name_the_line() {
-        let err = parse_positions_csv("walk.csv", "1.0, 2.0\n\n3.0; 4.0\n").unwrap_err().to_string();
+        let err = parse_positions_csv("walk.csv", "1.0, 2.0\n\n3.0; 4.0\n")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("walk.csv line 3"), "{err}");
-        assert!(PathModel::from_name("randm").unwrap_err().to_string().contains("allowed"));
+        assert!(
+            PathModel::from_name("randm")
+                .unwrap_err()
+                .to_string()
+                .contains("allowed")
+        );
     }
 
     #[test]
     fn legs_follow_square_walk() {
-        let pts: Vec<Vec2> = (0..=40).map(|i| Vec2::new((i as f32 * 0.1).min(2.0), (i as f32 * 0.1 - 2.0).max(0.0))).collect();
+        let pts: Vec<Vec2> = (0..=40)
+            .map(|i| Vec2::new((i as f32 * 0.1).min(2.0), (i as f32 * 0.1 - 2.0).max(0.0)))
+            .collect();
         let legs = legs_from_positions(&pts);
         let total: f32 = legs.iter().map(|l| l.distance).sum();
         assert!((total - 4.0).abs() < 0.3, "{total}");
-        assert!(legs.iter().any(|l| (l.turn - FRAC_PI_2).abs() < 0.3), "{legs:?}");
+        assert!(
+            legs.iter().any(|l| (l.turn - FRAC_PI_2).abs() < 0.3),
+            "{legs:?}"
+        );
     }
 }

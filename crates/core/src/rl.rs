@@ -34,7 +34,10 @@ impl Component {
             "curvature" => Ok(Component::Curvature),
             "translation" => Ok(Component::Translation),
             "reset" => Ok(Component::Reset),
-            _ => Err(Error::invalid("component", format!("unknown component '{s}' (allowed: curvature, translation, reset)"))),
+            _ => Err(Error::invalid(
+                "component",
+                format!("unknown component '{s}' (allowed: curvature, translation, reset)"),
+            )),
         }
     }
     pub fn name(self) -> &'static str {
@@ -64,7 +67,12 @@ pub fn rays(space: &Space, user: &User) -> [f32; RAYS] {
 }
 
 /// The observation of SPEC section 6 from precomputed rays.
-pub fn observe_with(space: &Space, user: &User, rays: &[f32; RAYS], prev_action: f32) -> [f32; OBS_SIZE] {
+pub fn observe_with(
+    space: &Space,
+    user: &User,
+    rays: &[f32; RAYS],
+    prev_action: f32,
+) -> [f32; OBS_SIZE] {
     let (lo, hi) = space.bounds();
     let mid = (lo + hi) / 2.0;
     let half = (hi - lo) / 2.0;
@@ -72,7 +80,11 @@ pub fn observe_with(space: &Space, user: &User, rays: &[f32; RAYS], prev_action:
     o[0] = (user.phys_pos.x - mid.x) / half.x;
     o[1] = (user.phys_pos.y - mid.y) / half.y;
     let to_c = space.centre() - user.phys_pos;
-    o[2] = if to_c.length_squared() < 1e-12 { 0.0 } else { signed_angle(to_c, user.phys_dir()) / PI };
+    o[2] = if to_c.length_squared() < 1e-12 {
+        0.0
+    } else {
+        signed_angle(to_c, user.phys_dir()) / PI
+    };
     let diag = space.diagonal();
     for k in 0..RAYS {
         o[3 + k] = rays[k] / diag;
@@ -101,8 +113,14 @@ pub struct RewardInput<'a> {
 
 /// The near-obstacle term: 0.2 (d_min / d_max - 1) over the 60 rays, in [-0.2, 0].
 pub fn near_obstacle_reward(rays: &[f32; RAYS]) -> f32 {
-    let (mn, mx) = rays.iter().fold((f32::MAX, 0.0f32), |(a, b), &r| (a.min(r), b.max(r)));
-    if mx <= 0.0 { -0.2 } else { 0.2 * (mn / mx - 1.0) }
+    let (mn, mx) = rays
+        .iter()
+        .fold((f32::MAX, 0.0f32), |(a, b), &r| (a.min(r), b.max(r)));
+    if mx <= 0.0 {
+        -0.2
+    } else {
+        0.2 * (mn / mx - 1.0)
+    }
 }
 
 /// The per-step reward of SPEC section 6 for the part `component` controls.
@@ -155,12 +173,24 @@ pub struct Env {
 impl Env {
     /// An environment on `scenario` (its room, obstacles and path; its controller is replaced).
     /// Each episode lasts `episode_steps` simulation steps with freshly placed obstacles.
-    pub fn new(scenario: Scenario, path: PathModel, component: Component, episode_steps: u64) -> Result<Self, Error> {
+    pub fn new(
+        scenario: Scenario,
+        path: PathModel,
+        component: Component,
+        episode_steps: u64,
+    ) -> Result<Self, Error> {
         if episode_steps == 0 {
             return Err(Error::invalid("episode_steps", "must be at least 1"));
         }
         let sim = Sim::new(&scenario, path.clone(), component.controller())?;
-        Ok(Env { scenario, path, component, episode_steps, sim, prev_action: 0.0 })
+        Ok(Env {
+            scenario,
+            path,
+            component,
+            episode_steps,
+            sim,
+            prev_action: 0.0,
+        })
     }
 
     pub fn component(&self) -> Component {
@@ -203,7 +233,12 @@ impl Env {
             if self.sim.blocked() {
                 let r = rays(self.sim.space(), self.sim.user());
                 total += RESET_REWARD;
-                return Ok((observe_with(self.sim.space(), self.sim.user(), &r, self.prev_action), total, false, n));
+                return Ok((
+                    observe_with(self.sim.space(), self.sim.user(), &r, self.prev_action),
+                    total,
+                    false,
+                    n,
+                ));
             }
             self.sim.step()?;
             n += 1;
@@ -216,7 +251,11 @@ impl Env {
         let a = if action.is_finite() {
             action.clamp(-1.0, 1.0)
         } else {
-            return Err(Error::Part { part: self.component.name().into(), step: self.sim.steps(), message: format!("action is {action}") });
+            return Err(Error::Part {
+                part: self.component.name().into(),
+                step: self.sim.steps(),
+                message: format!("action is {action}"),
+            });
         };
         self.sim.set_action(a);
         let resets_before = self.sim.metrics().resets;
@@ -225,7 +264,13 @@ impl Env {
                 self.sim.prepare()?; // the due reset, with this action
                 self.prev_action = a;
                 let (obs, reward, done, n) = self.walk_to_decision()?;
-                Transition { obs, reward, done, sim_steps: n, resets: 0 }
+                Transition {
+                    obs,
+                    reward,
+                    done,
+                    sim_steps: n,
+                    resets: 0,
+                }
             }
             _ => {
                 let (last_t, last_c) = self.sim.last_gains();
@@ -236,13 +281,29 @@ impl Env {
                 let r = rays(self.sim.space(), self.sim.user());
                 let reward = reward(
                     self.component,
-                    &RewardInput { curvature: info.curvature, last_curvature: last_c, translation: info.translation, last_translation: last_t, reset, rays: &r },
+                    &RewardInput {
+                        curvature: info.curvature,
+                        last_curvature: last_c,
+                        translation: info.translation,
+                        last_translation: last_t,
+                        reset,
+                        rays: &r,
+                    },
                 );
                 let obs = observe_with(self.sim.space(), self.sim.user(), &r, a);
-                Transition { obs, reward, done: self.sim.steps() >= self.episode_steps, sim_steps: 1, resets: 0 }
+                Transition {
+                    obs,
+                    reward,
+                    done: self.sim.steps() >= self.episode_steps,
+                    sim_steps: 1,
+                    resets: 0,
+                }
             }
         };
-        Ok(Transition { resets: self.sim.metrics().resets - resets_before, ..t })
+        Ok(Transition {
+            resets: self.sim.metrics().resets - resets_before,
+            ..t
+        })
     }
 }
 
@@ -253,8 +314,20 @@ mod tests {
     use glam::Vec2;
 
     fn centre_user(heading: f32) -> (Space, User) {
-        let s = Space::new(&RoomShape::Rect { width: 15.0, depth: 15.0 }).unwrap();
-        let mut u = User { phys_pos: Vec2::new(3.75, 0.0), phys_heading: 0.0, phys_dir: Vec2::X, virt_pos: Vec2::ZERO, virt_heading: 0.0, target: Vec2::ZERO, remaining: 0.0 };
+        let s = Space::new(&RoomShape::Rect {
+            width: 15.0,
+            depth: 15.0,
+        })
+        .unwrap();
+        let mut u = User {
+            phys_pos: Vec2::new(3.75, 0.0),
+            phys_heading: 0.0,
+            phys_dir: Vec2::X,
+            virt_pos: Vec2::ZERO,
+            virt_heading: 0.0,
+            target: Vec2::ZERO,
+            remaining: 0.0,
+        };
         u.set_phys_heading(heading);
         (s, u)
     }
@@ -285,7 +358,14 @@ mod tests {
         let far = (11.25f32 * 11.25 + 7.5 * 7.5).sqrt();
         // The 6-degree rays miss the exact corner direction, so allow a little.
         assert!((near - 0.2 * (3.75 / far - 1.0)).abs() < 5e-3, "{near}");
-        let input = RewardInput { curvature: MAX_CURVATURE, last_curvature: 0.0, translation: 1.26, last_translation: 1.0, reset: true, rays: &r };
+        let input = RewardInput {
+            curvature: MAX_CURVATURE,
+            last_curvature: 0.0,
+            translation: 1.26,
+            last_translation: 1.0,
+            reset: true,
+            rays: &r,
+        };
         assert!((reward(Component::Curvature, &input) - (near - 45.0 - 0.01 - 0.1)).abs() < 1e-4);
         assert!((reward(Component::Translation, &input) - (near - 45.0 - 0.01 - 0.1)).abs() < 1e-4);
         assert!((reward(Component::Reset, &input) - (near - 45.0)).abs() < 1e-4);
@@ -293,7 +373,10 @@ mod tests {
 
     #[test]
     fn env_steps_and_reset_decisions() {
-        let sc = Scenario { steps: 0, ..Scenario::default() };
+        let sc = Scenario {
+            steps: 0,
+            ..Scenario::default()
+        };
         let mut env = Env::new(sc.clone(), PathModel::Random, Component::Curvature, 500).unwrap();
         env.reset(1).unwrap();
         let (mut n, mut resets, mut total) = (0, 0, 0.0);
@@ -307,13 +390,19 @@ mod tests {
             }
         }
         assert_eq!(n, 500);
-        assert!(resets > 0 && total < -45.0 * resets as f32 + 1.0, "{resets} {total}");
+        assert!(
+            resets > 0 && total < -45.0 * resets as f32 + 1.0,
+            "{resets} {total}"
+        );
         assert!(env.step(f32::NAN).is_err());
 
         let mut env = Env::new(sc, PathModel::Random, Component::Reset, 3_000).unwrap();
         env.reset(2).unwrap();
         let t = env.step(0.0).unwrap();
-        assert!(t.sim_steps > 1, "a reset decision spans the walk to the next reset");
+        assert!(
+            t.sim_steps > 1,
+            "a reset decision spans the walk to the next reset"
+        );
         assert_eq!(t.resets, 1);
         assert!(t.reward <= -45.0, "{}", t.reward);
     }

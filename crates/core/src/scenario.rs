@@ -24,7 +24,13 @@ pub struct RoomSpec {
 
 impl Default for RoomSpec {
     fn default() -> Self {
-        RoomSpec { shape: "rect".into(), width: 15.0, depth: 15.0, size: 15.0, polygon: Vec::new() }
+        RoomSpec {
+            shape: "rect".into(),
+            width: 15.0,
+            depth: 15.0,
+            size: 15.0,
+            polygon: Vec::new(),
+        }
     }
 }
 
@@ -35,15 +41,38 @@ impl RoomSpec {
     /// The boundary this spec describes.
     pub fn shape(&self) -> Result<RoomShape, Error> {
         let pos = |field: &str, v: f32| {
-            if v.is_finite() && v > 0.0 { Ok(v) } else { Err(Error::invalid(field, format!("must be a positive number of metres, got {v}"))) }
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(Error::invalid(
+                    field,
+                    format!("must be a positive number of metres, got {v}"),
+                ))
+            }
         };
         Ok(match self.shape.as_str() {
-            "rect" | "square" => RoomShape::Rect { width: pos("room.width", self.width)?, depth: pos("room.depth", self.depth)? },
-            "L" | "l" => RoomShape::L { size: pos("room.size", self.size)? },
-            "T" | "t" => RoomShape::T { size: pos("room.size", self.size)? },
-            "cross" => RoomShape::Cross { size: pos("room.size", self.size)? },
-            "polygon" => RoomShape::Polygon(self.polygon.iter().map(|p| Vec2::new(p[0], p[1])).collect()),
-            other => return Err(Error::invalid("room.shape", format!("unknown shape '{other}' (allowed: {ROOM_SHAPES})"))),
+            "rect" | "square" => RoomShape::Rect {
+                width: pos("room.width", self.width)?,
+                depth: pos("room.depth", self.depth)?,
+            },
+            "L" | "l" => RoomShape::L {
+                size: pos("room.size", self.size)?,
+            },
+            "T" | "t" => RoomShape::T {
+                size: pos("room.size", self.size)?,
+            },
+            "cross" => RoomShape::Cross {
+                size: pos("room.size", self.size)?,
+            },
+            "polygon" => {
+                RoomShape::Polygon(self.polygon.iter().map(|p| Vec2::new(p[0], p[1])).collect())
+            }
+            other => {
+                return Err(Error::invalid(
+                    "room.shape",
+                    format!("unknown shape '{other}' (allowed: {ROOM_SHAPES})"),
+                ));
+            }
         })
     }
 }
@@ -76,7 +105,12 @@ pub struct ObstacleSpec {
 
 impl Default for ObstacleSpec {
     fn default() -> Self {
-        ObstacleSpec { random: 0, size: 2.5, replace_every: 1000, fixed: Vec::new() }
+        ObstacleSpec {
+            random: 0,
+            size: 2.5,
+            replace_every: 1000,
+            fixed: Vec::new(),
+        }
     }
 }
 
@@ -91,7 +125,11 @@ pub struct ControllerSpec {
 
 impl Default for ControllerSpec {
     fn default() -> Self {
-        ControllerSpec { translation: "actg".into(), reset: "t2f".into(), curvature: "s2c".into() }
+        ControllerSpec {
+            translation: "actg".into(),
+            reset: "t2f".into(),
+            curvature: "s2c".into(),
+        }
     }
 }
 
@@ -134,10 +172,23 @@ impl Scenario {
     /// reset buffer, walks of 100 m. The paper does not give the squares' places; we put them
     /// on a diagonal, 2 m from the centre each way.
     pub fn user_study() -> Self {
-        let sq = |x, z| FixedObstacle { x, z, size: Some(1.5), width: None, depth: None };
+        let sq = |x, z| FixedObstacle {
+            x,
+            z,
+            size: Some(1.5),
+            width: None,
+            depth: None,
+        };
         Scenario {
-            room: RoomSpec { width: 8.0, depth: 8.0, ..RoomSpec::default() },
-            obstacles: ObstacleSpec { fixed: vec![sq(-2.0, 2.0), sq(2.0, -2.0)], ..ObstacleSpec::default() },
+            room: RoomSpec {
+                width: 8.0,
+                depth: 8.0,
+                ..RoomSpec::default()
+            },
+            obstacles: ObstacleSpec {
+                fixed: vec![sq(-2.0, 2.0), sq(2.0, -2.0)],
+                ..ObstacleSpec::default()
+            },
             reset_buffer: 0.5,
             steps: 1000,
             ..Scenario::default()
@@ -146,7 +197,12 @@ impl Scenario {
 
     /// Parses TOML; errors carry the key and line.
     pub fn from_toml(text: &str) -> Result<Self, Error> {
-        toml::from_str(text).map_err(|e| Error::invalid("scenario", e.to_string().replace('\n', " ").trim().to_string()))
+        toml::from_str(text).map_err(|e| {
+            Error::invalid(
+                "scenario",
+                e.to_string().replace('\n', " ").trim().to_string(),
+            )
+        })
     }
 
     /// The fixed obstacles as geometry.
@@ -158,10 +214,22 @@ impl Scenario {
             .map(|(i, f)| {
                 let w = f.width.or(f.size).unwrap_or(self.obstacles.size);
                 let d = f.depth.or(f.size).unwrap_or(self.obstacles.size);
-                if !(w.is_finite() && d.is_finite() && w > 0.0 && d > 0.0 && f.x.is_finite() && f.z.is_finite()) {
-                    return Err(Error::invalid(format!("obstacles.fixed[{i}]"), "needs finite x, z and a positive size"));
+                if !(w.is_finite()
+                    && d.is_finite()
+                    && w > 0.0
+                    && d > 0.0
+                    && f.x.is_finite()
+                    && f.z.is_finite())
+                {
+                    return Err(Error::invalid(
+                        format!("obstacles.fixed[{i}]"),
+                        "needs finite x, z and a positive size",
+                    ));
                 }
-                Ok(Obstacle { centre: Vec2::new(f.x, f.z), half: Vec2::new(w / 2.0, d / 2.0) })
+                Ok(Obstacle {
+                    centre: Vec2::new(f.x, f.z),
+                    half: Vec2::new(w / 2.0, d / 2.0),
+                })
             })
             .collect()
     }
@@ -169,10 +237,21 @@ impl Scenario {
     /// Checks the values that do not need the path or the controller, and builds the room.
     pub fn space(&self) -> Result<Space, Error> {
         if !(self.reset_buffer.is_finite() && self.reset_buffer >= 0.0) {
-            return Err(Error::invalid("reset_buffer", format!("must be 0 or more metres, got {}", self.reset_buffer)));
+            return Err(Error::invalid(
+                "reset_buffer",
+                format!("must be 0 or more metres, got {}", self.reset_buffer),
+            ));
         }
-        if self.obstacles.random > 0 && !(self.obstacles.size.is_finite() && self.obstacles.size > 0.0) {
-            return Err(Error::invalid("obstacles.size", format!("must be a positive number of metres, got {}", self.obstacles.size)));
+        if self.obstacles.random > 0
+            && !(self.obstacles.size.is_finite() && self.obstacles.size > 0.0)
+        {
+            return Err(Error::invalid(
+                "obstacles.size",
+                format!(
+                    "must be a positive number of metres, got {}",
+                    self.obstacles.size
+                ),
+            ));
         }
         let mut space = Space::new(&self.room.shape()?)?;
         let need = self.reset_buffer + crate::sim::STEP + crate::space::SURFACE_EPS;
@@ -180,13 +259,21 @@ impl Scenario {
             let e = space.extent();
             return Err(Error::invalid(
                 "room",
-                format!("{} x {} m leaves no room to walk with a reset buffer of {} m", e.x, e.y, self.reset_buffer),
+                format!(
+                    "{} x {} m leaves no room to walk with a reset buffer of {} m",
+                    e.x, e.y, self.reset_buffer
+                ),
             ));
         }
-        space.set_obstacles(self.fixed_obstacles()?).map_err(|e| match e {
-            Error::Invalid { field, message } => Error::Invalid { field: field.replace("obstacles[", "obstacles.fixed["), message },
-            e => e,
-        })?;
+        space
+            .set_obstacles(self.fixed_obstacles()?)
+            .map_err(|e| match e {
+                Error::Invalid { field, message } => Error::Invalid {
+                    field: field.replace("obstacles[", "obstacles.fixed["),
+                    message,
+                },
+                e => e,
+            })?;
         Ok(space)
     }
 }
@@ -199,8 +286,15 @@ mod tests {
     fn typo_is_an_error_naming_the_key() {
         let err = Scenario::from_toml("stepz = 5").unwrap_err().to_string();
         assert!(err.contains("stepz"), "{err}");
-        let err = Scenario::from_toml("[room]\nshape = \"hexagon\"").unwrap().space().unwrap_err().to_string();
-        assert!(err.contains("room.shape") && err.contains("allowed"), "{err}");
+        let err = Scenario::from_toml("[room]\nshape = \"hexagon\"")
+            .unwrap()
+            .space()
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("room.shape") && err.contains("allowed"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -209,10 +303,18 @@ mod tests {
         s.room.width = 1.0;
         s.room.depth = 1.0;
         s.reset_buffer = 0.5;
-        assert!(s.space().unwrap_err().to_string().contains("no room to walk"));
+        assert!(
+            s.space()
+                .unwrap_err()
+                .to_string()
+                .contains("no room to walk")
+        );
         let s = Scenario::from_toml("[[obstacles.fixed]]\nx = 7.0\nz = 0.0\nsize = 2.5").unwrap();
         let err = s.space().unwrap_err().to_string();
-        assert!(err.contains("obstacles.fixed[0]") && err.contains("not fully inside"), "{err}");
+        assert!(
+            err.contains("obstacles.fixed[0]") && err.contains("not fully inside"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -49,11 +49,20 @@ pub struct TraceRow {
 }
 
 impl TraceRow {
-    pub const CSV_HEADER: &'static str = "step,phys_x,phys_z,phys_heading_deg,virt_x,virt_z,translation,curvature,reset";
+    pub const CSV_HEADER: &'static str =
+        "step,phys_x,phys_z,phys_heading_deg,virt_x,virt_z,translation,curvature,reset";
     pub fn csv(&self) -> String {
         format!(
             "{},{:.4},{:.4},{:.3},{:.4},{:.4},{:.5},{:.6},{}",
-            self.step, self.phys_x, self.phys_z, self.phys_heading_deg, self.virt_x, self.virt_z, self.translation, self.curvature, self.reset as u8
+            self.step,
+            self.phys_x,
+            self.phys_z,
+            self.phys_heading_deg,
+            self.virt_x,
+            self.virt_z,
+            self.translation,
+            self.curvature,
+            self.reset as u8
         )
     }
 }
@@ -107,23 +116,42 @@ pub struct Sim {
 impl Sim {
     /// Builds a journey from a scenario, its resolved path, and a controller. Checks the room,
     /// the obstacles and the start pose, and places the first random obstacles.
-    pub fn new(scenario: &Scenario, path: PathModel, controller: Controller) -> Result<Self, Error> {
+    pub fn new(
+        scenario: &Scenario,
+        path: PathModel,
+        controller: Controller,
+    ) -> Result<Self, Error> {
         let space = scenario.space()?;
         let buffer = scenario.reset_buffer;
         let (pos, heading) = match scenario.start {
             Some([x, z, h]) => {
                 if !(x.is_finite() && z.is_finite() && h.is_finite()) {
-                    return Err(Error::invalid("start", "needs three finite numbers: x, z, heading in degrees"));
+                    return Err(Error::invalid(
+                        "start",
+                        "needs three finite numbers: x, z, heading in degrees",
+                    ));
                 }
                 (Vec2::new(x, z), h.to_radians())
             }
             None => (space.centre(), std::f32::consts::FRAC_PI_2),
         };
         if !space.is_free(pos) {
-            return Err(Error::invalid("start", format!("({}, {}) is outside the room or inside an obstacle", pos.x, pos.y)));
+            return Err(Error::invalid(
+                "start",
+                format!(
+                    "({}, {}) is outside the room or inside an obstacle",
+                    pos.x, pos.y
+                ),
+            ));
         }
         if space.clearance(pos) <= buffer + SURFACE_EPS {
-            return Err(Error::invalid("start", format!("({}, {}) is within the reset buffer of {} m", pos.x, pos.y, buffer)));
+            return Err(Error::invalid(
+                "start",
+                format!(
+                    "({}, {}) is within the reset buffer of {} m",
+                    pos.x, pos.y, buffer
+                ),
+            ));
         }
         let layout = (scenario.obstacles.random > 0).then_some(RandomLayout {
             count: scenario.obstacles.random,
@@ -139,8 +167,18 @@ impl Sim {
             path: PathGen::new(path),
             // Separate streams: obstacle draws never shift the virtual path.
             path_rng: Pcg64Mcg::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15),
-            layout_rng: Pcg64Mcg::seed_from_u64(seed.wrapping_mul(0xd1b5_4a32_d192_ed03) ^ 0x5851_f42d),
-            user: User { phys_pos: pos, phys_heading: wrap_angle(heading), phys_dir: dir(wrap_angle(heading)), virt_pos: Vec2::ZERO, virt_heading: std::f32::consts::FRAC_PI_2, target: Vec2::ZERO, remaining: 0.0 },
+            layout_rng: Pcg64Mcg::seed_from_u64(
+                seed.wrapping_mul(0xd1b5_4a32_d192_ed03) ^ 0x5851_f42d,
+            ),
+            user: User {
+                phys_pos: pos,
+                phys_heading: wrap_angle(heading),
+                phys_dir: dir(wrap_angle(heading)),
+                virt_pos: Vec2::ZERO,
+                virt_heading: std::f32::consts::FRAC_PI_2,
+                target: Vec2::ZERO,
+                remaining: 0.0,
+            },
             controller,
             step: 0,
             last_translation: 1.0,
@@ -208,7 +246,10 @@ impl Sim {
         trial.set_obstacles(all)?;
         let p = self.user.phys_pos;
         if trial.clearance(p) <= self.buffer + SURFACE_EPS {
-            return Err(Error::invalid("obstacles", format!("would cover the user at ({:.2}, {:.2})", p.x, p.y)));
+            return Err(Error::invalid(
+                "obstacles",
+                format!("would cover the user at ({:.2}, {:.2})", p.x, p.y),
+            ));
         }
         self.space = trial;
         self.fixed = obstacles;
@@ -258,7 +299,11 @@ impl Sim {
         let old = self.user.phys_heading;
         let chosen = self.controller.reset.heading(&ctx!(self))?;
         if !chosen.is_finite() {
-            return Err(Error::Part { part: "reset".into(), step: self.step, message: format!("heading is {chosen}") });
+            return Err(Error::Part {
+                part: "reset".into(),
+                step: self.step,
+                message: format!("heading is {chosen}"),
+            });
         }
         let p = self.user.phys_pos;
         let mut new = wrap_angle(chosen);
@@ -276,7 +321,13 @@ impl Sim {
                     .max_by(|x, y| x.1.total_cmp(&y.1));
                 match best {
                     Some((a, _)) => new = wrap_angle(a),
-                    None => return Err(Error::Trapped { step: self.step, x: p.x, z: p.y }),
+                    None => {
+                        return Err(Error::Trapped {
+                            step: self.step,
+                            x: p.x,
+                            z: p.y,
+                        });
+                    }
                 }
             }
         }
@@ -291,7 +342,11 @@ impl Sim {
     /// back to T2F. Idempotent, so the trainer can settle a reset before asking for an action.
     pub fn prepare(&mut self) -> Result<Option<(f32, bool)>, Error> {
         self.ensure_target();
-        if self.blocked() { self.do_reset().map(Some) } else { Ok(None) }
+        if self.blocked() {
+            self.do_reset().map(Some)
+        } else {
+            Ok(None)
+        }
     }
 
     /// One step of the journey (SPEC section 2).
@@ -300,10 +355,18 @@ impl Sim {
         let gt = self.controller.translation.gain(&ctx!(self))?;
         let gc = self.controller.curvature.gain(&ctx!(self))?;
         if !gt.is_finite() {
-            return Err(Error::Part { part: "translation".into(), step: self.step, message: format!("gain is {gt}") });
+            return Err(Error::Part {
+                part: "translation".into(),
+                step: self.step,
+                message: format!("gain is {gt}"),
+            });
         }
         if !gc.is_finite() {
-            return Err(Error::Part { part: "curvature".into(), step: self.step, message: format!("gain is {gc}") });
+            return Err(Error::Part {
+                part: "curvature".into(),
+                step: self.step,
+                message: format!("gain is {gc}"),
+            });
         }
         let gt = gt.clamp(MIN_TRANSLATION, MAX_TRANSLATION);
         let gc = gc.clamp(-MAX_CURVATURE, MAX_CURVATURE);
@@ -323,7 +386,8 @@ impl Sim {
         // Positive curvature turns clockwise, i.e. decreases the heading.
         u.set_phys_heading(u.phys_heading - gc * pd);
 
-        self.metrics.record_step(pd, vd, gt - self.last_translation, gc - self.last_curvature);
+        self.metrics
+            .record_step(pd, vd, gt - self.last_translation, gc - self.last_curvature);
         self.last_translation = gt;
         self.last_curvature = gc;
         self.step += 1;
@@ -339,7 +403,13 @@ impl Sim {
         if self.trace_stride > 0 && (self.step % self.trace_stride == 0 || reset.is_some()) {
             self.trace.push(self.trace_row(reset.is_some()));
         }
-        Ok(StepInfo { reset_angle_deg: reset.map(|r| r.0), fallback: reset.is_some_and(|r| r.1), translation: gt, curvature: gc, relayout })
+        Ok(StepInfo {
+            reset_angle_deg: reset.map(|r| r.0),
+            fallback: reset.is_some_and(|r| r.1),
+            translation: gt,
+            curvature: gc,
+            relayout,
+        })
     }
 
     /// Runs `n` steps.
@@ -379,7 +449,10 @@ impl Sim {
                 let z = lo.y + half + (hi.y - lo.y - l.size) * self.layout_rng.random::<f32>();
                 all.push(Obstacle::square(Vec2::new(x, z), l.size));
             }
-            if !all[self.fixed.len()..].iter().all(|o| self.space.obstacle_fits(o)) {
+            if !all[self.fixed.len()..]
+                .iter()
+                .all(|o| self.space.obstacle_fits(o))
+            {
                 continue;
             }
             let mut trial = self.space.clone();
@@ -387,12 +460,20 @@ impl Sim {
                 continue;
             }
             let (a, _) = trial.furthest_free(p, self.buffer);
-            if trial.clearance(p) > self.buffer + SURFACE_EPS && trial.step_ok(p, dir(a), STEP, self.buffer) {
+            if trial.clearance(p) > self.buffer + SURFACE_EPS
+                && trial.step_ok(p, dir(a), STEP, self.buffer)
+            {
                 self.space = trial;
                 self.safe_disc = None;
                 return Ok(());
             }
         }
-        Err(Error::Placement { count: l.count, size: l.size, x: p.x, z: p.y, attempts: MAX_PLACEMENT_DRAWS })
+        Err(Error::Placement {
+            count: l.count,
+            size: l.size,
+            x: p.x,
+            z: p.y,
+            attempts: MAX_PLACEMENT_DRAWS,
+        })
     }
 }

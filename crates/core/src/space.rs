@@ -10,8 +10,8 @@
 use crate::error::Error;
 use crate::math::{angle_of, dir};
 use glam::Vec2;
-use parry2d::query::{PointQuery, Ray, RayCast};
 use parry2d::bounding_volume::Aabb;
+use parry2d::query::{PointQuery, Ray, RayCast};
 use parry2d::shape::{Capsule, Segment};
 use serde::{Deserialize, Serialize};
 
@@ -41,7 +41,10 @@ pub struct Obstacle {
 impl Obstacle {
     /// A square obstacle of side `size` centred on `centre`.
     pub fn square(centre: Vec2, size: f32) -> Self {
-        Obstacle { centre, half: Vec2::splat(size / 2.0) }
+        Obstacle {
+            centre,
+            half: Vec2::splat(size / 2.0),
+        }
     }
 
     /// Corners, counter-clockwise.
@@ -81,28 +84,64 @@ pub enum RoomShape {
 impl RoomShape {
     /// The boundary vertices.
     pub fn vertices(&self) -> Vec<Vec2> {
-        let v = |pts: &[(f32, f32)], s: f32| pts.iter().map(|&(x, z)| Vec2::new(x * s, z * s)).collect();
+        let v = |pts: &[(f32, f32)], s: f32| {
+            pts.iter().map(|&(x, z)| Vec2::new(x * s, z * s)).collect()
+        };
         match self {
             RoomShape::Rect { width, depth } => {
                 let (w, d) = (width / 2.0, depth / 2.0);
-                vec![Vec2::new(-w, -d), Vec2::new(w, -d), Vec2::new(w, d), Vec2::new(-w, d)]
+                vec![
+                    Vec2::new(-w, -d),
+                    Vec2::new(w, -d),
+                    Vec2::new(w, d),
+                    Vec2::new(-w, d),
+                ]
             }
             // Unit shapes on [-0.5, 0.5]^2, scaled.
             RoomShape::L { size } => v(
-                &[(-0.5, -0.5), (0.5, -0.5), (0.5, 0.0), (0.0, 0.0), (0.0, 0.5), (-0.5, 0.5)],
+                &[
+                    (-0.5, -0.5),
+                    (0.5, -0.5),
+                    (0.5, 0.0),
+                    (0.0, 0.0),
+                    (0.0, 0.5),
+                    (-0.5, 0.5),
+                ],
                 *size,
             ),
             RoomShape::T { size } => {
                 let t = 1.0 / 6.0;
                 v(
-                    &[(-t, -0.5), (t, -0.5), (t, 0.5 - 2.0 * t), (0.5, 0.5 - 2.0 * t), (0.5, 0.5), (-0.5, 0.5), (-0.5, 0.5 - 2.0 * t), (-t, 0.5 - 2.0 * t)],
+                    &[
+                        (-t, -0.5),
+                        (t, -0.5),
+                        (t, 0.5 - 2.0 * t),
+                        (0.5, 0.5 - 2.0 * t),
+                        (0.5, 0.5),
+                        (-0.5, 0.5),
+                        (-0.5, 0.5 - 2.0 * t),
+                        (-t, 0.5 - 2.0 * t),
+                    ],
                     *size,
                 )
             }
             RoomShape::Cross { size } => {
                 let t = 1.0 / 6.0;
                 v(
-                    &[(-t, -0.5), (t, -0.5), (t, -t), (0.5, -t), (0.5, t), (t, t), (t, 0.5), (-t, 0.5), (-t, t), (-0.5, t), (-0.5, -t), (-t, -t)],
+                    &[
+                        (-t, -0.5),
+                        (t, -0.5),
+                        (t, -t),
+                        (0.5, -t),
+                        (0.5, t),
+                        (t, t),
+                        (t, 0.5),
+                        (-t, 0.5),
+                        (-t, t),
+                        (-0.5, t),
+                        (-0.5, -t),
+                        (-t, -t),
+                    ],
                     *size,
                 )
             }
@@ -148,7 +187,10 @@ impl Space {
             return Err(Error::invalid("room.polygon", "needs at least 3 vertices"));
         }
         if boundary.iter().any(|v| !v.is_finite()) {
-            return Err(Error::invalid("room.polygon", "vertices must be finite numbers"));
+            return Err(Error::invalid(
+                "room.polygon",
+                "vertices must be finite numbers",
+            ));
         }
         let n = boundary.len();
         for i in 0..n {
@@ -176,10 +218,24 @@ impl Space {
             area = -area;
         }
         let centre = centroid(&boundary, area);
-        let bbox_min = boundary.iter().fold(Vec2::splat(f32::MAX), |m, v| m.min(*v));
-        let bbox_max = boundary.iter().fold(Vec2::splat(f32::MIN), |m, v| m.max(*v));
-        let walls = (0..n).map(|i| edge(boundary[i], boundary[(i + 1) % n])).collect();
-        Ok(Space { boundary, obstacles: Vec::new(), walls, obstacle_edges: Vec::new(), centre, bbox_min, bbox_max })
+        let bbox_min = boundary
+            .iter()
+            .fold(Vec2::splat(f32::MAX), |m, v| m.min(*v));
+        let bbox_max = boundary
+            .iter()
+            .fold(Vec2::splat(f32::MIN), |m, v| m.max(*v));
+        let walls = (0..n)
+            .map(|i| edge(boundary[i], boundary[(i + 1) % n]))
+            .collect();
+        Ok(Space {
+            boundary,
+            obstacles: Vec::new(),
+            walls,
+            obstacle_edges: Vec::new(),
+            centre,
+            bbox_min,
+            bbox_max,
+        })
     }
 
     /// The boundary, counter-clockwise.
@@ -234,7 +290,10 @@ impl Space {
     pub fn set_obstacles(&mut self, obstacles: Vec<Obstacle>) -> Result<(), Error> {
         for (i, o) in obstacles.iter().enumerate() {
             if !o.centre.is_finite() || !o.half.is_finite() || o.half.x <= 0.0 || o.half.y <= 0.0 {
-                return Err(Error::invalid(format!("obstacles[{i}]"), "needs a finite centre and a positive size"));
+                return Err(Error::invalid(
+                    format!("obstacles[{i}]"),
+                    "needs a finite centre and a positive size",
+                ));
             }
             if !self.obstacle_fits(o) {
                 return Err(Error::invalid(
@@ -253,7 +312,10 @@ impl Space {
             .iter()
             .map(|o| {
                 let c = o.corners();
-                (Aabb::new(o.centre - o.half, o.centre + o.half), std::array::from_fn(|k| edge(c[k], c[(k + 1) % 4])))
+                (
+                    Aabb::new(o.centre - o.half, o.centre + o.half),
+                    std::array::from_fn(|k| edge(c[k], c[(k + 1) % 4])),
+                )
             })
             .collect();
         self.obstacles = obstacles;
@@ -270,8 +332,14 @@ impl Space {
         if !self.is_free(p) {
             return 0.0;
         }
-        let walls = self.walls.iter().map(|s| s.distance_to_local_point(p, true));
-        let boxes = self.obstacle_edges.iter().map(|(b, _)| b.distance_to_local_point(p, true));
+        let walls = self
+            .walls
+            .iter()
+            .map(|s| s.distance_to_local_point(p, true));
+        let boxes = self
+            .obstacle_edges
+            .iter()
+            .map(|(b, _)| b.distance_to_local_point(p, true));
         walls.chain(boxes).fold(f32::MAX, f32::min)
     }
 
@@ -296,7 +364,10 @@ impl Space {
         }
         for (b, edges) in &self.obstacle_edges {
             // Skip the four edges when the ray misses the (buffer-grown) box.
-            let grown = Aabb::new(b.mins - Vec2::splat(buffer + EDGE_OVERLAP), b.maxs + Vec2::splat(buffer + EDGE_OVERLAP));
+            let grown = Aabb::new(
+                b.mins - Vec2::splat(buffer + EDGE_OVERLAP),
+                b.maxs + Vec2::splat(buffer + EDGE_OVERLAP),
+            );
             if grown.cast_local_ray(&ray, best, true).is_some() {
                 for s in edges {
                     cast(s, &mut best);
@@ -312,7 +383,8 @@ impl Space {
     /// wall that the cast misses it.
     pub fn step_ok(&self, p: Vec2, d: Vec2, step: f32, buffer: f32) -> bool {
         let need = step + SURFACE_EPS;
-        self.free_length(p, d, buffer, need) >= need && self.clearance(p + step * d) >= buffer + SURFACE_EPS
+        self.free_length(p, d, buffer, need) >= need
+            && self.clearance(p + step * d) >= buffer + SURFACE_EPS
     }
 
     /// Distance to the first wall or obstacle along a heading (no buffer): one range-finder
@@ -323,7 +395,10 @@ impl Space {
 
     /// Every corner of the scene: wall vertices and obstacle corners.
     pub fn vertices(&self) -> impl Iterator<Item = Vec2> + '_ {
-        self.boundary.iter().copied().chain(self.obstacles.iter().flat_map(|o| o.corners()))
+        self.boundary
+            .iter()
+            .copied()
+            .chain(self.obstacles.iter().flat_map(|o| o.corners()))
     }
 
     /// The heading with the longest free straight line from `p` (what T2F turns to), and
@@ -379,7 +454,11 @@ mod tests {
     use std::f32::consts::PI;
 
     fn room15() -> Space {
-        Space::new(&RoomShape::Rect { width: 15.0, depth: 15.0 }).unwrap()
+        Space::new(&RoomShape::Rect {
+            width: 15.0,
+            depth: 15.0,
+        })
+        .unwrap()
     }
 
     #[test]
@@ -402,10 +481,13 @@ mod tests {
     #[test]
     fn obstacle_blocks_ray_and_must_fit() {
         let mut s = room15();
-        s.set_obstacles(vec![Obstacle::square(Vec2::new(3.0, 0.0), 2.0)]).unwrap();
+        s.set_obstacles(vec![Obstacle::square(Vec2::new(3.0, 0.0), 2.0)])
+            .unwrap();
         assert!((s.ray(Vec2::ZERO, 0.0, 100.0) - 2.0).abs() < 1e-5);
         assert!(!s.is_free(Vec2::new(3.0, 0.5)));
-        let err = s.set_obstacles(vec![Obstacle::square(Vec2::new(7.0, 0.0), 2.0)]).unwrap_err();
+        let err = s
+            .set_obstacles(vec![Obstacle::square(Vec2::new(7.0, 0.0), 2.0)])
+            .unwrap_err();
         assert!(err.to_string().contains("obstacles[0]"), "{err}");
     }
 
@@ -420,7 +502,12 @@ mod tests {
 
     #[test]
     fn self_intersecting_polygon_is_rejected() {
-        let bow = RoomShape::Polygon(vec![Vec2::new(0.0, 0.0), Vec2::new(4.0, 4.0), Vec2::new(4.0, 0.0), Vec2::new(0.0, 4.0)]);
+        let bow = RoomShape::Polygon(vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(4.0, 4.0),
+            Vec2::new(4.0, 0.0),
+            Vec2::new(0.0, 4.0),
+        ]);
         let err = Space::new(&bow).unwrap_err().to_string();
         assert!(err.contains("self-intersecting"), "{err}");
     }

@@ -12,7 +12,12 @@ fn layer(inputs: usize, outputs: usize, seed: &mut u32) -> Dense {
         *seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
         ((*seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5) / (inputs as f32).sqrt()
     };
-    Dense { inputs, outputs, w: (0..inputs * outputs).map(|_| r()).collect(), b: (0..outputs).map(|_| r()).collect() }
+    Dense {
+        inputs,
+        outputs,
+        w: (0..inputs * outputs).map(|_| r()).collect(),
+        b: (0..outputs).map(|_| r()).collect(),
+    }
 }
 
 fn bench(c: &mut Criterion) {
@@ -37,8 +42,18 @@ fn bench(c: &mut Criterion) {
         })
     });
     let obs = rdw_core::rl::observe(sim.space(), sim.user(), 0.1);
-    c.bench_function("observe (60 rays)", |b| b.iter(|| black_box(rdw_core::rl::observe(sim.space(), sim.user(), black_box(0.1)))));
-    c.bench_function("forward (tract)", |b| b.iter(|| black_box(policy.act(black_box(&obs)).unwrap())));
+    c.bench_function("observe (60 rays)", |b| {
+        b.iter(|| {
+            black_box(rdw_core::rl::observe(
+                sim.space(),
+                sim.user(),
+                black_box(0.1),
+            ))
+        })
+    });
+    c.bench_function("forward (tract)", |b| {
+        b.iter(|| black_box(policy.act(black_box(&obs)).unwrap()))
+    });
 }
 
 criterion_group!(benches, bench);

@@ -6,7 +6,9 @@
 pub mod onnx;
 mod parts;
 
-pub use parts::{RlCurvature, RlReset, RlTranslation, controller_with_policies, joint_controller, joint_parts};
+pub use parts::{
+    RlCurvature, RlReset, RlTranslation, controller_with_policies, joint_controller, joint_parts,
+};
 
 use rdw_core::OBS_SIZE;
 use std::sync::Arc;
@@ -49,7 +51,10 @@ pub struct Policy {
 
 impl std::fmt::Debug for Policy {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Policy").field("label", &self.label).field("actions", &self.actions).finish()
+        f.debug_struct("Policy")
+            .field("label", &self.label)
+            .field("actions", &self.actions)
+            .finish()
     }
 }
 
@@ -89,73 +94,159 @@ fn last_dim(t: &pb::type_proto::Tensor) -> Option<i64> {
 /// Checks the declared interface of an ONNX model (names, types, shapes) before tract sees it.
 fn check_proto(proto: &pb::ModelProto, k: usize) -> Result<(), Error> {
     use pb::tensor_shape_proto::dimension::Value;
-    let g = proto.graph.as_ref().ok_or_else(|| Error::Corrupt("the file holds no graph".into()))?;
-    let inits: std::collections::HashSet<&str> = g.initializer.iter().map(|t| t.name.as_str()).collect();
-    let inputs: Vec<&pb::ValueInfoProto> = g.input.iter().filter(|i| !inits.contains(i.name.as_str())).collect();
-    let names = |v: &[&pb::ValueInfoProto]| v.iter().map(|i| i.name.as_str()).collect::<Vec<_>>().join(", ");
+    let g = proto
+        .graph
+        .as_ref()
+        .ok_or_else(|| Error::Corrupt("the file holds no graph".into()))?;
+    let inits: std::collections::HashSet<&str> =
+        g.initializer.iter().map(|t| t.name.as_str()).collect();
+    let inputs: Vec<&pb::ValueInfoProto> = g
+        .input
+        .iter()
+        .filter(|i| !inits.contains(i.name.as_str()))
+        .collect();
+    let names = |v: &[&pb::ValueInfoProto]| {
+        v.iter()
+            .map(|i| i.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     let obs = inputs
         .iter()
         .find(|i| i.name == onnx::INPUT)
-        .ok_or_else(|| Error::Shape(format!("model has no input {} (its inputs: {})", onnx::INPUT, names(&inputs))))?;
+        .ok_or_else(|| {
+            Error::Shape(format!(
+                "model has no input {} (its inputs: {})",
+                onnx::INPUT,
+                names(&inputs)
+            ))
+        })?;
     if inputs.len() != 1 {
-        return Err(Error::Shape(format!("model has inputs {}; only {} expected", names(&inputs), onnx::INPUT)));
+        return Err(Error::Shape(format!(
+            "model has inputs {}; only {} expected",
+            names(&inputs),
+            onnx::INPUT
+        )));
     }
-    let t = tensor_type(obs).ok_or_else(|| Error::Shape(format!("model input {} has no tensor type", onnx::INPUT)))?;
+    let t = tensor_type(obs)
+        .ok_or_else(|| Error::Shape(format!("model input {} has no tensor type", onnx::INPUT)))?;
     if t.elem_type != pb::tensor_proto::DataType::Float as i32 {
-        let ty = pb::tensor_proto::DataType::try_from(t.elem_type).map(|d| d.as_str_name().to_lowercase()).unwrap_or_else(|_| format!("type {}", t.elem_type));
-        return Err(Error::Shape(format!("model input {} is {ty}, float32 expected", onnx::INPUT)));
+        let ty = pb::tensor_proto::DataType::try_from(t.elem_type)
+            .map(|d| d.as_str_name().to_lowercase())
+            .unwrap_or_else(|_| format!("type {}", t.elem_type));
+        return Err(Error::Shape(format!(
+            "model input {} is {ty}, float32 expected",
+            onnx::INPUT
+        )));
     }
     let dims = t.shape.as_ref().map(|s| s.dim.as_slice()).unwrap_or(&[]);
     if dims.len() != 2 {
-        return Err(Error::Shape(format!("model input {} has shape {}, [batch, {OBS_SIZE}] expected", onnx::INPUT, describe_shape(t))));
+        return Err(Error::Shape(format!(
+            "model input {} has shape {}, [batch, {OBS_SIZE}] expected",
+            onnx::INPUT,
+            describe_shape(t)
+        )));
     }
     match dims[1].value {
         Some(Value::DimValue(v)) if v == OBS_SIZE as i64 => {}
         Some(Value::DimValue(v)) => {
-            return Err(Error::Shape(format!("model input {} has {v} values, {OBS_SIZE} expected", onnx::INPUT)));
+            return Err(Error::Shape(format!(
+                "model input {} has {v} values, {OBS_SIZE} expected",
+                onnx::INPUT
+            )));
         }
-        _ => return Err(Error::Shape(format!("model input {} has shape {}, [batch, {OBS_SIZE}] expected", onnx::INPUT, describe_shape(t)))),
+        _ => {
+            return Err(Error::Shape(format!(
+                "model input {} has shape {}, [batch, {OBS_SIZE}] expected",
+                onnx::INPUT,
+                describe_shape(t)
+            )));
+        }
     }
     if let Some(Value::DimValue(b)) = dims[0].value
         && b != 1
     {
-        return Err(Error::Shape(format!("model input {} has a fixed batch of {b}, 1 or a free batch expected", onnx::INPUT)));
+        return Err(Error::Shape(format!(
+            "model input {} has a fixed batch of {b}, 1 or a free batch expected",
+            onnx::INPUT
+        )));
     }
     let outs: Vec<&pb::ValueInfoProto> = g.output.iter().collect();
     let out = outs
         .iter()
         .find(|o| o.name == onnx::DETERMINISTIC)
-        .ok_or_else(|| Error::Shape(format!("model has no output {} (its outputs: {})", onnx::DETERMINISTIC, names(&outs))))?;
+        .ok_or_else(|| {
+            Error::Shape(format!(
+                "model has no output {} (its outputs: {})",
+                onnx::DETERMINISTIC,
+                names(&outs)
+            ))
+        })?;
     if let Some(c) = tensor_type(out).and_then(last_dim)
         && c != k as i64
     {
-        return Err(Error::Shape(format!("model output {} has {c} columns, {k} expected", onnx::DETERMINISTIC)));
+        return Err(Error::Shape(format!(
+            "model output {} has {c} columns, {k} expected",
+            onnx::DETERMINISTIC
+        )));
     }
     // tract indexes graph outputs by name: every output must be produced by something.
     let mut produced: std::collections::HashSet<&str> = inits;
     produced.extend(g.input.iter().map(|i| i.name.as_str()));
-    produced.extend(g.node.iter().flat_map(|n| n.output.iter().map(|s| s.as_str())));
-    if let Some(o) = g.output.iter().find(|o| !produced.contains(o.name.as_str())) {
-        return Err(Error::Corrupt(format!("graph output {} is produced by no node", o.name)));
+    produced.extend(
+        g.node
+            .iter()
+            .flat_map(|n| n.output.iter().map(|s| s.as_str())),
+    );
+    if let Some(o) = g
+        .output
+        .iter()
+        .find(|o| !produced.contains(o.name.as_str()))
+    {
+        return Err(Error::Corrupt(format!(
+            "graph output {} is produced by no node",
+            o.name
+        )));
     }
     Ok(())
 }
 
 fn build_plan(proto: &pb::ModelProto, k: usize) -> Result<Arc<TypedRunnableModel>, Error> {
     let tract = |e: TractError| Error::Corrupt(format!("{e:#}").replace('\n', " "));
-    let model = tract_onnx::onnx().model_for_proto_model(proto).map_err(tract)?;
+    let model = tract_onnx::onnx()
+        .model_for_proto_model(proto)
+        .map_err(tract)?;
     let mut model = model.with_input_names([onnx::INPUT]).map_err(tract)?;
-    model.select_outputs_by_name([onnx::DETERMINISTIC]).map_err(tract)?;
-    let model = model.with_input_fact(0, f32::fact([1, OBS_SIZE]).into()).map_err(tract)?;
+    model
+        .select_outputs_by_name([onnx::DETERMINISTIC])
+        .map_err(tract)?;
+    let model = model
+        .with_input_fact(0, f32::fact([1, OBS_SIZE]).into())
+        .map_err(tract)?;
     let typed = model.into_optimized().map_err(tract)?;
     let fact = typed.output_fact(0).map_err(tract)?;
     if fact.datum_type != f32::datum_type() {
-        return Err(Error::Shape(format!("model output {} is {:?}, float32 expected", onnx::DETERMINISTIC, fact.datum_type)));
+        return Err(Error::Shape(format!(
+            "model output {} is {:?}, float32 expected",
+            onnx::DETERMINISTIC,
+            fact.datum_type
+        )));
     }
     match fact.shape.as_concrete() {
         Some(&[1, c]) if c == k => {}
-        Some(&[1, c]) => return Err(Error::Shape(format!("model output {} has {c} columns, {k} expected", onnx::DETERMINISTIC))),
-        _ => return Err(Error::Shape(format!("model output {} has shape {:?}, [batch, {k}] expected", onnx::DETERMINISTIC, fact.shape))),
+        Some(&[1, c]) => {
+            return Err(Error::Shape(format!(
+                "model output {} has {c} columns, {k} expected",
+                onnx::DETERMINISTIC
+            )));
+        }
+        _ => {
+            return Err(Error::Shape(format!(
+                "model output {} has shape {:?}, [batch, {k}] expected",
+                onnx::DETERMINISTIC,
+                fact.shape
+            )));
+        }
     }
     typed.into_runnable().map_err(tract)
 }
@@ -172,12 +263,21 @@ impl Policy {
         check_proto(&proto, actions)?;
         // tract should return errors, but a model built to trip it must not crash the caller.
         #[cfg(not(target_arch = "wasm32"))]
-        let plan = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| build_plan(&proto, actions)))
-            .unwrap_or_else(|_| Err(Error::Corrupt("tract could not translate the graph".into())))?;
+        let plan =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| build_plan(&proto, actions)))
+                .unwrap_or_else(|_| {
+                    Err(Error::Corrupt("tract could not translate the graph".into()))
+                })?;
         #[cfg(target_arch = "wasm32")]
         let plan = build_plan(&proto, actions)?;
-        let state = plan.spawn().map_err(|e| Error::Corrupt(format!("{e:#}").replace('\n', " ")))?;
-        Ok(Policy { state: std::sync::Mutex::new(state), actions, label: "policy".into() })
+        let state = plan
+            .spawn()
+            .map_err(|e| Error::Corrupt(format!("{e:#}").replace('\n', " ")))?;
+        Ok(Policy {
+            state: std::sync::Mutex::new(state),
+            actions,
+            label: "policy".into(),
+        })
     }
 
     /// Reads and loads a model file (native only).
@@ -185,10 +285,15 @@ impl Policy {
     pub fn load_file(path: impl AsRef<std::path::Path>, actions: usize) -> Result<Policy, Error> {
         let p = path.as_ref();
         let bytes = read_file(p)?;
-        Policy::from_bytes(&bytes, actions).map(|pol| pol.with_label(p.display().to_string())).map_err(|e| match e {
-            Error::Io { .. } => e,
-            e => Error::Io { path: p.display().to_string(), message: e.to_string() },
-        })
+        Policy::from_bytes(&bytes, actions)
+            .map(|pol| pol.with_label(p.display().to_string()))
+            .map_err(|e| match e {
+                Error::Io { .. } => e,
+                e => Error::Io {
+                    path: p.display().to_string(),
+                    message: e.to_string(),
+                },
+            })
     }
 
     /// Names the policy in error messages (for example its file).
@@ -206,14 +311,23 @@ impl Policy {
 
     /// The deterministic action for one observation; NaN or infinite values are errors.
     pub fn act(&self, obs: &[f32; OBS_SIZE]) -> Result<Vec<f32>, Error> {
-        let input = Tensor::from_shape(&[1, OBS_SIZE], obs).map_err(|e| Error::Run(e.to_string()))?;
+        let input =
+            Tensor::from_shape(&[1, OBS_SIZE], obs).map_err(|e| Error::Run(e.to_string()))?;
         let mut state = self.state.lock().unwrap_or_else(|p| p.into_inner());
-        let out = state.run(tvec![input.into()]).map_err(|e| Error::Run(format!("{e:#}").replace('\n', " ")))?;
+        let out = state
+            .run(tvec![input.into()])
+            .map_err(|e| Error::Run(format!("{e:#}").replace('\n', " ")))?;
         let t = out.first().ok_or_else(|| Error::Run("no output".into()))?;
-        let v = t.to_plain_array_view::<f32>().map_err(|e| Error::Run(e.to_string()))?;
+        let v = t
+            .to_plain_array_view::<f32>()
+            .map_err(|e| Error::Run(e.to_string()))?;
         let a: Vec<f32> = v.iter().copied().collect();
         if a.len() != self.actions {
-            return Err(Error::Run(format!("{} action values, {} expected", a.len(), self.actions)));
+            return Err(Error::Run(format!(
+                "{} action values, {} expected",
+                a.len(),
+                self.actions
+            )));
         }
         if let Some((index, &value)) = a.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(Error::NonFinite { index, value });
@@ -225,5 +339,8 @@ impl Policy {
 /// Reads a whole file (native only), with the path in the error.
 #[cfg(not(target_arch = "wasm32"))]
 pub fn read_file(path: &std::path::Path) -> Result<Vec<u8>, Error> {
-    std::fs::read(path).map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })
+    std::fs::read(path).map_err(|e| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
 }

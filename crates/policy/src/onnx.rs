@@ -59,12 +59,28 @@ impl MlpPolicy {
     pub fn check(&self) -> Result<(), String> {
         let n = self.obs_size;
         if self.obs_mean.len() != n || self.obs_inv_std.len() != n {
-            return Err(format!("normalisation has {} / {} values, {n} expected", self.obs_mean.len(), self.obs_inv_std.len()));
+            return Err(format!(
+                "normalisation has {} / {} values, {n} expected",
+                self.obs_mean.len(),
+                self.obs_inv_std.len()
+            ));
         }
         let mut prev = n;
-        for (i, l) in self.hidden.iter().chain(std::iter::once(&self.head)).enumerate() {
+        for (i, l) in self
+            .hidden
+            .iter()
+            .chain(std::iter::once(&self.head))
+            .enumerate()
+        {
             if l.inputs != prev || l.w.len() != l.inputs * l.outputs || l.b.len() != l.outputs {
-                return Err(format!("layer {i}: {} inputs ({} expected), {} weights, {} biases for {} outputs", l.inputs, prev, l.w.len(), l.b.len(), l.outputs));
+                return Err(format!(
+                    "layer {i}: {} inputs ({} expected), {} weights, {} biases for {} outputs",
+                    l.inputs,
+                    prev,
+                    l.w.len(),
+                    l.b.len(),
+                    l.outputs
+                ));
             }
             prev = l.outputs;
         }
@@ -82,7 +98,10 @@ impl MlpPolicy {
         for l in &self.hidden {
             x = dense(l, &x).into_iter().map(f32::tanh).collect();
         }
-        dense(&self.head, &x).into_iter().map(|v| v.clamp(-1.0, 1.0)).collect()
+        dense(&self.head, &x)
+            .into_iter()
+            .map(|v| v.clamp(-1.0, 1.0))
+            .collect()
     }
 
     /// The ONNX file.
@@ -93,7 +112,16 @@ impl MlpPolicy {
 }
 
 fn dense(l: &Dense, x: &[f32]) -> Vec<f32> {
-    (0..l.outputs).map(|o| l.b[o] + l.w[o * l.inputs..(o + 1) * l.inputs].iter().zip(x).map(|(w, v)| w * v).sum::<f32>()).collect()
+    (0..l.outputs)
+        .map(|o| {
+            l.b[o]
+                + l.w[o * l.inputs..(o + 1) * l.inputs]
+                    .iter()
+                    .zip(x)
+                    .map(|(w, v)| w * v)
+                    .sum::<f32>()
+        })
+        .collect()
 }
 
 const FLOAT: i32 = pb::tensor_proto::DataType::Float as i32;
@@ -108,7 +136,13 @@ fn tensor(name: &str, dims: &[usize], data: &[f32]) -> pb::TensorProto {
     }
 }
 
-fn node(op: &str, name: &str, inputs: &[&str], output: &str, attribute: Vec<pb::AttributeProto>) -> pb::NodeProto {
+fn node(
+    op: &str,
+    name: &str,
+    inputs: &[&str],
+    output: &str,
+    attribute: Vec<pb::AttributeProto>,
+) -> pb::NodeProto {
     pb::NodeProto {
         input: inputs.iter().map(|s| s.to_string()).collect(),
         output: vec![output.into()],
@@ -120,7 +154,12 @@ fn node(op: &str, name: &str, inputs: &[&str], output: &str, attribute: Vec<pb::
 }
 
 fn int_attr(name: &str, i: i64) -> pb::AttributeProto {
-    pb::AttributeProto { name: name.into(), r#type: pb::attribute_proto::AttributeType::Int as i32, i, ..Default::default() }
+    pb::AttributeProto {
+        name: name.into(),
+        r#type: pb::attribute_proto::AttributeType::Int as i32,
+        i,
+        ..Default::default()
+    }
 }
 
 fn constant(output: &str, value: f32) -> pb::NodeProto {
@@ -148,7 +187,10 @@ fn value_info(name: &str, dims: &[Result<usize, &str>]) -> pb::ValueInfoProto {
     pb::ValueInfoProto {
         name: name.into(),
         r#type: Some(pb::TypeProto {
-            value: Some(pb::type_proto::Value::TensorType(pb::type_proto::Tensor { elem_type: FLOAT, shape: Some(pb::TensorShapeProto { dim }) })),
+            value: Some(pb::type_proto::Value::TensorType(pb::type_proto::Tensor {
+                elem_type: FLOAT,
+                shape: Some(pb::TensorShapeProto { dim }),
+            })),
             ..Default::default()
         }),
         ..Default::default()
@@ -167,24 +209,71 @@ fn model_proto(p: &MlpPolicy) -> pb::ModelProto {
         tensor("action_hi", &[], &[1.0]),
     ];
     let mut nodes = vec![
-        node("Sub", "normalise_sub", &[INPUT, "obs_mean"], "obs_centred", vec![]),
-        node("Mul", "normalise_mul", &["obs_centred", "obs_inv_std"], "obs_scaled", vec![]),
-        node("Clip", "normalise_clip", &["obs_scaled", "obs_clip_lo", "obs_clip_hi"], "x0", vec![]),
+        node(
+            "Sub",
+            "normalise_sub",
+            &[INPUT, "obs_mean"],
+            "obs_centred",
+            vec![],
+        ),
+        node(
+            "Mul",
+            "normalise_mul",
+            &["obs_centred", "obs_inv_std"],
+            "obs_scaled",
+            vec![],
+        ),
+        node(
+            "Clip",
+            "normalise_clip",
+            &["obs_scaled", "obs_clip_lo", "obs_clip_hi"],
+            "x0",
+            vec![],
+        ),
     ];
     let mut x = "x0".to_string();
     for (i, l) in p.hidden.iter().enumerate() {
-        let (w, b, h, y) = (format!("hidden{i}.weight"), format!("hidden{i}.bias"), format!("h{i}"), format!("x{}", i + 1));
+        let (w, b, h, y) = (
+            format!("hidden{i}.weight"),
+            format!("hidden{i}.bias"),
+            format!("h{i}"),
+            format!("x{}", i + 1),
+        );
         init.push(tensor(&w, &[l.outputs, l.inputs], &l.w));
         init.push(tensor(&b, &[l.outputs], &l.b));
-        nodes.push(node("Gemm", &format!("hidden{i}"), &[&x, &w, &b], &h, vec![int_attr("transB", 1)]));
+        nodes.push(node(
+            "Gemm",
+            &format!("hidden{i}"),
+            &[&x, &w, &b],
+            &h,
+            vec![int_attr("transB", 1)],
+        ));
         nodes.push(node("Tanh", &format!("hidden{i}_tanh"), &[&h], &y, vec![]));
         x = y;
     }
     init.push(tensor("mu.weight", &[k, p.head.inputs], &p.head.w));
     init.push(tensor("mu.bias", &[k], &p.head.b));
-    nodes.push(node("Gemm", "mu", &[&x, "mu.weight", "mu.bias"], "mu_out", vec![int_attr("transB", 1)]));
-    nodes.push(node("Clip", "action_clip", &["mu_out", "action_lo", "action_hi"], DETERMINISTIC, vec![]));
-    nodes.push(node("Identity", "continuous_actions_identity", &[DETERMINISTIC], STOCHASTIC, vec![]));
+    nodes.push(node(
+        "Gemm",
+        "mu",
+        &[&x, "mu.weight", "mu.bias"],
+        "mu_out",
+        vec![int_attr("transB", 1)],
+    ));
+    nodes.push(node(
+        "Clip",
+        "action_clip",
+        &["mu_out", "action_lo", "action_hi"],
+        DETERMINISTIC,
+        vec![],
+    ));
+    nodes.push(node(
+        "Identity",
+        "continuous_actions_identity",
+        &[DETERMINISTIC],
+        STOCHASTIC,
+        vec![],
+    ));
     nodes.push(constant("version_number", VERSION_NUMBER));
     nodes.push(constant("memory_size", 0.0));
     nodes.push(constant("continuous_action_output_shape", k as f32));
@@ -205,7 +294,10 @@ fn model_proto(p: &MlpPolicy) -> pb::ModelProto {
     };
     pb::ModelProto {
         ir_version: 7,
-        opset_import: vec![pb::OperatorSetIdProto { domain: String::new(), version: 13 }],
+        opset_import: vec![pb::OperatorSetIdProto {
+            domain: String::new(),
+            version: 13,
+        }],
         producer_name: "rdw-playground".into(),
         producer_version: env!("CARGO_PKG_VERSION").into(),
         graph: Some(graph),

@@ -3,19 +3,27 @@
 //! `rdw_core::Env` does in training, and maps the action with the core's mappings.
 
 use crate::{Error, Policy};
-use rdw_core::controller::{curvature_from_action, reset_turn_from_action, translation_from_action};
+use rdw_core::controller::{
+    curvature_from_action, reset_turn_from_action, translation_from_action,
+};
 use rdw_core::rl::observe;
 use rdw_core::{Context, Controller, CurvatureGain, ResetPolicy, TranslationGain};
 use std::sync::{Arc, Mutex};
 
 fn part_error(part: &str, ctx: &Context, policy: &Policy, e: Error) -> rdw_core::Error {
-    rdw_core::Error::Part { part: part.into(), step: ctx.step, message: format!("policy {}: {e}", policy.label()) }
+    rdw_core::Error::Part {
+        part: part.into(),
+        step: ctx.step,
+        message: format!("policy {}: {e}", policy.label()),
+    }
 }
 
 /// Runs a one-action policy and returns its action clipped to [-1, 1].
 fn act1(part: &str, policy: &Policy, ctx: &Context, prev: f32) -> Result<f32, rdw_core::Error> {
     let obs = observe(ctx.space, ctx.user, prev);
-    let a = policy.act(&obs).map_err(|e| part_error(part, ctx, policy, e))?;
+    let a = policy
+        .act(&obs)
+        .map_err(|e| part_error(part, ctx, policy, e))?;
     Ok(a[0].clamp(-1.0, 1.0))
 }
 
@@ -100,8 +108,15 @@ struct Joint {
 impl Joint {
     fn act(&mut self, part: &str, ctx: &Context) -> Result<[f32; 3], rdw_core::Error> {
         let obs = observe(ctx.space, ctx.user, self.prev);
-        let a = self.policy.act(&obs).map_err(|e| part_error(part, ctx, &self.policy, e))?;
-        Ok([a[0].clamp(-1.0, 1.0), a[1].clamp(-1.0, 1.0), a[2].clamp(-1.0, 1.0)])
+        let a = self
+            .policy
+            .act(&obs)
+            .map_err(|e| part_error(part, ctx, &self.policy, e))?;
+        Ok([
+            a[0].clamp(-1.0, 1.0),
+            a[1].clamp(-1.0, 1.0),
+            a[2].clamp(-1.0, 1.0),
+        ])
     }
     /// The gains' actions at this step, computed once.
     fn gains(&mut self, part: &str, ctx: &Context) -> Result<[f32; 3], rdw_core::Error> {
@@ -129,7 +144,9 @@ struct JointReset(Shared);
 
 impl TranslationGain for JointTranslation {
     fn gain(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
-        Ok(translation_from_action(lock(&self.0).gains("translation", ctx)?[1]))
+        Ok(translation_from_action(
+            lock(&self.0).gains("translation", ctx)?[1],
+        ))
     }
     fn restart(&mut self) {
         let mut j = lock(&self.0);
@@ -140,7 +157,9 @@ impl TranslationGain for JointTranslation {
 
 impl CurvatureGain for JointCurvature {
     fn gain(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
-        Ok(curvature_from_action(lock(&self.0).gains("curvature", ctx)?[0]))
+        Ok(curvature_from_action(
+            lock(&self.0).gains("curvature", ctx)?[0],
+        ))
     }
     fn restart(&mut self) {
         let mut j = lock(&self.0);
@@ -160,15 +179,34 @@ impl ResetPolicy for JointReset {
 }
 
 /// The three parts of a joint model (k = 3: curvature, translation, reset) sharing one model.
-pub fn joint_parts(policy: Arc<Policy>) -> (Box<dyn TranslationGain>, Box<dyn ResetPolicy>, Box<dyn CurvatureGain>) {
-    let s: Shared = Arc::new(Mutex::new(Joint { policy, cached: None, prev: 0.0 }));
-    (Box::new(JointTranslation(s.clone())), Box::new(JointReset(s.clone())), Box::new(JointCurvature(s)))
+pub fn joint_parts(
+    policy: Arc<Policy>,
+) -> (
+    Box<dyn TranslationGain>,
+    Box<dyn ResetPolicy>,
+    Box<dyn CurvatureGain>,
+) {
+    let s: Shared = Arc::new(Mutex::new(Joint {
+        policy,
+        cached: None,
+        prev: 0.0,
+    }));
+    (
+        Box::new(JointTranslation(s.clone())),
+        Box::new(JointReset(s.clone())),
+        Box::new(JointCurvature(s)),
+    )
 }
 
 /// A controller whose three parts are one joint model.
 pub fn joint_controller(policy: Arc<Policy>, name: &str) -> Controller {
     let (translation, reset, curvature) = joint_parts(policy);
-    Controller { translation, reset, curvature, names: [name.into(), name.into(), name.into()] }
+    Controller {
+        translation,
+        reset,
+        curvature,
+        names: [name.into(), name.into(), name.into()],
+    }
 }
 
 /// Builds a controller from part names as the CLI takes them: `rl:FILE` loads an ONNX
@@ -193,7 +231,9 @@ pub fn controller_with_policies(
             rdw_core::Error::invalid(part, format!("rl:{file}: {e}{hint}"))
         };
         let bytes = load(file).map_err(bad)?;
-        Ok(Arc::new(Policy::from_bytes(&bytes, k).map_err(bad)?.with_label(file)))
+        Ok(Arc::new(
+            Policy::from_bytes(&bytes, k).map_err(bad)?.with_label(file),
+        ))
     };
     if let (Some(t), Some(r), Some(c)) = (rl(translation), rl(reset), rl(curvature))
         && t == r

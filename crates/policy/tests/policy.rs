@@ -21,7 +21,12 @@ fn values(seed: &mut u64, n: usize, s: f32) -> Vec<f32> {
 
 fn dense(seed: &mut u64, inputs: usize, outputs: usize) -> Dense {
     let s = 1.0 / (inputs as f32).sqrt();
-    Dense { inputs, outputs, w: values(seed, inputs * outputs, s), b: values(seed, outputs, 0.1) }
+    Dense {
+        inputs,
+        outputs,
+        w: values(seed, inputs * outputs, s),
+        b: values(seed, outputs, 0.1),
+    }
 }
 
 fn tiny(obs: usize, k: usize, seed: u64) -> MlpPolicy {
@@ -29,7 +34,10 @@ fn tiny(obs: usize, k: usize, seed: u64) -> MlpPolicy {
     MlpPolicy {
         obs_size: obs,
         obs_mean: values(&mut s, obs, 0.2),
-        obs_inv_std: values(&mut s, obs, 0.5).into_iter().map(|v| 1.0 + v).collect(),
+        obs_inv_std: values(&mut s, obs, 0.5)
+            .into_iter()
+            .map(|v| 1.0 + v)
+            .collect(),
         clip_obs: 5.0,
         hidden: vec![dense(&mut s, obs, 16), dense(&mut s, 16, 16)],
         head: dense(&mut s, 16, k),
@@ -42,7 +50,8 @@ fn nan_model() -> Vec<u8> {
     p.head.w[0] = f32::NAN;
     let mut proto = pb::ModelProto::decode(&*p.to_onnx().unwrap()).unwrap();
     let g = proto.graph.as_mut().unwrap();
-    g.node.retain(|n| n.name != "action_clip" && n.name != "continuous_actions_identity");
+    g.node
+        .retain(|n| n.name != "action_clip" && n.name != "continuous_actions_identity");
     for n in &mut g.node {
         if n.name == "mu" {
             n.output = vec![DETERMINISTIC.into()];
@@ -74,7 +83,12 @@ fn tiny_model_loads_and_acts_like_the_reference() {
         let a = policy.act(&o).unwrap();
         let r = p.forward(&o);
         assert_eq!(a.len(), 1);
-        assert!((a[0] - r[0]).abs() <= 1e-5, "tract {} vs reference {}", a[0], r[0]);
+        assert!(
+            (a[0] - r[0]).abs() <= 1e-5,
+            "tract {} vs reference {}",
+            a[0],
+            r[0]
+        );
         assert!((-1.0..=1.0).contains(&a[0]));
     }
 }
@@ -90,12 +104,19 @@ fn thirty_inputs_is_an_error_with_both_numbers() {
 fn wrong_action_count_is_an_error_with_both_numbers() {
     let bytes = tiny(64, 1, 3).to_onnx().unwrap();
     let err = Policy::from_bytes(&bytes, 3).unwrap_err().to_string();
-    assert_eq!(err, "model output deterministic_continuous_actions has 1 columns, 3 expected");
+    assert_eq!(
+        err,
+        "model output deterministic_continuous_actions has 1 columns, 3 expected"
+    );
 }
 
 #[test]
 fn garbage_and_truncated_bytes_are_errors_not_panics() {
-    for bad in [&b""[..], b"not an onnx model at all \xff\xfe\x00\x01", &[0x0a, 0xff, 0xff, 0xff, 0x0f]] {
+    for bad in [
+        &b""[..],
+        b"not an onnx model at all \xff\xfe\x00\x01",
+        &[0x0a, 0xff, 0xff, 0xff, 0x0f],
+    ] {
         let e = Policy::from_bytes(bad, 1).unwrap_err();
         assert!(matches!(e, Error::Corrupt(_)), "{e}");
     }
@@ -105,23 +126,44 @@ fn garbage_and_truncated_bytes_are_errors_not_panics() {
     }
     // A graph output produced by no node (tract would index a missing name).
     let mut proto = pb::ModelProto::decode(&*good).unwrap();
-    proto.graph.as_mut().unwrap().node.retain(|n| n.name != "action_clip");
-    let e = Policy::from_bytes(&proto.encode_to_vec(), 1).unwrap_err().to_string();
+    proto
+        .graph
+        .as_mut()
+        .unwrap()
+        .node
+        .retain(|n| n.name != "action_clip");
+    let e = Policy::from_bytes(&proto.encode_to_vec(), 1)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("produced by no node"), "{e}");
 }
 
 #[test]
 fn nan_action_stops_the_sim_with_the_step() {
-    let policy = Arc::new(Policy::from_bytes(&nan_model(), 1).unwrap().with_label("nan.onnx"));
-    assert!(matches!(policy.act(&obs(1)), Err(Error::NonFinite { index: 0, .. })));
+    let policy = Arc::new(
+        Policy::from_bytes(&nan_model(), 1)
+            .unwrap()
+            .with_label("nan.onnx"),
+    );
+    assert!(matches!(
+        policy.act(&obs(1)),
+        Err(Error::NonFinite { index: 0, .. })
+    ));
     let mut c = Controller::heuristic();
     c.curvature = Box::new(RlCurvature::new(policy));
     let mut sim = Sim::new(&Scenario::default(), PathModel::Random, c).unwrap();
     let err = sim.run(10).unwrap_err();
     match &err {
-        rdw_core::Error::Part { part, step, message } => {
+        rdw_core::Error::Part {
+            part,
+            step,
+            message,
+        } => {
             assert_eq!((part.as_str(), *step), ("curvature", 0));
-            assert!(message.contains("nan.onnx") && message.contains("NaN"), "{message}");
+            assert!(
+                message.contains("nan.onnx") && message.contains("NaN"),
+                "{message}"
+            );
         }
         e => panic!("unexpected {e}"),
     }
@@ -135,9 +177,15 @@ fn controller_with_policies_loads_rl_parts_and_heuristics() {
     let load = |name: &str| match name {
         "single.onnx" => Ok(single.clone()),
         "joint.onnx" => Ok(joint.clone()),
-        _ => Err(Error::Io { path: name.into(), message: "No such file".into() }),
+        _ => Err(Error::Io {
+            path: name.into(),
+            message: "No such file".into(),
+        }),
     };
-    let scenario = Scenario { steps: 2000, ..Scenario::default() };
+    let scenario = Scenario {
+        steps: 2000,
+        ..Scenario::default()
+    };
     let run = |c: Controller| {
         let mut sim = Sim::new(&scenario, PathModel::Random, c).unwrap();
         sim.run(scenario.steps).unwrap();
@@ -154,10 +202,26 @@ fn controller_with_policies_loads_rl_parts_and_heuristics() {
         assert_eq!(a, b, "deterministic for ({t}, {r}, {c})");
         assert_eq!(a.steps, 2000);
     }
-    let e = err(controller_with_policies("actg", "t2f", "rl:missing.onnx", load));
-    assert!(e.starts_with("curvature: rl:missing.onnx: missing.onnx: No such file"), "{e}");
-    let e = err(controller_with_policies("actg", "t2f", "rl:joint.onnx", load));
-    assert!(e.contains("3 columns, 1 expected") && e.contains("joint model"), "{e}");
+    let e = err(controller_with_policies(
+        "actg",
+        "t2f",
+        "rl:missing.onnx",
+        load,
+    ));
+    assert!(
+        e.starts_with("curvature: rl:missing.onnx: missing.onnx: No such file"),
+        "{e}"
+    );
+    let e = err(controller_with_policies(
+        "actg",
+        "t2f",
+        "rl:joint.onnx",
+        load,
+    ));
+    assert!(
+        e.contains("3 columns, 1 expected") && e.contains("joint model"),
+        "{e}"
+    );
     let e = err(controller_with_policies("actg", "t2f", "s2x", load));
     assert!(e.contains("unknown curvature 's2x'"), "{e}");
 }

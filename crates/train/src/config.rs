@@ -123,10 +123,20 @@ impl Config {
 
     /// Checks ranges and relations; the message names the key.
     pub fn check(&self) -> Result<(), String> {
-        let pos = |k: &str, v: f64| if v > 0.0 && v.is_finite() { Ok(()) } else { Err(format!("{k} must be positive, got {v}")) };
+        let pos = |k: &str, v: f64| {
+            if v > 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("{k} must be positive, got {v}"))
+            }
+        };
         match self.component.as_str() {
             "curvature" | "translation" | "reset" | "pendulum" => {}
-            c => return Err(format!("component: unknown '{c}' (allowed: curvature, translation, reset)")),
+            c => {
+                return Err(format!(
+                    "component: unknown '{c}' (allowed: curvature, translation, reset)"
+                ));
+            }
         }
         pos("steps", self.steps as f64)?;
         pos("envs", self.envs as f64)?;
@@ -139,7 +149,10 @@ impl Config {
         pos("learning_rate", self.learning_rate)?;
         pos("checkpoint_every", self.checkpoint_every as f64)?;
         if self.buffer_size < self.batch_size || self.buffer_size % self.envs != 0 {
-            return Err(format!("buffer_size ({}) must be a multiple of envs ({}) and at least batch_size ({})", self.buffer_size, self.envs, self.batch_size));
+            return Err(format!(
+                "buffer_size ({}) must be a multiple of envs ({}) and at least batch_size ({})",
+                self.buffer_size, self.envs, self.batch_size
+            ));
         }
         for (k, v) in [("gamma", self.gamma), ("lambda", self.lambda)] {
             if !(0.0..=1.0).contains(&v) {
@@ -150,7 +163,10 @@ impl Config {
             return Err(format!("clip must be in (0, 1), got {}", self.clip));
         }
         if !matches!(self.schedule.as_str(), "linear" | "constant") {
-            return Err(format!("schedule: unknown '{}' (allowed: linear, constant)", self.schedule));
+            return Err(format!(
+                "schedule: unknown '{}' (allowed: linear, constant)",
+                self.schedule
+            ));
         }
         if !(self.entropy >= 0.0 && self.value_coef >= 0.0 && self.max_grad_norm >= 0.0) {
             return Err("entropy, value_coef and max_grad_norm must be 0 or more".into());
@@ -163,8 +179,20 @@ impl Config {
     pub fn differences(&self, other: &Config) -> Vec<String> {
         let a = toml::Value::try_from(self).expect("config serialises");
         let b = toml::Value::try_from(other).expect("config serialises");
-        let (Some(a), Some(b)) = (a.as_table(), b.as_table()) else { return vec![] };
-        a.iter().filter(|(k, v)| !matches!(k.as_str(), "checkpoint_every" | "eval_steps") && b.get(*k) != Some(v)).map(|(k, v)| format!("{k} = {v} (checkpoint: {})", b.get(k).map(|x| x.to_string()).unwrap_or_default())).collect()
+        let (Some(a), Some(b)) = (a.as_table(), b.as_table()) else {
+            return vec![];
+        };
+        a.iter()
+            .filter(|(k, v)| {
+                !matches!(k.as_str(), "checkpoint_every" | "eval_steps") && b.get(*k) != Some(v)
+            })
+            .map(|(k, v)| {
+                format!(
+                    "{k} = {v} (checkpoint: {})",
+                    b.get(k).map(|x| x.to_string()).unwrap_or_default()
+                )
+            })
+            .collect()
     }
 
     /// Learning rate, entropy coefficient and clip at `progress` in [0, 1].
@@ -175,6 +203,10 @@ impl Config {
         }
         let p = progress.clamp(0.0, 1.0);
         let lin = |from: f64, to: f64| (from - to) * (1.0 - p) + to;
-        (lin(self.learning_rate, 1e-10), lin(self.entropy, 1e-5_f64.min(self.entropy)) as f32, lin(self.clip, 0.1f64.min(self.clip)) as f32)
+        (
+            lin(self.learning_rate, 1e-10),
+            lin(self.entropy, 1e-5_f64.min(self.entropy)) as f32,
+            lin(self.clip, 0.1f64.min(self.clip)) as f32,
+        )
     }
 }

@@ -28,7 +28,10 @@ pub trait TrainEnv: Send {
 
 /// The paper's room (15 x 15 m) with `obstacles` random obstacles, one RL-controlled part.
 pub fn scenario(obstacles: usize, path: &str) -> Scenario {
-    let mut s = Scenario { path: path.into(), ..Scenario::default() };
+    let mut s = Scenario {
+        path: path.into(),
+        ..Scenario::default()
+    };
     s.obstacles.random = obstacles;
     s
 }
@@ -38,10 +41,17 @@ pub struct RdwEnv {
 }
 
 impl RdwEnv {
-    pub fn new(component: Component, obstacles: usize, path: &str, episode_steps: u64) -> Result<Self, String> {
+    pub fn new(
+        component: Component,
+        obstacles: usize,
+        path: &str,
+        episode_steps: u64,
+    ) -> Result<Self, String> {
         let sc = scenario(obstacles, path);
         let pm = PathModel::from_name(path).map_err(|e| e.to_string())?;
-        Ok(RdwEnv { env: Env::new(sc, pm, component, episode_steps).map_err(|e| e.to_string())? })
+        Ok(RdwEnv {
+            env: Env::new(sc, pm, component, episode_steps).map_err(|e| e.to_string())?,
+        })
     }
 }
 
@@ -53,13 +63,23 @@ impl TrainEnv for RdwEnv {
         1
     }
     fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String> {
-        self.env.reset(seed).map(|o| o.to_vec()).map_err(|e| e.to_string())
+        self.env
+            .reset(seed)
+            .map(|o| o.to_vec())
+            .map_err(|e| e.to_string())
     }
     fn step(&mut self, action: &[f32]) -> Result<StepOut, String> {
         let before = self.env.sim().metrics().physical_m;
         let t = self.env.step(action[0]).map_err(|e| e.to_string())?;
         let metres = self.env.sim().metrics().physical_m - before;
-        Ok(StepOut { obs: t.obs.to_vec(), reward: t.reward, done: t.done, sim_steps: t.sim_steps, resets: t.resets, metres })
+        Ok(StepOut {
+            obs: t.obs.to_vec(),
+            reward: t.reward,
+            done: t.done,
+            sim_steps: t.sim_steps,
+            resets: t.resets,
+            metres,
+        })
     }
 }
 
@@ -82,7 +102,12 @@ impl Pendulum {
     pub const L: f32 = 1.0;
 
     pub fn new(episode_steps: u64) -> Self {
-        Pendulum { th: 0.0, thdot: 0.0, t: 0, episode_steps }
+        Pendulum {
+            th: 0.0,
+            thdot: 0.0,
+            t: 0,
+            episode_steps,
+        }
     }
     fn obs(&self) -> Vec<f32> {
         vec![self.th.cos(), self.th.sin(), self.thdot]
@@ -117,12 +142,22 @@ impl TrainEnv for Pendulum {
         let u = Self::MAX_TORQUE * action[0].clamp(-1.0, 1.0);
         let (th, thdot) = (self.th, self.thdot);
         let cost = angle_normalize(th).powi(2) + 0.1 * thdot * thdot + 0.001 * u * u;
-        let new_thdot = (thdot + (3.0 * Self::G / (2.0 * Self::L) * th.sin() + 3.0 / (Self::M * Self::L * Self::L) * u) * Self::DT)
+        let new_thdot = (thdot
+            + (3.0 * Self::G / (2.0 * Self::L) * th.sin()
+                + 3.0 / (Self::M * Self::L * Self::L) * u)
+                * Self::DT)
             .clamp(-Self::MAX_SPEED, Self::MAX_SPEED);
         self.th = th + new_thdot * Self::DT;
         self.thdot = new_thdot;
         self.t += 1;
-        Ok(StepOut { obs: self.obs(), reward: -cost, done: self.t >= self.episode_steps, sim_steps: 1, resets: 0, metres: 0.0 })
+        Ok(StepOut {
+            obs: self.obs(),
+            reward: -cost,
+            done: self.t >= self.episode_steps,
+            sim_steps: 1,
+            resets: 0,
+            metres: 0.0,
+        })
     }
 }
 
@@ -146,6 +181,10 @@ mod tests {
         assert!((s.reward + (angle_normalize(7.0).powi(2) + 0.1 * 7.9 * 7.9 + 0.004)).abs() < 1e-4);
         let mut p = Pendulum::new(3);
         p.reset(1).unwrap();
-        assert!(!p.step(&[0.0]).unwrap().done && !p.step(&[0.0]).unwrap().done && p.step(&[0.0]).unwrap().done);
+        assert!(
+            !p.step(&[0.0]).unwrap().done
+                && !p.step(&[0.0]).unwrap().done
+                && p.step(&[0.0]).unwrap().done
+        );
     }
 }

@@ -82,15 +82,33 @@ struct Checkpoint {
 const CHECKPOINT_FORMAT: u32 = 1;
 
 fn save_checkpoint(path: &Path, state: &State) -> Result<(), String> {
-    let c = Checkpoint { format: CHECKPOINT_FORMAT, state: state.clone() };
-    write_atomic(path, serde_json::to_string(&c).map_err(|e| e.to_string())?.as_bytes())
+    let c = Checkpoint {
+        format: CHECKPOINT_FORMAT,
+        state: state.clone(),
+    };
+    write_atomic(
+        path,
+        serde_json::to_string(&c)
+            .map_err(|e| e.to_string())?
+            .as_bytes(),
+    )
 }
 
 fn load_checkpoint(path: &Path) -> Result<State, Fail> {
-    let text = std::fs::read_to_string(path).map_err(|e| Fail::Input(format!("--resume: {}: {e}", path.display())))?;
-    let c: Checkpoint = serde_json::from_str(&text).map_err(|e| Fail::Input(format!("--resume: {}: not a checkpoint of this trainer: {e}", path.display())))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Fail::Input(format!("--resume: {}: {e}", path.display())))?;
+    let c: Checkpoint = serde_json::from_str(&text).map_err(|e| {
+        Fail::Input(format!(
+            "--resume: {}: not a checkpoint of this trainer: {e}",
+            path.display()
+        ))
+    })?;
     if c.format != CHECKPOINT_FORMAT {
-        return Err(Fail::Input(format!("--resume: {}: checkpoint format {}, {CHECKPOINT_FORMAT} expected", path.display(), c.format)));
+        return Err(Fail::Input(format!(
+            "--resume: {}: checkpoint format {}, {CHECKPOINT_FORMAT} expected",
+            path.display(),
+            c.format
+        )));
     }
     Ok(c.state)
 }
@@ -121,18 +139,32 @@ fn journey(cfg: &Config, controller: Controller, steps: u64, seed: u64) -> Resul
     let mut sc = envs::scenario(cfg.obstacles, &cfg.path);
     sc.seed = seed;
     sc.steps = steps;
-    let mut sim = Sim::new(&sc, PathModel::from_name(&cfg.path).map_err(|e| e.to_string())?, controller).map_err(|e| e.to_string())?;
+    let mut sim = Sim::new(
+        &sc,
+        PathModel::from_name(&cfg.path).map_err(|e| e.to_string())?,
+        controller,
+    )
+    .map_err(|e| e.to_string())?;
     sim.run(steps).map_err(|e| e.to_string())?;
     Ok(sim.summary())
 }
 
 /// The RL controller (from the exported bytes, run by tract) against the heuristic
 /// (ACTG, T2F, S2C) on the same scenario and seed.
-pub fn evaluate_model(cfg: &Config, onnx: &[u8], steps: u64, seed: u64) -> Result<(Summary, Summary), String> {
+pub fn evaluate_model(
+    cfg: &Config,
+    onnx: &[u8],
+    steps: u64,
+    seed: u64,
+) -> Result<(Summary, Summary), String> {
     let c = component(cfg).ok_or("no RL part for this component")?;
     let (t, r, cu) = rl_names(c, "model");
-    let controller = rdw_policy::controller_with_policies(&t, &r, &cu, |_| Ok(onnx.to_vec())).map_err(|e| e.to_string())?;
-    let (a, b) = rayon::join(|| journey(cfg, controller, steps, seed), || journey(cfg, Controller::heuristic(), steps, seed));
+    let controller = rdw_policy::controller_with_policies(&t, &r, &cu, |_| Ok(onnx.to_vec()))
+        .map_err(|e| e.to_string())?;
+    let (a, b) = rayon::join(
+        || journey(cfg, controller, steps, seed),
+        || journey(cfg, Controller::heuristic(), steps, seed),
+    );
     Ok((a?, b?))
 }
 
@@ -140,11 +172,13 @@ pub fn evaluate_model(cfg: &Config, onnx: &[u8], steps: u64, seed: u64) -> Resul
 /// returns the largest difference.
 pub fn check_export(state: &State, onnx: &[u8], samples: usize, seed: u64) -> Result<f32, String> {
     use rand::{RngExt, SeedableRng};
-    let policy = rdw_policy::Policy::from_bytes(onnx, state.nets.actions).map_err(|e| e.to_string())?;
+    let policy =
+        rdw_policy::Policy::from_bytes(onnx, state.nets.actions).map_err(|e| e.to_string())?;
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
     let mut worst = 0.0f32;
     for _ in 0..samples {
-        let obs: [f32; rdw_core::OBS_SIZE] = std::array::from_fn(|_| rng.random::<f32>() * 2.4 - 1.2);
+        let obs: [f32; rdw_core::OBS_SIZE] =
+            std::array::from_fn(|_| rng.random::<f32>() * 2.4 - 1.2);
         let got = policy.act(&obs).map_err(|e| e.to_string())?;
         let (mu, _) = state.nets.forward(&nets::normalize_rows(&state.norm, &obs));
         for (g, m) in got.iter().zip(mu) {
@@ -160,11 +194,16 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
     let cfg = &job.config;
     cfg.check().map_err(Fail::Input)?;
     if job.out.extension().and_then(|e| e.to_str()) != Some("onnx") {
-        return Err(Fail::Input(format!("--out {}: the model file must end in .onnx", job.out.display())));
+        return Err(Fail::Input(format!(
+            "--out {}: the model file must end in .onnx",
+            job.out.display()
+        )));
     }
     // Building one environment checks the scenario (path name, obstacle placement).
     let mut probe = make_env(cfg).map_err(|e| Fail::Input(format!("scenario: {e}")))?;
-    probe.reset(cfg.seed).map_err(|e| Fail::Input(format!("scenario: {e}")))?;
+    probe
+        .reset(cfg.seed)
+        .map_err(|e| Fail::Input(format!("scenario: {e}")))?;
     let (obs_n, k) = (probe.obs_size(), probe.actions());
     drop(probe);
 
@@ -199,9 +238,11 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {human_pos}/{human_len} ({eta}) {msg}")
-            .expect("template")
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {human_pos}/{human_len} ({eta}) {msg}",
+        )
+        .expect("template")
+        .progress_chars("=> "),
     );
     bar.set_position(state.steps.min(cfg.steps));
     let plain = !job.quiet && !std::io::stderr().is_terminal();
@@ -219,7 +260,14 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
         if plain {
             eprintln!(
                 "update {} steps {} {msg} | rollout {:.2}s (env {:.2}s act {:.2}s cpu) forward {:.2}s backward {:.2}s adam {:.2}s",
-                row.update, row.steps, row.t_rollout, row.t_env, row.t_act, row.t_forward, row.t_backward, row.t_optimizer
+                row.update,
+                row.steps,
+                row.t_rollout,
+                row.t_env,
+                row.t_act,
+                row.t_forward,
+                row.t_backward,
+                row.t_optimizer
             );
         }
         if state.update % cfg.checkpoint_every == 0 || state.steps >= cfg.steps {
@@ -259,11 +307,14 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
     if component(cfg).is_some() {
         let diff = check_export(&state, &onnx, 200, cfg.seed).map_err(Fail::Run)?;
         if diff > 1e-5 {
-            return Err(Fail::Run(format!("the exported model differs from the trainer by {diff} (> 1e-5)")));
+            return Err(Fail::Run(format!(
+                "the exported model differs from the trainer by {diff} (> 1e-5)"
+            )));
         }
         let eval_seed = cfg.seed.wrapping_add(1_000_003);
         let t0 = Instant::now();
-        let (rl, heuristic) = evaluate_model(cfg, &onnx, cfg.eval_steps, eval_seed).map_err(Fail::Run)?;
+        let (rl, heuristic) =
+            evaluate_model(cfg, &onnx, cfg.eval_steps, eval_seed).map_err(Fail::Run)?;
         card["export_max_abs_diff"] = serde_json::json!(diff);
         card["evaluation"] = serde_json::json!({
             "steps": cfg.eval_steps,
@@ -279,10 +330,12 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
         let make = || -> Box<dyn TrainEnv> { Box::new(Pendulum::new(cfg.episode_steps)) };
         let episodes = (cfg.eval_steps / cfg.episode_steps).max(1);
         let ret = ppo::evaluate_return(&state, &make, episodes, cfg.seed).map_err(Fail::Run)?;
-        card["evaluation"] = serde_json::json!({ "episodes": episodes, "mean_return_deterministic": ret });
+        card["evaluation"] =
+            serde_json::json!({ "episodes": episodes, "mean_return_deterministic": ret });
     }
     write_curve(&sibling(&job.out, "csv"), &state).map_err(Fail::Run)?;
-    plot::learning_curve(&sibling(&job.out, "svg"), &state.history, &cfg.component).map_err(Fail::Run)?;
+    plot::learning_curve(&sibling(&job.out, "svg"), &state.history, &cfg.component)
+        .map_err(Fail::Run)?;
     let card_text = serde_json::to_string_pretty(&card).map_err(|e| Fail::Run(e.to_string()))?;
     write_atomic(&job.out, &onnx).map_err(Fail::Run)?;
     write_atomic(&sibling(&job.out, "json"), card_text.as_bytes()).map_err(Fail::Run)?;

@@ -7,7 +7,10 @@ use train::config::Config;
 use train::{Fail, Job};
 
 #[derive(Parser, Debug)]
-#[command(name = "train", about = "Train an RL redirection controller part with PPO (SPEC section 6)")]
+#[command(
+    name = "train",
+    about = "Train an RL redirection controller part with PPO (SPEC section 6)"
+)]
 struct Cli {
     /// curvature, translation or reset.
     #[arg(long)]
@@ -58,17 +61,30 @@ struct Cli {
 }
 
 fn job(cli: Cli) -> Result<Job, Fail> {
-    let base = if cli.pendulum { Config::pendulum() } else { Config::default() };
+    let base = if cli.pendulum {
+        Config::pendulum()
+    } else {
+        Config::default()
+    };
     let mut cfg = match &cli.config {
         None => base,
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| Fail::Input(format!("--config {}: {e}", p.display())))?;
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| Fail::Input(format!("--config {}: {e}", p.display())))?;
             // Keys and types are checked on the file itself, so errors give its own lines.
-            Config::from_toml(&text).map_err(|e| Fail::Input(format!("--config {}: {e}", p.display())))?;
-            let file: toml::Table = text.parse().map_err(|e: toml::de::Error| Fail::Input(format!("--config {}: {}", p.display(), e.to_string().replace('\n', " "))))?;
+            Config::from_toml(&text)
+                .map_err(|e| Fail::Input(format!("--config {}: {e}", p.display())))?;
+            let file: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+                Fail::Input(format!(
+                    "--config {}: {}",
+                    p.display(),
+                    e.to_string().replace('\n', " ")
+                ))
+            })?;
             let mut merged = toml::Table::try_from(&base).expect("config serialises");
             merged.extend(file);
-            Config::from_toml(&toml::to_string(&merged).expect("table serialises")).map_err(|e| Fail::Input(format!("--config {}: {e}", p.display())))?
+            Config::from_toml(&toml::to_string(&merged).expect("table serialises"))
+                .map_err(|e| Fail::Input(format!("--config {}: {e}", p.display())))?
         }
     };
     if let Some(v) = cli.component {
@@ -99,13 +115,26 @@ fn job(cli: Cli) -> Result<Job, Fail> {
         cfg.eval_steps = v;
     }
     if cli.pendulum && cfg.component != "pendulum" {
-        return Err(Fail::Input("--pendulum trains Pendulum-v1; leave --component out".into()));
+        return Err(Fail::Input(
+            "--pendulum trains Pendulum-v1; leave --component out".into(),
+        ));
     }
     if !cli.pendulum && cfg.component == "pendulum" {
-        return Err(Fail::Input("component: use --pendulum for the Pendulum-v1 validation".into()));
+        return Err(Fail::Input(
+            "component: use --pendulum for the Pendulum-v1 validation".into(),
+        ));
     }
-    let checkpoint = cli.checkpoint.unwrap_or_else(|| cli.out.with_extension("ckpt.json"));
-    Ok(Job { config: cfg, out: cli.out, checkpoint, resume: cli.resume, overwrite: cli.overwrite, quiet: cli.quiet })
+    let checkpoint = cli
+        .checkpoint
+        .unwrap_or_else(|| cli.out.with_extension("ckpt.json"));
+    Ok(Job {
+        config: cfg,
+        out: cli.out,
+        checkpoint,
+        resume: cli.resume,
+        overwrite: cli.overwrite,
+        quiet: cli.quiet,
+    })
 }
 
 fn main() {
@@ -115,7 +144,10 @@ fn main() {
         Ok((j, card)) => {
             println!("wrote {} and its card, curve and plot", j.out.display());
             if let Some(e) = card.get("evaluation") {
-                println!("evaluation: {}", serde_json::to_string(e).unwrap_or_default());
+                println!(
+                    "evaluation: {}",
+                    serde_json::to_string(e).unwrap_or_default()
+                );
             }
         }
         Err(e) => {

@@ -22,7 +22,13 @@ pub struct Param {
 impl Param {
     fn new(name: String, shape: Vec<usize>, data: Vec<f32>) -> Self {
         let n = data.len();
-        Param { name, shape, data, m: vec![0.0; n], v: vec![0.0; n] }
+        Param {
+            name,
+            shape,
+            data,
+            m: vec![0.0; n],
+            v: vec![0.0; n],
+        }
     }
 }
 
@@ -37,7 +43,12 @@ pub struct Normalizer {
 
 impl Normalizer {
     pub fn new(n: usize, enabled: bool) -> Self {
-        Normalizer { enabled, count: 0.0, mean: vec![0.0; n], m2: vec![0.0; n] }
+        Normalizer {
+            enabled,
+            count: 0.0,
+            mean: vec![0.0; n],
+            m2: vec![0.0; n],
+        }
     }
     /// Folds a batch of observations (rows of `n`) into the statistics.
     pub fn update(&mut self, rows: &[f32]) {
@@ -70,7 +81,10 @@ impl Normalizer {
         if !self.enabled || self.count < 2.0 {
             return vec![1.0; self.mean.len()];
         }
-        self.m2.iter().map(|&m2| (1.0 / (m2 / self.count + 1e-5).sqrt()) as f32).collect()
+        self.m2
+            .iter()
+            .map(|&m2| (1.0 / (m2 / self.count + 1e-5).sqrt()) as f32)
+            .collect()
     }
     pub fn clip(&self) -> f32 {
         if self.enabled { CLIP_OBS } else { f32::MAX }
@@ -98,7 +112,14 @@ fn normal(rng: &mut Pcg64Mcg) -> f32 {
 impl Nets {
     /// LeCun-normal hidden layers; the policy head scaled by 0.01 (near-zero initial mean),
     /// the value head by 1; zero biases; log-std `init_log_std`.
-    pub fn new(obs: usize, actions: usize, hidden: usize, layers: usize, init_log_std: f32, seed: u64) -> Self {
+    pub fn new(
+        obs: usize,
+        actions: usize,
+        hidden: usize,
+        layers: usize,
+        init_log_std: f32,
+        seed: u64,
+    ) -> Self {
         let mut rng = Pcg64Mcg::seed_from_u64(seed ^ 0x6e65_7473);
         let mut params = Vec::new();
         for (net, out, head_gain) in [("actor", actions, 0.01f32), ("critic", 1, 1.0)] {
@@ -113,10 +134,21 @@ impl Nets {
                 inp = o;
             }
             if net == "actor" {
-                params.push(Param::new("actor.log_std".into(), vec![actions], vec![init_log_std; actions]));
+                params.push(Param::new(
+                    "actor.log_std".into(),
+                    vec![actions],
+                    vec![init_log_std; actions],
+                ));
             }
         }
-        Nets { obs, actions, hidden, layers, params, t: 0 }
+        Nets {
+            obs,
+            actions,
+            hidden,
+            layers,
+            params,
+            t: 0,
+        }
     }
 
     /// Number of dense layers per network.
@@ -143,7 +175,10 @@ impl Nets {
 
     /// The candle variables, in `params` order.
     pub fn vars(&self) -> candle_core::Result<Vec<Var>> {
-        self.params.iter().map(|p| Var::from_vec(p.data.clone(), p.shape.clone(), &Device::Cpu)).collect()
+        self.params
+            .iter()
+            .map(|p| Var::from_vec(p.data.clone(), p.shape.clone(), &Device::Cpu))
+            .collect()
     }
 
     /// The exported policy: normalisation, the mean network, clip(-1, 1).
@@ -156,12 +191,24 @@ impl Nets {
                     t[c * i + r] = w.data[r * o + c];
                 }
             }
-            Dense { inputs: i, outputs: o, w: t, b: b.data.clone() }
+            Dense {
+                inputs: i,
+                outputs: o,
+                w: t,
+                b: b.data.clone(),
+            }
         };
         let a = self.actor_layers();
         let mut layers: Vec<Dense> = a.chunks(2).map(|p| dense(&p[0], &p[1])).collect();
         let head = layers.pop().expect("a head layer");
-        MlpPolicy { obs_size: self.obs, obs_mean: norm.mean_f32(), obs_inv_std: norm.inv_std(), clip_obs: norm.clip(), hidden: layers, head }
+        MlpPolicy {
+            obs_size: self.obs,
+            obs_mean: norm.mean_f32(),
+            obs_inv_std: norm.inv_std(),
+            clip_obs: norm.clip(),
+            hidden: layers,
+            head,
+        }
     }
 }
 
@@ -191,7 +238,10 @@ fn mlp(layers: &[Param], x: &[f32]) -> Vec<f32> {
 pub fn normalize_rows(norm: &Normalizer, rows: &[f32]) -> Vec<f32> {
     let (m, s, c) = (norm.mean_f32(), norm.inv_std(), norm.clip());
     let n = m.len();
-    rows.iter().enumerate().map(|(i, &x)| ((x - m[i % n]) * s[i % n]).clamp(-c, c)).collect()
+    rows.iter()
+        .enumerate()
+        .map(|(i, &x)| ((x - m[i % n]) * s[i % n]).clamp(-c, c))
+        .collect()
 }
 
 /// The candle forward of a tanh MLP over variables `[w, b, w, b, ...]`.
@@ -199,7 +249,9 @@ pub fn mlp_tensor(vars: &[Var], x: &Tensor) -> candle_core::Result<Tensor> {
     let n = vars.len() / 2;
     let mut h = x.clone();
     for l in 0..n {
-        h = h.matmul(vars[2 * l].as_tensor())?.broadcast_add(vars[2 * l + 1].as_tensor())?;
+        h = h
+            .matmul(vars[2 * l].as_tensor())?
+            .broadcast_add(vars[2 * l + 1].as_tensor())?;
         if l + 1 < n {
             h = h.tanh()?;
         }
@@ -209,18 +261,30 @@ pub fn mlp_tensor(vars: &[Var], x: &Tensor) -> candle_core::Result<Tensor> {
 
 /// The trainer's deterministic action in candle, from raw observations [batch, n]:
 /// normalisation, the mean network, clip(-1, 1). This is what the ONNX export must equal.
-pub fn deterministic_tensor(nets: &Nets, vars: &[Var], norm: &Normalizer, raw: &Tensor) -> candle_core::Result<Tensor> {
+pub fn deterministic_tensor(
+    nets: &Nets,
+    vars: &[Var],
+    norm: &Normalizer,
+    raw: &Tensor,
+) -> candle_core::Result<Tensor> {
     let dev = Device::Cpu;
     let n = nets.obs;
     let mean = Tensor::from_vec(norm.mean_f32(), (1, n), &dev)?;
     let inv = Tensor::from_vec(norm.inv_std(), (1, n), &dev)?;
     let c = norm.clip() as f64;
-    let x = raw.broadcast_sub(&mean)?.broadcast_mul(&inv)?.clamp(-c, c)?;
+    let x = raw
+        .broadcast_sub(&mean)?
+        .broadcast_mul(&inv)?
+        .clamp(-c, c)?;
     mlp_tensor(&vars[..2 * nets.depth()], &x)?.clamp(-1.0, 1.0)
 }
 
 /// Actor mean, log-std and critic value in candle for normalised observations.
-pub fn actor_critic_tensor(nets: &Nets, vars: &[Var], x: &Tensor) -> candle_core::Result<(Tensor, Tensor, Tensor)> {
+pub fn actor_critic_tensor(
+    nets: &Nets,
+    vars: &[Var],
+    x: &Tensor,
+) -> candle_core::Result<(Tensor, Tensor, Tensor)> {
     let d = 2 * nets.depth();
     let mu = mlp_tensor(&vars[..d], x)?;
     let v = mlp_tensor(&vars[d + 1..], x)?.squeeze(1)?;

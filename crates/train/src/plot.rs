@@ -5,7 +5,9 @@ use plotters::prelude::*;
 use std::path::Path;
 
 fn range(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
-    let (lo, hi) = v.filter(|x| x.is_finite()).fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+    let (lo, hi) = v
+        .filter(|x| x.is_finite())
+        .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
     if lo > hi {
         (0.0, 1.0)
     } else if (hi - lo).abs() < 1e-12 {
@@ -24,8 +26,13 @@ pub fn learning_curve(path: &Path, rows: &[Row], component: &str) -> Result<(), 
         root.fill(&WHITE)?;
         let panels = root.split_evenly((2, 1));
         let x_max = rows.last().map(|r| r.steps as f64).unwrap_or(1.0).max(1.0);
-        let bottom: (&str, fn(&Row) -> f64) = if component == "pendulum" { ("policy std", |r| r.std) } else { ("resets per 100 m", |r| r.resets_per_100m) };
-        let series: [(&str, fn(&Row) -> f64); 2] = [("episode reward", |r| r.episode_reward), bottom];
+        let bottom: (&str, fn(&Row) -> f64) = if component == "pendulum" {
+            ("policy std", |r| r.std)
+        } else {
+            ("resets per 100 m", |r| r.resets_per_100m)
+        };
+        let series: [(&str, fn(&Row) -> f64); 2] =
+            [("episode reward", |r| r.episode_reward), bottom];
         for (area, (name, f)) in panels.iter().zip(series) {
             let (lo, hi) = range(rows.iter().map(f));
             let mut chart = ChartBuilder::on(area)
@@ -34,8 +41,17 @@ pub fn learning_curve(path: &Path, rows: &[Row], component: &str) -> Result<(), 
                 .x_label_area_size(32)
                 .y_label_area_size(64)
                 .build_cartesian_2d(0.0..x_max, lo..hi)?;
-            chart.configure_mesh().x_desc("simulation steps").y_desc(name).draw()?;
-            chart.draw_series(LineSeries::new(rows.iter().map(|r| (r.steps as f64, f(r))).filter(|p| p.1.is_finite()), &BLUE))?;
+            chart
+                .configure_mesh()
+                .x_desc("simulation steps")
+                .y_desc(name)
+                .draw()?;
+            chart.draw_series(LineSeries::new(
+                rows.iter()
+                    .map(|r| (r.steps as f64, f(r)))
+                    .filter(|p| p.1.is_finite()),
+                &BLUE,
+            ))?;
         }
         root.present()?;
         Ok(())

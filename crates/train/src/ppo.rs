@@ -51,9 +51,29 @@ impl Row {
     pub fn csv(&self) -> String {
         format!(
             "{},{},{},{:.2},{:.1},{:.4},{},{:.4},{:.5},{:.5},{:.5},{:.6},{:.4},{:.3e},{:.4},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
-            self.update, self.steps, self.experiences, self.wall_s, self.steps_per_s, self.episode_reward, self.finished_episode_reward.map(|v| format!("{v:.4}")).unwrap_or_default(),
-            self.resets_per_100m, self.policy_loss, self.value_loss, self.entropy, self.approx_kl, self.clip_fraction, self.learning_rate,
-            self.std, self.t_rollout, self.t_env, self.t_act, self.t_forward, self.t_backward, self.t_optimizer
+            self.update,
+            self.steps,
+            self.experiences,
+            self.wall_s,
+            self.steps_per_s,
+            self.episode_reward,
+            self.finished_episode_reward
+                .map(|v| format!("{v:.4}"))
+                .unwrap_or_default(),
+            self.resets_per_100m,
+            self.policy_loss,
+            self.value_loss,
+            self.entropy,
+            self.approx_kl,
+            self.clip_fraction,
+            self.learning_rate,
+            self.std,
+            self.t_rollout,
+            self.t_env,
+            self.t_act,
+            self.t_forward,
+            self.t_backward,
+            self.t_optimizer
         )
     }
 }
@@ -81,7 +101,9 @@ pub struct Slot {
 }
 
 fn episode_seed(base: u64, env: u64, episode: u64) -> u64 {
-    let mut x = base.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ env.wrapping_mul(0xbf58_476d_1ce4_e5b9) ^ episode.wrapping_mul(0x94d0_49bb_1331_11eb);
+    let mut x = base.wrapping_mul(0x9e37_79b9_7f4a_7c15)
+        ^ env.wrapping_mul(0xbf58_476d_1ce4_e5b9)
+        ^ episode.wrapping_mul(0x94d0_49bb_1331_11eb);
     x ^= x >> 31;
     x
 }
@@ -93,9 +115,21 @@ pub fn normal(rng: &mut Pcg64Mcg) -> f32 {
 }
 
 impl Slot {
-    pub fn new(mut env: Box<dyn TrainEnv>, index: u64, episode: u64, base_seed: u64) -> Result<Self, String> {
+    pub fn new(
+        mut env: Box<dyn TrainEnv>,
+        index: u64,
+        episode: u64,
+        base_seed: u64,
+    ) -> Result<Self, String> {
         let obs = env.reset(episode_seed(base_seed, index, episode))?;
-        Ok(Slot { env, obs, index, episode, ep_reward: 0.0, base_seed })
+        Ok(Slot {
+            env,
+            obs,
+            index,
+            episode,
+            ep_reward: 0.0,
+            base_seed,
+        })
     }
 }
 
@@ -112,11 +146,27 @@ struct Collected {
     t_act: f64,
 }
 
-fn collect(slot: &mut Slot, steps: usize, nets: &Nets, norm: &Normalizer, rng: &mut Pcg64Mcg) -> Result<Collected, String> {
+fn collect(
+    slot: &mut Slot,
+    steps: usize,
+    nets: &Nets,
+    norm: &Normalizer,
+    rng: &mut Pcg64Mcg,
+) -> Result<Collected, String> {
     let std: Vec<f32> = nets.log_std().iter().map(|l| l.exp()).collect();
     let log_std_sum: f32 = nets.log_std().iter().sum();
     let k = nets.actions;
-    let mut c = Collected { recs: Vec::with_capacity(steps), last_value: 0.0, finished: vec![], sim_steps: 0, resets: 0, metres: 0.0, reward: 0.0, t_env: 0.0, t_act: 0.0 };
+    let mut c = Collected {
+        recs: Vec::with_capacity(steps),
+        last_value: 0.0,
+        finished: vec![],
+        sim_steps: 0,
+        resets: 0,
+        metres: 0.0,
+        reward: 0.0,
+        t_env: 0.0,
+        t_act: 0.0,
+    };
     for _ in 0..steps {
         let t0 = Instant::now();
         let x = normalize_rows(norm, &slot.obs);
@@ -145,10 +195,20 @@ fn collect(slot: &mut Slot, steps: usize, nets: &Nets, norm: &Normalizer, rng: &
             slot.ep_reward = 0.0;
             slot.episode += 1;
             let t3 = Instant::now();
-            slot.obs = slot.env.reset(episode_seed(slot.base_seed, slot.index, slot.episode))?;
+            slot.obs = slot
+                .env
+                .reset(episode_seed(slot.base_seed, slot.index, slot.episode))?;
             c.t_env += t3.elapsed().as_secs_f64();
         }
-        c.recs.push(Rec { obs, action, logp, value, reward: out.reward, done: out.done, final_value });
+        c.recs.push(Rec {
+            obs,
+            action,
+            logp,
+            value,
+            reward: out.reward,
+            done: out.done,
+            final_value,
+        });
         c.t_act += (t1 - t0).as_secs_f64() + (Instant::now() - t2).as_secs_f64();
     }
     c.last_value = nets.value(&normalize_rows(norm, &slot.obs));
@@ -171,9 +231,26 @@ pub struct State {
 
 impl State {
     pub fn new(config: Config, obs: usize, actions: usize) -> Self {
-        let nets = Nets::new(obs, actions, config.hidden, config.layers, config.init_log_std as f32, config.seed);
+        let nets = Nets::new(
+            obs,
+            actions,
+            config.hidden,
+            config.layers,
+            config.init_log_std as f32,
+            config.seed,
+        );
         let norm = Normalizer::new(obs, config.normalize);
-        State { config, nets, norm, steps: 0, experiences: 0, update: 0, wall_s: 0.0, recent_episodes: vec![], history: vec![] }
+        State {
+            config,
+            nets,
+            norm,
+            steps: 0,
+            experiences: 0,
+            update: 0,
+            wall_s: 0.0,
+            recent_episodes: vec![],
+            history: vec![],
+        }
     }
 }
 
@@ -188,7 +265,8 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
     let collected: Vec<Collected> = slots
         .par_iter_mut()
         .map(|s| {
-            let mut rng = Pcg64Mcg::seed_from_u64(episode_seed(cfg.seed ^ 0x726f_6c6c, s.index, update));
+            let mut rng =
+                Pcg64Mcg::seed_from_u64(episode_seed(cfg.seed ^ 0x726f_6c6c, s.index, update));
             collect(s, per_env, nets, norm, &mut rng)
         })
         .collect::<Result<_, _>>()?;
@@ -201,14 +279,23 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
     let mut obs = Vec::with_capacity(total * n);
     let mut act = Vec::with_capacity(total * k);
     let (mut logp, mut vold, mut adv, mut ret) = (vec![], vec![], vec![], vec![]);
-    let mut row = Row { update: state.update + 1, ..Row::default() };
+    let mut row = Row {
+        update: state.update + 1,
+        ..Row::default()
+    };
     let (mut sim_steps, mut resets, mut metres, mut reward) = (0u64, 0u64, 0.0f64, 0.0f64);
     for c in &collected {
         let mut a = vec![0.0f32; c.recs.len()];
         let mut gae = 0.0f32;
         for t in (0..c.recs.len()).rev() {
             let r = &c.recs[t];
-            let next_v = if r.done { r.final_value } else if t + 1 < c.recs.len() { c.recs[t + 1].value } else { c.last_value };
+            let next_v = if r.done {
+                r.final_value
+            } else if t + 1 < c.recs.len() {
+                c.recs[t + 1].value
+            } else {
+                c.last_value
+            };
             let cut = r.done || (t + 1) % cfg.time_horizon == 0 || t + 1 == c.recs.len();
             let (gamma, lambda) = (cfg.gamma as f32, cfg.lambda as f32);
             let delta = r.reward + gamma * next_v - r.value;
@@ -251,7 +338,11 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
             let ids = &idx[b * cfg.batch_size..(b + 1) * cfg.batch_size];
             let t0 = Instant::now();
             let bs = ids.len();
-            let gather = |src: &[f32], w: usize| ids.iter().flat_map(|&i| src[i * w..(i + 1) * w].iter().copied()).collect::<Vec<f32>>();
+            let gather = |src: &[f32], w: usize| {
+                ids.iter()
+                    .flat_map(|&i| src[i * w..(i + 1) * w].iter().copied())
+                    .collect::<Vec<f32>>()
+            };
             let mut a_b = gather(&adv, 1);
             let m = a_b.iter().sum::<f32>() / bs as f32;
             let sd = (a_b.iter().map(|v| (v - m) * (v - m)).sum::<f32>() / bs as f32).sqrt();
@@ -267,22 +358,38 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
             let step = || -> candle_core::Result<_> {
                 let (mu, log_std, v) = actor_critic_tensor(&state.nets, &vars, &x)?;
                 let z = a.broadcast_sub(&mu)?.broadcast_div(&log_std.exp()?)?;
-                let lp = z.sqr()?.affine(-0.5, -0.5 * LN_2PI)?.broadcast_sub(&log_std)?.sum(1)?;
+                let lp = z
+                    .sqr()?
+                    .affine(-0.5, -0.5 * LN_2PI)?
+                    .broadcast_sub(&log_std)?
+                    .sum(1)?;
                 let diff = lp.sub(&lp_old)?;
                 let ratio = diff.exp()?;
                 let s1 = ratio.mul(&advt)?;
-                let s2 = ratio.clamp(1.0 - eps as f64, 1.0 + eps as f64)?.mul(&advt)?;
+                let s2 = ratio
+                    .clamp(1.0 - eps as f64, 1.0 + eps as f64)?
+                    .mul(&advt)?;
                 let pg = s1.minimum(&s2)?.mean_all()?.neg()?;
                 let v_loss = if cfg.value_clip {
                     let vc = vo.add(&v.sub(&vo)?.clamp(-eps as f64, eps as f64)?)?;
-                    rt.sub(&v)?.sqr()?.maximum(&rt.sub(&vc)?.sqr()?)?.mean_all()?
+                    rt.sub(&v)?
+                        .sqr()?
+                        .maximum(&rt.sub(&vc)?.sqr()?)?
+                        .mean_all()?
                 } else {
                     rt.sub(&v)?.sqr()?.mean_all()?
                 };
                 let entropy = log_std.affine(1.0, 0.5 * (1.0 + LN_2PI))?.sum_all()?;
-                let loss = pg.add(&v_loss.affine(cfg.value_coef, 0.0)?)?.sub(&entropy.affine(beta as f64, 0.0)?)?;
+                let loss = pg
+                    .add(&v_loss.affine(cfg.value_coef, 0.0)?)?
+                    .sub(&entropy.affine(beta as f64, 0.0)?)?;
                 let approx_kl = diff.neg()?.mean_all()?;
-                let clipped = ratio.affine(1.0, -1.0)?.abs()?.gt(eps as f64)?.to_dtype(candle_core::DType::F32)?.mean_all()?;
+                let clipped = ratio
+                    .affine(1.0, -1.0)?
+                    .abs()?
+                    .gt(eps as f64)?
+                    .to_dtype(candle_core::DType::F32)?
+                    .mean_all()?;
                 Ok((loss, pg, v_loss, entropy, approx_kl, clipped))
             };
             let (loss, pg, v_loss, entropy, approx_kl, clipped) = step().map_err(e)?;
@@ -292,7 +399,10 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
             let mut g: Vec<Vec<f32>> = Vec::with_capacity(vars.len());
             for (var, p) in vars.iter().zip(&state.nets.params) {
                 g.push(match grads.get(var.as_tensor()) {
-                    Some(t) => t.flatten_all().and_then(|t| t.to_vec1::<f32>()).map_err(e)?,
+                    Some(t) => t
+                        .flatten_all()
+                        .and_then(|t| t.to_vec1::<f32>())
+                        .map_err(e)?,
                     None => vec![0.0; p.data.len()],
                 });
             }
@@ -321,15 +431,26 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
     row.wall_s = state.wall_s;
     row.steps_per_s = sim_steps as f64 / start.elapsed().as_secs_f64();
     row.episode_reward = reward / sim_steps.max(1) as f64 * cfg.episode_steps as f64;
-    row.finished_episode_reward = (!recent.is_empty()).then(|| recent.iter().sum::<f64>() / recent.len() as f64);
-    row.resets_per_100m = if metres > 0.0 { resets as f64 * 100.0 / metres } else { 0.0 };
+    row.finished_episode_reward =
+        (!recent.is_empty()).then(|| recent.iter().sum::<f64>() / recent.len() as f64);
+    row.resets_per_100m = if metres > 0.0 {
+        resets as f64 * 100.0 / metres
+    } else {
+        0.0
+    };
     row.policy_loss = avg(pl);
     row.value_loss = avg(vl);
     row.entropy = avg(ent);
     row.approx_kl = avg(kl);
     row.clip_fraction = avg(cf);
     row.learning_rate = lr;
-    row.std = state.nets.log_std().iter().map(|l| l.exp() as f64).sum::<f64>() / k as f64;
+    row.std = state
+        .nets
+        .log_std()
+        .iter()
+        .map(|l| l.exp() as f64)
+        .sum::<f64>()
+        / k as f64;
     row.t_rollout = t_rollout;
     state.history.push(row.clone());
     Ok(row)
@@ -360,7 +481,12 @@ fn adam(nets: &mut Nets, grads: &[Vec<f32>], lr: f64, max_norm: f32) {
 }
 
 /// The deterministic policy's mean return over `episodes` fresh episodes (for Pendulum).
-pub fn evaluate_return(state: &State, make: &(dyn Fn() -> Box<dyn TrainEnv> + Sync), episodes: u64, seed: u64) -> Result<f64, String> {
+pub fn evaluate_return(
+    state: &State,
+    make: &(dyn Fn() -> Box<dyn TrainEnv> + Sync),
+    episodes: u64,
+    seed: u64,
+) -> Result<f64, String> {
     let returns: Vec<f64> = (0..episodes)
         .into_par_iter()
         .map(|i| {

@@ -30,7 +30,14 @@ fn tiny(component: &str) -> Config {
 }
 
 fn job(cfg: Config, out: std::path::PathBuf) -> Job {
-    Job { checkpoint: out.with_extension("ckpt.json"), config: cfg, out, resume: false, overwrite: false, quiet: true }
+    Job {
+        checkpoint: out.with_extension("ckpt.json"),
+        config: cfg,
+        out,
+        resume: false,
+        overwrite: false,
+        quiet: true,
+    }
 }
 
 #[test]
@@ -41,25 +48,39 @@ fn trainer_forward_and_tract_agree_on_the_export() {
     nets.params[d].data.iter_mut().for_each(|w| *w *= 60.0);
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(11);
     let mut norm = Normalizer::new(64, true);
-    let data: Vec<f32> = (0..64 * 500).map(|i| rng.random::<f32>() * (1.0 + (i % 64) as f32 / 16.0) - 0.3).collect();
+    let data: Vec<f32> = (0..64 * 500)
+        .map(|i| rng.random::<f32>() * (1.0 + (i % 64) as f32 / 16.0) - 0.3)
+        .collect();
     norm.update(&data);
     let onnx = nets.to_policy(&norm).to_onnx().unwrap();
     let policy = rdw_policy::Policy::from_bytes(&onnx, 1).unwrap();
     let batch = 64;
-    let raw: Vec<f32> = (0..batch * 64).map(|_| rng.random::<f32>() * 3.0 - 1.5).collect();
+    let raw: Vec<f32> = (0..batch * 64)
+        .map(|_| rng.random::<f32>() * 3.0 - 1.5)
+        .collect();
     let vars = nets.vars().unwrap();
     let x = Tensor::from_vec(raw.clone(), (batch, 64), &Device::Cpu).unwrap();
-    let candle: Vec<f32> = deterministic_tensor(&nets, &vars, &norm, &x).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+    let candle: Vec<f32> = deterministic_tensor(&nets, &vars, &norm, &x)
+        .unwrap()
+        .flatten_all()
+        .unwrap()
+        .to_vec1()
+        .unwrap();
     let (mut worst, mut spread) = (0.0f32, 0.0f32);
     for (i, row) in raw.chunks(64).enumerate() {
         let obs: [f32; 64] = row.try_into().unwrap();
         let tract = policy.act(&obs).unwrap()[0];
         let plain = nets.forward(&normalize_rows(&norm, row)).0[0].clamp(-1.0, 1.0);
-        worst = worst.max((tract - candle[i]).abs()).max((plain - candle[i]).abs());
+        worst = worst
+            .max((tract - candle[i]).abs())
+            .max((plain - candle[i]).abs());
         spread = spread.max(candle[i].abs());
     }
     assert!(worst <= 1e-5, "max abs difference {worst}");
-    assert!(spread > 0.3, "outputs should not be trivially near zero ({spread})");
+    assert!(
+        spread > 0.3,
+        "outputs should not be trivially near zero ({spread})"
+    );
 }
 
 #[test]
@@ -79,12 +100,24 @@ fn tiny_curvature_run_writes_model_card_curve_and_checkpoint() {
 
     // A second run neither silently replaces the checkpoint nor resumes another configuration.
     let e = run(&job(tiny("curvature"), out.clone())).unwrap_err();
-    assert!(matches!(&e, Fail::Input(m) if m.contains("exists") && m.contains("--resume")), "{e}");
-    let mut other = job(Config { seed: 7, ..tiny("curvature") }, out.clone());
+    assert!(
+        matches!(&e, Fail::Input(m) if m.contains("exists") && m.contains("--resume")),
+        "{e}"
+    );
+    let mut other = job(
+        Config {
+            seed: 7,
+            ..tiny("curvature")
+        },
+        out.clone(),
+    );
     other.resume = true;
     let e = run(&other).unwrap_err();
     assert_eq!(e.exit_code(), 2);
-    assert!(matches!(&e, Fail::Input(m) if m.contains("seed = 7") && m.contains("checkpoint: 1")), "{e}");
+    assert!(
+        matches!(&e, Fail::Input(m) if m.contains("seed = 7") && m.contains("checkpoint: 1")),
+        "{e}"
+    );
     // Resuming the same configuration with more steps is another configuration too; with the
     // same one it finishes at once and rewrites the model.
     let mut same = job(tiny("curvature"), out.clone());
@@ -97,12 +130,29 @@ fn failed_run_leaves_an_existing_model_alone() {
     let d = dir("fail");
     let out = d.join("m.onnx");
     std::fs::write(&out, b"old model").unwrap();
-    let e = run(&job(Config { path: "nowhere".into(), ..tiny("curvature") }, out.clone())).unwrap_err();
+    let e = run(&job(
+        Config {
+            path: "nowhere".into(),
+            ..tiny("curvature")
+        },
+        out.clone(),
+    ))
+    .unwrap_err();
     assert_eq!(e.exit_code(), 2, "{e}");
     assert!(e.to_string().contains("unknown path 'nowhere'"), "{e}");
     assert_eq!(std::fs::read(&out).unwrap(), b"old model");
-    let e = run(&job(Config { component: "curvatur".into(), ..tiny("curvature") }, out.clone())).unwrap_err();
-    assert!(e.to_string().contains("curvatur") && e.exit_code() == 2, "{e}");
+    let e = run(&job(
+        Config {
+            component: "curvatur".into(),
+            ..tiny("curvature")
+        },
+        out.clone(),
+    ))
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("curvatur") && e.exit_code() == 2,
+        "{e}"
+    );
 }
 
 #[test]
@@ -115,10 +165,22 @@ fn unknown_config_key_is_an_error() {
 
 #[test]
 fn pendulum_training_is_deterministic() {
-    let cfg = Config { steps: 800, buffer_size: 400, batch_size: 100, epochs: 2, envs: 2, hidden: 16, time_horizon: 200, ..Config::pendulum() };
+    let cfg = Config {
+        steps: 800,
+        buffer_size: 400,
+        batch_size: 100,
+        epochs: 2,
+        envs: 2,
+        hidden: 16,
+        time_horizon: 200,
+        ..Config::pendulum()
+    };
     let d = dir("pend");
     let a = run(&job(cfg.clone(), d.join("a.onnx"))).unwrap();
     let b = run(&job(cfg, d.join("b.onnx"))).unwrap();
     assert_eq!(a["evaluation"], b["evaluation"]);
-    assert_eq!(std::fs::read(d.join("a.onnx")).unwrap(), std::fs::read(d.join("b.onnx")).unwrap());
+    assert_eq!(
+        std::fs::read(d.join("a.onnx")).unwrap(),
+        std::fs::read(d.join("b.onnx")).unwrap()
+    );
 }

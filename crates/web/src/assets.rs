@@ -29,7 +29,9 @@ pub fn add_model(name: &str, bytes: Vec<u8>) -> Result<usize, String> {
 
 #[cfg(not(feature = "rl"))]
 pub fn add_model(name: &str, _bytes: Vec<u8>) -> Result<usize, String> {
-    Err(format!("{name}: this build has no RL support (feature `rl` off)"))
+    Err(format!(
+        "{name}: this build has no RL support (feature `rl` off)"
+    ))
 }
 
 /// The bytes of a registered model.
@@ -39,7 +41,8 @@ pub fn model_bytes(name: &str) -> Option<Vec<u8>> {
 
 /// The registered models: (name, actions).
 pub fn models() -> Vec<(String, usize)> {
-    let mut v: Vec<(String, usize)> = MODELS.with(|m| m.borrow().iter().map(|(k, v)| (k.clone(), v.1)).collect());
+    let mut v: Vec<(String, usize)> =
+        MODELS.with(|m| m.borrow().iter().map(|(k, v)| (k.clone(), v.1)).collect());
     v.sort();
     v
 }
@@ -71,13 +74,22 @@ pub fn controller(t: &str, r: &str, c: &str) -> Result<Controller, Error> {
         rdw_policy::controller_with_policies(t, r, c, |name| {
             MODELS
                 .with(|m| m.borrow().get(name).map(|v| v.0.clone()))
-                .ok_or_else(|| rdw_policy::Error::Io { path: name.into(), message: "no such model is loaded".into() })
+                .ok_or_else(|| rdw_policy::Error::Io {
+                    path: name.into(),
+                    message: "no such model is loaded".into(),
+                })
         })
     }
     #[cfg(not(feature = "rl"))]
     {
-        if let Some((part, _)) = [("translation", t), ("reset", r), ("curvature", c)].iter().find(|(_, n)| n.starts_with("rl:")) {
-            return Err(Error::invalid(*part, "this build has no RL support (feature `rl` off)"));
+        if let Some((part, _)) = [("translation", t), ("reset", r), ("curvature", c)]
+            .iter()
+            .find(|(_, n)| n.starts_with("rl:"))
+        {
+            return Err(Error::invalid(
+                *part,
+                "this build has no RL support (feature `rl` off)",
+            ));
         }
         Controller::from_names(t, r, c)
     }

@@ -26,11 +26,23 @@ pub struct Lane {
 
 impl Lane {
     pub fn new(s: &Scenario, names: &[String; 3]) -> Result<Lane, rdw_core::Error> {
-        let mut sim = Sim::new(s, assets::path(&s.path)?, assets::controller(&names[0], &names[1], &names[2])?)?;
+        let mut sim = Sim::new(
+            s,
+            assets::path(&s.path)?,
+            assets::controller(&names[0], &names[1], &names[2])?,
+        )?;
         sim.set_trace_stride(TRACE_STRIDE);
         let p = sim.user().phys_pos;
         let v = sim.user().virt_pos;
-        Ok(Lane { sim, phys: [p].into(), virt: [v].into(), reset_marks: VecDeque::new(), gains: VecDeque::new(), trace: VecDeque::new(), error: None })
+        Ok(Lane {
+            sim,
+            phys: [p].into(),
+            virt: [v].into(),
+            reset_marks: VecDeque::new(),
+            gains: VecDeque::new(),
+            trace: VecDeque::new(),
+            error: None,
+        })
     }
 
     /// Walks `n` steps, keeping at most `trail` points per trail; stops at the first error.

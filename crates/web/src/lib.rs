@@ -25,7 +25,8 @@ fn js_err(e: impl std::fmt::Display) -> JsError {
 }
 
 fn to_js<T: Serialize>(v: &T) -> Result<JsValue, JsError> {
-    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible()).map_err(js_err)
+    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
+        .map_err(js_err)
 }
 
 fn from_js<T: serde::de::DeserializeOwned>(v: JsValue, what: &str) -> Result<T, JsError> {
@@ -44,7 +45,10 @@ pub fn part_names() -> Result<JsValue, JsError> {
         paths: Vec<String>,
         rl: bool,
     }
-    let paths = split(rdw_core::path::PATH_NAMES).into_iter().filter(|p| !p.starts_with("replay")).collect();
+    let paths = split(rdw_core::path::PATH_NAMES)
+        .into_iter()
+        .filter(|p| !p.starts_with("replay"))
+        .collect();
     to_js(&Names {
         translation: split(rdw_core::parts::TRANSLATION_NAMES),
         reset: split(rdw_core::parts::RESET_NAMES),
@@ -71,7 +75,8 @@ pub fn models() -> Result<JsValue, JsError> {
 #[cfg(feature = "rl")]
 #[wasm_bindgen(js_name = timeDecision)]
 pub fn time_decision(name: &str, n: u32) -> Result<f64, JsError> {
-    let bytes = assets::model_bytes(name).ok_or_else(|| JsError::new(&format!("no model '{name}' is loaded")))?;
+    let bytes = assets::model_bytes(name)
+        .ok_or_else(|| JsError::new(&format!("no model '{name}' is loaded")))?;
     let policy = rdw_policy::Policy::from_bytes(&bytes, 1).map_err(js_err)?;
     let s = Scenario::default();
     let mut sim = rdw_core::sim_from_scenario(&s).map_err(js_err)?;
@@ -125,7 +130,13 @@ pub fn default_scenario() -> Result<JsValue, JsError> {
 #[wasm_bindgen(js_name = roomBoundary)]
 pub fn room_boundary(room: JsValue) -> Result<JsValue, JsError> {
     let room: rdw_core::scenario::RoomSpec = from_js(room, "room")?;
-    let v: Vec<[f32; 2]> = room.shape().map_err(js_err)?.vertices().iter().map(|p| [p.x, p.y]).collect();
+    let v: Vec<[f32; 2]> = room
+        .shape()
+        .map_err(js_err)?
+        .vertices()
+        .iter()
+        .map(|p| [p.x, p.y])
+        .collect();
     to_js(&v)
 }
 
@@ -164,13 +175,22 @@ fn lane_names(lanes: JsValue, s: &Scenario) -> Result<Vec<[String; 3]>, JsError>
         from_js(lanes, "controllers")?
     };
     if names.is_empty() || names.len() > 4 {
-        return Err(JsError::new(&format!("controllers: 1 to 4 expected, got {}", names.len())));
+        return Err(JsError::new(&format!(
+            "controllers: 1 to 4 expected, got {}",
+            names.len()
+        )));
     }
     Ok(names)
 }
 
 fn build_lanes(s: &Scenario, names: &[[String; 3]]) -> Result<Vec<Lane>, JsError> {
-    names.iter().enumerate().map(|(i, n)| Lane::new(s, n).map_err(|e| JsError::new(&format!("controller {}: {e}", i + 1)))).collect()
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
+            Lane::new(s, n).map_err(|e| JsError::new(&format!("controller {}: {e}", i + 1)))
+        })
+        .collect()
 }
 
 #[wasm_bindgen]
@@ -179,10 +199,16 @@ impl Playground {
     /// (default: the scenario's own).
     #[wasm_bindgen(constructor)]
     pub fn new(scenario_json: &str, lanes: JsValue) -> Result<Playground, JsError> {
-        let scenario: Scenario = serde_json::from_str(scenario_json).map_err(|e| JsError::new(&format!("scenario: {e}")))?;
+        let scenario: Scenario = serde_json::from_str(scenario_json)
+            .map_err(|e| JsError::new(&format!("scenario: {e}")))?;
         let names = lane_names(lanes, &scenario)?;
         let lanes = build_lanes(&scenario, &names)?;
-        Ok(Playground { scenario, names, lanes, trail: 10_000 })
+        Ok(Playground {
+            scenario,
+            names,
+            lanes,
+            trail: 10_000,
+        })
     }
 
     /// Walks every lane `n` steps.
@@ -210,12 +236,26 @@ impl Playground {
 
     /// Swaps one lane's controller; the walk goes on.
     #[wasm_bindgen(js_name = setController)]
-    pub fn set_controller(&mut self, lane: usize, t: &str, r: &str, c: &str) -> Result<(), JsError> {
-        let l = self.lanes.get_mut(lane).ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        l.sim.set_controller(assets::controller(t, r, c).map_err(js_err)?);
+    pub fn set_controller(
+        &mut self,
+        lane: usize,
+        t: &str,
+        r: &str,
+        c: &str,
+    ) -> Result<(), JsError> {
+        let l = self
+            .lanes
+            .get_mut(lane)
+            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
+        l.sim
+            .set_controller(assets::controller(t, r, c).map_err(js_err)?);
         self.names[lane] = [t.into(), r.into(), c.into()];
         if lane == 0 {
-            self.scenario.controller = rdw_core::scenario::ControllerSpec { translation: t.into(), reset: r.into(), curvature: c.into() };
+            self.scenario.controller = rdw_core::scenario::ControllerSpec {
+                translation: t.into(),
+                reset: r.into(),
+                curvature: c.into(),
+            };
         }
         Ok(())
     }
@@ -261,12 +301,29 @@ impl Playground {
             if placed == n {
                 break;
             }
-            let c = rdw_core::Vec2::new(lo.x + (hi.x - lo.x) * unit(), lo.y + (hi.y - lo.y) * unit());
+            let c =
+                rdw_core::Vec2::new(lo.x + (hi.x - lo.x) * unit(), lo.y + (hi.y - lo.y) * unit());
             let o = rdw_core::Obstacle::square(c, size);
             // Clear of every user and of the start (so that a restart can begin there).
-            let start = self.scenario.start.map(|p| rdw_core::Vec2::new(p[0], p[1])).unwrap_or(space.centre());
-            if space.obstacle_fits(&o) && (start - c).length() > clear && self.lanes.iter().all(|l| (l.sim.user().phys_pos - c).length() > clear) {
-                out.push(FixedObstacle { x: c.x, z: c.y, size: Some(size), width: None, depth: None });
+            let start = self
+                .scenario
+                .start
+                .map(|p| rdw_core::Vec2::new(p[0], p[1]))
+                .unwrap_or(space.centre());
+            if space.obstacle_fits(&o)
+                && (start - c).length() > clear
+                && self
+                    .lanes
+                    .iter()
+                    .all(|l| (l.sim.user().phys_pos - c).length() > clear)
+            {
+                out.push(FixedObstacle {
+                    x: c.x,
+                    z: c.y,
+                    size: Some(size),
+                    width: None,
+                    depth: None,
+                });
                 placed += 1;
             }
         }
@@ -296,7 +353,11 @@ impl Playground {
                     resets: m.resets,
                     physical_m: m.physical_m,
                     virtual_m: m.virtual_m,
-                    resets_per_100m: if m.physical_m > 0.0 { m.resets as f64 * 100.0 / m.physical_m } else { 0.0 },
+                    resets_per_100m: if m.physical_m > 0.0 {
+                        m.resets as f64 * 100.0 / m.physical_m
+                    } else {
+                        0.0
+                    },
                     pos: [u.phys_pos.x, u.phys_pos.y],
                     heading_deg: u.phys_heading.to_degrees(),
                     virt_pos: [u.virt_pos.x, u.virt_pos.y],
@@ -311,7 +372,10 @@ impl Playground {
 
     /// The gains of the last 100 m of a lane: `[metres, g_T, g_C, ...]`.
     pub fn gains(&self, lane: usize) -> Result<js_sys::Float32Array, JsError> {
-        let l = self.lanes.get(lane).ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
+        let l = self
+            .lanes
+            .get(lane)
+            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
         let flat: Vec<f32> = l.gains.iter().flatten().copied().collect();
         Ok(js_sys::Float32Array::from(&flat[..]))
     }
@@ -319,7 +383,10 @@ impl Playground {
     /// The trace of a lane (every 10th step and every reset) as CSV.
     #[wasm_bindgen(js_name = traceCsv)]
     pub fn trace_csv(&self, lane: usize) -> Result<String, JsError> {
-        let l = self.lanes.get(lane).ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
+        let l = self
+            .lanes
+            .get(lane)
+            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
         let mut s = String::with_capacity(64 * l.trace.len() + 80);
         s.push_str(rdw_core::TraceRow::CSV_HEADER);
         s.push('\n');
@@ -338,8 +405,16 @@ impl Playground {
             scenario: &'a Scenario,
             lanes: Vec<(String, Summary, Option<String>)>,
         }
-        let lanes = self.lanes.iter().map(|l| (l.label(), l.sim.summary(), l.error.clone())).collect();
-        serde_json::to_string_pretty(&R { scenario: &self.scenario, lanes }).map_err(js_err)
+        let lanes = self
+            .lanes
+            .iter()
+            .map(|l| (l.label(), l.sim.summary(), l.error.clone()))
+            .collect();
+        serde_json::to_string_pretty(&R {
+            scenario: &self.scenario,
+            lanes,
+        })
+        .map_err(js_err)
     }
 }
 
@@ -368,14 +443,20 @@ struct BenchResult {
 impl Bench {
     #[wasm_bindgen(constructor)]
     pub fn new(scenario_json: &str, lanes: JsValue, km: f64) -> Result<Bench, JsError> {
-        let scenario: Scenario = serde_json::from_str(scenario_json).map_err(|e| JsError::new(&format!("scenario: {e}")))?;
+        let scenario: Scenario = serde_json::from_str(scenario_json)
+            .map_err(|e| JsError::new(&format!("scenario: {e}")))?;
         let names = lane_names(lanes, &scenario)?;
         let mut lanes = build_lanes(&scenario, &names)?;
         lanes.iter_mut().for_each(|l| l.sim.set_trace_stride(0));
         if !(km.is_finite() && km > 0.0) {
-            return Err(JsError::new(&format!("distance: must be a positive number of km, got {km}")));
+            return Err(JsError::new(&format!(
+                "distance: must be a positive number of km, got {km}"
+            )));
         }
-        Ok(Bench { lanes, target_m: km * 1000.0 })
+        Ok(Bench {
+            lanes,
+            target_m: km * 1000.0,
+        })
     }
 
     /// Walks up to `steps` more steps per unfinished controller; returns the progress in [0, 1].
@@ -394,7 +475,17 @@ impl Bench {
     }
 
     pub fn progress(&self) -> f64 {
-        let done: f64 = self.lanes.iter().map(|l| if l.error.is_some() { 1.0 } else { (l.sim.metrics().physical_m / self.target_m).min(1.0) }).sum();
+        let done: f64 = self
+            .lanes
+            .iter()
+            .map(|l| {
+                if l.error.is_some() {
+                    1.0
+                } else {
+                    (l.sim.metrics().physical_m / self.target_m).min(1.0)
+                }
+            })
+            .sum();
         done / self.lanes.len() as f64
     }
 
@@ -404,7 +495,15 @@ impl Bench {
 
     /// `[{label, summary, error}, ...]`.
     pub fn results(&self) -> Result<JsValue, JsError> {
-        let v: Vec<BenchResult> = self.lanes.iter().map(|l| BenchResult { label: l.label(), summary: l.sim.summary(), error: l.error.clone() }).collect();
+        let v: Vec<BenchResult> = self
+            .lanes
+            .iter()
+            .map(|l| BenchResult {
+                label: l.label(),
+                summary: l.sim.summary(),
+                error: l.error.clone(),
+            })
+            .collect();
         to_js(&v)
     }
 }

@@ -14,9 +14,22 @@ pub type Rgba = [f32; 4];
 
 /// One thing to draw, in canvas pixels (y down).
 pub enum Shape {
-    Line { pts: Vec<[f32; 2]>, width: f32, color: Rgba, closed: bool },
-    Rect { min: [f32; 2], max: [f32; 2], color: Rgba },
-    Dot { at: [f32; 2], radius: f32, color: Rgba },
+    Line {
+        pts: Vec<[f32; 2]>,
+        width: f32,
+        color: Rgba,
+        closed: bool,
+    },
+    Rect {
+        min: [f32; 2],
+        max: [f32; 2],
+        color: Rgba,
+    },
+    Dot {
+        at: [f32; 2],
+        radius: f32,
+        color: Rgba,
+    },
 }
 
 /// A frame of one view.
@@ -46,13 +59,23 @@ impl Transform {
     pub fn fit(lo: Vec2, hi: Vec2, w: f32, h: f32) -> Transform {
         let e = (hi - lo).max(Vec2::splat(1e-3));
         let scale = ((w - 16.0) / e.x).min((h - 16.0) / e.y).max(1e-6);
-        Transform { scale, centre: (lo + hi) / 2.0, half_px: [w / 2.0, h / 2.0] }
+        Transform {
+            scale,
+            centre: (lo + hi) / 2.0,
+            half_px: [w / 2.0, h / 2.0],
+        }
     }
     pub fn px(&self, p: Vec2) -> [f32; 2] {
-        [self.half_px[0] + (p.x - self.centre.x) * self.scale, self.half_px[1] - (p.y - self.centre.y) * self.scale]
+        [
+            self.half_px[0] + (p.x - self.centre.x) * self.scale,
+            self.half_px[1] - (p.y - self.centre.y) * self.scale,
+        ]
     }
     pub fn world(&self, x: f32, y: f32) -> Vec2 {
-        Vec2::new(self.centre.x + (x - self.half_px[0]) / self.scale, self.centre.y - (y - self.half_px[1]) / self.scale)
+        Vec2::new(
+            self.centre.x + (x - self.half_px[0]) / self.scale,
+            self.centre.y - (y - self.half_px[1]) / self.scale,
+        )
     }
 }
 
@@ -68,7 +91,12 @@ const TARGET: Rgba = [0.95, 0.55, 0.0, 1.0];
 fn heading_tick(t: &Transform, p: Vec2, heading: f32, px: f32) -> Shape {
     let a = t.px(p);
     let d = Vec2::new(heading.cos(), heading.sin()) * (px / t.scale);
-    Shape::Line { pts: vec![a, t.px(p + d)], width: 2.0, color: USER, closed: false }
+    Shape::Line {
+        pts: vec![a, t.px(p + d)],
+        width: 2.0,
+        color: USER,
+        closed: false,
+    }
 }
 
 /// A canvas and its renderer; remembers the last transform for mouse picking.
@@ -91,19 +119,37 @@ impl View {
         #[cfg(all(feature = "gpu", target_arch = "wasm32"))]
         if prefer != "2d" {
             match gpu::Gpu::new(canvas.clone(), prefer != "webgl").await {
-                Ok(g) => return Ok(View { renderer: Box::new(g), width: w, height: h, last: None }),
-                Err(e) if prefer == "gpu" || prefer == "webgl" => return Err(JsError::new(&format!("wgpu: {e}"))),
+                Ok(g) => {
+                    return Ok(View {
+                        renderer: Box::new(g),
+                        width: w,
+                        height: h,
+                        last: None,
+                    });
+                }
+                Err(e) if prefer == "gpu" || prefer == "webgl" => {
+                    return Err(JsError::new(&format!("wgpu: {e}")));
+                }
                 Err(e) => gpu_error = e,
             }
         }
         #[cfg(not(all(feature = "gpu", target_arch = "wasm32")))]
         if prefer == "gpu" || prefer == "webgl" {
-            return Err(JsError::new("wgpu: this build has no GPU renderer (feature `gpu` off)"));
+            return Err(JsError::new(
+                "wgpu: this build has no GPU renderer (feature `gpu` off)",
+            ));
         }
         match canvas2d::Canvas2d::new(&canvas) {
-            Ok(c) => Ok(View { renderer: Box::new(c), width: w, height: h, last: None }),
+            Ok(c) => Ok(View {
+                renderer: Box::new(c),
+                width: w,
+                height: h,
+                last: None,
+            }),
             #[cfg(all(feature = "gpu", target_arch = "wasm32"))]
-            Err(e) if !gpu_error.is_empty() => Err(JsError::new(&format!("{e} (after wgpu failed: {gpu_error})"))),
+            Err(e) if !gpu_error.is_empty() => Err(JsError::new(&format!(
+                "{e} (after wgpu failed: {gpu_error})"
+            ))),
             Err(e) => Err(JsError::new(&e)),
         }
     }
@@ -115,39 +161,88 @@ impl View {
 
     /// Draws the background only (the page checks with it that the canvas shows what is drawn).
     pub fn clear(&mut self) -> Result<(), JsError> {
-        self.renderer.draw(&Scene { width: self.width, height: self.height, background: BG, shapes: Vec::new() }).map_err(|e| JsError::new(&e))
+        self.renderer
+            .draw(&Scene {
+                width: self.width,
+                height: self.height,
+                background: BG,
+                shapes: Vec::new(),
+            })
+            .map_err(|e| JsError::new(&e))
     }
 
     /// Draws the physical space of a lane: boundary, obstacles, trail, reset marks, user.
     #[wasm_bindgen(js_name = drawPhysical)]
-    pub fn draw_physical(&mut self, pg: &Playground, lane: usize, selected: i32) -> Result<(), JsError> {
-        let l = pg.lane(lane).ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
+    pub fn draw_physical(
+        &mut self,
+        pg: &Playground,
+        lane: usize,
+        selected: i32,
+    ) -> Result<(), JsError> {
+        let l = pg
+            .lane(lane)
+            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
         let space = l.sim.space();
         let (lo, hi) = space.bounds();
         let t = Transform::fit(lo, hi, self.width, self.height);
         let mut shapes = Vec::with_capacity(8 + space.obstacles().len());
-        shapes.push(Shape::Line { pts: space.boundary().iter().map(|p| t.px(*p)).collect(), width: 3.0, color: WALL, closed: true });
+        shapes.push(Shape::Line {
+            pts: space.boundary().iter().map(|p| t.px(*p)).collect(),
+            width: 3.0,
+            color: WALL,
+            closed: true,
+        });
         for (i, o) in space.obstacles().iter().enumerate() {
             let a = t.px(o.centre - o.half);
             let b = t.px(o.centre + o.half);
-            let color = if i as i32 == selected { [0.95, 0.55, 0.0, 0.9] } else { OBSTACLE };
-            shapes.push(Shape::Rect { min: [a[0], b[1]], max: [b[0], a[1]], color });
+            let color = if i as i32 == selected {
+                [0.95, 0.55, 0.0, 0.9]
+            } else {
+                OBSTACLE
+            };
+            shapes.push(Shape::Rect {
+                min: [a[0], b[1]],
+                max: [b[0], a[1]],
+                color,
+            });
         }
-        shapes.push(Shape::Line { pts: l.phys.iter().map(|p| t.px(*p)).collect(), width: 1.5, color: PHYS_TRAIL, closed: false });
+        shapes.push(Shape::Line {
+            pts: l.phys.iter().map(|p| t.px(*p)).collect(),
+            width: 1.5,
+            color: PHYS_TRAIL,
+            closed: false,
+        });
         for p in &l.reset_marks {
-            shapes.push(Shape::Dot { at: t.px(*p), radius: 3.0, color: RESET });
+            shapes.push(Shape::Dot {
+                at: t.px(*p),
+                radius: 3.0,
+                color: RESET,
+            });
         }
         let u = l.sim.user();
-        shapes.push(Shape::Dot { at: t.px(u.phys_pos), radius: 5.0, color: USER });
+        shapes.push(Shape::Dot {
+            at: t.px(u.phys_pos),
+            radius: 5.0,
+            color: USER,
+        });
         shapes.push(heading_tick(&t, u.phys_pos, u.phys_heading, 14.0));
         self.last = Some(t);
-        self.renderer.draw(&Scene { width: self.width, height: self.height, background: BG, shapes }).map_err(|e| JsError::new(&e))
+        self.renderer
+            .draw(&Scene {
+                width: self.width,
+                height: self.height,
+                background: BG,
+                shapes,
+            })
+            .map_err(|e| JsError::new(&e))
     }
 
     /// Draws the virtual space of a lane: the virtual trail, the target and the user.
     #[wasm_bindgen(js_name = drawVirtual)]
     pub fn draw_virtual(&mut self, pg: &Playground, lane: usize) -> Result<(), JsError> {
-        let l = pg.lane(lane).ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
+        let l = pg
+            .lane(lane)
+            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
         let u = l.sim.user();
         let (mut lo, mut hi) = (u.target.min(u.virt_pos), u.target.max(u.virt_pos));
         for p in &l.virt {
@@ -158,19 +253,44 @@ impl View {
         let e = (hi - lo).max(l.sim.space().extent()) / 2.0;
         let t = Transform::fit(c - e, c + e, self.width, self.height);
         let shapes = vec![
-            Shape::Line { pts: l.virt.iter().map(|p| t.px(*p)).collect(), width: 1.5, color: VIRT_TRAIL, closed: false },
-            Shape::Dot { at: t.px(u.target), radius: 6.0, color: TARGET },
-            Shape::Dot { at: t.px(u.virt_pos), radius: 5.0, color: USER },
+            Shape::Line {
+                pts: l.virt.iter().map(|p| t.px(*p)).collect(),
+                width: 1.5,
+                color: VIRT_TRAIL,
+                closed: false,
+            },
+            Shape::Dot {
+                at: t.px(u.target),
+                radius: 6.0,
+                color: TARGET,
+            },
+            Shape::Dot {
+                at: t.px(u.virt_pos),
+                radius: 5.0,
+                color: USER,
+            },
             heading_tick(&t, u.virt_pos, u.virt_heading, 14.0),
         ];
         self.last = Some(t);
-        self.renderer.draw(&Scene { width: self.width, height: self.height, background: BG, shapes }).map_err(|e| JsError::new(&e))
+        self.renderer
+            .draw(&Scene {
+                width: self.width,
+                height: self.height,
+                background: BG,
+                shapes,
+            })
+            .map_err(|e| JsError::new(&e))
     }
 
     /// Canvas pixels to world metres `[x, z]` by the last drawing's transform.
     #[wasm_bindgen(js_name = toWorld)]
     pub fn to_world(&self, x: f32, y: f32) -> Vec<f32> {
-        let t = self.last.unwrap_or(Transform::fit(Vec2::splat(-1.0), Vec2::splat(1.0), self.width, self.height));
+        let t = self.last.unwrap_or(Transform::fit(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            self.width,
+            self.height,
+        ));
         let w = t.world(x, y);
         vec![w.x, w.y]
     }

@@ -11,11 +11,25 @@ pub fn lenient(text: &str) -> (Scenario, Vec<String>) {
     let mut s = Scenario::default();
     let obj = match serde_json::from_str::<Value>(text) {
         Ok(Value::Object(o)) => o,
-        Ok(_) => return (s, vec!["scenario: not a JSON object; using the defaults".into()]),
-        Err(e) => return (s, vec![format!("scenario: not readable JSON ({e}); using the defaults")]),
+        Ok(_) => {
+            return (
+                s,
+                vec!["scenario: not a JSON object; using the defaults".into()],
+            );
+        }
+        Err(e) => {
+            return (
+                s,
+                vec![format!(
+                    "scenario: not readable JSON ({e}); using the defaults"
+                )],
+            );
+        }
     };
     for (key, value) in obj {
-        let Ok(Value::Object(mut base)) = serde_json::to_value(&s) else { break };
+        let Ok(Value::Object(mut base)) = serde_json::to_value(&s) else {
+            break;
+        };
         base.insert(key.clone(), value);
         match serde_json::from_value::<Scenario>(Value::Object(base)) {
             Ok(next) => s = next,
@@ -24,7 +38,9 @@ pub fn lenient(text: &str) -> (Scenario, Vec<String>) {
     }
     // Values that parse but do not make a walk: drop the part named in the error, try again.
     for _ in 0..64 {
-        let Err(e) = check(&s) else { return (s, problems) };
+        let Err(e) = check(&s) else {
+            return (s, problems);
+        };
         let d = Scenario::default();
         let field = match &e {
             Error::Invalid { field, .. } => field.clone(),
@@ -33,7 +49,10 @@ pub fn lenient(text: &str) -> (Scenario, Vec<String>) {
             Error::Trapped { .. } => "start".into(),
         };
         problems.push(format!("{e}; using the default"));
-        let idx = field.strip_prefix("obstacles.fixed[").and_then(|r| r.split(']').next()).and_then(|i| i.parse::<usize>().ok());
+        let idx = field
+            .strip_prefix("obstacles.fixed[")
+            .and_then(|r| r.split(']').next())
+            .and_then(|i| i.parse::<usize>().ok());
         match (field.split('.').next().unwrap_or(""), idx) {
             (_, Some(i)) if i < s.obstacles.fixed.len() => {
                 s.obstacles.fixed.remove(i);
@@ -45,11 +64,19 @@ pub fn lenient(text: &str) -> (Scenario, Vec<String>) {
             ("start", _) => {
                 // The room centre is covered: drop the fixed obstacles at it, or all of them.
                 let before = s.obstacles.fixed.len();
-                if let Ok(space) = (Scenario { obstacles: Default::default(), ..s.clone() }).space() {
+                if let Ok(space) = (Scenario {
+                    obstacles: Default::default(),
+                    ..s.clone()
+                })
+                .space()
+                {
                     let (c, m) = (space.centre(), s.reset_buffer + 0.2);
                     let size = s.obstacles.size;
                     s.obstacles.fixed.retain(|o| {
-                        let (w, d) = (o.width.or(o.size).unwrap_or(size), o.depth.or(o.size).unwrap_or(size));
+                        let (w, d) = (
+                            o.width.or(o.size).unwrap_or(size),
+                            o.depth.or(o.size).unwrap_or(size),
+                        );
                         (o.x - c.x).abs() > w / 2.0 + m || (o.z - c.y).abs() > d / 2.0 + m
                     });
                 }
@@ -74,7 +101,12 @@ pub fn lenient(text: &str) -> (Scenario, Vec<String>) {
 /// Whether a walk can start from the scenario.
 pub fn check(s: &Scenario) -> Result<(), Error> {
     let c = &s.controller;
-    Sim::new(s, assets::path(&s.path)?, assets::controller(&c.translation, &c.reset, &c.curvature)?).map(|_| ())
+    Sim::new(
+        s,
+        assets::path(&s.path)?,
+        assets::controller(&c.translation, &c.reset, &c.curvature)?,
+    )
+    .map(|_| ())
 }
 
 #[cfg(test)]
@@ -83,7 +115,9 @@ mod tests {
 
     #[test]
     fn broken_parts_are_named_and_the_rest_kept() {
-        let (s, p) = lenient(r#"{"seed": 7, "room": {"shape": "hexagon"}, "path": "office", "obstacles": {"fixed": [{"x": 0, "z": 3, "size": 1}, {"x": 40, "z": 0, "size": 2}]}}"#);
+        let (s, p) = lenient(
+            r#"{"seed": 7, "room": {"shape": "hexagon"}, "path": "office", "obstacles": {"fixed": [{"x": 0, "z": 3, "size": 1}, {"x": 40, "z": 0, "size": 2}]}}"#,
+        );
         assert_eq!(s.seed, 7);
         assert_eq!(s.path, "office");
         assert_eq!(s.room, Scenario::default().room);
@@ -94,7 +128,9 @@ mod tests {
         assert_eq!(s, Scenario::default());
         assert_eq!(p.len(), 2, "{p:?}");
         // Obstacles covering the room centre (the default start) are dropped, the rest kept.
-        let (s, p) = lenient(r#"{"obstacles": {"fixed": [{"x": 0.2, "z": 0, "size": 1}, {"x": 4, "z": 4, "size": 1}]}}"#);
+        let (s, p) = lenient(
+            r#"{"obstacles": {"fixed": [{"x": 0.2, "z": 0, "size": 1}, {"x": 4, "z": 4, "size": 1}]}}"#,
+        );
         assert_eq!(s.obstacles.fixed.len(), 1, "{p:?}");
         assert_eq!(s.obstacles.fixed[0].x, 4.0);
         let (_, p) = lenient("not json");

@@ -7,18 +7,36 @@ use rdw_core::Scenario;
 
 /// The golden runs: (name, scenario, steps).
 fn golden_runs() -> Vec<(&'static str, Scenario, u32)> {
-    let a = Scenario { seed: 3, ..Scenario::default() };
-    let b = Scenario { seed: 7, ..Scenario::user_study() };
-    let mut c = Scenario { seed: 11, path: "office".into(), ..Scenario::default() };
+    let a = Scenario {
+        seed: 3,
+        ..Scenario::default()
+    };
+    let b = Scenario {
+        seed: 7,
+        ..Scenario::user_study()
+    };
+    let mut c = Scenario {
+        seed: 11,
+        path: "office".into(),
+        ..Scenario::default()
+    };
     c.room.shape = "L".into();
     c.controller.curvature = "s2o".into();
-    vec![("paper-room seed 3", a, 20_000), ("user-study seed 7", b, 5_000), ("L office s2o seed 11", c, 20_000)]
+    vec![
+        ("paper-room seed 3", a, 20_000),
+        ("user-study seed 7", b, 5_000),
+        ("L office s2o seed 11", c, 20_000),
+    ]
 }
 
 const GOLDEN: &str = include_str!("golden-resets.txt");
 
 fn golden_lines(resets: &[u64]) -> String {
-    golden_runs().iter().zip(resets).map(|((name, _, steps), r)| format!("{name}, {steps} steps: {r} resets\n")).collect()
+    golden_runs()
+        .iter()
+        .zip(resets)
+        .map(|((name, _, steps), r)| format!("{name}, {steps} steps: {r} resets\n"))
+        .collect()
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -28,7 +46,11 @@ mod native {
 
     fn resets(s: &Scenario, steps: u32) -> u64 {
         let c = &s.controller;
-        let mut l = Lane::new(s, &[c.translation.clone(), c.reset.clone(), c.curvature.clone()]).unwrap();
+        let mut l = Lane::new(
+            s,
+            &[c.translation.clone(), c.reset.clone(), c.curvature.clone()],
+        )
+        .unwrap();
         l.advance(steps, 100);
         assert!(l.error.is_none(), "{:?}", l.error);
         l.sim.metrics().resets
@@ -37,12 +59,22 @@ mod native {
     /// Set RDW_BLESS=1 to write the golden file anew.
     #[test]
     fn golden_reset_counts() {
-        let r: Vec<u64> = golden_runs().iter().map(|(_, s, n)| resets(s, *n)).collect();
+        let r: Vec<u64> = golden_runs()
+            .iter()
+            .map(|(_, s, n)| resets(s, *n))
+            .collect();
         let text = golden_lines(&r);
         if std::env::var_os("RDW_BLESS").is_some() {
-            std::fs::write(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden-resets.txt"), &text).unwrap();
+            std::fs::write(
+                concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden-resets.txt"),
+                &text,
+            )
+            .unwrap();
         } else {
-            assert_eq!(text, GOLDEN, "native reset counts differ from tests/golden-resets.txt (RDW_BLESS=1 rewrites it)");
+            assert_eq!(
+                text, GOLDEN,
+                "native reset counts differ from tests/golden-resets.txt (RDW_BLESS=1 rewrites it)"
+            );
         }
     }
 
@@ -52,18 +84,35 @@ mod native {
     #[test]
     fn fixture_model() {
         use rdw_policy::onnx::{Dense, MlpPolicy};
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/tiny-curvature.onnx");
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/fixtures/tiny-curvature.onnx"
+        );
         let n = rdw_core::OBS_SIZE;
         let h = 8;
-        let w1: Vec<f32> = (0..h * n).map(|i| ((i * 37 % 101) as f32 / 101.0 - 0.5) * 0.4).collect();
-        let w2: Vec<f32> = (0..h).map(|i| if i % 2 == 0 { 0.5 } else { -0.3 }).collect();
+        let w1: Vec<f32> = (0..h * n)
+            .map(|i| ((i * 37 % 101) as f32 / 101.0 - 0.5) * 0.4)
+            .collect();
+        let w2: Vec<f32> = (0..h)
+            .map(|i| if i % 2 == 0 { 0.5 } else { -0.3 })
+            .collect();
         let p = MlpPolicy {
             obs_size: n,
             obs_mean: vec![0.0; n],
             obs_inv_std: vec![1.0; n],
             clip_obs: 5.0,
-            hidden: vec![Dense { inputs: n, outputs: h, w: w1, b: vec![0.0; h] }],
-            head: Dense { inputs: h, outputs: 1, w: w2, b: vec![0.1] },
+            hidden: vec![Dense {
+                inputs: n,
+                outputs: h,
+                w: w1,
+                b: vec![0.0; h],
+            }],
+            head: Dense {
+                inputs: h,
+                outputs: 1,
+                w: w2,
+                b: vec![0.1],
+            },
         };
         let bytes = p.to_onnx().unwrap();
         if std::env::var_os("RDW_BLESS").is_some() || !std::path::Path::new(path).exists() {
@@ -87,14 +136,19 @@ mod browser {
     fn stat(pg: &Playground, key: &str) -> f64 {
         let v = pg.stats().map_err(JsValue::from).unwrap();
         let lane0 = js_sys::Reflect::get(&v, &JsValue::from(0)).unwrap();
-        js_sys::Reflect::get(&lane0, &key.into()).unwrap().as_f64().unwrap()
+        js_sys::Reflect::get(&lane0, &key.into())
+            .unwrap()
+            .as_f64()
+            .unwrap()
     }
 
     #[wasm_bindgen_test]
     fn same_reset_counts_as_native() {
         let mut r = Vec::new();
         for (_, s, steps) in golden_runs() {
-            let mut pg = Playground::new(&serde_json::to_string(&s).unwrap(), JsValue::NULL).map_err(JsValue::from).unwrap();
+            let mut pg = Playground::new(&serde_json::to_string(&s).unwrap(), JsValue::NULL)
+                .map_err(JsValue::from)
+                .unwrap();
             pg.step(steps);
             assert_eq!(stat(&pg, "steps") as u32, steps);
             r.push(stat(&pg, "resets") as u64);
@@ -105,27 +159,51 @@ mod browser {
     #[cfg(feature = "rl")]
     #[wasm_bindgen_test]
     fn bundled_model_acts_through_tract() {
-        let k = rdw_web::add_model("tiny", include_bytes!("fixtures/tiny-curvature.onnx").to_vec()).map_err(JsValue::from).unwrap();
+        let k = rdw_web::add_model(
+            "tiny",
+            include_bytes!("fixtures/tiny-curvature.onnx").to_vec(),
+        )
+        .map_err(JsValue::from)
+        .unwrap();
         assert_eq!(k, 1);
         let lanes = serde_wasm_bindgen::to_value(&vec![["actg", "t2f", "rl:tiny"]]).unwrap();
-        let mut pg = Playground::new(&serde_json::to_string(&Scenario::default()).unwrap(), lanes).map_err(JsValue::from).unwrap();
+        let mut pg = Playground::new(&serde_json::to_string(&Scenario::default()).unwrap(), lanes)
+            .map_err(JsValue::from)
+            .unwrap();
         pg.step(300);
         assert_eq!(stat(&pg, "steps"), 300.0);
         let v = pg.stats().map_err(JsValue::from).unwrap();
         let lane0 = js_sys::Reflect::get(&v, &JsValue::from(0)).unwrap();
-        assert!(js_sys::Reflect::get(&lane0, &"error".into()).unwrap().is_null());
-        let label = js_sys::Reflect::get(&lane0, &"label".into()).unwrap().as_string().unwrap();
+        assert!(
+            js_sys::Reflect::get(&lane0, &"error".into())
+                .unwrap()
+                .is_null()
+        );
+        let label = js_sys::Reflect::get(&lane0, &"label".into())
+            .unwrap()
+            .as_string()
+            .unwrap();
         assert!(label.contains("RL:TINY"), "{label}");
     }
 
     #[wasm_bindgen_test]
     fn corrupt_onnx_is_an_error_value() {
         let good = include_bytes!("fixtures/tiny-curvature.onnx");
-        for bad in [Vec::new(), b"not an onnx file at all".to_vec(), good[..good.len() / 2].to_vec(), vec![0xff; 300]] {
+        for bad in [
+            Vec::new(),
+            b"not an onnx file at all".to_vec(),
+            good[..good.len() / 2].to_vec(),
+            vec![0xff; 300],
+        ] {
             assert!(rdw_web::add_model("bad", bad).is_err());
         }
         // A controller naming a model that never loaded is an error too, and the walk built before goes on.
-        let mut pg = Playground::new(&serde_json::to_string(&Scenario::default()).unwrap(), JsValue::NULL).map_err(JsValue::from).unwrap();
+        let mut pg = Playground::new(
+            &serde_json::to_string(&Scenario::default()).unwrap(),
+            JsValue::NULL,
+        )
+        .map_err(JsValue::from)
+        .unwrap();
         assert!(pg.set_controller(0, "actg", "t2f", "rl:bad").is_err());
         pg.step(10);
         assert_eq!(stat(&pg, "steps"), 10.0);
@@ -133,11 +211,20 @@ mod browser {
 
     #[wasm_bindgen_test]
     fn broken_url_scenario_names_the_part() {
-        let (s, problems) = rdw_web::scenario::lenient(r#"{"seed": 5, "room": {"width": -3}, "reset_buffer": 0.2}"#);
+        let (s, problems) = rdw_web::scenario::lenient(
+            r#"{"seed": 5, "room": {"width": -3}, "reset_buffer": 0.2}"#,
+        );
         assert_eq!((s.seed, s.reset_buffer), (5, 0.2));
-        assert!(problems.iter().any(|p| p.contains("room.width")), "{problems:?}");
-        let mut pg = Playground::new(&serde_json::to_string(&s).unwrap(), JsValue::NULL).map_err(JsValue::from).unwrap();
-        let outside = serde_wasm_bindgen::to_value(&serde_json::json!([{"x": 40.0, "z": 0.0, "size": 2.0}])).unwrap();
+        assert!(
+            problems.iter().any(|p| p.contains("room.width")),
+            "{problems:?}"
+        );
+        let mut pg = Playground::new(&serde_json::to_string(&s).unwrap(), JsValue::NULL)
+            .map_err(JsValue::from)
+            .unwrap();
+        let outside =
+            serde_wasm_bindgen::to_value(&serde_json::json!([{"x": 40.0, "z": 0.0, "size": 2.0}]))
+                .unwrap();
         assert!(pg.set_obstacles(outside).is_err());
         pg.step(5);
         assert_eq!(stat(&pg, "steps"), 5.0);

@@ -18,18 +18,32 @@ use std::process::{Command, ExitCode};
 fn root() -> PathBuf {
     // `cargo run` sets CARGO_MANIFEST_DIR at run time too; prefer it, because with a build
     // folder shared between clones the compile-time path may be another clone's.
-    let manifest = std::env::var_os("CARGO_MANIFEST_DIR").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")));
-    manifest.join("../..").canonicalize().expect("workspace root")
+    let manifest = std::env::var_os("CARGO_MANIFEST_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")));
+    manifest
+        .join("../..")
+        .canonicalize()
+        .expect("workspace root")
 }
 
 fn target_dir() -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root().join("target"))
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target"))
 }
 
 fn run(cmd: &mut Command) -> Result<(), String> {
     eprintln!("xtask: {:?}", cmd);
-    let st = cmd.current_dir(root()).status().map_err(|e| format!("cannot start {:?}: {e}", cmd.get_program()))?;
-    if st.success() { Ok(()) } else { Err(format!("{:?} failed ({st})", cmd.get_program())) }
+    let st = cmd
+        .current_dir(root())
+        .status()
+        .map_err(|e| format!("cannot start {:?}: {e}", cmd.get_program()))?;
+    if st.success() {
+        Ok(())
+    } else {
+        Err(format!("{:?} failed ({st})", cmd.get_program()))
+    }
 }
 
 fn cargo() -> Command {
@@ -37,7 +51,10 @@ fn cargo() -> Command {
 }
 
 fn ensure_wasm_target() -> Result<(), String> {
-    let out = Command::new("rustup").args(["target", "list", "--installed"]).output().map_err(|e| format!("rustup: {e}"))?;
+    let out = Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .output()
+        .map_err(|e| format!("rustup: {e}"))?;
     if !String::from_utf8_lossy(&out.stdout).contains("wasm32-unknown-unknown") {
         run(Command::new("rustup").args(["target", "add", "wasm32-unknown-unknown"]))?;
     }
@@ -45,11 +62,18 @@ fn ensure_wasm_target() -> Result<(), String> {
 }
 
 fn on_path(tool: &str) -> bool {
-    Command::new(tool).arg("--version").output().is_ok_and(|o| o.status.success())
+    Command::new(tool)
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
 }
 
 fn need(tool: &str, how: &str) -> Result<(), String> {
-    if on_path(tool) { Ok(()) } else { Err(format!("{tool} not found on PATH; install it with: {how}")) }
+    if on_path(tool) {
+        Ok(())
+    } else {
+        Err(format!("{tool} not found on PATH; install it with: {how}"))
+    }
 }
 
 /// The wasm-bindgen CLI must match the `wasm-bindgen` crate exactly (pinned in crates/web).
@@ -64,7 +88,13 @@ fn ensure_web_tools(browser: bool) -> Result<(), String> {
         .output()
         .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).contains(WASM_BINDGEN_VERSION));
     if !bindgen_ok {
-        run(cargo().args(["install", "--locked", "wasm-bindgen-cli", "--version", WASM_BINDGEN_VERSION]))?;
+        run(cargo().args([
+            "install",
+            "--locked",
+            "wasm-bindgen-cli",
+            "--version",
+            WASM_BINDGEN_VERSION,
+        ]))?;
     }
     if !browser {
         return Ok(());
@@ -92,7 +122,8 @@ fn copy_dir(from: &Path, to: &Path) -> Result<(), String> {
         if src.is_dir() {
             copy_dir(&src, &dst)?;
         } else {
-            std::fs::copy(&src, &dst).map_err(|e| format!("{} -> {}: {e}", src.display(), dst.display()))?;
+            std::fs::copy(&src, &dst)
+                .map_err(|e| format!("{} -> {}: {e}", src.display(), dst.display()))?;
         }
     }
     Ok(())
@@ -103,7 +134,16 @@ fn copy_dir(from: &Path, to: &Path) -> Result<(), String> {
 fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
     ensure_web_tools(false)?;
     let mut build = cargo();
-    build.args(["build", "--profile", "web", "--target", "wasm32-unknown-unknown", "-p", "rdw-web", "--lib"]);
+    build.args([
+        "build",
+        "--profile",
+        "web",
+        "--target",
+        "wasm32-unknown-unknown",
+        "-p",
+        "rdw-web",
+        "--lib",
+    ]);
     build.env("RUSTFLAGS", "-C target-feature=+simd128");
     run(&mut build)?;
     let wasm = target_dir().join("wasm32-unknown-unknown/web/rdw_web.wasm");
@@ -113,15 +153,28 @@ fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
     }
     copy_dir(&root().join("www"), &out)?;
     let pkg = out.join("pkg");
-    run(Command::new("wasm-bindgen").args(["--target", "web", "--no-typescript", "--out-dir"]).arg(&pkg).arg(&wasm))?;
+    run(Command::new("wasm-bindgen")
+        .args(["--target", "web", "--no-typescript", "--out-dir"])
+        .arg(&pkg)
+        .arg(&wasm))?;
     if wasm_opt {
         need("wasm-opt", "apt-get install -y binaryen")?;
         let f = pkg.join("rdw_web_bg.wasm");
         let flags = [
-            "--enable-bulk-memory", "--enable-nontrapping-float-to-int", "--enable-sign-ext", "--enable-reference-types",
-            "--enable-multivalue", "--enable-mutable-globals", "--enable-simd",
+            "--enable-bulk-memory",
+            "--enable-nontrapping-float-to-int",
+            "--enable-sign-ext",
+            "--enable-reference-types",
+            "--enable-multivalue",
+            "--enable-mutable-globals",
+            "--enable-simd",
         ];
-        run(Command::new("wasm-opt").arg("-Os").args(flags).arg(&f).arg("-o").arg(&f))?;
+        run(Command::new("wasm-opt")
+            .arg("-Os")
+            .args(flags)
+            .arg(&f)
+            .arg("-o")
+            .arg(&f))?;
     }
     let models = out.join("models");
     std::fs::create_dir_all(&models).map_err(|e| e.to_string())?;
@@ -136,9 +189,20 @@ fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
         }
     }
     names.sort();
-    let index = format!("[{}]\n", names.iter().map(|n| format!("\"{}\"", n.replace('"', ""))).collect::<Vec<_>>().join(", "));
+    let index = format!(
+        "[{}]\n",
+        names
+            .iter()
+            .map(|n| format!("\"{}\"", n.replace('"', "")))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     std::fs::write(models.join("index.json"), index).map_err(|e| e.to_string())?;
-    eprintln!("xtask: page built in {} ({} model(s))", out.display(), names.len());
+    eprintln!(
+        "xtask: page built in {} ({} model(s))",
+        out.display(),
+        names.len()
+    );
     Ok(out)
 }
 
@@ -178,20 +242,35 @@ fn answer(mut s: TcpStream, dir: &Path) {
     let (method, target) = (parts.next().unwrap_or(""), parts.next().unwrap_or("/"));
     let path = target.split(['?', '#']).next().unwrap_or("/");
     let rel = path.trim_start_matches('/');
-    let rel = if rel.is_empty() || rel.ends_with('/') { format!("{rel}index.html") } else { rel.to_string() };
+    let rel = if rel.is_empty() || rel.ends_with('/') {
+        format!("{rel}index.html")
+    } else {
+        rel.to_string()
+    };
     let file = dir.join(&rel);
     let ok = !rel.split('/').any(|c| c == "..") && file.is_file();
     let (status, body, ctype) = if method != "GET" && method != "HEAD" {
-        ("405 Method Not Allowed", b"method not allowed\n".to_vec(), "text/plain")
+        (
+            "405 Method Not Allowed",
+            b"method not allowed\n".to_vec(),
+            "text/plain",
+        )
     } else if ok {
         match std::fs::read(&file) {
             Ok(b) => ("200 OK", b, content_type(&file)),
-            Err(_) => ("500 Internal Server Error", b"read error\n".to_vec(), "text/plain"),
+            Err(_) => (
+                "500 Internal Server Error",
+                b"read error\n".to_vec(),
+                "text/plain",
+            ),
         }
     } else {
         ("404 Not Found", b"not found\n".to_vec(), "text/plain")
     };
-    let head = format!("HTTP/1.1 {status}\r\nContent-Type: {ctype}\r\nContent-Length: {}\r\nCache-Control: no-cache\r\nConnection: close\r\n\r\n", body.len());
+    let head = format!(
+        "HTTP/1.1 {status}\r\nContent-Type: {ctype}\r\nContent-Length: {}\r\nCache-Control: no-cache\r\nConnection: close\r\n\r\n",
+        body.len()
+    );
     let _ = s.write_all(head.as_bytes());
     if method != "HEAD" {
         let _ = s.write_all(&body);
@@ -204,7 +283,10 @@ fn serve_dir(dir: &Path, port: u16) -> Result<(), String> {
         .find_map(|p| TcpListener::bind(("127.0.0.1", p)).ok())
         .ok_or_else(|| format!("no free port in {port}..{}", port.saturating_add(10)))?;
     let addr = listener.local_addr().map_err(|e| e.to_string())?;
-    println!("RDW Playground: http://{addr}/  (serving {}; Ctrl-C stops)", dir.display());
+    println!(
+        "RDW Playground: http://{addr}/  (serving {}; Ctrl-C stops)",
+        dir.display()
+    );
     let _ = std::io::stdout().flush();
     for s in listener.incoming().flatten() {
         let dir = dir.to_path_buf();
@@ -219,22 +301,47 @@ fn serve(extra: &[String]) -> Result<(), String> {
     let mut it = extra.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
-            "--port" => port = it.next().and_then(|p| p.parse().ok()).ok_or("--port needs a number")?,
+            "--port" => {
+                port = it
+                    .next()
+                    .and_then(|p| p.parse().ok())
+                    .ok_or("--port needs a number")?
+            }
             "--no-build" => build = false,
             "--wasm-opt" => wasm_opt = true,
-            other => return Err(format!("unknown flag {other} (allowed: --port N, --no-build, --wasm-opt)")),
+            other => {
+                return Err(format!(
+                    "unknown flag {other} (allowed: --port N, --no-build, --wasm-opt)"
+                ));
+            }
         }
     }
-    let dir = if build { build_web(wasm_opt)? } else { www_out() };
+    let dir = if build {
+        build_web(wasm_opt)?
+    } else {
+        www_out()
+    };
     serve_dir(&dir, port)
 }
 
 fn test(extra: &[String]) -> Result<(), String> {
     ensure_wasm_target()?;
-    run(cargo().args(["test", "--workspace", "--release"]).args(extra))?;
-    run(cargo().args(["build", "--release", "-p", "rdw-det-wasm", "--target", "wasm32-unknown-unknown"]))?;
+    run(cargo()
+        .args(["test", "--workspace", "--release"])
+        .args(extra))?;
+    run(cargo().args([
+        "build",
+        "--release",
+        "-p",
+        "rdw-det-wasm",
+        "--target",
+        "wasm32-unknown-unknown",
+    ]))?;
     let wasm = target_dir().join("wasm32-unknown-unknown/release/rdw_det_wasm.wasm");
-    run(Command::new("node").arg("tests/wasm/determinism.mjs").arg(&wasm).arg("tests/golden/determinism.json"))?;
+    run(Command::new("node")
+        .arg("tests/wasm/determinism.mjs")
+        .arg(&wasm)
+        .arg("tests/golden/determinism.json"))?;
     browser_tests()?;
     e2e_tests()?;
     eprintln!("xtask: all tests passed");
@@ -243,15 +350,24 @@ fn test(extra: &[String]) -> Result<(), String> {
 
 /// A Chrome profile folder of its own for each run.
 fn fresh_profile(name: &str) -> Result<PathBuf, String> {
-    let d = target_dir().join("rdw-browser").join(format!("{name}-{}", std::process::id()));
+    let d = target_dir()
+        .join("rdw-browser")
+        .join(format!("{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).map_err(|e| format!("{}: {e}", d.display()))?;
     Ok(d)
 }
 
 const CHROME_ARGS: [&str; 9] = [
-    "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--enable-unsafe-webgpu",
-    "--disable-background-networking", "--disable-component-update", "--no-first-run", "--disable-dev-shm-usage",
+    "--headless",
+    "--no-sandbox",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--enable-unsafe-webgpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--no-first-run",
+    "--disable-dev-shm-usage",
 ];
 
 /// `wasm-pack test --headless --chrome crates/web` with Debian's chromium and chromedriver.
@@ -262,20 +378,39 @@ fn browser_tests() -> Result<(), String> {
     args.push(format!("--user-data-dir={}", profile.display()));
     let json = format!(
         "{{\"goog:chromeOptions\": {{\"binary\": \"/usr/bin/chromium\", \"args\": [{}]}}}}\n",
-        args.iter().map(|a| format!("\"{a}\"")).collect::<Vec<_>>().join(", ")
+        args.iter()
+            .map(|a| format!("\"{a}\""))
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     let wd = profile.join("webdriver.json");
     std::fs::write(&wd, json).map_err(|e| e.to_string())?;
     let mut cmd = Command::new("wasm-pack");
-    cmd.args(["test", "--headless", "--chrome", "--chromedriver", &which("chromedriver")?, "crates/web"]);
-    cmd.env("WASM_BINDGEN_TEST_WEBDRIVER_JSON", &wd).env("WASM_BINDGEN_TEST_DRIVER_TIMEOUT", "120");
+    cmd.args([
+        "test",
+        "--headless",
+        "--chrome",
+        "--chromedriver",
+        &which("chromedriver")?,
+        "crates/web",
+    ]);
+    cmd.env("WASM_BINDGEN_TEST_WEBDRIVER_JSON", &wd)
+        .env("WASM_BINDGEN_TEST_DRIVER_TIMEOUT", "120");
     run(&mut cmd)
 }
 
 fn which(tool: &str) -> Result<String, String> {
-    let out = Command::new("sh").arg("-c").arg(format!("command -v {tool}")).output().map_err(|e| e.to_string())?;
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(format!("command -v {tool}"))
+        .output()
+        .map_err(|e| e.to_string())?;
     let p = String::from_utf8_lossy(&out.stdout).trim().to_string();
-    if p.is_empty() { Err(format!("{tool} not found")) } else { Ok(p) }
+    if p.is_empty() {
+        Err(format!("{tool} not found"))
+    } else {
+        Ok(p)
+    }
 }
 
 /// The page's end-to-end tests: `node --test tests/e2e` (playwright-core, /usr/bin/chromium)
@@ -286,17 +421,28 @@ fn e2e_tests() -> Result<(), String> {
     let e2e = root().join("tests/e2e");
     if !e2e.join("node_modules/playwright-core").exists() {
         let lock = e2e.join("package-lock.json").exists();
-        run(Command::new("npm").args([if lock { "ci" } else { "install" }, "--no-audit", "--no-fund", "--prefix"]).arg(&e2e))?;
+        run(Command::new("npm")
+            .args([
+                if lock { "ci" } else { "install" },
+                "--no-audit",
+                "--no-fund",
+                "--prefix",
+            ])
+            .arg(&e2e))?;
     }
     let profile = fresh_profile("e2e")?;
     let mut cmd = Command::new("node");
     cmd.args(["--test", "--test-concurrency=1", "tests/e2e/"]);
-    cmd.env("RDW_WWW", &www).env("RDW_CHROME_PROFILE", &profile).env("RDW_SCREENSHOTS", root().join("artifacts/screenshots"));
+    cmd.env("RDW_WWW", &www)
+        .env("RDW_CHROME_PROFILE", &profile)
+        .env("RDW_SCREENSHOTS", root().join("artifacts/screenshots"));
     run(&mut cmd)
 }
 
 fn eval(extra: &[String]) -> Result<(), String> {
-    run(cargo().args(["run", "--release", "-p", "rdw", "--", "eval"]).args(extra))
+    run(cargo()
+        .args(["run", "--release", "-p", "rdw", "--", "eval"])
+        .args(extra))
 }
 
 fn main() -> ExitCode {

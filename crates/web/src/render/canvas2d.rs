@@ -9,7 +9,13 @@ pub struct Canvas2d {
 }
 
 fn css(c: Rgba) -> String {
-    format!("rgba({},{},{},{})", (c[0] * 255.0) as u8, (c[1] * 255.0) as u8, (c[2] * 255.0) as u8, c[3])
+    format!(
+        "rgba({},{},{},{})",
+        (c[0] * 255.0) as u8,
+        (c[1] * 255.0) as u8,
+        (c[2] * 255.0) as u8,
+        c[3]
+    )
 }
 
 impl Canvas2d {
@@ -36,7 +42,12 @@ impl Renderer for Canvas2d {
         c.set_line_join("round");
         for s in &scene.shapes {
             match s {
-                Shape::Line { pts, width, color, closed } => {
+                Shape::Line {
+                    pts,
+                    width,
+                    color,
+                    closed,
+                } => {
                     let Some(first) = pts.first() else { continue };
                     c.begin_path();
                     c.move_to(first[0] as f64, first[1] as f64);
@@ -52,11 +63,23 @@ impl Renderer for Canvas2d {
                 }
                 Shape::Rect { min, max, color } => {
                     c.set_fill_style_str(&css(*color));
-                    c.fill_rect(min[0] as f64, min[1] as f64, (max[0] - min[0]) as f64, (max[1] - min[1]) as f64);
+                    c.fill_rect(
+                        min[0] as f64,
+                        min[1] as f64,
+                        (max[0] - min[0]) as f64,
+                        (max[1] - min[1]) as f64,
+                    );
                 }
                 Shape::Dot { at, radius, color } => {
                     c.begin_path();
-                    c.arc(at[0] as f64, at[1] as f64, *radius as f64, 0.0, std::f64::consts::TAU).map_err(|_| "canvas2d: arc failed".to_string())?;
+                    c.arc(
+                        at[0] as f64,
+                        at[1] as f64,
+                        *radius as f64,
+                        0.0,
+                        std::f64::consts::TAU,
+                    )
+                    .map_err(|_| "canvas2d: arc failed".to_string())?;
                     c.set_fill_style_str(&css(*color));
                     c.fill();
                 }

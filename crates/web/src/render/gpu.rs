@@ -34,12 +34,24 @@ impl Gpu {
     /// `webgpu`: whether WebGPU may be used (else WebGL2 only).
     pub async fn new(canvas: HtmlCanvasElement, webgpu: bool) -> Result<Gpu, String> {
         let (w, h) = (canvas.width().max(1), canvas.height().max(1));
-        let backends = if webgpu { wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL } else { wgpu::Backends::GL };
-        let desc = wgpu::InstanceDescriptor { backends, ..Default::default() };
+        let backends = if webgpu {
+            wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL
+        } else {
+            wgpu::Backends::GL
+        };
+        let desc = wgpu::InstanceDescriptor {
+            backends,
+            ..Default::default()
+        };
         let instance = wgpu::util::new_instance_with_webgpu_detection(&desc).await;
-        let surface = instance.create_surface(wgpu::SurfaceTarget::Canvas(canvas)).map_err(|e| format!("surface: {e}"))?;
+        let surface = instance
+            .create_surface(wgpu::SurfaceTarget::Canvas(canvas))
+            .map_err(|e| format!("surface: {e}"))?;
         let adapter = instance
-            .request_adapter(&wgpu::RequestAdapterOptions { compatible_surface: Some(&surface), ..Default::default() })
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                compatible_surface: Some(&surface),
+                ..Default::default()
+            })
             .await
             .map_err(|e| format!("adapter: {e}"))?;
         let name = match adapter.get_info().backend {
@@ -47,14 +59,30 @@ impl Gpu {
             _ => "webgl2",
         };
         let (device, queue) = adapter
-            .request_device(&wgpu::DeviceDescriptor { label: Some("rdw"), required_limits: adapter.limits(), ..Default::default() })
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("rdw"),
+                required_limits: adapter.limits(),
+                ..Default::default()
+            })
             .await
             .map_err(|e| format!("device: {e}"))?;
         // The default handler panics; a drawing error must only be logged.
-        device.on_uncaptured_error(Arc::new(|e| web_sys::console::warn_1(&format!("wgpu: {e}").into())));
+        device.on_uncaptured_error(Arc::new(|e| {
+            web_sys::console::warn_1(&format!("wgpu: {e}").into())
+        }));
         let caps = surface.get_capabilities(&adapter);
-        let format = caps.formats.iter().copied().find(|f| !f.is_srgb()).or(caps.formats.first().copied()).ok_or("surface: no format")?;
-        let alpha = caps.alpha_modes.first().copied().unwrap_or(wgpu::CompositeAlphaMode::Auto);
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(|f| !f.is_srgb())
+            .or(caps.formats.first().copied())
+            .ok_or("surface: no format")?;
+        let alpha = caps
+            .alpha_modes
+            .first()
+            .copied()
+            .unwrap_or(wgpu::CompositeAlphaMode::Auto);
         surface.configure(
             &device,
             &wgpu::SurfaceConfiguration {
@@ -68,10 +96,21 @@ impl Gpu {
                 view_formats: vec![],
             },
         );
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("rdw"), source: wgpu::ShaderSource::Wgsl(SHADER.into()) });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("rdw"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
         let attrs = [
-            wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x2, offset: 0, shader_location: 0 },
-            wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 8, shader_location: 1 },
+            wgpu::VertexAttribute {
+                format: wgpu::VertexFormat::Float32x2,
+                offset: 0,
+                shader_location: 0,
+            },
+            wgpu::VertexAttribute {
+                format: wgpu::VertexFormat::Float32x4,
+                offset: 8,
+                shader_location: 1,
+            },
         ];
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("rdw"),
@@ -80,7 +119,11 @@ impl Gpu {
                 module: &module,
                 entry_point: Some("vs"),
                 compilation_options: Default::default(),
-                buffers: &[wgpu::VertexBufferLayout { array_stride: (VERTEX_FLOATS * 4) as u64, step_mode: wgpu::VertexStepMode::Vertex, attributes: &attrs }],
+                buffers: &[wgpu::VertexBufferLayout {
+                    array_stride: (VERTEX_FLOATS * 4) as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &attrs,
+                }],
             },
             primitive: wgpu::PrimitiveState::default(),
             depth_stencil: None,
@@ -89,16 +132,33 @@ impl Gpu {
                 module: &module,
                 entry_point: Some("fs"),
                 compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState { format, blend: Some(wgpu::BlendState::ALPHA_BLENDING), write_mask: wgpu::ColorWrites::ALL })],
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
             }),
             multiview_mask: None,
             cache: None,
         });
-        Ok(Gpu { surface, device, queue, pipeline, buffer: None, srgb: format.is_srgb(), name, verts: Vec::new() })
+        Ok(Gpu {
+            surface,
+            device,
+            queue,
+            pipeline,
+            buffer: None,
+            srgb: format.is_srgb(),
+            name,
+            verts: Vec::new(),
+        })
     }
 
     fn colour(&self, c: Rgba) -> Rgba {
-        if self.srgb { [c[0].powf(2.2), c[1].powf(2.2), c[2].powf(2.2), c[3]] } else { c }
+        if self.srgb {
+            [c[0].powf(2.2), c[1].powf(2.2), c[2].powf(2.2), c[3]]
+        } else {
+            c
+        }
     }
 }
 
@@ -112,7 +172,12 @@ fn tessellate(scene: &Scene, out: &mut Vec<f32>, colour: impl Fn(Rgba) -> Rgba) 
     };
     for s in &scene.shapes {
         match s {
-            Shape::Line { pts, width, color, closed } => {
+            Shape::Line {
+                pts,
+                width,
+                color,
+                closed,
+            } => {
                 let c = colour(*color);
                 let n = pts.len();
                 let segs = if *closed { n } else { n.saturating_sub(1) };
@@ -165,7 +230,8 @@ impl Renderer for Gpu {
         verts.clear();
         tessellate(scene, &mut verts, |c| self.colour(c));
         // SAFETY: any f32 is four initialised bytes; the slice borrows `verts` only here.
-        let bytes = unsafe { std::slice::from_raw_parts(verts.as_ptr() as *const u8, verts.len() * 4) };
+        let bytes =
+            unsafe { std::slice::from_raw_parts(verts.as_ptr() as *const u8, verts.len() * 4) };
         let need = (bytes.len() as u64).max(16).next_power_of_two();
         if self.buffer.as_ref().is_none_or(|b| b.size() < need) {
             self.buffer = Some(self.device.create_buffer(&wgpu::BufferDescriptor {
@@ -179,10 +245,17 @@ impl Renderer for Gpu {
         if !bytes.is_empty() {
             self.queue.write_buffer(buffer, 0, bytes);
         }
-        let frame = self.surface.get_current_texture().map_err(|e| format!("frame: {e}"))?;
-        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let frame = self
+            .surface
+            .get_current_texture()
+            .map_err(|e| format!("frame: {e}"))?;
+        let view = frame
+            .texture
+            .create_view(&wgpu::TextureViewDescriptor::default());
         let bg = self.colour(scene.background);
-        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("rdw") });
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("rdw") });
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("rdw"),
@@ -191,7 +264,12 @@ impl Renderer for Gpu {
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color { r: bg[0] as f64, g: bg[1] as f64, b: bg[2] as f64, a: 1.0 }),
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: bg[0] as f64,
+                            g: bg[1] as f64,
+                            b: bg[2] as f64,
+                            a: 1.0,
+                        }),
                         store: wgpu::StoreOp::Store,
                     },
                 })],
