@@ -117,3 +117,38 @@ fn long_journeys_stay_inside() {
         }
     }
 }
+
+/// The reset buffer changed mid-walk: the walk goes on, keeps the new buffer from then on, and
+/// a buffer the user already stands within (or a room too small for it, or NaN) is refused
+/// with the old one kept.
+#[test]
+fn reset_buffer_changes_mid_walk() {
+    let s = Scenario {
+        seed: 5,
+        ..Scenario::default()
+    };
+    let mut sim = sim_from_scenario(&s).unwrap();
+    sim.run(2_000).unwrap();
+    let steps = sim.steps();
+    sim.set_reset_buffer(1.0).unwrap();
+    assert_eq!(sim.steps(), steps, "the walk is not restarted");
+    assert_eq!(sim.reset_buffer(), 1.0);
+    let resets = sim.summary().resets;
+    for k in 0..20_000 {
+        sim.step().unwrap();
+        let c = sim.space().clearance(sim.user().phys_pos);
+        assert!(c >= 1.0, "within the new buffer at step {k}: {c}");
+    }
+    assert!(sim.summary().resets > resets);
+    for bad in [f32::NAN, -0.5, 7.6] {
+        let e = sim.set_reset_buffer(bad).unwrap_err().to_string();
+        assert!(e.contains("reset_buffer"), "{bad}: {e}");
+        assert_eq!(sim.reset_buffer(), 1.0);
+    }
+    // Next to a wall a larger buffer than the user's clearance is refused.
+    let c = sim.space().clearance(sim.user().phys_pos);
+    if c < 7.0 {
+        let e = sim.set_reset_buffer(c + 0.01).unwrap_err().to_string();
+        assert!(e.contains("already that close"), "{e}");
+    }
+}

@@ -183,6 +183,18 @@ function setController(parts) {
   }
   ['translation', 'reset', 'curvature'].forEach((p, i) => { $(`part-${p}`).value = st.lanes[0][i]; });
 }
+// The walk goes on with the new buffer; a buffer the user already stands within is refused.
+function setResetBuffer(b) {
+  st.dirty = true;
+  try {
+    st.pg.setResetBuffer(b);
+    st.scenario.reset_buffer = b;
+    writeUrl();
+  } catch (e) {
+    say(errText(e), 'error');
+    $('buffer').value = st.scenario.reset_buffer;
+  }
+}
 function setObstacles(list) {
   st.dirty = true;
   try {
@@ -484,7 +496,8 @@ function wireControls() {
     };
   }
   $('preset').onchange = () => { const p = presets()[Number($('preset').value)]; if (p) setController(p.parts); $('preset').value = ''; };
-  for (const id of ['room-shape', 'room-size', 'buffer', 'path', 'seed']) $(id).onchange = () => rebuild();
+  for (const id of ['room-shape', 'room-size', 'path', 'seed']) $(id).onchange = () => rebuild();
+  $('buffer').onchange = () => setResetBuffer(Number($('buffer').value));
   $('restart').onclick = () => { st.dirty = true; try { st.pg.restart(); } catch (e) { say(errText(e), 'error'); } };
   $('play').onclick = () => { st.playing = !st.playing; $('play').textContent = st.playing ? 'pause' : 'play'; };
   $('step').onclick = () => { st.pg.step(1); st.dirty = true; };

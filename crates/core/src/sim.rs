@@ -109,6 +109,9 @@ pub struct Sim {
     /// A disc (centre, radius) every point of which is farther than the buffer from all
     /// geometry, so steps that stay inside it need no ray cast: most steps are in open space.
     safe_disc: Option<(Vec2, f32)>,
+    /// The last reset check (position, heading direction, blocked): the trainer and
+    /// `step` ask twice at the same pose, and near walls the answer is a ray cast.
+    last_check: Option<(Vec2, Vec2, bool)>,
     trace_stride: u64,
     trace: Vec<TraceRow>,
 }
@@ -186,6 +189,7 @@ impl Sim {
             action: 0.0,
             metrics: Metrics::default(),
             safe_disc: None,
+            last_check: None,
             trace_stride: 0,
             trace: Vec::new(),
         };
@@ -253,8 +257,49 @@ impl Sim {
         }
         self.space = trial;
         self.fixed = obstacles;
-        self.safe_disc = None;
+        self.forget_checks();
         Ok(())
+    }
+
+    /// Changes the reset buffer mid-walk (the page's control); an error if the user already
+    /// stands within the new buffer of a wall or obstacle (then nothing changes).
+    pub fn set_reset_buffer(&mut self, buffer: f32) -> Result<(), Error> {
+        if !(buffer.is_finite() && buffer >= 0.0) {
+            return Err(Error::invalid(
+                "reset_buffer",
+                format!("must be 0 or more metres, got {buffer}"),
+            ));
+        }
+        let p = self.user.phys_pos;
+        let room = self.space.max_clearance_estimate();
+        if room <= buffer + STEP + SURFACE_EPS {
+            let e = self.space.extent();
+            return Err(Error::invalid(
+                "reset_buffer",
+                format!(
+                    "{} x {} m leaves no room to walk with a reset buffer of {buffer} m",
+                    e.x, e.y
+                ),
+            ));
+        }
+        if self.space.clearance(p) <= buffer + SURFACE_EPS {
+            return Err(Error::invalid(
+                "reset_buffer",
+                format!(
+                    "{buffer} m: the user at ({:.2}, {:.2}) is already that close to a wall or obstacle",
+                    p.x, p.y
+                ),
+            ));
+        }
+        self.buffer = buffer;
+        self.forget_checks();
+        Ok(())
+    }
+
+    /// Drops the cached reset-check results after the geometry or the buffer changed.
+    fn forget_checks(&mut self) {
+        self.safe_disc = None;
+        self.last_check = None;
     }
 
     /// Step 1: if the target was reached, make the next one and turn to face it (physical
@@ -286,12 +331,19 @@ impl Sim {
         {
             return false;
         }
-        if !self.step_ok(p, d) {
-            return true;
+        if let Some((q, e, b)) = self.last_check
+            && q == p
+            && e == d
+        {
+            return b;
         }
-        let r = self.space.clearance(p) - self.buffer - SURFACE_EPS;
-        self.safe_disc = (r > STEP).then_some((p, r));
-        false
+        let blocked = !self.step_ok(p, d);
+        if !blocked {
+            let r = self.space.clearance(p) - self.buffer - SURFACE_EPS;
+            self.safe_disc = (r > STEP).then_some((p, r));
+        }
+        self.last_check = Some((p, d, blocked));
+        blocked
     }
 
     /// A reset: the reset part picks the heading; if that heading is blocked, T2F's is used.
@@ -464,7 +516,7 @@ impl Sim {
                 && trial.step_ok(p, dir(a), STEP, self.buffer)
             {
                 self.space = trial;
-                self.safe_disc = None;
+                self.forget_checks();
                 return Ok(());
             }
         }

@@ -6,9 +6,7 @@
 pub mod onnx;
 mod parts;
 
-pub use parts::{
-    RlCurvature, RlReset, RlTranslation, controller_with_policies, joint_controller, joint_parts,
-};
+pub use parts::{RlPart, controller_with_policies, joint_controller, joint_parts};
 
 use rdw_core::OBS_SIZE;
 use std::sync::Arc;

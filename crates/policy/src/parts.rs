@@ -18,78 +18,52 @@ fn part_error(part: &str, ctx: &Context, policy: &Policy, e: Error) -> rdw_core:
     }
 }
 
-/// Runs a one-action policy and returns its action clipped to [-1, 1].
-fn act1(part: &str, policy: &Policy, ctx: &Context, prev: f32) -> Result<f32, rdw_core::Error> {
-    let obs = observe(ctx.space, ctx.user, prev);
-    let a = policy
-        .act(&obs)
-        .map_err(|e| part_error(part, ctx, policy, e))?;
-    Ok(a[0].clamp(-1.0, 1.0))
-}
-
-/// RL curvature gain: `g_C = 0.1333 a` each step.
-pub struct RlCurvature {
+/// A one-action ONNX policy serving any one part: the trait the simulation calls decides the
+/// mapping (`g_C = 0.1333 a`, `g_T = 1.06 + 0.2 a`, or a reset turn of `180 a` degrees).
+/// The observation's previous-action slot holds this part's previous action.
+pub struct RlPart {
     policy: Arc<Policy>,
     prev: f32,
 }
 
-impl RlCurvature {
+impl RlPart {
     pub fn new(policy: Arc<Policy>) -> Self {
-        RlCurvature { policy, prev: 0.0 }
+        RlPart { policy, prev: 0.0 }
+    }
+
+    /// Runs the policy and returns its action clipped to [-1, 1].
+    fn act(&mut self, part: &str, ctx: &Context) -> Result<f32, rdw_core::Error> {
+        let obs = observe(ctx.space, ctx.user, self.prev);
+        let a = self
+            .policy
+            .act(&obs)
+            .map_err(|e| part_error(part, ctx, &self.policy, e))?;
+        self.prev = a[0].clamp(-1.0, 1.0);
+        Ok(self.prev)
     }
 }
 
-impl CurvatureGain for RlCurvature {
+impl CurvatureGain for RlPart {
     fn gain(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
-        let a = act1("curvature", &self.policy, ctx, self.prev)?;
-        self.prev = a;
-        Ok(curvature_from_action(a))
+        Ok(curvature_from_action(self.act("curvature", ctx)?))
     }
     fn restart(&mut self) {
         self.prev = 0.0;
     }
 }
 
-/// RL translation gain: `g_T = 1.06 + 0.2 a` each step.
-pub struct RlTranslation {
-    policy: Arc<Policy>,
-    prev: f32,
-}
-
-impl RlTranslation {
-    pub fn new(policy: Arc<Policy>) -> Self {
-        RlTranslation { policy, prev: 0.0 }
-    }
-}
-
-impl TranslationGain for RlTranslation {
+impl TranslationGain for RlPart {
     fn gain(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
-        let a = act1("translation", &self.policy, ctx, self.prev)?;
-        self.prev = a;
-        Ok(translation_from_action(a))
+        Ok(translation_from_action(self.act("translation", ctx)?))
     }
     fn restart(&mut self) {
         self.prev = 0.0;
     }
 }
 
-/// RL reset: turn `180 a` degrees from the heading at each reset.
-pub struct RlReset {
-    policy: Arc<Policy>,
-    prev: f32,
-}
-
-impl RlReset {
-    pub fn new(policy: Arc<Policy>) -> Self {
-        RlReset { policy, prev: 0.0 }
-    }
-}
-
-impl ResetPolicy for RlReset {
+impl ResetPolicy for RlPart {
     fn heading(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
-        let a = act1("reset", &self.policy, ctx, self.prev)?;
-        self.prev = a;
-        Ok(ctx.user.phys_heading + reset_turn_from_action(a))
+        Ok(ctx.user.phys_heading + reset_turn_from_action(self.act("reset", ctx)?))
     }
     fn restart(&mut self) {
         self.prev = 0.0;
@@ -242,15 +216,15 @@ pub fn controller_with_policies(
         return Ok(joint_controller(loaded("controller", &t, 3)?, translation));
     }
     let translation_part: Box<dyn TranslationGain> = match rl(translation) {
-        Some(f) => Box::new(RlTranslation::new(loaded("translation", &f, 1)?)),
+        Some(f) => Box::new(RlPart::new(loaded("translation", &f, 1)?)),
         None => rdw_core::parts::translation(translation)?,
     };
     let reset_part: Box<dyn ResetPolicy> = match rl(reset) {
-        Some(f) => Box::new(RlReset::new(loaded("reset", &f, 1)?)),
+        Some(f) => Box::new(RlPart::new(loaded("reset", &f, 1)?)),
         None => rdw_core::parts::reset(reset)?,
     };
     let curvature_part: Box<dyn CurvatureGain> = match rl(curvature) {
-        Some(f) => Box::new(RlCurvature::new(loaded("curvature", &f, 1)?)),
+        Some(f) => Box::new(RlPart::new(loaded("curvature", &f, 1)?)),
         None => rdw_core::parts::curvature(curvature)?,
     };
     Ok(Controller {

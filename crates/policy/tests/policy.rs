@@ -3,7 +3,7 @@
 use prost::Message;
 use rdw_core::{Controller, PathModel, Scenario, Sim};
 use rdw_policy::onnx::{DETERMINISTIC, Dense, MlpPolicy};
-use rdw_policy::{Error, Policy, RlCurvature, controller_with_policies};
+use rdw_policy::{Error, Policy, RlPart, controller_with_policies};
 use std::sync::Arc;
 use tract_onnx::pb;
 
@@ -150,7 +150,7 @@ fn nan_action_stops_the_sim_with_the_step() {
         Err(Error::NonFinite { index: 0, .. })
     ));
     let mut c = Controller::heuristic();
-    c.curvature = Box::new(RlCurvature::new(policy));
+    c.curvature = Box::new(RlPart::new(policy));
     let mut sim = Sim::new(&Scenario::default(), PathModel::Random, c).unwrap();
     let err = sim.run(10).unwrap_err();
     match &err {

@@ -30,6 +30,10 @@ pub struct Config {
     pub gamma: f64,
     /// GAE lambda.
     pub lambda: f64,
+    /// What gamma and lambda discount: "decision" (ML-Agents: once per experience) or
+    /// "step" (once per simulation step, so a reset decision that buys a 300-step walk
+    /// discounts the next reset by gamma^300: the semi-MDP view; see docs/TRAINING.md).
+    pub discount: String,
     pub learning_rate: f64,
     /// linear (ML-Agents: learning rate to 1e-10, entropy to 1e-5, clip to 0.1 at the end)
     /// or constant.
@@ -70,6 +74,7 @@ impl Default for Config {
             clip: 0.2,
             gamma: 0.995,
             lambda: 0.995,
+            discount: "decision".into(),
             learning_rate: 3e-4,
             schedule: "linear".into(),
             entropy: 5e-3,
@@ -162,6 +167,12 @@ impl Config {
         if !(self.clip > 0.0 && self.clip < 1.0) {
             return Err(format!("clip must be in (0, 1), got {}", self.clip));
         }
+        if !matches!(self.discount.as_str(), "decision" | "step") {
+            return Err(format!(
+                "discount: unknown '{}' (allowed: decision, step)",
+                self.discount
+            ));
+        }
         if !matches!(self.schedule.as_str(), "linear" | "constant") {
             return Err(format!(
                 "schedule: unknown '{}' (allowed: linear, constant)",
@@ -193,6 +204,15 @@ impl Config {
                 )
             })
             .collect()
+    }
+
+    /// Gamma and lambda for an experience that covered `sim_steps` simulation steps.
+    pub fn discounts(&self, sim_steps: u64) -> (f32, f32) {
+        let n = match self.discount.as_str() {
+            "step" => sim_steps.max(1) as i32,
+            _ => 1,
+        };
+        (self.gamma.powi(n) as f32, self.lambda.powi(n) as f32)
     }
 
     /// Learning rate, entropy coefficient and clip at `progress` in [0, 1].

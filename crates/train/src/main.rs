@@ -87,33 +87,25 @@ fn job(cli: Cli) -> Result<Job, Fail> {
                 .map_err(|e| Fail::Input(format!("--config {}: {e}", p.display())))?
         }
     };
-    if let Some(v) = cli.component {
-        cfg.component = v;
+    // Flags given win over the file.
+    macro_rules! override_with_flags {
+        ($($key:ident),*) => {$(
+            if let Some(v) = cli.$key {
+                cfg.$key = v;
+            }
+        )*};
     }
-    if let Some(v) = cli.obstacles {
-        cfg.obstacles = v;
-    }
-    if let Some(v) = cli.path {
-        cfg.path = v;
-    }
-    if let Some(v) = cli.steps {
-        cfg.steps = v;
-    }
-    if let Some(v) = cli.seed {
-        cfg.seed = v;
-    }
-    if let Some(v) = cli.lambda {
-        cfg.lambda = v;
-    }
-    if let Some(v) = cli.envs {
-        cfg.envs = v;
-    }
-    if let Some(v) = cli.episode_steps {
-        cfg.episode_steps = v;
-    }
-    if let Some(v) = cli.eval_steps {
-        cfg.eval_steps = v;
-    }
+    override_with_flags!(
+        component,
+        obstacles,
+        path,
+        steps,
+        seed,
+        lambda,
+        envs,
+        episode_steps,
+        eval_steps
+    );
     if cli.pendulum && cfg.component != "pendulum" {
         return Err(Fail::Input(
             "--pendulum trains Pendulum-v1; leave --component out".into(),

@@ -88,6 +88,8 @@ struct Rec {
     done: bool,
     /// The value of the observation after a final step (bootstrap of a time limit).
     final_value: f32,
+    /// Simulation steps the experience covered (more than 1 for reset decisions).
+    sim_steps: u64,
 }
 
 /// An environment with its running episode.
@@ -208,6 +210,7 @@ fn collect(
             reward: out.reward,
             done: out.done,
             final_value,
+            sim_steps: out.sim_steps,
         });
         c.t_act += (t1 - t0).as_secs_f64() + (Instant::now() - t2).as_secs_f64();
     }
@@ -297,7 +300,7 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
                 c.last_value
             };
             let cut = r.done || (t + 1) % cfg.time_horizon == 0 || t + 1 == c.recs.len();
-            let (gamma, lambda) = (cfg.gamma as f32, cfg.lambda as f32);
+            let (gamma, lambda) = cfg.discounts(r.sim_steps);
             let delta = r.reward + gamma * next_v - r.value;
             gae = delta + if cut { 0.0 } else { gamma * lambda * gae };
             a[t] = gae;

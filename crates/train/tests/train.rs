@@ -184,3 +184,21 @@ fn pendulum_training_is_deterministic() {
         std::fs::read(d.join("b.onnx")).unwrap()
     );
 }
+
+#[test]
+fn discount_per_decision_or_per_step() {
+    let c = Config::default();
+    assert_eq!(c.discounts(300), (0.995, 0.995));
+    let s = Config::from_toml("discount = \"step\"").unwrap();
+    let (g, l) = s.discounts(300);
+    assert!(
+        (g - 0.995f32.powi(300)).abs() < 1e-6 && (l - g).abs() < 1e-6,
+        "{g} {l}"
+    );
+    assert_eq!(s.discounts(0), (0.995, 0.995));
+    let bad = Config {
+        discount: "episode".into(),
+        ..Config::default()
+    };
+    assert!(bad.check().unwrap_err().contains("discount"));
+}

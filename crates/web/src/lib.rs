@@ -281,6 +281,23 @@ impl Playground {
         Ok(())
     }
 
+    /// Changes the reset buffer of every lane; the walks go on. On an error (a user already
+    /// that close to a wall, a room too small for it) nothing changes.
+    #[wasm_bindgen(js_name = setResetBuffer)]
+    pub fn set_reset_buffer(&mut self, buffer: f32) -> Result<(), JsError> {
+        let old = self.scenario.reset_buffer;
+        for i in 0..self.lanes.len() {
+            if let Err(e) = self.lanes[i].sim.set_reset_buffer(buffer) {
+                for l in &mut self.lanes[..i] {
+                    let _ = l.sim.set_reset_buffer(old);
+                }
+                return Err(js_err(e));
+            }
+        }
+        self.scenario.reset_buffer = buffer;
+        Ok(())
+    }
+
     /// `n` obstacles of side `size` at random places that fit the room and leave every
     /// user clear (the existing fixed obstacles kept first); not applied.
     #[wasm_bindgen(js_name = randomObstacles)]
