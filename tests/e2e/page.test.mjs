@@ -212,6 +212,26 @@ test('room presets, the recorded walk and random obstacles', async () => {
   await page.close();
 });
 
+test('changing the reset buffer keeps the walk going; an impossible one is refused', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  await walksOn(page, 200);
+  const before = (await stats(page))[0].steps;
+  await page.fill('#buffer', '0.8');
+  await page.dispatchEvent('#buffer', 'change');
+  assert.equal(await page.evaluate(() => window.rdwPage.scenario.reset_buffer), 0.8);
+  assert.ok((await stats(page))[0].steps >= before, 'not restarted');
+  assert.match(await page.evaluate(() => location.hash), /reset_buffer%22%3A0.8/);
+  await page.fill('#buffer', '50');
+  await page.dispatchEvent('#buffer', 'change');
+  await page.waitForFunction(() => document.getElementById('messages').textContent.includes('no room to walk'));
+  assert.equal(await page.evaluate(() => window.rdwPage.scenario.reset_buffer), 0.8);
+  assert.equal(await page.inputValue('#buffer'), '0.8');
+  await walksOn(page, (await stats(page))[0].steps + 50);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('the trace exports as CSV and the results as JSON', async () => {
   const errors = [];
   const page = await open(ctx, server.url, errors);

@@ -88,25 +88,31 @@ fn ensure_web_tools(browser: bool) -> Result<(), String> {
         .output()
         .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).contains(WASM_BINDGEN_VERSION));
     if !bindgen_ok {
-        run(cargo().args([
-            "install",
-            "--locked",
-            "wasm-bindgen-cli",
-            "--version",
-            WASM_BINDGEN_VERSION,
-        ]))?;
+        install(&["wasm-bindgen-cli", "--version", WASM_BINDGEN_VERSION])?;
     }
     if !browser {
         return Ok(());
     }
     if !on_path("wasm-pack") {
-        run(cargo().args(["install", "--locked", "wasm-pack"]))?;
+        install(&["wasm-pack"])?;
     }
     if !on_path("chromedriver") || !Path::new("/usr/bin/chromium").exists() {
         let _ = run(Command::new("apt-get").args(["update", "-qq"]));
         run(Command::new("apt-get").args(["install", "-y", "-qq", "chromium", "chromium-driver"]))?;
     }
     Ok(())
+}
+
+/// `cargo install --locked`, then without `--locked` if that fails: a crate of the tool's
+/// own lock file can be yanked from crates.io later (webpki-roots 1.0.11 of
+/// wasm-bindgen-cli 0.2.130's was), and then only a fresh resolution builds.
+fn install(args: &[&str]) -> Result<(), String> {
+    let locked = run(cargo().args(["install", "--locked"]).args(args));
+    if locked.is_ok() {
+        return locked;
+    }
+    eprintln!("xtask: retrying without --locked");
+    run(cargo().arg("install").args(args))
 }
 
 /// The page's folder: `out/www`.
