@@ -70,8 +70,9 @@ for (const renderer of ['auto', '2d']) {
     await p.waitForSelector('#messages .ok');
     models = ['tiny-curvature.onnx'];
   }
-  const m = models[0];
-  const us = await p.evaluate(async (m) => { const rdw = await import('./pkg/rdw_web.js'); return rdw.timeDecision(m, 3000); }, m);
+  const m = models.includes('rl-curvature.onnx') ? 'rl-curvature.onnx' : models[0];
+  // The first call warms tract and the wasm tiers up; the second is the figure.
+  const us = await p.evaluate(async (m) => { const rdw = await import('./pkg/rdw_web.js'); rdw.timeDecision(m, 3000); return rdw.timeDecision(m, 20000); }, m);
   report(`one RL decision (60 rays + forward), ${m}`, `${us.toFixed(1)} us (target <= 50 us)`);
   await p.selectOption('#part-curvature', `rl:${m}`);
   await p.evaluate(() => { window.rdwPage.lastBench = null; });
