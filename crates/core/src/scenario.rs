@@ -236,12 +236,7 @@ impl Scenario {
 
     /// Checks the values that do not need the path or the controller, and builds the room.
     pub fn space(&self) -> Result<Space, Error> {
-        if !(self.reset_buffer.is_finite() && self.reset_buffer >= 0.0) {
-            return Err(Error::invalid(
-                "reset_buffer",
-                format!("must be 0 or more metres, got {}", self.reset_buffer),
-            ));
-        }
+        check_reset_buffer(self.reset_buffer)?;
         if self.obstacles.random > 0
             && !(self.obstacles.size.is_finite() && self.obstacles.size > 0.0)
         {
@@ -254,17 +249,7 @@ impl Scenario {
             ));
         }
         let mut space = Space::new(&self.room.shape()?)?;
-        let need = self.reset_buffer + crate::sim::STEP + crate::space::SURFACE_EPS;
-        if space.max_clearance_estimate() <= need {
-            let e = space.extent();
-            return Err(Error::invalid(
-                "room",
-                format!(
-                    "{} x {} m leaves no room to walk with a reset buffer of {} m",
-                    e.x, e.y, self.reset_buffer
-                ),
-            ));
-        }
+        check_room_fits_buffer(&space, self.reset_buffer, "room")?;
         space
             .set_obstacles(self.fixed_obstacles()?)
             .map_err(|e| match e {
@@ -276,6 +261,34 @@ impl Scenario {
             })?;
         Ok(space)
     }
+}
+
+/// A reset buffer is a finite number of metres, 0 or more (scenarios and the page's control).
+pub(crate) fn check_reset_buffer(buffer: f32) -> Result<(), Error> {
+    if buffer.is_finite() && buffer >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            "reset_buffer",
+            format!("must be 0 or more metres, got {buffer}"),
+        ))
+    }
+}
+
+/// The room leaves at least one step of walking room beyond `buffer`; the error names `field`.
+pub(crate) fn check_room_fits_buffer(space: &Space, buffer: f32, field: &str) -> Result<(), Error> {
+    let need = buffer + crate::sim::STEP + crate::space::SURFACE_EPS;
+    if space.max_clearance_estimate() > need {
+        return Ok(());
+    }
+    let e = space.extent();
+    Err(Error::invalid(
+        field,
+        format!(
+            "{} x {} m leaves no room to walk with a reset buffer of {buffer} m",
+            e.x, e.y
+        ),
+    ))
 }
 
 #[cfg(test)]

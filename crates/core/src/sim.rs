@@ -8,7 +8,7 @@ use crate::math::{dir, wrap_angle, wrap_deg_360};
 use crate::metrics::{Metrics, Summary};
 use crate::parts::Controller;
 use crate::path::{PathGen, PathModel};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, check_reset_buffer, check_room_fits_buffer};
 use crate::space::{Obstacle, SURFACE_EPS, Space};
 use glam::Vec2;
 use rand::{RngExt, SeedableRng};
@@ -264,24 +264,9 @@ impl Sim {
     /// Changes the reset buffer mid-walk (the page's control); an error if the user already
     /// stands within the new buffer of a wall or obstacle (then nothing changes).
     pub fn set_reset_buffer(&mut self, buffer: f32) -> Result<(), Error> {
-        if !(buffer.is_finite() && buffer >= 0.0) {
-            return Err(Error::invalid(
-                "reset_buffer",
-                format!("must be 0 or more metres, got {buffer}"),
-            ));
-        }
+        check_reset_buffer(buffer)?;
+        check_room_fits_buffer(&self.space, buffer, "reset_buffer")?;
         let p = self.user.phys_pos;
-        let room = self.space.max_clearance_estimate();
-        if room <= buffer + STEP + SURFACE_EPS {
-            let e = self.space.extent();
-            return Err(Error::invalid(
-                "reset_buffer",
-                format!(
-                    "{} x {} m leaves no room to walk with a reset buffer of {buffer} m",
-                    e.x, e.y
-                ),
-            ));
-        }
         if self.space.clearance(p) <= buffer + SURFACE_EPS {
             return Err(Error::invalid(
                 "reset_buffer",

@@ -193,6 +193,24 @@ fn build_lanes(s: &Scenario, names: &[[String; 3]]) -> Result<Vec<Lane>, JsError
         .collect()
 }
 
+/// Applies a change to every lane's simulation; if one refuses it, the lanes already changed
+/// get `undo` (the old value, accepted before) so that nothing changes.
+fn on_every_lane(
+    lanes: &mut [Lane],
+    apply: impl Fn(&mut rdw_core::Sim) -> Result<(), rdw_core::Error>,
+    undo: impl Fn(&mut rdw_core::Sim) -> Result<(), rdw_core::Error>,
+) -> Result<(), JsError> {
+    for i in 0..lanes.len() {
+        if let Err(e) = apply(&mut lanes[i].sim) {
+            for l in &mut lanes[..i] {
+                let _ = undo(&mut l.sim);
+            }
+            return Err(js_err(e));
+        }
+    }
+    Ok(())
+}
+
 #[wasm_bindgen]
 impl Playground {
     /// A walk of the scenario (JSON, checked strictly) for each controller `[[t, r, c], ...]`
@@ -269,14 +287,11 @@ impl Playground {
         s.obstacles.fixed = fixed;
         let geometry = s.fixed_obstacles().map_err(js_err)?;
         let old = self.scenario.fixed_obstacles().map_err(js_err)?;
-        for i in 0..self.lanes.len() {
-            if let Err(e) = self.lanes[i].sim.set_fixed_obstacles(geometry.clone()) {
-                for l in &mut self.lanes[..i] {
-                    let _ = l.sim.set_fixed_obstacles(old.clone());
-                }
-                return Err(js_err(e));
-            }
-        }
+        on_every_lane(
+            &mut self.lanes,
+            |sim| sim.set_fixed_obstacles(geometry.clone()),
+            |sim| sim.set_fixed_obstacles(old.clone()),
+        )?;
         self.scenario = s;
         Ok(())
     }
@@ -286,14 +301,11 @@ impl Playground {
     #[wasm_bindgen(js_name = setResetBuffer)]
     pub fn set_reset_buffer(&mut self, buffer: f32) -> Result<(), JsError> {
         let old = self.scenario.reset_buffer;
-        for i in 0..self.lanes.len() {
-            if let Err(e) = self.lanes[i].sim.set_reset_buffer(buffer) {
-                for l in &mut self.lanes[..i] {
-                    let _ = l.sim.set_reset_buffer(old);
-                }
-                return Err(js_err(e));
-            }
-        }
+        on_every_lane(
+            &mut self.lanes,
+            |sim| sim.set_reset_buffer(buffer),
+            |sim| sim.set_reset_buffer(old),
+        )?;
         self.scenario.reset_buffer = buffer;
         Ok(())
     }
