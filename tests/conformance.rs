@@ -1,7 +1,8 @@
 //! Conformance with the paper's qualitative results (kept apart from unit tests, as tract
 //! keeps its conformance suites): 100 km journeys on the paper's preset, fixed seeds.
 
-use rdw_core::{Scenario, sim_from_scenario};
+use rdw_core::Scenario;
+use rdw_tests::journey;
 
 fn resets(translation: &str, reset: &str, obstacles: usize, seed: u64) -> u64 {
     let mut s = Scenario {
@@ -11,9 +12,9 @@ fn resets(translation: &str, reset: &str, obstacles: usize, seed: u64) -> u64 {
     s.obstacles.random = obstacles;
     s.controller.translation = translation.into();
     s.controller.reset = reset.into();
-    let mut sim = sim_from_scenario(&s).unwrap();
-    sim.run(s.steps).unwrap();
-    sim.summary().resets
+    let mut j = journey(&s).unwrap();
+    j.run_to_stop(&mut ()).unwrap();
+    j.summary().resets
 }
 
 #[test]

@@ -22,8 +22,8 @@ fn same_seed_same_run_other_seed_other_run() {
     let (_, s) = rdw_tests::determinism_cases().remove(1);
     let s = rdw_core::Scenario { steps: 20_000, ..s };
     let run = |s: &rdw_core::Scenario| {
-        let mut sim = rdw_core::sim_from_scenario(s).unwrap();
-        rdw_tests::fingerprint_sim(&mut sim, s.steps).unwrap()
+        let mut j = rdw_tests::journey(s).unwrap();
+        rdw_tests::fingerprint_sim(&mut j, s.steps).unwrap()
     };
     assert_eq!(run(&s), run(&s));
     assert_ne!(

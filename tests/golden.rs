@@ -24,10 +24,9 @@ fn scenarios_match_expected() {
         let text = std::fs::read_to_string(&p).unwrap();
         let s =
             rdw_core::Scenario::from_toml(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-        let mut sim =
-            rdw_core::sim_from_scenario(&s).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-        sim.run(s.steps).unwrap();
-        let got = serde_json::to_string_pretty(&sim.summary()).unwrap();
+        let mut j = rdw_tests::journey(&s).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        j.run_to_stop(&mut ()).unwrap();
+        let got = serde_json::to_string_pretty(&j.summary()).unwrap();
         let exp_path = p.with_extension("expected.json");
         if bless {
             std::fs::write(&exp_path, &got).unwrap();
@@ -58,7 +57,7 @@ fn bad_scenarios_are_clear_errors() {
     ];
     for (text, needle) in cases {
         let err = rdw_core::Scenario::from_toml(text)
-            .and_then(|s| rdw_core::sim_from_scenario(&s).map(|_| ()))
+            .and_then(|s| rdw_tests::journey(&s).map(|_| ()))
             .unwrap_err()
             .to_string();
         assert!(

@@ -2,7 +2,16 @@
 //! the user never ends a step inside an obstacle, outside the room, or inside the buffer.
 
 use proptest::prelude::*;
-use rdw_core::{Obstacle, Scenario, Vec2, sim_from_scenario};
+use rdw_core::{Obstacle, Registry, Scenario, Slot, Vec2};
+use rdw_tests::journey;
+
+/// Every registered part of a slot: a new heuristic is tested here without a change.
+fn names(slot: Slot) -> Vec<String> {
+    Registry::builtin()
+        .parts(slot)
+        .map(|i| i.name.clone())
+        .collect()
+}
 
 fn scenario() -> impl Strategy<Value = Scenario> {
     (
@@ -11,9 +20,9 @@ fn scenario() -> impl Strategy<Value = Scenario> {
         0usize..4,
         0.5f32..3.0,
         prop::sample::select(vec![0.0f32, 0.2, 0.5]),
-        prop::sample::select(vec!["none", "ctg", "actg"]),
-        prop::sample::select(vec!["2to1", "t2c", "corner", "t2f"]),
-        prop::sample::select(vec!["none", "s2c", "s2o"]),
+        prop::sample::select(names(Slot::Translation)),
+        prop::sample::select(names(Slot::Reset)),
+        prop::sample::select(names(Slot::Curvature)),
         prop::sample::select(vec!["random", "office", "exploration-small", "long-walk"]),
         any::<u64>(),
     )
@@ -32,9 +41,9 @@ fn scenario() -> impl Strategy<Value = Scenario> {
             s.obstacles.random = n;
             s.obstacles.size = osize.min(size / 4.0);
             s.obstacles.replace_every = 500;
-            s.controller.translation = t.into();
-            s.controller.reset = r.into();
-            s.controller.curvature = c.into();
+            s.controller.translation = t;
+            s.controller.reset = r;
+            s.controller.curvature = c;
             if shape != "rect" {
                 // The centroid of an L is inside; of T and cross too. Start there.
                 s.start = None;
@@ -47,20 +56,20 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 96, .. ProptestConfig::default() })]
     #[test]
     fn user_stays_in_free_space(s in scenario()) {
-        let mut sim = match sim_from_scenario(&s) {
-            Ok(sim) => sim,
+        let mut j = match journey(&s) {
+            Ok(j) => j,
             // Placement can legitimately fail in tight rooms; it must say so clearly.
             Err(e) => { prop_assert!(e.to_string().contains("obstacles"), "{e}"); return Ok(()); }
         };
         for _ in 0..s.steps {
-            match sim.step() {
+            match j.step(&mut ()) {
                 Ok(_) => {}
                 // A tight room may run out of obstacle layouts; that must be the clear error.
                 Err(e @ rdw_core::Error::Placement { .. }) => { prop_assert!(e.to_string().starts_with("obstacles:")); return Ok(()); }
                 Err(e) => return Err(TestCaseError::fail(e.to_string())),
             }
-            let p = sim.user().phys_pos;
-            let space = sim.space();
+            let p = j.sim.user().phys_pos;
+            let space = j.sim.space();
             prop_assert!(space.inside_boundary(p), "outside the room at {p:?}");
             prop_assert!(!space.obstacles().iter().any(|o: &Obstacle| o.contains(p)), "inside an obstacle at {p:?}");
             prop_assert!(space.clearance(p) >= s.reset_buffer, "within the buffer at {p:?}: {}", space.clearance(p));
@@ -81,13 +90,13 @@ fn fixed_obstacles_are_walked_around() {
         width: None,
         depth: None,
     }];
-    let mut sim = sim_from_scenario(&s).unwrap();
-    let o = sim.space().obstacles()[0];
+    let mut j = journey(&s).unwrap();
+    let o = j.sim.space().obstacles()[0];
     for _ in 0..s.steps {
-        sim.step().unwrap();
-        assert!(!o.contains(sim.user().phys_pos));
+        j.step(&mut ()).unwrap();
+        assert!(!o.contains(j.sim.user().phys_pos));
     }
-    assert!(sim.summary().resets > 0);
+    assert!(j.summary().resets > 0);
     let _ = Vec2::ZERO;
 }
 
@@ -104,13 +113,13 @@ fn long_journeys_stay_inside() {
             };
             s.obstacles.random = obstacles;
             s.controller.reset = reset.into();
-            let mut sim = sim_from_scenario(&s).unwrap();
+            let mut j = journey(&s).unwrap();
             for k in 0..s.steps {
-                sim.step()
+                j.step(&mut ())
                     .unwrap_or_else(|e| panic!("{reset}/{obstacles}: {e}"));
-                let p = sim.user().phys_pos;
+                let p = j.sim.user().phys_pos;
                 assert!(
-                    sim.space().is_free(p),
+                    j.sim.space().is_free(p),
                     "{reset}/{obstacles}: left the free space at step {k}: {p:?}"
                 );
             }
@@ -127,15 +136,17 @@ fn reset_buffer_changes_mid_walk() {
         seed: 5,
         ..Scenario::default()
     };
-    let mut sim = sim_from_scenario(&s).unwrap();
-    sim.run(2_000).unwrap();
+    let mut j = journey(&s).unwrap();
+    j.run(2_000, &mut ()).unwrap();
+    let sim = &mut j.sim;
+    let c = &mut j.controller;
     let steps = sim.steps();
     sim.set_reset_buffer(1.0).unwrap();
     assert_eq!(sim.steps(), steps, "the walk is not restarted");
     assert_eq!(sim.reset_buffer(), 1.0);
     let resets = sim.summary().resets;
     for k in 0..20_000 {
-        sim.step().unwrap();
+        sim.step(c, &mut ()).unwrap();
         let c = sim.space().clearance(sim.user().phys_pos);
         assert!(c >= 1.0, "within the new buffer at step {k}: {c}");
     }

@@ -2,7 +2,7 @@
 //! browser-free determinism check runs the very same code on both targets.
 
 use rdw_core::rl::{Component, Env};
-use rdw_core::{PathModel, Scenario, Sim, sim_from_scenario};
+use rdw_core::{Journey, Registry, Scenario};
 
 /// FNV-1a over 32-bit words: a cheap, portable fingerprint of a trajectory.
 #[derive(Clone, Copy)]
@@ -29,21 +29,26 @@ impl Fnv {
     }
 }
 
-/// Runs `sim` for `steps`, hashing the physical pose after every step.
-pub fn fingerprint_sim(sim: &mut Sim, steps: u64) -> Result<serde_json::Value, rdw_core::Error> {
+/// The journey of a scenario with the built-in registry.
+pub fn journey(s: &Scenario) -> Result<Journey, rdw_core::Error> {
+    Registry::builtin().journey(s)
+}
+
+/// Runs `j` for `steps`, hashing the physical pose after every step.
+pub fn fingerprint_sim(j: &mut Journey, steps: u64) -> Result<serde_json::Value, rdw_core::Error> {
     let mut h = Fnv::default();
     for _ in 0..steps {
-        sim.step()?;
-        let u = sim.user();
+        j.step(&mut ())?;
+        let u = j.sim.user();
         h.f32(u.phys_pos.x);
         h.f32(u.phys_pos.y);
         h.f32(u.phys_heading);
     }
-    let u = sim.user();
+    let u = j.sim.user();
     Ok(serde_json::json!({
         "trajectory_fnv": h.hex(),
         "final": [u.phys_pos.x, u.phys_pos.y, u.phys_heading],
-        "summary": sim.summary(),
+        "summary": j.summary(),
     }))
 }
 
@@ -91,7 +96,7 @@ pub fn env_fingerprint(
 ) -> Result<serde_json::Value, rdw_core::Error> {
     let mut sc = Scenario::default();
     sc.obstacles.random = 2;
-    let mut env = Env::new(sc, PathModel::Random, component, 2_000)?;
+    let mut env = Env::new(sc, component, 2_000)?;
     let mut h = Fnv::default();
     let mut obs = env.reset(3)?;
     let mut total = 0.0f64;
@@ -112,8 +117,8 @@ pub fn env_fingerprint(
 pub fn determinism_report() -> Result<String, rdw_core::Error> {
     let mut out = serde_json::Map::new();
     for (name, s) in determinism_cases() {
-        let mut sim = sim_from_scenario(&s)?;
-        out.insert(name.into(), fingerprint_sim(&mut sim, s.steps)?);
+        let mut j = journey(&s)?;
+        out.insert(name.into(), fingerprint_sim(&mut j, s.steps)?);
     }
     out.insert(
         "env-curvature".into(),

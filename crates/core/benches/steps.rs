@@ -1,6 +1,6 @@
 //! Steps per second of the heuristic (ACTG, T2F, S2C) on the paper's preset.
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use rdw_core::{Scenario, sim_from_scenario};
+use rdw_core::{Registry, Scenario};
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("heuristic_steps");
@@ -10,8 +10,8 @@ fn bench(c: &mut Criterion) {
         let mut s = Scenario::default();
         s.obstacles.random = obstacles;
         g.bench_function(format!("{obstacles}_obstacles"), |b| {
-            let mut sim = sim_from_scenario(&s).unwrap();
-            b.iter(|| sim.run(N).unwrap())
+            let mut j = Registry::builtin().journey(&s).unwrap();
+            b.iter(|| j.run(N, &mut ()).unwrap())
         });
     }
     g.finish();

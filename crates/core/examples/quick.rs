@@ -1,3 +1,4 @@
+//! A quick 100 km walk: `cargo run --release -p rdw-core --example quick [OBSTACLES] [RESET] [TRANSLATION]`.
 use rdw_core::*;
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -8,13 +9,13 @@ fn main() {
     s.obstacles.random = obstacles;
     s.controller.reset = reset;
     s.controller.translation = t;
-    let mut sim = sim_from_scenario(&s).unwrap();
+    let mut j = Registry::builtin().journey(&s).unwrap();
     let t0 = std::time::Instant::now();
-    sim.run(s.steps).unwrap();
+    j.run_to_stop(&mut ()).unwrap();
     let dt = t0.elapsed().as_secs_f64();
     println!(
         "{:?}\n{:.3}s {:.2} Msteps/s",
-        sim.summary(),
+        j.summary(),
         dt,
         s.steps as f64 / dt / 1e6
     );

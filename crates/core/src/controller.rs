@@ -1,11 +1,14 @@
 //! Redirection controllers as three parts (paper section "Heuristic Algorithms"): a
 //! translation gain, a reset policy and a curvature gain. Each part is a small trait so any of
-//! them can be a heuristic, an RL policy, or an action set from outside (the trainer).
+//! them can be a heuristic or an RL policy; `redirector::Parts` joins three into a redirector.
 
 use crate::error::Error;
 use crate::math::{angle_of, dir, rotate, signed_angle};
 use crate::space::Space;
 use glam::Vec2;
+use crate::rl::RAYS;
+use std::cell::OnceCell;
+use std::collections::VecDeque;
 use std::f32::consts::{FRAC_PI_2, PI};
 
 /// Smallest translation gain (Steinicke et al. 2010's detection threshold).
@@ -46,21 +49,99 @@ impl User {
     }
 }
 
-/// What a part may read when it decides.
-pub struct Context<'a> {
-    pub user: &'a User,
-    pub space: &'a Space,
-    pub reset_buffer: f32,
-    /// Steps walked so far.
+/// One remembered pose of the user (the context's history).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Steps walked when the pose was taken.
     pub step: u64,
-    /// Gains applied at the previous step.
-    pub last_translation: f32,
-    pub last_curvature: f32,
-    /// The action in [-1, 1] given from outside (the trainer) for an `External` part.
-    pub action: f32,
+    pub phys_pos: Vec2,
+    pub phys_heading: f32,
+    pub virt_pos: Vec2,
+    pub virt_heading: f32,
 }
 
-impl Context<'_> {
+/// Poses kept in the history: enough for Strauss et al.'s SRL state (the last 10 states, one
+/// every 1/3 s, about 34 steps of 0.1 s).
+pub const HISTORY: usize = 40;
+
+/// Seconds one 0.1 m step takes (1 m/s, OpenRDW's simulated walking speed).
+pub const STEP_SECONDS: f64 = 0.1;
+
+/// What a decision may read. The fields are private so the type can grow without breaking
+/// implementors; what is costly (the 60 ray distances) is computed on first read only.
+pub struct Context<'a> {
+    user: &'a User,
+    space: &'a Space,
+    reset_buffer: f32,
+    step: u64,
+    last_translation: f32,
+    last_curvature: f32,
+    history: &'a VecDeque<Pose>,
+    rays: OnceCell<[f32; RAYS]>,
+}
+
+impl<'a> Context<'a> {
+    /// A context; the simulation builds one per decision (tests and tools may build their own).
+    pub fn new(
+        user: &'a User,
+        space: &'a Space,
+        reset_buffer: f32,
+        step: u64,
+        last_gains: (f32, f32),
+        history: &'a VecDeque<Pose>,
+    ) -> Self {
+        Context {
+            user,
+            space,
+            reset_buffer,
+            step,
+            last_translation: last_gains.0,
+            last_curvature: last_gains.1,
+            history,
+            rays: OnceCell::new(),
+        }
+    }
+    /// The user's physical and virtual poses and the current virtual target.
+    pub fn user(&self) -> &'a User {
+        self.user
+    }
+    /// The tracked (physical) space: room and obstacles.
+    pub fn space(&self) -> &'a Space {
+        self.space
+    }
+    /// The virtual layout (walls of the virtual world); none yet: the virtual world is open.
+    pub fn virtual_layout(&self) -> Option<&'a Space> {
+        None
+    }
+    /// Distance (m) from walls and obstacles at which a reset triggers.
+    pub fn reset_buffer(&self) -> f32 {
+        self.reset_buffer
+    }
+    /// Steps walked so far.
+    pub fn step(&self) -> u64 {
+        self.step
+    }
+    /// Simulated seconds so far (`STEP_SECONDS` per step).
+    pub fn time_s(&self) -> f64 {
+        self.step as f64 * STEP_SECONDS
+    }
+    /// Translation gain applied at the previous step.
+    pub fn last_translation(&self) -> f32 {
+        self.last_translation
+    }
+    /// Curvature gain applied at the previous step.
+    pub fn last_curvature(&self) -> f32 {
+        self.last_curvature
+    }
+    /// The user's recent poses, oldest first, one per step (at most `HISTORY`); the current
+    /// pose is `user()`.
+    pub fn history(&self) -> &'a VecDeque<Pose> {
+        self.history
+    }
+    /// The 60 range-finder distances of the RL observation (`rl::rays`), computed once.
+    pub fn rays(&self) -> &[f32; RAYS] {
+        self.rays.get_or_init(|| crate::rl::rays(self.space, self.user))
+    }
     /// Vector from the user to the room centre.
     pub fn to_centre(&self) -> Vec2 {
         self.space.centre() - self.user.phys_pos
@@ -102,7 +183,7 @@ impl TranslationGain for NoTranslation {
 pub struct Ctg;
 impl TranslationGain for Ctg {
     fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        Ok(if ctx.to_centre().dot(ctx.user.phys_dir()) < 0.0 {
+        Ok(if ctx.to_centre().dot(ctx.user().phys_dir()) < 0.0 {
             MAX_TRANSLATION
         } else {
             1.0
@@ -120,19 +201,12 @@ impl TranslationGain for Actg {
         let cos = if len < 1e-6 {
             0.0
         } else {
-            c.dot(ctx.user.phys_dir()) / len
+            c.dot(ctx.user().phys_dir()) / len
         };
         Ok(1.06 - 0.2 * cos)
     }
 }
 
-/// The trainer's action: `g_T = 1.06 + 0.2 a` (SPEC section 6).
-pub struct ExternalTranslation;
-impl TranslationGain for ExternalTranslation {
-    fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        Ok(translation_from_action(ctx.action))
-    }
-}
 
 /// Maps an action in [-1, 1] (clipped) to a translation gain.
 pub fn translation_from_action(a: f32) -> f32 {
@@ -145,7 +219,7 @@ pub fn translation_from_action(a: f32) -> f32 {
 pub struct TwoToOne;
 impl ResetPolicy for TwoToOne {
     fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
-        Ok(ctx.user.phys_heading + PI)
+        Ok(ctx.user().phys_heading + PI)
     }
 }
 
@@ -155,7 +229,7 @@ impl ResetPolicy for TurnToCentre {
     fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
         let c = ctx.to_centre();
         Ok(if c.length_squared() < 1e-12 {
-            ctx.user.phys_heading + PI
+            ctx.user().phys_heading + PI
         } else {
             angle_of(c)
         })
@@ -166,8 +240,8 @@ impl ResetPolicy for TurnToCentre {
 pub struct TurnToCorner;
 impl ResetPolicy for TurnToCorner {
     fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
-        let p = ctx.user.phys_pos;
-        let far = ctx.space.boundary().iter().copied().fold(p, |best, v| {
+        let p = ctx.user().phys_pos;
+        let far = ctx.space().boundary().iter().copied().fold(p, |best, v| {
             if (v - p).length_squared() > (best - p).length_squared() {
                 v
             } else {
@@ -185,18 +259,11 @@ impl ResetPolicy for TurnToFurthest {
     fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
         Ok(ctx
             .space
-            .furthest_free(ctx.user.phys_pos, ctx.reset_buffer)
+            .furthest_free(ctx.user().phys_pos, ctx.reset_buffer())
             .0)
     }
 }
 
-/// The trainer's action: turn `(180 a) mod 360` degrees from the current heading.
-pub struct ExternalReset;
-impl ResetPolicy for ExternalReset {
-    fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
-        Ok(ctx.user.phys_heading + reset_turn_from_action(ctx.action))
-    }
-}
 
 /// Maps an action in [-1, 1] (clipped) to a reset turn, radians counter-clockwise.
 pub fn reset_turn_from_action(a: f32) -> f32 {
@@ -272,7 +339,7 @@ pub struct SteerToCentre {
 
 impl CurvatureGain for SteerToCentre {
     fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        let (p, h) = (ctx.user.phys_pos, ctx.user.phys_dir());
+        let (p, h) = (ctx.user().phys_pos, ctx.user().phys_dir());
         let to_c = ctx.to_centre();
         let len = to_c.length();
         // Bearing < 160 degrees, i.e. cos(bearing) > cos(160 deg), without an atan2.
@@ -286,7 +353,7 @@ impl CurvatureGain for SteerToCentre {
             };
             self.temp_target = Some(p + S2C_TEMP_DISTANCE * rotate(h, side));
         }
-        let target = self.temp_target.unwrap_or(ctx.space.centre());
+        let target = self.temp_target.unwrap_or(ctx.space().centre());
         Ok(self.steering.toward(p, h, target))
     }
     fn restart(&mut self) {
@@ -304,9 +371,9 @@ pub struct SteerToOrbit {
 
 impl CurvatureGain for SteerToOrbit {
     fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        let (p, h) = (ctx.user.phys_pos, ctx.user.phys_dir());
-        let c = ctx.space.centre();
-        let ext = ctx.space.extent();
+        let (p, h) = (ctx.user().phys_pos, ctx.user().phys_dir());
+        let c = ctx.space().centre();
+        let ext = ctx.space().extent();
         let r = ext.x.min(ext.y) / 3.0;
         let off = p - c;
         let d = off.length();
@@ -329,13 +396,6 @@ impl CurvatureGain for SteerToOrbit {
     }
 }
 
-/// The trainer's action: `g_C = 0.1333 a`.
-pub struct ExternalCurvature;
-impl CurvatureGain for ExternalCurvature {
-    fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        Ok(curvature_from_action(ctx.action))
-    }
-}
 
 /// Maps an action in [-1, 1] (clipped) to a curvature gain.
 pub fn curvature_from_action(a: f32) -> f32 {
@@ -369,16 +429,10 @@ mod tests {
         u
     }
 
+    const NO_HISTORY: &VecDeque<Pose> = &VecDeque::new();
+
     fn ctx<'a>(u: &'a User, s: &'a Space) -> Context<'a> {
-        Context {
-            user: u,
-            space: s,
-            reset_buffer: 0.0,
-            step: 0,
-            last_translation: 1.0,
-            last_curvature: 0.0,
-            action: 0.0,
-        }
+        Context::new(u, s, 0.0, 0, (1.0, 0.0), NO_HISTORY)
     }
 
     #[test]

@@ -4,37 +4,34 @@
 //!
 //! No web dependency: the same code runs natively and on wasm32, giving the same numbers
 //! bit for bit for a seed (`libm` for transcendental functions).
+//!
+//! The shape: a [`Registry`] turns a [`Scenario`] into a [`Journey`] (a [`Sim`], a
+//! [`Controller`] and a stop rule); `Sim::step` takes the [`Redirector`] that decides and an
+//! [`Observer`] that watches.
 
 pub mod controller;
 pub mod error;
+pub mod layout;
 pub mod math;
 pub mod metrics;
-pub mod parts;
+pub mod observe;
 pub mod path;
+pub mod redirector;
+pub mod registry;
 pub mod rl;
 pub mod scenario;
 pub mod sim;
 pub mod space;
 
-pub use controller::{Context, CurvatureGain, ResetPolicy, TranslationGain, User};
+pub use controller::{Context, CurvatureGain, Pose, ResetPolicy, TranslationGain, User};
 pub use error::Error;
 pub use glam::Vec2;
 pub use metrics::{Metrics, Summary};
-pub use parts::Controller;
+pub use observe::{Observer, ResetEvent, StepEvent, TraceRecorder, TraceRow};
 pub use path::{Leg, PathModel};
+pub use redirector::{Controller, Gains, Parts, Redirector};
+pub use registry::{Info, Journey, Part, Registry, Resolver, Slot};
 pub use rl::{Component, Env, OBS_SIZE, RAYS};
-pub use scenario::Scenario;
-pub use sim::{STEP, Sim, StepInfo, TraceRow};
+pub use scenario::{ControllerSpec, Scenario, Stop};
+pub use sim::{Decision, STEP, Sim, StepInfo};
 pub use space::{Obstacle, RoomShape, Space};
-
-/// Builds a simulation from a scenario whose path is a generated one (not a replay) and
-/// whose controller parts are heuristics named in it.
-pub fn sim_from_scenario(s: &Scenario) -> Result<Sim, Error> {
-    let path = PathModel::from_name(&s.path)?;
-    let c = Controller::from_names(
-        &s.controller.translation,
-        &s.controller.reset,
-        &s.controller.curvature,
-    )?;
-    Sim::new(s, path, c)
-}

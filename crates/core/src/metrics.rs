@@ -1,6 +1,7 @@
 //! What a journey is judged by: resets (the paper's headline metric), distances, reset
 //! angles, and the step-to-step change of the gains (the paper's "oscillation").
 
+use crate::observe::{Observer, ResetEvent, StepEvent};
 use serde::{Deserialize, Serialize};
 
 /// Running totals, updated by the simulation each step and at each reset.
@@ -86,6 +87,21 @@ impl Metrics {
             mean_abs_delta_translation: self.abs_dgt_sum / s,
             fallback_resets: self.fallbacks,
         }
+    }
+}
+
+/// The metrics watch the journey like any observer (the simulation holds one).
+impl Observer for Metrics {
+    fn on_reset(&mut self, e: &ResetEvent) {
+        self.record_reset(e.angle_deg, e.fallback);
+    }
+    fn on_step(&mut self, e: &StepEvent) {
+        self.record_step(
+            e.physical_m,
+            e.virtual_m,
+            e.delta.translation,
+            e.delta.curvature,
+        );
     }
 }
 

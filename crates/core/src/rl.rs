@@ -2,13 +2,16 @@
 //! (in `controller`), the per-step reward, and a gym-like environment for one RL-controlled
 //! part. These are the only definitions: the trainer, the RL parts and the page use them.
 
-use crate::controller::{MAX_CURVATURE, User};
+use crate::controller::{
+    Context, MAX_CURVATURE, User, curvature_from_action, reset_turn_from_action,
+    translation_from_action,
+};
 use crate::error::Error;
 use crate::math::signed_angle;
-use crate::parts::Controller;
-use crate::path::PathModel;
-use crate::scenario::Scenario;
-use crate::sim::Sim;
+use crate::redirector::{Parts, Redirector};
+use crate::registry::{Registry, Slot};
+use crate::scenario::{ControllerSpec, Scenario};
+use crate::sim::{Decision, Sim};
 use crate::space::Space;
 use std::f32::consts::PI;
 
@@ -47,14 +50,73 @@ impl Component {
             Component::Reset => "reset",
         }
     }
-    /// The heuristic with this part replaced by the trainer's action (paper Table "Algorithm used").
-    pub fn controller(self) -> Controller {
-        let (t, r, c) = match self {
-            Component::Curvature => ("actg", "t2f", "external"),
-            Component::Translation => ("external", "t2f", "s2c"),
-            Component::Reset => ("actg", "external", "s2c"),
+    /// The slot this part fills.
+    pub fn slot(self) -> Slot {
+        match self {
+            Component::Curvature => Slot::Curvature,
+            Component::Translation => Slot::Translation,
+            Component::Reset => Slot::Reset,
+        }
+    }
+    /// The heuristic (ACTG, T2F, S2C) with this part replaced by `name` (paper Table
+    /// "Algorithm used"): the one rule the trainer, the CLI's experiments and the page use.
+    pub fn with_heuristic(self, name: &str) -> ControllerSpec {
+        ControllerSpec::default().with(self.slot(), name)
+    }
+}
+
+/// The heuristic whose `component` part is the agent's action (set before each decision).
+struct Acting {
+    heuristic: Parts,
+    component: Component,
+    action: f32,
+}
+
+impl Acting {
+    fn new(component: Component) -> Result<Self, Error> {
+        let reg = Registry::builtin();
+        let part = |slot| reg.part(slot, ControllerSpec::default().get(slot));
+        use crate::registry::Part;
+        let (Part::Translation(translation), Part::Reset(reset), Part::Curvature(curvature)) = (
+            part(Slot::Translation)?,
+            part(Slot::Reset)?,
+            part(Slot::Curvature)?,
+        ) else {
+            unreachable!("part() checks the slot")
         };
-        Controller::from_names(t, r, c).expect("built-in names")
+        Ok(Acting {
+            heuristic: Parts {
+                translation,
+                reset,
+                curvature,
+            },
+            component,
+            action: 0.0,
+        })
+    }
+}
+
+impl Redirector for Acting {
+    fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        match self.component {
+            Component::Translation => Ok(translation_from_action(self.action)),
+            _ => self.heuristic.translation_gain(ctx),
+        }
+    }
+    fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        match self.component {
+            Component::Curvature => Ok(curvature_from_action(self.action)),
+            _ => self.heuristic.curvature_gain(ctx),
+        }
+    }
+    fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
+        match self.component {
+            Component::Reset => Ok(ctx.user().phys_heading + reset_turn_from_action(self.action)),
+            _ => self.heuristic.reset_heading(ctx),
+        }
+    }
+    fn restart(&mut self) {
+        self.heuristic.restart();
     }
 }
 
@@ -163,32 +225,30 @@ pub struct Transition {
 /// decision's reward sums everything up to and including the next reset (SPEC section 6).
 pub struct Env {
     scenario: Scenario,
-    path: PathModel,
+    registry: Registry,
     component: Component,
     episode_steps: u64,
     sim: Sim,
+    redirector: Acting,
     prev_action: f32,
 }
 
 impl Env {
     /// An environment on `scenario` (its room, obstacles and path; its controller is replaced).
     /// Each episode lasts `episode_steps` simulation steps with freshly placed obstacles.
-    pub fn new(
-        scenario: Scenario,
-        path: PathModel,
-        component: Component,
-        episode_steps: u64,
-    ) -> Result<Self, Error> {
+    pub fn new(scenario: Scenario, component: Component, episode_steps: u64) -> Result<Self, Error> {
         if episode_steps == 0 {
             return Err(Error::invalid("episode_steps", "must be at least 1"));
         }
-        let sim = Sim::new(&scenario, path.clone(), component.controller())?;
+        let registry = Registry::builtin();
+        let sim = registry.sim(&scenario)?;
         Ok(Env {
             scenario,
-            path,
+            registry,
             component,
             episode_steps,
             sim,
+            redirector: Acting::new(component)?,
             prev_action: 0.0,
         })
     }
@@ -204,7 +264,8 @@ impl Env {
     pub fn reset(&mut self, seed: u64) -> Result<[f32; OBS_SIZE], Error> {
         let mut sc = self.scenario.clone();
         sc.seed = seed;
-        self.sim = Sim::new(&sc, self.path.clone(), self.component.controller())?;
+        self.sim = self.registry.sim(&sc)?;
+        self.redirector = Acting::new(self.component)?;
         self.prev_action = 0.0;
         match self.component {
             Component::Reset => {
@@ -213,7 +274,7 @@ impl Env {
                 Ok(obs)
             }
             _ => {
-                self.sim.prepare()?;
+                self.sim.settle(&mut self.redirector, &mut ())?;
                 Ok(observe(self.sim.space(), self.sim.user(), 0.0))
             }
         }
@@ -229,8 +290,7 @@ impl Env {
                 let obs = observe(self.sim.space(), self.sim.user(), self.prev_action);
                 return Ok((obs, total, true, n));
             }
-            self.sim.ensure_target();
-            if self.sim.blocked() {
+            if self.sim.pending() == Some(Decision::Reset) {
                 let r = rays(self.sim.space(), self.sim.user());
                 total += RESET_REWARD;
                 return Ok((
@@ -240,7 +300,7 @@ impl Env {
                     n,
                 ));
             }
-            self.sim.step()?;
+            self.sim.step(&mut self.redirector, &mut ())?;
             n += 1;
             total += near_obstacle_reward(&rays(self.sim.space(), self.sim.user()));
         }
@@ -257,11 +317,12 @@ impl Env {
                 message: format!("action is {action}"),
             });
         };
-        self.sim.set_action(a);
+        self.redirector.action = a;
         let resets_before = self.sim.metrics().resets;
         let t = match self.component {
             Component::Reset => {
-                self.sim.prepare()?; // the due reset, with this action
+                // The due reset, with this action.
+                self.sim.settle(&mut self.redirector, &mut ())?;
                 self.prev_action = a;
                 let (obs, reward, done, n) = self.walk_to_decision()?;
                 Transition {
@@ -274,9 +335,9 @@ impl Env {
             }
             _ => {
                 let (last_t, last_c) = self.sim.last_gains();
-                let info = self.sim.step()?;
+                let info = self.sim.step(&mut self.redirector, &mut ())?;
                 // Settle the next target and any reset now, so this action is charged for it.
-                let reset = self.sim.prepare()?.is_some();
+                let reset = self.sim.settle(&mut self.redirector, &mut ())?.is_some();
                 self.prev_action = a;
                 let r = rays(self.sim.space(), self.sim.user());
                 let reward = reward(
@@ -377,7 +438,7 @@ mod tests {
             steps: 0,
             ..Scenario::default()
         };
-        let mut env = Env::new(sc.clone(), PathModel::Random, Component::Curvature, 500).unwrap();
+        let mut env = Env::new(sc.clone(), Component::Curvature, 500).unwrap();
         env.reset(1).unwrap();
         let (mut n, mut resets, mut total) = (0, 0, 0.0);
         loop {
@@ -396,7 +457,7 @@ mod tests {
         );
         assert!(env.step(f32::NAN).is_err());
 
-        let mut env = Env::new(sc, PathModel::Random, Component::Reset, 3_000).unwrap();
+        let mut env = Env::new(sc, Component::Reset, 3_000).unwrap();
         env.reset(2).unwrap();
         let t = env.step(0.0).unwrap();
         assert!(

@@ -91,6 +91,17 @@ pub struct FixedObstacle {
     pub depth: Option<f32>,
 }
 
+impl FixedObstacle {
+    /// Width and depth: its own `width`/`depth`, else its `size`, else the scenario's
+    /// obstacle size (the one rule; the page's hit test reads it back through the wasm layer).
+    pub fn dims(&self, default_size: f32) -> (f32, f32) {
+        (
+            self.width.or(self.size).unwrap_or(default_size),
+            self.depth.or(self.size).unwrap_or(default_size),
+        )
+    }
+}
+
 /// Obstacles: random squares re-placed every `replace_every` steps (the paper's), plus fixed ones.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -101,6 +112,17 @@ pub struct ObstacleSpec {
     /// Steps between re-placements; 0 keeps the first layout.
     pub replace_every: u64,
     pub fixed: Vec<FixedObstacle>,
+}
+
+impl ObstacleSpec {
+    /// The random layout these settings ask for (none when `random` is 0).
+    pub fn random_layout(&self) -> Option<crate::layout::RandomLayout> {
+        (self.random > 0).then_some(crate::layout::RandomLayout {
+            count: self.random,
+            size: self.size,
+            every: self.replace_every,
+        })
+    }
 }
 
 impl Default for ObstacleSpec {
@@ -114,13 +136,68 @@ impl Default for ObstacleSpec {
     }
 }
 
-/// Part names of the controller (see `parts`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// A controller by name: the names of its translation, reset and curvature parts, as the
+/// registry knows them (`Registry::controller`). The same name in all three slots names a
+/// whole redirector (a registered one, or a joint `rl:FILE` model). The one type for this
+/// in the CLI, the trainer, the page and the scenario files.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerSpec {
     pub translation: String,
     pub reset: String,
     pub curvature: String,
+}
+
+impl ControllerSpec {
+    /// A controller made of three named parts.
+    pub fn parts(translation: &str, reset: &str, curvature: &str) -> Self {
+        ControllerSpec {
+            translation: translation.into(),
+            reset: reset.into(),
+            curvature: curvature.into(),
+        }
+    }
+    /// A whole redirector by name.
+    pub fn whole(name: &str) -> Self {
+        Self::parts(name, name, name)
+    }
+    /// The redirector's name, if all three slots name the same.
+    pub fn whole_name(&self) -> Option<&str> {
+        (self.translation == self.reset && self.reset == self.curvature)
+            .then_some(self.translation.as_str())
+    }
+    /// The names in slot order (translation, reset, curvature).
+    pub fn names(&self) -> [&str; 3] {
+        [&self.translation, &self.reset, &self.curvature]
+    }
+    /// The name in one slot.
+    pub fn get(&self, slot: crate::registry::Slot) -> &str {
+        use crate::registry::Slot;
+        match slot {
+            Slot::Translation => &self.translation,
+            Slot::Reset => &self.reset,
+            Slot::Curvature => &self.curvature,
+        }
+    }
+    /// The same with one slot renamed.
+    pub fn with(mut self, slot: crate::registry::Slot, name: &str) -> Self {
+        use crate::registry::Slot;
+        *match slot {
+            Slot::Translation => &mut self.translation,
+            Slot::Reset => &mut self.reset,
+            Slot::Curvature => &mut self.curvature,
+        } = name.into();
+        self
+    }
+    /// "(ACTG, T2F, S2C)"-style label.
+    pub fn label(&self) -> String {
+        format!(
+            "({}, {}, {})",
+            self.translation.to_uppercase(),
+            self.reset.to_uppercase(),
+            self.curvature.to_uppercase()
+        )
+    }
 }
 
 impl Default for ControllerSpec {
@@ -138,13 +215,18 @@ impl Default for ControllerSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Scenario {
+    /// The file format version (`FORMAT`); files without it are version 1.
+    pub format: u32,
     pub room: RoomSpec,
     pub obstacles: ObstacleSpec,
     /// Distance (m) from walls and obstacles at which a reset triggers.
     pub reset_buffer: f32,
     /// A path name, or `replay:FILE_OR_DIR` (resolved by the caller).
     pub path: String,
+    /// Steps of 0.1 m the journey lasts, unless `distance_km` is given.
     pub steps: u64,
+    /// Physical kilometres the journey lasts (instead of `steps`): the page's "run 100 km".
+    pub distance_km: Option<f64>,
     pub seed: u64,
     /// Start pose [x, z, heading in degrees counter-clockwise from +x]; default: the room
     /// centre, facing +z.
@@ -155,11 +237,13 @@ pub struct Scenario {
 impl Default for Scenario {
     fn default() -> Self {
         Scenario {
+            format: FORMAT,
             room: RoomSpec::default(),
             obstacles: ObstacleSpec::default(),
             reset_buffer: 0.0,
             path: "random".into(),
             steps: 1_000_000,
+            distance_km: None,
             seed: 1,
             start: None,
             controller: ControllerSpec::default(),
@@ -197,12 +281,37 @@ impl Scenario {
 
     /// Parses TOML; errors carry the key and line.
     pub fn from_toml(text: &str) -> Result<Self, Error> {
-        toml::from_str(text).map_err(|e| {
+        let s: Scenario = toml::from_str(text).map_err(|e| {
             Error::invalid(
                 "scenario",
                 e.to_string().replace('\n', " ").trim().to_string(),
             )
-        })
+        })?;
+        s.check_format()?;
+        Ok(s)
+    }
+
+    /// Refuses a file of a newer format than this build reads.
+    pub fn check_format(&self) -> Result<(), Error> {
+        if (1..=FORMAT).contains(&self.format) {
+            Ok(())
+        } else {
+            Err(Error::invalid(
+                "format",
+                format!(
+                    "{} is not a scenario format this build reads (1 to {FORMAT}); update RDW Playground or remove the key",
+                    self.format
+                ),
+            ))
+        }
+    }
+
+    /// When the journey ends: `distance_km` if given, else `steps`.
+    pub fn stop(&self) -> Stop {
+        match self.distance_km {
+            Some(km) => Stop::Distance { metres: km * 1000.0 },
+            None => Stop::Steps(self.steps),
+        }
     }
 
     /// The fixed obstacles as geometry.
@@ -212,8 +321,7 @@ impl Scenario {
             .iter()
             .enumerate()
             .map(|(i, f)| {
-                let w = f.width.or(f.size).unwrap_or(self.obstacles.size);
-                let d = f.depth.or(f.size).unwrap_or(self.obstacles.size);
+                let (w, d) = f.dims(self.obstacles.size);
                 if !(w.is_finite()
                     && d.is_finite()
                     && w > 0.0
@@ -260,6 +368,48 @@ impl Scenario {
                 e => e,
             })?;
         Ok(space)
+    }
+}
+
+/// The scenario format this build writes: 1 (fields `format` and `distance_km` were added
+/// without changing the meaning of the rest; files without `format` read as 1).
+pub const FORMAT: u32 = 1;
+
+/// When a journey ends: the one rule of the CLI, the page and the benchmarks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stop {
+    /// After this many steps.
+    Steps(u64),
+    /// Once this many metres were walked physically.
+    Distance { metres: f64 },
+}
+
+impl Stop {
+    /// Whether a journey with these metrics is over.
+    pub fn done(&self, m: &crate::metrics::Metrics) -> bool {
+        match *self {
+            Stop::Steps(n) => m.steps >= n,
+            Stop::Distance { metres } => m.physical_m >= metres,
+        }
+    }
+    /// How far the journey is, in [0, 1].
+    pub fn progress(&self, m: &crate::metrics::Metrics) -> f64 {
+        let f = match *self {
+            Stop::Steps(0) => 1.0,
+            Stop::Steps(n) => m.steps as f64 / n as f64,
+            Stop::Distance { metres } if metres <= 0.0 => 1.0,
+            Stop::Distance { metres } => m.physical_m / metres,
+        };
+        f.clamp(0.0, 1.0)
+    }
+    /// Checks the rule's number.
+    pub fn check(&self) -> Result<(), Error> {
+        match *self {
+            Stop::Distance { metres } if !(metres.is_finite() && metres > 0.0) => Err(
+                Error::invalid("distance_km", format!("must be a positive number of km, got {}", metres / 1000.0)),
+            ),
+            _ => Ok(()),
+        }
     }
 }
 

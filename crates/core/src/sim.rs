@@ -1,23 +1,26 @@
 //! The simulation step of the paper's framework (SPEC section 2): a point user walking 0.1 m
-//! per step toward virtual targets, redirected by a three-part controller and reset at walls
-//! and obstacles.
+//! per step toward virtual targets, redirected by a [`Redirector`] the step is given and
+//! reset at walls and obstacles. Observers see each step and reset; the metrics are one.
 
-use crate::controller::{Context, MAX_CURVATURE, MAX_TRANSLATION, MIN_TRANSLATION, User};
+use crate::controller::{
+    Context, HISTORY, MAX_CURVATURE, MAX_TRANSLATION, MIN_TRANSLATION, Pose, User,
+};
 use crate::error::Error;
+use crate::layout::RandomLayout;
 use crate::math::{dir, wrap_angle, wrap_deg_360};
 use crate::metrics::{Metrics, Summary};
-use crate::parts::Controller;
+use crate::observe::{Observer, ResetEvent, StepEvent};
 use crate::path::{PathGen, PathModel};
+use crate::redirector::{Gains, Redirector};
 use crate::scenario::{Scenario, check_reset_buffer, check_room_fits_buffer};
 use crate::space::{Obstacle, SURFACE_EPS, Space};
 use glam::Vec2;
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
+use std::collections::VecDeque;
 
 /// Physical length of one step, metres.
 pub const STEP: f32 = 0.1;
-/// Draws tried before random obstacles are declared impossible to place.
-pub const MAX_PLACEMENT_DRAWS: usize = 1000;
 /// Distance (m) at which the user counts as having reached the virtual target.
 const REACHED: f32 = 1e-5;
 
@@ -34,63 +37,16 @@ pub struct StepInfo {
     pub relayout: bool,
 }
 
-/// One trace row.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct TraceRow {
-    pub step: u64,
-    pub phys_x: f32,
-    pub phys_z: f32,
-    pub phys_heading_deg: f32,
-    pub virt_x: f32,
-    pub virt_z: f32,
-    pub translation: f32,
-    pub curvature: f32,
-    pub reset: bool,
+/// A decision the simulation waits for before the next move (see `Sim::pending`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Decision {
+    /// The step ahead is blocked: the next `settle` or `step` asks the redirector for a
+    /// reset heading.
+    Reset,
 }
 
-impl TraceRow {
-    pub const CSV_HEADER: &'static str =
-        "step,phys_x,phys_z,phys_heading_deg,virt_x,virt_z,translation,curvature,reset";
-    pub fn csv(&self) -> String {
-        format!(
-            "{},{:.4},{:.4},{:.3},{:.4},{:.4},{:.5},{:.6},{}",
-            self.step,
-            self.phys_x,
-            self.phys_z,
-            self.phys_heading_deg,
-            self.virt_x,
-            self.virt_z,
-            self.translation,
-            self.curvature,
-            self.reset as u8
-        )
-    }
-}
-
-/// Random-obstacle layout.
-#[derive(Clone, Copy, Debug)]
-struct RandomLayout {
-    count: usize,
-    size: f32,
-    every: u64,
-}
-
-/// The decision context, built from disjoint fields so a part can be borrowed mutably beside it.
-macro_rules! ctx {
-    ($s:expr) => {
-        Context {
-            user: &$s.user,
-            space: &$s.space,
-            reset_buffer: $s.buffer,
-            step: $s.step,
-            last_translation: $s.last_translation,
-            last_curvature: $s.last_curvature,
-            action: $s.action,
-        }
-    };
-}
-
-/// A running journey.
+/// A running journey: the user, the space and the path. The controller is not part of it:
+/// each step is given one.
 pub struct Sim {
     space: Space,
     fixed: Vec<Obstacle>,
@@ -100,30 +56,37 @@ pub struct Sim {
     path_rng: Pcg64Mcg,
     layout_rng: Pcg64Mcg,
     user: User,
-    controller: Controller,
     step: u64,
     last_translation: f32,
     last_curvature: f32,
-    action: f32,
+    history: VecDeque<Pose>,
     metrics: Metrics,
     /// A disc (centre, radius) every point of which is farther than the buffer from all
     /// geometry, so steps that stay inside it need no ray cast: most steps are in open space.
     safe_disc: Option<(Vec2, f32)>,
-    /// The last reset check (position, heading direction, blocked): the trainer and
-    /// `step` ask twice at the same pose, and near walls the answer is a ray cast.
-    last_check: Option<(Vec2, Vec2, bool)>,
-    trace_stride: u64,
-    trace: Vec<TraceRow>,
+    /// Whether the step ahead is blocked, known since the pose last changed.
+    due: Option<bool>,
+}
+
+/// The decision context, built from disjoint fields so the redirector can be borrowed beside it.
+macro_rules! ctx {
+    ($s:expr) => {
+        Context::new(
+            &$s.user,
+            &$s.space,
+            $s.buffer,
+            $s.step,
+            ($s.last_translation, $s.last_curvature),
+            &$s.history,
+        )
+    };
 }
 
 impl Sim {
-    /// Builds a journey from a scenario, its resolved path, and a controller. Checks the room,
-    /// the obstacles and the start pose, and places the first random obstacles.
-    pub fn new(
-        scenario: &Scenario,
-        path: PathModel,
-        controller: Controller,
-    ) -> Result<Self, Error> {
+    /// Builds a journey's simulation from a scenario and its path, already resolved from
+    /// `scenario.path` (by `Registry::sim`, which is how callers build one). Checks the
+    /// room, the obstacles and the start pose, and places the first random obstacles.
+    pub(crate) fn new(scenario: &Scenario, path: PathModel) -> Result<Self, Error> {
         let space = scenario.space()?;
         let buffer = scenario.reset_buffer;
         let (pos, heading) = match scenario.start {
@@ -156,11 +119,7 @@ impl Sim {
                 ),
             ));
         }
-        let layout = (scenario.obstacles.random > 0).then_some(RandomLayout {
-            count: scenario.obstacles.random,
-            size: scenario.obstacles.size,
-            every: scenario.obstacles.replace_every,
-        });
+        let layout = scenario.obstacles.random_layout();
         let seed = scenario.seed;
         let mut sim = Sim {
             fixed: space.obstacles().to_vec(),
@@ -182,16 +141,13 @@ impl Sim {
                 target: Vec2::ZERO,
                 remaining: 0.0,
             },
-            controller,
             step: 0,
             last_translation: 1.0,
             last_curvature: 0.0,
-            action: 0.0,
+            history: VecDeque::with_capacity(HISTORY + 1),
             metrics: Metrics::default(),
             safe_disc: None,
-            last_check: None,
-            trace_stride: 0,
-            trace: Vec::new(),
+            due: None,
         };
         if sim.layout.is_some() {
             sim.place_obstacles()?;
@@ -217,28 +173,17 @@ impl Sim {
     pub fn reset_buffer(&self) -> f32 {
         self.buffer
     }
-    pub fn controller(&self) -> &Controller {
-        &self.controller
-    }
-    /// Swaps the controller mid-walk (the page's switch); the walk goes on.
-    pub fn set_controller(&mut self, controller: Controller) {
-        self.controller = controller;
-    }
     /// Gains applied at the last step.
     pub fn last_gains(&self) -> (f32, f32) {
         (self.last_translation, self.last_curvature)
     }
-    /// Sets the action read by `External` parts at the next decision.
-    pub fn set_action(&mut self, a: f32) {
-        self.action = a;
+    /// The user's recent poses (see `Context::history`).
+    pub fn history(&self) -> &VecDeque<Pose> {
+        &self.history
     }
-    /// Records a trace row every `stride` steps (0: off) and at every reset.
-    pub fn set_trace_stride(&mut self, stride: u64) {
-        self.trace_stride = stride;
-    }
-    /// Takes the trace recorded so far.
-    pub fn take_trace(&mut self) -> Vec<TraceRow> {
-        std::mem::take(&mut self.trace)
+    /// The decision context at the current pose (what the redirector would read now).
+    pub fn context(&self) -> Context<'_> {
+        ctx!(self)
     }
 
     /// Replaces the fixed obstacles (the page's mouse edits); checked like a scenario's.
@@ -284,12 +229,12 @@ impl Sim {
     /// Drops the cached reset-check results after the geometry or the buffer changed.
     fn forget_checks(&mut self) {
         self.safe_disc = None;
-        self.last_check = None;
+        self.due = None;
     }
 
     /// Step 1: if the target was reached, make the next one and turn to face it (physical
     /// heading turns by the same angle). Idempotent.
-    pub fn ensure_target(&mut self) {
+    fn ensure_target(&mut self) {
         if self.user.remaining > REACHED {
             return;
         }
@@ -299,6 +244,7 @@ impl Sim {
         u.set_phys_heading(u.phys_heading + leg.turn);
         u.target = u.virt_pos + leg.distance * dir(u.virt_heading);
         u.remaining = leg.distance;
+        self.due = None;
     }
 
     /// Whether a full step from `p` along `d` is allowed (`Space::step_ok` with this run's buffer).
@@ -308,7 +254,10 @@ impl Sim {
 
     /// Whether the next full step along the current heading would bring the user within
     /// the reset buffer of a wall or obstacle (the reset check of SPEC section 2).
-    pub fn blocked(&mut self) -> bool {
+    fn blocked(&mut self) -> bool {
+        if let Some(b) = self.due {
+            return b;
+        }
         let p = self.user.phys_pos;
         let d = self.user.phys_dir();
         if let Some((c, r)) = self.safe_disc
@@ -316,25 +265,31 @@ impl Sim {
         {
             return false;
         }
-        if let Some((q, e, b)) = self.last_check
-            && q == p
-            && e == d
-        {
-            return b;
-        }
         let blocked = !self.step_ok(p, d);
         if !blocked {
             let r = self.space.clearance(p) - self.buffer - SURFACE_EPS;
             self.safe_disc = (r > STEP).then_some((p, r));
         }
-        self.last_check = Some((p, d, blocked));
+        self.due = Some(blocked);
         blocked
     }
 
-    /// A reset: the reset part picks the heading; if that heading is blocked, T2F's is used.
-    fn do_reset(&mut self) -> Result<(f32, bool), Error> {
+    /// The decision due before the next move: makes the next virtual target if the last was
+    /// reached, then tells whether a reset is due. An environment that decides resets itself
+    /// (the RL reset part) stops here, sets its action, then calls `settle` or `step`.
+    pub fn pending(&mut self) -> Option<Decision> {
+        self.ensure_target();
+        self.blocked().then_some(Decision::Reset)
+    }
+
+    /// A reset: the redirector picks the heading; if that heading is blocked, T2F's is used.
+    fn do_reset<R: Redirector + ?Sized, O: Observer + ?Sized>(
+        &mut self,
+        r: &mut R,
+        obs: &mut O,
+    ) -> Result<ResetEvent, Error> {
         let old = self.user.phys_heading;
-        let chosen = self.controller.reset.heading(&ctx!(self))?;
+        let chosen = r.reset_heading(&ctx!(self))?;
         if !chosen.is_finite() {
             return Err(Error::Part {
                 part: "reset".into(),
@@ -369,28 +324,44 @@ impl Sim {
             }
         }
         self.user.set_phys_heading(new);
-        let angle = wrap_deg_360(wrap_angle(new - old).to_degrees());
-        self.metrics.record_reset(angle, fallback);
-        Ok((angle, fallback))
+        // Asked anew at the new heading (not assumed free: the check also refreshes the
+        // clear disc exactly as every earlier version did, which keeps runs bit-identical).
+        self.due = None;
+        let event = ResetEvent {
+            step: self.step,
+            pos: p,
+            angle_deg: wrap_deg_360(wrap_angle(new - old).to_degrees()),
+            fallback,
+        };
+        self.metrics.on_reset(&event);
+        obs.on_reset(&event);
+        Ok(event)
     }
 
-    /// Steps 1 and 5 before a move: the next target if the last was reached, then a reset
-    /// if the step ahead is blocked. Returns the reset's turn (degrees) and whether it fell
-    /// back to T2F. Idempotent, so the trainer can settle a reset before asking for an action.
-    pub fn prepare(&mut self) -> Result<Option<(f32, bool)>, Error> {
-        self.ensure_target();
-        if self.blocked() {
-            self.do_reset().map(Some)
-        } else {
-            Ok(None)
+    /// Steps 1 and 2 before a move: the next target if the last was reached, then a reset
+    /// (asking `r` for the heading) if the step ahead is blocked. Idempotent.
+    pub fn settle<R: Redirector + ?Sized, O: Observer + ?Sized>(
+        &mut self,
+        r: &mut R,
+        obs: &mut O,
+    ) -> Result<Option<ResetEvent>, Error> {
+        match self.pending() {
+            Some(Decision::Reset) => self.do_reset(r, obs).map(Some),
+            None => Ok(None),
         }
     }
 
-    /// One step of the journey (SPEC section 2).
-    pub fn step(&mut self) -> Result<StepInfo, Error> {
-        let reset = self.prepare()?;
-        let gt = self.controller.translation.gain(&ctx!(self))?;
-        let gc = self.controller.curvature.gain(&ctx!(self))?;
+    /// One step of the journey (SPEC section 2), decided by `r`, watched by `obs`.
+    pub fn step<R: Redirector + ?Sized, O: Observer + ?Sized>(
+        &mut self,
+        r: &mut R,
+        obs: &mut O,
+    ) -> Result<StepInfo, Error> {
+        let reset = self.settle(r, obs)?;
+        let Gains {
+            translation: gt,
+            curvature: gc,
+        } = r.gains(&ctx!(self))?;
         if !gt.is_finite() {
             return Err(Error::Part {
                 part: "translation".into(),
@@ -409,6 +380,13 @@ impl Sim {
         let gc = gc.clamp(-MAX_CURVATURE, MAX_CURVATURE);
 
         let u = &mut self.user;
+        let before = Pose {
+            step: self.step,
+            phys_pos: u.phys_pos,
+            phys_heading: u.phys_heading,
+            virt_pos: u.virt_pos,
+            virt_heading: u.virt_heading,
+        };
         let vd = (gt * STEP).min(u.remaining);
         let pd = vd / gt;
         u.phys_pos += pd * u.phys_dir;
@@ -422,9 +400,16 @@ impl Sim {
         }
         // Positive curvature turns clockwise, i.e. decreases the heading.
         u.set_phys_heading(u.phys_heading - gc * pd);
+        self.due = None;
+        if self.history.len() == HISTORY {
+            self.history.pop_front();
+        }
+        self.history.push_back(before);
 
-        self.metrics
-            .record_step(pd, vd, gt - self.last_translation, gc - self.last_curvature);
+        let delta = Gains {
+            translation: gt - self.last_translation,
+            curvature: gc - self.last_curvature,
+        };
         self.last_translation = gt;
         self.last_curvature = gc;
         self.step += 1;
@@ -437,12 +422,24 @@ impl Sim {
             self.place_obstacles()?;
             relayout = true;
         }
-        if self.trace_stride > 0 && (self.step % self.trace_stride == 0 || reset.is_some()) {
-            self.trace.push(self.trace_row(reset.is_some()));
-        }
+        let event = StepEvent {
+            step: self.step,
+            user: &self.user,
+            gains: Gains {
+                translation: gt,
+                curvature: gc,
+            },
+            delta,
+            physical_m: pd,
+            virtual_m: vd,
+            reset,
+            relayout,
+        };
+        self.metrics.on_step(&event);
+        obs.on_step(&event);
         Ok(StepInfo {
-            reset_angle_deg: reset.map(|r| r.0),
-            fallback: reset.is_some_and(|r| r.1),
+            reset_angle_deg: reset.map(|r| r.angle_deg),
+            fallback: reset.is_some_and(|r| r.fallback),
             translation: gt,
             curvature: gc,
             relayout,
@@ -450,67 +447,29 @@ impl Sim {
     }
 
     /// Runs `n` steps.
-    pub fn run(&mut self, n: u64) -> Result<(), Error> {
+    pub fn run<R: Redirector + ?Sized, O: Observer + ?Sized>(
+        &mut self,
+        n: u64,
+        r: &mut R,
+        obs: &mut O,
+    ) -> Result<(), Error> {
         for _ in 0..n {
-            self.step()?;
+            self.step(r, obs)?;
         }
         Ok(())
     }
 
-    fn trace_row(&self, reset: bool) -> TraceRow {
-        let u = &self.user;
-        TraceRow {
-            step: self.step,
-            phys_x: u.phys_pos.x,
-            phys_z: u.phys_pos.y,
-            phys_heading_deg: u.phys_heading.to_degrees(),
-            virt_x: u.virt_pos.x,
-            virt_z: u.virt_pos.y,
-            translation: self.last_translation,
-            curvature: self.last_curvature,
-            reset,
-        }
-    }
-
-    /// Places the random obstacles anew: uniformly, fully inside the room, overlaps allowed,
-    /// re-drawn until the user is clear of them and the buffer and can still take a step.
+    /// Places the random obstacles anew (`RandomLayout::place`, clear of the user).
     fn place_obstacles(&mut self) -> Result<(), Error> {
         let Some(l) = self.layout else { return Ok(()) };
-        let (lo, hi) = self.space.bounds();
-        let half = l.size / 2.0;
-        let p = self.user.phys_pos;
-        for _ in 0..MAX_PLACEMENT_DRAWS {
-            let mut all = self.fixed.clone();
-            for _ in 0..l.count {
-                let x = lo.x + half + (hi.x - lo.x - l.size) * self.layout_rng.random::<f32>();
-                let z = lo.y + half + (hi.y - lo.y - l.size) * self.layout_rng.random::<f32>();
-                all.push(Obstacle::square(Vec2::new(x, z), l.size));
-            }
-            if !all[self.fixed.len()..]
-                .iter()
-                .all(|o| self.space.obstacle_fits(o))
-            {
-                continue;
-            }
-            let mut trial = self.space.clone();
-            if trial.set_obstacles(all).is_err() {
-                continue;
-            }
-            let (a, _) = trial.furthest_free(p, self.buffer);
-            if trial.clearance(p) > self.buffer + SURFACE_EPS
-                && trial.step_ok(p, dir(a), STEP, self.buffer)
-            {
-                self.space = trial;
-                self.forget_checks();
-                return Ok(());
-            }
-        }
-        Err(Error::Placement {
-            count: l.count,
-            size: l.size,
-            x: p.x,
-            z: p.y,
-            attempts: MAX_PLACEMENT_DRAWS,
-        })
+        self.space = l.place(
+            &self.space,
+            &self.fixed,
+            &[self.user.phys_pos],
+            self.buffer,
+            &mut self.layout_rng,
+        )?;
+        self.forget_checks();
+        Ok(())
     }
 }

@@ -1,0 +1,68 @@
+//! Random obstacle layouts (the paper's: 2.5 m squares placed anew every 1,000 steps), the
+//! one placement rule the simulation and the page's "random" button use.
+
+use crate::error::Error;
+use crate::math::dir;
+use crate::sim::STEP;
+use crate::space::{Obstacle, SURFACE_EPS, Space};
+use glam::Vec2;
+use rand::RngExt;
+
+/// Draws tried before random obstacles are declared impossible to place.
+pub const MAX_PLACEMENT_DRAWS: usize = 1000;
+
+/// `count` random squares of side `size`, placed anew every `every` steps (0: once).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RandomLayout {
+    pub count: usize,
+    pub size: f32,
+    pub every: u64,
+}
+
+impl RandomLayout {
+    /// Places the squares: uniformly, fully inside the room, overlaps allowed, all drawn anew
+    /// until every point of `keep_clear` is farther than `buffer` from them and can still
+    /// take a step. Returns the space with `fixed` and the new squares.
+    pub fn place(
+        &self,
+        space: &Space,
+        fixed: &[Obstacle],
+        keep_clear: &[Vec2],
+        buffer: f32,
+        rng: &mut impl rand::Rng,
+    ) -> Result<Space, Error> {
+        let (lo, hi) = space.bounds();
+        let half = self.size / 2.0;
+        for _ in 0..MAX_PLACEMENT_DRAWS {
+            let mut all = fixed.to_vec();
+            for _ in 0..self.count {
+                let x = lo.x + half + (hi.x - lo.x - self.size) * rng.random::<f32>();
+                let z = lo.y + half + (hi.y - lo.y - self.size) * rng.random::<f32>();
+                all.push(Obstacle::square(Vec2::new(x, z), self.size));
+            }
+            if !all[fixed.len()..].iter().all(|o| space.obstacle_fits(o)) {
+                continue;
+            }
+            let mut trial = space.clone();
+            if trial.set_obstacles(all).is_err() {
+                continue;
+            }
+            let clear = |p: &Vec2| {
+                let (a, _) = trial.furthest_free(*p, buffer);
+                trial.clearance(*p) > buffer + SURFACE_EPS
+                    && trial.step_ok(*p, dir(a), STEP, buffer)
+            };
+            if keep_clear.iter().all(clear) {
+                return Ok(trial);
+            }
+        }
+        let p = keep_clear.first().copied().unwrap_or(space.centre());
+        Err(Error::Placement {
+            count: self.count,
+            size: self.size,
+            x: p.x,
+            z: p.y,
+            attempts: MAX_PLACEMENT_DRAWS,
+        })
+    }
+}

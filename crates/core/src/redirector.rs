@@ -1,0 +1,131 @@
+//! The one interface of a redirection controller: a [`Redirector`] makes the decisions of a
+//! step (translation and curvature gains, the heading at a reset), reading a [`Context`].
+//! The step takes it as rapier's pipeline takes its hooks (`Sim::step(&mut redirector, ..)`).
+//! [`Parts`] builds one from the paper's three parts; a [`Controller`] is a redirector with
+//! the names it was built from.
+
+use crate::controller::{Context, CurvatureGain, ResetPolicy, TranslationGain};
+use crate::error::Error;
+use crate::scenario::ControllerSpec;
+
+/// The gains of one step: translation `g_T` (virtual over physical distance) and curvature
+/// `g_C` (radians of physical turn per physical metre, positive clockwise).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gains {
+    pub translation: f32,
+    pub curvature: f32,
+}
+
+/// A redirection controller. Every method has a default, so a steering-only method writes
+/// `curvature_gain` alone: no translation gain (`g_T` = 1) and the paper's T2F reset.
+/// New decisions (a rotation gain) arrive as new methods with defaults: implementors keep
+/// compiling.
+pub trait Redirector: Send {
+    /// `g_T` for this step (clamped to [0.86, 1.26] by the step).
+    fn translation_gain(&mut self, _ctx: &Context) -> Result<f32, Error> {
+        Ok(1.0)
+    }
+    /// `g_C` for this step (clamped to +-1/7.5 per metre by the step).
+    fn curvature_gain(&mut self, _ctx: &Context) -> Result<f32, Error> {
+        Ok(0.0)
+    }
+    /// Both gains of a step; the default asks translation, then curvature. A model that
+    /// decides both at once (a joint policy) overrides this to run once.
+    fn gains(&mut self, ctx: &Context) -> Result<Gains, Error> {
+        Ok(Gains {
+            translation: self.translation_gain(ctx)?,
+            curvature: self.curvature_gain(ctx)?,
+        })
+    }
+    /// The new physical heading (absolute, radians) at a reset; the default is T2F (turn to
+    /// the longest free line, the paper's proposal).
+    fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
+        Ok(ctx
+            .space()
+            .furthest_free(ctx.user().phys_pos, ctx.reset_buffer())
+            .0)
+    }
+    /// Forgets any state (a new journey).
+    fn restart(&mut self) {}
+}
+
+impl<R: Redirector + ?Sized> Redirector for Box<R> {
+    fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        (**self).translation_gain(ctx)
+    }
+    fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        (**self).curvature_gain(ctx)
+    }
+    fn gains(&mut self, ctx: &Context) -> Result<Gains, Error> {
+        (**self).gains(ctx)
+    }
+    fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
+        (**self).reset_heading(ctx)
+    }
+    fn restart(&mut self) {
+        (**self).restart()
+    }
+}
+
+/// The paper's controller shape: one part each for translation, reset and curvature.
+pub struct Parts {
+    pub translation: Box<dyn TranslationGain>,
+    pub reset: Box<dyn ResetPolicy>,
+    pub curvature: Box<dyn CurvatureGain>,
+}
+
+impl Redirector for Parts {
+    fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        self.translation.gain(ctx)
+    }
+    fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        self.curvature.gain(ctx)
+    }
+    fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
+        self.reset.heading(ctx)
+    }
+    fn restart(&mut self) {
+        self.translation.restart();
+        self.reset.restart();
+        self.curvature.restart();
+    }
+}
+
+/// A redirector and the names it was built from (for labels and reports). The registry
+/// builds these from a [`ControllerSpec`].
+pub struct Controller {
+    redirector: Box<dyn Redirector>,
+    spec: ControllerSpec,
+}
+
+impl Controller {
+    pub fn new(redirector: Box<dyn Redirector>, spec: ControllerSpec) -> Self {
+        Controller { redirector, spec }
+    }
+    /// The names it was built from.
+    pub fn spec(&self) -> &ControllerSpec {
+        &self.spec
+    }
+    /// "(ACTG, T2F, S2C)"-style label.
+    pub fn label(&self) -> String {
+        self.spec.label()
+    }
+}
+
+impl Redirector for Controller {
+    fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        self.redirector.translation_gain(ctx)
+    }
+    fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        self.redirector.curvature_gain(ctx)
+    }
+    fn gains(&mut self, ctx: &Context) -> Result<Gains, Error> {
+        self.redirector.gains(ctx)
+    }
+    fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
+        self.redirector.reset_heading(ctx)
+    }
+    fn restart(&mut self) {
+        self.redirector.restart()
+    }
+}

@@ -1,0 +1,482 @@
+//! The open registry: controller names -> constructors, each with a one-line description and
+//! its citation, shown by the CLI's help and the page's menus; prefix resolvers for names that
+//! carry an argument (`rl:FILE`, `replay:FILE_OR_DIR`); and the builder of a journey from a
+//! scenario. `Registry::builtin()` holds the paper's heuristics; outside code registers its
+//! own (see `examples/own_controller.rs`).
+
+use crate::controller::*;
+use crate::error::Error;
+use crate::path::{PATH_NAMES, PathModel};
+use crate::redirector::{Controller, Parts, Redirector};
+use crate::scenario::{ControllerSpec, Scenario, Stop};
+use crate::sim::{Sim, StepInfo};
+use crate::{Observer, Summary};
+use serde::{Deserialize, Serialize};
+
+/// The three decisions of the paper's controller shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Slot {
+    Translation,
+    Reset,
+    Curvature,
+}
+
+impl Slot {
+    pub const ALL: [Slot; 3] = [Slot::Translation, Slot::Reset, Slot::Curvature];
+    pub fn name(self) -> &'static str {
+        match self {
+            Slot::Translation => "translation",
+            Slot::Reset => "reset",
+            Slot::Curvature => "curvature",
+        }
+    }
+}
+
+impl std::fmt::Display for Slot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A built part, for one slot.
+pub enum Part {
+    Translation(Box<dyn TranslationGain>),
+    Reset(Box<dyn ResetPolicy>),
+    Curvature(Box<dyn CurvatureGain>),
+}
+
+impl Part {
+    pub fn slot(&self) -> Slot {
+        match self {
+            Part::Translation(_) => Slot::Translation,
+            Part::Reset(_) => Slot::Reset,
+            Part::Curvature(_) => Slot::Curvature,
+        }
+    }
+}
+
+/// What the help and the menus show of an entry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Info {
+    /// The name it is built by (for a prefix resolver: the prefix, e.g. `rl:`).
+    pub name: String,
+    /// One line: what it does.
+    pub description: String,
+    /// Where it comes from: authors, year (and venue).
+    pub citation: String,
+}
+
+impl Info {
+    pub fn new(name: &str, description: &str, citation: &str) -> Self {
+        Info {
+            name: name.into(),
+            description: description.into(),
+            citation: citation.into(),
+        }
+    }
+}
+
+/// Builds parts and redirectors from the text after a prefix (`rl:` + a model file).
+pub trait Resolver: Send + Sync {
+    /// The part for `slot` named by `arg`.
+    fn part(&self, arg: &str, slot: Slot) -> Result<Part, Error>;
+    /// A whole redirector named by `arg` (given for all three slots), if this resolver
+    /// makes those; `None` builds the three parts one by one instead.
+    fn whole(&self, _arg: &str) -> Result<Option<Box<dyn Redirector>>, Error> {
+        Ok(None)
+    }
+}
+
+type PartCtor = Box<dyn Fn() -> Part + Send + Sync>;
+type RedirectorCtor = Box<dyn Fn() -> Box<dyn Redirector> + Send + Sync>;
+type PathResolver = Box<dyn Fn(&str) -> Result<PathModel, Error> + Send + Sync>;
+
+struct PartEntry {
+    slot: Slot,
+    info: Info,
+    aliases: Vec<String>,
+    make: PartCtor,
+}
+
+/// Names -> constructors; see the module comment.
+#[derive(Default)]
+pub struct Registry {
+    parts: Vec<PartEntry>,
+    redirectors: Vec<(Info, RedirectorCtor)>,
+    presets: Vec<(Info, ControllerSpec)>,
+    prefixes: Vec<(Info, Box<dyn Resolver>)>,
+    paths: Vec<(Info, PathResolver)>,
+}
+
+impl Registry {
+    /// No entries at all.
+    pub fn empty() -> Self {
+        Registry::default()
+    }
+
+    /// The heuristics of the paper and of the field, and the presets `heuristic` and `none`.
+    pub fn builtin() -> Self {
+        let mut r = Registry::empty();
+        use Slot::*;
+        r.register_part(
+            Translation,
+            Info::new("none", "no translation gain (g_T = 1)", "-"),
+            || Part::Translation(Box::new(NoTranslation)),
+        );
+        r.register_part(
+            Translation,
+            Info::new(
+                "ctg",
+                "center-based translation gain: 1.26 while walking away from the centre",
+                "Azmandian et al. 2015",
+            ),
+            || Part::Translation(Box::new(Ctg)),
+        );
+        r.register_part(
+            Translation,
+            Info::new(
+                "actg",
+                "advanced CTG: g_T = 1.06 - 0.2 cos(angle to the centre)",
+                "Chang et al. 2021, Algorithm 1",
+            ),
+            || Part::Translation(Box::new(Actg)),
+        );
+        r.register_part(
+            Reset,
+            Info::new("2to1", "2:1 turn: turn 180 degrees", "Williams et al. 2007"),
+            || Part::Reset(Box::new(TwoToOne)),
+        );
+        r.alias(Reset, "2:1", "2to1");
+        r.register_part(
+            Reset,
+            Info::new("t2c", "turn to face the room centre", "Peck et al. 2010"),
+            || Part::Reset(Box::new(TurnToCentre)),
+        );
+        r.register_part(
+            Reset,
+            Info::new(
+                "corner",
+                "turn to face the farthest room corner",
+                "Chang et al. 2021 (after Peck et al. 2010)",
+            ),
+            || Part::Reset(Box::new(TurnToCorner)),
+        );
+        r.alias(Reset, "to-corner", "corner");
+        r.register_part(
+            Reset,
+            Info::new(
+                "t2f",
+                "turn to the longest free straight line, walls and obstacles included",
+                "Chang et al. 2021",
+            ),
+            || Part::Reset(Box::new(TurnToFurthest)),
+        );
+        r.register_part(
+            Curvature,
+            Info::new("none", "no curvature gain", "-"),
+            || Part::Curvature(Box::new(NoCurvature)),
+        );
+        r.register_part(
+            Curvature,
+            Info::new(
+                "s2c",
+                "steer to centre, with a temporary target when the centre is behind",
+                "Razzaque 2005; Hodgson et al. 2011",
+            ),
+            || Part::Curvature(Box::new(SteerToCentre::default())),
+        );
+        r.register_part(
+            Curvature,
+            Info::new(
+                "s2o",
+                "steer to orbit: toward a tangent point of a circle around the centre",
+                "Hodgson & Bachmann 2013",
+            ),
+            || Part::Curvature(Box::new(SteerToOrbit::default())),
+        );
+        r.register_preset(
+            Info::new(
+                "heuristic",
+                "the paper's best heuristic (ACTG, T2F, S2C)",
+                "Chang et al. 2021",
+            ),
+            ControllerSpec::parts("actg", "t2f", "s2c"),
+        );
+        r.register_preset(
+            Info::new("none", "no gains, 2:1 resets", "Williams et al. 2007"),
+            ControllerSpec::parts("none", "2to1", "none"),
+        );
+        r
+    }
+
+    /// Registers a part for `slot`; a later entry of the same name replaces the earlier.
+    pub fn register_part(
+        &mut self,
+        slot: Slot,
+        info: Info,
+        make: impl Fn() -> Part + Send + Sync + 'static,
+    ) -> &mut Self {
+        self.parts
+            .retain(|e| !(e.slot == slot && e.info.name == info.name));
+        self.parts.push(PartEntry {
+            slot,
+            info,
+            aliases: Vec::new(),
+            make: Box::new(make),
+        });
+        self
+    }
+
+    /// Another name for a registered part (accepted, not listed).
+    pub fn alias(&mut self, slot: Slot, alias: &str, name: &str) -> &mut Self {
+        if let Some(e) = self
+            .parts
+            .iter_mut()
+            .find(|e| e.slot == slot && e.info.name == name)
+        {
+            e.aliases.push(alias.into());
+        }
+        self
+    }
+
+    /// Registers a whole redirector, named in all three slots of a `ControllerSpec`.
+    pub fn register_redirector(
+        &mut self,
+        info: Info,
+        make: impl Fn() -> Box<dyn Redirector> + Send + Sync + 'static,
+    ) -> &mut Self {
+        self.redirectors.retain(|(i, _)| i.name != info.name);
+        self.redirectors.push((info, Box::new(make)));
+        self
+    }
+
+    /// Registers a named combination of parts (`--controller NAME`).
+    pub fn register_preset(&mut self, info: Info, spec: ControllerSpec) -> &mut Self {
+        self.presets.retain(|(i, _)| i.name != info.name);
+        self.presets.push((info, spec));
+        self
+    }
+
+    /// Registers a resolver for part names starting with `info.name` (e.g. `rl:`).
+    pub fn register_prefix(&mut self, info: Info, resolver: impl Resolver + 'static) -> &mut Self {
+        self.prefixes.retain(|(i, _)| i.name != info.name);
+        self.prefixes.push((info, Box::new(resolver)));
+        self
+    }
+
+    /// Registers a resolver for path names starting with `info.name` (e.g. `replay:`).
+    pub fn register_path_prefix(
+        &mut self,
+        info: Info,
+        resolve: impl Fn(&str) -> Result<PathModel, Error> + Send + Sync + 'static,
+    ) -> &mut Self {
+        self.paths.retain(|(i, _)| i.name != info.name);
+        self.paths.push((info, Box::new(resolve)));
+        self
+    }
+
+    /// The parts registered for `slot`, in registration order.
+    pub fn parts(&self, slot: Slot) -> impl Iterator<Item = &Info> {
+        self.parts
+            .iter()
+            .filter(move |e| e.slot == slot)
+            .map(|e| &e.info)
+    }
+    /// The whole redirectors.
+    pub fn redirectors(&self) -> impl Iterator<Item = &Info> {
+        self.redirectors.iter().map(|(i, _)| i)
+    }
+    /// The presets and the parts they name.
+    pub fn presets(&self) -> impl Iterator<Item = (&Info, &ControllerSpec)> {
+        self.presets.iter().map(|(i, s)| (i, s))
+    }
+    /// The part-name prefixes.
+    pub fn prefixes(&self) -> impl Iterator<Item = &Info> {
+        self.prefixes.iter().map(|(i, _)| i)
+    }
+    /// The path-name prefixes.
+    pub fn path_prefixes(&self) -> impl Iterator<Item = &Info> {
+        self.paths.iter().map(|(i, _)| i)
+    }
+
+    fn allowed(&self, slot: Slot) -> String {
+        let mut v: Vec<String> = self.parts(slot).map(|i| i.name.clone()).collect();
+        v.extend(self.prefixes().map(|i| format!("{}FILE", i.name)));
+        v.join(", ")
+    }
+
+    /// Builds the part `name` for `slot`.
+    pub fn part(&self, slot: Slot, name: &str) -> Result<Part, Error> {
+        if let Some(e) = self
+            .parts
+            .iter()
+            .find(|e| e.slot == slot && (e.info.name == name || e.aliases.iter().any(|a| a == name)))
+        {
+            return Ok((e.make)());
+        }
+        for (info, r) in &self.prefixes {
+            if let Some(arg) = name.strip_prefix(info.name.as_str()) {
+                let p = r.part(arg, slot)?;
+                if p.slot() != slot {
+                    return Err(Error::invalid(
+                        slot.name(),
+                        format!("{name} built a {} part", p.slot()),
+                    ));
+                }
+                return Ok(p);
+            }
+        }
+        let hint = if self.redirectors.iter().any(|(i, _)| i.name == name) {
+            " (a whole controller: give it for all three parts, or --controller)"
+        } else {
+            ""
+        };
+        Err(Error::invalid(
+            slot.name(),
+            format!(
+                "unknown {slot} '{name}' (allowed: {}){hint}",
+                self.allowed(slot)
+            ),
+        ))
+    }
+
+    /// Builds the controller a spec names: a whole redirector when all three slots name the
+    /// same registered redirector (or a prefix resolver makes one), else three parts.
+    pub fn controller(&self, spec: &ControllerSpec) -> Result<Controller, Error> {
+        if let Some(name) = spec.whole_name() {
+            if let Some((_, make)) = self.redirectors.iter().find(|(i, _)| i.name == name) {
+                return Ok(Controller::new(make(), spec.clone()));
+            }
+            for (info, r) in &self.prefixes {
+                if let Some(arg) = name.strip_prefix(info.name.as_str())
+                    && let Some(whole) = r.whole(arg)?
+                {
+                    return Ok(Controller::new(whole, spec.clone()));
+                }
+            }
+        }
+        let translation = match self.part(Slot::Translation, &spec.translation)? {
+            Part::Translation(p) => p,
+            _ => unreachable!("part() checks the slot"),
+        };
+        let reset = match self.part(Slot::Reset, &spec.reset)? {
+            Part::Reset(p) => p,
+            _ => unreachable!("part() checks the slot"),
+        };
+        let curvature = match self.part(Slot::Curvature, &spec.curvature)? {
+            Part::Curvature(p) => p,
+            _ => unreachable!("part() checks the slot"),
+        };
+        Ok(Controller::new(
+            Box::new(Parts {
+                translation,
+                reset,
+                curvature,
+            }),
+            spec.clone(),
+        ))
+    }
+
+    /// The spec `--controller NAME` means: a preset, a whole redirector, or a prefixed name
+    /// (a joint `rl:FILE`) given for all three parts.
+    pub fn controller_spec(&self, name: &str) -> Result<ControllerSpec, Error> {
+        if let Some((_, s)) = self.presets.iter().find(|(i, _)| i.name == name) {
+            return Ok(s.clone());
+        }
+        if self.redirectors.iter().any(|(i, _)| i.name == name)
+            || self.prefixes.iter().any(|(i, _)| name.starts_with(i.name.as_str()))
+        {
+            return Ok(ControllerSpec::whole(name));
+        }
+        let mut allowed: Vec<String> = self.presets.iter().map(|(i, _)| i.name.clone()).collect();
+        allowed.extend(self.redirectors.iter().map(|(i, _)| i.name.clone()));
+        allowed.extend(self.prefixes().map(|i| format!("{}FILE", i.name)));
+        Err(Error::invalid(
+            "controller",
+            format!(
+                "unknown controller '{name}' (allowed: {})",
+                allowed.join(", ")
+            ),
+        ))
+    }
+
+    /// Resolves a path name: a generated path, or a registered prefix (`replay:`).
+    pub fn path(&self, name: &str) -> Result<PathModel, Error> {
+        for (info, resolve) in &self.paths {
+            if let Some(arg) = name.strip_prefix(info.name.as_str()) {
+                return resolve(arg);
+            }
+        }
+        match name.split_once(':') {
+            Some((prefix, _)) => Err(Error::invalid(
+                "path",
+                format!("'{name}': no resolver for '{prefix}:' paths is registered here (allowed: {PATH_NAMES})"),
+            )),
+            None => PathModel::from_name(name),
+        }
+    }
+
+    /// The simulation of a scenario: its room, obstacles, start and path (the controller is
+    /// given at each step).
+    pub fn sim(&self, s: &Scenario) -> Result<Sim, Error> {
+        s.check_format()?;
+        s.stop().check()?;
+        Sim::new(s, self.path(&s.path)?)
+    }
+
+    /// A journey: the scenario's simulation, its controller and its stop rule.
+    pub fn journey(&self, s: &Scenario) -> Result<Journey, Error> {
+        let sim = self.sim(s)?;
+        Ok(Journey {
+            sim,
+            controller: self.controller(&s.controller)?,
+            stop: s.stop(),
+        })
+    }
+}
+
+/// A simulation with its controller and stop rule: what the CLI, the page and the tests run.
+pub struct Journey {
+    pub sim: Sim,
+    pub controller: Controller,
+    pub stop: Stop,
+}
+
+impl Journey {
+    /// One step.
+    pub fn step<O: Observer + ?Sized>(&mut self, obs: &mut O) -> Result<StepInfo, Error> {
+        self.sim.step(&mut self.controller, obs)
+    }
+    /// `n` steps, whatever the stop rule.
+    pub fn run<O: Observer + ?Sized>(&mut self, n: u64, obs: &mut O) -> Result<(), Error> {
+        self.sim.run(n, &mut self.controller, obs)
+    }
+    /// Steps until the stop rule says so, at most `max` of them; returns the steps walked.
+    pub fn advance<O: Observer + ?Sized>(&mut self, max: u64, obs: &mut O) -> Result<u64, Error> {
+        let mut n = 0;
+        while n < max && !self.done() {
+            self.sim.step(&mut self.controller, obs)?;
+            n += 1;
+        }
+        Ok(n)
+    }
+    /// Walks to the end of the journey.
+    pub fn run_to_stop<O: Observer + ?Sized>(&mut self, obs: &mut O) -> Result<(), Error> {
+        self.advance(u64::MAX, obs).map(|_| ())
+    }
+    /// Whether the stop rule is met.
+    pub fn done(&self) -> bool {
+        self.stop.done(self.sim.metrics())
+    }
+    /// How far the journey is, in [0, 1].
+    pub fn progress(&self) -> f64 {
+        self.stop.progress(self.sim.metrics())
+    }
+    pub fn summary(&self) -> Summary {
+        self.sim.summary()
+    }
+    pub fn label(&self) -> String {
+        self.controller.label()
+    }
+}
