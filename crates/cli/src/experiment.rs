@@ -5,7 +5,7 @@ use crate::plot;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use rdw_core::{Error, Scenario, Sim, Summary};
+use rdw_core::{Error, Registry, Scenario, Summary};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -83,29 +83,20 @@ pub struct Run {
 }
 
 /// Runs the jobs over the cores with one progress bar counting steps.
-pub fn run_jobs(jobs: Vec<Job>) -> Result<Vec<Run>, Error> {
+pub fn run_jobs(reg: &Registry, jobs: Vec<Job>) -> Result<Vec<Run>, Error> {
     let total: u64 = jobs.iter().map(|j| j.scenario.steps).sum();
     let bar = bar(total, "journeys");
     let out: Result<Vec<Run>, Error> = jobs
         .into_par_iter()
         .map(|j| {
-            let s = &j.scenario;
-            let mut sim = Sim::new(
-                s,
-                crate::load::path_model(&s.path)?,
-                crate::load::controller(s)?,
-            )?;
-            let mut left = s.steps;
-            while left > 0 {
-                let n = left.min(50_000);
-                sim.run(n)?;
-                bar.inc(n);
-                left -= n;
+            let mut journey = reg.journey(&j.scenario)?;
+            while !journey.done() {
+                bar.inc(journey.advance(50_000, &mut ())?);
             }
             Ok(Run {
                 controller: j.controller,
                 scenario: j.scenario,
-                summary: sim.summary(),
+                summary: journey.summary(),
             })
         })
         .collect();
@@ -188,17 +179,17 @@ pub fn cell(runs: &[Run], f: impl Fn(&Run) -> bool) -> (f64, f64, f64, f64) {
     (mean, sd, dc, dt)
 }
 
-pub fn run(a: &ExperimentArgs) -> Result<(), Error> {
+pub fn run(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     std::fs::create_dir_all(&a.out)
         .map_err(|e| Error::invalid("out", format!("cannot create {}: {e}", a.out.display())))?;
     if a.steps == 0 || a.seeds == 0 {
         return Err(Error::invalid("steps/seeds", "must be at least 1"));
     }
     match a.which {
-        Which::Preliminary => preliminary(a),
-        Which::Sim1 => crate::sims::sim1(a),
-        Which::Sim2 => crate::sims::sim2(a),
-        Which::Sim3 => crate::sims::sim3(a),
+        Which::Preliminary => preliminary(reg, a),
+        Which::Sim1 => crate::sims::sim1(reg, a),
+        Which::Sim2 => crate::sims::sim2(reg, a),
+        Which::Sim3 => crate::sims::sim3(reg, a),
     }
 }
 
@@ -209,7 +200,7 @@ const PRELIM: [(&str, &str); 4] = [
     ("actg", "t2f"),
 ];
 
-fn preliminary(a: &ExperimentArgs) -> Result<(), Error> {
+fn preliminary(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     let mut jobs = Vec::new();
     for (t, r) in PRELIM {
         for obstacles in 0..=3 {
@@ -220,18 +211,16 @@ fn preliminary(a: &ExperimentArgs) -> Result<(), Error> {
                     ..Scenario::default()
                 };
                 s.obstacles.random = obstacles;
-                s.controller.translation = t.into();
-                s.controller.reset = r.into();
-                s.controller.curvature = "s2c".into();
+                s.controller = rdw_core::ControllerSpec::parts(t, r, "s2c");
                 jobs.push(Job {
-                    controller: format!("({}, {}, S2C)", t.to_uppercase(), r.to_uppercase()),
+                    controller: s.controller.label(),
                     scenario: s,
                 });
             }
         }
     }
     let t0 = std::time::Instant::now();
-    let runs = run_jobs(jobs)?;
+    let runs = run_jobs(reg, jobs)?;
     let secs = t0.elapsed().as_secs_f64();
 
     let get = |t: &str, r: &str, n: usize| {

@@ -1,8 +1,7 @@
-//! Turning command-line inputs into a scenario, a path and a controller: the only place the
-//! CLI touches files.
+//! Reading the CLI's input files: scenarios, room files and recorded walks (`replay:`).
 
 use rdw_core::path::{legs_from_positions, parse_positions_csv};
-use rdw_core::{Controller, Error, PathModel, Scenario};
+use rdw_core::{Error, Info, PathModel, Registry, Scenario};
 use std::path::{Path, PathBuf};
 
 /// Reads a scenario TOML file.
@@ -66,11 +65,8 @@ fn replay_files(p: &Path) -> Result<Vec<PathBuf>, Error> {
     Ok(out)
 }
 
-/// Resolves a path name or `replay:FILE_OR_DIR` to a path model.
-pub fn path_model(name: &str) -> Result<PathModel, Error> {
-    let Some(target) = name.strip_prefix("replay:") else {
-        return PathModel::from_name(name);
-    };
+/// The recorded walks of `replay:FILE_OR_DIR` as one looping path.
+pub fn replay(target: &str) -> Result<PathModel, Error> {
     let mut legs = Vec::new();
     for f in replay_files(Path::new(target))? {
         let text = std::fs::read_to_string(&f).map_err(|e| {
@@ -82,10 +78,14 @@ pub fn path_model(name: &str) -> Result<PathModel, Error> {
     PathModel::replay(legs)
 }
 
-/// Builds the scenario's controller from its part names; `rl:FILE` loads an ONNX policy.
-pub fn controller(s: &Scenario) -> Result<Controller, Error> {
-    let c = &s.controller;
-    rdw_policy::controller_with_policies(&c.translation, &c.reset, &c.curvature, |f| {
-        rdw_policy::read_file(Path::new(f))
-    })
+/// Registers `replay:FILE_OR_DIR` (files on this machine).
+pub fn register_replay(reg: &mut Registry) {
+    reg.register_path_prefix(
+        Info::new(
+            "replay:",
+            "recorded walks: a user_virtual_positions.csv, or a folder searched for them",
+            "OpenRDW (Li et al. 2021) recordings",
+        ),
+        replay,
+    );
 }

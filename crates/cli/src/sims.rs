@@ -3,14 +3,14 @@
 
 use crate::experiment::{ExperimentArgs, Job, Run, cell, run_jobs, runs_csv, write};
 use crate::plot;
-use rdw_core::{Error, Scenario};
+use rdw_core::{Component, ControllerSpec, Error, Registry, Scenario};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// A controller of the paper's Table "Algorithm used", as part names.
 struct Ctl {
     label: &'static str,
-    parts: [String; 3],
+    parts: ControllerSpec,
 }
 
 fn model(a: &ExperimentArgs, name: &str, train: &str) -> Result<String, Error> {
@@ -31,7 +31,7 @@ fn model(a: &ExperimentArgs, name: &str, train: &str) -> Result<String, Error> {
 fn heuristic() -> Ctl {
     Ctl {
         label: "heuristic",
-        parts: ["actg".into(), "t2f".into(), "s2c".into()],
+        parts: ControllerSpec::default(),
     }
 }
 
@@ -48,7 +48,7 @@ fn rl_curvature(
     )?;
     Ok(Ctl {
         label,
-        parts: ["actg".into(), "t2f".into(), m],
+        parts: Component::Curvature.with_heuristic(&m),
     })
 }
 
@@ -65,9 +65,7 @@ fn jobs(a: &ExperimentArgs, ctls: &[&Ctl], obstacles: &[usize], paths: &[&str]) 
                         ..Scenario::default()
                     };
                     s.obstacles.random = n;
-                    s.controller.translation = c.parts[0].clone();
-                    s.controller.reset = c.parts[1].clone();
-                    s.controller.curvature = c.parts[2].clone();
+                    s.controller = c.parts.clone();
                     v.push(Job {
                         controller: c.label.into(),
                         scenario: s,
@@ -122,36 +120,28 @@ fn angle_stats(runs: &[Run], label: &str) -> (f64, f64) {
 }
 
 /// Simulation 1: which part is RL suited to? No obstacles, random paths.
-pub fn sim1(a: &ExperimentArgs) -> Result<(), Error> {
+pub fn sim1(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     let h = heuristic();
     let c = rl_curvature(a, "rl-curvature.onnx", "RL-curvature", 0)?;
     let r = Ctl {
         label: "RL-reset",
-        parts: [
-            "actg".into(),
-            model(
-                a,
-                "rl-reset.onnx",
-                "--component reset --obstacles 0 --steps 16000000",
-            )?,
-            "s2c".into(),
-        ],
+        parts: Component::Reset.with_heuristic(&model(
+            a,
+            "rl-reset.onnx",
+            "--component reset --obstacles 0 --steps 16000000",
+        )?),
     };
     let t = Ctl {
         label: "RL-translation",
-        parts: [
-            model(
-                a,
-                "rl-translation.onnx",
-                "--component translation --obstacles 0 --steps 16000000",
-            )?,
-            "t2f".into(),
-            "s2c".into(),
-        ],
+        parts: Component::Translation.with_heuristic(&model(
+            a,
+            "rl-translation.onnx",
+            "--component translation --obstacles 0 --steps 16000000",
+        )?),
     };
     let ctls = [(&h, 3994.0), (&c, 3996.0), (&r, 4226.0), (&t, 4152.0)];
     let t0 = std::time::Instant::now();
-    let runs = run_jobs(jobs(
+    let runs = run_jobs(reg, jobs(
         a,
         &ctls.iter().map(|x| x.0).collect::<Vec<_>>(),
         &[0],
@@ -179,9 +169,9 @@ pub fn sim1(a: &ExperimentArgs) -> Result<(), Error> {
             md,
             "| {} | {}, {}, {} | {ours:.0} | {paper:.0} | {:+.1} % | {am:.1} +- {asd:.1} | {:.6} | {:.6} |",
             ctl.label,
-            short(&ctl.parts[0]),
-            short(&ctl.parts[1]),
-            short(&ctl.parts[2]),
+            short(&ctl.parts.translation),
+            short(&ctl.parts.reset),
+            short(&ctl.parts.curvature),
             100.0 * (ours / paper - 1.0),
             cl.2,
             cl.3
@@ -216,7 +206,7 @@ fn short(part: &str) -> String {
 }
 
 /// Simulation 2: obstacles. Increase of resets over the same controller with no obstacles.
-pub fn sim2(a: &ExperimentArgs) -> Result<(), Error> {
+pub fn sim2(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     let h = heuristic();
     let rl0 = rl_curvature(a, "rl-curvature.onnx", "RL (no obstacles)", 0)?;
     let re: Vec<Ctl> = (1..=3)
@@ -230,7 +220,7 @@ pub fn sim2(a: &ExperimentArgs) -> Result<(), Error> {
     for (i, c) in re.iter().enumerate() {
         all.extend(jobs(a, &[c], &[i + 1], &["random"]));
     }
-    let runs = run_jobs(all)?;
+    let runs = run_jobs(reg, all)?;
     let get = |label: &str, n: usize| {
         cell(&runs, |x| {
             x.controller == label && x.scenario.obstacles.random == n
@@ -318,7 +308,7 @@ pub fn sim2(a: &ExperimentArgs) -> Result<(), Error> {
 }
 
 /// Simulation 3: path types, no obstacles.
-pub fn sim3(a: &ExperimentArgs) -> Result<(), Error> {
+pub fn sim3(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     let h = heuristic();
     let c = rl_curvature(a, "rl-curvature.onnx", "RL-curvature", 0)?;
     let paths = [
@@ -336,7 +326,7 @@ pub fn sim3(a: &ExperimentArgs) -> Result<(), Error> {
         "equal (Simulation 1)",
     ];
     let t0 = std::time::Instant::now();
-    let runs = run_jobs(jobs(a, &[&h, &c], &[0], &paths))?;
+    let runs = run_jobs(reg, jobs(a, &[&h, &c], &[0], &paths))?;
     let get = |label: &str, p: &str| cell(&runs, |x| x.controller == label && x.scenario.path == p);
     let mut md = String::new();
     header(

@@ -2,7 +2,7 @@
 //! of a 64-128-128-1 policy in tract.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use rdw_core::{PathModel, Scenario, Sim};
+use rdw_core::Scenario;
 use rdw_policy::Policy;
 use rdw_policy::onnx::{Dense, MlpPolicy};
 use std::hint::black_box;
@@ -33,8 +33,9 @@ fn bench(c: &mut Criterion) {
     let policy = Policy::from_bytes(&p.to_onnx().unwrap(), 1).unwrap();
     let mut sc = Scenario::default();
     sc.obstacles.random = 3;
-    let mut sim = Sim::new(&sc, PathModel::Random, rdw_core::Controller::heuristic()).unwrap();
-    sim.run(500).unwrap();
+    let mut j = rdw_core::Registry::builtin().journey(&sc).unwrap();
+    j.run(500, &mut ()).unwrap();
+    let sim = &j.sim;
     c.bench_function("decision (observe 60 rays + forward)", |b| {
         b.iter(|| {
             let obs = rdw_core::rl::observe(sim.space(), sim.user(), black_box(0.1));

@@ -6,7 +6,7 @@
 pub mod onnx;
 mod parts;
 
-pub use parts::{RlPart, controller_with_policies, joint_controller, joint_parts};
+pub use parts::{Joint, PolicyResolver, RlPart, register};
 
 use rdw_core::OBS_SIZE;
 use std::sync::Arc;
@@ -45,6 +45,8 @@ pub struct Policy {
     state: std::sync::Mutex<TypedSimpleState>,
     actions: usize,
     label: String,
+    /// The part it was trained for, from its metadata (`onnx::METADATA_COMPONENT`).
+    component: Option<String>,
 }
 
 impl std::fmt::Debug for Policy {
@@ -271,10 +273,16 @@ impl Policy {
         let state = plan
             .spawn()
             .map_err(|e| Error::Corrupt(format!("{e:#}").replace('\n', " ")))?;
+        let component = proto
+            .metadata_props
+            .iter()
+            .find(|p| p.key == onnx::METADATA_COMPONENT)
+            .map(|p| p.value.clone());
         Ok(Policy {
             state: std::sync::Mutex::new(state),
             actions,
             label: "policy".into(),
+            component,
         })
     }
 
@@ -301,6 +309,11 @@ impl Policy {
     }
     pub fn label(&self) -> &str {
         &self.label
+    }
+    /// The part it was trained for (`curvature`, `translation`, `reset`, `joint`), if its
+    /// file says so.
+    pub fn component(&self) -> Option<&str> {
+        self.component.as_deref()
     }
     /// Number of action values k.
     pub fn actions(&self) -> usize {
@@ -341,4 +354,16 @@ pub fn read_file(path: &std::path::Path) -> Result<Vec<u8>, Error> {
         path: path.display().to_string(),
         message: e.to_string(),
     })
+}
+
+/// The part a model file says it was trained for (its `metadata_props`), without loading it;
+/// `None` for an unreadable file or one without the key (then its part is unknown).
+pub fn component_of(bytes: &[u8]) -> Option<String> {
+    use prost::Message;
+    let proto = pb::ModelProto::decode(bytes).ok()?;
+    proto
+        .metadata_props
+        .into_iter()
+        .find(|p| p.key == onnx::METADATA_COMPONENT)
+        .map(|p| p.value)
 }

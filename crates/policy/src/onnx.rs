@@ -20,6 +20,8 @@ pub const DETERMINISTIC: &str = "deterministic_continuous_actions";
 pub const STOCHASTIC: &str = "continuous_actions";
 /// ML-Agents' model export version written in `version_number`.
 pub const VERSION_NUMBER: f32 = 3.0;
+/// The `metadata_props` key naming the part a model was trained for.
+pub const METADATA_COMPONENT: &str = "rdw.component";
 /// ML-Agents' clip of normalised observations.
 pub const CLIP_OBS: f32 = 5.0;
 
@@ -106,8 +108,21 @@ impl MlpPolicy {
 
     /// The ONNX file.
     pub fn to_onnx(&self) -> Result<Vec<u8>, String> {
+        self.to_onnx_for(None)
+    }
+
+    /// The ONNX file, with the part it was trained for (`curvature`, `translation`, `reset`
+    /// or `joint`) in its metadata (`METADATA_COMPONENT`), so loaders can refuse it elsewhere.
+    pub fn to_onnx_for(&self, component: Option<&str>) -> Result<Vec<u8>, String> {
         self.check()?;
-        Ok(model_proto(self).encode_to_vec())
+        let mut m = model_proto(self);
+        if let Some(c) = component {
+            m.metadata_props.push(pb::StringStringEntryProto {
+                key: METADATA_COMPONENT.into(),
+                value: c.into(),
+            });
+        }
+        Ok(m.encode_to_vec())
     }
 }
 

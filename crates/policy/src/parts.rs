@@ -1,21 +1,35 @@
-//! ONNX policies as controller parts. Each part builds the observation with
-//! `rdw_core::rl::observe` from the context and its own previous action, exactly as
-//! `rdw_core::Env` does in training, and maps the action with the core's mappings.
+//! ONNX policies as controller parts and redirectors. Each builds the observation with
+//! `rdw_core::rl::observe_with` from the context's rays and its own previous action, exactly
+//! as `rdw_core::Env` does in training, and maps the action with the core's mappings.
+//! `register` puts the `rl:` prefix into a registry.
 
 use crate::{Error, Policy};
 use rdw_core::controller::{
     curvature_from_action, reset_turn_from_action, translation_from_action,
 };
-use rdw_core::rl::observe;
-use rdw_core::{Context, Controller, CurvatureGain, ResetPolicy, TranslationGain};
-use std::sync::{Arc, Mutex};
+use rdw_core::rl::observe_with;
+use rdw_core::{
+    Context, CurvatureGain, Gains, Info, Part, Redirector, Registry, ResetPolicy, Resolver, Slot,
+    TranslationGain,
+};
+use std::sync::Arc;
 
 fn part_error(part: &str, ctx: &Context, policy: &Policy, e: Error) -> rdw_core::Error {
     rdw_core::Error::Part {
         part: part.into(),
-        step: ctx.step,
+        step: ctx.step(),
         message: format!("policy {}: {e}", policy.label()),
     }
+}
+
+/// Runs `policy` on the context's observation with `prev` in the previous-action slot;
+/// returns its actions clipped to [-1, 1].
+fn act(policy: &Policy, part: &str, ctx: &Context, prev: f32) -> Result<Vec<f32>, rdw_core::Error> {
+    let obs = observe_with(ctx.space(), ctx.user(), ctx.rays(), prev);
+    let a = policy
+        .act(&obs)
+        .map_err(|e| part_error(part, ctx, policy, e))?;
+    Ok(a.into_iter().map(|x| x.clamp(-1.0, 1.0)).collect())
 }
 
 /// A one-action ONNX policy serving any one part: the trait the simulation calls decides the
@@ -31,14 +45,8 @@ impl RlPart {
         RlPart { policy, prev: 0.0 }
     }
 
-    /// Runs the policy and returns its action clipped to [-1, 1].
     fn act(&mut self, part: &str, ctx: &Context) -> Result<f32, rdw_core::Error> {
-        let obs = observe(ctx.space, ctx.user, self.prev);
-        let a = self
-            .policy
-            .act(&obs)
-            .map_err(|e| part_error(part, ctx, &self.policy, e))?;
-        self.prev = a[0].clamp(-1.0, 1.0);
+        self.prev = act(&self.policy, part, ctx, self.prev)?[0];
         Ok(self.prev)
     }
 }
@@ -63,138 +71,68 @@ impl TranslationGain for RlPart {
 
 impl ResetPolicy for RlPart {
     fn heading(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
-        Ok(ctx.user.phys_heading + reset_turn_from_action(self.act("reset", ctx)?))
+        Ok(ctx.user().phys_heading + reset_turn_from_action(self.act("reset", ctx)?))
     }
     fn restart(&mut self) {
         self.prev = 0.0;
     }
 }
 
-/// A joint model's shared state: one forward pass per step serves translation and
-/// curvature (actions in the order curvature, translation, reset); a reset asks anew.
-/// The observation's previous-action slot holds the previous curvature action.
-struct Joint {
+/// A joint model (3 actions: curvature, translation, reset) as one redirector: one forward
+/// pass a step gives both gains; a reset asks anew. The observation's previous-action slot
+/// holds the previous curvature action.
+pub struct Joint {
     policy: Arc<Policy>,
-    cached: Option<(u64, [f32; 3])>,
     prev: f32,
 }
 
 impl Joint {
-    fn act(&mut self, part: &str, ctx: &Context) -> Result<[f32; 3], rdw_core::Error> {
-        let obs = observe(ctx.space, ctx.user, self.prev);
-        let a = self
-            .policy
-            .act(&obs)
-            .map_err(|e| part_error(part, ctx, &self.policy, e))?;
-        Ok([
-            a[0].clamp(-1.0, 1.0),
-            a[1].clamp(-1.0, 1.0),
-            a[2].clamp(-1.0, 1.0),
-        ])
+    pub fn new(policy: Arc<Policy>) -> Self {
+        Joint { policy, prev: 0.0 }
     }
-    /// The gains' actions at this step, computed once.
-    fn gains(&mut self, part: &str, ctx: &Context) -> Result<[f32; 3], rdw_core::Error> {
-        if let Some((s, a)) = self.cached
-            && s == ctx.step
-        {
-            return Ok(a);
-        }
-        let a = self.act(part, ctx)?;
-        self.cached = Some((ctx.step, a));
+}
+
+impl Redirector for Joint {
+    fn gains(&mut self, ctx: &Context) -> Result<Gains, rdw_core::Error> {
+        let a = act(&self.policy, "controller", ctx, self.prev)?;
         self.prev = a[0];
-        Ok(a)
+        Ok(Gains {
+            translation: translation_from_action(a[1]),
+            curvature: curvature_from_action(a[0]),
+        })
     }
-}
-
-type Shared = Arc<Mutex<Joint>>;
-
-fn lock(s: &Shared) -> std::sync::MutexGuard<'_, Joint> {
-    s.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-struct JointTranslation(Shared);
-struct JointCurvature(Shared);
-struct JointReset(Shared);
-
-impl TranslationGain for JointTranslation {
-    fn gain(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
-        Ok(translation_from_action(
-            lock(&self.0).gains("translation", ctx)?[1],
-        ))
+    fn translation_gain(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
+        self.gains(ctx).map(|g| g.translation)
+    }
+    fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
+        self.gains(ctx).map(|g| g.curvature)
+    }
+    fn reset_heading(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
+        let a = act(&self.policy, "reset", ctx, self.prev)?;
+        Ok(ctx.user().phys_heading + reset_turn_from_action(a[2]))
     }
     fn restart(&mut self) {
-        let mut j = lock(&self.0);
-        j.cached = None;
-        j.prev = 0.0;
+        self.prev = 0.0;
     }
 }
 
-impl CurvatureGain for JointCurvature {
-    fn gain(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
-        Ok(curvature_from_action(
-            lock(&self.0).gains("curvature", ctx)?[0],
-        ))
-    }
-    fn restart(&mut self) {
-        let mut j = lock(&self.0);
-        j.cached = None;
-        j.prev = 0.0;
-    }
+type Loader = dyn Fn(&str) -> Result<Vec<u8>, Error> + Send + Sync;
+
+/// The `rl:` prefix: `rl:FILE` for one part is a one-action model, the same `rl:FILE` for all
+/// three a joint model. `load` turns FILE into bytes (a file natively, a model the page was
+/// given in the browser). A model whose metadata names another part is refused.
+pub struct PolicyResolver {
+    load: Box<Loader>,
 }
 
-impl ResetPolicy for JointReset {
-    fn heading(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
-        let mut j = lock(&self.0);
-        let a = j.act("reset", ctx)?;
-        // The reset turns the user: the gains of this step must see the new heading.
-        j.cached = None;
-        Ok(ctx.user.phys_heading + reset_turn_from_action(a[2]))
+impl PolicyResolver {
+    pub fn new(load: impl Fn(&str) -> Result<Vec<u8>, Error> + Send + Sync + 'static) -> Self {
+        PolicyResolver {
+            load: Box::new(load),
+        }
     }
-}
 
-/// The three parts of a joint model (k = 3: curvature, translation, reset) sharing one model.
-pub fn joint_parts(
-    policy: Arc<Policy>,
-) -> (
-    Box<dyn TranslationGain>,
-    Box<dyn ResetPolicy>,
-    Box<dyn CurvatureGain>,
-) {
-    let s: Shared = Arc::new(Mutex::new(Joint {
-        policy,
-        cached: None,
-        prev: 0.0,
-    }));
-    (
-        Box::new(JointTranslation(s.clone())),
-        Box::new(JointReset(s.clone())),
-        Box::new(JointCurvature(s)),
-    )
-}
-
-/// A controller whose three parts are one joint model.
-pub fn joint_controller(policy: Arc<Policy>, name: &str) -> Controller {
-    let (translation, reset, curvature) = joint_parts(policy);
-    Controller {
-        translation,
-        reset,
-        curvature,
-        names: [name.into(), name.into(), name.into()],
-    }
-}
-
-/// Builds a controller from part names as the CLI takes them: `rl:FILE` loads an ONNX
-/// policy for that part through `load`, anything else is a heuristic of `rdw_core::parts`.
-/// The same `rl:FILE` for all three parts is a joint model (3 actions: curvature,
-/// translation, reset); otherwise each `rl:` model has 1 action.
-pub fn controller_with_policies(
-    translation: &str,
-    reset: &str,
-    curvature: &str,
-    load: impl Fn(&str) -> Result<Vec<u8>, Error>,
-) -> Result<Controller, rdw_core::Error> {
-    let rl = |s: &str| s.strip_prefix("rl:").map(str::to_string);
-    let loaded = |part: &str, file: &str, k: usize| -> Result<Arc<Policy>, rdw_core::Error> {
+    fn policy(&self, field: &str, file: &str, k: usize) -> Result<Arc<Policy>, rdw_core::Error> {
         let bad = |e: Error| {
             let hint = match (&e, k) {
                 (Error::Shape(m), 1) if m.contains("3 columns") => {
@@ -202,35 +140,51 @@ pub fn controller_with_policies(
                 }
                 _ => "",
             };
-            rdw_core::Error::invalid(part, format!("rl:{file}: {e}{hint}"))
+            rdw_core::Error::invalid(field, format!("rl:{file}: {e}{hint}"))
         };
-        let bytes = load(file).map_err(bad)?;
+        let bytes = (self.load)(file).map_err(bad)?;
         Ok(Arc::new(
             Policy::from_bytes(&bytes, k).map_err(bad)?.with_label(file),
         ))
-    };
-    if let (Some(t), Some(r), Some(c)) = (rl(translation), rl(reset), rl(curvature))
-        && t == r
-        && r == c
-    {
-        return Ok(joint_controller(loaded("controller", &t, 3)?, translation));
     }
-    let translation_part: Box<dyn TranslationGain> = match rl(translation) {
-        Some(f) => Box::new(RlPart::new(loaded("translation", &f, 1)?)),
-        None => rdw_core::parts::translation(translation)?,
-    };
-    let reset_part: Box<dyn ResetPolicy> = match rl(reset) {
-        Some(f) => Box::new(RlPart::new(loaded("reset", &f, 1)?)),
-        None => rdw_core::parts::reset(reset)?,
-    };
-    let curvature_part: Box<dyn CurvatureGain> = match rl(curvature) {
-        Some(f) => Box::new(RlPart::new(loaded("curvature", &f, 1)?)),
-        None => rdw_core::parts::curvature(curvature)?,
-    };
-    Ok(Controller {
-        translation: translation_part,
-        reset: reset_part,
-        curvature: curvature_part,
-        names: [translation.into(), reset.into(), curvature.into()],
-    })
+}
+
+impl Resolver for PolicyResolver {
+    fn part(&self, file: &str, slot: Slot) -> Result<Part, rdw_core::Error> {
+        let p = self.policy(slot.name(), file, 1)?;
+        if let Some(c) = p.component()
+            && c != slot.name()
+        {
+            return Err(rdw_core::Error::invalid(
+                slot.name(),
+                format!("rl:{file} was trained for the {c} part, not {slot}"),
+            ));
+        }
+        let part = RlPart::new(p);
+        Ok(match slot {
+            Slot::Translation => Part::Translation(Box::new(part)),
+            Slot::Reset => Part::Reset(Box::new(part)),
+            Slot::Curvature => Part::Curvature(Box::new(part)),
+        })
+    }
+    fn whole(&self, file: &str) -> Result<Option<Box<dyn Redirector>>, rdw_core::Error> {
+        Ok(Some(Box::new(Joint::new(
+            self.policy("controller", file, 3)?,
+        ))))
+    }
+}
+
+/// Registers the `rl:` prefix with `load` in `registry`.
+pub fn register(
+    registry: &mut Registry,
+    load: impl Fn(&str) -> Result<Vec<u8>, Error> + Send + Sync + 'static,
+) -> &mut Registry {
+    registry.register_prefix(
+        Info::new(
+            "rl:",
+            "an ONNX policy (Unity ML-Agents 2.x layout): one action for one part, three (curvature, translation, reset) for a joint model",
+            "Chang et al. 2021",
+        ),
+        PolicyResolver::new(load),
+    )
 }

@@ -1,9 +1,9 @@
 //! Loading, checking and running ONNX policies, alone and as controller parts in a `Sim`.
 
 use prost::Message;
-use rdw_core::{Controller, PathModel, Scenario, Sim};
+use rdw_core::{Controller, ControllerSpec, Parts, Registry, Scenario};
 use rdw_policy::onnx::{DETERMINISTIC, Dense, MlpPolicy};
-use rdw_policy::{Error, Policy, RlPart, controller_with_policies};
+use rdw_policy::{Error, Policy, RlPart};
 use std::sync::Arc;
 use tract_onnx::pb;
 
@@ -149,10 +149,14 @@ fn nan_action_stops_the_sim_with_the_step() {
         policy.act(&obs(1)),
         Err(Error::NonFinite { index: 0, .. })
     ));
-    let mut c = Controller::heuristic();
-    c.curvature = Box::new(RlPart::new(policy));
-    let mut sim = Sim::new(&Scenario::default(), PathModel::Random, c).unwrap();
-    let err = sim.run(10).unwrap_err();
+    let reg = Registry::builtin();
+    let mut sim = reg.sim(&Scenario::default()).unwrap();
+    let mut c = Parts {
+        translation: Box::new(rdw_core::controller::Actg),
+        reset: Box::new(rdw_core::controller::TurnToFurthest),
+        curvature: Box::new(RlPart::new(policy)),
+    };
+    let err = sim.run(10, &mut c, &mut ()).unwrap_err();
     match &err {
         rdw_core::Error::Part {
             part,
@@ -171,24 +175,30 @@ fn nan_action_stops_the_sim_with_the_step() {
 }
 
 #[test]
-fn controller_with_policies_loads_rl_parts_and_heuristics() {
+fn rl_prefix_loads_rl_parts_and_heuristics() {
     let single = tiny(64, 1, 5).to_onnx().unwrap();
     let joint = tiny(64, 3, 6).to_onnx().unwrap();
-    let load = |name: &str| match name {
+    let curv = tiny(64, 1, 7).to_onnx_for(Some("curvature")).unwrap();
+    let mut reg = Registry::builtin();
+    rdw_policy::register(&mut reg, move |name: &str| match name {
         "single.onnx" => Ok(single.clone()),
         "joint.onnx" => Ok(joint.clone()),
+        "curv.onnx" => Ok(curv.clone()),
         _ => Err(Error::Io {
             path: name.into(),
             message: "No such file".into(),
         }),
-    };
+    });
+    let controller_with_policies =
+        |t: &str, r: &str, c: &str, _: ()| reg.controller(&ControllerSpec::parts(t, r, c));
+    let load = ();
     let scenario = Scenario {
         steps: 2000,
         ..Scenario::default()
     };
-    let run = |c: Controller| {
-        let mut sim = Sim::new(&scenario, PathModel::Random, c).unwrap();
-        sim.run(scenario.steps).unwrap();
+    let run = |mut c: Controller| {
+        let mut sim = reg.sim(&scenario).unwrap();
+        sim.run(scenario.steps, &mut c, &mut ()).unwrap();
         sim.summary()
     };
     for (t, r, c) in [
@@ -224,4 +234,16 @@ fn controller_with_policies_loads_rl_parts_and_heuristics() {
     );
     let e = err(controller_with_policies("actg", "t2f", "s2x", load));
     assert!(e.contains("unknown curvature 's2x'"), "{e}");
+    // The file's own metadata names its part: another part refuses it.
+    assert!(controller_with_policies("actg", "t2f", "rl:curv.onnx", load).is_ok());
+    let e = err(controller_with_policies("actg", "rl:curv.onnx", "s2c", load));
+    assert!(
+        e.contains("trained for the curvature part, not reset"),
+        "{e}"
+    );
+    assert_eq!(
+        rdw_policy::component_of(&tiny(64, 1, 7).to_onnx_for(Some("reset")).unwrap()).as_deref(),
+        Some("reset")
+    );
+    assert_eq!(rdw_policy::component_of(&tiny(64, 1, 7).to_onnx().unwrap()), None);
 }

@@ -1,0 +1,383 @@
+//! `rdw`: evaluate redirected-walking controllers and reproduce the paper's experiments. The
+//! command line is a library: `rdw::run(registry)` gives a crate of your own `rdw eval`, the
+//! experiments and `rdw list` with its own controllers registered (`default_registry()`
+//! first, then `register_*`).
+
+mod experiment;
+mod load;
+mod plot;
+mod sims;
+
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
+use rdw_core::{Error, Observer, Registry, Scenario, Slot, StepEvent, Summary, TraceRow};
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "rdw",
+    version,
+    about = "Redirected-walking controllers: evaluate, compare, reproduce (Chang et al. 2021)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Walk one journey and print its resets, distances and gain statistics.
+    Eval(EvalArgs),
+    /// Reproduce an experiment of the paper: tables, CSV and plots in --out.
+    Experiment(experiment::ExperimentArgs),
+    /// List the registered controllers, parts, presets and paths, with their citations.
+    List,
+}
+
+/// The scenario flags shared by `eval` and the experiments. Every flag overrides the
+/// `--scenario` file, which overrides the paper's defaults.
+#[derive(Args, Clone, Default)]
+pub struct ScenarioArgs {
+    /// A TOML scenario file (room, obstacles, path, steps, seed, start, controller).
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Room: WxH in metres (e.g. 15x15), or a preset: square, L, T, cross, user-study.
+    #[arg(long)]
+    room: Option<String>,
+    /// A room file: TOML with a [room] table (shape/width/depth/size/polygon) and optional [[obstacles.fixed]].
+    #[arg(long, conflicts_with = "room")]
+    room_file: Option<PathBuf>,
+    /// Number of random square obstacles, re-placed every 1,000 steps.
+    #[arg(long)]
+    obstacles: Option<usize>,
+    /// Side of the random obstacles, metres.
+    #[arg(long)]
+    obstacle_size: Option<f32>,
+    /// Reset when the next step would come closer than this to a wall or obstacle, metres.
+    #[arg(long)]
+    reset_buffer: Option<f32>,
+    /// Virtual path: office, exploration-small, exploration-large, long-walk, random, straight, or replay:FILE_OR_DIR.
+    #[arg(long)]
+    path: Option<String>,
+    /// Steps of 0.1 m (1,000,000 = 99.25 km on the paper's preset, where the last bit of
+    /// each leg is shorter).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Stop after this many physical kilometres instead of a number of steps (the page's rule).
+    #[arg(long, conflicts_with = "steps")]
+    distance: Option<f64>,
+    /// Random seed (path and obstacles).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Start pose X,Z,HEADING_DEG (heading counter-clockwise from +x).
+    #[arg(long, allow_hyphen_values = true)]
+    start: Option<String>,
+}
+
+#[derive(Args)]
+struct EvalArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// Controller: a preset (heuristic = (ACTG, T2F, S2C); none = no gains with 2:1 resets), a registered redirector, or rl:FILE (a joint model setting all three parts); see `rdw list`.
+    #[arg(long)]
+    controller: Option<String>,
+    /// Translation gain: none, ctg, actg, or rl:FILE (an ONNX policy).
+    #[arg(long)]
+    translation: Option<String>,
+    /// Reset policy: 2to1, t2c, corner, t2f, or rl:FILE.
+    #[arg(long)]
+    reset: Option<String>,
+    /// Curvature gain: none, s2c, s2o, or rl:FILE.
+    #[arg(long)]
+    curvature: Option<String>,
+    /// Write a CSV trace (positions, gains, resets) to this file.
+    #[arg(long)]
+    trace: Option<PathBuf>,
+    /// Steps between trace rows (resets are always traced).
+    #[arg(long, default_value_t = 10)]
+    trace_stride: u64,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+impl ScenarioArgs {
+    /// The scenario these flags describe.
+    pub fn resolve(&self) -> Result<Scenario, Error> {
+        let mut s = match &self.scenario {
+            Some(p) => load::scenario_file(p)?,
+            None => Scenario::default(),
+        };
+        if let Some(r) = &self.room {
+            apply_room(&mut s, r)?;
+        }
+        if let Some(f) = &self.room_file {
+            s = load::room_file(f, s)?;
+        }
+        if let Some(n) = self.obstacles {
+            s.obstacles.random = n;
+        }
+        if let Some(v) = self.obstacle_size {
+            s.obstacles.size = v;
+        }
+        if let Some(v) = self.reset_buffer {
+            s.reset_buffer = v;
+        }
+        if let Some(v) = &self.path {
+            s.path = v.clone();
+        }
+        if let Some(v) = self.steps {
+            s.steps = v;
+            s.distance_km = None;
+        }
+        if let Some(v) = self.distance {
+            s.distance_km = Some(v);
+        }
+        if let Some(v) = self.seed {
+            s.seed = v;
+        }
+        if let Some(v) = &self.start {
+            let parts: Vec<Result<f32, _>> =
+                v.split(',').map(|x| x.trim().parse::<f32>()).collect();
+            match parts.as_slice() {
+                [Ok(x), Ok(z), Ok(h)] => s.start = Some([*x, *z, *h]),
+                _ => {
+                    return Err(Error::invalid(
+                        "start",
+                        format!("expected X,Z,HEADING_DEG (three numbers), got '{v}'"),
+                    ));
+                }
+            }
+        }
+        Ok(s)
+    }
+}
+
+/// Applies `--room`: WxH or a preset name.
+fn apply_room(s: &mut Scenario, r: &str) -> Result<(), Error> {
+    let presets = "WxH (e.g. 15x15), square, L, T, cross, user-study";
+    match r {
+        "square" => s.room = Default::default(),
+        "L" | "T" | "cross" => {
+            s.room.shape = r.into();
+        }
+        "user-study" => {
+            let u = Scenario::user_study();
+            s.room = u.room;
+            s.obstacles = u.obstacles;
+            s.reset_buffer = u.reset_buffer;
+            s.steps = u.steps;
+        }
+        _ => {
+            let dims: Vec<&str> = r.split(['x', 'X']).collect();
+            let (Some(w), Some(d)) = (
+                dims.first().and_then(|w| w.parse::<f32>().ok()),
+                dims.get(1).and_then(|d| d.parse::<f32>().ok()),
+            ) else {
+                return Err(Error::invalid(
+                    "room",
+                    format!("unknown room '{r}' (allowed: {presets})"),
+                ));
+            };
+            if dims.len() != 2 {
+                return Err(Error::invalid(
+                    "room",
+                    format!("unknown room '{r}' (allowed: {presets})"),
+                ));
+            }
+            s.room.shape = "rect".into();
+            s.room.width = w;
+            s.room.depth = d;
+        }
+    }
+    Ok(())
+}
+
+/// Writes trace rows to a CSV file as the journey walks; keeps the first write error.
+struct TraceWriter {
+    out: std::io::BufWriter<std::fs::File>,
+    every: u64,
+    error: Option<std::io::Error>,
+}
+
+impl Observer for TraceWriter {
+    fn on_step(&mut self, e: &StepEvent) {
+        if self.error.is_none() && (e.step % self.every == 0 || e.reset.is_some()) {
+            if let Err(err) = writeln!(self.out, "{}", TraceRow::of(e).csv()) {
+                self.error = Some(err);
+            }
+        }
+    }
+}
+
+fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
+    let mut s = a.scenario.resolve()?;
+    if let Some(name) = a.controller.as_deref() {
+        s.controller = reg.controller_spec(name)?;
+    }
+    if let Some(v) = &a.translation {
+        s.controller.translation = v.clone();
+    }
+    if let Some(v) = &a.reset {
+        s.controller.reset = v.clone();
+    }
+    if let Some(v) = &a.curvature {
+        s.controller.curvature = v.clone();
+    }
+    let mut journey = reg.journey(&s)?;
+    let label = journey.label();
+    let trace_err = |e: std::io::Error| Error::invalid("trace", e.to_string());
+    let mut trace = match &a.trace {
+        Some(p) => {
+            let f = std::fs::File::create(p).map_err(|e| {
+                Error::invalid("trace", format!("cannot create {}: {e}", p.display()))
+            })?;
+            let mut out = std::io::BufWriter::new(f);
+            writeln!(out, "{}", TraceRow::CSV_HEADER).map_err(trace_err)?;
+            Some(TraceWriter {
+                out,
+                every: a.trace_stride.max(1),
+                error: None,
+            })
+        }
+        None => None,
+    };
+    let bar = experiment::bar(1000, "walking");
+    let t0 = std::time::Instant::now();
+    while !journey.done() {
+        match trace.as_mut() {
+            Some(w) => journey.advance(100_000, w)?,
+            None => journey.advance(100_000, &mut ())?,
+        };
+        bar.set_position((journey.progress() * 1000.0) as u64);
+        if let Some(e) = trace.as_mut().and_then(|w| w.error.take()) {
+            return Err(trace_err(e));
+        }
+    }
+    if let Some(mut w) = trace {
+        w.out.flush().map_err(trace_err)?;
+    }
+    let seconds = t0.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let summary = journey.summary();
+    if a.json {
+        let mut v = serde_json::to_value(&summary).expect("summary serialises");
+        v["seconds"] = seconds.into();
+        v["controller"] = label.into();
+        v["seed"] = s.seed.into();
+        v["path"] = s.path.clone().into();
+        v["obstacles"] = s.obstacles.random.into();
+        println!("{v}");
+    } else {
+        print_summary(&label, &s, &summary, seconds);
+    }
+    Ok(())
+}
+
+/// The registry as the help shows it: one line per entry with its citation.
+pub fn registry_help(reg: &Registry) -> String {
+    let mut out = String::new();
+    let line = |out: &mut String, i: &rdw_core::Info| {
+        out.push_str(&format!(
+            "  {:<12} {} [{}]\n",
+            i.name, i.description, i.citation
+        ));
+    };
+    for slot in Slot::ALL {
+        out.push_str(&format!("{slot} parts:\n"));
+        reg.parts(slot).for_each(|i| line(&mut out, i));
+    }
+    out.push_str("controllers (--controller NAME):\n");
+    for (i, spec) in reg.presets() {
+        out.push_str(&format!(
+            "  {:<12} {} = {} [{}]\n",
+            i.name,
+            i.description,
+            spec.label(),
+            i.citation
+        ));
+    }
+    reg.redirectors().for_each(|i| line(&mut out, i));
+    out.push_str("prefixes (any part, or all three for a whole controller):\n");
+    reg.prefixes().for_each(|i| line(&mut out, i));
+    out.push_str("paths:\n");
+    out.push_str(&format!("  {}\n", rdw_core::path::PATH_NAMES));
+    reg.path_prefixes().for_each(|i| line(&mut out, i));
+    out
+}
+
+/// The built-in heuristics, the `rl:` prefix (ONNX files) and `replay:` paths (recorded
+/// walks: a CSV file or a folder of them): what `rdw` itself runs with.
+pub fn default_registry() -> Registry {
+    let mut reg = Registry::builtin();
+    rdw_policy::register(&mut reg, |f| rdw_policy::read_file(std::path::Path::new(f)));
+    load::register_replay(&mut reg);
+    reg
+}
+
+/// The whole command line with `registry`: parses the arguments, runs, returns the exit code
+/// (2 for bad input, with a one-line message naming the field).
+pub fn run(registry: Registry) -> ExitCode {
+    let help = registry_help(&registry);
+    let cmd = Cli::command().mut_subcommand("eval", |c| c.after_long_help(help.clone()));
+    let cli = match Cli::from_arg_matches(&cmd.get_matches()) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
+    let r = match &cli.command {
+        Command::Eval(a) => eval(&registry, a),
+        Command::Experiment(a) => experiment::run(&registry, a),
+        Command::List => {
+            print!("{help}");
+            Ok(())
+        }
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".into(), |x| format!("{x:.digits$}"))
+}
+
+fn print_summary(label: &str, s: &Scenario, m: &Summary, seconds: f64) {
+    println!(
+        "controller {label}, path {}, {} random obstacle(s), seed {}",
+        s.path, s.obstacles.random, s.seed
+    );
+    println!("  resets                          {}", m.resets);
+    println!("  resets per 100 m                {:.3}", m.resets_per_100m);
+    println!("  steps                           {}", m.steps);
+    println!("  physical distance (m)           {:.1}", m.physical_m);
+    println!("  virtual distance (m)            {:.1}", m.virtual_m);
+    println!(
+        "  virtual m between resets        mean {}  median {}",
+        opt(m.mean_virtual_m_between_resets, 2),
+        opt(m.median_virtual_m_between_resets, 2)
+    );
+    println!(
+        "  reset angle (deg)               mean {}  SD {}",
+        opt(m.reset_angle_mean_deg, 1),
+        opt(m.reset_angle_sd_deg, 1)
+    );
+    println!(
+        "  mean |delta g_C| per step       {:.6}",
+        m.mean_abs_delta_curvature
+    );
+    println!(
+        "  mean |delta g_T| per step       {:.6}",
+        m.mean_abs_delta_translation
+    );
+    println!("  fallback resets (heading blocked) {}", m.fallback_resets);
+    println!(
+        "  wall time                       {seconds:.3} s ({:.2} M steps/s)",
+        m.steps as f64 / seconds.max(1e-9) / 1e6
+    );
+}
+
