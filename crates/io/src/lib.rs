@@ -282,7 +282,7 @@ impl RunLock {
                     };
                     return Err(IoError::new(
                         path,
-                        format!("{holder} is writing these outputs; wait for it or choose another --out"),
+                        format!("held by {holder}, which is writing the same outputs; wait for it to end or write elsewhere"),
                     ));
                 }
                 Err(std::fs::TryLockError::Error(e)) => {

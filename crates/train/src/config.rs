@@ -92,6 +92,10 @@ impl Default for Config {
     }
 }
 
+/// The range `init_log_std` may take: actions live in [-1, 1], so a standard deviation above
+/// e^2 = 7.4 is noise only, and one below e^-10 never explores.
+pub const INIT_LOG_STD: (f64, f64) = (-10.0, 2.0);
+
 impl Config {
     /// RL Baselines3 Zoo's tuned PPO for Pendulum-v1 (hyperparams/ppo.yml): 4 envs, 1e5 steps,
     /// n_steps 1024, gae_lambda 0.95, gamma 0.9, 10 epochs, ent_coef 0, lr 1e-3, clip 0.2,
@@ -159,6 +163,32 @@ impl Config {
                 self.buffer_size, self.envs, self.batch_size
             ));
         }
+        // Every float key: finite and in range (NaN fails every comparison, so each range
+        // is written to accept, not to reject).
+        for (k, v) in [
+            ("clip", self.clip),
+            ("gamma", self.gamma),
+            ("lambda", self.lambda),
+            ("learning_rate", self.learning_rate),
+            ("entropy", self.entropy),
+            ("value_coef", self.value_coef),
+            ("max_grad_norm", self.max_grad_norm),
+            ("init_log_std", self.init_log_std),
+        ] {
+            if !v.is_finite() {
+                return Err(format!("{k} must be a finite number, got {v}"));
+            }
+        }
+        if !(INIT_LOG_STD.0..=INIT_LOG_STD.1).contains(&self.init_log_std) {
+            return Err(format!(
+                "init_log_std must be in [{}, {}] (a standard deviation of {:.0e} to {:.1}), got {}",
+                INIT_LOG_STD.0,
+                INIT_LOG_STD.1,
+                INIT_LOG_STD.0.exp(),
+                INIT_LOG_STD.1.exp(),
+                self.init_log_std
+            ));
+        }
         for (k, v) in [("gamma", self.gamma), ("lambda", self.lambda)] {
             if !(0.0..=1.0).contains(&v) {
                 return Err(format!("{k} must be in [0, 1], got {v}"));
@@ -188,10 +218,11 @@ impl Config {
     /// The keys whose values differ from `other`'s, for the resume check (the checkpoint
     /// interval and the evaluation length do not change training and may differ).
     pub fn differences(&self, other: &Config) -> Vec<String> {
-        let a = toml::Value::try_from(self).expect("config serialises");
-        let b = toml::Value::try_from(other).expect("config serialises");
-        let (Some(a), Some(b)) = (a.as_table(), b.as_table()) else {
-            return vec![];
+        // JSON, not TOML: TOML has no integers above i64::MAX, and a checkpoint may hold any u64.
+        let a = serde_json::to_value(self).unwrap_or_default();
+        let b = serde_json::to_value(other).unwrap_or_default();
+        let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
+            return vec!["the configuration could not be compared".into()];
         };
         a.iter()
             .filter(|(k, v)| {

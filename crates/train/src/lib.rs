@@ -58,17 +58,15 @@ pub fn sibling(out: &Path, ext: &str) -> PathBuf {
     out.with_extension(ext)
 }
 
-/// Writes `bytes` to `path` through a temporary file and a rename, so an interrupted write
-/// never leaves a half file under `path`.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(|e| format!("{}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+/// The lock file beside an output: `NAME.onnx.lock` (see `rdw_io::RunLock`).
+pub fn lock_path(path: &Path) -> PathBuf {
+    let mut p = path.as_os_str().to_owned();
+    p.push(".lock");
+    PathBuf::from(p)
+}
+
+fn io_input(e: rdw_io::IoError) -> Fail {
+    Fail::Input(e.to_string())
 }
 
 /// A checkpoint: the trainer's whole state (weights, Adam moments and step, observation
@@ -81,28 +79,35 @@ struct Checkpoint {
 
 const CHECKPOINT_FORMAT: u32 = 1;
 
-fn save_checkpoint(path: &Path, state: &State) -> Result<(), String> {
+/// Writes the checkpoint and the curve so far (`curve`, beside it) as one set, the checkpoint
+/// last; refuses a state that could not be resumed (it would replace a good checkpoint).
+fn save_checkpoint(path: &Path, curve: &Path, state: &State) -> Result<(), Fail> {
+    check_state(state, state.nets.obs, state.nets.actions)
+        .map_err(|m| Fail::Run(format!("the state to checkpoint is not valid: {m}")))?;
     let c = Checkpoint {
         format: CHECKPOINT_FORMAT,
         state: state.clone(),
     };
-    write_atomic(
-        path,
-        serde_json::to_string(&c)
-            .map_err(|e| e.to_string())?
-            .as_bytes(),
-    )
+    let text = serde_json::to_string(&c).map_err(|e| Fail::Run(format!("{}: {e}", path.display())))?;
+    let mut set = rdw_io::OutputSet::new();
+    set.stage(curve, curve_csv(state)).marker(path, text);
+    set.commit().map_err(io_input)
 }
 
 fn load_checkpoint(path: &Path) -> Result<State, Fail> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Fail::Input(format!("--resume: {}: {e}", path.display())))?;
-    let c: Checkpoint = serde_json::from_str(&text).map_err(|e| {
-        Fail::Input(format!(
-            "--resume: {}: not a checkpoint of this trainer: {e}",
-            path.display()
-        ))
-    })?;
+    // The error names the field (serde_path_to_error), not only a line and column.
+    let mut de = serde_json::Deserializer::from_str(&text);
+    let c: Checkpoint = serde_path_to_error::deserialize(&mut de)
+        .map_err(|e| format!("{}: {}", e.path(), e.inner()))
+        .and_then(|c| de.end().map(|()| c).map_err(|e| e.to_string()))
+        .map_err(|e| {
+            Fail::Input(format!(
+                "--resume: {}: not a checkpoint of this trainer: {e}",
+                path.display()
+            ))
+        })?;
     if c.format != CHECKPOINT_FORMAT {
         return Err(Fail::Input(format!(
             "--resume: {}: checkpoint format {}, {CHECKPOINT_FORMAT} expected",
@@ -188,8 +193,116 @@ pub fn check_export(state: &State, onnx: &[u8], samples: usize, seed: u64) -> Re
     Ok(worst)
 }
 
+/// Reads a checkpoint for `--resume` and checks all of it against this run's configuration
+/// and environment (`obs` observations, `actions` actions): the configuration, every
+/// parameter's name, shape, length, Adam moments and finiteness, the observation statistics.
+/// Every problem is an input error naming the file and the field; nothing here panics.
+pub fn read_checkpoint(path: &Path, cfg: &Config, obs: usize, actions: usize) -> Result<State, Fail> {
+    let s = load_checkpoint(path)?;
+    let diff = cfg.differences(&s.config);
+    if !diff.is_empty() {
+        return Err(Fail::Input(format!(
+            "--resume: {} was trained with another configuration: {}",
+            path.display(),
+            diff.join("; ")
+        )));
+    }
+    check_state(&s, obs, actions)
+        .map_err(|m| Fail::Input(format!("--resume: {}: {m}", path.display())))?;
+    Ok(s)
+}
+
+/// Whether a state can be trained on and exported; the message names the field.
+fn check_state(s: &State, obs: usize, actions: usize) -> Result<(), String> {
+    let at = |m: String| format!("state.{m}");
+    s.nets
+        .check(obs, actions, s.config.hidden, s.config.layers)
+        .map_err(at)?;
+    s.norm.check(obs).map_err(at)?;
+    if s.norm.enabled != s.config.normalize {
+        return Err(format!(
+            "state.norm.enabled: {}, the configuration says normalize = {}",
+            s.norm.enabled, s.config.normalize
+        ));
+    }
+    if !(s.wall_s.is_finite() && s.wall_s >= 0.0) {
+        return Err(format!("state.wall_s: {} is not a duration", s.wall_s));
+    }
+    if let Some(i) = s.recent_episodes.iter().position(|x| !x.is_finite()) {
+        return Err(format!("state.recent_episodes[{i}]: not finite"));
+    }
+    if s.update > s.steps {
+        return Err(format!(
+            "state.update: {} updates in {} steps",
+            s.update, s.steps
+        ));
+    }
+    Ok(())
+}
+
+const CHECKPOINT: &str = "--checkpoint";
+const CHECKPOINT_CURVE: &str = "the checkpoint's curve";
+
+/// The outputs of a run, with the names the messages give them.
+fn outputs(job: &Job) -> Vec<(&'static str, PathBuf)> {
+    vec![
+        ("--out", job.out.clone()),
+        ("the curve", sibling(&job.out, "csv")),
+        ("the plot", sibling(&job.out, "svg")),
+        ("the card", sibling(&job.out, "json")),
+        (CHECKPOINT, job.checkpoint.clone()),
+        (CHECKPOINT_CURVE, sibling(&job.checkpoint, "csv")),
+    ]
+}
+
+/// The checks before any training: no two outputs (or their locks) are one file, every
+/// output's folder exists (it is created) and accepts a new file, no output is a folder or a
+/// device. Existing files are looked at later, under the lock.
+fn check_outputs(job: &Job) -> Result<(), Fail> {
+    let files = outputs(job);
+    let mut all = files.clone();
+    all.push(("the lock", lock_path(&job.out)));
+    all.push(("the checkpoint's lock", lock_path(&job.checkpoint)));
+    for (i, (a, pa)) in all.iter().enumerate() {
+        for (b, pb) in &all[i + 1..] {
+            if rdw_io::same_path(pa, pb) {
+                return Err(Fail::Input(format!(
+                    "{a} {} and {b} {} are the same file: give --checkpoint another name",
+                    pa.display(),
+                    pb.display()
+                )));
+            }
+        }
+    }
+    for (what, p) in &files {
+        rdw_io::create_parent(p)
+            .and_then(|()| rdw_io::check_writable(p, true))
+            .map_err(|e| Fail::Input(format!("{what} {e}")))?;
+    }
+    Ok(())
+}
+
+/// Under the lock: existing outputs are replaced only with `--overwrite` (the checkpoint and
+/// its curve with `--resume` too).
+fn check_existing(job: &Job) -> Result<(), Fail> {
+    if !job.resume && !job.overwrite && job.checkpoint.exists() {
+        return Err(Fail::Input(format!(
+            "checkpoint {} exists: pass --resume to continue it or --overwrite to start afresh",
+            job.checkpoint.display()
+        )));
+    }
+    for (what, p) in outputs(job) {
+        let may = job.overwrite || (job.resume && [CHECKPOINT, CHECKPOINT_CURVE].contains(&what));
+        rdw_io::check_writable(&p, may).map_err(|e| Fail::Input(format!("{what} {e}")))?;
+    }
+    Ok(())
+}
+
 /// Trains as `job` says and writes the model, its card, the learning curve (CSV + SVG) and
-/// checkpoints. Existing model files are replaced only once everything succeeded.
+/// checkpoints. Before training: the configuration, the output paths (distinct, writable, not
+/// replacing anything without `--overwrite`) and the lock beside `--out`. The outputs are
+/// written as one set, the card last, once everything succeeded; a run that diverges stops
+/// before its state reaches a checkpoint.
 pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
     let cfg = &job.config;
     cfg.check().map_err(Fail::Input)?;
@@ -199,6 +312,13 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
             job.out.display()
         )));
     }
+    check_outputs(job)?;
+    // One run per set of outputs: a second one is refused here, with the first one's pid.
+    let _locks = [lock_path(&job.out), lock_path(&job.checkpoint)]
+        .iter()
+        .map(|p| rdw_io::RunLock::acquire(p))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(io_input)?;
     // Building one environment checks the scenario (path name, obstacle placement).
     let mut probe = make_env(cfg).map_err(|e| Fail::Input(format!("scenario: {e}")))?;
     probe
@@ -208,28 +328,14 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
     drop(probe);
 
     let mut state = if job.resume {
-        let s = load_checkpoint(&job.checkpoint)?;
-        let diff = cfg.differences(&s.config);
-        if !diff.is_empty() {
-            return Err(Fail::Input(format!(
-                "--resume: {} was trained with another configuration: {}",
-                job.checkpoint.display(),
-                diff.join("; ")
-            )));
-        }
-        s
+        read_checkpoint(&job.checkpoint, cfg, obs_n, k)?
     } else {
-        if job.checkpoint.exists() && !job.overwrite {
-            return Err(Fail::Input(format!(
-                "checkpoint {} exists: pass --resume to continue it or --overwrite to start afresh",
-                job.checkpoint.display()
-            )));
-        }
         State::new(cfg.clone(), obs_n, k)
     };
+    check_existing(job)?;
 
     let mut slots: Vec<Slot> = (0..cfg.envs)
-        .map(|i| Slot::new(make_env(cfg)?, i as u64, state.update * 1_000_000, cfg.seed))
+        .map(|i| Slot::new(make_env(cfg)?, i as u64, state.update.wrapping_mul(1_000_000), cfg.seed))
         .collect::<Result<_, String>>()
         .map_err(|e| Fail::Input(format!("scenario: {e}")))?;
 
@@ -249,8 +355,17 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
     // The curve so far lives beside the checkpoint; NAME.csv is replaced only at the end.
     let progress_csv = sibling(&job.checkpoint, "csv");
     let started = Instant::now();
+    // The update of the checkpoint on disk that this run may continue from.
+    let mut saved = job.resume.then_some(state.update);
     while state.steps < cfg.steps {
-        let row = ppo::iterate(&mut state, &mut slots).map_err(Fail::Run)?;
+        let update = state.update + 1;
+        let row = match ppo::iterate(&mut state, &mut slots) {
+            Ok(row) => row,
+            Err(stop) => {
+                bar.finish_and_clear();
+                return Err(stopped(update, &stop, &job.checkpoint, saved));
+            }
+        };
         let msg = format!(
             "{:.0} steps/s, episode reward {:.2}, resets/100m {:.3}, std {:.3}",
             row.steps_per_s, row.episode_reward, row.resets_per_100m, row.std
@@ -271,8 +386,11 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
             );
         }
         if state.update % cfg.checkpoint_every == 0 || state.steps >= cfg.steps {
-            save_checkpoint(&job.checkpoint, &state).map_err(Fail::Run)?;
-            write_curve(&progress_csv, &state).map_err(Fail::Run)?;
+            save_checkpoint(&job.checkpoint, &progress_csv, &state).map_err(|e| {
+                bar.finish_and_clear();
+                e
+            })?;
+            saved = Some(state.update);
         }
     }
     bar.finish_and_clear();
@@ -333,21 +451,39 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
         card["evaluation"] =
             serde_json::json!({ "episodes": episodes, "mean_return_deterministic": ret });
     }
-    write_curve(&sibling(&job.out, "csv"), &state).map_err(Fail::Run)?;
-    plot::learning_curve(&sibling(&job.out, "svg"), &state.history, &cfg.component)
-        .map_err(Fail::Run)?;
+    // The set belongs together: all written to temporary files, then renamed, the card last.
+    let svg = plot::learning_curve(&state.history, &cfg.component).map_err(Fail::Run)?;
     let card_text = serde_json::to_string_pretty(&card).map_err(|e| Fail::Run(e.to_string()))?;
-    write_atomic(&job.out, &onnx).map_err(Fail::Run)?;
-    write_atomic(&sibling(&job.out, "json"), card_text.as_bytes()).map_err(Fail::Run)?;
+    let mut set = rdw_io::OutputSet::new();
+    set.stage(&job.out, onnx)
+        .stage(sibling(&job.out, "csv"), curve_csv(&state))
+        .stage(sibling(&job.out, "svg"), svg)
+        .marker(sibling(&job.out, "json"), card_text);
+    set.commit().map_err(io_input)?;
     Ok(card)
 }
 
-fn write_curve(path: &Path, state: &State) -> Result<(), String> {
+/// The message of a run stopped in update `update`: which update, why, and which checkpoint
+/// is left to resume from.
+fn stopped(update: u64, stop: &ppo::Stop, checkpoint: &Path, saved: Option<u64>) -> Fail {
+    let kept = match saved {
+        Some(u) => format!("{} (update {u}) is kept", checkpoint.display()),
+        None => "no checkpoint of this run was written".into(),
+    };
+    Fail::Run(match stop {
+        ppo::Stop::Diverged(m) => {
+            format!("update {update} diverged: {m}; training stopped, {kept}")
+        }
+        ppo::Stop::Failed(m) => format!("update {update} failed: {m}; {kept}"),
+    })
+}
+
+fn curve_csv(state: &State) -> String {
     let mut s = String::from(ppo::Row::CSV_HEADER);
     s.push('\n');
     for r in &state.history {
         s.push_str(&r.csv());
         s.push('\n');
     }
-    write_atomic(path, s.as_bytes())
+    s
 }

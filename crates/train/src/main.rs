@@ -49,7 +49,9 @@ struct Cli {
     /// Continue from the checkpoint (it must have the same configuration).
     #[arg(long)]
     resume: bool,
-    /// Start afresh even though a checkpoint exists.
+    /// Replace existing outputs: the model, its card (NAME.json), curve (NAME.csv) and plot
+    /// (NAME.svg), and start afresh even though a checkpoint exists. Without it an existing
+    /// output is never replaced (with --resume: except the checkpoint and its curve).
     #[arg(long)]
     overwrite: bool,
     /// Validate PPO on Pendulum-v1 with the RL Zoo's settings instead.

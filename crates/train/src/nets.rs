@@ -91,6 +91,31 @@ impl Normalizer {
     }
 }
 
+impl Normalizer {
+    /// Checks loaded statistics: `n` means and sums of squares, all finite, a count that is a
+    /// finite number of observations. The message names the field.
+    pub fn check(&self, n: usize) -> Result<(), String> {
+        if !(self.count.is_finite() && self.count >= 0.0) {
+            return Err(format!("norm.count: {} is not a count", self.count));
+        }
+        for (name, v) in [("mean", &self.mean), ("m2", &self.m2)] {
+            if v.len() != n {
+                return Err(format!(
+                    "norm.{name}: {} values for {n} observations",
+                    v.len()
+                ));
+            }
+            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                return Err(format!("norm.{name}[{i}]: {} is not finite", v[i]));
+            }
+        }
+        if let Some(i) = self.m2.iter().position(|&x| x < 0.0) {
+            return Err(format!("norm.m2[{i}]: {} is negative", self.m2[i]));
+        }
+        Ok(())
+    }
+}
+
 /// Parameters of the actor (first) and the critic.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Nets {
@@ -149,6 +174,91 @@ impl Nets {
             params,
             t: 0,
         }
+    }
+
+    /// The names and shapes `new` makes, in order: for the actor then the critic, each dense
+    /// layer's weight [inputs, outputs] and bias [outputs]; the actor's log-std after its layers.
+    pub fn layout(obs: usize, actions: usize, hidden: usize, layers: usize) -> Vec<(String, Vec<usize>)> {
+        let mut v = Vec::new();
+        for (net, out) in [("actor", actions), ("critic", 1)] {
+            let mut inp = obs;
+            for l in 0..=layers {
+                let o = if l == layers { out } else { hidden };
+                v.push((format!("{net}.{l}.weight"), vec![inp, o]));
+                v.push((format!("{net}.{l}.bias"), vec![o]));
+                inp = o;
+            }
+            if net == "actor" {
+                v.push(("actor.log_std".into(), vec![actions]));
+            }
+        }
+        v
+    }
+
+    /// Checks loaded networks against the sizes the configuration and the environment give:
+    /// every parameter named and shaped as `layout` says, its data and both Adam moments as long
+    /// as its shape's product, every number finite. The message names the field. Why: the
+    /// forward passes and the export index by shape and would panic or export garbage.
+    pub fn check(&self, obs: usize, actions: usize, hidden: usize, layers: usize) -> Result<(), String> {
+        for (k, got, want) in [
+            ("obs", self.obs, obs),
+            ("actions", self.actions, actions),
+            ("hidden", self.hidden, hidden),
+            ("layers", self.layers, layers),
+        ] {
+            if got != want {
+                return Err(format!("nets.{k}: {got}, {want} expected"));
+            }
+        }
+        if self.t > i32::MAX as u64 {
+            return Err(format!("nets.t: {} Adam steps is more than the trainer can take", self.t));
+        }
+        let layout = Self::layout(obs, actions, hidden, layers);
+        if self.params.len() != layout.len() {
+            return Err(format!(
+                "nets.params: {} parameters, {} expected",
+                self.params.len(),
+                layout.len()
+            ));
+        }
+        for (i, (p, (name, shape))) in self.params.iter().zip(&layout).enumerate() {
+            let at = format!("nets.params[{i}]");
+            if &p.name != name {
+                return Err(format!("{at}.name: '{}', '{name}' expected", p.name));
+            }
+            if &p.shape != shape {
+                return Err(format!("{at}.shape ({name}): {:?}, {shape:?} expected", p.shape));
+            }
+            let n: usize = shape.iter().product();
+            for (field, v) in [("data", &p.data), ("m", &p.m), ("v", &p.v)] {
+                if v.len() != n {
+                    return Err(format!(
+                        "{at}.{field} ({name}): {} numbers for shape {shape:?} ({n})",
+                        v.len()
+                    ));
+                }
+                if let Some(j) = v.iter().position(|x| !x.is_finite()) {
+                    return Err(format!("{at}.{field}[{j}] ({name}): {} is not finite", v[j]));
+                }
+            }
+            if let Some(j) = p.v.iter().position(|&x| x < 0.0) {
+                return Err(format!("{at}.v[{j}] ({name}): {} is negative", p.v[j]));
+            }
+        }
+        Ok(())
+    }
+
+    /// The first parameter with a non-finite number, as `name[index] = value`.
+    pub fn first_non_finite(&self) -> Option<String> {
+        self.params.iter().find_map(|p| {
+            [("", &p.data), (" (Adam m)", &p.m), (" (Adam v)", &p.v)]
+                .into_iter()
+                .find_map(|(what, v)| {
+                    v.iter()
+                        .position(|x| !x.is_finite())
+                        .map(|j| format!("{}[{j}]{what} = {}", p.name, v[j]))
+                })
+        })
     }
 
     /// Number of dense layers per network.

@@ -2,7 +2,6 @@
 
 use crate::ppo::Row;
 use plotters::prelude::*;
-use std::path::Path;
 
 fn range(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
     let (lo, hi) = v
@@ -19,10 +18,12 @@ fn range(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
 }
 
 /// Episode reward (top) and resets per 100 m, or the policy's std for Pendulum (bottom),
-/// against simulation steps.
-pub fn learning_curve(path: &Path, rows: &[Row], component: &str) -> Result<(), String> {
-    let draw = || -> Result<(), Box<dyn std::error::Error>> {
-        let root = SVGBackend::new(path, (900, 640)).into_drawing_area();
+/// against simulation steps. Rendered to a string, so the caller writes it with the other
+/// outputs (through a temporary file and a rename, see `rdw_io`).
+pub fn learning_curve(rows: &[Row], component: &str) -> Result<String, String> {
+    let mut svg = String::new();
+    let mut draw = || -> Result<(), Box<dyn std::error::Error>> {
+        let root = SVGBackend::with_string(&mut svg, (900, 640)).into_drawing_area();
         root.fill(&WHITE)?;
         let panels = root.split_evenly((2, 1));
         let x_max = rows.last().map(|r| r.steps as f64).unwrap_or(1.0).max(1.0);
@@ -56,5 +57,6 @@ pub fn learning_curve(path: &Path, rows: &[Row], component: &str) -> Result<(), 
         root.present()?;
         Ok(())
     };
-    draw().map_err(|e| format!("{}: {e}", path.display()))
+    draw().map_err(|e| format!("the learning-curve plot: {e}"))?;
+    Ok(svg)
 }

@@ -13,6 +13,31 @@ use std::time::Instant;
 
 const LN_2PI: f64 = 1.837_877_066_409_345_3;
 
+/// Why an iteration stopped.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Stop {
+    /// A loss, weight, action or statistic is no longer a finite number: training must stop
+    /// before the state is saved (JSON has no NaN, and it would overwrite a good checkpoint).
+    Diverged(String),
+    /// An environment or the autodiff failed.
+    Failed(String),
+}
+
+impl std::fmt::Display for Stop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Stop::Diverged(m) => write!(f, "diverged: {m}"),
+            Stop::Failed(m) => f.write_str(m),
+        }
+    }
+}
+
+impl From<String> for Stop {
+    fn from(m: String) -> Self {
+        Stop::Failed(m)
+    }
+}
+
 /// One row of the learning curve.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Row {
@@ -154,7 +179,7 @@ fn collect(
     nets: &Nets,
     norm: &Normalizer,
     rng: &mut Pcg64Mcg,
-) -> Result<Collected, String> {
+) -> Result<Collected, Stop> {
     let std: Vec<f32> = nets.log_std().iter().map(|l| l.exp()).collect();
     let log_std_sum: f32 = nets.log_std().iter().sum();
     let k = nets.actions;
@@ -179,6 +204,12 @@ fn collect(
             let z = normal(rng);
             action[j] = mu[j] + std[j] * z;
             logp -= 0.5 * z * z;
+        }
+        if let Some(a) = action.iter().chain([&value, &logp]).find(|a| !a.is_finite()) {
+            return Err(Stop::Diverged(format!(
+                "the policy gave a non-finite action or value ({a}) in environment {}",
+                slot.index
+            )));
         }
         let t1 = Instant::now();
         let out = slot.env.step(&action)?;
@@ -259,7 +290,9 @@ impl State {
 
 /// One PPO iteration: a rollout of `buffer_size` experiences, GAE, `epochs` passes of
 /// minibatch updates, then the observation statistics. Returns the learning-curve row.
-pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
+/// Stops with [`Stop::Diverged`] at the first non-finite action, loss or weight, before the
+/// state reaches a checkpoint.
+pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, Stop> {
     let cfg = state.config.clone();
     let start = Instant::now();
     let per_env = cfg.buffer_size / slots.len();
@@ -332,7 +365,7 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
     let mut rng = Pcg64Mcg::seed_from_u64(episode_seed(cfg.seed ^ 0x7570_6461, 0, update));
     let batches = total / cfg.batch_size;
     let (mut pl, mut vl, mut ent, mut kl, mut cf, mut count) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for _ in 0..cfg.epochs {
+    for epoch in 0..cfg.epochs {
         let mut idx: Vec<usize> = (0..total).collect();
         for i in (1..total).rev() {
             idx.swap(i, rng.random_range(0..=i));
@@ -396,6 +429,14 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
                 Ok((loss, pg, v_loss, entropy, approx_kl, clipped))
             };
             let (loss, pg, v_loss, entropy, approx_kl, clipped) = step().map_err(e)?;
+            let where_ = || format!("epoch {}, minibatch {}", epoch + 1, b + 1);
+            let total_loss = loss.to_scalar::<f32>().map_err(e)?;
+            if !total_loss.is_finite() {
+                return Err(Stop::Diverged(format!(
+                    "the loss is {total_loss} ({})",
+                    where_()
+                )));
+            }
             let t1 = Instant::now();
             let grads = loss.backward().map_err(e)?;
             let t2 = Instant::now();
@@ -410,6 +451,12 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
                 });
             }
             adam(&mut state.nets, &g, lr, cfg.max_grad_norm as f32);
+            if let Some(w) = state.nets.first_non_finite() {
+                return Err(Stop::Diverged(format!(
+                    "weight {w} after the optimiser step ({})",
+                    where_()
+                )));
+            }
             row.t_forward += (t1 - t0).as_secs_f64();
             row.t_backward += (t2 - t1).as_secs_f64();
             row.t_optimizer += t2.elapsed().as_secs_f64();
@@ -423,6 +470,9 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, String> {
         }
     }
     state.norm.update(&obs);
+    if let Err(m) = state.norm.check(n) {
+        return Err(Stop::Diverged(format!("observation statistics: {m}")));
+    }
     state.steps += sim_steps;
     state.experiences += total as u64;
     state.update += 1;
