@@ -260,18 +260,27 @@ fn outputs(job: &Job) -> Vec<(&'static str, PathBuf)> {
 /// device. Existing files are looked at later, under the lock.
 fn check_outputs(job: &Job) -> Result<(), Fail> {
     let files = outputs(job);
-    let mut all = files.clone();
+    // The checkpoint and its curve first, then the model's files and the locks.
+    let mut all: Vec<_> = files.iter().filter(|f| f.0 == CHECKPOINT).cloned().collect();
+    all.extend(files.iter().filter(|f| f.0 == CHECKPOINT_CURVE).cloned());
+    all.extend(files.iter().filter(|f| ![CHECKPOINT, CHECKPOINT_CURVE].contains(&f.0)).cloned());
     all.push(("the lock", lock_path(&job.out)));
     all.push(("the checkpoint's lock", lock_path(&job.checkpoint)));
-    for (i, (a, pa)) in all.iter().enumerate() {
-        for (b, pb) in &all[i + 1..] {
-            if rdw_io::same_path(pa, pb) {
-                return Err(Fail::Input(format!(
-                    "{a} {} and {b} {} are the same file: give --checkpoint another name",
-                    pa.display(),
-                    pb.display()
-                )));
-            }
+    // The checkpoint against the model's files first, so the message names what it clashes
+    // with; its own curve (the same file when it ends in .csv) last.
+    let n = all.len();
+    let pairs = (2..n)
+        .map(|j| (0, j))
+        .chain((1..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))))
+        .chain([(0, 1)]);
+    for (i, j) in pairs {
+        let ((a, pa), (b, pb)) = (&all[i], &all[j]);
+        if rdw_io::same_path(pa, pb) {
+            return Err(Fail::Input(format!(
+                "{a} {} and {b} {} are the same file: give --checkpoint another name",
+                pa.display(),
+                pb.display()
+            )));
         }
     }
     for (what, p) in &files {

@@ -119,9 +119,12 @@ fn tiny_curvature_run_writes_model_card_curve_and_checkpoint() {
         "{e}"
     );
     // Resuming the same configuration with more steps is another configuration too; with the
-    // same one it finishes at once and rewrites the model.
+    // same one it finishes at once and rewrites the model, which takes --overwrite.
     let mut same = job(tiny("curvature"), out.clone());
     same.resume = true;
+    let e = run(&same).unwrap_err();
+    assert!(e.to_string().contains("--overwrite"), "{e}");
+    same.overwrite = true;
     run(&same).unwrap();
 }
 
