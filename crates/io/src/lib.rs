@@ -123,10 +123,7 @@ pub fn check_writable(path: &Path, overwrite: bool) -> Result<(), IoError> {
         Ok(m) if m.is_dir() => return Err(IoError::new(path, "is a folder, not a file")),
         Ok(m) if !m.is_file() => return Err(IoError::new(path, "not a regular file")),
         Ok(_) if !overwrite => {
-            return Err(IoError::new(
-                path,
-                "exists: pass --overwrite to replace it",
-            ));
+            return Err(IoError::new(path, "exists: pass --overwrite to replace it"));
         }
         Ok(_) => {}
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -151,9 +148,8 @@ pub fn check_writable(path: &Path, overwrite: bool) -> Result<(), IoError> {
 /// links, `.`, `..`) where it exists, then the file name.
 fn path_key(path: &Path) -> PathBuf {
     let dir = folder(path);
-    let dir = std::fs::canonicalize(dir).unwrap_or_else(|_| {
-        std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf())
-    });
+    let dir = std::fs::canonicalize(dir)
+        .unwrap_or_else(|_| std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf()));
     match path.file_name() {
         Some(n) => dir.join(n),
         None => dir,
@@ -282,7 +278,9 @@ impl RunLock {
                     };
                     return Err(IoError::new(
                         path,
-                        format!("held by {holder}, which is writing the same outputs; wait for it to end or write elsewhere"),
+                        format!(
+                            "held by {holder}, which is writing the same outputs; wait for it to end or write elsewhere"
+                        ),
                     ));
                 }
                 Err(std::fs::TryLockError::Error(e)) => {
@@ -372,7 +370,10 @@ mod tests {
         let missing = d.join("no/such/folder/a.txt");
         let e = write_atomic(&missing, b"x").unwrap_err();
         assert_eq!(e.path, missing);
-        assert!(e.to_string().starts_with(&missing.display().to_string()), "{e}");
+        assert!(
+            e.to_string().starts_with(&missing.display().to_string()),
+            "{e}"
+        );
         assert!(!e.to_string().contains('\n'));
         // A file where a folder should be.
         std::fs::write(d.join("file"), b"x").unwrap();
@@ -493,7 +494,10 @@ mod tests {
         );
         let e = RunLock::acquire(&p).unwrap_err();
         let msg = e.to_string();
-        assert!(msg.contains(&format!("pid {}", std::process::id())), "{msg}");
+        assert!(
+            msg.contains(&format!("pid {}", std::process::id())),
+            "{msg}"
+        );
         assert!(msg.contains("m.onnx.lock"), "{msg}");
         drop(first);
         assert!(!p.exists());

@@ -157,7 +157,7 @@ impl Config {
         pos("layers", self.layers as f64)?;
         pos("learning_rate", self.learning_rate)?;
         pos("checkpoint_every", self.checkpoint_every as f64)?;
-        if self.buffer_size < self.batch_size || self.buffer_size % self.envs != 0 {
+        if self.buffer_size < self.batch_size || !self.buffer_size.is_multiple_of(self.envs) {
             return Err(format!(
                 "buffer_size ({}) must be a multiple of envs ({}) and at least batch_size ({})",
                 self.buffer_size, self.envs, self.batch_size

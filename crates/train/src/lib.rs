@@ -88,7 +88,8 @@ fn save_checkpoint(path: &Path, curve: &Path, state: &State) -> Result<(), Fail>
         format: CHECKPOINT_FORMAT,
         state: state.clone(),
     };
-    let text = serde_json::to_string(&c).map_err(|e| Fail::Run(format!("{}: {e}", path.display())))?;
+    let text =
+        serde_json::to_string(&c).map_err(|e| Fail::Run(format!("{}: {e}", path.display())))?;
     let mut set = rdw_io::OutputSet::new();
     set.stage(curve, curve_csv(state)).marker(path, text);
     set.commit().map_err(io_input)
@@ -197,7 +198,12 @@ pub fn check_export(state: &State, onnx: &[u8], samples: usize, seed: u64) -> Re
 /// and environment (`obs` observations, `actions` actions): the configuration, every
 /// parameter's name, shape, length, Adam moments and finiteness, the observation statistics.
 /// Every problem is an input error naming the file and the field; nothing here panics.
-pub fn read_checkpoint(path: &Path, cfg: &Config, obs: usize, actions: usize) -> Result<State, Fail> {
+pub fn read_checkpoint(
+    path: &Path,
+    cfg: &Config,
+    obs: usize,
+    actions: usize,
+) -> Result<State, Fail> {
     let s = load_checkpoint(path)?;
     let diff = cfg.differences(&s.config);
     if !diff.is_empty() {
@@ -261,9 +267,18 @@ fn outputs(job: &Job) -> Vec<(&'static str, PathBuf)> {
 fn check_outputs(job: &Job) -> Result<(), Fail> {
     let files = outputs(job);
     // The checkpoint and its curve first, then the model's files and the locks.
-    let mut all: Vec<_> = files.iter().filter(|f| f.0 == CHECKPOINT).cloned().collect();
+    let mut all: Vec<_> = files
+        .iter()
+        .filter(|f| f.0 == CHECKPOINT)
+        .cloned()
+        .collect();
     all.extend(files.iter().filter(|f| f.0 == CHECKPOINT_CURVE).cloned());
-    all.extend(files.iter().filter(|f| ![CHECKPOINT, CHECKPOINT_CURVE].contains(&f.0)).cloned());
+    all.extend(
+        files
+            .iter()
+            .filter(|f| ![CHECKPOINT, CHECKPOINT_CURVE].contains(&f.0))
+            .cloned(),
+    );
     all.push(("the lock", lock_path(&job.out)));
     all.push(("the checkpoint's lock", lock_path(&job.checkpoint)));
     // The checkpoint against the model's files first, so the message names what it clashes
@@ -344,7 +359,14 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
     check_existing(job)?;
 
     let mut slots: Vec<Slot> = (0..cfg.envs)
-        .map(|i| Slot::new(make_env(cfg)?, i as u64, state.update.wrapping_mul(1_000_000), cfg.seed))
+        .map(|i| {
+            Slot::new(
+                make_env(cfg)?,
+                i as u64,
+                state.update.wrapping_mul(1_000_000),
+                cfg.seed,
+            )
+        })
         .collect::<Result<_, String>>()
         .map_err(|e| Fail::Input(format!("scenario: {e}")))?;
 
@@ -395,10 +417,8 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
             );
         }
         if state.update % cfg.checkpoint_every == 0 || state.steps >= cfg.steps {
-            save_checkpoint(&job.checkpoint, &progress_csv, &state).map_err(|e| {
-                bar.finish_and_clear();
-                e
-            })?;
+            save_checkpoint(&job.checkpoint, &progress_csv, &state)
+                .inspect_err(|_| bar.finish_and_clear())?;
             saved = Some(state.update);
         }
     }

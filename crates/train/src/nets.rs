@@ -178,7 +178,12 @@ impl Nets {
 
     /// The names and shapes `new` makes, in order: for the actor then the critic, each dense
     /// layer's weight [inputs, outputs] and bias [outputs]; the actor's log-std after its layers.
-    pub fn layout(obs: usize, actions: usize, hidden: usize, layers: usize) -> Vec<(String, Vec<usize>)> {
+    pub fn layout(
+        obs: usize,
+        actions: usize,
+        hidden: usize,
+        layers: usize,
+    ) -> Vec<(String, Vec<usize>)> {
         let mut v = Vec::new();
         for (net, out) in [("actor", actions), ("critic", 1)] {
             let mut inp = obs;
@@ -199,7 +204,13 @@ impl Nets {
     /// every parameter named and shaped as `layout` says, its data and both Adam moments as long
     /// as its shape's product, every number finite. The message names the field. Why: the
     /// forward passes and the export index by shape and would panic or export garbage.
-    pub fn check(&self, obs: usize, actions: usize, hidden: usize, layers: usize) -> Result<(), String> {
+    pub fn check(
+        &self,
+        obs: usize,
+        actions: usize,
+        hidden: usize,
+        layers: usize,
+    ) -> Result<(), String> {
         for (k, got, want) in [
             ("obs", self.obs, obs),
             ("actions", self.actions, actions),
@@ -211,7 +222,10 @@ impl Nets {
             }
         }
         if self.t > i32::MAX as u64 {
-            return Err(format!("nets.t: {} Adam steps is more than the trainer can take", self.t));
+            return Err(format!(
+                "nets.t: {} Adam steps is more than the trainer can take",
+                self.t
+            ));
         }
         let layout = Self::layout(obs, actions, hidden, layers);
         if self.params.len() != layout.len() {
@@ -227,7 +241,10 @@ impl Nets {
                 return Err(format!("{at}.name: '{}', '{name}' expected", p.name));
             }
             if &p.shape != shape {
-                return Err(format!("{at}.shape ({name}): {:?}, {shape:?} expected", p.shape));
+                return Err(format!(
+                    "{at}.shape ({name}): {:?}, {shape:?} expected",
+                    p.shape
+                ));
             }
             let n: usize = shape.iter().product();
             for (field, v) in [("data", &p.data), ("m", &p.m), ("v", &p.v)] {
@@ -238,7 +255,10 @@ impl Nets {
                     ));
                 }
                 if let Some(j) = v.iter().position(|x| !x.is_finite()) {
-                    return Err(format!("{at}.{field}[{j}] ({name}): {} is not finite", v[j]));
+                    return Err(format!(
+                        "{at}.{field}[{j}] ({name}): {} is not finite",
+                        v[j]
+                    ));
                 }
             }
             if let Some(j) = p.v.iter().position(|&x| x < 0.0) {

@@ -3,6 +3,9 @@
 use crate::ppo::Row;
 use plotters::prelude::*;
 
+/// A panel: its name and the value it plots.
+type Series = (&'static str, fn(&Row) -> f64);
+
 fn range(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
     let (lo, hi) = v
         .filter(|x| x.is_finite())
@@ -27,13 +30,12 @@ pub fn learning_curve(rows: &[Row], component: &str) -> Result<String, String> {
         root.fill(&WHITE)?;
         let panels = root.split_evenly((2, 1));
         let x_max = rows.last().map(|r| r.steps as f64).unwrap_or(1.0).max(1.0);
-        let bottom: (&str, fn(&Row) -> f64) = if component == "pendulum" {
+        let bottom: Series = if component == "pendulum" {
             ("policy std", |r| r.std)
         } else {
             ("resets per 100 m", |r| r.resets_per_100m)
         };
-        let series: [(&str, fn(&Row) -> f64); 2] =
-            [("episode reward", |r| r.episode_reward), bottom];
+        let series: [Series; 2] = [("episode reward", |r| r.episode_reward), bottom];
         for (area, (name, f)) in panels.iter().zip(series) {
             let (lo, hi) = range(rows.iter().map(f));
             let mut chart = ChartBuilder::on(area)

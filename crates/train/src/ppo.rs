@@ -205,7 +205,11 @@ fn collect(
             action[j] = mu[j] + std[j] * z;
             logp -= 0.5 * z * z;
         }
-        if let Some(a) = action.iter().chain([&value, &logp]).find(|a| !a.is_finite()) {
+        if let Some(a) = action
+            .iter()
+            .chain([&value, &logp])
+            .find(|a| !a.is_finite())
+        {
             return Err(Stop::Diverged(format!(
                 "the policy gave a non-finite action or value ({a}) in environment {}",
                 slot.index
@@ -524,11 +528,11 @@ fn adam(nets: &mut Nets, grads: &[Vec<f32>], lr: f64, max_norm: f32) {
     let (c1, c2) = (1.0 - b1.powi(t), 1.0 - b2.powi(t));
     let lr = lr as f32;
     for (p, g) in nets.params.iter_mut().zip(grads) {
-        for i in 0..p.data.len() {
-            let gi = g[i] * scale;
-            p.m[i] = b1 * p.m[i] + (1.0 - b1) * gi;
-            p.v[i] = b2 * p.v[i] + (1.0 - b2) * gi * gi;
-            p.data[i] -= lr * (p.m[i] / c1) / ((p.v[i] / c2).sqrt() + eps);
+        for (((w, m), v), g) in p.data.iter_mut().zip(&mut p.m).zip(&mut p.v).zip(g) {
+            let gi = g * scale;
+            *m = b1 * *m + (1.0 - b1) * gi;
+            *v = b2 * *v + (1.0 - b2) * gi * gi;
+            *w -= lr * (*m / c1) / ((*v / c2).sqrt() + eps);
         }
     }
 }

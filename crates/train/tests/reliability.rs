@@ -48,7 +48,14 @@ fn tiny_toml(d: &Path, extra: &str) -> PathBuf {
     let p = d.join("run.toml");
     let base = format!(
         "steps = {}\nenvs = {}\nepisode_steps = {}\nbuffer_size = {}\nbatch_size = {}\nepochs = {}\nhidden = {}\ncheckpoint_every = 1\neval_steps = {}\n",
-        c.steps, c.envs, c.episode_steps, c.buffer_size, c.batch_size, c.epochs, c.hidden, c.eval_steps
+        c.steps,
+        c.envs,
+        c.episode_steps,
+        c.buffer_size,
+        c.batch_size,
+        c.epochs,
+        c.hidden,
+        c.eval_steps
     );
     // The keys in `extra` replace the base's.
     let key = |l: &str| l.split('=').next().unwrap_or("").trim().to_string();
@@ -161,7 +168,9 @@ fn inconsistent_checkpoints_are_input_errors_naming_the_file_and_the_field() {
             v["state"]["norm"]["mean"].as_array_mut().unwrap().pop();
         }),
         ("norm.m2", |v| v["state"]["norm"]["m2"][5] = (-1.0).into()),
-        ("norm.count", |v| v["state"]["norm"]["count"] = (-3.0).into()),
+        ("norm.count", |v| {
+            v["state"]["norm"]["count"] = (-3.0).into()
+        }),
         // 1e39 is a fine f64 but no f32: it would load as infinity.
         ("params[0].data[7]", |v| {
             v["state"]["nets"]["params"][0]["data"][7] = serde_json::json!(1e39);
@@ -222,7 +231,11 @@ fn diverging_run_stops_and_keeps_the_last_good_checkpoint() {
     assert_eq!(err.exit_code(), 1, "{m}");
     assert!(m.contains("update 2 diverged"), "{m}");
     assert!(m.contains("(update 1) is kept"), "{m}");
-    assert_eq!(std::fs::read(&ckpt).unwrap(), before, "the checkpoint changed");
+    assert_eq!(
+        std::fs::read(&ckpt).unwrap(),
+        before,
+        "the checkpoint changed"
+    );
     assert!(!e.join("e.onnx").exists() && !e.join("e.json").exists());
     assert!(temp_files(&e).is_empty(), "{:?}", temp_files(&e));
 }
@@ -336,7 +349,11 @@ fn second_process_on_the_same_out_is_refused_and_a_killed_run_leaves_no_stale_lo
     let lock = d.join("m.onnx.lock");
     let pid = first.id().to_string();
     let t0 = Instant::now();
-    while std::fs::read_to_string(&lock).map(|s| s.trim().to_string()).ok() != Some(pid.clone()) {
+    while std::fs::read_to_string(&lock)
+        .map(|s| s.trim().to_string())
+        .ok()
+        != Some(pid.clone())
+    {
         assert!(t0.elapsed() < Duration::from_secs(60), "no lock file");
         assert!(first.try_wait().unwrap().is_none(), "the first run ended");
         std::thread::sleep(Duration::from_millis(20));
@@ -349,7 +366,10 @@ fn second_process_on_the_same_out_is_refused_and_a_killed_run_leaves_no_stale_lo
     // SIGKILL: the lock file stays, the lock does not.
     assert!(lock.exists());
     tiny_toml(&d, "");
-    let (code, err) = train_bin(&d, &["--config", "run.toml", "--out", "m.onnx", "--overwrite"]);
+    let (code, err) = train_bin(
+        &d,
+        &["--config", "run.toml", "--out", "m.onnx", "--overwrite"],
+    );
     assert_eq!(code, 0, "{err}");
     assert!(!lock.exists(), "the lock file is removed at the end");
 }
@@ -372,12 +392,18 @@ fn existing_model_is_not_replaced_without_overwrite() {
     std::fs::write(out.with_extension("json"), b"old card").unwrap();
     let e = run(&job(tiny(), out.clone())).unwrap_err();
     assert!(e.to_string().contains("m.json"), "{e}");
-    assert_eq!(std::fs::read(out.with_extension("json")).unwrap(), b"old card");
+    assert_eq!(
+        std::fs::read(out.with_extension("json")).unwrap(),
+        b"old card"
+    );
     // With --overwrite it is replaced.
     let mut j = job(tiny(), out.clone());
     j.overwrite = true;
     run(&j).unwrap();
-    assert_ne!(std::fs::read(out.with_extension("json")).unwrap(), b"old card");
+    assert_ne!(
+        std::fs::read(out.with_extension("json")).unwrap(),
+        b"old card"
+    );
     rdw_policy::Policy::load_file(&out, 1).unwrap();
 }
 
@@ -385,7 +411,11 @@ fn existing_model_is_not_replaced_without_overwrite() {
 fn checkpoint_equal_to_card_path_is_refused() {
     let d = dir("card");
     let out = d.join("m.onnx");
-    for (ckpt, clash) in [("m.json", "the card"), ("m.csv", "the curve"), ("m.onnx", "--out")] {
+    for (ckpt, clash) in [
+        ("m.json", "the card"),
+        ("m.csv", "the curve"),
+        ("m.onnx", "--out"),
+    ] {
         let mut j = job(tiny(), out.clone());
         j.checkpoint = d.join(ckpt);
         j.overwrite = true;
@@ -402,7 +432,10 @@ fn checkpoint_equal_to_card_path_is_refused() {
     let mut j = job(tiny(), out.clone());
     j.checkpoint = d.join("m.state");
     assert!(run(&j).unwrap_err().to_string().contains("the curve"));
-    assert!(std::fs::read_dir(&d).unwrap().next().is_none(), "wrote something");
+    assert!(
+        std::fs::read_dir(&d).unwrap().next().is_none(),
+        "wrote something"
+    );
 }
 
 #[test]
@@ -452,7 +485,11 @@ fn outputs_are_written_as_a_set_with_the_card_last_and_no_temporary_left() {
     }
     let svg = std::fs::read_to_string(out.with_extension("svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-    assert!(temp_files(&d.join("sub")).is_empty(), "{:?}", temp_files(&d.join("sub")));
+    assert!(
+        temp_files(&d.join("sub")).is_empty(),
+        "{:?}",
+        temp_files(&d.join("sub"))
+    );
 }
 
 // The checkpoint loader on mutated checkpoints: never a panic, only Ok or an input error
@@ -586,7 +623,9 @@ fn mutated_checkpoints_never_panic_and_fail_as_input_errors_naming_the_file() {
         match outcome {
             Err(_) => {
                 panics.fetch_add(1, Ordering::Relaxed);
-                Err(TestCaseError::fail(format!("panicked on kind {kind} a {a} b {b}")))
+                Err(TestCaseError::fail(format!(
+                    "panicked on kind {kind} a {a} b {b}"
+                )))
             }
             Ok(Ok(_)) => {
                 loaded.fetch_add(1, Ordering::Relaxed);
@@ -618,5 +657,8 @@ fn mutated_checkpoints_never_panic_and_fail_as_input_errors_naming_the_file() {
     result.unwrap();
     assert_eq!(tried, CASES as usize);
     assert_eq!(panics, 0);
-    assert!(refused > CASES as usize / 2, "most mutations should be refused");
+    assert!(
+        refused > CASES as usize / 2,
+        "most mutations should be refused"
+    );
 }
