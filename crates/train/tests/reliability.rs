@@ -601,11 +601,17 @@ fn mutated_checkpoints_never_panic_and_fail_as_input_errors_naming_the_file() {
         AtomicUsize::new(0),
     );
     let file = d.join("mutated.ckpt.json");
-    let mut runner = TestRunner::new(PtConfig {
-        cases: CASES,
-        failure_persistence: None,
-        ..PtConfig::default()
-    });
+    // A fixed seed: the same 256 inputs every run.
+    let mut runner = TestRunner::new_with_rng(
+        PtConfig {
+            cases: CASES,
+            failure_persistence: None,
+            ..PtConfig::default()
+        },
+        proptest::test_runner::TestRng::deterministic_rng(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+        ),
+    );
     let strategy = (0u8..6, any::<usize>(), any::<u8>());
     let result = runner.run(&strategy, |(kind, a, b)| {
         tried.fetch_add(1, Ordering::Relaxed);
