@@ -2,7 +2,9 @@
 
 use crate::ppo::Row;
 use plotters::prelude::*;
-use std::path::Path;
+
+/// A panel: its name and the value it plots.
+type Series = (&'static str, fn(&Row) -> f64);
 
 fn range(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
     let (lo, hi) = v
@@ -19,20 +21,21 @@ fn range(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
 }
 
 /// Episode reward (top) and resets per 100 m, or the policy's std for Pendulum (bottom),
-/// against simulation steps.
-pub fn learning_curve(path: &Path, rows: &[Row], component: &str) -> Result<(), String> {
-    let draw = || -> Result<(), Box<dyn std::error::Error>> {
-        let root = SVGBackend::new(path, (900, 640)).into_drawing_area();
+/// against simulation steps. Rendered to a string, so the caller writes it with the other
+/// outputs (through a temporary file and a rename, see `rdw_io`).
+pub fn learning_curve(rows: &[Row], component: &str) -> Result<String, String> {
+    let mut svg = String::new();
+    let mut draw = || -> Result<(), Box<dyn std::error::Error>> {
+        let root = SVGBackend::with_string(&mut svg, (900, 640)).into_drawing_area();
         root.fill(&WHITE)?;
         let panels = root.split_evenly((2, 1));
         let x_max = rows.last().map(|r| r.steps as f64).unwrap_or(1.0).max(1.0);
-        let bottom: (&str, fn(&Row) -> f64) = if component == "pendulum" {
+        let bottom: Series = if component == "pendulum" {
             ("policy std", |r| r.std)
         } else {
             ("resets per 100 m", |r| r.resets_per_100m)
         };
-        let series: [(&str, fn(&Row) -> f64); 2] =
-            [("episode reward", |r| r.episode_reward), bottom];
+        let series: [Series; 2] = [("episode reward", |r| r.episode_reward), bottom];
         for (area, (name, f)) in panels.iter().zip(series) {
             let (lo, hi) = range(rows.iter().map(f));
             let mut chart = ChartBuilder::on(area)
@@ -56,5 +59,6 @@ pub fn learning_curve(path: &Path, rows: &[Row], component: &str) -> Result<(), 
         root.present()?;
         Ok(())
     };
-    draw().map_err(|e| format!("{}: {e}", path.display()))
+    draw().map_err(|e| format!("the learning-curve plot: {e}"))?;
+    Ok(svg)
 }
