@@ -110,7 +110,7 @@ impl ScenarioArgs {
             None => Scenario::default(),
         };
         if let Some(r) = &self.room {
-            apply_room(&mut s, r)?;
+            s.set_room(r)?;
         }
         if let Some(f) = &self.room_file {
             s = load::room_file(f, s)?;
@@ -152,46 +152,6 @@ impl ScenarioArgs {
         }
         Ok(s)
     }
-}
-
-/// Applies `--room`: WxH or a preset name.
-fn apply_room(s: &mut Scenario, r: &str) -> Result<(), Error> {
-    let presets = "WxH (e.g. 15x15), square, L, T, cross, user-study";
-    match r {
-        "square" => s.room = Default::default(),
-        "L" | "T" | "cross" => {
-            s.room.shape = r.into();
-        }
-        "user-study" => {
-            let u = Scenario::user_study();
-            s.room = u.room;
-            s.obstacles = u.obstacles;
-            s.reset_buffer = u.reset_buffer;
-            s.steps = u.steps;
-        }
-        _ => {
-            let dims: Vec<&str> = r.split(['x', 'X']).collect();
-            let (Some(w), Some(d)) = (
-                dims.first().and_then(|w| w.parse::<f32>().ok()),
-                dims.get(1).and_then(|d| d.parse::<f32>().ok()),
-            ) else {
-                return Err(Error::invalid(
-                    "room",
-                    format!("unknown room '{r}' (allowed: {presets})"),
-                ));
-            };
-            if dims.len() != 2 {
-                return Err(Error::invalid(
-                    "room",
-                    format!("unknown room '{r}' (allowed: {presets})"),
-                ));
-            }
-            s.room.shape = "rect".into();
-            s.room.width = w;
-            s.room.depth = d;
-        }
-    }
-    Ok(())
 }
 
 /// Writes trace rows to a CSV file as the journey walks; keeps the first write error.

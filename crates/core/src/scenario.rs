@@ -279,6 +279,66 @@ impl Scenario {
         }
     }
 
+    /// The room presets `set_room` takes besides `WxH`.
+    pub const ROOM_PRESETS: &'static str = "WxH (e.g. 15x15), square, L, T, cross, user-study";
+
+    /// Sets the room from a preset name or `WxH` (the CLI's `--room`, the page's room menu).
+    /// `user-study` also sets its obstacles, reset buffer and walk length.
+    pub fn set_room(&mut self, name: &str) -> Result<(), Error> {
+        match name {
+            "square" => self.room = RoomSpec::default(),
+            "L" | "T" | "cross" => self.room.shape = name.into(),
+            "user-study" => {
+                let u = Scenario::user_study();
+                self.room = u.room;
+                self.obstacles = u.obstacles;
+                self.reset_buffer = u.reset_buffer;
+                self.steps = u.steps;
+                self.distance_km = None;
+            }
+            _ => {
+                let bad = || {
+                    Error::invalid(
+                        "room",
+                        format!("unknown room '{name}' (allowed: {})", Self::ROOM_PRESETS),
+                    )
+                };
+                let dims: Vec<&str> = name.split(['x', 'X']).collect();
+                let [w, d] = dims.as_slice() else {
+                    return Err(bad());
+                };
+                let (Ok(w), Ok(d)) = (w.parse::<f32>(), d.parse::<f32>()) else {
+                    return Err(bad());
+                };
+                self.room = RoomSpec {
+                    width: w,
+                    depth: d,
+                    ..RoomSpec::default()
+                };
+            }
+        }
+        Ok(())
+    }
+
+    /// The room preset this scenario's room is, if any: `user-study` when its room, fixed
+    /// obstacles and buffer are the user study's (how the page names a room read from a link).
+    pub fn room_preset(&self) -> Option<&'static str> {
+        let u = Scenario::user_study();
+        if self.room == u.room
+            && self.obstacles.fixed == u.obstacles.fixed
+            && self.reset_buffer == u.reset_buffer
+        {
+            return Some("user-study");
+        }
+        match self.room.shape.as_str() {
+            "rect" | "square" if self.room.width == self.room.depth => Some("square"),
+            "L" | "l" => Some("L"),
+            "T" | "t" => Some("T"),
+            "cross" => Some("cross"),
+            _ => None,
+        }
+    }
+
     /// Parses TOML; errors carry the key and line.
     pub fn from_toml(text: &str) -> Result<Self, Error> {
         let s: Scenario = toml::from_str(text).map_err(|e| {

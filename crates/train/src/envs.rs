@@ -3,7 +3,7 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
-use rdw_core::{Component, Env, PathModel, Scenario};
+use rdw_core::{Component, Env, Scenario};
 
 /// One step's outcome.
 #[derive(Clone, Debug)]
@@ -48,9 +48,8 @@ impl RdwEnv {
         episode_steps: u64,
     ) -> Result<Self, String> {
         let sc = scenario(obstacles, path);
-        let pm = PathModel::from_name(path).map_err(|e| e.to_string())?;
         Ok(RdwEnv {
-            env: Env::new(sc, pm, component, episode_steps).map_err(|e| e.to_string())?,
+            env: Env::new(sc, component, episode_steps).map_err(|e| e.to_string())?,
         })
     }
 }

@@ -11,7 +11,7 @@ pub mod ppo;
 use config::Config;
 use envs::{Pendulum, RdwEnv, TrainEnv};
 use ppo::{Slot, State};
-use rdw_core::{Component, Controller, PathModel, Sim, Summary};
+use rdw_core::{Component, ControllerSpec, Registry, Summary};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -130,29 +130,21 @@ fn make_env(cfg: &Config) -> Result<Box<dyn TrainEnv>, String> {
     })
 }
 
-/// The controller names with the RL part in place (paper Table "Algorithm used").
-pub fn rl_names(c: Component, model: &str) -> (String, String, String) {
-    let rl = format!("rl:{model}");
-    match c {
-        Component::Curvature => ("actg".into(), "t2f".into(), rl),
-        Component::Translation => (rl, "t2f".into(), "s2c".into()),
-        Component::Reset => ("actg".into(), rl, "s2c".into()),
-    }
-}
-
-/// A journey of `steps` in the training room with `controller`.
-fn journey(cfg: &Config, controller: Controller, steps: u64, seed: u64) -> Result<Summary, String> {
+/// A journey of `steps` in the training room with the controller `spec`, built by `reg`.
+fn journey(
+    cfg: &Config,
+    reg: &Registry,
+    spec: ControllerSpec,
+    steps: u64,
+    seed: u64,
+) -> Result<Summary, String> {
     let mut sc = envs::scenario(cfg.obstacles, &cfg.path);
     sc.seed = seed;
     sc.steps = steps;
-    let mut sim = Sim::new(
-        &sc,
-        PathModel::from_name(&cfg.path).map_err(|e| e.to_string())?,
-        controller,
-    )
-    .map_err(|e| e.to_string())?;
-    sim.run(steps).map_err(|e| e.to_string())?;
-    Ok(sim.summary())
+    sc.controller = spec;
+    let mut j = reg.journey(&sc).map_err(|e| e.to_string())?;
+    j.run_to_stop(&mut ()).map_err(|e| e.to_string())?;
+    Ok(j.summary())
 }
 
 /// The RL controller (from the exported bytes, run by tract) against the heuristic
@@ -164,12 +156,12 @@ pub fn evaluate_model(
     seed: u64,
 ) -> Result<(Summary, Summary), String> {
     let c = component(cfg).ok_or("no RL part for this component")?;
-    let (t, r, cu) = rl_names(c, "model");
-    let controller = rdw_policy::controller_with_policies(&t, &r, &cu, |_| Ok(onnx.to_vec()))
-        .map_err(|e| e.to_string())?;
+    let mut reg = Registry::builtin();
+    let bytes = onnx.to_vec();
+    rdw_policy::register(&mut reg, move |_| Ok(bytes.clone()));
     let (a, b) = rayon::join(
-        || journey(cfg, controller, steps, seed),
-        || journey(cfg, Controller::heuristic(), steps, seed),
+        || journey(cfg, &reg, c.with_heuristic("rl:model"), steps, seed),
+        || journey(cfg, &reg, ControllerSpec::default(), steps, seed),
     );
     Ok((a?, b?))
 }
@@ -427,7 +419,10 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
 
     // Export, check, evaluate; only then replace the files.
     let policy = state.nets.to_policy(&state.norm);
-    let onnx = policy.to_onnx().map_err(Fail::Run)?;
+    // The part goes into the file itself, so a loader can refuse it for another part.
+    let onnx = policy
+        .to_onnx_for(component(cfg).map(|c| c.name()))
+        .map_err(Fail::Run)?;
     let mut card = serde_json::json!({
         "component": cfg.component,
         "room": "rect 15 x 15 m",

@@ -3,12 +3,15 @@
 //! page and its benchmark worker each register what they use.
 
 use rdw_core::path::{legs_from_positions, parse_positions_csv};
-use rdw_core::{Controller, Error, PathModel};
+use rdw_core::{Error, Info, PathModel, Registry};
 use std::cell::RefCell;
 use std::collections::HashMap;
 
+/// A registered model: its bytes, its number of actions, the part its file names (if any).
+type Model = (Vec<u8>, usize, Option<String>);
+
 thread_local! {
-    static MODELS: RefCell<HashMap<String, (Vec<u8>, usize)>> = RefCell::new(HashMap::new());
+    static MODELS: RefCell<HashMap<String, Model>> = RefCell::new(HashMap::new());
     static WALKS: RefCell<HashMap<String, PathModel>> = RefCell::new(HashMap::new());
 }
 
@@ -23,7 +26,8 @@ pub fn add_model(name: &str, bytes: Vec<u8>) -> Result<usize, String> {
             Err(_) => return Err(format!("{name}: {one}")),
         },
     };
-    MODELS.with(|m| m.borrow_mut().insert(name.to_string(), (bytes, k)));
+    let component = rdw_policy::component_of(&bytes);
+    MODELS.with(|m| m.borrow_mut().insert(name.to_string(), (bytes, k, component)));
     Ok(k)
 }
 
@@ -39,10 +43,14 @@ pub fn model_bytes(name: &str) -> Option<Vec<u8>> {
     MODELS.with(|m| m.borrow().get(name).map(|v| v.0.clone()))
 }
 
-/// The registered models: (name, actions).
-pub fn models() -> Vec<(String, usize)> {
-    let mut v: Vec<(String, usize)> =
-        MODELS.with(|m| m.borrow().iter().map(|(k, v)| (k.clone(), v.1)).collect());
+/// The registered models: (name, actions, the part its file names).
+pub fn models() -> Vec<(String, usize, Option<String>)> {
+    let mut v: Vec<(String, usize, Option<String>)> = MODELS.with(|m| {
+        m.borrow()
+            .iter()
+            .map(|(k, v)| (k.clone(), v.1, v.2.clone()))
+            .collect()
+    });
     v.sort();
     v
 }
@@ -57,40 +65,28 @@ pub fn add_walk(name: &str, csv: &str) -> Result<f32, Error> {
     Ok(length)
 }
 
-/// A path by name: the core's generated paths, or `replay:NAME` of a registered walk.
-pub fn path(name: &str) -> Result<PathModel, Error> {
-    match name.strip_prefix("replay:") {
-        Some(walk) => WALKS
-            .with(|w| w.borrow().get(walk).cloned())
-            .ok_or_else(|| Error::invalid("path", format!("no recorded walk '{walk}' is loaded"))),
-        None => PathModel::from_name(name),
-    }
-}
-
-/// A controller from part names: heuristics by the core's names, `rl:NAME` for a registered model.
-pub fn controller(t: &str, r: &str, c: &str) -> Result<Controller, Error> {
+/// The registry the page builds its walks with: the core's heuristics, `rl:NAME` for a
+/// registered model, `replay:NAME` for a registered walk.
+pub fn registry() -> Registry {
+    let mut reg = Registry::builtin();
     #[cfg(feature = "rl")]
-    {
-        rdw_policy::controller_with_policies(t, r, c, |name| {
-            MODELS
-                .with(|m| m.borrow().get(name).map(|v| v.0.clone()))
-                .ok_or_else(|| rdw_policy::Error::Io {
-                    path: name.into(),
-                    message: "no such model is loaded".into(),
-                })
+    rdw_policy::register(&mut reg, |name| {
+        model_bytes(name).ok_or_else(|| rdw_policy::Error::Io {
+            path: name.into(),
+            message: "no such model is loaded".into(),
         })
-    }
-    #[cfg(not(feature = "rl"))]
-    {
-        if let Some((part, _)) = [("translation", t), ("reset", r), ("curvature", c)]
-            .iter()
-            .find(|(_, n)| n.starts_with("rl:"))
-        {
-            return Err(Error::invalid(
-                *part,
-                "this build has no RL support (feature `rl` off)",
-            ));
-        }
-        Controller::from_names(t, r, c)
-    }
+    });
+    reg.register_path_prefix(
+        Info::new(
+            "replay:",
+            "a recorded walk the page loaded",
+            "OpenRDW (Li et al. 2021) recordings",
+        ),
+        |walk| {
+            WALKS
+                .with(|w| w.borrow().get(walk).cloned())
+                .ok_or_else(|| Error::invalid("path", format!("no recorded walk '{walk}' is loaded")))
+        },
+    );
+    reg
 }

@@ -1,8 +1,9 @@
-//! One walk on the page: a `Sim` plus what the views and plots show of its past (trails,
-//! reset marks, the gains of the last 100 m, the trace for export).
+//! One walk on the page: a journey plus what the views and plots show of its past (trails,
+//! reset marks, the gains of the last 100 m, the trace for export), kept by an observer.
 
-use crate::assets;
-use rdw_core::{Scenario, Sim, TraceRow, Vec2};
+use rdw_core::{
+    Journey, Observer, Registry, ResetEvent, Scenario, Sim, StepEvent, TraceRow, Vec2,
+};
 use std::collections::VecDeque;
 
 /// Metres of walking the gain plots cover.
@@ -12,78 +13,111 @@ pub const MAX_TRACE: usize = 200_000;
 /// Steps between trace rows (plus every reset).
 pub const TRACE_STRIDE: u64 = 10;
 
-pub struct Lane {
-    pub sim: Sim,
+/// What the page shows of a walk's past; it watches the journey.
+pub struct History {
     pub phys: VecDeque<Vec2>,
     pub virt: VecDeque<Vec2>,
     pub reset_marks: VecDeque<Vec2>,
     /// (physical metres walked, translation gain, curvature gain) per step.
     pub gains: VecDeque<[f32; 3]>,
     pub trace: VecDeque<TraceRow>,
+    /// Physical metres walked so far.
+    walked: f64,
+    /// Points kept per trail (0: no trails, plots or trace: the benchmark).
+    trail: usize,
+}
+
+impl Observer for History {
+    fn on_reset(&mut self, e: &ResetEvent) {
+        if self.trail == 0 {
+            return;
+        }
+        self.reset_marks.push_back(e.pos);
+        if self.reset_marks.len() > self.trail {
+            self.reset_marks.pop_front();
+        }
+    }
+    fn on_step(&mut self, e: &StepEvent) {
+        self.walked += e.physical_m as f64;
+        if self.trail == 0 {
+            return;
+        }
+        self.phys.push_back(e.user.phys_pos);
+        self.virt.push_back(e.user.virt_pos);
+        let d = self.walked as f32;
+        self.gains
+            .push_back([d, e.gains.translation, e.gains.curvature]);
+        while self.gains.front().is_some_and(|g| g[0] < d - PLOT_METRES) {
+            self.gains.pop_front();
+        }
+        if e.step % TRACE_STRIDE == 0 || e.reset.is_some() {
+            self.trace.push_back(TraceRow::of(e));
+            if self.trace.len() > MAX_TRACE {
+                self.trace.pop_front();
+            }
+        }
+    }
+}
+
+pub struct Lane {
+    pub journey: Journey,
+    pub history: History,
     /// Why the walk stopped, if it did.
     pub error: Option<String>,
 }
 
 impl Lane {
-    pub fn new(s: &Scenario, names: &[String; 3]) -> Result<Lane, rdw_core::Error> {
-        let mut sim = Sim::new(
-            s,
-            assets::path(&s.path)?,
-            assets::controller(&names[0], &names[1], &names[2])?,
-        )?;
-        sim.set_trace_stride(TRACE_STRIDE);
-        let p = sim.user().phys_pos;
-        let v = sim.user().virt_pos;
+    /// A walk of `s` (its controller included) built by `reg`; `trail` points kept per trail.
+    pub fn new(reg: &Registry, s: &Scenario, trail: usize) -> Result<Lane, rdw_core::Error> {
+        let journey = reg.journey(s)?;
+        let p = journey.sim.user().phys_pos;
+        let v = journey.sim.user().virt_pos;
         Ok(Lane {
-            sim,
-            phys: [p].into(),
-            virt: [v].into(),
-            reset_marks: VecDeque::new(),
-            gains: VecDeque::new(),
-            trace: VecDeque::new(),
+            journey,
+            history: History {
+                phys: [p].into(),
+                virt: [v].into(),
+                reset_marks: VecDeque::new(),
+                gains: VecDeque::new(),
+                trace: VecDeque::new(),
+                walked: 0.0,
+                trail,
+            },
             error: None,
         })
     }
 
-    /// Walks `n` steps, keeping at most `trail` points per trail; stops at the first error.
+    pub fn sim(&self) -> &Sim {
+        &self.journey.sim
+    }
+
+    /// Walks `n` steps (whatever the stop rule: the page walks on); stops at the first error.
     pub fn advance(&mut self, n: u32, trail: usize) {
-        for _ in 0..n {
-            if self.error.is_some() {
-                break;
-            }
-            match self.sim.step() {
-                Ok(info) => {
-                    let u = *self.sim.user();
-                    if info.reset_angle_deg.is_some() {
-                        self.reset_marks.push_back(u.phys_pos);
-                        if self.reset_marks.len() > trail {
-                            self.reset_marks.pop_front();
-                        }
-                    }
-                    self.phys.push_back(u.phys_pos);
-                    self.virt.push_back(u.virt_pos);
-                    let d = self.sim.metrics().physical_m as f32;
-                    self.gains.push_back([d, info.translation, info.curvature]);
-                    while self.gains.front().is_some_and(|g| g[0] < d - PLOT_METRES) {
-                        self.gains.pop_front();
-                    }
-                }
-                Err(e) => self.error = Some(e.to_string()),
-            }
+        self.history.trail = trail.max(2);
+        if self.error.is_none()
+            && let Err(e) = self.journey.run(n as u64, &mut self.history)
+        {
+            self.error = Some(e.to_string());
         }
-        while self.phys.len() > trail.max(2) {
-            self.phys.pop_front();
+        let h = &mut self.history;
+        while h.phys.len() > h.trail {
+            h.phys.pop_front();
         }
-        while self.virt.len() > trail.max(2) {
-            self.virt.pop_front();
+        while h.virt.len() > h.trail {
+            h.virt.pop_front();
         }
-        self.trace.extend(self.sim.take_trace());
-        while self.trace.len() > MAX_TRACE {
-            self.trace.pop_front();
+    }
+
+    /// Walks up to `n` steps toward the journey's stop rule (the benchmark).
+    pub fn advance_to_stop(&mut self, n: u32) {
+        if self.error.is_none()
+            && let Err(e) = self.journey.advance(n as u64, &mut self.history)
+        {
+            self.error = Some(e.to_string());
         }
     }
 
     pub fn label(&self) -> String {
-        self.sim.controller().label()
+        self.journey.label()
     }
 }

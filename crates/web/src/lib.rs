@@ -10,7 +10,7 @@ pub mod scenario;
 
 use lane::Lane;
 use rdw_core::scenario::FixedObstacle;
-use rdw_core::{Scenario, Summary};
+use rdw_core::{ControllerSpec, Scenario, Slot, Summary};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
@@ -33,10 +33,10 @@ fn from_js<T: serde::de::DeserializeOwned>(v: JsValue, what: &str) -> Result<T, 
     serde_wasm_bindgen::from_value(v).map_err(|e| JsError::new(&format!("{what}: {e}")))
 }
 
-/// Part names the core knows, per part: `{translation: [...], reset: [...], curvature: [...]}`.
+/// Part names the registry knows, per part, and the generated paths:
+/// `{translation: [...], reset: [...], curvature: [...], paths: [...], rl}`.
 #[wasm_bindgen(js_name = partNames)]
 pub fn part_names() -> Result<JsValue, JsError> {
-    let split = |s: &str| s.split(", ").map(str::to_string).collect::<Vec<_>>();
     #[derive(Serialize)]
     struct Names {
         translation: Vec<String>,
@@ -45,17 +45,112 @@ pub fn part_names() -> Result<JsValue, JsError> {
         paths: Vec<String>,
         rl: bool,
     }
-    let paths = split(rdw_core::path::PATH_NAMES)
-        .into_iter()
+    let reg = assets::registry();
+    let names = |slot| reg.parts(slot).map(|i| i.name.clone()).collect();
+    let paths = rdw_core::path::PATH_NAMES
+        .split(", ")
         .filter(|p| !p.starts_with("replay"))
+        .map(str::to_string)
         .collect();
     to_js(&Names {
-        translation: split(rdw_core::parts::TRANSLATION_NAMES),
-        reset: split(rdw_core::parts::RESET_NAMES),
-        curvature: split(rdw_core::parts::CURVATURE_NAMES),
+        translation: names(Slot::Translation),
+        reset: names(Slot::Reset),
+        curvature: names(Slot::Curvature),
         paths,
         rl: cfg!(feature = "rl"),
     })
+}
+
+/// Everything registered, with descriptions and citations (the page's "about" texts):
+/// `{parts: {translation: [Info], ...}, presets: [{info, controller}], redirectors: [Info]}`.
+#[wasm_bindgen]
+pub fn catalogue() -> Result<JsValue, JsError> {
+    let reg = assets::registry();
+    let mut parts = serde_json::Map::new();
+    for slot in Slot::ALL {
+        parts.insert(
+            slot.name().into(),
+            serde_json::to_value(reg.parts(slot).collect::<Vec<_>>()).map_err(js_err)?,
+        );
+    }
+    let presets: Vec<serde_json::Value> = reg
+        .presets()
+        .map(|(i, c)| serde_json::json!({ "info": i, "controller": c }))
+        .collect();
+    to_js(&serde_json::json!({
+        "parts": parts,
+        "presets": presets,
+        "redirectors": reg.redirectors().collect::<Vec<_>>(),
+        "prefixes": reg.prefixes().collect::<Vec<_>>(),
+    }))
+}
+
+/// The controllers a registered model makes: a joint model as itself; a one-action model
+/// as the heuristic with its part replaced (`Component::with_heuristic`), for the part its
+/// file names, or for every part with a note when the file does not say.
+/// `[{name, controller, note}]`.
+#[wasm_bindgen(js_name = modelPresets)]
+pub fn model_presets() -> Result<JsValue, JsError> {
+    #[derive(Serialize)]
+    struct P {
+        name: String,
+        controller: ControllerSpec,
+        note: Option<String>,
+    }
+    let mut out = Vec::new();
+    for (name, k, part) in assets::models() {
+        let m = format!("rl:{name}");
+        if k == 3 {
+            out.push(P {
+                name: format!("RL joint: {name}"),
+                controller: ControllerSpec::whole(&m),
+                note: None,
+            });
+            continue;
+        }
+        let known = part
+            .as_deref()
+            .and_then(|p| rdw_core::Component::from_name(p).ok());
+        let comps = match known {
+            Some(c) => vec![c],
+            None => vec![
+                rdw_core::Component::Curvature,
+                rdw_core::Component::Translation,
+                rdw_core::Component::Reset,
+            ],
+        };
+        for c in comps {
+            out.push(P {
+                name: format!("RL {}: {name}", c.name()),
+                controller: c.with_heuristic(&m),
+                note: known
+                    .is_none()
+                    .then(|| format!("{name}: its file does not say which part it was trained for")),
+            });
+        }
+    }
+    to_js(&out)
+}
+
+/// The room presets: `scenario` (JSON) with the room `name` (`square`, `L`, `T`, `cross`,
+/// `user-study`, or `WxH`) and, for square/L/T/cross, side `size` (m); the new scenario.
+#[wasm_bindgen(js_name = applyRoom)]
+pub fn apply_room(scenario_json: &str, name: &str, size: f32) -> Result<JsValue, JsError> {
+    let mut s: Scenario = serde_json::from_str(scenario_json).map_err(js_err)?;
+    s.set_room(name).map_err(js_err)?;
+    if name != "user-study" {
+        s.room.size = size;
+        s.room.width = size;
+        s.room.depth = size;
+    }
+    to_js(&s)
+}
+
+/// The room preset of a scenario (JSON): `user-study`, `square`, `L`, `T`, `cross` or null.
+#[wasm_bindgen(js_name = roomPreset)]
+pub fn room_preset(scenario_json: &str) -> Result<Option<String>, JsError> {
+    let s: Scenario = serde_json::from_str(scenario_json).map_err(js_err)?;
+    Ok(s.room_preset().map(str::to_string))
 }
 
 /// Checks an ONNX policy and keeps it as `rl:NAME`; returns its number of actions (1 or 3).
@@ -64,7 +159,7 @@ pub fn add_model(name: &str, bytes: Vec<u8>) -> Result<usize, JsError> {
     assets::add_model(name, bytes).map_err(|e| JsError::new(&e))
 }
 
-/// The registered models as `[[name, actions], ...]`.
+/// The registered models as `[[name, actions, part or null], ...]`.
 #[wasm_bindgen]
 pub fn models() -> Result<JsValue, JsError> {
     to_js(&assets::models())
@@ -79,12 +174,13 @@ pub fn time_decision(name: &str, n: u32) -> Result<f64, JsError> {
         .ok_or_else(|| JsError::new(&format!("no model '{name}' is loaded")))?;
     let policy = rdw_policy::Policy::from_bytes(&bytes, 1).map_err(js_err)?;
     let s = Scenario::default();
-    let mut sim = rdw_core::sim_from_scenario(&s).map_err(js_err)?;
+    let mut j = rdw_core::Registry::builtin().journey(&s).map_err(js_err)?;
     let mut users = Vec::with_capacity(n.max(1) as usize);
     for _ in 0..n.max(1) {
-        users.push(*sim.user());
-        sim.step().map_err(js_err)?;
+        users.push(*j.sim.user());
+        j.step(&mut ()).map_err(js_err)?;
     }
+    let sim = &j.sim;
     let t = js_sys::Date::now();
     let mut acc = 0.0;
     for u in &users {
@@ -144,7 +240,7 @@ pub fn room_boundary(room: JsValue) -> Result<JsValue, JsError> {
 #[derive(Serialize)]
 struct LaneStats {
     label: String,
-    names: [String; 3],
+    controller: ControllerSpec,
     steps: u64,
     resets: u64,
     physical_m: f64,
@@ -158,37 +254,48 @@ struct LaneStats {
     error: Option<String>,
 }
 
-/// One walk, or two to four walking the same virtual path (race mode).
+/// One walk, or two to four walking the same virtual path (race mode). It owns the scenario:
+/// the page reads it back (`scenario()`) after every edit and keeps no copy.
 #[wasm_bindgen]
 pub struct Playground {
     scenario: Scenario,
-    names: Vec<[String; 3]>,
+    /// Each lane's controller; lane 0's is the scenario's.
+    controllers: Vec<ControllerSpec>,
     lanes: Vec<Lane>,
     trail: usize,
 }
 
-fn lane_names(lanes: JsValue, s: &Scenario) -> Result<Vec<[String; 3]>, JsError> {
-    let c = &s.controller;
-    let names: Vec<[String; 3]> = if lanes.is_undefined() || lanes.is_null() {
-        vec![[c.translation.clone(), c.reset.clone(), c.curvature.clone()]]
+fn lane_controllers(lanes: JsValue, s: &Scenario) -> Result<Vec<ControllerSpec>, JsError> {
+    let specs: Vec<ControllerSpec> = if lanes.is_undefined() || lanes.is_null() {
+        vec![s.controller.clone()]
     } else {
         from_js(lanes, "controllers")?
     };
-    if names.is_empty() || names.len() > 4 {
+    if specs.is_empty() || specs.len() > 4 {
         return Err(JsError::new(&format!(
             "controllers: 1 to 4 expected, got {}",
-            names.len()
+            specs.len()
         )));
     }
-    Ok(names)
+    Ok(specs)
 }
 
-fn build_lanes(s: &Scenario, names: &[[String; 3]]) -> Result<Vec<Lane>, JsError> {
-    names
+fn build_lanes(
+    s: &Scenario,
+    specs: &[ControllerSpec],
+    trail: usize,
+) -> Result<Vec<Lane>, JsError> {
+    let reg = assets::registry();
+    specs
         .iter()
         .enumerate()
-        .map(|(i, n)| {
-            Lane::new(s, n).map_err(|e| JsError::new(&format!("controller {}: {e}", i + 1)))
+        .map(|(i, c)| {
+            let s = Scenario {
+                controller: c.clone(),
+                ..s.clone()
+            };
+            Lane::new(&reg, &s, trail)
+                .map_err(|e| JsError::new(&format!("controller {}: {e}", i + 1)))
         })
         .collect()
 }
@@ -201,9 +308,9 @@ fn on_every_lane(
     undo: impl Fn(&mut rdw_core::Sim) -> Result<(), rdw_core::Error>,
 ) -> Result<(), JsError> {
     for i in 0..lanes.len() {
-        if let Err(e) = apply(&mut lanes[i].sim) {
+        if let Err(e) = apply(&mut lanes[i].journey.sim) {
             for l in &mut lanes[..i] {
-                let _ = undo(&mut l.sim);
+                let _ = undo(&mut l.journey.sim);
             }
             return Err(js_err(e));
         }
@@ -213,19 +320,23 @@ fn on_every_lane(
 
 #[wasm_bindgen]
 impl Playground {
-    /// A walk of the scenario (JSON, checked strictly) for each controller `[[t, r, c], ...]`
-    /// (default: the scenario's own).
+    /// A walk of the scenario (JSON, checked strictly) for each controller
+    /// `[{translation, reset, curvature}, ...]` (default: the scenario's own; the first
+    /// replaces the scenario's).
     #[wasm_bindgen(constructor)]
     pub fn new(scenario_json: &str, lanes: JsValue) -> Result<Playground, JsError> {
-        let scenario: Scenario = serde_json::from_str(scenario_json)
+        let mut scenario: Scenario = serde_json::from_str(scenario_json)
             .map_err(|e| JsError::new(&format!("scenario: {e}")))?;
-        let names = lane_names(lanes, &scenario)?;
-        let lanes = build_lanes(&scenario, &names)?;
+        scenario.check_format().map_err(js_err)?;
+        let controllers = lane_controllers(lanes, &scenario)?;
+        scenario.controller = controllers[0].clone();
+        let trail = 10_000;
+        let lanes = build_lanes(&scenario, &controllers, trail)?;
         Ok(Playground {
             scenario,
-            names,
+            controllers,
             lanes,
-            trail: 10_000,
+            trail,
         })
     }
 
@@ -237,7 +348,7 @@ impl Playground {
 
     /// Starts every walk again from the scenario.
     pub fn restart(&mut self) -> Result<(), JsError> {
-        self.lanes = build_lanes(&self.scenario, &self.names)?;
+        self.lanes = build_lanes(&self.scenario, &self.controllers, self.trail)?;
         Ok(())
     }
 
@@ -252,30 +363,25 @@ impl Playground {
         self.trail = n.max(2);
     }
 
-    /// Swaps one lane's controller; the walk goes on.
+    /// Swaps one lane's controller (`{translation, reset, curvature}`); the walk goes on.
     #[wasm_bindgen(js_name = setController)]
-    pub fn set_controller(
-        &mut self,
-        lane: usize,
-        t: &str,
-        r: &str,
-        c: &str,
-    ) -> Result<(), JsError> {
+    pub fn set_controller(&mut self, lane: usize, controller: JsValue) -> Result<(), JsError> {
+        let spec: ControllerSpec = from_js(controller, "controller")?;
         let l = self
             .lanes
             .get_mut(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        l.sim
-            .set_controller(assets::controller(t, r, c).map_err(js_err)?);
-        self.names[lane] = [t.into(), r.into(), c.into()];
+        l.journey.controller = assets::registry().controller(&spec).map_err(js_err)?;
         if lane == 0 {
-            self.scenario.controller = rdw_core::scenario::ControllerSpec {
-                translation: t.into(),
-                reset: r.into(),
-                curvature: c.into(),
-            };
+            self.scenario.controller = spec.clone();
         }
+        self.controllers[lane] = spec;
         Ok(())
+    }
+
+    /// Each lane's controller, `[{translation, reset, curvature}, ...]`.
+    pub fn controllers(&self) -> Result<JsValue, JsError> {
+        to_js(&self.controllers)
     }
 
     /// Replaces the fixed obstacles (`[{x, z, size | width, depth}, ...]`) in every lane; on
@@ -296,6 +402,22 @@ impl Playground {
         Ok(())
     }
 
+    /// The index of the fixed obstacle at (x, z), or -1 (the page's mouse hit test, by the
+    /// core's size rule).
+    #[wasm_bindgen(js_name = obstacleAt)]
+    pub fn obstacle_at(&self, x: f32, z: f32) -> i32 {
+        let size = self.scenario.obstacles.size;
+        self.scenario
+            .obstacles
+            .fixed
+            .iter()
+            .position(|o| {
+                let (w, d) = o.dims(size);
+                (x - o.x).abs() <= w / 2.0 && (z - o.z).abs() <= d / 2.0
+            })
+            .map_or(-1, |i| i as i32)
+    }
+
     /// Changes the reset buffer of every lane; the walks go on. On an error (a user already
     /// that close to a wall, a room too small for it) nothing changes.
     #[wasm_bindgen(js_name = setResetBuffer)]
@@ -310,53 +432,51 @@ impl Playground {
         Ok(())
     }
 
-    /// `n` obstacles of side `size` at random places that fit the room and leave every
-    /// user clear (the existing fixed obstacles kept first); not applied.
+    /// The fixed obstacles with `n` squares of side `size` added by the core's random
+    /// placement (`RandomLayout::place`), clear of every user and of the start; not applied.
     #[wasm_bindgen(js_name = randomObstacles)]
     pub fn random_obstacles(&self, n: usize, size: f32, seed: u32) -> Result<JsValue, JsError> {
+        use rand::SeedableRng;
         let space = self.scenario.space().map_err(js_err)?;
-        let (lo, hi) = space.bounds();
-        let mut rng = seed as u64 | 1;
-        let mut unit = move || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            (rng >> 11) as f32 / (1u64 << 53) as f32
+        let start = self
+            .scenario
+            .start
+            .map(|p| rdw_core::Vec2::new(p[0], p[1]))
+            .unwrap_or(space.centre());
+        let mut keep: Vec<rdw_core::Vec2> =
+            self.lanes.iter().map(|l| l.sim().user().phys_pos).collect();
+        keep.push(start);
+        let layout = rdw_core::layout::RandomLayout {
+            count: n,
+            size,
+            every: 0,
         };
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed as u64);
+        let placed = layout
+            .place(
+                &space,
+                space.obstacles(),
+                &keep,
+                self.scenario.reset_buffer,
+                &mut rng,
+            )
+            .map_err(js_err)?;
         let mut out = self.scenario.obstacles.fixed.clone();
-        let mut placed = 0;
-        let clear = self.scenario.reset_buffer + size * 0.75 + 0.3;
-        for _ in 0..2000 {
-            if placed == n {
-                break;
-            }
-            let c =
-                rdw_core::Vec2::new(lo.x + (hi.x - lo.x) * unit(), lo.y + (hi.y - lo.y) * unit());
-            let o = rdw_core::Obstacle::square(c, size);
-            // Clear of every user and of the start (so that a restart can begin there).
-            let start = self
-                .scenario
-                .start
-                .map(|p| rdw_core::Vec2::new(p[0], p[1]))
-                .unwrap_or(space.centre());
-            if space.obstacle_fits(&o)
-                && (start - c).length() > clear
-                && self
-                    .lanes
-                    .iter()
-                    .all(|l| (l.sim.user().phys_pos - c).length() > clear)
-            {
-                out.push(FixedObstacle {
-                    x: c.x,
-                    z: c.y,
-                    size: Some(size),
-                    width: None,
-                    depth: None,
-                });
-                placed += 1;
-            }
+        for o in &placed.obstacles()[space.obstacles().len()..] {
+            out.push(FixedObstacle {
+                x: o.centre.x,
+                z: o.centre.y,
+                size: Some(size),
+                width: None,
+                depth: None,
+            });
         }
         to_js(&out)
+    }
+
+    /// The scenario (the page's one copy of it).
+    pub fn scenario(&self) -> Result<JsValue, JsError> {
+        to_js(&self.scenario)
     }
 
     /// The scenario as JSON (for the URL and the results).
@@ -370,23 +490,19 @@ impl Playground {
         let v: Vec<LaneStats> = self
             .lanes
             .iter()
-            .zip(&self.names)
-            .map(|(l, n)| {
-                let m = l.sim.metrics();
-                let u = l.sim.user();
-                let (gt, gc) = l.sim.last_gains();
+            .zip(&self.controllers)
+            .map(|(l, c)| {
+                let m = l.sim().summary();
+                let u = l.sim().user();
+                let (gt, gc) = l.sim().last_gains();
                 LaneStats {
                     label: l.label(),
-                    names: n.clone(),
-                    steps: l.sim.steps(),
+                    controller: c.clone(),
+                    steps: m.steps,
                     resets: m.resets,
                     physical_m: m.physical_m,
                     virtual_m: m.virtual_m,
-                    resets_per_100m: if m.physical_m > 0.0 {
-                        m.resets as f64 * 100.0 / m.physical_m
-                    } else {
-                        0.0
-                    },
+                    resets_per_100m: m.resets_per_100m,
                     pos: [u.phys_pos.x, u.phys_pos.y],
                     heading_deg: u.phys_heading.to_degrees(),
                     virt_pos: [u.virt_pos.x, u.virt_pos.y],
@@ -405,7 +521,7 @@ impl Playground {
             .lanes
             .get(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        let flat: Vec<f32> = l.gains.iter().flatten().copied().collect();
+        let flat: Vec<f32> = l.history.gains.iter().flatten().copied().collect();
         Ok(js_sys::Float32Array::from(&flat[..]))
     }
 
@@ -416,10 +532,10 @@ impl Playground {
             .lanes
             .get(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        let mut s = String::with_capacity(64 * l.trace.len() + 80);
+        let mut s = String::with_capacity(64 * l.history.trace.len() + 80);
         s.push_str(rdw_core::TraceRow::CSV_HEADER);
         s.push('\n');
-        for r in &l.trace {
+        for r in &l.history.trace {
             s.push_str(&r.csv());
             s.push('\n');
         }
@@ -437,7 +553,7 @@ impl Playground {
         let lanes = self
             .lanes
             .iter()
-            .map(|l| (l.label(), l.sim.summary(), l.error.clone()))
+            .map(|l| (l.label(), l.sim().summary(), l.error.clone()))
             .collect();
         serde_json::to_string_pretty(&R {
             scenario: &self.scenario,
@@ -453,11 +569,11 @@ impl Playground {
     }
 }
 
-/// The benchmark: each controller walks `km` kilometres (physical) of the scenario.
+/// The benchmark: each controller walks the scenario to `km` kilometres (physical), the
+/// core's stop rule (`Stop::Distance`).
 #[wasm_bindgen]
 pub struct Bench {
     lanes: Vec<Lane>,
-    target_m: f64,
 }
 
 /// One controller's benchmark result.
@@ -472,34 +588,19 @@ struct BenchResult {
 impl Bench {
     #[wasm_bindgen(constructor)]
     pub fn new(scenario_json: &str, lanes: JsValue, km: f64) -> Result<Bench, JsError> {
-        let scenario: Scenario = serde_json::from_str(scenario_json)
+        let mut scenario: Scenario = serde_json::from_str(scenario_json)
             .map_err(|e| JsError::new(&format!("scenario: {e}")))?;
-        let names = lane_names(lanes, &scenario)?;
-        let mut lanes = build_lanes(&scenario, &names)?;
-        lanes.iter_mut().for_each(|l| l.sim.set_trace_stride(0));
-        if !(km.is_finite() && km > 0.0) {
-            return Err(JsError::new(&format!(
-                "distance: must be a positive number of km, got {km}"
-            )));
-        }
+        scenario.distance_km = Some(km);
+        scenario.stop().check().map_err(js_err)?;
+        let specs = lane_controllers(lanes, &scenario)?;
         Ok(Bench {
-            lanes,
-            target_m: km * 1000.0,
+            lanes: build_lanes(&scenario, &specs, 0)?,
         })
     }
 
     /// Walks up to `steps` more steps per unfinished controller; returns the progress in [0, 1].
     pub fn run(&mut self, steps: u32) -> f64 {
-        for l in &mut self.lanes {
-            for _ in 0..steps {
-                if l.error.is_some() || l.sim.metrics().physical_m >= self.target_m {
-                    break;
-                }
-                if let Err(e) = l.sim.step() {
-                    l.error = Some(e.to_string());
-                }
-            }
-        }
+        self.lanes.iter_mut().for_each(|l| l.advance_to_stop(steps));
         self.progress()
     }
 
@@ -511,7 +612,7 @@ impl Bench {
                 if l.error.is_some() {
                     1.0
                 } else {
-                    (l.sim.metrics().physical_m / self.target_m).min(1.0)
+                    l.journey.progress()
                 }
             })
             .sum();
@@ -529,7 +630,7 @@ impl Bench {
             .iter()
             .map(|l| BenchResult {
                 label: l.label(),
-                summary: l.sim.summary(),
+                summary: l.sim().summary(),
                 error: l.error.clone(),
             })
             .collect();

@@ -182,7 +182,7 @@ impl View {
         let l = pg
             .lane(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        let space = l.sim.space();
+        let space = l.sim().space();
         let (lo, hi) = space.bounds();
         let t = Transform::fit(lo, hi, self.width, self.height);
         let mut shapes = Vec::with_capacity(8 + space.obstacles().len());
@@ -207,19 +207,19 @@ impl View {
             });
         }
         shapes.push(Shape::Line {
-            pts: l.phys.iter().map(|p| t.px(*p)).collect(),
+            pts: l.history.phys.iter().map(|p| t.px(*p)).collect(),
             width: 1.5,
             color: PHYS_TRAIL,
             closed: false,
         });
-        for p in &l.reset_marks {
+        for p in &l.history.reset_marks {
             shapes.push(Shape::Dot {
                 at: t.px(*p),
                 radius: 3.0,
                 color: RESET,
             });
         }
-        let u = l.sim.user();
+        let u = l.sim().user();
         shapes.push(Shape::Dot {
             at: t.px(u.phys_pos),
             radius: 5.0,
@@ -243,18 +243,18 @@ impl View {
         let l = pg
             .lane(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        let u = l.sim.user();
+        let u = l.sim().user();
         let (mut lo, mut hi) = (u.target.min(u.virt_pos), u.target.max(u.virt_pos));
-        for p in &l.virt {
+        for p in &l.history.virt {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
         let c = (lo + hi) / 2.0;
-        let e = (hi - lo).max(l.sim.space().extent()) / 2.0;
+        let e = (hi - lo).max(l.sim().space().extent()) / 2.0;
         let t = Transform::fit(c - e, c + e, self.width, self.height);
         let shapes = vec![
             Shape::Line {
-                pts: l.virt.iter().map(|p| t.px(*p)).collect(),
+                pts: l.history.virt.iter().map(|p| t.px(*p)).collect(),
                 width: 1.5,
                 color: VIRT_TRAIL,
                 closed: false,

@@ -2,7 +2,7 @@
 //! and replaced by its default, and the rest is kept.
 
 use crate::assets;
-use rdw_core::{Error, Scenario, Sim};
+use rdw_core::{Error, Scenario};
 use serde_json::Value;
 
 /// The scenario with each broken part replaced, and one line per part replaced.
@@ -100,13 +100,7 @@ pub fn lenient(text: &str) -> (Scenario, Vec<String>) {
 
 /// Whether a walk can start from the scenario.
 pub fn check(s: &Scenario) -> Result<(), Error> {
-    let c = &s.controller;
-    Sim::new(
-        s,
-        assets::path(&s.path)?,
-        assets::controller(&c.translation, &c.reset, &c.curvature)?,
-    )
-    .map(|_| ())
+    assets::registry().journey(s).map(|_| ())
 }
 
 #[cfg(test)]

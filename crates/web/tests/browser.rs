@@ -45,15 +45,10 @@ mod native {
     use rdw_web::lane::Lane;
 
     fn resets(s: &Scenario, steps: u32) -> u64 {
-        let c = &s.controller;
-        let mut l = Lane::new(
-            s,
-            &[c.translation.clone(), c.reset.clone(), c.curvature.clone()],
-        )
-        .unwrap();
+        let mut l = Lane::new(&rdw_web::assets::registry(), s, 100).unwrap();
         l.advance(steps, 100);
         assert!(l.error.is_none(), "{:?}", l.error);
-        l.sim.metrics().resets
+        l.sim().metrics().resets
     }
 
     /// Set RDW_BLESS=1 to write the golden file anew.
@@ -166,7 +161,10 @@ mod browser {
         .map_err(JsValue::from)
         .unwrap();
         assert_eq!(k, 1);
-        let lanes = serde_wasm_bindgen::to_value(&vec![["actg", "t2f", "rl:tiny"]]).unwrap();
+        let lanes = serde_wasm_bindgen::to_value(&vec![rdw_core::ControllerSpec::parts(
+            "actg", "t2f", "rl:tiny",
+        )])
+        .unwrap();
         let mut pg = Playground::new(&serde_json::to_string(&Scenario::default()).unwrap(), lanes)
             .map_err(JsValue::from)
             .unwrap();
@@ -204,7 +202,10 @@ mod browser {
         )
         .map_err(JsValue::from)
         .unwrap();
-        assert!(pg.set_controller(0, "actg", "t2f", "rl:bad").is_err());
+        let bad =
+            serde_wasm_bindgen::to_value(&rdw_core::ControllerSpec::parts("actg", "t2f", "rl:bad"))
+                .unwrap();
+        assert!(pg.set_controller(0, bad).is_err());
         pg.step(10);
         assert_eq!(stat(&pg, "steps"), 10.0);
     }

@@ -1,0 +1,103 @@
+//! Building the page into `out/www`: the wasm module, the static files, the models.
+
+use crate::tools::{need, run, cargo, ensure_web_tools};
+use crate::{root, target_dir};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The page's folder: `out/www`.
+pub(crate) fn www_out() -> PathBuf {
+    root().join("out/www")
+}
+
+pub(crate) fn copy_dir(from: &Path, to: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(to).map_err(|e| format!("{}: {e}", to.display()))?;
+    for entry in std::fs::read_dir(from).map_err(|e| format!("{}: {e}", from.display()))? {
+        let entry = entry.map_err(|e| e.to_string())?;
+        let (src, dst) = (entry.path(), to.join(entry.file_name()));
+        if src.is_dir() {
+            copy_dir(&src, &dst)?;
+        } else {
+            std::fs::copy(&src, &dst)
+                .map_err(|e| format!("{} -> {}: {e}", src.display(), dst.display()))?;
+        }
+    }
+    Ok(())
+}
+
+/// Builds `out/www`: the wasm module (profile `web`, simd128) through wasm-bindgen, the page's
+/// static files, and the ONNX models of `models/` with their `index.json`.
+pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
+    ensure_web_tools(false)?;
+    let mut build = cargo();
+    build.args([
+        "build",
+        "--profile",
+        "web",
+        "--target",
+        "wasm32-unknown-unknown",
+        "-p",
+        "rdw-web",
+        "--lib",
+    ]);
+    build.env("RUSTFLAGS", "-C target-feature=+simd128");
+    run(&mut build)?;
+    let wasm = target_dir().join("wasm32-unknown-unknown/web/rdw_web.wasm");
+    let out = www_out();
+    if out.exists() {
+        std::fs::remove_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    }
+    copy_dir(&root().join("www"), &out)?;
+    let pkg = out.join("pkg");
+    run(Command::new("wasm-bindgen")
+        .args(["--target", "web", "--no-typescript", "--out-dir"])
+        .arg(&pkg)
+        .arg(&wasm))?;
+    if wasm_opt {
+        need("wasm-opt", "apt-get install -y binaryen")?;
+        let f = pkg.join("rdw_web_bg.wasm");
+        let flags = [
+            "--enable-bulk-memory",
+            "--enable-nontrapping-float-to-int",
+            "--enable-sign-ext",
+            "--enable-reference-types",
+            "--enable-multivalue",
+            "--enable-mutable-globals",
+            "--enable-simd",
+        ];
+        run(Command::new("wasm-opt")
+            .arg("-Os")
+            .args(flags)
+            .arg(&f)
+            .arg("-o")
+            .arg(&f))?;
+    }
+    let models = out.join("models");
+    std::fs::create_dir_all(&models).map_err(|e| e.to_string())?;
+    let mut names = Vec::new();
+    if let Ok(dir) = std::fs::read_dir(root().join("models")) {
+        for e in dir.flatten() {
+            let name = e.file_name().to_string_lossy().to_string();
+            if name.ends_with(".onnx") {
+                std::fs::copy(e.path(), models.join(&name)).map_err(|e| e.to_string())?;
+                names.push(name);
+            }
+        }
+    }
+    names.sort();
+    let index = format!(
+        "[{}]\n",
+        names
+            .iter()
+            .map(|n| format!("\"{}\"", n.replace('"', "")))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    std::fs::write(models.join("index.json"), index).map_err(|e| e.to_string())?;
+    eprintln!(
+        "xtask: page built in {} ({} model(s))",
+        out.display(),
+        names.len()
+    );
+    Ok(out)
+}
