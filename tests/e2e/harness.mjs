@@ -51,7 +51,7 @@ export async function open(ctx, url, errors) {
   page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
   page.on('pageerror', (e) => errors.push(`page: ${e.message}`));
   await page.goto(url);
-  await page.waitForFunction(() => window.rdwPage && window.rdwPage.firstDrawMs !== null && window.rdwPage.lastStats, null, { timeout: 30000 });
+  await page.waitForFunction(() => window.rdwPage && window.rdwPage.isReady, null, { timeout: 30000 });
   return page;
 }
 
@@ -60,11 +60,13 @@ export async function shot(page, name) {
   await page.screenshot({ path: join(SHOTS, `${name}.png`), fullPage: true });
 }
 
-export const stats = (page) => page.evaluate(() => window.rdwPage.pg.stats());
+// The page is read through its test API only (`window.rdwPage`, documented in www/page-api.js).
+export const stats = (page) => page.evaluate(() => window.rdwPage.stats());
+export const scenario = (page) => page.evaluate(() => window.rdwPage.scenario());
 export const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
 
 /** Waits until lane `lane` has walked more than `steps` steps (the walk goes on). */
 export async function walksOn(page, steps, lane = 0) {
-  await page.waitForFunction(([n, i]) => window.rdwPage.pg.stats()[i].steps > n, [steps, lane], { timeout: 20000 });
+  await page.waitForFunction(([n, i]) => window.rdwPage.stats()[i].steps > n, [steps, lane], { timeout: 20000 });
   return (await stats(page))[lane];
 }

@@ -31,7 +31,7 @@ const ctx = await browser();
 async function page(url) {
   const p = await ctx.newPage();
   await p.goto(url);
-  await p.waitForFunction(() => window.rdwPage && window.rdwPage.firstDrawMs !== null && window.rdwPage.lastStats, null, { timeout: 60000 });
+  await p.waitForFunction(() => window.rdwPage && window.rdwPage.isReady, null, { timeout: 60000 });
   return p;
 }
 {
@@ -47,10 +47,10 @@ for (const renderer of ['auto', '2d']) {
   const p = await page(`${server.url}?renderer=${renderer}`);
   const backend = await p.textContent('#backend');
   await p.evaluate(() => { const s = document.getElementById('speed'); s.value = '2'; s.dispatchEvent(new Event('input')); });
-  await p.waitForFunction(() => window.rdwPage.pg.stats()[0].steps > 10500, null, { timeout: 120000 });
+  await p.waitForFunction(() => window.rdwPage.stats()[0].steps > 10500, null, { timeout: 120000 });
   const r = await p.evaluate(() => new Promise((ok) => {
-    let n = 0; const t = performance.now(); const s0 = window.rdwPage.pg.stats()[0].steps;
-    const f = () => { n++; if (performance.now() - t < 5000) requestAnimationFrame(f); else ok({ fps: (n * 1000) / (performance.now() - t), steps: window.rdwPage.pg.stats()[0].steps - s0, speed: window.rdwPage.speed, work: window.rdwPage.workMs, trail: window.rdwPage.pg.stats()[0].steps }); };
+    let n = 0; const t = performance.now(); const s0 = window.rdwPage.stats()[0].steps;
+    const f = () => { n++; if (performance.now() - t < 5000) requestAnimationFrame(f); else ok({ fps: (n * 1000) / (performance.now() - t), steps: window.rdwPage.stats()[0].steps - s0, speed: window.rdwPage.speed, work: window.rdwPage.workMs, trail: window.rdwPage.stats()[0].steps }); };
     requestAnimationFrame(f);
   }));
   report(`fps, ${backend}, ${r.speed} steps/frame, 10,000-point trails`, `${r.fps.toFixed(1)} fps shown (${(r.steps / 5).toFixed(0)} steps/s); main-thread work ${r.work.toFixed(2)} ms per frame, i.e. ${(1000 / r.work).toFixed(0)} frames/s of page work (target 60 fps)`);
@@ -64,18 +64,18 @@ for (const renderer of ['auto', '2d']) {
   const b = await p.evaluate(() => window.rdwPage.lastBench);
   report(`benchmark worker, ${km} km of (ACTG, T2F, S2C)`, `${b.seconds.toFixed(2)} s, ${b.results[0].summary.resets} resets (target <= 3 s for 100 km)`);
   // RL: a served model if there is one, else the test fixture (a 64-8-1 network).
-  let models = await p.evaluate(() => window.rdwPage.models.filter(([, k]) => k === 1).map(([n]) => n));
+  let models = await p.evaluate(() => window.rdwPage.models().filter(([, k]) => k === 1).map(([n]) => n));
   if (models.length === 0) {
     await p.setInputFiles('#onnx', FIXTURE_ONNX);
     await p.waitForSelector('#messages .ok');
     models = ['tiny-curvature.onnx'];
   }
-  const m = models.includes('rl-curvature.onnx') ? 'rl-curvature.onnx' : models[0];
+  const m = models.includes('rl-curvature') ? 'rl-curvature' : models[0];
   // The first call warms tract and the wasm tiers up; the second is the figure.
   const us = await p.evaluate(async (m) => { const rdw = await import('./pkg/rdw_web.js'); rdw.timeDecision(m, 3000); return rdw.timeDecision(m, 20000); }, m);
   report(`one RL decision (60 rays + forward), ${m}`, `${us.toFixed(1)} us (target <= 50 us)`);
   await p.selectOption('#part-curvature', `rl:${m}`);
-  await p.evaluate(() => { window.rdwPage.lastBench = null; });
+  await p.evaluate(() => window.rdwPage.clearBench());
   await p.click('#bench');
   await p.waitForFunction(() => window.rdwPage.lastBench, null, { timeout: 900000 });
   const r = await p.evaluate(() => window.rdwPage.lastBench);

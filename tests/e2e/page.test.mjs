@@ -2,7 +2,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
-import { serve, browser, open, shot, stats, sleep, walksOn, FIXTURE_ONNX } from './harness.mjs';
+import { serve, browser, open, shot, stats, scenario, sleep, walksOn, FIXTURE_ONNX } from './harness.mjs';
 
 let server, ctx;
 before(async () => { server = await serve(); ctx = await browser(); });
@@ -16,6 +16,10 @@ test('the page loads with no console errors and walks', async () => {
   const backend = await page.textContent('#backend');
   assert.match(backend, /webgpu|webgl2|canvas2d/);
   await shot(page, `01-loaded-${backend}`);
+  // Each part says what it is: the option's title and the line under the selects.
+  assert.match(await page.getAttribute('#part-translation option[value="actg"]', 'title'), /\w+.*\(.+\)/);
+  assert.match(await page.textContent('#about'), /curvature: S2C: /);
+  assert.deepEqual(await page.evaluate(() => window.rdwPage.controllers()), [{ translation: 'actg', reset: 't2f', curvature: 's2c' }]);
   assert.deepEqual(errors, []);
   await page.close();
 });
@@ -46,30 +50,26 @@ test('a click adds an obstacle and the walk goes round it', async () => {
   // Pause, then click 4 m from the user toward the room centre's far side.
   await page.click('#play');
   const target = await page.evaluate(() => {
-    const st = window.rdwPage;
-    const [u] = st.pg.stats();
+    const [u] = window.rdwPage.stats();
     const w = [u.pos[0] > 0 ? u.pos[0] - 4 : u.pos[0] + 4, u.pos[1] > 0 ? u.pos[1] - 3 : u.pos[1] + 3];
-    const o = st.phys.toWorld(0, 0), k = st.phys.metresPerPixel();
-    const c = document.getElementById('phys');
-    const css = c.clientWidth / c.width;
-    return { x: ((w[0] - o[0]) / k) * css, y: ((o[1] - w[1]) / k) * css, w };
+    return { ...window.rdwPage.physicalPoint(w[0], w[1]), w };
   });
   await page.locator('#phys').click({ position: { x: target.x, y: target.y } });
-  const fixed = await page.evaluate(() => window.rdwPage.scenario.obstacles.fixed);
+  const fixed = (await scenario(page)).obstacles.fixed;
   assert.equal(fixed.length, 1, 'one obstacle after the click');
   assert.ok(Math.abs(fixed[0].x - target.w[0]) < 0.1 && Math.abs(fixed[0].z - target.w[1]) < 0.1, JSON.stringify(fixed));
   const r = await page.evaluate(() => {
-    const st = window.rdwPage;
-    const o = st.scenario.obstacles.fixed[0];
+    const page = window.rdwPage;
+    const o = page.scenario().obstacles.fixed[0];
     let inside = 0, near = Infinity;
     for (let i = 0; i < 20000; i++) {
-      st.pg.step(1);
-      const [u] = st.pg.stats();
+      page.step(1);
+      const [u] = page.stats();
       const dx = Math.abs(u.pos[0] - o.x) - o.size / 2, dz = Math.abs(u.pos[1] - o.z) - o.size / 2;
       if (dx <= 0 && dz <= 0) inside++;
       near = Math.min(near, Math.hypot(Math.max(dx, 0), Math.max(dz, 0)));
     }
-    return { inside, near, steps: st.pg.stats()[0].steps };
+    return { inside, near, steps: page.stats()[0].steps };
   });
   assert.equal(r.inside, 0, 'the user never enters the obstacle');
   assert.ok(r.near < 1.0, `the walk passes by the obstacle (closest ${r.near.toFixed(2)} m)`);
@@ -79,7 +79,7 @@ test('a click adds an obstacle and the walk goes round it', async () => {
   await shot(page, '03-obstacle');
   // Right-click removes it.
   await page.locator('#phys').click({ position: { x: target.x, y: target.y }, button: 'right' });
-  assert.equal((await page.evaluate(() => window.rdwPage.scenario.obstacles.fixed)).length, 0);
+  assert.equal((await scenario(page)).obstacles.fixed.length, 0);
   assert.deepEqual(errors, []);
   await page.close();
 });
@@ -98,13 +98,16 @@ test('switching to an RL controller changes the label and keeps walking', async 
   const after = await walksOn(page, before.steps + 10);
   assert.equal(after.error, null);
   // Every model served from models/ switches too.
-  const served = await page.evaluate(() => window.rdwPage.models.map(([n, k]) => [n, k]));
-  for (const [name, k] of served.filter(([n]) => n !== 'tiny-curvature.onnx')) {
-    const part = k === 3 ? ['#part-translation', '#part-reset', '#part-curvature'] : ['#part-curvature'];
-    for (const p of part) await page.selectOption(p, `rl:${name}`).catch(() => {});
+  // Every model served from models/ switches too (in the select of the part its file names).
+  const served = await page.evaluate(() => window.rdwPage.models());
+  for (const [name, k, part] of served.filter(([n]) => n !== 'tiny-curvature.onnx')) {
+    const sel = k === 3 ? '#part-curvature' : `#part-${part && part !== 'joint' ? part : 'curvature'}`;
+    await page.selectOption(sel, `rl:${name}`, { timeout: 5000 });
     await sleep(300);
     const s = (await stats(page))[0];
     assert.equal(s.error, null, `${name}: ${s.error}`);
+    const c = (await page.evaluate(() => window.rdwPage.controllers()))[0];
+    if (k === 3) assert.deepEqual(c, { translation: `rl:${name}`, reset: `rl:${name}`, curvature: `rl:${name}` });
   }
   await shot(page, '04-rl-controller');
   assert.deepEqual(errors, []);
@@ -126,7 +129,7 @@ test('race mode shows two counters that both move', async () => {
     assert.ok(b[i][0] > a[i][0], `counter ${i} steps ${a[i][0]} -> ${b[i][0]}`);
     assert.ok(b[i][1] > 0, `counter ${i} has resets`);
   }
-  const labels = await page.evaluate(() => window.rdwPage.pg.stats().map((s) => s.label));
+  const labels = (await stats(page)).map((s) => s.label);
   assert.notEqual(labels[0], labels[1]);
   await shot(page, '05-race');
   assert.deepEqual(errors, []);
@@ -183,7 +186,7 @@ test('room presets, the recorded walk and random obstacles', async () => {
   for (const shape of ['L', 'T', 'cross', 'user-study', 'square']) {
     await page.selectOption('#room-shape', shape);
     await sleep(300);
-    const s = await page.evaluate(() => window.rdwPage.scenario);
+    const s = await scenario(page);
     if (shape === 'user-study') {
       assert.equal(s.room.width, 8);
       assert.equal(s.obstacles.fixed.length, 2);
@@ -195,9 +198,9 @@ test('room presets, the recorded walk and random obstacles', async () => {
     if (shape === 'L') await shot(page, '09-room-L');
   }
   await page.fill('#random-n', '4');
-  const n0 = (await page.evaluate(() => window.rdwPage.scenario.obstacles.fixed.length));
+  const n0 = (await scenario(page)).obstacles.fixed.length;
   await page.click('#random-obstacles');
-  assert.equal(await page.evaluate(() => window.rdwPage.scenario.obstacles.fixed.length), n0 + 4);
+  assert.equal((await scenario(page)).obstacles.fixed.length, n0 + 4);
   await page.selectOption('#path', 'replay:openrdw-props-searching-user0-1');
   const s = await walksOn(page, 20);
   assert.equal(s.error, null);
@@ -219,13 +222,13 @@ test('changing the reset buffer keeps the walk going; an impossible one is refus
   const before = (await stats(page))[0].steps;
   await page.fill('#buffer', '0.8');
   await page.dispatchEvent('#buffer', 'change');
-  assert.equal(await page.evaluate(() => window.rdwPage.scenario.reset_buffer), 0.8);
+  assert.equal((await scenario(page)).reset_buffer, 0.8);
   assert.ok((await stats(page))[0].steps >= before, 'not restarted');
   assert.match(await page.evaluate(() => location.hash), /reset_buffer%22%3A0.8/);
   await page.fill('#buffer', '50');
   await page.dispatchEvent('#buffer', 'change');
   await page.waitForFunction(() => document.getElementById('messages').textContent.includes('no room to walk'));
-  assert.equal(await page.evaluate(() => window.rdwPage.scenario.reset_buffer), 0.8);
+  assert.equal((await scenario(page)).reset_buffer, 0.8);
   assert.equal(await page.inputValue('#buffer'), '0.8');
   await walksOn(page, (await stats(page))[0].steps + 50);
   assert.deepEqual(errors, []);
@@ -246,4 +249,75 @@ test('the trace exports as CSV and the results as JSON', async () => {
   assert.ok(r.scenario.room);
   assert.deepEqual(errors, []);
   await page.close();
+});
+
+test('a one-action model whose file names no part is offered for every part, with the note', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  await page.setInputFiles('#onnx', FIXTURE_ONNX);
+  await page.waitForSelector('#messages .ok');
+  const name = 'tiny-curvature.onnx';
+  const m = (await page.evaluate(() => window.rdwPage.models())).find(([n]) => n === name);
+  assert.deepEqual(m, [name, 1, null], 'the fixture names no part in its file');
+  const mine = (await page.evaluate(() => window.rdwPage.modelPresets())).filter((p) => p.name.endsWith(name));
+  assert.equal(mine.length, 3, JSON.stringify(mine));
+  // Each is in the preset menu with the note as its title, and in every part's select.
+  const options = await page.evaluate(() => [...document.querySelectorAll('#preset option')].map((o) => [o.textContent, o.title]));
+  for (const part of ['curvature', 'translation', 'reset']) {
+    const p = mine.find((q) => q.name === `RL ${part}: ${name}`);
+    assert.ok(p, `RL ${part}: ${name} offered`);
+    assert.equal(p.controller[part], `rl:${name}`);
+    assert.match(p.note, /does not say/);
+    const o = options.find(([text]) => text === p.name);
+    assert.ok(o, `${p.name} in the preset menu`);
+    assert.equal(o[1], p.note);
+    const title = await page.getAttribute(`#part-${part} option[value="rl:${name}"]`, 'title');
+    assert.match(title, /does not say/);
+  }
+  // Choosing one shows the note and swaps only its part; the walk goes on.
+  const before = (await stats(page))[0].steps;
+  const i = options.findIndex(([text]) => text === `RL translation: ${name}`);
+  await page.selectOption('#preset', String(i - 1));
+  await page.waitForFunction((n) => window.rdwPage.messages().some((t) => t.includes(`RL translation: ${n}`) && t.includes('does not say')), name);
+  const c = (await page.evaluate(() => window.rdwPage.controllers()))[0];
+  assert.deepEqual(c, { translation: `rl:${name}`, reset: 't2f', curvature: 's2c' });
+  assert.equal(await page.inputValue('#part-translation'), `rl:${name}`);
+  const s = await walksOn(page, before + 10);
+  assert.equal(s.error, null);
+  assert.match(await page.textContent('#about'), /translation: tiny-curvature\.onnx: .*does not say/);
+  await shot(page, '12-model-note');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('a link with old-style [t, r, c] race lanes still loads, and is written back as controllers', async () => {
+  const errors = [];
+  const base = await (async () => {
+    const p = await open(ctx, server.url, errors);
+    const s = await scenario(p);
+    await p.close();
+    return s;
+  })();
+  const race = [['actg', 't2f', 's2c'], ['none', '2to1', 'none'], ['actg', 't2f', 's2o']];
+  const hash = new URLSearchParams({ s: JSON.stringify({ ...base, seed: 7 }), race: JSON.stringify(race) });
+  const page = await open(ctx, `${server.url}#${hash}`, errors);
+  assert.equal(await page.isChecked('#race'), true);
+  assert.equal(await page.inputValue('#race-n'), '3');
+  await page.waitForSelector('#counter-2');
+  const want = race.map(([translation, reset, curvature]) => ({ translation, reset, curvature }));
+  assert.deepEqual(await page.evaluate(() => window.rdwPage.controllers()), want);
+  assert.equal((await scenario(page)).seed, 7);
+  const s = await walksOn(page, 10, 2);
+  assert.equal(s.error, null);
+  assert.equal(s.label, '(ACTG, T2F, S2O)');
+  // The page writes its link with controller objects; that link loads the same race.
+  const h = new URLSearchParams((await page.evaluate(() => location.hash)).slice(1));
+  assert.deepEqual(JSON.parse(h.get('race')), want);
+  const again = await open(ctx, `${server.url}#${h}`, errors);
+  assert.deepEqual(await again.evaluate(() => window.rdwPage.controllers()), want);
+  const msgs = await page.evaluate(() => window.rdwPage.messages());
+  assert.ok(!msgs.some((t) => /race/.test(t)), msgs.join('\n'));
+  await shot(page, '13-old-race-link');
+  assert.deepEqual(errors, []);
+  await page.close(); await again.close();
 });

@@ -1,0 +1,38 @@
+// The readouts drawn each frame: one counter per lane, the label, the gain plots.
+import { st } from './state.js';
+import { say } from './messages.js';
+import { drawPlot } from './plot.js';
+
+const $ = (id) => document.getElementById(id);
+export const LANE_COLOURS = ['#2266dd', '#dd4422', '#22aa55', '#aa22aa'];
+const esc = (t) => String(t).replace(/&/g, '&amp;').replace(/</g, '&lt;');
+
+/** Reads the lanes' stats into `st.lastStats` and draws the counters and plots from them. */
+export function showStats() {
+  const stats = st.pg.stats();
+  st.lastStats = stats;
+  const box = $('counters');
+  while (box.children.length < stats.length) box.append(document.createElement('div'));
+  while (box.children.length > stats.length) box.lastChild.remove();
+  stats.forEach((s, i) => {
+    const d = box.children[i];
+    d.className = 'counter';
+    d.id = `counter-${i}`;
+    d.style.setProperty('--c', LANE_COLOURS[i]);
+    d.dataset.resets = s.resets;
+    d.dataset.steps = s.steps;
+    const lines = [
+      esc(s.label),
+      `resets <b class="resets">${s.resets}</b> · ${s.resets_per_100m.toFixed(2)} / 100 m`,
+      `walked ${(s.physical_m / 1000).toFixed(3)} km physical, ${(s.virtual_m / 1000).toFixed(3)} km virtual`,
+      `g<sub>T</sub> ${s.gains[0].toFixed(3)} · g<sub>C</sub> ${s.gains[1].toFixed(4)} /m`,
+    ];
+    if (s.error) lines.push(`<span class="err">stopped: ${esc(s.error)}</span>`);
+    d.innerHTML = lines.join('<br>');
+    if (s.error && st.reportedError !== s.error) { st.reportedError = s.error; say(`controller ${i + 1}: ${s.error}`, 'error'); }
+  });
+  $('label').textContent = stats[0].label;
+  const series = stats.map((_, i) => st.pg.gains(i));
+  drawPlot($('plot-curvature'), series, 2, -0.14, 0.14, LANE_COLOURS);
+  drawPlot($('plot-translation'), series, 1, 0.84, 1.28, LANE_COLOURS);
+}

@@ -1,0 +1,158 @@
+// The page state and its one owner. The scenario is not here: the Playground (`st.pg`) owns
+// it, and every reader asks `scenario()`. The edits below are the only writers of `st.pg`;
+// each one tells the listeners (`onChange`) so that the controls, the URL and the views are
+// drawn again from the state.
+import * as rdw from './pkg/rdw_web.js';
+import { say, errText } from './messages.js';
+
+export const st = {
+  /** The walk (`rdw.Playground`): the scenario and the lanes' controllers. */
+  pg: null,
+  /** Race mode, with `raceN` lanes; `raceLanes[i]` is the controller wanted for lane i + 1. */
+  race: false,
+  raceN: 2,
+  raceLanes: [],
+  playing: true,
+  /** Steps per frame. */
+  speed: 10,
+  /** Something changed while paused: draw the next frame. */
+  dirty: true,
+  /** The selected fixed obstacle, or -1; `drag` while one is moved. */
+  selected: -1,
+  drag: null,
+  /** Views (`rdw.View`): the physical and virtual spaces, one physical view per race lane. */
+  phys: null,
+  virt: null,
+  raceViews: [],
+  prefer: 'auto',
+  failedRenderers: new Set(),
+  /** What the wasm module offers: `partNames()`, `catalogue()`. */
+  names: null,
+  catalogue: null,
+  /** Models and walks given to this page, passed on to the benchmark worker. */
+  modelBytes: new Map(),
+  walkTexts: new Map(),
+  /** Timing and the last readouts (see page-api.js). */
+  frames: 0,
+  fpsT: performance.now(),
+  fps: 0,
+  workMs: undefined,
+  firstDrawMs: null,
+  moduleMs: null,
+  lastStats: null,
+  bench: null,
+  lastBench: null,
+  reportedError: null,
+};
+
+const listeners = [];
+/** Calls `f(what)` after every edit (`what`: 'build', 'controller', 'scenario', 'models', 'race'). */
+export function onChange(f) { listeners.push(f); }
+/** Tells the listeners that `what` changed; a listener's error is a message, not a throw. */
+export function changed(what) {
+  st.dirty = true;
+  for (const f of listeners) {
+    try { f(what); } catch (e) { say(`${what}: ${errText(e)}`, 'error'); }
+  }
+}
+
+/**
+ * The scenario, read from the walk (the one copy). Read as JSON: `pg.scenario()` widens the
+ * f32 fields to f64 (a buffer of 0.8 reads 0.800000011920929), the JSON keeps them short.
+ */
+export const scenario = () => JSON.parse(st.pg.scenarioJson());
+/** Each lane's controller `{translation, reset, curvature}`. */
+export const controllers = () => st.pg.controllers();
+
+/** The controllers a walk of `s` gets: the scenario's own, then the race lanes'. */
+function laneControllers(s) {
+  if (!st.race) return null;
+  return [s.controller, ...st.raceLanes.slice(0, st.raceN - 1)];
+}
+
+/**
+ * Starts the walk again from scenario `s` (an object). A broken part of it is named and
+ * replaced by its default (`readScenario`); when the walk cannot start in race mode, race
+ * mode goes off; when it cannot start at all, the walk that was running goes on.
+ */
+export function build(s) {
+  let r;
+  try { r = rdw.readScenario(JSON.stringify(s)); } catch (e) { say(errText(e), 'error'); return false; }
+  for (const p of r.problems) say(p, 'error');
+  for (let attempt = 0; attempt < 2; attempt++) {
+    try {
+      const pg = new rdw.Playground(JSON.stringify(r.scenario), laneControllers(r.scenario));
+      pg.setTrailLength(10000);
+      if (st.pg) st.pg.free();
+      st.pg = pg;
+      st.selected = -1;
+      st.drag = null;
+      if (st.race) st.raceLanes = pg.controllers().slice(1);
+      changed('build');
+      return true;
+    } catch (e) {
+      say(errText(e), 'error');
+      if (!st.race) break;
+      st.race = false;
+      changed('race');
+    }
+  }
+  return false;
+}
+
+/** `f(scenario)` returns the edited scenario; the walk starts again from it. */
+export function editScenario(f) {
+  let s;
+  try {
+    s = f(scenario());
+  } catch (e) {
+    say(errText(e), 'error');
+    changed('scenario'); // the controls show the scenario that stays
+    return false;
+  }
+  const ok = build(s);
+  if (!ok) changed('scenario');
+  return ok;
+}
+
+/** Swaps lane `lane`'s controller; the walk goes on. */
+export function setController(lane, c) {
+  let ok = true;
+  try { st.pg.setController(lane, c); } catch (e) { say(errText(e), 'error'); ok = false; }
+  if (ok && lane > 0) st.raceLanes[lane - 1] = c;
+  changed('controller');
+  return ok;
+}
+
+/** The walk goes on with the new buffer; a buffer the user already stands within is refused. */
+export function setResetBuffer(b) {
+  let ok = true;
+  try { st.pg.setResetBuffer(b); } catch (e) { say(errText(e), 'error'); ok = false; }
+  changed('scenario');
+  return ok;
+}
+
+/** Replaces the fixed obstacles; `quiet`: a refused list is no message (a drag in progress). */
+export function setObstacles(list, { quiet = false, announce = true } = {}) {
+  try {
+    st.pg.setObstacles(list);
+  } catch (e) {
+    if (!quiet) say(errText(e), 'error');
+    st.dirty = true;
+    return false;
+  }
+  if (announce) changed('scenario'); else st.dirty = true;
+  return true;
+}
+
+/** Every walk from its start. */
+export function restart() {
+  try { st.pg.restart(); } catch (e) { say(errText(e), 'error'); }
+  st.dirty = true;
+}
+
+/** `n` steps of every lane. */
+export function step(n) {
+  try { st.pg.step(n); } catch (e) { say(`step: ${errText(e)}`, 'error'); }
+  st.dirty = true;
+}
