@@ -9,6 +9,7 @@ use rdw_core::{Error, Registry, Scenario, Summary};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+
 #[derive(Clone, Copy, ValueEnum)]
 pub enum Which {
     /// CTG/ACTG x T2C/T2F with S2C, 0-3 obstacles, random paths (paper section "Preliminary Simulation").
@@ -36,6 +37,9 @@ pub struct ExperimentArgs {
     /// First seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Replace the outputs of an earlier run in --out.
+    #[arg(long)]
+    overwrite: bool,
     /// Folder of the RL models (sim1-3): rl-curvature.onnx, rl-reset.onnx, rl-translation.onnx, rl-curvature-obs{1,2,3}.onnx.
     #[arg(long, default_value = "models")]
     pub models: PathBuf,
@@ -104,10 +108,14 @@ pub fn run_jobs(reg: &Registry, jobs: Vec<Job>) -> Result<Vec<Run>, Error> {
     out
 }
 
-/// Writes a file, naming it in the error.
-pub fn write(path: &PathBuf, text: &str) -> Result<(), Error> {
-    std::fs::write(path, text)
-        .map_err(|e| Error::invalid("out", format!("cannot write {}: {e}", path.display())))
+/// The outputs of experiment `name` in `a.out`: NAME.svg, NAME.csv, then NAME.md, written
+/// as one set through `rdw-io` (the table renamed last marks a complete set).
+pub fn save(a: &ExperimentArgs, name: &str, md: &str, csv: &str, svg: String) -> Result<(), Error> {
+    let mut set = rdw_io::OutputSet::new();
+    set.stage(a.out.join(format!("{name}.svg")), svg)
+        .stage(a.out.join(format!("{name}.csv")), csv.as_bytes())
+        .marker(a.out.join(format!("{name}.md")), md.as_bytes());
+    set.commit().map_err(|e| Error::invalid("out", e.to_string()))
 }
 
 /// The CSV of every run.
@@ -179,11 +187,48 @@ pub fn cell(runs: &[Run], f: impl Fn(&Run) -> bool) -> (f64, f64, f64, f64) {
     (mean, sd, dc, dt)
 }
 
+/// The most seeds per cell.
+pub const MAX_SEEDS: u64 = 10_000;
+
 pub fn run(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| Error::invalid("out", format!("cannot create {}: {e}", a.out.display())))?;
     if a.steps == 0 || a.seeds == 0 {
         return Err(Error::invalid("steps/seeds", "must be at least 1"));
+    }
+    if a.seeds > MAX_SEEDS {
+        return Err(Error::invalid(
+            "seeds",
+            format!("{} seeds, at most {MAX_SEEDS}", a.seeds),
+        ));
+    }
+    if a.steps > rdw_core::scenario::MAX_STEPS {
+        return Err(Error::invalid(
+            "steps",
+            format!("at most {}", rdw_core::scenario::MAX_STEPS),
+        ));
+    }
+    if a.seed.checked_add(a.seeds - 1).is_none() {
+        return Err(Error::invalid(
+            "seed",
+            format!(
+                "{} + {} seeds passes the largest seed {}",
+                a.seed,
+                a.seeds,
+                u64::MAX
+            ),
+        ));
+    }
+    // Every output checked before the journeys run, so a long run never ends unwritten.
+    let name = match a.which {
+        Which::Preliminary => "preliminary",
+        Which::Sim1 => "sim1",
+        Which::Sim2 => "sim2",
+        Which::Sim3 => "sim3",
+    };
+    let io = |e: rdw_io::IoError| Error::invalid("out", e.to_string());
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| Error::invalid("out", format!("cannot create {}: {e}", a.out.display())))?;
+    for ext in ["md", "csv", "svg"] {
+        rdw_io::check_writable(&a.out.join(format!("{name}.{ext}")), a.overwrite).map_err(io)?;
     }
     match a.which {
         Which::Preliminary => preliminary(reg, a),
@@ -385,15 +430,14 @@ fn preliminary(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
         "\nChart: `preliminary.svg`; every run: `preliminary.csv`."
     );
 
-    write(&a.out.join("preliminary.md"), &md)?;
-    write(&a.out.join("preliminary.csv"), &runs_csv(&runs))?;
-    plot::grouped_bars(
+    let svg = plot::grouped_bars(
         &a.out.join("preliminary.svg"),
         "Resets per journey, S2C curvature (preliminary simulation)",
         &["0", "1", "2", "3"],
         "obstacles",
         &series,
     )?;
+    save(a, "preliminary", &md, &runs_csv(&runs), svg)?;
     print!("{md}");
     eprintln!("wrote {}/preliminary.{{md,csv,svg}}", a.out.display());
     Ok(())

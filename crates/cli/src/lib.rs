@@ -10,7 +10,6 @@ mod sims;
 
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 use rdw_core::{Error, Observer, Registry, Scenario, Slot, StepEvent, Summary, TraceRow};
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -49,26 +48,26 @@ pub struct ScenarioArgs {
     #[arg(long, conflicts_with = "room")]
     room_file: Option<PathBuf>,
     /// Number of random square obstacles, re-placed every 1,000 steps.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     obstacles: Option<usize>,
     /// Side of the random obstacles, metres.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     obstacle_size: Option<f32>,
     /// Reset when the next step would come closer than this to a wall or obstacle, metres.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     reset_buffer: Option<f32>,
     /// Virtual path: office, exploration-small, exploration-large, long-walk, random, straight, or replay:FILE_OR_DIR.
     #[arg(long)]
     path: Option<String>,
     /// Steps of 0.1 m (1,000,000 = 99.25 km on the paper's preset, where the last bit of
     /// each leg is shorter).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     steps: Option<u64>,
     /// Stop after this many physical kilometres instead of a number of steps (the page's rule).
-    #[arg(long, conflicts_with = "steps")]
+    #[arg(long, conflicts_with = "steps", allow_negative_numbers = true)]
     distance: Option<f64>,
     /// Random seed (path and obstacles).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     seed: Option<u64>,
     /// Start pose X,Z,HEADING_DEG (heading counter-clockwise from +x).
     #[arg(long, allow_hyphen_values = true)]
@@ -100,6 +99,9 @@ struct EvalArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// Replace an existing --trace file.
+    #[arg(long)]
+    overwrite: bool,
 }
 
 impl ScenarioArgs {
@@ -109,39 +111,58 @@ impl ScenarioArgs {
             Some(p) => load::scenario_file(p)?,
             None => Scenario::default(),
         };
+        let from_file = self.scenario.is_some() || self.room_file.is_some();
         if let Some(r) = &self.room {
+            let before = s.clone();
             s.set_room(r)?;
+            if self.scenario.is_some() && s != before {
+                eprintln!(
+                    "note: --room {r} replaces the scenario file's room{}",
+                    if r == "user-study" {
+                        ", obstacles, reset buffer and steps"
+                    } else {
+                        ""
+                    }
+                );
+            }
         }
         if let Some(f) = &self.room_file {
             s = load::room_file(f, s)?;
         }
+        // A flag wins over a file; it says so when it changes the file's value.
+        fn set<T: PartialEq + std::fmt::Debug>(file: bool, flag: &str, slot: &mut T, v: T) {
+            if file && *slot != v {
+                eprintln!("note: --{flag} {v:?} overrides the file's {slot:?}");
+            }
+            *slot = v;
+        }
         if let Some(n) = self.obstacles {
-            s.obstacles.random = n;
+            set(from_file, "obstacles", &mut s.obstacles.random, n);
         }
         if let Some(v) = self.obstacle_size {
-            s.obstacles.size = v;
+            set(from_file, "obstacle-size", &mut s.obstacles.size, v);
         }
         if let Some(v) = self.reset_buffer {
-            s.reset_buffer = v;
+            set(from_file, "reset-buffer", &mut s.reset_buffer, v);
         }
         if let Some(v) = &self.path {
-            s.path = v.clone();
+            set(from_file, "path", &mut s.path, v.clone());
         }
         if let Some(v) = self.steps {
-            s.steps = v;
+            set(from_file, "steps", &mut s.steps, v);
             s.distance_km = None;
         }
         if let Some(v) = self.distance {
-            s.distance_km = Some(v);
+            set(from_file, "distance", &mut s.distance_km, Some(v));
         }
         if let Some(v) = self.seed {
-            s.seed = v;
+            set(from_file, "seed", &mut s.seed, v);
         }
         if let Some(v) = &self.start {
             let parts: Vec<Result<f32, _>> =
                 v.split(',').map(|x| x.trim().parse::<f32>()).collect();
             match parts.as_slice() {
-                [Ok(x), Ok(z), Ok(h)] => s.start = Some([*x, *z, *h]),
+                [Ok(x), Ok(z), Ok(h)] => set(from_file, "start", &mut s.start, Some([*x, *z, *h])),
                 _ => {
                     return Err(Error::invalid(
                         "start",
@@ -154,21 +175,24 @@ impl ScenarioArgs {
     }
 }
 
-/// Writes trace rows to a CSV file as the journey walks; keeps the first write error.
+/// Collects trace rows as CSV while the journey walks; the file is written (atomically,
+/// through `rdw-io`) when the journey ends.
 struct TraceWriter {
-    out: std::io::BufWriter<std::fs::File>,
+    csv: String,
     every: u64,
-    error: Option<std::io::Error>,
 }
 
 impl Observer for TraceWriter {
     fn on_step(&mut self, e: &StepEvent) {
-        if self.error.is_none() && (e.step % self.every == 0 || e.reset.is_some()) {
-            if let Err(err) = writeln!(self.out, "{}", TraceRow::of(e).csv()) {
-                self.error = Some(err);
-            }
+        if e.step % self.every == 0 || e.reset.is_some() {
+            self.csv.push_str(&TraceRow::of(e).csv());
+            self.csv.push('\n');
         }
     }
+}
+
+fn io_err(field: &str) -> impl Fn(rdw_io::IoError) -> Error + '_ {
+    move |e| Error::invalid(field, e.to_string())
 }
 
 fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
@@ -185,24 +209,30 @@ fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
     if let Some(v) = &a.curvature {
         s.controller.curvature = v.clone();
     }
+    if let Some(p) = &a.trace {
+        // Checked before the walk: the trace must not replace an input or an existing file.
+        let inputs = [a.scenario.scenario.clone(), a.scenario.room_file.clone()];
+        let replay = s.path.strip_prefix("replay:").map(PathBuf::from);
+        if let Some(i) = inputs
+            .iter()
+            .flatten()
+            .chain(replay.iter())
+            .find(|i| rdw_io::same_path(i, p) || (i.is_dir() && p.starts_with(i)))
+        {
+            return Err(Error::invalid(
+                "trace",
+                format!("{} would overwrite the input {}", p.display(), i.display()),
+            ));
+        }
+        rdw_io::create_parent(p).map_err(io_err("trace"))?;
+        rdw_io::check_writable(p, a.overwrite).map_err(io_err("trace"))?;
+    }
     let mut journey = reg.journey(&s)?;
     let label = journey.label();
-    let trace_err = |e: std::io::Error| Error::invalid("trace", e.to_string());
-    let mut trace = match &a.trace {
-        Some(p) => {
-            let f = std::fs::File::create(p).map_err(|e| {
-                Error::invalid("trace", format!("cannot create {}: {e}", p.display()))
-            })?;
-            let mut out = std::io::BufWriter::new(f);
-            writeln!(out, "{}", TraceRow::CSV_HEADER).map_err(trace_err)?;
-            Some(TraceWriter {
-                out,
-                every: a.trace_stride.max(1),
-                error: None,
-            })
-        }
-        None => None,
-    };
+    let mut trace = a.trace.as_ref().map(|_| TraceWriter {
+        csv: format!("{}\n", TraceRow::CSV_HEADER),
+        every: a.trace_stride.max(1),
+    });
     let bar = experiment::bar(1000, "walking");
     let t0 = std::time::Instant::now();
     while !journey.done() {
@@ -211,12 +241,9 @@ fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
             None => journey.advance(100_000, &mut ())?,
         };
         bar.set_position((journey.progress() * 1000.0) as u64);
-        if let Some(e) = trace.as_mut().and_then(|w| w.error.take()) {
-            return Err(trace_err(e));
-        }
     }
-    if let Some(mut w) = trace {
-        w.out.flush().map_err(trace_err)?;
+    if let (Some(w), Some(p)) = (trace, &a.trace) {
+        rdw_io::write_atomic(p, w.csv.as_bytes()).map_err(io_err("trace"))?;
     }
     let seconds = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();

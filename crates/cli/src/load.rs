@@ -12,16 +12,38 @@ pub fn scenario_file(path: &Path) -> Result<Scenario, Error> {
         .map_err(|e| Error::invalid(format!("scenario {}", path.display()), e.to_string()))
 }
 
-/// Reads a room file: a TOML `[room]` table (and optionally `[obstacles]` and
-/// `reset_buffer`), in the scenario format. Returns the scenario with those parts replaced.
-pub fn room_file(path: &Path, mut base: Scenario) -> Result<Scenario, Error> {
-    let s = scenario_file(path)?;
-    base.room = s.room;
-    if !s.obstacles.fixed.is_empty() {
-        base.obstacles.fixed = s.obstacles.fixed;
-    }
-    Ok(base)
+/// Reads a room file: a scenario file (usually just `[room]` and `[[obstacles.fixed]]`, but
+/// any key of a scenario). Every key it holds replaces that key of `base`, and only those.
+pub fn room_file(path: &Path, base: Scenario) -> Result<Scenario, Error> {
+    let field = format!("room file {}", path.display());
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::invalid("room_file", format!("cannot read {}: {e}", path.display())))?;
+    // Checked as a scenario on its own first, so errors name its own keys and lines.
+    Scenario::from_toml(&text).map_err(|e| Error::invalid(&field, e.to_string()))?;
+    let file: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| Error::invalid(&field, e.to_string().replace('\n', " ")))?;
+    let mut merged = toml::Table::try_from(&base)
+        .map_err(|e| Error::invalid(&field, e.to_string()))?;
+    merge(&mut merged, file);
+    let text = toml::to_string(&merged).map_err(|e| Error::invalid(&field, e.to_string()))?;
+    Scenario::from_toml(&text).map_err(|e| Error::invalid(&field, e.to_string()))
 }
+
+/// Puts every key of `over` into `base`, descending into tables (arrays are replaced whole).
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// The most folders a replay folder walk reads.
+const MAX_REPLAY_FOLDERS: usize = 10_000;
 
 /// All `user_virtual_positions.csv` under `dir`, sorted, or the one file given.
 fn replay_files(p: &Path) -> Result<Vec<PathBuf>, Error> {
@@ -36,7 +58,21 @@ fn replay_files(p: &Path) -> Result<Vec<PathBuf>, Error> {
     }
     let mut out = Vec::new();
     let mut stack = vec![p.to_path_buf()];
+    // Folders already walked (by their real path): links back up the tree end here.
+    let mut seen = std::collections::HashSet::new();
     while let Some(d) = stack.pop() {
+        let real = std::fs::canonicalize(&d).map_err(|e| {
+            Error::invalid("path", format!("replay: cannot read {}: {e}", d.display()))
+        })?;
+        if !seen.insert(real) {
+            continue;
+        }
+        if seen.len() > MAX_REPLAY_FOLDERS {
+            return Err(Error::invalid(
+                "path",
+                format!("replay: more than {MAX_REPLAY_FOLDERS} folders under {}", p.display()),
+            ));
+        }
         let rd = std::fs::read_dir(&d).map_err(|e| {
             Error::invalid("path", format!("replay: cannot read {}: {e}", d.display()))
         })?;

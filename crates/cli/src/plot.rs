@@ -4,16 +4,19 @@ use plotters::prelude::*;
 use rdw_core::Error;
 use std::path::Path;
 
-/// A grouped bar chart: one group per category, one bar per series.
+/// A grouped bar chart as SVG text: one group per category, one bar per series. `path` is
+/// where it will go (for messages); the caller writes it with the other outputs.
 pub fn grouped_bars(
     path: &Path,
     title: &str,
     categories: &[&str],
     x_label: &str,
     series: &[(String, Vec<f64>)],
-) -> Result<(), Error> {
+) -> Result<String, Error> {
     let err = |e: String| Error::invalid("out", format!("cannot draw {}: {e}", path.display()));
-    let root = SVGBackend::new(path, (900, 540)).into_drawing_area();
+    let mut svg = String::new();
+    {
+    let root = SVGBackend::with_string(&mut svg, (900, 540)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let max = series
         .iter()
@@ -67,5 +70,6 @@ pub fn grouped_bars(
         .draw()
         .map_err(|e| err(e.to_string()))?;
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    }
+    Ok(svg)
 }

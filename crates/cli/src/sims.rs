@@ -1,7 +1,7 @@
 //! The paper's Simulations 1-3 (SPEC section 7): RL controllers against the heuristic, with
 //! the paper's numbers beside ours and the oscillation figure beside every reset count.
 
-use crate::experiment::{ExperimentArgs, Job, Run, cell, run_jobs, runs_csv, write};
+use crate::experiment::{ExperimentArgs, Job, Run, cell, run_jobs, runs_csv, save};
 use crate::plot;
 use rdw_core::{Component, ControllerSpec, Error, Registry, Scenario};
 use std::fmt::Write as _;
@@ -96,9 +96,8 @@ fn header(md: &mut String, title: &str, cmd: &str, a: &ExperimentArgs, secs: f64
     );
 }
 
-fn finish(a: &ExperimentArgs, name: &str, md: &str, runs: &[Run]) -> Result<(), Error> {
-    write(&a.out().join(format!("{name}.md")), md)?;
-    write(&a.out().join(format!("{name}.csv")), &runs_csv(runs))?;
+fn finish(a: &ExperimentArgs, name: &str, md: &str, runs: &[Run], svg: String) -> Result<(), Error> {
+    save(a, name, md, &runs_csv(runs), svg)?;
     print!("{md}");
     eprintln!("wrote {}/{name}.{{md,csv,svg}}", a.out().display());
     Ok(())
@@ -182,14 +181,14 @@ pub fn sim1(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
         md,
         "\nChart: `sim1.svg` (ours, then the paper's, per controller)."
     );
-    plot::grouped_bars(
+    let svg = plot::grouped_bars(
         &a.out().join("sim1.svg"),
         "Simulation 1: resets per 100 km, no obstacles",
         &["ours", "paper"],
         "",
         &series,
     )?;
-    finish(a, "sim1", &md, &runs)
+    finish(a, "sim1", &md, &runs, svg)
 }
 
 fn short(part: &str) -> String {
@@ -297,14 +296,14 @@ pub fn sim2(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
         }
     }
     let _ = writeln!(md, "\nChart: `sim2.svg`.");
-    plot::grouped_bars(
+    let svg = plot::grouped_bars(
         &a.out().join("sim2.svg"),
         "Simulation 2: resets per 100 km with obstacles",
         &["1", "2", "3"],
         "obstacles",
         &series,
     )?;
-    finish(a, "sim2", &md, &runs)
+    finish(a, "sim2", &md, &runs, svg)
 }
 
 /// Simulation 3: path types, no obstacles.
@@ -360,12 +359,12 @@ pub fn sim3(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
         series[1].1.push(per_100km(a, rr.0));
     }
     let _ = writeln!(md, "\nChart: `sim3.svg`.");
-    plot::grouped_bars(
+    let svg = plot::grouped_bars(
         &a.out().join("sim3.svg"),
         "Simulation 3: resets per 100 km by path",
         &paths,
         "path",
         &series,
     )?;
-    finish(a, "sim3", &md, &runs)
+    finish(a, "sim3", &md, &runs, svg)
 }

@@ -148,6 +148,8 @@ pub const REPLAY_SPACING: f32 = 0.5;
 /// Parses one `user_virtual_positions.csv` (lines `x, z`, no header; blank lines ignored).
 /// `name` appears in errors, with the 1-based line number.
 pub fn parse_positions_csv(name: &str, text: &str) -> Result<Vec<Vec2>, Error> {
+    // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first number.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();

@@ -189,8 +189,11 @@ impl ControllerSpec {
         } = name.into();
         self
     }
-    /// "(ACTG, T2F, S2C)"-style label.
+    /// "(ACTG, T2F, S2C)"-style label; a whole controller's name alone.
     pub fn label(&self) -> String {
+        if let Some(name) = self.whole_name() {
+            return name.to_uppercase();
+        }
         format!(
             "({}, {}, {})",
             self.translation.to_uppercase(),
@@ -405,6 +408,30 @@ impl Scenario {
     /// Checks the values that do not need the path or the controller, and builds the room.
     pub fn space(&self) -> Result<Space, Error> {
         check_reset_buffer(self.reset_buffer)?;
+        if self.obstacles.random > MAX_RANDOM_OBSTACLES {
+            return Err(Error::invalid(
+                "obstacles.random",
+                format!(
+                    "{} random obstacles, at most {MAX_RANDOM_OBSTACLES}",
+                    self.obstacles.random
+                ),
+            ));
+        }
+        if self.obstacles.fixed.len() > MAX_FIXED_OBSTACLES {
+            return Err(Error::invalid(
+                "obstacles.fixed",
+                format!(
+                    "{} fixed obstacles, at most {MAX_FIXED_OBSTACLES}",
+                    self.obstacles.fixed.len()
+                ),
+            ));
+        }
+        if self.steps > MAX_STEPS {
+            return Err(Error::invalid(
+                "steps",
+                format!("{} steps, at most {MAX_STEPS} (100,000 km)", self.steps),
+            ));
+        }
         if self.obstacles.random > 0
             && !(self.obstacles.size.is_finite() && self.obstacles.size > 0.0)
         {
@@ -430,6 +457,14 @@ impl Scenario {
         Ok(space)
     }
 }
+
+/// The most random obstacles a scenario may ask for (the paper uses 0 to 3): bounds the time
+/// to place them or to say that they do not fit (under a second).
+pub const MAX_RANDOM_OBSTACLES: usize = 64;
+/// The most fixed obstacles a scenario may hold.
+pub const MAX_FIXED_OBSTACLES: usize = 1000;
+/// The longest journey in steps: 100,000 km.
+pub const MAX_STEPS: u64 = 1_000_000_000;
 
 /// The scenario format this build writes: 1 (fields `format` and `distance_km` were added
 /// without changing the meaning of the rest; files without `format` read as 1).
@@ -465,9 +500,15 @@ impl Stop {
     /// Checks the rule's number.
     pub fn check(&self) -> Result<(), Error> {
         match *self {
-            Stop::Distance { metres } if !(metres.is_finite() && metres > 0.0) => Err(
-                Error::invalid("distance_km", format!("must be a positive number of km, got {}", metres / 1000.0)),
-            ),
+            Stop::Distance { metres } if !(metres.is_finite() && metres > 0.0 && metres <= 1e8) => {
+                Err(Error::invalid(
+                    "distance_km",
+                    format!(
+                        "must be a positive number of km, at most 100000, got {}",
+                        metres / 1000.0
+                    ),
+                ))
+            }
             _ => Ok(()),
         }
     }

@@ -150,6 +150,12 @@ impl RoomShape {
     }
 }
 
+/// The largest room coordinate (m): within 8,192 m an f32's unit in the last place is under
+/// 1 mm, so a 0.1 m step is still resolved everywhere in the room.
+pub const MAX_COORD: f32 = 8192.0;
+/// The most corners a room polygon may have.
+pub const MAX_VERTICES: usize = 10_000;
+
 /// The tracked space: boundary, obstacles and the precomputed edge list.
 #[derive(Clone, Debug)]
 pub struct Space {
@@ -183,14 +189,35 @@ impl Space {
     /// vertices, a zero area, or edges that cross.
     pub fn new(shape: &RoomShape) -> Result<Self, Error> {
         let mut boundary = shape.vertices();
-        if boundary.len() < 3 {
-            return Err(Error::invalid("room.polygon", "needs at least 3 vertices"));
+        if boundary.len() > MAX_VERTICES {
+            return Err(Error::invalid(
+                "room.polygon",
+                format!("has {} vertices, at most {MAX_VERTICES}", boundary.len()),
+            ));
         }
         if boundary.iter().any(|v| !v.is_finite()) {
             return Err(Error::invalid(
                 "room.polygon",
                 "vertices must be finite numbers",
             ));
+        }
+        if let Some(v) = boundary.iter().find(|v| v.abs().max_element() > MAX_COORD) {
+            return Err(Error::invalid(
+                "room",
+                format!(
+                    "a corner at ({}, {}) is more than {MAX_COORD} m from the origin: f32 could no longer resolve a 0.1 m step there (a unit in the last place stays under 1 mm within {MAX_COORD} m)",
+                    v.x, v.y
+                ),
+            ));
+        }
+        // A closed ring (the first corner repeated at the end) and repeated corners are the
+        // same polygon: drop the repeats instead of calling the edges crossed.
+        boundary.dedup();
+        if boundary.len() > 1 && boundary.first() == boundary.last() {
+            boundary.pop();
+        }
+        if boundary.len() < 3 {
+            return Err(Error::invalid("room.polygon", "needs at least 3 vertices"));
         }
         let n = boundary.len();
         for i in 0..n {
