@@ -9,7 +9,6 @@ use rdw_core::{Error, Registry, Scenario, Summary};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-
 #[derive(Clone, Copy, ValueEnum)]
 pub enum Which {
     /// CTG/ACTG x T2C/T2F with S2C, 0-3 obstacles, random paths (paper section "Preliminary Simulation").
@@ -115,7 +114,8 @@ pub fn save(a: &ExperimentArgs, name: &str, md: &str, csv: &str, svg: String) ->
     set.stage(a.out.join(format!("{name}.svg")), svg)
         .stage(a.out.join(format!("{name}.csv")), csv.as_bytes())
         .marker(a.out.join(format!("{name}.md")), md.as_bytes());
-    set.commit().map_err(|e| Error::invalid("out", e.to_string()))
+    set.commit()
+        .map_err(|e| Error::invalid("out", e.to_string()))
 }
 
 /// The CSV of every run.

@@ -367,4 +367,3 @@ fn print_summary(label: &str, s: &Scenario, m: &Summary, seconds: f64) {
         m.steps as f64 / seconds.max(1e-9) / 1e6
     );
 }
-

@@ -23,8 +23,8 @@ pub fn room_file(path: &Path, base: Scenario) -> Result<Scenario, Error> {
     let file: toml::Table = text
         .parse()
         .map_err(|e: toml::de::Error| Error::invalid(&field, e.to_string().replace('\n', " ")))?;
-    let mut merged = toml::Table::try_from(&base)
-        .map_err(|e| Error::invalid(&field, e.to_string()))?;
+    let mut merged =
+        toml::Table::try_from(&base).map_err(|e| Error::invalid(&field, e.to_string()))?;
     merge(&mut merged, file);
     let text = toml::to_string(&merged).map_err(|e| Error::invalid(&field, e.to_string()))?;
     Scenario::from_toml(&text).map_err(|e| Error::invalid(&field, e.to_string()))
@@ -70,7 +70,10 @@ fn replay_files(p: &Path) -> Result<Vec<PathBuf>, Error> {
         if seen.len() > MAX_REPLAY_FOLDERS {
             return Err(Error::invalid(
                 "path",
-                format!("replay: more than {MAX_REPLAY_FOLDERS} folders under {}", p.display()),
+                format!(
+                    "replay: more than {MAX_REPLAY_FOLDERS} folders under {}",
+                    p.display()
+                ),
             ));
         }
         let rd = std::fs::read_dir(&d).map_err(|e| {

@@ -96,7 +96,13 @@ fn header(md: &mut String, title: &str, cmd: &str, a: &ExperimentArgs, secs: f64
     );
 }
 
-fn finish(a: &ExperimentArgs, name: &str, md: &str, runs: &[Run], svg: String) -> Result<(), Error> {
+fn finish(
+    a: &ExperimentArgs,
+    name: &str,
+    md: &str,
+    runs: &[Run],
+    svg: String,
+) -> Result<(), Error> {
     save(a, name, md, &runs_csv(runs), svg)?;
     print!("{md}");
     eprintln!("wrote {}/{name}.{{md,csv,svg}}", a.out().display());
@@ -140,12 +146,15 @@ pub fn sim1(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     };
     let ctls = [(&h, 3994.0), (&c, 3996.0), (&r, 4226.0), (&t, 4152.0)];
     let t0 = std::time::Instant::now();
-    let runs = run_jobs(reg, jobs(
-        a,
-        &ctls.iter().map(|x| x.0).collect::<Vec<_>>(),
-        &[0],
-        &["random"],
-    ))?;
+    let runs = run_jobs(
+        reg,
+        jobs(
+            a,
+            &ctls.iter().map(|x| x.0).collect::<Vec<_>>(),
+            &[0],
+            &["random"],
+        ),
+    )?;
     let mut md = String::new();
     header(
         &mut md,

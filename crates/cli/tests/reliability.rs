@@ -45,7 +45,10 @@ fn walk(dir: &Path) -> PathBuf {
 
 #[test]
 fn trace_to_a_full_device_is_refused_before_the_walk() {
-    refused(rdw(&["eval", "--steps", "1000", "--trace", "/dev/full"]), "trace");
+    refused(
+        rdw(&["eval", "--steps", "1000", "--trace", "/dev/full"]),
+        "trace",
+    );
 }
 
 #[test]
@@ -71,7 +74,10 @@ fn existing_trace_is_not_replaced_without_overwrite() {
     let d = scratch("trace-exists");
     let t = d.join("t.csv");
     std::fs::write(&t, "keep me").unwrap();
-    refused(rdw(&["eval", "--steps", "100", "--trace", s(&t)]), "--overwrite");
+    refused(
+        rdw(&["eval", "--steps", "100", "--trace", s(&t)]),
+        "--overwrite",
+    );
     assert_eq!(std::fs::read_to_string(&t).unwrap(), "keep me");
     let (code, _, err) = rdw(&["eval", "--steps", "100", "--trace", s(&t), "--overwrite"]);
     assert_eq!(code, 0, "{err}");
@@ -94,7 +100,10 @@ fn replay_folder_with_links_to_itself_ends() {
 #[test]
 fn sizes_are_bounded_and_refused_at_once() {
     let t0 = Instant::now();
-    refused(rdw(&["eval", "--obstacles", "1000000000"]), "obstacles.random");
+    refused(
+        rdw(&["eval", "--obstacles", "1000000000"]),
+        "obstacles.random",
+    );
     refused(rdw(&["eval", "--obstacles", "1000"]), "obstacles.random");
     assert!(t0.elapsed() < Duration::from_secs(2), "{:?}", t0.elapsed());
     for room in ["1e8x1e8", "1e20x1e20", "1e15x1e15"] {
@@ -104,7 +113,15 @@ fn sizes_are_bounded_and_refused_at_once() {
     // The most obstacles allowed, in a room they cannot fit: refused in bounded time.
     let t0 = Instant::now();
     refused(
-        rdw(&["eval", "--obstacles", "64", "--obstacle-size", "6", "--steps", "10"]),
+        rdw(&[
+            "eval",
+            "--obstacles",
+            "64",
+            "--obstacle-size",
+            "6",
+            "--steps",
+            "10",
+        ]),
         "could not place",
     );
     assert!(t0.elapsed() < Duration::from_secs(5), "{:?}", t0.elapsed());
@@ -136,7 +153,11 @@ fn closed_ring_and_repeated_corner_polygons_load() {
         "[[0,0],[8,0],[8,8],[0,8],[0,0]]",
         "[[0,0],[8,0],[8,0],[8,8],[0,8]]",
     ] {
-        std::fs::write(&f, format!("[room]\nshape = \"polygon\"\npolygon = {poly}\n")).unwrap();
+        std::fs::write(
+            &f,
+            format!("[room]\nshape = \"polygon\"\npolygon = {poly}\n"),
+        )
+        .unwrap();
         let (code, _, err) = rdw(&["eval", "--steps", "500", "--room-file", s(&f)]);
         assert_eq!(code, 0, "{poly}: {err}");
     }
@@ -148,7 +169,13 @@ fn a_flag_over_a_file_setting_says_so() {
     let f = d.join("s.toml");
     std::fs::write(&f, "steps = 2000\nreset_buffer = 0.2\n").unwrap();
     let (code, _, err) = rdw(&[
-        "eval", "--scenario", s(&f), "--room", "user-study", "--steps", "300",
+        "eval",
+        "--scenario",
+        s(&f),
+        "--room",
+        "user-study",
+        "--steps",
+        "300",
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("--room user-study replaces"), "{err}");
@@ -158,7 +185,14 @@ fn a_flag_over_a_file_setting_says_so() {
 #[test]
 fn experiment_outputs_are_one_set_and_not_replaced_without_overwrite() {
     let d = scratch("exp");
-    let args = ["experiment", "preliminary", "--out", s(&d), "--steps", "500"];
+    let args = [
+        "experiment",
+        "preliminary",
+        "--out",
+        s(&d),
+        "--steps",
+        "500",
+    ];
     let (code, _, err) = rdw(&args);
     assert_eq!(code, 0, "{err}");
     for ext in ["md", "csv", "svg"] {
@@ -183,8 +217,16 @@ fn seed_range_past_the_largest_seed_is_refused() {
     let d = scratch("seed");
     refused(
         rdw(&[
-            "experiment", "preliminary", "--out", s(&d), "--steps", "100", "--seed",
-            "18446744073709551615", "--seeds", "2",
+            "experiment",
+            "preliminary",
+            "--out",
+            s(&d),
+            "--steps",
+            "100",
+            "--seed",
+            "18446744073709551615",
+            "--seeds",
+            "2",
         ]),
         "seed",
     );
@@ -195,7 +237,10 @@ fn negative_numbers_name_the_field() {
     let (code, _, err) = rdw(&["eval", "--obstacles", "-1"]);
     assert_eq!(code, 2);
     assert!(err.contains("--obstacles"), "{err}");
-    refused(rdw(&["eval", "--reset-buffer", "-1", "--steps", "10"]), "reset_buffer");
+    refused(
+        rdw(&["eval", "--reset-buffer", "-1", "--steps", "10"]),
+        "reset_buffer",
+    );
 }
 
 #[test]
@@ -210,7 +255,10 @@ fn byte_order_mark_in_a_replay_csv_is_read() {
 
 #[test]
 fn a_policy_trained_for_another_part_is_refused() {
-    let m = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/rl-translation.onnx");
+    let m = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/rl-translation.onnx"
+    );
     let reset = format!("rl:{m}");
     refused(
         rdw(&["eval", "--steps", "100", "--reset", &reset]),

@@ -7,7 +7,9 @@
 //! `cargo run --release -p rdw-core --example own_controller`
 
 use rdw_core::controller::{MAX_CURVATURE, SteerToCentre};
-use rdw_core::{Context, ControllerSpec, CurvatureGain, Error, Info, Redirector, Registry, Scenario};
+use rdw_core::{
+    Context, ControllerSpec, CurvatureGain, Error, Info, Redirector, Registry, Scenario,
+};
 
 /// Half-strength S2C: steering-only, so it writes one function; the reset is the trait's
 /// default (T2F) and the translation gain stays 1.
@@ -23,15 +25,31 @@ impl Redirector for HalfS2c {
 fn main() -> Result<(), Error> {
     let mut registry = Registry::builtin();
     // The one registration line.
-    registry.register_redirector(Info::new("half-s2c", "S2C at half strength", "an example"), || Box::new(HalfS2c::default()));
+    registry.register_redirector(
+        Info::new("half-s2c", "S2C at half strength", "an example"),
+        || Box::new(HalfS2c::default()),
+    );
 
     let mut results = Vec::new();
-    for spec in [ControllerSpec::whole("half-s2c"), ControllerSpec::parts("none", "t2f", "s2c")] {
-        let scenario = Scenario { controller: spec, distance_km: Some(100.0), ..Scenario::default() };
+    for spec in [
+        ControllerSpec::whole("half-s2c"),
+        ControllerSpec::parts("none", "t2f", "s2c"),
+    ] {
+        let scenario = Scenario {
+            controller: spec,
+            distance_km: Some(100.0),
+            ..Scenario::default()
+        };
         let mut journey = registry.journey(&scenario)?;
         journey.run_to_stop(&mut ())?;
         let s = journey.summary();
-        println!("{:<22} {:>5} resets in {:.1} km, max |g_C| allowed {:.4}/m", journey.label(), s.resets, s.physical_m / 1000.0, MAX_CURVATURE);
+        println!(
+            "{:<22} {:>5} resets in {:.1} km, max |g_C| allowed {:.4}/m",
+            journey.label(),
+            s.resets,
+            s.physical_m / 1000.0,
+            MAX_CURVATURE
+        );
         results.push(s);
     }
     // Half the steering keeps the user nearer the walls: more resets than full S2C.

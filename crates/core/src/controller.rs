@@ -4,9 +4,9 @@
 
 use crate::error::Error;
 use crate::math::{angle_of, dir, rotate, signed_angle};
+use crate::rl::RAYS;
 use crate::space::Space;
 use glam::Vec2;
-use crate::rl::RAYS;
 use std::cell::OnceCell;
 use std::collections::VecDeque;
 use std::f32::consts::{FRAC_PI_2, PI};
@@ -140,7 +140,8 @@ impl<'a> Context<'a> {
     }
     /// The 60 range-finder distances of the RL observation (`rl::rays`), computed once.
     pub fn rays(&self) -> &[f32; RAYS] {
-        self.rays.get_or_init(|| crate::rl::rays(self.space, self.user))
+        self.rays
+            .get_or_init(|| crate::rl::rays(self.space, self.user))
     }
     /// Vector from the user to the room centre.
     pub fn to_centre(&self) -> Vec2 {
@@ -207,7 +208,6 @@ impl TranslationGain for Actg {
     }
 }
 
-
 /// Maps an action in [-1, 1] (clipped) to a translation gain.
 pub fn translation_from_action(a: f32) -> f32 {
     1.06 + 0.2 * a.clamp(-1.0, 1.0)
@@ -263,7 +263,6 @@ impl ResetPolicy for TurnToFurthest {
             .0)
     }
 }
-
 
 /// Maps an action in [-1, 1] (clipped) to a reset turn, radians counter-clockwise.
 pub fn reset_turn_from_action(a: f32) -> f32 {
@@ -395,7 +394,6 @@ impl CurvatureGain for SteerToOrbit {
         *self = Self::default();
     }
 }
-
 
 /// Maps an action in [-1, 1] (clipped) to a curvature gain.
 pub fn curvature_from_action(a: f32) -> f32 {

@@ -145,6 +145,10 @@ impl PathGen {
 /// apart (30 Hz), shorter than one 0.1 m step, so we keep a point each 0.5 m walked.
 pub const REPLAY_SPACING: f32 = 0.5;
 
+/// The largest coordinate (m) of a recorded position: legs between farther points would
+/// overflow f32 lengths (found by the fuzzer: 1e38 gave an infinite leg).
+pub const MAX_REPLAY_COORD: f32 = 1.0e6;
+
 /// Parses one `user_virtual_positions.csv` (lines `x, z`, no header; blank lines ignored).
 /// `name` appears in errors, with the 1-based line number.
 pub fn parse_positions_csv(name: &str, text: &str) -> Result<Vec<Vec2>, Error> {
@@ -171,6 +175,12 @@ pub fn parse_positions_csv(name: &str, text: &str) -> Result<Vec<Vec2>, Error> {
         };
         if !x.is_finite() || !z.is_finite() {
             return Err(bad());
+        }
+        if x.abs() > MAX_REPLAY_COORD || z.abs() > MAX_REPLAY_COORD {
+            return Err(Error::invalid(
+                format!("{name} line {}", i + 1),
+                format!("({x}, {z}) is more than {MAX_REPLAY_COORD} m from the origin"),
+            ));
         }
         out.push(Vec2::new(x, z));
     }
@@ -241,6 +251,24 @@ mod tests {
                 .unwrap_err()
                 .to_string()
                 .contains("allowed")
+        );
+    }
+
+    /// A fuzzer's find: 1e38 parsed, and the leg between it and 1.8e19 was infinite.
+    #[test]
+    fn csv_coordinates_are_bounded() {
+        let err = parse_positions_csv("w.csv", "18446744073709551615,1e38\n0,0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("w.csv line 1") && err.contains("from the origin"),
+            "{err}"
+        );
+        let pts = parse_positions_csv("w.csv", "1e6,0\n-1e6,0\n").unwrap();
+        assert!(
+            legs_from_positions(&pts)
+                .iter()
+                .all(|l| l.distance.is_finite())
         );
     }
 

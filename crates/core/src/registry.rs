@@ -308,11 +308,9 @@ impl Registry {
 
     /// Builds the part `name` for `slot`.
     pub fn part(&self, slot: Slot, name: &str) -> Result<Part, Error> {
-        if let Some(e) = self
-            .parts
-            .iter()
-            .find(|e| e.slot == slot && (e.info.name == name || e.aliases.iter().any(|a| a == name)))
-        {
+        if let Some(e) = self.parts.iter().find(|e| {
+            e.slot == slot && (e.info.name == name || e.aliases.iter().any(|a| a == name))
+        }) {
             return Ok((e.make)());
         }
         for (info, r) in &self.prefixes {
@@ -385,7 +383,10 @@ impl Registry {
             return Ok(s.clone());
         }
         if self.redirectors.iter().any(|(i, _)| i.name == name)
-            || self.prefixes.iter().any(|(i, _)| name.starts_with(i.name.as_str()))
+            || self
+                .prefixes
+                .iter()
+                .any(|(i, _)| name.starts_with(i.name.as_str()))
         {
             return Ok(ControllerSpec::whole(name));
         }
@@ -411,7 +412,9 @@ impl Registry {
         match name.split_once(':') {
             Some((prefix, _)) => Err(Error::invalid(
                 "path",
-                format!("'{name}': no resolver for '{prefix}:' paths is registered here (allowed: {PATH_NAMES})"),
+                format!(
+                    "'{name}': no resolver for '{prefix}:' paths is registered here (allowed: {PATH_NAMES})"
+                ),
             )),
             None => PathModel::from_name(name),
         }

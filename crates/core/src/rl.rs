@@ -236,7 +236,11 @@ pub struct Env {
 impl Env {
     /// An environment on `scenario` (its room, obstacles and path; its controller is replaced).
     /// Each episode lasts `episode_steps` simulation steps with freshly placed obstacles.
-    pub fn new(scenario: Scenario, component: Component, episode_steps: u64) -> Result<Self, Error> {
+    pub fn new(
+        scenario: Scenario,
+        component: Component,
+        episode_steps: u64,
+    ) -> Result<Self, Error> {
         if episode_steps == 0 {
             return Err(Error::invalid("episode_steps", "must be at least 1"));
         }

@@ -372,7 +372,9 @@ impl Scenario {
     /// When the journey ends: `distance_km` if given, else `steps`.
     pub fn stop(&self) -> Stop {
         match self.distance_km {
-            Some(km) => Stop::Distance { metres: km * 1000.0 },
+            Some(km) => Stop::Distance {
+                metres: km * 1000.0,
+            },
             None => Stop::Steps(self.steps),
         }
     }

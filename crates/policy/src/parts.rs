@@ -168,9 +168,11 @@ impl Resolver for PolicyResolver {
         })
     }
     fn whole(&self, file: &str) -> Result<Option<Box<dyn Redirector>>, rdw_core::Error> {
-        Ok(Some(Box::new(Joint::new(
-            self.policy("controller", file, 3)?,
-        ))))
+        Ok(Some(Box::new(Joint::new(self.policy(
+            "controller",
+            file,
+            3,
+        )?))))
     }
 }
 

@@ -236,7 +236,12 @@ fn rl_prefix_loads_rl_parts_and_heuristics() {
     assert!(e.contains("unknown curvature 's2x'"), "{e}");
     // The file's own metadata names its part: another part refuses it.
     assert!(controller_with_policies("actg", "t2f", "rl:curv.onnx", load).is_ok());
-    let e = err(controller_with_policies("actg", "rl:curv.onnx", "s2c", load));
+    let e = err(controller_with_policies(
+        "actg",
+        "rl:curv.onnx",
+        "s2c",
+        load,
+    ));
     assert!(
         e.contains("trained for the curvature part, not reset"),
         "{e}"
@@ -245,5 +250,32 @@ fn rl_prefix_loads_rl_parts_and_heuristics() {
         rdw_policy::component_of(&tiny(64, 1, 7).to_onnx_for(Some("reset")).unwrap()).as_deref(),
         Some("reset")
     );
-    assert_eq!(rdw_policy::component_of(&tiny(64, 1, 7).to_onnx().unwrap()), None);
+    assert_eq!(
+        rdw_policy::component_of(&tiny(64, 1, 7).to_onnx().unwrap()),
+        None
+    );
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 256, failure_persistence: None, .. Default::default() })]
+    /// Mutated model files (bytes flipped, cut, spliced) load or fail with an error value,
+    /// never a panic, and a model that loads acts finitely or says why (fuzzing, issue 9).
+    #[test]
+    fn mutated_onnx_bytes_never_panic(
+        flips in proptest::collection::vec((0usize..100_000, proptest::prelude::any::<u8>()), 0..8),
+        cut in 0usize..100_000,
+        k in proptest::sample::select(vec![1usize, 3]),
+    ) {
+        let mut b = tiny(64, 1, 9).to_onnx().unwrap();
+        for (i, v) in &flips {
+            let n = b.len();
+            b[i % n] = *v;
+        }
+        if cut % 3 == 0 {
+            b.truncate(cut % b.len());
+        }
+        if let Ok(p) = Policy::from_bytes(&b, k) {
+            let _ = p.act(&obs(3));
+        }
+    }
 }

@@ -27,7 +27,10 @@ pub fn add_model(name: &str, bytes: Vec<u8>) -> Result<usize, String> {
         },
     };
     let component = rdw_policy::component_of(&bytes);
-    MODELS.with(|m| m.borrow_mut().insert(name.to_string(), (bytes, k, component)));
+    MODELS.with(|m| {
+        m.borrow_mut()
+            .insert(name.to_string(), (bytes, k, component))
+    });
     Ok(k)
 }
 
@@ -85,7 +88,9 @@ pub fn registry() -> Registry {
         |walk| {
             WALKS
                 .with(|w| w.borrow().get(walk).cloned())
-                .ok_or_else(|| Error::invalid("path", format!("no recorded walk '{walk}' is loaded")))
+                .ok_or_else(|| {
+                    Error::invalid("path", format!("no recorded walk '{walk}' is loaded"))
+                })
         },
     );
     reg

@@ -1,9 +1,7 @@
 //! One walk on the page: a journey plus what the views and plots show of its past (trails,
 //! reset marks, the gains of the last 100 m, the trace for export), kept by an observer.
 
-use rdw_core::{
-    Journey, Observer, Registry, ResetEvent, Scenario, Sim, StepEvent, TraceRow, Vec2,
-};
+use rdw_core::{Journey, Observer, Registry, ResetEvent, Scenario, Sim, StepEvent, TraceRow, Vec2};
 use std::collections::VecDeque;
 
 /// Metres of walking the gain plots cover.

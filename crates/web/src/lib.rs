@@ -123,9 +123,9 @@ pub fn model_presets() -> Result<JsValue, JsError> {
             out.push(P {
                 name: format!("RL {}: {name}", c.name()),
                 controller: c.with_heuristic(&m),
-                note: known
-                    .is_none()
-                    .then(|| format!("{name}: its file does not say which part it was trained for")),
+                note: known.is_none().then(|| {
+                    format!("{name}: its file does not say which part it was trained for")
+                }),
             });
         }
     }
@@ -280,11 +280,7 @@ fn lane_controllers(lanes: JsValue, s: &Scenario) -> Result<Vec<ControllerSpec>,
     Ok(specs)
 }
 
-fn build_lanes(
-    s: &Scenario,
-    specs: &[ControllerSpec],
-    trail: usize,
-) -> Result<Vec<Lane>, JsError> {
+fn build_lanes(s: &Scenario, specs: &[ControllerSpec], trail: usize) -> Result<Vec<Lane>, JsError> {
     let reg = assets::registry();
     specs
         .iter()

@@ -51,6 +51,30 @@ mod native {
         l.sim().metrics().resets
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 256, failure_persistence: None, .. Default::default() })]
+        /// The page's URL scenario (`readScenario`): any mutation of a real link gives a
+        /// scenario that builds a walk, and each problem is one line (fuzzing, issue 9).
+        #[test]
+        fn url_scenario_always_gives_a_walk(
+            cut in 0usize..400,
+            at in 0usize..400,
+            junk in proptest::sample::select(vec!["{", "}", "null", "-1e39", "\"x\"", "[[", "NaN", "1e400", ",\"random\": 99", "\"user-study\""]),
+        ) {
+            let mut good = Scenario::user_study();
+            good.obstacles.random = 2;
+            let text = serde_json::to_string(&good).unwrap();
+            let mut t: Vec<char> = text.chars().collect();
+            t.truncate(t.len().saturating_sub(cut % 40));
+            let k = at % (t.len() + 1);
+            t.splice(k..k, junk.chars());
+            let text: String = t.into_iter().collect();
+            let (s, problems) = rdw_web::scenario::lenient(&text);
+            proptest::prop_assert!(rdw_web::scenario::check(&s).is_ok(), "{text} -> {s:?}");
+            proptest::prop_assert!(problems.iter().all(|p| !p.contains('\n')));
+        }
+    }
+
     /// Set RDW_BLESS=1 to write the golden file anew.
     #[test]
     fn golden_reset_counts() {

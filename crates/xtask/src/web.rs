@@ -1,6 +1,6 @@
 //! Building the page into `out/www`: the wasm module, the static files, the models.
 
-use crate::tools::{need, run, cargo, ensure_web_tools};
+use crate::tools::{cargo, ensure_web_tools, need, run};
 use crate::{root, target_dir};
 use std::path::{Path, PathBuf};
 use std::process::Command;
