@@ -24,6 +24,8 @@ struct Cli {
     command: Command,
 }
 
+// The arguments are parsed once per process: their size does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// Walk one journey and print its resets, distances and gain statistics.
@@ -184,7 +186,7 @@ struct TraceWriter {
 
 impl Observer for TraceWriter {
     fn on_step(&mut self, e: &StepEvent) {
-        if e.step % self.every == 0 || e.reset.is_some() {
+        if rdw_core::observe::traced(e, self.every) {
             self.csv.push_str(&TraceRow::of(e).csv());
             self.csv.push('\n');
         }

@@ -1,18 +1,7 @@
 //! The command line's contract: JSON fields, exit code 2 with a one-line error for bad input.
 
-use std::process::Command;
-
-fn rdw(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rdw"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+mod common;
+use common::rdw;
 
 #[test]
 fn eval_json_has_the_documented_fields() {

@@ -10,6 +10,9 @@ use rand::RngExt;
 
 /// Draws tried before random obstacles are declared impossible to place.
 pub const MAX_PLACEMENT_DRAWS: usize = 1000;
+/// Obstacles drawn in all before giving up: many obstacles get fewer draws, so refusing an
+/// impossible layout takes bounded time (1,000 draws up to 20 obstacles, as always).
+pub const PLACEMENT_BUDGET: usize = 20_000;
 
 /// `count` random squares of side `size`, placed anew every `every` steps (0: once).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -33,7 +36,8 @@ impl RandomLayout {
     ) -> Result<Space, Error> {
         let (lo, hi) = space.bounds();
         let half = self.size / 2.0;
-        for _ in 0..MAX_PLACEMENT_DRAWS {
+        let draws = MAX_PLACEMENT_DRAWS.min((PLACEMENT_BUDGET / self.count.max(1)).max(1));
+        for _ in 0..draws {
             let mut all = fixed.to_vec();
             for _ in 0..self.count {
                 let x = lo.x + half + (hi.x - lo.x - self.size) * rng.random::<f32>();
@@ -62,7 +66,7 @@ impl RandomLayout {
             size: self.size,
             x: p.x,
             z: p.y,
-            attempts: MAX_PLACEMENT_DRAWS,
+            attempts: draws,
         })
     }
 }

@@ -117,6 +117,12 @@ impl TraceRow {
     }
 }
 
+/// Whether a step belongs in a trace taken every `stride` steps and at every reset (the one
+/// rule of the CLI's trace file, the page's trace export and `TraceRecorder`).
+pub fn traced(e: &StepEvent, stride: u64) -> bool {
+    e.step.is_multiple_of(stride.max(1)) || e.reset.is_some()
+}
+
 /// Records a trace row every `stride` steps and at every reset.
 #[derive(Clone, Debug, Default)]
 pub struct TraceRecorder {
@@ -140,7 +146,7 @@ impl TraceRecorder {
 
 impl Observer for TraceRecorder {
     fn on_step(&mut self, e: &StepEvent) {
-        if e.step % self.stride == 0 || e.reset.is_some() {
+        if traced(e, self.stride) {
             self.rows.push(TraceRow::of(e));
         }
     }

@@ -49,24 +49,6 @@ pub trait Redirector: Send {
     fn restart(&mut self) {}
 }
 
-impl<R: Redirector + ?Sized> Redirector for Box<R> {
-    fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        (**self).translation_gain(ctx)
-    }
-    fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        (**self).curvature_gain(ctx)
-    }
-    fn gains(&mut self, ctx: &Context) -> Result<Gains, Error> {
-        (**self).gains(ctx)
-    }
-    fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
-        (**self).reset_heading(ctx)
-    }
-    fn restart(&mut self) {
-        (**self).restart()
-    }
-}
-
 /// The paper's controller shape: one part each for translation, reset and curvature.
 pub struct Parts {
     pub translation: Box<dyn TranslationGain>,

@@ -417,7 +417,7 @@ impl Sim {
         let mut relayout = false;
         if let Some(l) = self.layout
             && l.every > 0
-            && self.step % l.every == 0
+            && self.step.is_multiple_of(l.every)
         {
             self.place_obstacles()?;
             relayout = true;

@@ -6,45 +6,14 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 use train::config::Config;
-use train::{Fail, Job, run};
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rdw-rel-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{dir, job, tiny};
+use train::{Fail, run};
 
-fn tiny() -> Config {
-    Config {
-        component: "curvature".into(),
-        steps: 1024,
-        envs: 2,
-        episode_steps: 300,
-        buffer_size: 512,
-        batch_size: 256,
-        epochs: 2,
-        hidden: 16,
-        checkpoint_every: 1,
-        eval_steps: 2000,
-        ..Config::default()
-    }
-}
-
-fn job(cfg: Config, out: PathBuf) -> Job {
-    Job {
-        checkpoint: out.with_extension("ckpt.json"),
-        config: cfg,
-        out,
-        resume: false,
-        overwrite: false,
-        quiet: true,
-    }
-}
-
-/// The `tiny()` configuration as a TOML file for the binary.
+/// The `tiny("curvature")` configuration as a TOML file for the binary.
 fn tiny_toml(d: &Path, extra: &str) -> PathBuf {
-    let c = tiny();
+    let c = tiny("curvature");
     let p = d.join("run.toml");
     let base = format!(
         "steps = {}\nenvs = {}\nepisode_steps = {}\nbuffer_size = {}\nbatch_size = {}\nepochs = {}\nhidden = {}\ncheckpoint_every = 1\neval_steps = {}\n",
@@ -137,7 +106,7 @@ fn resume_from_short_weight_array_is_an_input_error_naming_the_file() {
 fn inconsistent_checkpoints_are_input_errors_naming_the_file_and_the_field() {
     let d = dir("inconsistent");
     let out = d.join("m.onnx");
-    run(&job(tiny(), out.clone())).unwrap();
+    run(&job(tiny("curvature"), out.clone())).unwrap();
     let good = out.with_extension("ckpt.json");
     type Edit = fn(&mut serde_json::Value);
     let cases: Vec<(&str, Edit)> = vec![
@@ -183,7 +152,7 @@ fn inconsistent_checkpoints_are_input_errors_naming_the_file_and_the_field() {
     for (field, edit) in cases {
         let bad = d.join("bad.ckpt.json");
         edit_json(&good, &bad, edit);
-        let e = train::read_checkpoint(&bad, &tiny(), 64, 1).unwrap_err();
+        let e = train::read_checkpoint(&bad, &tiny("curvature"), 64, 1).unwrap_err();
         let m = e.to_string();
         assert_eq!(e.exit_code(), 2, "{field}: {m}");
         assert!(m.contains("bad.ckpt.json"), "{field}: {m}");
@@ -191,7 +160,7 @@ fn inconsistent_checkpoints_are_input_errors_naming_the_file_and_the_field() {
         assert!(!m.contains('\n'), "{field}: {m}");
     }
     // The untouched checkpoint loads.
-    train::read_checkpoint(&good, &tiny(), 64, 1).unwrap();
+    train::read_checkpoint(&good, &tiny("curvature"), 64, 1).unwrap();
 }
 
 // Case 2: divergence.
@@ -200,7 +169,7 @@ fn inconsistent_checkpoints_are_input_errors_naming_the_file_and_the_field() {
 fn diverging_run_stops_and_keeps_the_last_good_checkpoint() {
     let d = dir("diverge");
     let out = d.join("m.onnx");
-    run(&job(tiny(), out.clone())).unwrap();
+    run(&job(tiny("curvature"), out.clone())).unwrap();
     // A checkpoint after update 1 of 2 whose policy is on the brink: finite, so it loads, but
     // the next rollout's actions overflow f32.
     let e = dir("diverge-resume");
@@ -224,7 +193,7 @@ fn diverging_run_stops_and_keeps_the_last_good_checkpoint() {
         head_bias["data"] = serde_json::json!([3.4e38]);
     });
     let before = std::fs::read(&ckpt).unwrap();
-    let mut j = job(tiny(), e.join("e.onnx"));
+    let mut j = job(tiny("curvature"), e.join("e.onnx"));
     j.resume = true;
     let err = run(&j).unwrap_err();
     let m = err.to_string();
@@ -262,7 +231,7 @@ fn huge_learning_rate_stops_at_the_diverging_update_and_writes_no_nan() {
         let cfg = Config {
             learning_rate: 1e6,
             steps: 4096,
-            ..tiny()
+            ..tiny("curvature")
         };
         let s = train::read_checkpoint(&ckpt, &cfg, 64, 1).unwrap();
         assert_eq!(s.update + 1, update);
@@ -296,7 +265,7 @@ fn every_float_key_must_be_finite_and_in_range() {
     ];
     for (k, set) in keys {
         for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            let mut c = tiny();
+            let mut c = tiny("curvature");
             set(&mut c, v);
             let e = c.check().unwrap_err();
             assert!(e.contains(k), "{k} = {v}: {e}");
@@ -305,14 +274,14 @@ fn every_float_key_must_be_finite_and_in_range() {
     for v in [-11.0, 2.5, 1e6] {
         let c = Config {
             init_log_std: v,
-            ..tiny()
+            ..tiny("curvature")
         };
         assert!(c.check().unwrap_err().contains("init_log_std"), "{v}");
     }
     for v in [-10.0, -1.0, 0.0, 2.0] {
         let c = Config {
             init_log_std: v,
-            ..tiny()
+            ..tiny("curvature")
         };
         c.check().unwrap();
     }
@@ -326,14 +295,14 @@ fn second_run_on_the_same_out_is_refused() {
     let out = d.join("m.onnx");
     // Another run holds the lock beside --out.
     let held = rdw_io::RunLock::acquire(&train::lock_path(&out)).unwrap();
-    let e = run(&job(tiny(), out.clone())).unwrap_err();
+    let e = run(&job(tiny("curvature"), out.clone())).unwrap_err();
     let m = e.to_string();
     assert_eq!(e.exit_code(), 2, "{m}");
     assert!(m.contains(&format!("pid {}", std::process::id())), "{m}");
     assert!(m.contains("m.onnx.lock"), "{m}");
     assert!(!out.with_extension("ckpt.json").exists(), "trained anyway");
     drop(held);
-    run(&job(tiny(), out.clone())).unwrap();
+    run(&job(tiny("curvature"), out.clone())).unwrap();
 }
 
 #[test]
@@ -379,7 +348,7 @@ fn existing_model_is_not_replaced_without_overwrite() {
     let d = dir("exists");
     let out = d.join("m.onnx");
     std::fs::write(&out, b"old model").unwrap();
-    let e = run(&job(tiny(), out.clone())).unwrap_err();
+    let e = run(&job(tiny("curvature"), out.clone())).unwrap_err();
     assert_eq!(e.exit_code(), 2, "{e}");
     assert!(
         matches!(&e, Fail::Input(m) if m.contains("m.onnx") && m.contains("--overwrite")),
@@ -390,14 +359,14 @@ fn existing_model_is_not_replaced_without_overwrite() {
     // Any one of the set is protected: here the card alone.
     std::fs::remove_file(&out).unwrap();
     std::fs::write(out.with_extension("json"), b"old card").unwrap();
-    let e = run(&job(tiny(), out.clone())).unwrap_err();
+    let e = run(&job(tiny("curvature"), out.clone())).unwrap_err();
     assert!(e.to_string().contains("m.json"), "{e}");
     assert_eq!(
         std::fs::read(out.with_extension("json")).unwrap(),
         b"old card"
     );
     // With --overwrite it is replaced.
-    let mut j = job(tiny(), out.clone());
+    let mut j = job(tiny("curvature"), out.clone());
     j.overwrite = true;
     run(&j).unwrap();
     assert_ne!(
@@ -416,7 +385,7 @@ fn checkpoint_equal_to_card_path_is_refused() {
         ("m.csv", "the curve"),
         ("m.onnx", "--out"),
     ] {
-        let mut j = job(tiny(), out.clone());
+        let mut j = job(tiny("curvature"), out.clone());
         j.checkpoint = d.join(ckpt);
         j.overwrite = true;
         let e = run(&j).unwrap_err();
@@ -425,11 +394,11 @@ fn checkpoint_equal_to_card_path_is_refused() {
         assert!(m.contains(ckpt) && m.contains(clash), "{m}");
     }
     // Spelled differently, still the same file.
-    let mut j = job(tiny(), out.clone());
+    let mut j = job(tiny("curvature"), out.clone());
     j.checkpoint = d.join(".").join("m.json");
     assert!(run(&j).unwrap_err().to_string().contains("the card"));
     // A checkpoint whose curve (NAME.csv beside it) would be the model's curve.
-    let mut j = job(tiny(), out.clone());
+    let mut j = job(tiny("curvature"), out.clone());
     j.checkpoint = d.join("m.state");
     assert!(run(&j).unwrap_err().to_string().contains("the curve"));
     assert!(
@@ -473,7 +442,7 @@ fn unwritable_out_fails_before_training() {
 fn outputs_are_written_as_a_set_with_the_card_last_and_no_temporary_left() {
     let d = dir("set");
     let out = d.join("sub/m.onnx");
-    run(&job(tiny(), out.clone())).unwrap();
+    run(&job(tiny("curvature"), out.clone())).unwrap();
     let t = |e: &str| {
         std::fs::metadata(out.with_extension(e))
             .unwrap()
@@ -586,7 +555,7 @@ fn mutated_checkpoints_never_panic_and_fail_as_input_errors_naming_the_file() {
         steps: 512,
         hidden: 4,
         layers: 1,
-        ..tiny()
+        ..tiny("curvature")
     };
     let out = d.join("m.onnx");
     run(&job(cfg.clone(), out.clone())).unwrap();

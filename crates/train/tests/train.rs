@@ -3,42 +3,11 @@
 use candle_core::{Device, Tensor};
 use rand::{RngExt, SeedableRng};
 use train::config::Config;
+
+mod common;
+use common::{dir, job, tiny};
 use train::nets::{Nets, Normalizer, deterministic_tensor, normalize_rows};
-use train::{Fail, Job, run};
-
-fn dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("rdw-train-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn tiny(component: &str) -> Config {
-    Config {
-        component: component.into(),
-        steps: 1024,
-        envs: 2,
-        episode_steps: 300,
-        buffer_size: 512,
-        batch_size: 256,
-        epochs: 2,
-        hidden: 16,
-        checkpoint_every: 1,
-        eval_steps: 2000,
-        ..Config::default()
-    }
-}
-
-fn job(cfg: Config, out: std::path::PathBuf) -> Job {
-    Job {
-        checkpoint: out.with_extension("ckpt.json"),
-        config: cfg,
-        out,
-        resume: false,
-        overwrite: false,
-        quiet: true,
-    }
-}
+use train::{Fail, run};
 
 #[test]
 fn trainer_forward_and_tract_agree_on_the_export() {

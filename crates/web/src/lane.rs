@@ -48,7 +48,7 @@ impl Observer for History {
         while self.gains.front().is_some_and(|g| g[0] < d - PLOT_METRES) {
             self.gains.pop_front();
         }
-        if e.step % TRACE_STRIDE == 0 || e.reset.is_some() {
+        if rdw_core::observe::traced(e, TRACE_STRIDE) {
             self.trace.push_back(TraceRow::of(e));
             if self.trace.len() > MAX_TRACE {
                 self.trace.pop_front();

@@ -73,10 +73,7 @@ pub fn lenient(text: &str) -> (Scenario, Vec<String>) {
                     let (c, m) = (space.centre(), s.reset_buffer + 0.2);
                     let size = s.obstacles.size;
                     s.obstacles.fixed.retain(|o| {
-                        let (w, d) = (
-                            o.width.or(o.size).unwrap_or(size),
-                            o.depth.or(o.size).unwrap_or(size),
-                        );
+                        let (w, d) = o.dims(size);
                         (o.x - c.x).abs() > w / 2.0 + m || (o.z - c.y).abs() > d / 2.0 + m
                     });
                 }

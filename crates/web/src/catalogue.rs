@@ -1,0 +1,151 @@
+//! The registry's lists for the page's menus, and the models and recorded walks the page
+//! hands over.
+
+use crate::assets;
+use crate::{js_err, to_js};
+use rdw_core::{ControllerSpec, Scenario, Slot};
+use serde::Serialize;
+use wasm_bindgen::prelude::*;
+
+/// Part names the registry knows, per part, and the generated paths:
+/// `{translation: [...], reset: [...], curvature: [...], paths: [...], rl}`.
+#[wasm_bindgen(js_name = partNames)]
+pub fn part_names() -> Result<JsValue, JsError> {
+    #[derive(Serialize)]
+    struct Names {
+        translation: Vec<String>,
+        reset: Vec<String>,
+        curvature: Vec<String>,
+        paths: Vec<String>,
+        rl: bool,
+    }
+    let reg = assets::registry();
+    let names = |slot| reg.parts(slot).map(|i| i.name.clone()).collect();
+    let paths = rdw_core::path::PATH_NAMES
+        .split(", ")
+        .filter(|p| !p.starts_with("replay"))
+        .map(str::to_string)
+        .collect();
+    to_js(&Names {
+        translation: names(Slot::Translation),
+        reset: names(Slot::Reset),
+        curvature: names(Slot::Curvature),
+        paths,
+        rl: cfg!(feature = "rl"),
+    })
+}
+
+/// Everything registered, with descriptions and citations (the page's "about" texts):
+/// `{parts: {translation: [Info], ...}, presets: [{info, controller}], redirectors: [Info]}`.
+#[wasm_bindgen]
+pub fn catalogue() -> Result<JsValue, JsError> {
+    let reg = assets::registry();
+    let mut parts = serde_json::Map::new();
+    for slot in Slot::ALL {
+        parts.insert(
+            slot.name().into(),
+            serde_json::to_value(reg.parts(slot).collect::<Vec<_>>()).map_err(js_err)?,
+        );
+    }
+    let presets: Vec<serde_json::Value> = reg
+        .presets()
+        .map(|(i, c)| serde_json::json!({ "info": i, "controller": c }))
+        .collect();
+    to_js(&serde_json::json!({
+        "parts": parts,
+        "presets": presets,
+        "redirectors": reg.redirectors().collect::<Vec<_>>(),
+        "prefixes": reg.prefixes().collect::<Vec<_>>(),
+    }))
+}
+
+/// The controllers a registered model makes: a joint model as itself; a one-action model
+/// as the heuristic with its part replaced (`Component::with_heuristic`), for the part its
+/// file names, or for every part with a note when the file does not say.
+/// `[{name, controller, note}]`.
+#[wasm_bindgen(js_name = modelPresets)]
+pub fn model_presets() -> Result<JsValue, JsError> {
+    #[derive(Serialize)]
+    struct P {
+        name: String,
+        controller: ControllerSpec,
+        note: Option<String>,
+    }
+    let mut out = Vec::new();
+    for (name, k, part) in assets::models() {
+        let m = format!("rl:{name}");
+        if k == 3 {
+            out.push(P {
+                name: format!("RL joint: {name}"),
+                controller: ControllerSpec::whole(&m),
+                note: None,
+            });
+            continue;
+        }
+        let known = part
+            .as_deref()
+            .and_then(|p| rdw_core::Component::from_name(p).ok());
+        let comps = match known {
+            Some(c) => vec![c],
+            None => vec![
+                rdw_core::Component::Curvature,
+                rdw_core::Component::Translation,
+                rdw_core::Component::Reset,
+            ],
+        };
+        for c in comps {
+            out.push(P {
+                name: format!("RL {}: {name}", c.name()),
+                controller: c.with_heuristic(&m),
+                note: known.is_none().then(|| {
+                    format!("{name}: its file does not say which part it was trained for")
+                }),
+            });
+        }
+    }
+    to_js(&out)
+}
+
+/// Checks an ONNX policy and keeps it as `rl:NAME`; returns its number of actions (1 or 3).
+#[wasm_bindgen(js_name = addModel)]
+pub fn add_model(name: &str, bytes: Vec<u8>) -> Result<usize, JsError> {
+    assets::add_model(name, bytes).map_err(|e| JsError::new(&e))
+}
+
+/// The registered models as `[[name, actions, part or null], ...]`.
+#[wasm_bindgen]
+pub fn models() -> Result<JsValue, JsError> {
+    to_js(&assets::models())
+}
+
+/// Microseconds per RL decision (60 rays, the observation and one forward pass) of a
+/// registered one-action model, averaged over `n` decisions along a walk of the default scenario.
+#[cfg(feature = "rl")]
+#[wasm_bindgen(js_name = timeDecision)]
+pub fn time_decision(name: &str, n: u32) -> Result<f64, JsError> {
+    let bytes = assets::model_bytes(name)
+        .ok_or_else(|| JsError::new(&format!("no model '{name}' is loaded")))?;
+    let policy = rdw_policy::Policy::from_bytes(&bytes, 1).map_err(js_err)?;
+    let s = Scenario::default();
+    let mut j = rdw_core::Registry::builtin().journey(&s).map_err(js_err)?;
+    let mut users = Vec::with_capacity(n.max(1) as usize);
+    for _ in 0..n.max(1) {
+        users.push(*j.sim.user());
+        j.step(&mut ()).map_err(js_err)?;
+    }
+    let sim = &j.sim;
+    let t = js_sys::Date::now();
+    let mut acc = 0.0;
+    for u in &users {
+        let obs = rdw_core::rl::observe(sim.space(), u, 0.0);
+        acc += policy.act(&obs).map_err(js_err)?[0];
+    }
+    let per = (js_sys::Date::now() - t) * 1000.0 / n.max(1) as f64;
+    Ok(if acc.is_finite() { per } else { f64::NAN })
+}
+
+/// Keeps a recorded walk (`x, z` lines) as the path `replay:NAME`; returns its length in metres.
+#[wasm_bindgen(js_name = addWalk)]
+pub fn add_walk(name: &str, csv: &str) -> Result<f32, JsError> {
+    assets::add_walk(name, csv).map_err(js_err)
+}
