@@ -139,7 +139,7 @@ fn reset_buffer_changes_mid_walk() {
     let mut j = journey(&s).unwrap();
     j.run(2_000, &mut ()).unwrap();
     let sim = &mut j.sim;
-    let c = &mut j.controller;
+    let c = j.controller.redirector();
     let steps = sim.steps();
     sim.set_reset_buffer(1.0).unwrap();
     assert_eq!(sim.steps(), steps, "the walk is not restarted");

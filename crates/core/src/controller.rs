@@ -42,6 +42,22 @@ impl User {
         self.phys_dir
     }
 
+    /// A user at `phys_pos` facing `phys_heading` (radians), at the virtual origin with no
+    /// target yet (tests and tools that need a pose).
+    pub fn at(phys_pos: Vec2, phys_heading: f32) -> Self {
+        let mut u = User {
+            phys_pos,
+            phys_heading: 0.0,
+            phys_dir: Vec2::X,
+            virt_pos: Vec2::ZERO,
+            virt_heading: 0.0,
+            target: Vec2::ZERO,
+            remaining: 0.0,
+        };
+        u.set_phys_heading(phys_heading);
+        u
+    }
+
     /// Sets the physical heading (wrapped to (-pi, pi]) and its unit vector.
     pub fn set_phys_heading(&mut self, a: f32) {
         self.phys_heading = crate::math::wrap_angle(a);
@@ -414,17 +430,7 @@ mod tests {
     }
 
     fn user(pos: Vec2, heading_deg: f32) -> User {
-        let mut u = User {
-            phys_pos: pos,
-            phys_heading: 0.0,
-            phys_dir: Vec2::X,
-            virt_pos: Vec2::ZERO,
-            virt_heading: 0.0,
-            target: Vec2::ZERO,
-            remaining: 0.0,
-        };
-        u.set_phys_heading(heading_deg.to_radians());
-        u
+        User::at(pos, heading_deg.to_radians())
     }
 
     const NO_HISTORY: &VecDeque<Pose> = &VecDeque::new();

@@ -92,22 +92,8 @@ impl Controller {
     pub fn label(&self) -> String {
         self.spec.label()
     }
-}
-
-impl Redirector for Controller {
-    fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        self.redirector.translation_gain(ctx)
-    }
-    fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        self.redirector.curvature_gain(ctx)
-    }
-    fn gains(&mut self, ctx: &Context) -> Result<Gains, Error> {
-        self.redirector.gains(ctx)
-    }
-    fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
-        self.redirector.reset_heading(ctx)
-    }
-    fn restart(&mut self) {
-        self.redirector.restart()
+    /// The redirector, to hand to `Sim::step`.
+    pub fn redirector(&mut self) -> &mut dyn Redirector {
+        self.redirector.as_mut()
     }
 }

@@ -117,84 +117,82 @@ impl Registry {
 
     /// The heuristics of the paper and of the field, and the presets `heuristic` and `none`.
     pub fn builtin() -> Self {
-        let mut r = Registry::empty();
         use Slot::*;
-        r.register_part(
-            Translation,
-            Info::new("none", "no translation gain (g_T = 1)", "-"),
-            || Part::Translation(Box::new(NoTranslation)),
-        );
-        r.register_part(
-            Translation,
-            Info::new(
+        type Entry = (Slot, &'static str, &'static str, &'static str, fn() -> Part);
+        let parts: [Entry; 10] = [
+            (
+                Translation,
+                "none",
+                "no translation gain (g_T = 1)",
+                "-",
+                || Part::Translation(Box::new(NoTranslation)),
+            ),
+            (
+                Translation,
                 "ctg",
                 "center-based translation gain: 1.26 while walking away from the centre",
                 "Azmandian et al. 2015",
+                || Part::Translation(Box::new(Ctg)),
             ),
-            || Part::Translation(Box::new(Ctg)),
-        );
-        r.register_part(
-            Translation,
-            Info::new(
+            (
+                Translation,
                 "actg",
                 "advanced CTG: g_T = 1.06 - 0.2 cos(angle to the centre)",
                 "Chang et al. 2021, Algorithm 1",
+                || Part::Translation(Box::new(Actg)),
             ),
-            || Part::Translation(Box::new(Actg)),
-        );
-        r.register_part(
-            Reset,
-            Info::new("2to1", "2:1 turn: turn 180 degrees", "Williams et al. 2007"),
-            || Part::Reset(Box::new(TwoToOne)),
-        );
-        r.alias(Reset, "2:1", "2to1");
-        r.register_part(
-            Reset,
-            Info::new("t2c", "turn to face the room centre", "Peck et al. 2010"),
-            || Part::Reset(Box::new(TurnToCentre)),
-        );
-        r.register_part(
-            Reset,
-            Info::new(
+            (
+                Reset,
+                "2to1",
+                "2:1 turn: turn 180 degrees",
+                "Williams et al. 2007",
+                || Part::Reset(Box::new(TwoToOne)),
+            ),
+            (
+                Reset,
+                "t2c",
+                "turn to face the room centre",
+                "Peck et al. 2010",
+                || Part::Reset(Box::new(TurnToCentre)),
+            ),
+            (
+                Reset,
                 "corner",
                 "turn to face the farthest room corner",
                 "Chang et al. 2021 (after Peck et al. 2010)",
+                || Part::Reset(Box::new(TurnToCorner)),
             ),
-            || Part::Reset(Box::new(TurnToCorner)),
-        );
-        r.alias(Reset, "to-corner", "corner");
-        r.register_part(
-            Reset,
-            Info::new(
+            (
+                Reset,
                 "t2f",
                 "turn to the longest free straight line, walls and obstacles included",
                 "Chang et al. 2021",
+                || Part::Reset(Box::new(TurnToFurthest)),
             ),
-            || Part::Reset(Box::new(TurnToFurthest)),
-        );
-        r.register_part(
-            Curvature,
-            Info::new("none", "no curvature gain", "-"),
-            || Part::Curvature(Box::new(NoCurvature)),
-        );
-        r.register_part(
-            Curvature,
-            Info::new(
+            (Curvature, "none", "no curvature gain", "-", || {
+                Part::Curvature(Box::new(NoCurvature))
+            }),
+            (
+                Curvature,
                 "s2c",
                 "steer to centre, with a temporary target when the centre is behind",
                 "Razzaque 2005; Hodgson et al. 2011",
+                || Part::Curvature(Box::new(SteerToCentre::default())),
             ),
-            || Part::Curvature(Box::new(SteerToCentre::default())),
-        );
-        r.register_part(
-            Curvature,
-            Info::new(
+            (
+                Curvature,
                 "s2o",
                 "steer to orbit: toward a tangent point of a circle around the centre",
                 "Hodgson & Bachmann 2013",
+                || Part::Curvature(Box::new(SteerToOrbit::default())),
             ),
-            || Part::Curvature(Box::new(SteerToOrbit::default())),
-        );
+        ];
+        let mut r = Registry::empty();
+        for (slot, name, description, citation, make) in parts {
+            r.register_part(slot, Info::new(name, description, citation), make);
+        }
+        r.alias(Reset, "2:1", "2to1");
+        r.alias(Reset, "to-corner", "corner");
         r.register_preset(
             Info::new(
                 "heuristic",
@@ -449,17 +447,17 @@ pub struct Journey {
 impl Journey {
     /// One step.
     pub fn step<O: Observer + ?Sized>(&mut self, obs: &mut O) -> Result<StepInfo, Error> {
-        self.sim.step(&mut self.controller, obs)
+        self.sim.step(self.controller.redirector(), obs)
     }
     /// `n` steps, whatever the stop rule.
     pub fn run<O: Observer + ?Sized>(&mut self, n: u64, obs: &mut O) -> Result<(), Error> {
-        self.sim.run(n, &mut self.controller, obs)
+        self.sim.run(n, self.controller.redirector(), obs)
     }
     /// Steps until the stop rule says so, at most `max` of them; returns the steps walked.
     pub fn advance<O: Observer + ?Sized>(&mut self, max: u64, obs: &mut O) -> Result<u64, Error> {
         let mut n = 0;
         while n < max && !self.done() {
-            self.sim.step(&mut self.controller, obs)?;
+            self.sim.step(self.controller.redirector(), obs)?;
             n += 1;
         }
         Ok(n)

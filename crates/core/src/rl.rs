@@ -384,16 +384,7 @@ mod tests {
             depth: 15.0,
         })
         .unwrap();
-        let mut u = User {
-            phys_pos: Vec2::new(3.75, 0.0),
-            phys_heading: 0.0,
-            phys_dir: Vec2::X,
-            virt_pos: Vec2::ZERO,
-            virt_heading: 0.0,
-            target: Vec2::ZERO,
-            remaining: 0.0,
-        };
-        u.set_phys_heading(heading);
+        let u = User::at(Vec2::new(3.75, 0.0), heading);
         (s, u)
     }
 

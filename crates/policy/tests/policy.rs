@@ -198,7 +198,7 @@ fn rl_prefix_loads_rl_parts_and_heuristics() {
     };
     let run = |mut c: Controller| {
         let mut sim = reg.sim(&scenario).unwrap();
-        sim.run(scenario.steps, &mut c, &mut ()).unwrap();
+        sim.run(scenario.steps, c.redirector(), &mut ()).unwrap();
         sim.summary()
     };
     for (t, r, c) in [

@@ -226,15 +226,7 @@ impl View {
             color: USER,
         });
         shapes.push(heading_tick(&t, u.phys_pos, u.phys_heading, 14.0));
-        self.last = Some(t);
-        self.renderer
-            .draw(&Scene {
-                width: self.width,
-                height: self.height,
-                background: BG,
-                shapes,
-            })
-            .map_err(|e| JsError::new(&e))
+        self.present(t, shapes)
     }
 
     /// Draws the virtual space of a lane: the virtual trail, the target and the user.
@@ -271,15 +263,7 @@ impl View {
             },
             heading_tick(&t, u.virt_pos, u.virt_heading, 14.0),
         ];
-        self.last = Some(t);
-        self.renderer
-            .draw(&Scene {
-                width: self.width,
-                height: self.height,
-                background: BG,
-                shapes,
-            })
-            .map_err(|e| JsError::new(&e))
+        self.present(t, shapes)
     }
 
     /// Canvas pixels to world metres `[x, z]` by the last drawing's transform.
@@ -299,5 +283,20 @@ impl View {
     #[wasm_bindgen(js_name = metresPerPixel)]
     pub fn metres_per_pixel(&self) -> f32 {
         self.last.map(|t| 1.0 / t.scale).unwrap_or(1.0)
+    }
+}
+
+impl View {
+    /// Draws `shapes` and keeps `t` for `to_world`.
+    fn present(&mut self, t: Transform, shapes: Vec<Shape>) -> Result<(), JsError> {
+        self.last = Some(t);
+        self.renderer
+            .draw(&Scene {
+                width: self.width,
+                height: self.height,
+                background: BG,
+                shapes,
+            })
+            .map_err(|e| JsError::new(&e))
     }
 }
