@@ -2,9 +2,12 @@
 import { st } from './state.js';
 import { say } from './messages.js';
 import { drawPlot } from './plot.js';
+import * as rdw from './pkg/rdw_web.js';
 
 const $ = (id) => document.getElementById(id);
-export const LANE_COLOURS = ['#2266dd', '#dd4422', '#22aa55', '#aa22aa'];
+// The lanes' colours come from the wasm module, which draws the trails in them too.
+let colours = null;
+const laneColours = () => (colours ??= rdw.laneColours());
 const esc = (t) => String(t).replace(/&/g, '&amp;').replace(/</g, '&lt;');
 
 /** Reads the lanes' stats into `st.lastStats` and draws the counters and plots from them. */
@@ -18,7 +21,7 @@ export function showStats() {
     const d = box.children[i];
     d.className = 'counter';
     d.id = `counter-${i}`;
-    d.style.setProperty('--c', LANE_COLOURS[i]);
+    d.style.setProperty('--c', laneColours()[i % 4]);
     d.dataset.resets = s.resets;
     d.dataset.steps = s.steps;
     const lines = [
@@ -33,6 +36,6 @@ export function showStats() {
   });
   $('label').textContent = stats[0].label;
   const series = stats.map((_, i) => st.pg.gains(i));
-  drawPlot($('plot-curvature'), series, 2, -0.14, 0.14, LANE_COLOURS);
-  drawPlot($('plot-translation'), series, 1, 0.84, 1.28, LANE_COLOURS);
+  drawPlot($('plot-curvature'), series, 2, -0.14, 0.14, laneColours());
+  drawPlot($('plot-translation'), series, 1, 0.84, 1.28, laneColours());
 }

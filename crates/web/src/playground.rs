@@ -249,9 +249,11 @@ impl Playground {
         to_js(&out)
     }
 
-    /// The scenario (the page's one copy of it).
+    /// The scenario (the page's one copy of it), through JSON so f32 fields read back as
+    /// written (0.8, not 0.800000011920929).
     pub fn scenario(&self) -> Result<JsValue, JsError> {
-        to_js(&self.scenario)
+        let text = serde_json::to_string(&self.scenario).map_err(js_err)?;
+        js_sys::JSON::parse(&text).map_err(|_| JsError::new("scenario: not JSON"))
     }
 
     /// The scenario as JSON (for the URL and the results).

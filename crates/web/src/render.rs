@@ -82,7 +82,28 @@ impl Transform {
 const BG: Rgba = [0.98, 0.98, 0.96, 1.0];
 const WALL: Rgba = [0.15, 0.15, 0.2, 1.0];
 const OBSTACLE: Rgba = [0.45, 0.45, 0.5, 0.85];
-const PHYS_TRAIL: Rgba = [0.13, 0.4, 0.85, 0.8];
+/// Each lane's colour (trail, counter, plot line): the one list the page reads back too
+/// (`laneColours`), so a race's lanes match on the canvases and in the plots.
+pub const LANE_COLOURS: [[u8; 3]; 4] = [
+    [0x22, 0x66, 0xdd],
+    [0xdd, 0x44, 0x22],
+    [0x22, 0xaa, 0x55],
+    [0xaa, 0x22, 0xaa],
+];
+
+fn lane_trail(lane: usize) -> Rgba {
+    let [r, g, b] = LANE_COLOURS[lane % LANE_COLOURS.len()];
+    [r as f32 / 255.0, g as f32 / 255.0, b as f32 / 255.0, 0.8]
+}
+
+/// The lane colours as CSS hex strings.
+#[wasm_bindgen(js_name = laneColours)]
+pub fn lane_colours() -> Vec<String> {
+    LANE_COLOURS
+        .iter()
+        .map(|[r, g, b]| format!("#{r:02x}{g:02x}{b:02x}"))
+        .collect()
+}
 const VIRT_TRAIL: Rgba = [0.1, 0.6, 0.3, 0.8];
 const RESET: Rgba = [0.85, 0.15, 0.15, 0.9];
 const USER: Rgba = [0.0, 0.0, 0.0, 1.0];
@@ -209,7 +230,7 @@ impl View {
         shapes.push(Shape::Line {
             pts: l.history.phys.iter().map(|p| t.px(*p)).collect(),
             width: 1.5,
-            color: PHYS_TRAIL,
+            color: lane_trail(lane),
             closed: false,
         });
         for p in &l.history.reset_marks {
