@@ -81,6 +81,8 @@ pub fn lenient(text: &str) -> (Scenario, Vec<String>) {
                     s.obstacles = d.obstacles;
                 }
             }
+            // A link from a newer build: read what this build understands of it.
+            ("format", _) => s.format = d.format,
             ("path", _) => s.path = d.path,
             ("translation", _) => s.controller.translation = d.controller.translation,
             ("reset", _) => s.controller.reset = d.controller.reset,
@@ -126,5 +128,9 @@ mod tests {
         assert_eq!(s.obstacles.fixed[0].x, 4.0);
         let (_, p) = lenient("not json");
         assert!(p[0].starts_with("scenario:"));
+        // A link of a newer format keeps its settings, with a word about the format.
+        let (s, p) = lenient(r#"{"format": 9, "seed": 4}"#);
+        assert_eq!((s.seed, s.format), (4, rdw_core::scenario::FORMAT));
+        assert!(p.iter().any(|m| m.starts_with("format:")), "{p:?}");
     }
 }
