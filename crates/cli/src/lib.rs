@@ -9,7 +9,7 @@ mod plot;
 mod sims;
 
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
-use rdw_core::{Error, Observer, Registry, Scenario, Slot, StepEvent, Summary, TraceRow};
+use rdw_core::{Error, Registry, Scenario, Slot, Summary, TraceRecorder, TraceRow};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -177,22 +177,6 @@ impl ScenarioArgs {
     }
 }
 
-/// Collects trace rows as CSV while the journey walks; the file is written (atomically,
-/// through `rdw-io`) when the journey ends.
-struct TraceWriter {
-    csv: String,
-    every: u64,
-}
-
-impl Observer for TraceWriter {
-    fn on_step(&mut self, e: &StepEvent) {
-        if rdw_core::observe::traced(e, self.every) {
-            self.csv.push_str(&TraceRow::of(e).csv());
-            self.csv.push('\n');
-        }
-    }
-}
-
 fn io_err(field: &str) -> impl Fn(rdw_io::IoError) -> Error + '_ {
     move |e| Error::invalid(field, e.to_string())
 }
@@ -231,21 +215,21 @@ fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
     }
     let mut journey = reg.journey(&s)?;
     let label = journey.label();
-    let mut trace = a.trace.as_ref().map(|_| TraceWriter {
-        csv: format!("{}\n", TraceRow::CSV_HEADER),
-        every: a.trace_stride.max(1),
-    });
+    // Rows collected while walking; the file is written (atomically) when the journey ends.
+    let mut trace = a.trace.as_ref().map(|_| TraceRecorder::new(a.trace_stride));
     let bar = experiment::bar(1000, "walking");
     let t0 = std::time::Instant::now();
     while !journey.done() {
-        match trace.as_mut() {
-            Some(w) => journey.advance(100_000, w)?,
-            None => journey.advance(100_000, &mut ())?,
-        };
+        journey.advance(100_000, &mut trace)?;
         bar.set_position((journey.progress() * 1000.0) as u64);
     }
-    if let (Some(w), Some(p)) = (trace, &a.trace) {
-        rdw_io::write_atomic(p, w.csv.as_bytes()).map_err(io_err("trace"))?;
+    if let (Some(mut rec), Some(p)) = (trace, &a.trace) {
+        let mut csv = format!("{}\n", TraceRow::CSV_HEADER);
+        for row in rec.take() {
+            csv.push_str(&row.csv());
+            csv.push('\n');
+        }
+        rdw_io::write_atomic(p, csv.as_bytes()).map_err(io_err("trace"))?;
     }
     let seconds = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();

@@ -31,6 +31,8 @@ pub struct StepEvent<'a> {
     /// Metres walked in this step, physically and virtually.
     pub physical_m: f32,
     pub virtual_m: f32,
+    /// Physical metres walked so far, this step included (the metrics' total).
+    pub walked_m: f64,
     /// The reset done before this step's move, if any.
     pub reset: Option<ResetEvent>,
     /// Whether the random obstacles were placed anew after this step.
@@ -55,15 +57,17 @@ impl<O: Observer + ?Sized> Observer for &mut O {
     }
 }
 
-/// Two observers, in order.
-impl<A: Observer, B: Observer> Observer for (A, B) {
+/// An observer that may be absent (a trace only when one is asked for).
+impl<O: Observer> Observer for Option<O> {
     fn on_reset(&mut self, e: &ResetEvent) {
-        self.0.on_reset(e);
-        self.1.on_reset(e);
+        if let Some(o) = self {
+            o.on_reset(e)
+        }
     }
     fn on_step(&mut self, e: &StepEvent) {
-        self.0.on_step(e);
-        self.1.on_step(e);
+        if let Some(o) = self {
+            o.on_step(e)
+        }
     }
 }
 

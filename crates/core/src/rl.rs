@@ -8,7 +8,7 @@ use crate::controller::{
 };
 use crate::error::Error;
 use crate::math::signed_angle;
-use crate::redirector::{Parts, Redirector};
+use crate::redirector::{Controller, Redirector};
 use crate::registry::{Registry, Slot};
 use crate::scenario::{ControllerSpec, Scenario};
 use crate::sim::{Decision, Sim};
@@ -67,29 +67,15 @@ impl Component {
 
 /// The heuristic whose `component` part is the agent's action (set before each decision).
 struct Acting {
-    heuristic: Parts,
+    heuristic: Controller,
     component: Component,
     action: f32,
 }
 
 impl Acting {
-    fn new(component: Component) -> Result<Self, Error> {
-        let reg = Registry::builtin();
-        let part = |slot| reg.part(slot, ControllerSpec::default().get(slot));
-        use crate::registry::Part;
-        let (Part::Translation(translation), Part::Reset(reset), Part::Curvature(curvature)) = (
-            part(Slot::Translation)?,
-            part(Slot::Reset)?,
-            part(Slot::Curvature)?,
-        ) else {
-            unreachable!("part() checks the slot")
-        };
+    fn new(registry: &Registry, component: Component) -> Result<Self, Error> {
         Ok(Acting {
-            heuristic: Parts {
-                translation,
-                reset,
-                curvature,
-            },
+            heuristic: registry.controller(&ControllerSpec::default())?,
             component,
             action: 0.0,
         })
@@ -100,23 +86,23 @@ impl Redirector for Acting {
     fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
         match self.component {
             Component::Translation => Ok(translation_from_action(self.action)),
-            _ => self.heuristic.translation_gain(ctx),
+            _ => self.heuristic.redirector().translation_gain(ctx),
         }
     }
     fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
         match self.component {
             Component::Curvature => Ok(curvature_from_action(self.action)),
-            _ => self.heuristic.curvature_gain(ctx),
+            _ => self.heuristic.redirector().curvature_gain(ctx),
         }
     }
     fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
         match self.component {
             Component::Reset => Ok(ctx.user().phys_heading + reset_turn_from_action(self.action)),
-            _ => self.heuristic.reset_heading(ctx),
+            _ => self.heuristic.redirector().reset_heading(ctx),
         }
     }
     fn restart(&mut self) {
-        self.heuristic.restart();
+        self.heuristic.redirector().restart();
     }
 }
 
@@ -246,13 +232,14 @@ impl Env {
         }
         let registry = Registry::builtin();
         let sim = registry.sim(&scenario)?;
+        let redirector = Acting::new(&registry, component)?;
         Ok(Env {
             scenario,
             registry,
             component,
             episode_steps,
             sim,
-            redirector: Acting::new(component)?,
+            redirector,
             prev_action: 0.0,
         })
     }
@@ -269,7 +256,7 @@ impl Env {
         let mut sc = self.scenario.clone();
         sc.seed = seed;
         self.sim = self.registry.sim(&sc)?;
-        self.redirector = Acting::new(self.component)?;
+        self.redirector = Acting::new(&self.registry, self.component)?;
         self.prev_action = 0.0;
         match self.component {
             Component::Reset => {

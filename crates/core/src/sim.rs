@@ -177,15 +177,6 @@ impl Sim {
     pub fn last_gains(&self) -> (f32, f32) {
         (self.last_translation, self.last_curvature)
     }
-    /// The user's recent poses (see `Context::history`).
-    pub fn history(&self) -> &VecDeque<Pose> {
-        &self.history
-    }
-    /// The decision context at the current pose (what the redirector would read now).
-    pub fn context(&self) -> Context<'_> {
-        ctx!(self)
-    }
-
     /// Replaces the fixed obstacles (the page's mouse edits); checked like a scenario's.
     pub fn set_fixed_obstacles(&mut self, obstacles: Vec<Obstacle>) -> Result<(), Error> {
         let mut all = obstacles.clone();
@@ -432,6 +423,8 @@ impl Sim {
             delta,
             physical_m: pd,
             virtual_m: vd,
+            // What the metrics' total becomes with this step (the same f64 sum).
+            walked_m: self.metrics.physical_m + pd as f64,
             reset,
             relayout,
         };

@@ -1,7 +1,8 @@
 //! Writes the part a model was trained for into an ONNX file's own metadata
 //! (`rdw.component`), as the trainer now does, for models exported before it did:
-//! `cargo run --release -p rdw-policy --example stamp_part -- FILE.onnx curvature|translation|reset|joint`.
-//! Only `metadata_props` changes: the graph, and so every action, stays the same.
+//! `cargo run --release -p rdw-policy --example stamp_part -- FILE.onnx curvature|translation|reset|joint --overwrite`.
+//! The file is rewritten in place (through a temporary file and a rename), so `--overwrite`
+//! must be given. Only `metadata_props` changes: the graph, and so every action, stays the same.
 
 use prost::Message;
 use rdw_policy::onnx::METADATA_COMPONENT;
@@ -9,10 +10,14 @@ use tract_onnx::pb;
 
 fn main() -> std::process::ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let [file, part] = args.as_slice() else {
-        eprintln!("usage: stamp_part FILE.onnx curvature|translation|reset|joint");
+    let [file, part, flag] = args.as_slice() else {
+        eprintln!("usage: stamp_part FILE.onnx curvature|translation|reset|joint --overwrite");
         return std::process::ExitCode::from(2);
     };
+    if flag != "--overwrite" {
+        eprintln!("overwrite: {file} is rewritten in place; pass --overwrite");
+        return std::process::ExitCode::from(2);
+    }
     if !["curvature", "translation", "reset", "joint"].contains(&part.as_str()) {
         eprintln!("part: '{part}' is not curvature, translation, reset or joint");
         return std::process::ExitCode::from(2);

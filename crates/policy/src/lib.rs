@@ -355,15 +355,3 @@ pub fn read_file(path: &std::path::Path) -> Result<Vec<u8>, Error> {
         message: e.to_string(),
     })
 }
-
-/// The part a model file says it was trained for (its `metadata_props`), without loading it;
-/// `None` for an unreadable file or one without the key (then its part is unknown).
-pub fn component_of(bytes: &[u8]) -> Option<String> {
-    use prost::Message;
-    let proto = pb::ModelProto::decode(bytes).ok()?;
-    proto
-        .metadata_props
-        .into_iter()
-        .find(|p| p.key == onnx::METADATA_COMPONENT)
-        .map(|p| p.value)
-}

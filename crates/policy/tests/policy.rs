@@ -246,14 +246,17 @@ fn rl_prefix_loads_rl_parts_and_heuristics() {
         e.contains("trained for the curvature part, not reset"),
         "{e}"
     );
+    let part = |bytes: Vec<u8>| {
+        Policy::from_bytes(&bytes, 1)
+            .unwrap()
+            .component()
+            .map(str::to_string)
+    };
     assert_eq!(
-        rdw_policy::component_of(&tiny(64, 1, 7).to_onnx_for(Some("reset")).unwrap()).as_deref(),
+        part(tiny(64, 1, 7).to_onnx_for(Some("reset")).unwrap()).as_deref(),
         Some("reset")
     );
-    assert_eq!(
-        rdw_policy::component_of(&tiny(64, 1, 7).to_onnx().unwrap()),
-        None
-    );
+    assert_eq!(part(tiny(64, 1, 7).to_onnx().unwrap()), None);
 }
 
 proptest::proptest! {

@@ -19,14 +19,13 @@ thread_local! {
 /// 1 (one part) or 3 (a joint model).
 #[cfg(feature = "rl")]
 pub fn add_model(name: &str, bytes: Vec<u8>) -> Result<usize, String> {
-    let k = match rdw_policy::Policy::from_bytes(&bytes, 1) {
-        Ok(_) => 1,
-        Err(one) => match rdw_policy::Policy::from_bytes(&bytes, 3) {
-            Ok(_) => 3,
-            Err(_) => return Err(format!("{name}: {one}")),
-        },
+    let policy = match rdw_policy::Policy::from_bytes(&bytes, 1) {
+        Ok(p) => p,
+        Err(one) => {
+            rdw_policy::Policy::from_bytes(&bytes, 3).map_err(|_| format!("{name}: {one}"))?
+        }
     };
-    let component = rdw_policy::component_of(&bytes);
+    let (k, component) = (policy.actions(), policy.component().map(str::to_string));
     MODELS.with(|m| {
         m.borrow_mut()
             .insert(name.to_string(), (bytes, k, component))

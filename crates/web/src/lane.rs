@@ -1,7 +1,10 @@
 //! One walk on the page: a journey plus what the views and plots show of its past (trails,
 //! reset marks, the gains of the last 100 m, the trace for export), kept by an observer.
 
-use rdw_core::{Journey, Observer, Registry, ResetEvent, Scenario, Sim, StepEvent, TraceRow, Vec2};
+use rdw_core::{
+    Journey, Observer, Registry, ResetEvent, Scenario, Sim, StepEvent, TraceRecorder, TraceRow,
+    Vec2,
+};
 use std::collections::VecDeque;
 
 /// Metres of walking the gain plots cover.
@@ -19,8 +22,8 @@ pub struct History {
     /// (physical metres walked, translation gain, curvature gain) per step.
     pub gains: VecDeque<[f32; 3]>,
     pub trace: VecDeque<TraceRow>,
-    /// Physical metres walked so far.
-    walked: f64,
+    /// The core's trace rule; its rows move to `trace` (capped) after each walk.
+    recorder: TraceRecorder,
     /// Points kept per trail (0: no trails, plots or trace: the benchmark).
     trail: usize,
 }
@@ -36,24 +39,18 @@ impl Observer for History {
         }
     }
     fn on_step(&mut self, e: &StepEvent) {
-        self.walked += e.physical_m as f64;
         if self.trail == 0 {
             return;
         }
         self.phys.push_back(e.user.phys_pos);
         self.virt.push_back(e.user.virt_pos);
-        let d = self.walked as f32;
+        let d = e.walked_m as f32;
         self.gains
             .push_back([d, e.gains.translation, e.gains.curvature]);
         while self.gains.front().is_some_and(|g| g[0] < d - PLOT_METRES) {
             self.gains.pop_front();
         }
-        if rdw_core::observe::traced(e, TRACE_STRIDE) {
-            self.trace.push_back(TraceRow::of(e));
-            if self.trace.len() > MAX_TRACE {
-                self.trace.pop_front();
-            }
-        }
+        self.recorder.on_step(e);
     }
 }
 
@@ -78,7 +75,7 @@ impl Lane {
                 reset_marks: VecDeque::new(),
                 gains: VecDeque::new(),
                 trace: VecDeque::new(),
-                walked: 0.0,
+                recorder: TraceRecorder::new(TRACE_STRIDE),
                 trail,
             },
             error: None,
@@ -103,6 +100,10 @@ impl Lane {
         }
         while h.virt.len() > h.trail {
             h.virt.pop_front();
+        }
+        h.trace.extend(h.recorder.take());
+        while h.trace.len() > MAX_TRACE {
+            h.trace.pop_front();
         }
     }
 
