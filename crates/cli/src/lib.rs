@@ -8,8 +8,9 @@ mod field;
 mod load;
 mod plot;
 mod sims;
-pub mod stats;
-pub mod suite;
+pub use rdw_suite::stats;
+/// The suite's rules live in `rdw-suite` (shared with the page and Python).
+pub use rdw_suite as suite;
 mod suite_report;
 pub mod suite_run;
 mod suite_verify;

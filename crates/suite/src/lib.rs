@@ -1,0 +1,19 @@
+//! The benchmark suite's rules, once: the suite file and its cells (`file`), one run and the
+//! field's metrics of it (`run`), the statistics (`stats`) and results.json (`results`). It
+//! knows nothing of terminals, threads or the web, and builds for wasm32: the CLI (`rdw
+//! suite`), the page's "rank for my room" workers and the Python package call the same code.
+
+pub mod file;
+pub mod results;
+pub mod run;
+pub mod stats;
+
+pub use file::{
+    Cell, CellGroup, GROUPS, MIN_SEEDS, PathDef, Quick, Replicate, RoomDef, Row, StatsSettings,
+    Suite, SuiteFile, WALKING_SPEED_MPS, buffer_label, sha256_hex,
+};
+pub use results::{CellInfo, CellStat, MeanCi, Overall, Provenance, Results};
+pub use run::{
+    METRICS, RunMetrics, RunRecord, STEINICKE_CURVATURE, STEINICKE_TRANSLATION, SuiteObserver,
+    walk,
+};

@@ -1,0 +1,261 @@
+//! One run of the suite and the field's metrics of it: an observer watching the journey's
+//! steps and resets, and the figures it yields (`RunMetrics`), the same natively, in the
+//! page's workers and from Python.
+
+use crate::{Suite, stats};
+use rdw_core::{Error, Observer, Registry, ResetEvent, StepEvent};
+use serde::{Deserialize, Serialize};
+
+
+/// Steinicke et al. 2010 (IEEE TVCG 16(1), "Estimation of detection thresholds for
+/// redirected walking techniques"): the detection thresholds, i.e. the gains users could not
+/// reliably tell from 1 (75 % correct in 2AFC). Translation 0.86 to 1.26; a curvature radius of
+/// at least 22 m (|g_C| <= 1/22 per metre); rotation 0.67 to 1.24. The simulation clamps g_T
+/// to exactly [0.86, 1.26] and g_R to [0.67, 1.24] (so those shares are 0 by construction and
+/// rotation gains are not counted), but g_C only to 1/7.5 m (Grechkin et al. 2016's practical
+/// bound): the curvature share is the one the clamps leave to the controller.
+pub const STEINICKE_TRANSLATION: (f32, f32) = (0.86, 1.26);
+pub const STEINICKE_CURVATURE: f32 = 1.0 / 22.0;
+
+/// Watches one journey and computes the field's metrics.
+#[derive(Default)]
+pub struct SuiteObserver {
+    steps: u64,
+    physical_m: f64,
+    virtual_m: f64,
+    resets: u64,
+    virt_since_reset: f64,
+    last_time_s: f64,
+    time_at_reset: f64,
+    between_v: Vec<f64>,
+    between_t: Vec<f64>,
+    first_reset_virtual_m: Option<f64>,
+    injected_rad: f64,
+    abs_dgc: f64,
+    abs_dgt: f64,
+    beyond: u64,
+}
+
+impl Observer for SuiteObserver {
+    fn on_reset(&mut self, _e: &ResetEvent) {
+        self.resets += 1;
+        self.between_v.push(self.virt_since_reset);
+        self.between_t.push(self.last_time_s - self.time_at_reset);
+        self.virt_since_reset = 0.0;
+        self.time_at_reset = self.last_time_s;
+        self.first_reset_virtual_m.get_or_insert(self.virtual_m);
+    }
+    fn on_step(&mut self, e: &StepEvent) {
+        self.steps += 1;
+        self.physical_m += e.physical_m as f64;
+        self.virtual_m += e.virtual_m as f64;
+        self.virt_since_reset += e.virtual_m as f64;
+        self.last_time_s = e.time_s;
+        // The field's "gain cost": curvature turns |g_C| x metres plus rotation-gain turns.
+        self.injected_rad +=
+            (e.gains.curvature.abs() * e.physical_m) as f64 + e.rotation_injected as f64;
+        self.abs_dgc += e.delta.curvature.abs() as f64;
+        self.abs_dgt += e.delta.translation.abs() as f64;
+        let (lo, hi) = STEINICKE_TRANSLATION;
+        if e.gains.curvature.abs() > STEINICKE_CURVATURE
+            || e.gains.translation < lo
+            || e.gains.translation > hi
+        {
+            self.beyond += 1;
+        }
+    }
+}
+
+/// The figures of one run (every metric the suite reports).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunMetrics {
+    pub steps: u64,
+    pub physical_m: f64,
+    pub virtual_m: f64,
+    pub resets: u64,
+    pub resets_per_100m: f64,
+    /// Virtual metres between consecutive resets (the first counted from the start).
+    pub mean_virtual_m_between_resets: Option<f64>,
+    pub sd_virtual_m_between_resets: Option<f64>,
+    /// Seconds between resets at the stated walking speed (1 m/s), turns included.
+    pub mean_s_between_resets: Option<f64>,
+    /// Virtual metres before the first reset (None: no reset in the run).
+    pub virtual_m_before_first_reset: Option<f64>,
+    /// Degrees of injected rotation (|g_C| x physical metres + rotation-gain turns) per
+    /// physical metre.
+    pub injected_deg_per_m: f64,
+    pub mean_abs_delta_curvature: f64,
+    pub mean_abs_delta_translation: f64,
+    /// Share of steps beyond Steinicke et al. 2010's detection thresholds.
+    pub share_beyond_thresholds: f64,
+}
+
+/// The metrics in the order the reports show them: (field, label, lower is better).
+pub const METRICS: [(&str, &str, bool); 10] = [
+    ("resets_per_100m", "resets per 100 m", true),
+    (
+        "mean_virtual_m_between_resets",
+        "virtual m between resets (mean)",
+        false,
+    ),
+    (
+        "sd_virtual_m_between_resets",
+        "virtual m between resets (SD)",
+        true,
+    ),
+    ("mean_s_between_resets", "s between resets (1 m/s)", false),
+    (
+        "virtual_m_before_first_reset",
+        "virtual m before the first reset",
+        false,
+    ),
+    ("injected_deg_per_m", "injected rotation (deg/m)", true),
+    (
+        "mean_abs_delta_curvature",
+        "mean |delta g_C| per step",
+        true,
+    ),
+    (
+        "mean_abs_delta_translation",
+        "mean |delta g_T| per step",
+        true,
+    ),
+    (
+        "share_beyond_thresholds",
+        "share of steps beyond Steinicke 2010",
+        true,
+    ),
+    ("physical_m", "physical m", false),
+];
+
+impl RunMetrics {
+    pub fn of(o: &SuiteObserver) -> Self {
+        let per_step = |x: f64| x / o.steps.max(1) as f64;
+        RunMetrics {
+            steps: o.steps,
+            physical_m: o.physical_m,
+            virtual_m: o.virtual_m,
+            resets: o.resets,
+            resets_per_100m: if o.physical_m > 0.0 {
+                o.resets as f64 * 100.0 / o.physical_m
+            } else {
+                0.0
+            },
+            mean_virtual_m_between_resets: (!o.between_v.is_empty())
+                .then(|| stats::mean(&o.between_v)),
+            sd_virtual_m_between_resets: stats::sd(&o.between_v),
+            mean_s_between_resets: (!o.between_t.is_empty()).then(|| stats::mean(&o.between_t)),
+            virtual_m_before_first_reset: o.first_reset_virtual_m,
+            injected_deg_per_m: if o.physical_m > 0.0 {
+                o.injected_rad.to_degrees() / o.physical_m
+            } else {
+                0.0
+            },
+            mean_abs_delta_curvature: per_step(o.abs_dgc),
+            mean_abs_delta_translation: per_step(o.abs_dgt),
+            share_beyond_thresholds: per_step(o.beyond as f64),
+        }
+    }
+
+    /// A metric by its field name.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        match name {
+            "steps" => Some(self.steps as f64),
+            "physical_m" => Some(self.physical_m),
+            "virtual_m" => Some(self.virtual_m),
+            "resets" => Some(self.resets as f64),
+            "resets_per_100m" => Some(self.resets_per_100m),
+            "mean_virtual_m_between_resets" => self.mean_virtual_m_between_resets,
+            "sd_virtual_m_between_resets" => self.sd_virtual_m_between_resets,
+            "mean_s_between_resets" => self.mean_s_between_resets,
+            "virtual_m_before_first_reset" => self.virtual_m_before_first_reset,
+            "injected_deg_per_m" => Some(self.injected_deg_per_m),
+            "mean_abs_delta_curvature" => Some(self.mean_abs_delta_curvature),
+            "mean_abs_delta_translation" => Some(self.mean_abs_delta_translation),
+            "share_beyond_thresholds" => Some(self.share_beyond_thresholds),
+            _ => None,
+        }
+    }
+}
+
+/// One completed run: a journal line and an entry of results.json.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub controller: String,
+    pub cell: String,
+    pub replicate: String,
+    pub seed: u64,
+    pub metrics: RunMetrics,
+}
+
+impl RunRecord {
+    pub fn key(&self) -> (String, String, String) {
+        (
+            self.controller.clone(),
+            self.cell.clone(),
+            self.replicate.clone(),
+        )
+    }
+}
+
+/// Walks one run of the suite.
+pub fn walk(
+    reg: &Registry,
+    suite: &Suite,
+    row: usize,
+    cell: usize,
+    rep: usize,
+) -> Result<RunRecord, Error> {
+    let s = suite.scenario(row, cell, rep);
+    let mut journey = reg.journey(&s)?;
+    let mut obs = SuiteObserver::default();
+    journey.run_to_stop(&mut obs)?;
+    let m = RunMetrics::of(&obs);
+    debug_assert_eq!(m.resets, journey.summary().resets);
+    Ok(RunRecord {
+        controller: suite.rows[row].0.name.clone(),
+        cell: suite.cells[cell].id.clone(),
+        replicate: suite.cells[cell].replicates[rep].id.clone(),
+        seed: s.seed,
+        metrics: m,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn observer_by_hand() {
+        let mut o = SuiteObserver {
+            virtual_m: 3.0,
+            virt_since_reset: 3.0,
+            last_time_s: 2.5,
+            ..SuiteObserver::default()
+        };
+        o.on_reset(&ResetEvent {
+            step: 25,
+            pos: rdw_core::Vec2::ZERO,
+            angle_deg: 90.0,
+            fallback: false,
+        });
+        o.virt_since_reset = 5.0;
+        o.virtual_m = 8.0;
+        o.last_time_s = 7.5;
+        o.on_reset(&ResetEvent {
+            step: 75,
+            pos: rdw_core::Vec2::ZERO,
+            angle_deg: 90.0,
+            fallback: false,
+        });
+        o.physical_m = 10.0;
+        o.steps = 100;
+        let m = RunMetrics::of(&o);
+        assert_eq!(m.resets, 2);
+        assert!((m.resets_per_100m - 20.0).abs() < 1e-12);
+        assert_eq!(m.mean_virtual_m_between_resets, Some(4.0));
+        assert!((m.sd_virtual_m_between_resets.unwrap() - 2f64.sqrt()).abs() < 1e-12);
+        assert_eq!(m.mean_s_between_resets, Some(3.75));
+        assert_eq!(m.virtual_m_before_first_reset, Some(3.0));
+    }
+}
