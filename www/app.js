@@ -1,6 +1,7 @@
 // The playground page: starts the wasm module, builds the walk from the link, and runs the
 // frame loop. The concerns live in their own modules: state.js (the state and its edits),
-// controls.js, views.js, readout.js, models.js, bench.js, url.js, page-api.js.
+// controls.js, views.js, readout.js, models.js, bench.js, board.js (the leaderboard view),
+// rank.js ("rank for my room"), url.js, page-api.js.
 import init, * as rdw from './pkg/rdw_web.js';
 import { st, onChange, build } from './state.js';
 import { say, errText } from './messages.js';
@@ -10,6 +11,8 @@ import { fillControllerSelects, syncControls, wireControls, setRaceLanes } from 
 import { makeMainViews, layoutViews, draw } from './views.js';
 import { showStats } from './readout.js';
 import { wireBench } from './bench.js';
+import { wireBoard } from './board.js';
+import { wireRank } from './rank.js';
 import { installPageApi } from './page-api.js';
 
 const $ = (id) => document.getElementById(id);
@@ -86,6 +89,8 @@ async function main() {
   }
   wireControls();
   wireBench();
+  wireBoard();
+  wireRank();
   requestAnimationFrame(frame);
 }
 

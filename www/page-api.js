@@ -3,6 +3,8 @@
 import { st, scenario, controllers, setObstacles, step } from './state.js';
 import { models, modelPresets } from './models.js';
 import { physicalPoint, virtualPoint, virtualPixel } from './views.js';
+import { showLeaderboard } from './board.js';
+import { rankForRoom } from './rank.js';
 
 /**
  * `window.rdwPage`: the page's test API. Every member is read-only; the actions go through
@@ -42,6 +44,11 @@ import { physicalPoint, virtualPoint, virtualPixel } from './views.js';
  * - `step(n)`: walks every lane `n` steps (also while paused).
  * - `setObstacles(list)`: replaces the fixed obstacles; true when accepted.
  * - `clearBench()`: forgets `lastBench` (to wait for the next one).
+ * - `leaderboard()`: loads and shows the committed leaderboard; resolves to it (results.json
+ *   without its runs) or null on an error (shown as a message).
+ * - `rankForRoom({rows, paths, workers})`: "rank for my room" on the room on screen; resolves
+ *   to its results (results.json's format, runs included), rejects on an error.
+ * - `lastRank`: the last ranking's results, or null.
  */
 export function installPageApi(ready) {
   const api = {
@@ -71,6 +78,9 @@ export function installPageApi(ready) {
     step: (n) => step(n),
     setObstacles: (list) => setObstacles(list),
     clearBench: () => { st.lastBench = null; },
+    leaderboard: () => showLeaderboard(),
+    rankForRoom: (opts) => rankForRoom(opts),
+    get lastRank() { return st.lastRank; },
   };
   Object.freeze(api);
   Object.defineProperty(window, 'rdwPage', { value: api, writable: false, configurable: false });

@@ -42,6 +42,13 @@ export const st = {
   lastStats: null,
   bench: null,
   lastBench: null,
+  /** The benchmark suite: its file's text, the committed leaderboard, the board shown
+   * (`{results, source, family, cell, sort}`), a running ranking and the last one's results. */
+  suiteToml: null,
+  leaderboard: null,
+  board: null,
+  rank: null,
+  lastRank: null,
   reportedError: null,
 };
 

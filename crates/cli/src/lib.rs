@@ -8,9 +8,9 @@ mod field;
 mod load;
 mod plot;
 mod sims;
-pub use rdw_suite::stats;
 /// The suite's rules live in `rdw-suite` (shared with the page and Python).
 pub use rdw_suite as suite;
+pub use rdw_suite::stats;
 mod suite_report;
 pub mod suite_run;
 mod suite_verify;

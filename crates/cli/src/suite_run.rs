@@ -24,6 +24,8 @@ pub enum SuiteCommand {
     Compare(CompareArgs),
     /// Re-walk the runs of a results.json with this build: does every number reproduce?
     Verify(crate::suite_verify::VerifyArgs),
+    /// Write LEADERBOARD.md, the charts and leaderboard.json again from a results.json.
+    Report(ReportArgs),
 }
 
 #[derive(Args)]
@@ -44,12 +46,30 @@ pub struct RunArgs {
     /// Only the cells the file lists under [quick].
     #[arg(long)]
     quick: bool,
+    /// Only these cells (ids as in results.json, e.g. sq10/random/b0.2), comma separated.
+    #[arg(long)]
+    cells: Option<String>,
     /// Output folder: journal.jsonl (completed runs; a rerun skips them), results.json,
     /// LEADERBOARD.md, charts.
     #[arg(long)]
     out: PathBuf,
     /// Replace results of an earlier run in --out (and start a journal of another suite or
     /// binary afresh).
+    #[arg(long)]
+    overwrite: bool,
+}
+
+#[derive(Args)]
+pub struct ReportArgs {
+    /// The results.json to report.
+    results: PathBuf,
+    /// The suite file it was run on (default: the path the result names).
+    #[arg(long)]
+    suite: Option<PathBuf>,
+    /// Output folder for LEADERBOARD.md, the charts and leaderboard.json.
+    #[arg(long)]
+    out: PathBuf,
+    /// Replace those files if they exist.
     #[arg(long)]
     overwrite: bool,
 }
@@ -70,6 +90,7 @@ pub fn run(reg: &Registry, a: &SuiteArgs) -> Result<(), Error> {
         SuiteCommand::Run(r) => run_suite(reg, r),
         SuiteCommand::Compare(c) => compare(c),
         SuiteCommand::Verify(v) => crate::suite_verify::verify(reg, v),
+        SuiteCommand::Report(r) => report(reg, r),
     }
 }
 
@@ -155,13 +176,89 @@ fn journal_text(header: &JournalHeader, records: &[RunRecord]) -> String {
 // ---------------------------------------------------------------------------------------
 // The run.
 
-/// The output files of a run, in the folder.
-pub const OUTPUTS: [&str; 2] = ["results.json", "LEADERBOARD.md"];
+/// The output files of a run, in the folder (with the charts). leaderboard.json is
+/// results.json without its runs: what the page's leaderboard view loads.
+pub const OUTPUTS: [&str; 3] = ["results.json", "LEADERBOARD.md", "leaderboard.json"];
+
+/// Stages LEADERBOARD.md, the charts and leaderboard.json of `results` in `out`.
+fn stage_report(
+    set: &mut rdw_io::OutputSet,
+    out: &Path,
+    suite: &Suite,
+    results: &Results,
+) -> Result<(), Error> {
+    let (md, charts) = crate::suite_report::render(suite, results)?;
+    for (name, svg) in charts {
+        set.stage(out.join(name), svg);
+    }
+    set.stage(out.join("LEADERBOARD.md"), md.as_bytes());
+    let compact = Results {
+        runs: Vec::new(),
+        ..results.clone()
+    };
+    set.stage(
+        out.join("leaderboard.json"),
+        serde_json::to_string(&compact).expect("serialises"),
+    );
+    Ok(())
+}
+
+/// `rdw suite report`: the report files of a results.json, without walking.
+fn report(reg: &Registry, a: &ReportArgs) -> Result<(), Error> {
+    let r = read_results(&a.results)?;
+    let suite = crate::suite_verify::suite_of(reg, &r, a.suite.as_deref())?;
+    let ids: Vec<usize> = r
+        .cells
+        .iter()
+        .map(|c| {
+            suite
+                .cells
+                .iter()
+                .position(|x| x.id == c.id)
+                .ok_or_else(|| {
+                    Error::invalid("results", format!("cell {} is not in the suite", c.id))
+                })
+        })
+        .collect::<Result<_, _>>()?;
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| Error::invalid("out", format!("cannot create {}: {e}", a.out.display())))?;
+    for f in OUTPUTS[1..]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(crate::suite_report::chart_names(&suite, &ids))
+    {
+        rdw_io::check_writable(&a.out.join(f), a.overwrite).map_err(io("out"))?;
+    }
+    let mut set = rdw_io::OutputSet::new();
+    stage_report(&mut set, &a.out, &suite, &r)?;
+    set.commit().map_err(io("out"))?;
+    eprintln!("wrote {}", a.out.join("LEADERBOARD.md").display());
+    Ok(())
+}
 
 fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     let suite = Suite::load(&a.suite, reg)?;
     let rows = suite.select_rows(a.controllers.as_deref())?;
-    let cells = suite.select_cells(a.quick);
+    let mut cells = suite.select_cells(a.quick);
+    if let Some(list) = &a.cells {
+        let want: Vec<&str> = list
+            .split(',')
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .collect();
+        for w in &want {
+            if !cells.iter().any(|&c| suite.cells[c].id == *w) {
+                return Err(Error::invalid(
+                    "cells",
+                    format!(
+                        "'{w}' is not a cell of the suite{}",
+                        if a.quick { " in --quick" } else { "" }
+                    ),
+                ));
+            }
+        }
+        cells.retain(|&c| want.contains(&suite.cells[c].id.as_str()));
+    }
     // Every row must build here (an rl: file that is missing fails now, not after an hour).
     for &r in &rows {
         reg.controller(&suite.rows[r].1).map_err(|e| {
@@ -283,12 +380,15 @@ fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
         )
     });
     let command = format!(
-        "rdw suite run --suite {}{}{} --out {}",
+        "rdw suite run --suite {}{}{}{} --out {}",
         a.suite.display(),
         a.controllers
             .as_ref()
             .map_or(String::new(), |c| format!(" --controllers {c}")),
         if a.quick { " --quick" } else { "" },
+        a.cells
+            .as_ref()
+            .map_or(String::new(), |c| format!(" --cells {c}")),
         out.display()
     );
     let results = Results::build(
@@ -300,12 +400,8 @@ fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
         command,
         secs,
     );
-    let (md, charts) = crate::suite_report::render(&suite, &results)?;
     let mut set = rdw_io::OutputSet::new();
-    for (name, svg) in charts {
-        set.stage(out.join(name), svg);
-    }
-    set.stage(out.join("LEADERBOARD.md"), md.as_bytes());
+    stage_report(&mut set, out, &suite, &results)?;
     set.marker(
         out.join("results.json"),
         serde_json::to_string_pretty(&results).expect("serialises"),

@@ -10,7 +10,7 @@ use crate::suite_run::{Results, walk};
 use clap::Args;
 use rayon::prelude::*;
 use rdw_core::{Error, Registry};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct VerifyArgs {
@@ -34,23 +34,7 @@ pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
     })?;
     let r: Results = serde_json::from_str(&text)
         .map_err(|e| Error::invalid("results", format!("{}: {e}", a.results.display())))?;
-    let path = a
-        .suite
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(&r.provenance.suite_file));
-    let suite = Suite::load(&path, reg)?;
-    if suite.sha256 != r.provenance.suite_sha256 {
-        return Err(Error::invalid(
-            "suite",
-            format!(
-                "{} (SHA-256 {}) is not the suite file the result was run on ({}, version {})",
-                path.display(),
-                &suite.sha256[..16],
-                &r.provenance.suite_sha256[..16.min(r.provenance.suite_sha256.len())],
-                r.provenance.suite_version
-            ),
-        ));
-    }
+    let suite = suite_of(reg, &r, a.suite.as_deref())?;
     if a.sample == Some(0) {
         return Err(Error::invalid("sample", "must be at least 1"));
     }
@@ -142,4 +126,27 @@ pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
             ),
         ))
     }
+}
+
+/// The suite file a result was run on (`over`, or the path it names), refused unless its
+/// SHA-256 is the one the result records.
+pub(crate) fn suite_of(reg: &Registry, r: &Results, over: Option<&Path>) -> Result<Suite, Error> {
+    let path = over.map_or_else(
+        || PathBuf::from(&r.provenance.suite_file),
+        Path::to_path_buf,
+    );
+    let suite = Suite::load(&path, reg)?;
+    if suite.sha256 != r.provenance.suite_sha256 {
+        return Err(Error::invalid(
+            "suite",
+            format!(
+                "{} (SHA-256 {}) is not the suite file the result was run on ({}, version {})",
+                path.display(),
+                &suite.sha256[..16],
+                &r.provenance.suite_sha256[..16.min(r.provenance.suite_sha256.len())],
+                r.provenance.suite_version
+            ),
+        ));
+    }
+    Ok(suite)
 }

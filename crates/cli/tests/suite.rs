@@ -311,3 +311,77 @@ fn verify_reproduces_a_result_and_catches_a_changed_number() {
         "{err}"
     );
 }
+
+/// "Rank for my room" (the page's `Rank`) builds its cells with `Suite::for_room`: a room that
+/// is a suite room must give exactly that cell's runs (scenario for scenario), and a folder of
+/// recorded walks or an unknown path is refused naming the field.
+#[test]
+fn for_room_gives_the_suite_cells_scenarios() {
+    use rdw_core::Scenario;
+    use rdw_suite::{Suite, SuiteFile};
+    let reg = rdw::default_registry();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../suites/rdw-2027.toml");
+    let suite = Suite::load(&path, &reg).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let file = SuiteFile::parse(&text, "test").unwrap();
+    let base = path.parent().unwrap().to_path_buf();
+    let rows = file
+        .row_specs(&reg, |n| match n.strip_prefix("rl:") {
+            Some(f) => format!("rl:{}", base.join(f).display()),
+            None => n.to_string(),
+        })
+        .unwrap();
+    for (room, buffer) in [("sq10", 0.2f32), ("15x15-o2", 0.4), ("user-study", 0.0)] {
+        let cell = suite
+            .cells
+            .iter()
+            .position(|c| c.id == format!("{room}/random/b{buffer}"))
+            .unwrap();
+        // The room as the page holds it: the cell's room, its obstacles and buffer, another
+        // path, seed and start (which the suite replaces).
+        let mut screen: Scenario = suite.cells[cell].scenario.clone();
+        screen.path = "office".into();
+        screen.seed = 99;
+        screen.start = Some([1.0, 1.0, 30.0]);
+        screen.distance_km = None;
+        screen.steps = 123;
+        let mine = Suite::for_room(
+            file.clone(),
+            suite.sha256.clone(),
+            rows.clone(),
+            &screen,
+            &["random".to_string()],
+            &reg,
+        )
+        .unwrap();
+        assert_eq!(mine.cells.len(), 1);
+        assert_eq!(mine.cells[0].replicates, suite.cells[cell].replicates);
+        for row in 0..suite.rows.len() {
+            for k in 0..suite.cells[cell].replicates.len() {
+                assert_eq!(
+                    mine.scenario(row, 0, k),
+                    suite.scenario(row, cell, k),
+                    "{room} row {row} replicate {k}"
+                );
+            }
+        }
+    }
+    let room = suite.cells[0].scenario.clone();
+    for (paths, field) in [
+        (vec!["walks"], "paths[0].name"),
+        (vec!["nowhere"], "paths[0].name"),
+    ] {
+        let paths: Vec<String> = paths.into_iter().map(String::from).collect();
+        let e = Suite::for_room(
+            file.clone(),
+            String::new(),
+            rows.clone(),
+            &room,
+            &paths,
+            &reg,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains(field), "{e}");
+    }
+}

@@ -1001,10 +1001,10 @@ mod tests {
 #[cfg(test)]
 mod walks {
     use super::*;
+    use crate::Registry;
     use crate::controller::{Pose, User};
     use crate::space::RoomShape;
     use crate::testing::{paper_room, steps_per_second, walk_in_free_space};
-    use crate::Registry;
     use std::collections::VecDeque;
 
     /// The specs walked: each APF part with its paper's companions, and each reset of this

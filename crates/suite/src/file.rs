@@ -173,65 +173,37 @@ pub struct Suite {
     pub cells: Vec<Cell>,
 }
 
-fn inv(field: impl Into<String>, msg: impl Into<String>) -> Error {
-    Error::invalid(field, msg)
-}
-
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    use sha2::Digest;
-    sha2::Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
-
-/// Buffer as written in a cell id: 0, 0.2, 0.4.
-pub fn buffer_label(b: f32) -> String {
-    format!("{b}")
-}
-
-impl Suite {
-    /// Reads and checks a suite file. Every error is one line naming the field.
-    pub fn load(path: &Path, reg: &Registry) -> Result<Suite, Error> {
-        let bytes = std::fs::read(path)
-            .map_err(|e| inv("suite", format!("cannot read {}: {e}", path.display())))?;
-        let text = String::from_utf8(bytes.clone())
-            .map_err(|_| inv("suite", format!("{} is not UTF-8", path.display())))?;
-        let file: SuiteFile = toml::from_str(&text).map_err(|e| {
+impl SuiteFile {
+    /// Parses a suite file's text (`origin` names it in errors); unknown keys are refused.
+    pub fn parse(text: &str, origin: &str) -> Result<SuiteFile, Error> {
+        toml::from_str(text).map_err(|e| {
             let msg = e.message().replace('\n', " ");
             let at = e
                 .span()
                 .map(|s| format!(" (line {})", text[..s.start].lines().count().max(1)))
                 .unwrap_or_default();
-            inv(format!("suite {}", path.display()), format!("{msg}{at}"))
-        })?;
-        let base = path.parent().unwrap_or(Path::new("."));
-        Self::check(file, path, base, sha256_hex(&bytes), reg)
+            inv(format!("suite {origin}"), format!("{msg}{at}"))
+        })
     }
 
-    fn check(
-        file: SuiteFile,
-        path: &Path,
-        base: &Path,
-        sha256: String,
-        reg: &Registry,
-    ) -> Result<Suite, Error> {
-        if file.version.trim().is_empty() || file.version.contains(char::is_whitespace) {
+    /// Checks the version, walking speed and statistics settings.
+    pub fn check_settings(&self) -> Result<(), Error> {
+        if self.version.trim().is_empty() || self.version.contains(char::is_whitespace) {
             return Err(inv(
                 "version",
                 "must be a name without spaces, e.g. rdw-2027.1",
             ));
         }
-        if file.walking_speed_mps != WALKING_SPEED_MPS {
+        if self.walking_speed_mps != WALKING_SPEED_MPS {
             return Err(inv(
                 "walking_speed_mps",
                 format!(
                     "must be {WALKING_SPEED_MPS} (the simulation walks 0.1 m per 0.1 s), got {}",
-                    file.walking_speed_mps
+                    self.walking_speed_mps
                 ),
             ));
         }
-        let st = &file.stats;
+        let st = &self.stats;
         if !(100..=100_000).contains(&st.bootstrap) {
             return Err(inv(
                 "stats.bootstrap",
@@ -244,9 +216,20 @@ impl Suite {
                 format!("{} is not in (0, 0.5)", st.alpha),
             ));
         }
+        Ok(())
+    }
+
+    /// The rows with the controller each names, checked (names, groups, one kind of spec, the
+    /// baseline among them). `rl` maps an `rl:FILE` name to the one the registry resolves (the
+    /// CLI: relative to the suite file; the page: the bundled model's name).
+    pub fn row_specs(
+        &self,
+        reg: &Registry,
+        rl: impl Fn(&str) -> String,
+    ) -> Result<Vec<(Row, ControllerSpec)>, Error> {
         // Rows.
         let mut rows = Vec::new();
-        for (i, r) in file.controllers.iter().enumerate() {
+        for (i, r) in self.controllers.iter().enumerate() {
             let f = |k: &str| format!("controllers[{i}].{k}");
             if r.name.is_empty()
                 || r.name.contains([',', '/', '|', '@'])
@@ -275,11 +258,11 @@ impl Suite {
                 (Some(p), None, 0) => reg
                     .controller_spec(p)
                     .map_err(|e| inv(f("preset"), e.to_string()))?,
-                (None, Some(w), 0) => ControllerSpec::whole(&rel_rl(w, base)),
+                (None, Some(w), 0) => ControllerSpec::whole(&rl(w)),
                 (None, None, 3) => ControllerSpec::parts(
-                    &rel_rl(r.translation.as_deref().unwrap_or_default(), base),
-                    &rel_rl(r.reset.as_deref().unwrap_or_default(), base),
-                    &rel_rl(r.curvature.as_deref().unwrap_or_default(), base),
+                    &rl(r.translation.as_deref().unwrap_or_default()),
+                    &rl(r.reset.as_deref().unwrap_or_default()),
+                    &rl(r.curvature.as_deref().unwrap_or_default()),
                 ),
                 _ => {
                     return Err(inv(
@@ -296,12 +279,109 @@ impl Suite {
         if rows.is_empty() {
             return Err(inv("controllers", "the suite has no rows"));
         }
-        if !rows.iter().any(|(r, _)| r.name == file.baseline) {
+        if !rows.iter().any(|(r, _)| r.name == self.baseline) {
             return Err(inv(
                 "baseline",
-                format!("'{}' is not a row of [[controllers]]", file.baseline),
+                format!("'{}' is not a row of [[controllers]]", self.baseline),
             ));
         }
+        Ok(rows)
+    }
+}
+
+impl PathDef {
+    /// The replicates of a generated path model: seeds 1..=seeds, checked (`f` names fields).
+    fn generated(&self, m: &str, f: &dyn Fn(&str) -> String) -> Result<Vec<Replicate>, Error> {
+        rdw_core::PathModel::from_name(m).map_err(|e| inv(f("model"), e.to_string()))?;
+        if m == "straight" {
+            return Err(inv(
+                f("model"),
+                "a straight line is not one of the paper's path models",
+            ));
+        }
+        let seeds = self
+            .seeds
+            .ok_or_else(|| inv(f("seeds"), "a generated path needs seeds"))?;
+        if !(MIN_SEEDS..=10_000).contains(&seeds) {
+            return Err(inv(
+                f("seeds"),
+                format!(
+                    "{seeds} seeds, allowed {MIN_SEEDS} to 10000 (fewer cannot give a small exact Wilcoxon p-value)"
+                ),
+            ));
+        }
+        if self.count.is_some() || self.seed.is_some() {
+            return Err(inv(
+                f("count"),
+                "count and seed belong to recorded walks (walks = ...)",
+            ));
+        }
+        Ok((1..=seeds)
+            .map(|k| Replicate {
+                id: format!("s{k}"),
+                seed: k,
+                walk: None,
+            })
+            .collect())
+    }
+}
+
+/// A cell's scenario: the room, its obstacles, reset buffer and virtual world of `room`, the
+/// path `model` walked for `p`'s distance, all else the defaults (start, turns); the row's
+/// controller and the replicate's seed come in `Suite::scenario`.
+fn cell_scenario(room: &Scenario, p: &PathDef, model: &str) -> Scenario {
+    Scenario {
+        room: room.room.clone(),
+        obstacles: room.obstacles.clone(),
+        reset_buffer: room.reset_buffer,
+        virtual_world: room.virtual_world.clone(),
+        distance_km: Some(p.distance_km),
+        path: model.to_string(),
+        ..Scenario::default()
+    }
+}
+
+/// The room name of "rank for my room" cells (`my-room/PATH/bBUFFER`).
+pub const MY_ROOM: &str = "my-room";
+
+fn inv(field: impl Into<String>, msg: impl Into<String>) -> Error {
+    Error::invalid(field, msg)
+}
+
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// Buffer as written in a cell id: 0, 0.2, 0.4.
+pub fn buffer_label(b: f32) -> String {
+    format!("{b}")
+}
+
+impl Suite {
+    /// Reads and checks a suite file. Every error is one line naming the field.
+    pub fn load(path: &Path, reg: &Registry) -> Result<Suite, Error> {
+        let bytes = std::fs::read(path)
+            .map_err(|e| inv("suite", format!("cannot read {}: {e}", path.display())))?;
+        let text = String::from_utf8(bytes.clone())
+            .map_err(|_| inv("suite", format!("{} is not UTF-8", path.display())))?;
+        let file = SuiteFile::parse(&text, &path.display().to_string())?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        Self::check(file, path, base, sha256_hex(&bytes), reg)
+    }
+
+    fn check(
+        file: SuiteFile,
+        path: &Path,
+        base: &Path,
+        sha256: String,
+        reg: &Registry,
+    ) -> Result<Suite, Error> {
+        file.check_settings()?;
+        let rows = file.row_specs(reg, |name| rel_rl(name, base))?;
         // Rooms.
         let mut rooms = Vec::new();
         for (i, r) in file.rooms.iter().enumerate() {
@@ -391,38 +471,7 @@ impl Suite {
             }
             match (&p.model, &p.walks) {
                 (Some(m), None) => {
-                    rdw_core::PathModel::from_name(m)
-                        .map_err(|e| inv(f("model"), e.to_string()))?;
-                    if m == "straight" {
-                        return Err(inv(
-                            f("model"),
-                            "a straight line is not one of the paper's path models",
-                        ));
-                    }
-                    let seeds = p
-                        .seeds
-                        .ok_or_else(|| inv(f("seeds"), "a generated path needs seeds"))?;
-                    if !(MIN_SEEDS..=10_000).contains(&seeds) {
-                        return Err(inv(
-                            f("seeds"),
-                            format!(
-                                "{seeds} seeds, allowed {MIN_SEEDS} to 10000 (fewer cannot give a small exact Wilcoxon p-value)"
-                            ),
-                        ));
-                    }
-                    if p.count.is_some() || p.seed.is_some() {
-                        return Err(inv(
-                            f("count"),
-                            "count and seed belong to recorded walks (walks = ...)",
-                        ));
-                    }
-                    let reps = (1..=seeds)
-                        .map(|k| Replicate {
-                            id: format!("s{k}"),
-                            seed: k,
-                            walk: None,
-                        })
-                        .collect();
+                    let reps = p.generated(m, &f)?;
                     paths.push((p.name.clone(), reps, m.clone()));
                 }
                 (None, Some(w)) => {
@@ -510,11 +559,10 @@ impl Suite {
                         if cells.iter().any(|c| c.id == id) {
                             return Err(inv(f("rooms"), format!("cell {id} is listed twice")));
                         }
-                        let mut s = rs.clone();
-                        s.reset_buffer = b;
-                        s.distance_km = Some(pdef.distance_km);
-                        s.virtual_world = vs.clone();
-                        s.path = model.clone();
+                        let mut here = rs.clone();
+                        here.reset_buffer = b;
+                        here.virtual_world = vs.clone();
+                        let s = cell_scenario(&here, pdef, model);
                         // The room must leave room for the buffer, and the scenario must build.
                         let mut probe = s.clone();
                         if let Some(w) = reps.first().and_then(|r| r.walk.as_ref()) {
@@ -555,6 +603,64 @@ impl Suite {
         Ok(Suite {
             file,
             path: path.to_path_buf(),
+            sha256,
+            rows,
+            cells,
+        })
+    }
+
+    /// The file's rows over one room of the caller's ("rank for my room" in the page): the
+    /// room, its obstacles, reset buffer and virtual world taken from `room`, crossed with the
+    /// file's generated `paths` (their seeds and distances); everything else (start, turns,
+    /// stop rule) as in every cell of the suite, so a room that is a suite room gives that
+    /// cell's runs exactly. `rows` come from `SuiteFile::row_specs`.
+    pub fn for_room(
+        file: SuiteFile,
+        sha256: String,
+        rows: Vec<(Row, ControllerSpec)>,
+        room: &Scenario,
+        paths: &[String],
+        reg: &Registry,
+    ) -> Result<Suite, Error> {
+        file.check_settings()?;
+        if paths.is_empty() {
+            return Err(inv("paths", "name at least one of the suite's path models"));
+        }
+        let mut cells = Vec::new();
+        for (i, name) in paths.iter().enumerate() {
+            let f = |k: &str| format!("paths[{i}].{k}");
+            let p =
+                file.paths.iter().find(|p| &p.name == name).ok_or_else(|| {
+                    inv(f("name"), format!("'{name}' is not a path of the suite"))
+                })?;
+            let Some(m) = &p.model else {
+                return Err(inv(
+                    f("name"),
+                    format!(
+                        "'{name}' is a folder of recorded walks; only generated paths run here"
+                    ),
+                ));
+            };
+            let replicates = p.generated(m, &f)?;
+            let s = cell_scenario(room, p, m);
+            reg.sim(&s).map_err(|e| inv("room", e.to_string()))?;
+            let mut id = format!("{MY_ROOM}/{name}/b{}", buffer_label(s.reset_buffer));
+            if !s.virtual_world.is_open() {
+                id.push_str("/vlayout");
+            }
+            cells.push(Cell {
+                id,
+                room: MY_ROOM.into(),
+                family: MY_ROOM.into(),
+                path: name.clone(),
+                buffer: s.reset_buffer,
+                scenario: s,
+                replicates,
+            });
+        }
+        Ok(Suite {
+            file,
+            path: PathBuf::from(MY_ROOM),
             sha256,
             rows,
             cells,

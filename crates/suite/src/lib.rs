@@ -9,11 +9,10 @@ pub mod run;
 pub mod stats;
 
 pub use file::{
-    Cell, CellGroup, GROUPS, MIN_SEEDS, PathDef, Quick, Replicate, RoomDef, Row, StatsSettings,
-    Suite, SuiteFile, WALKING_SPEED_MPS, buffer_label, sha256_hex,
+    Cell, CellGroup, GROUPS, MIN_SEEDS, MY_ROOM, PathDef, Quick, Replicate, RoomDef, Row,
+    StatsSettings, Suite, SuiteFile, WALKING_SPEED_MPS, buffer_label, sha256_hex,
 };
 pub use results::{CellInfo, CellStat, MeanCi, Overall, Provenance, Results};
 pub use run::{
-    METRICS, RunMetrics, RunRecord, STEINICKE_CURVATURE, STEINICKE_TRANSLATION, SuiteObserver,
-    walk,
+    METRICS, RunMetrics, RunRecord, STEINICKE_CURVATURE, STEINICKE_TRANSLATION, SuiteObserver, walk,
 };

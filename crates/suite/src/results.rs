@@ -7,7 +7,6 @@ use crate::{Suite, stats};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap};
 
-
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Provenance {
     pub suite_version: String,

@@ -6,7 +6,6 @@ use crate::{Suite, stats};
 use rdw_core::{Error, Observer, Registry, ResetEvent, StepEvent};
 use serde::{Deserialize, Serialize};
 
-
 /// Steinicke et al. 2010 (IEEE TVCG 16(1), "Estimation of detection thresholds for
 /// redirected walking techniques"): the detection thresholds, i.e. the gains users could not
 /// reliably tell from 1 (75 % correct in 2AFC). Translation 0.86 to 1.26; a curvature radius of

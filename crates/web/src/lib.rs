@@ -1,6 +1,7 @@
 //! `rdw-web`: the browser playground's wasm layer. Thin handles over `rdw-core`: a
 //! [`Playground`] (one walk, or two to four racing on the same path), a [`Bench`] (the
-//! "run 100 km" worker's runner) and a [`View`] (a canvas drawn by a [`render::Renderer`]).
+//! "run 100 km" worker's runner), a [`Rank`] ("rank for my room": the benchmark suite's runs
+//! over the room on screen) and a [`View`] (a canvas drawn by a [`render::Renderer`]).
 //! State crosses to JS with serde-wasm-bindgen; every fallible call returns a JS error.
 
 pub mod assets;
@@ -8,6 +9,7 @@ pub mod bench;
 pub mod catalogue;
 pub mod lane;
 pub mod playground;
+pub mod rank;
 pub mod render;
 pub mod rooms;
 pub mod scenario;
@@ -40,4 +42,5 @@ pub(crate) fn from_js<T: serde::de::DeserializeOwned>(
 pub use bench::Bench;
 pub use catalogue::{add_model, add_walk, models};
 pub use playground::Playground;
+pub use rank::Rank;
 pub use render::View;

@@ -112,6 +112,8 @@ pub(crate) fn e2e_tests() -> Result<(), String> {
     cmd.args(["--test", "--test-concurrency=1", "tests/e2e/"]);
     cmd.env("RDW_WWW", &www)
         .env("RDW_CHROME_PROFILE", &profile)
-        .env("RDW_SCREENSHOTS", root().join("artifacts/screenshots"));
+        .env("RDW_SCREENSHOTS", root().join("artifacts/screenshots"))
+        // The suite test compares the page with `rdw suite run` (built by the native tests).
+        .env("RDW_BIN", target_dir().join("release/rdw"));
     run(&mut cmd)
 }

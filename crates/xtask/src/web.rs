@@ -94,6 +94,18 @@ pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
             .join(", ")
     );
     std::fs::write(models.join("index.json"), index).map_err(|e| e.to_string())?;
+    // The benchmark suite and the committed leaderboard, loaded by the page when first asked.
+    let suites = out.join("suites");
+    std::fs::create_dir_all(&suites).map_err(|e| e.to_string())?;
+    for (from, to) in [
+        ("suites/rdw-2027.toml", suites.join("rdw-2027.toml")),
+        (
+            "docs/leaderboard/leaderboard.json",
+            out.join("leaderboard.json"),
+        ),
+    ] {
+        std::fs::copy(root().join(from), &to).map_err(|e| format!("{from}: {e}"))?;
+    }
     eprintln!(
         "xtask: page built in {} ({} model(s))",
         out.display(),

@@ -1,0 +1,181 @@
+//! The `Rank` handle: "rank for my room". The benchmark suite's rows over the room on screen
+//! (its obstacles, reset buffer and virtual world) on the suite's generated paths, one run at a
+//! time so the page can spread the runs over workers, and the suite's statistics over the runs.
+//! Every rule is `rdw-suite`'s (the CLI's `rdw suite run` calls the same functions), so a room
+//! that is a suite room gives that cell's numbers.
+
+use crate::assets::registry;
+use crate::{from_js, js_err, to_js};
+use rdw_core::{Registry, Scenario};
+use rdw_suite::{Results, RunRecord, Suite, SuiteFile, sha256_hex};
+use serde::Serialize;
+use wasm_bindgen::prelude::*;
+
+/// `rl:../models/NAME.onnx` (the suite file's path) is the page's bundled model `rl:NAME`.
+fn page_model(name: &str) -> String {
+    match name.strip_prefix("rl:") {
+        Some(f) => {
+            let file = f.rsplit('/').next().unwrap_or(f);
+            format!("rl:{}", file.strip_suffix(".onnx").unwrap_or(file))
+        }
+        None => name.to_string(),
+    }
+}
+
+/// A row of the suite as the page lists it.
+#[derive(Serialize)]
+struct RowInfo {
+    name: String,
+    group: String,
+    label: String,
+    /// Why the row cannot run here (a model that is not loaded), if so.
+    unavailable: Option<String>,
+}
+
+/// The suite's rows over one room, and the runs to walk.
+#[wasm_bindgen]
+pub struct Rank {
+    suite: Suite,
+    reg: Registry,
+    rows: Vec<usize>,
+    jobs: Vec<(usize, usize, usize)>,
+}
+
+/// A suite row with the controller it names.
+type RowSpec = (rdw_suite::Row, rdw_core::ControllerSpec);
+
+/// The bundled suite file, the page's registry and the rows (models by their page names).
+fn parse(suite_toml: &str) -> Result<(SuiteFile, Registry, Vec<RowSpec>), JsError> {
+    let file = SuiteFile::parse(suite_toml, "bundled suite").map_err(js_err)?;
+    file.check_settings().map_err(js_err)?;
+    let reg = registry();
+    let rows = file.row_specs(&reg, page_model).map_err(js_err)?;
+    Ok((file, reg, rows))
+}
+
+/// The suite's rows, `[{name, group, label, unavailable}]` (`unavailable`: why a row cannot
+/// be built in this page, e.g. its model is not loaded).
+#[wasm_bindgen(js_name = suiteRows)]
+pub fn suite_rows(suite_toml: &str) -> Result<JsValue, JsError> {
+    let (_, reg, rows) = parse(suite_toml)?;
+    let v: Vec<RowInfo> = rows
+        .iter()
+        .map(|(r, spec)| RowInfo {
+            name: r.name.clone(),
+            group: r.group.clone(),
+            label: spec.label(),
+            unavailable: reg.controller(spec).err().map(|e| e.to_string()),
+        })
+        .collect();
+    to_js(&v)
+}
+
+#[wasm_bindgen]
+impl Rank {
+    /// The suite (its TOML text) over the room of `scenario_json` on the suite's `paths`
+    /// (names of its generated paths, e.g. `["random"]`), for the rows named in `rows` (all
+    /// when null; the baseline always runs). Rows that cannot be built here are refused.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        suite_toml: &str,
+        scenario_json: &str,
+        rows: JsValue,
+        paths: JsValue,
+    ) -> Result<Rank, JsError> {
+        let (file, reg, specs) = parse(suite_toml)?;
+        let room: Scenario = serde_json::from_str(scenario_json)
+            .map_err(|e| JsError::new(&format!("scenario: {e}")))?;
+        let paths: Vec<String> = from_js(paths, "paths")?;
+        let wanted: Option<Vec<String>> = from_js(rows, "rows")?;
+        let suite = Suite::for_room(
+            file,
+            sha256_hex(suite_toml.as_bytes()),
+            specs,
+            &room,
+            &paths,
+            &reg,
+        )
+        .map_err(js_err)?;
+        let rows = suite
+            .select_rows(wanted.map(|w| w.join(",")).as_deref())
+            .map_err(js_err)?;
+        for &r in &rows {
+            reg.controller(&suite.rows[r].1)
+                .map_err(|e| JsError::new(&format!("{}: {e}", suite.rows[r].0.name)))?;
+        }
+        // The CLI's order: rows x cells x replicates.
+        let mut jobs = Vec::new();
+        for &r in &rows {
+            for c in 0..suite.cells.len() {
+                for k in 0..suite.cells[c].replicates.len() {
+                    jobs.push((r, c, k));
+                }
+            }
+        }
+        Ok(Rank {
+            suite,
+            reg,
+            rows,
+            jobs,
+        })
+    }
+
+    /// How many runs there are.
+    pub fn jobs(&self) -> usize {
+        self.jobs.len()
+    }
+
+    /// Walks run `job` (0-based); returns its record `{controller, cell, replicate, seed,
+    /// metrics}` (results.json's format).
+    pub fn walk(&self, job: usize) -> Result<JsValue, JsError> {
+        let &(r, c, k) = self
+            .jobs
+            .get(job)
+            .ok_or_else(|| JsError::new(&format!("job {job} of {}", self.jobs.len())))?;
+        let rec = rdw_suite::walk(&self.reg, &self.suite, r, c, k).map_err(js_err)?;
+        to_js(&rec)
+    }
+
+    /// The statistics over `runs` (every job's record, any order), as results.json holds
+    /// them: `{provenance, controllers, cells, overall, families, cell_stats, runs}`.
+    pub fn results(&self, runs: JsValue, seconds: f64) -> Result<JsValue, JsError> {
+        let mut runs: Vec<RunRecord> = from_js(runs, "runs")?;
+        let index = |rec: &RunRecord| {
+            self.jobs.iter().position(|&(r, c, k)| {
+                self.suite.rows[r].0.name == rec.controller
+                    && self.suite.cells[c].id == rec.cell
+                    && self.suite.cells[c].replicates[k].id == rec.replicate
+            })
+        };
+        let mut keyed = Vec::with_capacity(runs.len());
+        for rec in runs.drain(..) {
+            let i = index(&rec).ok_or_else(|| {
+                JsError::new(&format!(
+                    "run {} {} {} is not a job",
+                    rec.controller, rec.cell, rec.replicate
+                ))
+            })?;
+            keyed.push((i, rec));
+        }
+        keyed.sort_by_key(|(i, _)| *i);
+        keyed.dedup_by_key(|(i, _)| *i);
+        if keyed.len() != self.jobs.len() {
+            return Err(JsError::new(&format!(
+                "{} of {} runs given",
+                keyed.len(),
+                self.jobs.len()
+            )));
+        }
+        let cells: Vec<usize> = (0..self.suite.cells.len()).collect();
+        let r = Results::build(
+            &self.suite,
+            &self.rows,
+            &cells,
+            keyed.into_iter().map(|(_, r)| r).collect(),
+            "rdw-web (wasm32)".into(),
+            "page: rank for my room".into(),
+            seconds,
+        );
+        to_js(&r)
+    }
+}

@@ -1,0 +1,26 @@
+// "Rank for my room": walks the suite runs the page hands this worker, one at a time, and
+// computes the suite's statistics when asked (rdw-suite's code, as `rdw suite run` does).
+import init, * as rdw from './pkg/rdw_web.js';
+
+const ready = init();
+let rank = null;
+
+onmessage = async (e) => {
+  const m = e.data;
+  try {
+    await ready;
+    if (m.init) {
+      const { toml, scenario, rows, paths, models, walks } = m.init;
+      for (const [name, bytes] of models || []) rdw.addModel(name, bytes);
+      for (const [name, text] of walks || []) rdw.addWalk(name, text);
+      rank = new rdw.Rank(toml, scenario, rows, paths);
+      postMessage({ ready: rank.jobs() });
+    } else if (m.job !== undefined) {
+      postMessage({ job: m.job, record: rank.walk(m.job) });
+    } else if (m.tabulate) {
+      postMessage({ results: rank.results(m.tabulate, m.seconds) });
+    }
+  } catch (err) {
+    postMessage({ error: err && err.message ? err.message : String(err), job: m.job });
+  }
+};

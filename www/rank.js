@@ -1,0 +1,100 @@
+// "Rank for my room": the benchmark suite's rows over the room on screen (its obstacles, reset
+// buffer and virtual world) on the suite's generated paths, spread over one worker per core
+// (`navigator.hardwareConcurrency`). Each worker walks the run it is handed (rank-worker.js);
+// the statistics are the suite's own (rdw-suite), so the table is the CLI's.
+import * as rdw from './pkg/rdw_web.js';
+import { st } from './state.js';
+import { say, errText } from './messages.js';
+import { showBoard } from './board.js';
+
+const $ = (id) => document.getElementById(id);
+export const FIVE_PATHS = ['random', 'office', 'exploration-small', 'exploration-large', 'long-walk'];
+
+async function suiteToml() {
+  if (!st.suiteToml) {
+    const r = await fetch('suites/rdw-2027.toml');
+    if (!r.ok) throw new Error(`suites/rdw-2027.toml: HTTP ${r.status}`);
+    st.suiteToml = await r.text();
+  }
+  return st.suiteToml;
+}
+
+function status(text) { $('rank-status').textContent = text; }
+
+function finish(run, err, results) {
+  for (const w of run.workers) w.terminate();
+  if (st.rank === run) st.rank = null;
+  $('rank-room').textContent = 'rank for my room';
+  if (err) { run.fail(err); return; }
+  st.lastRank = results;
+  status(`${run.jobs} runs in ${((performance.now() - run.t0) / 1000).toFixed(1)} s, ${run.workers.length} workers`);
+  showBoard(results, 'room', { workers: run.workers.length });
+  run.ok(results);
+}
+
+function onMessage(run, w, m) {
+  if (st.rank !== run) return;
+  if (m.error) { finish(run, new Error(m.job !== undefined ? `run ${m.job}: ${m.error}` : m.error)); return; }
+  const give = () => { if (run.next < run.jobs) w.postMessage({ job: run.next++ }); };
+  if (m.ready !== undefined) {
+    run.jobs = m.ready;
+    give();
+  } else if (m.record) {
+    run.records[m.job] = m.record;
+    run.done++;
+    $('rank-progress').value = run.done / run.jobs;
+    status(`${run.done} / ${run.jobs} runs, ${run.workers.length} workers`);
+    if (run.done === run.jobs) w.postMessage({ tabulate: run.records, seconds: (performance.now() - run.t0) / 1000 });
+    else give();
+  } else if (m.results) {
+    finish(run, null, m.results);
+  }
+}
+
+/**
+ * Runs the suite's rows (`rows`: names, or null for every row this page can build) on
+ * `paths` over the room on screen; resolves to the results (results.json's format) and
+ * shows them in the board. Rejects on an error or a cancel.
+ */
+export async function rankForRoom({ rows = null, paths = ['random'], workers = null } = {}) {
+  if (st.rank) throw new Error('a ranking is running');
+  const toml = await suiteToml();
+  if (!rows) {
+    const all = rdw.suiteRows(toml);
+    const off = all.filter((r) => r.unavailable);
+    for (const r of off) say(`rank for my room: ${r.name} left out (${r.unavailable})`);
+    rows = all.filter((r) => !r.unavailable).map((r) => r.name);
+  }
+  const n = Math.max(1, Math.min(workers || navigator.hardwareConcurrency || 2, 8));
+  return new Promise((ok, fail) => {
+    const run = { workers: [], records: [], next: 0, done: 0, jobs: Infinity, t0: performance.now(), ok, fail };
+    st.rank = run;
+    $('rank-room').textContent = 'cancel';
+    $('rank-progress').value = 0;
+    status(`starting ${n} workers`);
+    const init = { toml, scenario: st.pg.scenarioJson(), rows, paths, models: [...st.modelBytes], walks: [...st.walkTexts] };
+    for (let i = 0; i < n; i++) {
+      const w = new Worker('rank-worker.js', { type: 'module' });
+      w.onmessage = (e) => onMessage(run, w, e.data);
+      w.onerror = (e) => { e.preventDefault(); finish(run, new Error(`rank worker: ${e.message || 'crashed'}`)); };
+      run.workers.push(w);
+      w.postMessage({ init });
+    }
+  });
+}
+
+/** The button: starts a ranking with the chosen paths, or cancels the one running. */
+async function onButton() {
+  if (st.rank) { finish(st.rank, new Error('cancelled')); return; }
+  try {
+    await rankForRoom({ paths: $('rank-paths').value === 'all' ? FIVE_PATHS : ['random'] });
+  } catch (e) {
+    const m = errText(e);
+    status(m === 'cancelled' ? 'cancelled' : '');
+    say(`rank for my room: ${m}`, m === 'cancelled' ? 'warn' : 'error');
+  }
+}
+
+export function wireRank() {
+  $('rank-room').onclick = onButton;
+}
