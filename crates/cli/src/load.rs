@@ -1,8 +1,7 @@
 //! Reading the CLI's input files: scenarios, room files and recorded walks (`replay:`).
 
-use rdw_core::path::{legs_from_positions, parse_positions_csv};
-use rdw_core::{Error, Info, PathModel, Registry, Scenario};
-use std::path::{Path, PathBuf};
+use rdw_core::{Error, Registry, Scenario};
+use std::path::Path;
 
 /// Reads a scenario TOML file.
 pub fn scenario_file(path: &Path) -> Result<Scenario, Error> {
@@ -13,21 +12,12 @@ pub fn scenario_file(path: &Path) -> Result<Scenario, Error> {
 }
 
 /// Reads a room file: a scenario file (usually just `[room]` and `[[obstacles.fixed]]`, but
-/// any key of a scenario). Every key it holds replaces that key of `base`, and only those.
+/// any key of a scenario). Every key it holds replaces that key of `base`, and only those
+/// (`Scenario::with_toml`).
 pub fn room_file(path: &Path, base: Scenario) -> Result<Scenario, Error> {
-    let field = format!("room file {}", path.display());
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::invalid("room_file", format!("cannot read {}: {e}", path.display())))?;
-    // Checked as a scenario on its own first, so errors name its own keys and lines.
-    Scenario::from_toml(&text).map_err(|e| Error::invalid(&field, e.to_string()))?;
-    let file: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| Error::invalid(&field, e.to_string().replace('\n', " ")))?;
-    let mut merged =
-        toml::Table::try_from(&base).map_err(|e| Error::invalid(&field, e.to_string()))?;
-    merge(&mut merged, file);
-    let text = toml::to_string(&merged).map_err(|e| Error::invalid(&field, e.to_string()))?;
-    Scenario::from_toml(&text).map_err(|e| Error::invalid(&field, e.to_string()))
+    base.with_toml(&text, &format!("room file {}", path.display()))
 }
 
 /// A room file (the `--room-file` schema) read as a virtual layout, each obstacle's size
@@ -57,101 +47,7 @@ pub fn virtual_file(path: &Path) -> Result<rdw_core::scenario::VirtualSpec, Erro
     }))
 }
 
-/// Puts every key of `over` into `base`, descending into tables (arrays are replaced whole).
-fn merge(base: &mut toml::Table, over: toml::Table) {
-    for (k, v) in over {
-        match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
-            (_, v) => {
-                base.insert(k, v);
-            }
-        }
-    }
-}
-
-/// The most folders a replay folder walk reads.
-const MAX_REPLAY_FOLDERS: usize = 10_000;
-
-/// All `user_virtual_positions.csv` under `dir`, sorted, or the one file given.
-fn replay_files(p: &Path) -> Result<Vec<PathBuf>, Error> {
-    if p.is_file() {
-        return Ok(vec![p.to_path_buf()]);
-    }
-    if !p.is_dir() {
-        return Err(Error::invalid(
-            "path",
-            format!("replay: {} is neither a file nor a folder", p.display()),
-        ));
-    }
-    let mut out = Vec::new();
-    let mut stack = vec![p.to_path_buf()];
-    // Folders already walked (by their real path): links back up the tree end here.
-    let mut seen = std::collections::HashSet::new();
-    while let Some(d) = stack.pop() {
-        let real = std::fs::canonicalize(&d).map_err(|e| {
-            Error::invalid("path", format!("replay: cannot read {}: {e}", d.display()))
-        })?;
-        if !seen.insert(real) {
-            continue;
-        }
-        if seen.len() > MAX_REPLAY_FOLDERS {
-            return Err(Error::invalid(
-                "path",
-                format!(
-                    "replay: more than {MAX_REPLAY_FOLDERS} folders under {}",
-                    p.display()
-                ),
-            ));
-        }
-        let rd = std::fs::read_dir(&d).map_err(|e| {
-            Error::invalid("path", format!("replay: cannot read {}: {e}", d.display()))
-        })?;
-        for e in rd.flatten() {
-            let q = e.path();
-            if q.is_dir() {
-                stack.push(q);
-            } else if q
-                .file_name()
-                .is_some_and(|n| n == "user_virtual_positions.csv")
-            {
-                out.push(q);
-            }
-        }
-    }
-    out.sort();
-    if out.is_empty() {
-        return Err(Error::invalid(
-            "path",
-            format!(
-                "replay: no user_virtual_positions.csv under {}",
-                p.display()
-            ),
-        ));
-    }
-    Ok(out)
-}
-
-/// The recorded walks of `replay:FILE_OR_DIR` as one looping path.
-pub fn replay(target: &str) -> Result<PathModel, Error> {
-    let mut legs = Vec::new();
-    for f in replay_files(Path::new(target))? {
-        let text = std::fs::read_to_string(&f).map_err(|e| {
-            Error::invalid("path", format!("replay: cannot read {}: {e}", f.display()))
-        })?;
-        let pts = parse_positions_csv(&f.display().to_string(), &text)?;
-        legs.extend(legs_from_positions(&pts));
-    }
-    PathModel::replay(legs)
-}
-
-/// Registers `replay:FILE_OR_DIR` (files on this machine).
+/// Registers `replay:FILE_OR_DIR` (files on this machine; `rdw_io::walks`).
 pub fn register_replay(reg: &mut Registry) {
-    reg.register_path_prefix(
-        Info::new(
-            "replay:",
-            "recorded walks: a user_virtual_positions.csv, or a folder searched for them",
-            "OpenRDW (Li et al. 2021) recordings",
-        ),
-        replay,
-    );
+    rdw_io::walks::register_replay(reg);
 }

@@ -230,10 +230,20 @@ impl Env {
         component: Component,
         episode_steps: u64,
     ) -> Result<Self, Error> {
+        Self::with_registry(scenario, component, episode_steps, Registry::builtin())
+    }
+
+    /// The same with the parts and paths of `registry` (e.g. one that resolves `replay:`
+    /// files, so an agent can train on recorded walks).
+    pub fn with_registry(
+        scenario: Scenario,
+        component: Component,
+        episode_steps: u64,
+        registry: Registry,
+    ) -> Result<Self, Error> {
         if episode_steps == 0 {
             return Err(Error::invalid("episode_steps", "must be at least 1"));
         }
-        let registry = Registry::builtin();
         let sim = registry.sim(&scenario)?;
         let redirector = Acting::new(&registry, component)?;
         Ok(Env {

@@ -458,6 +458,23 @@ impl Scenario {
         Ok(s)
     }
 
+    /// This scenario with every key of `text` (a scenario file's TOML: a room file holds just
+    /// `[room]` and `[[obstacles.fixed]]`) in place of its own, and only those keys (tables
+    /// merge key by key, arrays are replaced whole). `origin` names the text in errors. The
+    /// rule of `--room-file` for the CLI and the trainer.
+    pub fn with_toml(&self, text: &str, origin: &str) -> Result<Scenario, Error> {
+        // Checked as a scenario on its own first, so errors name its own keys and lines.
+        Scenario::from_toml(text).map_err(|e| Error::invalid(origin, e.to_string()))?;
+        let over: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| Error::invalid(origin, e.to_string().replace('\n', " ")))?;
+        let mut merged =
+            toml::Table::try_from(self).map_err(|e| Error::invalid(origin, e.to_string()))?;
+        merge(&mut merged, over);
+        let text = toml::to_string(&merged).map_err(|e| Error::invalid(origin, e.to_string()))?;
+        Scenario::from_toml(&text).map_err(|e| Error::invalid(origin, e.to_string()))
+    }
+
     /// Refuses a file of a newer format than this build reads.
     pub fn check_format(&self) -> Result<(), Error> {
         if (1..=FORMAT).contains(&self.format) {
@@ -683,5 +700,17 @@ mod tests {
         let s = Scenario::user_study();
         let text = toml::to_string(&s).unwrap();
         assert_eq!(Scenario::from_toml(&text).unwrap(), s);
+    }
+}
+
+/// Puts every key of `over` into `base`, descending into tables (arrays are replaced whole).
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
     }
 }

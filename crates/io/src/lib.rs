@@ -1,4 +1,5 @@
-//! `rdw-io`: the rules every output file of the project follows, in one place (std only).
+//! `rdw-io`: the rules every output file of the project follows, in one place, and the
+//! reading of recorded walks from files (`walks`).
 //!
 //! - a file is never half-written: [`write_atomic`] writes a temporary file in the same
 //!   folder, syncs it and renames it over the target;
@@ -8,6 +9,8 @@
 //! - two runs never write the same outputs: [`RunLock`], an advisory OS lock that a crash
 //!   cannot leave behind;
 //! - every error is one line naming the path: [`IoError`].
+
+pub mod walks;
 
 use std::collections::HashSet;
 use std::fs::{File, OpenOptions};

@@ -56,6 +56,12 @@ pub struct Config {
     pub checkpoint_every: u64,
     /// Length of the evaluation written to the card, in simulation steps (1e6 = 100 km).
     pub eval_steps: u64,
+    /// The training room, its obstacles (fixed or random), path (any model, or recorded
+    /// walks) and virtual layout: a scenario (`train --scenario FILE`, `--room-file FILE`, or
+    /// a `[scenario]` table here). Absent: the paper's 15 x 15 m room with `obstacles` random
+    /// obstacles on `path`. Its controller, seed and length are the trainer's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<rdw_core::Scenario>,
 }
 
 impl Default for Config {
@@ -88,6 +94,7 @@ impl Default for Config {
             init_log_std: 0.0,
             checkpoint_every: 5,
             eval_steps: 1_000_000,
+            scenario: None,
         }
     }
 }
@@ -208,6 +215,19 @@ impl Config {
                 "schedule: unknown '{}' (allowed: linear, constant)",
                 self.schedule
             ));
+        }
+        if let Some(sc) = &self.scenario {
+            let d = Config::default();
+            if self.obstacles != d.obstacles || self.path != d.path {
+                return Err(
+                    "obstacles, path: with a scenario, give them in the scenario ([obstacles], path)"
+                        .into(),
+                );
+            }
+            if self.component == "pendulum" {
+                return Err("scenario: Pendulum-v1 has no room".into());
+            }
+            sc.space().map_err(|e| format!("scenario: {e}"))?;
         }
         if !(self.entropy >= 0.0 && self.value_coef >= 0.0 && self.max_grad_norm >= 0.0) {
             return Err("entropy, value_coef and max_grad_norm must be 0 or more".into());

@@ -26,14 +26,27 @@ pub trait TrainEnv: Send {
     fn step(&mut self, action: &[f32]) -> Result<StepOut, String>;
 }
 
-/// The paper's room (15 x 15 m) with `obstacles` random obstacles, one RL-controlled part.
-pub fn scenario(obstacles: usize, path: &str) -> Scenario {
+/// The training scenario: the configuration's own, or the paper's room (15 x 15 m) with
+/// `obstacles` random obstacles on `path`.
+pub fn scenario(cfg: &crate::config::Config) -> Scenario {
+    if let Some(s) = &cfg.scenario {
+        return s.clone();
+    }
     let mut s = Scenario {
-        path: path.into(),
+        path: cfg.path.clone(),
         ..Scenario::default()
     };
-    s.obstacles.random = obstacles;
+    s.obstacles.random = cfg.obstacles;
     s
+}
+
+/// The registry the trainer builds walks with: the core's parts, `rl:FILE` models and
+/// `replay:FILE_OR_DIR` recorded walks on this machine.
+pub fn registry() -> rdw_core::Registry {
+    let mut reg = rdw_core::Registry::builtin();
+    rdw_policy::register(&mut reg, |f| rdw_policy::read_file(std::path::Path::new(f)));
+    rdw_io::walks::register_replay(&mut reg);
+    reg
 }
 
 pub struct RdwEnv {
@@ -43,13 +56,12 @@ pub struct RdwEnv {
 impl RdwEnv {
     pub fn new(
         component: Component,
-        obstacles: usize,
-        path: &str,
+        scenario: Scenario,
         episode_steps: u64,
     ) -> Result<Self, String> {
-        let sc = scenario(obstacles, path);
         Ok(RdwEnv {
-            env: Env::new(sc, component, episode_steps).map_err(|e| e.to_string())?,
+            env: Env::with_registry(scenario, component, episode_steps, registry())
+                .map_err(|e| e.to_string())?,
         })
     }
 }

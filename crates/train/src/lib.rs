@@ -125,9 +125,24 @@ fn component(cfg: &Config) -> Option<Component> {
 
 fn make_env(cfg: &Config) -> Result<Box<dyn TrainEnv>, String> {
     Ok(match component(cfg) {
-        Some(c) => Box::new(RdwEnv::new(c, cfg.obstacles, &cfg.path, cfg.episode_steps)?),
+        Some(c) => Box::new(RdwEnv::new(c, envs::scenario(cfg), cfg.episode_steps)?),
         None => Box::new(Pendulum::new(cfg.episode_steps)),
     })
+}
+
+/// The card's room in words ("rect 15 x 15 m", "L 15 m", "polygon 6 corners"), with its
+/// fixed obstacles; the page lists a model first when the room on screen is its room.
+pub fn room_label(s: &rdw_core::Scenario) -> String {
+    let r = &s.room;
+    let mut l = match r.shape.as_str() {
+        "rect" => format!("rect {} x {} m", r.width, r.depth),
+        "polygon" => format!("polygon {} corners", r.polygon.len()),
+        other => format!("{other} {} m", r.size),
+    };
+    if !s.obstacles.fixed.is_empty() {
+        l.push_str(&format!(", {} fixed obstacle(s)", s.obstacles.fixed.len()));
+    }
+    l
 }
 
 /// A journey of `steps` in the training room with the controller `spec`, built by `reg`.
@@ -138,7 +153,8 @@ fn journey(
     steps: u64,
     seed: u64,
 ) -> Result<Summary, String> {
-    let mut sc = envs::scenario(cfg.obstacles, &cfg.path);
+    let mut sc = envs::scenario(cfg);
+    sc.distance_km = None;
     sc.seed = seed;
     sc.steps = steps;
     sc.controller = spec;
@@ -156,7 +172,9 @@ pub fn evaluate_model(
     seed: u64,
 ) -> Result<(Summary, Summary), String> {
     let c = component(cfg).ok_or("no RL part for this component")?;
-    let mut reg = Registry::builtin();
+    // The model under evaluation is `rl:model`; the scenario's own parts and walks resolve as
+    // in training.
+    let mut reg = envs::registry();
     let bytes = onnx.to_vec();
     rdw_policy::register(&mut reg, move |_| Ok(bytes.clone()));
     let (a, b) = rayon::join(
@@ -425,9 +443,10 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
         .map_err(Fail::Run)?;
     let mut card = serde_json::json!({
         "component": cfg.component,
-        "room": "rect 15 x 15 m",
-        "obstacles": cfg.obstacles,
-        "path": cfg.path,
+        "room": room_label(&envs::scenario(cfg)),
+        "obstacles": envs::scenario(cfg).obstacles.random,
+        "path": envs::scenario(cfg).path,
+        "scenario": envs::scenario(cfg),
         "steps": state.steps,
         "experiences": state.experiences,
         "updates": state.update,

@@ -43,6 +43,14 @@ struct Cli {
     /// A TOML file with any of the configuration keys (flags given win over it).
     #[arg(long)]
     config: Option<PathBuf>,
+    /// Train in this scenario file's room (its obstacles, fixed or random, its path model or
+    /// recorded walks, its virtual layout; the `rdw eval --scenario` schema).
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Train in this room file's room (the `rdw eval --room-file` schema), over the scenario
+    /// (given or the paper's).
+    #[arg(long)]
+    room_file: Option<PathBuf>,
     /// Checkpoint file (default: NAME.ckpt.json beside the model).
     #[arg(long)]
     checkpoint: Option<PathBuf>,
@@ -108,6 +116,25 @@ fn job(cli: Cli) -> Result<Job, Fail> {
         episode_steps,
         eval_steps
     );
+    // The training scenario: the config's, then --scenario, then --room-file over it.
+    let read = |p: &PathBuf, flag: &str| {
+        std::fs::read_to_string(p).map_err(|e| Fail::Input(format!("--{flag} {}: {e}", p.display())))
+    };
+    if let Some(p) = &cli.scenario {
+        let s = rdw_core::Scenario::from_toml(&read(p, "scenario")?)
+            .map_err(|e| Fail::Input(format!("--scenario {}: {e}", p.display())))?;
+        cfg.scenario = Some(s);
+    }
+    if let Some(p) = &cli.room_file {
+        let base = cfg.scenario.clone().unwrap_or_else(|| train::envs::scenario(&cfg));
+        let s = base
+            .with_toml(&read(p, "room-file")?, &format!("--room-file {}", p.display()))
+            .map_err(|e| Fail::Input(e.to_string()))?;
+        // The paper's defaults for obstacles and path now live in the scenario.
+        cfg.obstacles = Config::default().obstacles;
+        cfg.path = Config::default().path;
+        cfg.scenario = Some(s);
+    }
     if cli.pendulum && cfg.component != "pendulum" {
         return Err(Fail::Input(
             "--pendulum trains Pendulum-v1; leave --component out".into(),
