@@ -53,7 +53,8 @@ function frame() {
 
 /** After every edit: the controls, the link and the views from the state. */
 onChange((what) => {
-  if (what === 'models') fillControllerSelects();
+  // Models first for the room they were trained for: the menus follow the room.
+  if (what === 'models' || what === 'build') fillControllerSelects();
   if (!st.pg) return;
   syncControls();
   writeUrl();

@@ -4,7 +4,7 @@
 // the handlers only call the edits of state.js.
 import * as rdw from './pkg/rdw_web.js';
 import { st, scenario, controllers, build, editScenario, setController, setResetBuffer, setObstacles, restart, step } from './state.js';
-import { models, modelPresets, loadFile } from './models.js';
+import { models, modelPresets, loadFile, modelsForRoom } from './models.js';
 import { say, errText, guard } from './messages.js';
 import { $, option, selectValue } from './dom.js';
 import { fillWorldSelects, syncWorldControls, wireWorldControls } from './world.js';
@@ -47,9 +47,11 @@ function modelText(name) {
   const m = models().find(([n]) => `rl:${n}` === name);
   if (!m) return 'an RL model that is not loaded';
   const [n, k, p] = m;
-  if (k === 3) return `${n}: a joint RL model (all three parts)`;
-  if (p && p !== 'joint') return `${n}: an RL ${p} model`;
-  return `${n}: a one-action RL model; its file does not say which part it was trained for`;
+  const c = st.modelCards.get(n);
+  const room = c ? `, trained for ${c.room}` : '';
+  if (k === 3) return `${n}: a joint RL model (all three parts)${room}`;
+  if (p && p !== 'joint') return `${n}: an RL ${p} model${room}`;
+  return `${n}: a one-action RL model; its file does not say which part it was trained for${room}`;
 }
 
 /** One line about a part choice (the `title` of its option and the line under the selects). */
@@ -103,7 +105,7 @@ export function fillControllerSelects() {
   $('whole').replaceChildren(option('', 'three parts (below)', 'a translation gain, a reset and a curvature gain chosen apart'),
     ...redirectors().map((i) => option(i.name, i.name.toUpperCase(), infoText(i))));
   fillWorldSelects();
-  const ms = models();
+  const ms = st.pg ? modelsForRoom(models(), scenario()) : models();
   for (const part of PARTS) {
     const opts = st.names[part].map((n) => option(n, n, partText(part, n)));
     for (const [n, k, p] of ms) {

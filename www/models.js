@@ -49,6 +49,41 @@ export async function loadFile(file) {
   }
 }
 
+/**
+ * What a bundled model was trained for, from its card (`models/NAME.json`): `{room, scenario}`
+ * (the room in words and the training scenario's room and obstacles), or null without a card.
+ * Cards written before `train --scenario` name the paper's room and a count of obstacles.
+ */
+async function card(name) {
+  try {
+    const r = await fetch(`models/${name}.json`);
+    if (!r.ok) return null;
+    const c = await r.json();
+    const base = rdw.defaultScenario();
+    const scenario = c.scenario ?? { ...base, obstacles: { ...base.obstacles, random: c.obstacles ?? 0 } };
+    const n = scenario.obstacles.random, f = scenario.obstacles.fixed.length;
+    const obst = [n ? `${n} random obstacle(s)` : '', f && !/fixed/.test(c.room) ? `${f} fixed` : ''].filter(Boolean).join(', ');
+    return { room: `${c.room}${obst ? `, ${obst}` : ''}`, scenario };
+  } catch (_) { return null; }
+}
+
+/**
+ * The models in menu order: those trained for the room on screen (same room, then same
+ * obstacles) first; any model still runs in any room (as the paper's Simulation 2 runs the
+ * obstacle-free model with obstacles).
+ */
+export function modelsForRoom(list, s) {
+  const room = JSON.stringify(s.room);
+  const score = (n) => {
+    const c = st.modelCards.get(n);
+    if (!c) return 2;
+    if (JSON.stringify(c.scenario.room) !== room) return 2;
+    const o = c.scenario.obstacles, so = s.obstacles;
+    return o.random === so.random && JSON.stringify(o.fixed) === JSON.stringify(so.fixed) ? 0 : 1;
+  };
+  return [...list].sort((a, b) => score(a[0]) - score(b[0]));
+}
+
 /** Loads the models the page is served with (none when the module has no RL). */
 export async function loadBundled() {
   if (!st.names.rl) return;
@@ -65,6 +100,7 @@ export async function loadBundled() {
       const name = file.replace(/\.onnx$/, '');
       rdw.addModel(name, bytes);
       st.modelBytes.set(name, bytes);
+      st.modelCards.set(name, await card(name));
     } catch (e) { say(`models/${file}: ${errText(e)}`, 'error'); }
   }
   changed('models');

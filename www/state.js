@@ -31,6 +31,8 @@ export const st = {
   catalogue: null,
   /** Models and walks given to this page, passed on to the benchmark worker. */
   modelBytes: new Map(),
+  /** What each bundled model was trained for (`models.js` `card`). */
+  modelCards: new Map(),
   walkTexts: new Map(),
   /** Timing and the last readouts (see page-api.js). */
   frames: 0,

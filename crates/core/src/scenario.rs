@@ -465,9 +465,9 @@ impl Scenario {
     pub fn with_toml(&self, text: &str, origin: &str) -> Result<Scenario, Error> {
         // Checked as a scenario on its own first, so errors name its own keys and lines.
         Scenario::from_toml(text).map_err(|e| Error::invalid(origin, e.to_string()))?;
-        let over: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| Error::invalid(origin, e.to_string().replace('\n', " ")))?;
+        let over: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            Error::invalid(origin, e.to_string().replace('\n', " "))
+        })?;
         let mut merged =
             toml::Table::try_from(self).map_err(|e| Error::invalid(origin, e.to_string()))?;
         merge(&mut merged, over);

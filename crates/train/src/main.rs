@@ -118,7 +118,8 @@ fn job(cli: Cli) -> Result<Job, Fail> {
     );
     // The training scenario: the config's, then --scenario, then --room-file over it.
     let read = |p: &PathBuf, flag: &str| {
-        std::fs::read_to_string(p).map_err(|e| Fail::Input(format!("--{flag} {}: {e}", p.display())))
+        std::fs::read_to_string(p)
+            .map_err(|e| Fail::Input(format!("--{flag} {}: {e}", p.display())))
     };
     if let Some(p) = &cli.scenario {
         let s = rdw_core::Scenario::from_toml(&read(p, "scenario")?)
@@ -126,9 +127,15 @@ fn job(cli: Cli) -> Result<Job, Fail> {
         cfg.scenario = Some(s);
     }
     if let Some(p) = &cli.room_file {
-        let base = cfg.scenario.clone().unwrap_or_else(|| train::envs::scenario(&cfg));
+        let base = cfg
+            .scenario
+            .clone()
+            .unwrap_or_else(|| train::envs::scenario(&cfg));
         let s = base
-            .with_toml(&read(p, "room-file")?, &format!("--room-file {}", p.display()))
+            .with_toml(
+                &read(p, "room-file")?,
+                &format!("--room-file {}", p.display()),
+            )
             .map_err(|e| Fail::Input(e.to_string()))?;
         // The paper's defaults for obstacles and path now live in the scenario.
         cfg.obstacles = Config::default().obstacles;

@@ -174,3 +174,108 @@ fn discount_per_decision_or_per_step() {
     };
     assert!(bad.check().unwrap_err().contains("discount"));
 }
+
+/// `train --room-file`: trains in a room of the user's (an L room with a pillar, the
+/// `rdw eval --room-file` schema), and the card records that room and its scenario; the
+/// evaluation walks it too. `--scenario` with a recorded walk trains on the walk. A scenario
+/// together with --obstacles is refused naming the keys.
+#[test]
+fn trains_for_a_room_file_and_a_scenario_and_the_card_says_which() {
+    let d = common::dir("room-file");
+    let room = d.join("room.toml");
+    std::fs::write(
+        &room,
+        "[room]\nshape = \"L\"\nsize = 10.0\n\n[[obstacles.fixed]]\nx = -2.0\nz = -2.0\nsize = 1.0\n",
+    )
+    .unwrap();
+    let toml = d.join("run.toml");
+    let c = common::tiny("curvature");
+    std::fs::write(
+        &toml,
+        format!(
+            "steps = {}\nenvs = {}\nepisode_steps = {}\nbuffer_size = {}\nbatch_size = {}\nepochs = {}\nhidden = {}\neval_steps = {}\n",
+            c.steps, c.envs, c.episode_steps, c.buffer_size, c.batch_size, c.epochs, c.hidden, c.eval_steps
+        ),
+    )
+    .unwrap();
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
+            .current_dir(&d)
+            .args(args)
+            .arg("--quiet")
+            .output()
+            .unwrap();
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (code, err) = run(&[
+        "--config",
+        "run.toml",
+        "--room-file",
+        "room.toml",
+        "--out",
+        "l.onnx",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let card: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("l.json")).unwrap()).unwrap();
+    assert_eq!(card["room"], "L 10 m, 1 fixed obstacle(s)");
+    assert_eq!(card["scenario"]["room"]["shape"], "L");
+    assert_eq!(card["scenario"]["obstacles"]["fixed"][0]["x"], -2.0);
+    assert_eq!(card["hyperparameters"]["scenario"]["room"]["size"], 10.0);
+    // The evaluation walked the L room: not the paper's room's figures.
+    let ev = &card["evaluation"];
+    assert!(ev["heuristic"]["resets"].as_u64().unwrap() > 0);
+
+    // A recorded walk as the path, through a scenario file.
+    let walk = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/openrdw/real-user-paths/props-searching/user0");
+    let sc = d.join("walk.toml");
+    std::fs::write(
+        &sc,
+        format!("path = \"replay:{}\"\nreset_buffer = 0.2\n", walk.display()),
+    )
+    .unwrap();
+    let (code, err) = run(&[
+        "--config",
+        "run.toml",
+        "--scenario",
+        "walk.toml",
+        "--out",
+        "w.onnx",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let card: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("w.json")).unwrap()).unwrap();
+    assert!(
+        card["path"].as_str().unwrap().starts_with("replay:"),
+        "{}",
+        card["path"]
+    );
+    assert_eq!(card["room"], "rect 15 x 15 m");
+
+    let (code, err) = run(&[
+        "--config",
+        "run.toml",
+        "--scenario",
+        "walk.toml",
+        "--obstacles",
+        "2",
+        "--out",
+        "x.onnx",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("obstacles"), "{err}");
+    let (code, err) = run(&[
+        "--config",
+        "run.toml",
+        "--room-file",
+        "missing.toml",
+        "--out",
+        "x.onnx",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--room-file missing.toml"), "{err}");
+}

@@ -80,6 +80,12 @@ pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
             let name = e.file_name().to_string_lossy().to_string();
             if name.ends_with(".onnx") {
                 std::fs::copy(e.path(), models.join(&name)).map_err(|e| e.to_string())?;
+                // Its card (what it was trained for), when there is one.
+                let card = e.path().with_extension("json");
+                if card.exists() {
+                    std::fs::copy(&card, models.join(name.replace(".onnx", ".json")))
+                        .map_err(|e| e.to_string())?;
+                }
                 names.push(name);
             }
         }

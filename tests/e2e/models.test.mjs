@@ -1,0 +1,31 @@
+// End-to-end: the page says which room each bundled model was trained for (its card) and
+// lists the models trained for the room on screen first.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { serve, browser, open } from './harness.mjs';
+
+let server, ctx;
+before(async () => { server = await serve(); ctx = await browser(); });
+after(async () => { await ctx?.close(); await server?.close(); });
+
+const rlOptions = (page) => page.$$eval('#part-curvature option', (os) => os.filter((o) => o.value.startsWith('rl:')).map((o) => [o.value, o.title]));
+
+test('model menus name the training room and put the models of the room on screen first', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  let opts = await rlOptions(page);
+  assert.ok(opts.length >= 4, JSON.stringify(opts));
+  const obs3 = opts.find(([v]) => v === 'rl:rl-curvature-obs3');
+  assert.match(obs3[1], /trained for rect 15 x 15 m, 3 random obstacle\(s\)/);
+  // The paper's empty 15 x 15 m room on screen: the model trained for exactly it comes first,
+  // then those trained in the same room with obstacles.
+  assert.equal(opts[0][0], 'rl:rl-curvature');
+  assert.match(opts[0][1], /trained for rect 15 x 15 m$/);
+  // In the user-study room no curvature model was trained for it: the order is the plain one.
+  await page.selectOption('#room-shape', 'user-study');
+  await page.waitForFunction(() => window.rdwPage.scenario().room.width === 8);
+  opts = await rlOptions(page);
+  assert.deepEqual(opts.map(([v]) => v), [...opts.map(([v]) => v)].sort());
+  assert.deepEqual(errors, []);
+  await page.close();
+});
