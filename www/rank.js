@@ -12,8 +12,8 @@ export const FIVE_PATHS = ['random', 'office', 'exploration-small', 'exploration
 
 async function suiteToml() {
   if (!st.suiteToml) {
-    const r = await fetch('suites/rdw-2027.toml');
-    if (!r.ok) throw new Error(`suites/rdw-2027.toml: HTTP ${r.status}`);
+    const r = await fetch('suites/rdw-2027.2.toml');
+    if (!r.ok) throw new Error(`suites/rdw-2027.2.toml: HTTP ${r.status}`);
     st.suiteToml = await r.text();
   }
   return st.suiteToml;

@@ -27,7 +27,7 @@ test('the leaderboard view shows the committed run, sorts by a column and filter
   const board = await page.evaluate(() => window.rdwPage.leaderboard());
   let rows = await cells(page, '#board-overall');
   assert.equal(rows.length, board.overall.length);
-  assert.equal(rows.length, 16, 'every row of the suite');
+  assert.equal(rows.length, 19, 'every row of the suite');
   // By mean rank first, as in docs/LEADERBOARD.md.
   assert.deepEqual(rows.map((r) => r[0]), board.overall.map((o) => o.controller));
   assert.match(rows[0][2], /^\d+\.\d\d \[\d+\.\d\d, \d+\.\d\d\]$/, 'mean rank with its interval');
@@ -47,7 +47,7 @@ test('the leaderboard view shows the committed run, sorts by a column and filter
   assert.deepEqual(opts, board.cells.filter((c) => c.family === 'square').map((c) => c.id));
   await page.selectOption('#board-cell', 'sq10/random/b0.2');
   const cellRows = await cells(page, '#board-cells');
-  assert.equal(cellRows.length, 16);
+  assert.equal(cellRows.length, 19);
   const s2c = cellRows.find((r) => r[0] === 's2c-2to1');
   assert.equal(s2c[3], 'baseline');
   const st = board.cell_stats.find((s) => s.cell === 'sq10/random/b0.2' && s.controller === 's2c-2to1').metrics.resets_per_100m;
@@ -85,7 +85,7 @@ test('rank for my room: the workers give the CLI\'s runs of the same suite cell 
   await shot(page, '17-rank-my-room');
   // The CLI on the same cell.
   const out = mkdtempSync(join(tmpdir(), 'rdw-rank-'));
-  execFileSync(RDW, ['suite', 'run', '--suite', 'suites/rdw-2027.toml', '--cells', 'sq10/random/b0.2', '--controllers', rows.join(','), '--out', out], { cwd: ROOT, stdio: ['ignore', 'ignore', 'inherit'] });
+  execFileSync(RDW, ['suite', 'run', '--suite', 'suites/rdw-2027.2.toml', '--cells', 'sq10/random/b0.2', '--controllers', rows.join(','), '--out', out], { cwd: ROOT, stdio: ['ignore', 'ignore', 'inherit'] });
   const cli = JSON.parse(readFileSync(join(out, 'results.json'), 'utf8'));
   assert.equal(cli.runs.length, mine.runs.length);
   const total = { page: 0, cli: 0 };

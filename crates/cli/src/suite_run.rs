@@ -7,6 +7,7 @@ use crate::stats;
 use clap::{Args, Subcommand};
 use rayon::prelude::*;
 use rdw_core::{Error, Registry};
+use rdw_suite::Plan;
 pub use rdw_suite::{
     CellInfo, CellStat, METRICS, MeanCi, Overall, Provenance, Results, RunMetrics, RunRecord,
     STEINICKE_CURVATURE, STEINICKE_TRANSLATION, walk,
@@ -37,7 +38,7 @@ pub struct SuiteArgs {
 #[derive(Args)]
 pub struct RunArgs {
     /// The suite file.
-    #[arg(long, default_value = "suites/rdw-2027.toml")]
+    #[arg(long, default_value = "suites/rdw-2027.2.toml")]
     suite: PathBuf,
     /// Rows to run: names and @groups (@heuristic, @field, @learned), comma separated; the
     /// baseline always runs. Default: every row.
@@ -238,36 +239,14 @@ fn report(reg: &Registry, a: &ReportArgs) -> Result<(), Error> {
 
 fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     let suite = Suite::load(&a.suite, reg)?;
-    let rows = suite.select_rows(a.controllers.as_deref())?;
-    let mut cells = suite.select_cells(a.quick);
-    if let Some(list) = &a.cells {
-        let want: Vec<&str> = list
-            .split(',')
-            .map(str::trim)
-            .filter(|s| !s.is_empty())
-            .collect();
-        for w in &want {
-            if !cells.iter().any(|&c| suite.cells[c].id == *w) {
-                return Err(Error::invalid(
-                    "cells",
-                    format!(
-                        "'{w}' is not a cell of the suite{}",
-                        if a.quick { " in --quick" } else { "" }
-                    ),
-                ));
-            }
-        }
-        cells.retain(|&c| want.contains(&suite.cells[c].id.as_str()));
-    }
-    // Every row must build here (an rl: file that is missing fails now, not after an hour).
-    for &r in &rows {
-        reg.controller(&suite.rows[r].1).map_err(|e| {
-            Error::invalid(
-                format!("controllers.{}", suite.rows[r].0.name),
-                e.to_string(),
-            )
-        })?;
-    }
+    let plan = Plan::new(
+        reg,
+        &suite,
+        a.controllers.as_deref(),
+        a.quick,
+        a.cells.as_deref(),
+    )?;
+    let cells = plan.cells.clone();
     let out = &a.out;
     std::fs::create_dir_all(out)
         .map_err(|e| Error::invalid("out", format!("cannot create {}: {e}", out.display())))?;
@@ -289,27 +268,18 @@ fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     let jpath = out.join("journal.jsonl");
     let mut done = read_journal(&jpath, &header, a.overwrite)?;
     let have: HashSet<_> = done.iter().map(RunRecord::key).collect();
-    let mut jobs = Vec::new();
-    for &r in &rows {
-        for &c in &cells {
-            for k in suite.replicates(c, a.quick) {
-                let key = (
-                    suite.rows[r].0.name.clone(),
-                    suite.cells[c].id.clone(),
-                    suite.cells[c].replicates[k].id.clone(),
-                );
-                if !have.contains(&key) {
-                    jobs.push((r, c, k));
-                }
-            }
-        }
-    }
+    let jobs: Vec<_> = plan
+        .jobs
+        .iter()
+        .copied()
+        .filter(|&j| !have.contains(&Plan::key(&suite, j)))
+        .collect();
     let total = jobs.len() + have.len();
     eprintln!(
         "suite {} ({}): {} rows x {} cells, {} runs ({} in the journal)",
         suite.file.version,
         a.suite.display(),
-        rows.len(),
+        plan.rows.len(),
         cells.len(),
         total,
         have.len()
@@ -322,18 +292,8 @@ fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     for chunk in jobs.chunks(batch) {
         let new: Result<Vec<RunRecord>, Error> = chunk
             .par_iter()
-            .map(|&(r, c, k)| {
-                let rec = walk(reg, &suite, r, c, k).map_err(|e| {
-                    Error::invalid(
-                        format!(
-                            "run {} {} {}",
-                            suite.rows[r].0.name,
-                            suite.cells[c].id,
-                            suite.cells[c].replicates[k].id
-                        ),
-                        e.to_string(),
-                    )
-                });
+            .map(|&j| {
+                let rec = Plan::walk(reg, &suite, j);
                 bar.inc(1);
                 rec
             })
@@ -343,42 +303,6 @@ fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     }
     bar.finish_and_clear();
     let secs = t0.elapsed().as_secs_f64();
-    // Only the selected rows and cells, in the suite's order.
-    let row_names: Vec<&str> = rows
-        .iter()
-        .map(|&r| suite.rows[r].0.name.as_str())
-        .collect();
-    let cell_ids: Vec<&str> = cells.iter().map(|&c| suite.cells[c].id.as_str()).collect();
-    let order = |rec: &RunRecord| {
-        let r = row_names.iter().position(|n| *n == rec.controller);
-        let c = cell_ids.iter().position(|n| *n == rec.cell);
-        (r, c)
-    };
-    let mut runs: Vec<RunRecord> = done
-        .into_iter()
-        .filter(|r| order(r).0.is_some() && order(r).1.is_some())
-        .collect();
-    let rep_pos: HashMap<(&str, &str), usize> = cells
-        .iter()
-        .flat_map(|&c| {
-            let cell = &suite.cells[c];
-            suite
-                .replicates(c, a.quick)
-                .into_iter()
-                .map(move |k| ((cell.id.as_str(), cell.replicates[k].id.as_str()), k))
-        })
-        .collect();
-    // Only the replicates this invocation selects (a quick run after a full one reports the
-    // quick subset).
-    runs.retain(|r| rep_pos.contains_key(&(r.cell.as_str(), r.replicate.as_str())));
-    runs.sort_by_key(|r| {
-        (
-            order(r),
-            rep_pos
-                .get(&(r.cell.as_str(), r.replicate.as_str()))
-                .copied(),
-        )
-    });
     let command = format!(
         "rdw suite run --suite {}{}{}{} --out {}",
         a.suite.display(),
@@ -391,15 +315,7 @@ fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
             .map_or(String::new(), |c| format!(" --cells {c}")),
         out.display()
     );
-    let results = Results::build(
-        &suite,
-        &rows,
-        &cells,
-        runs,
-        header.binary_sha256.clone(),
-        command,
-        secs,
-    );
+    let results = plan.results(&suite, done, header.binary_sha256.clone(), command, secs);
     let mut set = rdw_io::OutputSet::new();
     stage_report(&mut set, out, &suite, &results)?;
     set.marker(

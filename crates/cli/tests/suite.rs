@@ -320,7 +320,7 @@ fn for_room_gives_the_suite_cells_scenarios() {
     use rdw_core::Scenario;
     use rdw_suite::{Suite, SuiteFile};
     let reg = rdw::default_registry();
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../suites/rdw-2027.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../suites/rdw-2027.2.toml");
     let suite = Suite::load(&path, &reg).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     let file = SuiteFile::parse(&text, "test").unwrap();

@@ -4,6 +4,7 @@
 //! suite`), the page's "rank for my room" workers and the Python package call the same code.
 
 pub mod file;
+pub mod plan;
 pub mod results;
 pub mod run;
 pub mod stats;
@@ -12,6 +13,7 @@ pub use file::{
     Cell, CellGroup, GROUPS, MIN_SEEDS, MY_ROOM, PathDef, Quick, Replicate, RoomDef, Row,
     StatsSettings, Suite, SuiteFile, WALKING_SPEED_MPS, buffer_label, sha256_hex,
 };
+pub use plan::{Job, Plan};
 pub use results::{CellInfo, CellStat, MeanCi, Overall, Provenance, Results};
 pub use run::{
     METRICS, RunMetrics, RunRecord, STEINICKE_CURVATURE, STEINICKE_TRANSLATION, SuiteObserver, walk,

@@ -7,7 +7,7 @@
 use crate::assets::registry;
 use crate::{from_js, js_err, to_js};
 use rdw_core::{Registry, Scenario};
-use rdw_suite::{Results, RunRecord, Suite, SuiteFile, sha256_hex};
+use rdw_suite::{Plan, RunRecord, Suite, SuiteFile, sha256_hex};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
@@ -37,8 +37,7 @@ struct RowInfo {
 pub struct Rank {
     suite: Suite,
     reg: Registry,
-    rows: Vec<usize>,
-    jobs: Vec<(usize, usize, usize)>,
+    plan: Plan,
 }
 
 /// A suite row with the controller it names.
@@ -96,86 +95,46 @@ impl Rank {
             &reg,
         )
         .map_err(js_err)?;
-        let rows = suite
-            .select_rows(wanted.map(|w| w.join(",")).as_deref())
-            .map_err(js_err)?;
-        for &r in &rows {
-            reg.controller(&suite.rows[r].1)
-                .map_err(|e| JsError::new(&format!("{}: {e}", suite.rows[r].0.name)))?;
-        }
-        // The CLI's order: rows x cells x replicates.
-        let mut jobs = Vec::new();
-        for &r in &rows {
-            for c in 0..suite.cells.len() {
-                for k in 0..suite.cells[c].replicates.len() {
-                    jobs.push((r, c, k));
-                }
-            }
-        }
-        Ok(Rank {
-            suite,
-            reg,
-            rows,
-            jobs,
-        })
+        let wanted = wanted.map(|w| w.join(","));
+        let plan = Plan::new(&reg, &suite, wanted.as_deref(), false, None).map_err(js_err)?;
+        Ok(Rank { suite, reg, plan })
     }
 
     /// How many runs there are.
     pub fn jobs(&self) -> usize {
-        self.jobs.len()
+        self.plan.jobs.len()
     }
 
     /// Walks run `job` (0-based); returns its record `{controller, cell, replicate, seed,
     /// metrics}` (results.json's format).
     pub fn walk(&self, job: usize) -> Result<JsValue, JsError> {
-        let &(r, c, k) = self
+        let &j = self
+            .plan
             .jobs
             .get(job)
-            .ok_or_else(|| JsError::new(&format!("job {job} of {}", self.jobs.len())))?;
-        let rec = rdw_suite::walk(&self.reg, &self.suite, r, c, k).map_err(js_err)?;
+            .ok_or_else(|| JsError::new(&format!("job {job} of {}", self.plan.jobs.len())))?;
+        let rec = Plan::walk(&self.reg, &self.suite, j).map_err(js_err)?;
         to_js(&rec)
     }
 
     /// The statistics over `runs` (every job's record, any order), as results.json holds
     /// them: `{provenance, controllers, cells, overall, families, cell_stats, runs}`.
     pub fn results(&self, runs: JsValue, seconds: f64) -> Result<JsValue, JsError> {
-        let mut runs: Vec<RunRecord> = from_js(runs, "runs")?;
-        let index = |rec: &RunRecord| {
-            self.jobs.iter().position(|&(r, c, k)| {
-                self.suite.rows[r].0.name == rec.controller
-                    && self.suite.cells[c].id == rec.cell
-                    && self.suite.cells[c].replicates[k].id == rec.replicate
-            })
-        };
-        let mut keyed = Vec::with_capacity(runs.len());
-        for rec in runs.drain(..) {
-            let i = index(&rec).ok_or_else(|| {
-                JsError::new(&format!(
-                    "run {} {} {} is not a job",
-                    rec.controller, rec.cell, rec.replicate
-                ))
-            })?;
-            keyed.push((i, rec));
-        }
-        keyed.sort_by_key(|(i, _)| *i);
-        keyed.dedup_by_key(|(i, _)| *i);
-        if keyed.len() != self.jobs.len() {
-            return Err(JsError::new(&format!(
-                "{} of {} runs given",
-                keyed.len(),
-                self.jobs.len()
-            )));
-        }
-        let cells: Vec<usize> = (0..self.suite.cells.len()).collect();
-        let r = Results::build(
+        let runs: Vec<RunRecord> = from_js(runs, "runs")?;
+        let r = self.plan.results(
             &self.suite,
-            &self.rows,
-            &cells,
-            keyed.into_iter().map(|(_, r)| r).collect(),
+            runs,
             "rdw-web (wasm32)".into(),
             "page: rank for my room".into(),
             seconds,
         );
+        if r.runs.len() != self.plan.jobs.len() {
+            return Err(JsError::new(&format!(
+                "{} of {} runs given",
+                r.runs.len(),
+                self.plan.jobs.len()
+            )));
+        }
         to_js(&r)
     }
 }

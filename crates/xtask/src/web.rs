@@ -104,7 +104,7 @@ pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
     let suites = out.join("suites");
     std::fs::create_dir_all(&suites).map_err(|e| e.to_string())?;
     for (from, to) in [
-        ("suites/rdw-2027.toml", suites.join("rdw-2027.toml")),
+        ("suites/rdw-2027.2.toml", suites.join("rdw-2027.2.toml")),
         (
             "docs/leaderboard/leaderboard.json",
             out.join("leaderboard.json"),
