@@ -29,6 +29,11 @@ pub enum Component {
     Curvature,
     Translation,
     Reset,
+    /// All three at once (the paper's future work): actions [curvature, translation, reset],
+    /// the layout of a joint ONNX model (`rdw_policy::Joint`). A step's curvature and
+    /// translation actions are its gains; at a reset, a decision of its own whose reset
+    /// action is the heading (a semi-MDP: that decision covers no walking step).
+    Joint,
 }
 
 impl Component {
@@ -37,9 +42,10 @@ impl Component {
             "curvature" => Ok(Component::Curvature),
             "translation" => Ok(Component::Translation),
             "reset" => Ok(Component::Reset),
+            "joint" => Ok(Component::Joint),
             _ => Err(Error::invalid(
                 "component",
-                format!("unknown component '{s}' (allowed: curvature, translation, reset)"),
+                format!("unknown component '{s}' (allowed: curvature, translation, reset, joint)"),
             )),
         }
     }
@@ -48,20 +54,30 @@ impl Component {
             Component::Curvature => "curvature",
             Component::Translation => "translation",
             Component::Reset => "reset",
+            Component::Joint => "joint",
         }
     }
-    /// The slot this part fills.
-    pub fn slot(self) -> Slot {
+    /// The actions a policy for this part gives: 1, or 3 for `Joint`.
+    pub fn actions(self) -> usize {
+        if self == Component::Joint { 3 } else { 1 }
+    }
+    /// The slot this part fills (`None`: the joint model fills all three).
+    pub fn slot(self) -> Option<Slot> {
         match self {
-            Component::Curvature => Slot::Curvature,
-            Component::Translation => Slot::Translation,
-            Component::Reset => Slot::Reset,
+            Component::Curvature => Some(Slot::Curvature),
+            Component::Translation => Some(Slot::Translation),
+            Component::Reset => Some(Slot::Reset),
+            Component::Joint => None,
         }
     }
     /// The heuristic (ACTG, T2F, S2C) with this part replaced by `name` (paper Table
     /// "Algorithm used"): the one rule the trainer, the CLI's experiments and the page use.
+    /// A joint model is all three parts (the same `rl:FILE` in each slot).
     pub fn with_heuristic(self, name: &str) -> ControllerSpec {
-        ControllerSpec::default().with(self.slot(), name)
+        match self.slot() {
+            Some(slot) => ControllerSpec::default().with(slot, name),
+            None => ControllerSpec::parts(name, name, name),
+        }
     }
 }
 
@@ -69,7 +85,8 @@ impl Component {
 struct Acting {
     heuristic: Controller,
     component: Component,
-    action: f32,
+    /// The agent's actions: [the part's action] or, joint, [curvature, translation, reset].
+    action: [f32; 3],
 }
 
 impl Acting {
@@ -77,7 +94,7 @@ impl Acting {
         Ok(Acting {
             heuristic: registry.controller(&ControllerSpec::default())?,
             component,
-            action: 0.0,
+            action: [0.0; 3],
         })
     }
 }
@@ -85,13 +102,14 @@ impl Acting {
 impl Redirector for Acting {
     fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
         match self.component {
-            Component::Translation => Ok(translation_from_action(self.action)),
+            Component::Translation => Ok(translation_from_action(self.action[0])),
+            Component::Joint => Ok(translation_from_action(self.action[1])),
             _ => self.heuristic.redirector().translation_gain(ctx),
         }
     }
     fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
         match self.component {
-            Component::Curvature => Ok(curvature_from_action(self.action)),
+            Component::Curvature | Component::Joint => Ok(curvature_from_action(self.action[0])),
             _ => self.heuristic.redirector().curvature_gain(ctx),
         }
     }
@@ -100,7 +118,12 @@ impl Redirector for Acting {
     }
     fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
         match self.component {
-            Component::Reset => Ok(ctx.user().phys_heading + reset_turn_from_action(self.action)),
+            Component::Reset => {
+                Ok(ctx.user().phys_heading + reset_turn_from_action(self.action[0]))
+            }
+            Component::Joint => {
+                Ok(ctx.user().phys_heading + reset_turn_from_action(self.action[2]))
+            }
             _ => self.heuristic.redirector().reset_heading(ctx),
         }
     }
@@ -192,6 +215,12 @@ pub fn reward(component: Component, r: &RewardInput) -> f32 {
             total += -0.01 * g * g - 0.1 * dg.abs();
         }
         Component::Reset => {}
+        // Both gains' terms: the joint policy sets both.
+        Component::Joint => {
+            for c in [Component::Curvature, Component::Translation] {
+                total += reward(c, &RewardInput { reset: false, ..*r }) - near_obstacle_reward(r.rays);
+            }
+        }
     }
     total
 }
@@ -220,6 +249,8 @@ pub struct Env {
     sim: Sim,
     redirector: Acting,
     prev_action: f32,
+    /// Joint: a reset is due and the next action is its heading.
+    reset_due: bool,
 }
 
 impl Env {
@@ -254,6 +285,7 @@ impl Env {
             sim,
             redirector,
             prev_action: 0.0,
+            reset_due: false,
         })
     }
 
@@ -271,11 +303,16 @@ impl Env {
         self.sim = self.registry.sim(&sc)?;
         self.redirector = Acting::new(&self.registry, self.component)?;
         self.prev_action = 0.0;
+        self.reset_due = false;
         match self.component {
             Component::Reset => {
                 // Walk to the first reset decision.
                 let (obs, _, _, _) = self.walk_to_decision()?;
                 Ok(obs)
+            }
+            Component::Joint => {
+                self.reset_due = self.sim.pending(&mut self.redirector)? == Some(Decision::Reset);
+                Ok(observe(self.sim.space(), self.sim.user(), 0.0))
             }
             _ => {
                 self.sim.settle(&mut self.redirector, &mut ())?;
@@ -312,22 +349,41 @@ impl Env {
 
     /// Applies `action` (clipped to [-1, 1]) and advances to the next decision.
     pub fn step(&mut self, action: f32) -> Result<Transition, Error> {
-        let a = if action.is_finite() {
-            action.clamp(-1.0, 1.0)
-        } else {
-            return Err(Error::Part {
-                part: self.component.name().into(),
-                step: self.sim.steps(),
-                message: format!("action is {action}"),
-            });
-        };
+        self.step_actions(&[action])
+    }
+
+    /// Applies `actions` (one, or three for `Joint`: curvature, translation, reset; each
+    /// clipped to [-1, 1]) and advances to the next decision.
+    pub fn step_actions(&mut self, actions: &[f32]) -> Result<Transition, Error> {
+        let part = self.component.name();
+        if actions.len() != self.component.actions() {
+            return Err(Error::invalid(
+                "action",
+                format!(
+                    "{} action(s) for the {part} part, {} expected",
+                    actions.len(),
+                    self.component.actions()
+                ),
+            ));
+        }
+        let mut a = [0.0f32; 3];
+        for (slot, &x) in a.iter_mut().zip(actions) {
+            if !x.is_finite() {
+                return Err(Error::Part {
+                    part: part.into(),
+                    step: self.sim.steps(),
+                    message: format!("action is {x}"),
+                });
+            }
+            *slot = x.clamp(-1.0, 1.0);
+        }
         self.redirector.action = a;
         let resets_before = self.sim.metrics().resets;
         let t = match self.component {
             Component::Reset => {
                 // The due reset, with this action.
                 self.sim.settle(&mut self.redirector, &mut ())?;
-                self.prev_action = a;
+                self.prev_action = a[0];
                 let (obs, reward, done, n) = self.walk_to_decision()?;
                 Transition {
                     obs,
@@ -337,12 +393,33 @@ impl Env {
                     resets: 0,
                 }
             }
+            Component::Joint if self.reset_due => {
+                // A reset decision: the due reset turns to this action's heading; no step is
+                // walked (the walking step that made it due was charged the reset).
+                self.sim.settle(&mut self.redirector, &mut ())?;
+                self.reset_due = false;
+                let r = rays(self.sim.space(), self.sim.user());
+                Transition {
+                    obs: observe_with(self.sim.space(), self.sim.user(), &r, self.prev_action),
+                    reward: near_obstacle_reward(&r),
+                    done: self.sim.steps() >= self.episode_steps,
+                    sim_steps: 0,
+                    resets: 0,
+                }
+            }
             _ => {
                 let (last_t, last_c) = self.sim.last_gains();
                 let info = self.sim.step(&mut self.redirector, &mut ())?;
-                // Settle the next target and any reset now, so this action is charged for it.
-                let reset = self.sim.settle(&mut self.redirector, &mut ())?.is_some();
-                self.prev_action = a;
+                let reset = if self.component == Component::Joint {
+                    // A due reset is the agent's next decision.
+                    self.reset_due =
+                        self.sim.pending(&mut self.redirector)? == Some(Decision::Reset);
+                    self.reset_due
+                } else {
+                    // Settle the next target and any reset now, so this action is charged.
+                    self.sim.settle(&mut self.redirector, &mut ())?.is_some()
+                };
+                self.prev_action = a[0];
                 let r = rays(self.sim.space(), self.sim.user());
                 let reward = reward(
                     self.component,
@@ -355,7 +432,7 @@ impl Env {
                         rays: &r,
                     },
                 );
-                let obs = observe_with(self.sim.space(), self.sim.user(), &r, a);
+                let obs = observe_with(self.sim.space(), self.sim.user(), &r, a[0]);
                 Transition {
                     obs,
                     reward,
@@ -461,5 +538,61 @@ mod tests {
         );
         assert_eq!(t.resets, 1);
         assert!(t.reward <= -45.0, "{}", t.reward);
+    }
+
+    /// The joint environment walks exactly as a joint model does at inference
+    /// (`rdw_policy::Joint`: both gains from a step's actions, the heading from the reset
+    /// action when a reset is due): the same constant actions through the environment and
+    /// through a redirector in the plain simulation give the same walk, pose for pose.
+    #[test]
+    fn joint_env_walks_as_the_joint_redirector() {
+        struct Const([f32; 3]);
+        impl Redirector for Const {
+            fn translation_gain(&mut self, _: &Context) -> Result<f32, Error> {
+                Ok(translation_from_action(self.0[1]))
+            }
+            fn curvature_gain(&mut self, _: &Context) -> Result<f32, Error> {
+                Ok(curvature_from_action(self.0[0]))
+            }
+            fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
+                Ok(ctx.user().phys_heading + reset_turn_from_action(self.0[2]))
+            }
+        }
+        let sc = Scenario {
+            steps: 0,
+            seed: 3,
+            ..Scenario::default()
+        };
+        for a in [[0.7f32, -0.4, 0.3], [-1.0, 1.0, -0.8]] {
+            let mut env = Env::new(sc.clone(), Component::Joint, 4_000).unwrap();
+            env.reset(3).unwrap();
+            let (mut decisions, mut reset_decisions, mut resets) = (0, 0, 0);
+            loop {
+                let t = env.step_actions(&a).unwrap();
+                decisions += 1;
+                resets += t.resets;
+                if t.sim_steps == 0 {
+                    reset_decisions += 1;
+                    assert_eq!(t.resets, 1, "a reset decision does one reset");
+                }
+                if t.done {
+                    break;
+                }
+            }
+            assert!(resets > 0 && reset_decisions == resets, "{resets} {reset_decisions}");
+            assert_eq!(decisions, 4_000 + reset_decisions);
+            let mut sim = Registry::builtin().sim(&sc).unwrap();
+            let mut r = Const(a);
+            while sim.steps() < 4_000 {
+                sim.step(&mut r, &mut ()).unwrap();
+            }
+            assert_eq!(sim.user(), env.sim().user(), "actions {a:?}");
+            assert_eq!(sim.metrics().resets, env.sim().metrics().resets);
+        }
+        let mut env = Env::new(sc, Component::Joint, 100).unwrap();
+        env.reset(1).unwrap();
+        let e = env.step(0.5).unwrap_err().to_string();
+        assert!(e.contains("action") && e.contains("3 expected"), "{e}");
+        assert!(env.step_actions(&[0.0, f32::NAN, 0.0]).is_err());
     }
 }

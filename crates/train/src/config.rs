@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
-    /// curvature, translation, reset, or pendulum (the PPO validation task).
+    /// curvature, translation, reset, joint (all three: actions curvature, translation,
+    /// reset), or pendulum (the PPO validation task).
     pub component: String,
     /// Random 2.5 m square obstacles in the 15 x 15 m room, placed anew every episode and
     /// every 1000 steps (the scenario default).
@@ -147,10 +148,10 @@ impl Config {
             }
         };
         match self.component.as_str() {
-            "curvature" | "translation" | "reset" | "pendulum" => {}
+            "curvature" | "translation" | "reset" | "joint" | "pendulum" => {}
             c => {
                 return Err(format!(
-                    "component: unknown '{c}' (allowed: curvature, translation, reset)"
+                    "component: unknown '{c}' (allowed: curvature, translation, reset, joint)"
                 ));
             }
         }

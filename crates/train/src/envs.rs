@@ -51,6 +51,7 @@ pub fn registry() -> rdw_core::Registry {
 
 pub struct RdwEnv {
     env: Env,
+    actions: usize,
 }
 
 impl RdwEnv {
@@ -62,6 +63,7 @@ impl RdwEnv {
         Ok(RdwEnv {
             env: Env::with_registry(scenario, component, episode_steps, registry())
                 .map_err(|e| e.to_string())?,
+            actions: component.actions(),
         })
     }
 }
@@ -71,7 +73,7 @@ impl TrainEnv for RdwEnv {
         rdw_core::OBS_SIZE
     }
     fn actions(&self) -> usize {
-        1
+        self.actions
     }
     fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String> {
         self.env
@@ -81,7 +83,7 @@ impl TrainEnv for RdwEnv {
     }
     fn step(&mut self, action: &[f32]) -> Result<StepOut, String> {
         let before = self.env.sim().metrics().physical_m;
-        let t = self.env.step(action[0]).map_err(|e| e.to_string())?;
+        let t = self.env.step_actions(action).map_err(|e| e.to_string())?;
         let metres = self.env.sim().metrics().physical_m - before;
         Ok(StepOut {
             obs: t.obs.to_vec(),
