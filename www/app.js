@@ -1,7 +1,7 @@
 // The playground page: starts the wasm module, builds the walk from the link, and runs the
 // frame loop. The concerns live in their own modules: state.js (the state and its edits),
 // controls.js, views.js, readout.js, models.js, bench.js, board.js (the leaderboard view),
-// rank.js ("rank for my room"), url.js, page-api.js.
+// rank.js ("rank for my room"), room-editor.js (the room editor), url.js, page-api.js.
 import init, * as rdw from './pkg/rdw_web.js';
 import { st, onChange, build } from './state.js';
 import { say, errText } from './messages.js';
@@ -13,6 +13,7 @@ import { showStats } from './readout.js';
 import { wireBench } from './bench.js';
 import { wireBoard } from './board.js';
 import { wireRank } from './rank.js';
+import { wireRoomEditor, draw as drawRoomEditor } from './room-editor.js';
 import { installPageApi } from './page-api.js';
 
 const $ = (id) => document.getElementById(id);
@@ -34,6 +35,7 @@ function frame() {
       draw();
       if (st.firstDrawMs === null) { st.firstDrawMs = performance.now(); st.moduleMs = st.firstDrawMs - t0; performance.mark('rdw-first-draw'); }
       showStats();
+      if (st.room.open && st.frames % 10 === 0) drawRoomEditor();
       firstFrame.ok();
     }
   } catch (e) {
@@ -91,6 +93,7 @@ async function main() {
   wireBench();
   wireBoard();
   wireRank();
+  wireRoomEditor();
   requestAnimationFrame(frame);
 }
 

@@ -8,6 +8,8 @@ import { models, modelPresets, loadFile } from './models.js';
 import { say, errText, guard } from './messages.js';
 import { $, option, selectValue } from './dom.js';
 import { fillWorldSelects, syncWorldControls, wireWorldControls } from './world.js';
+import { download } from './download.js';
+import { importRoom } from './room-editor.js';
 export const PARTS = ['translation', 'reset', 'curvature'];
 // Heuristic combinations offered besides the registry's presets.
 const EXAMPLES = [
@@ -200,14 +202,6 @@ function selectedController(changedPart) {
   return c;
 }
 
-function download(name, text, type) {
-  const a = document.createElement('a');
-  a.href = URL.createObjectURL(new Blob([text], { type }));
-  a.download = name;
-  a.click();
-  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
-}
-
 /** The room from the shape and size controls (the core's presets). */
 function applyRoom() {
   let shape = $('room-shape').value;
@@ -284,7 +278,7 @@ export function wireControls() {
   document.addEventListener('drop', safe((e) => {
     e.preventDefault();
     document.body.classList.remove('dragging');
-    for (const f of e.dataTransfer.files) loadFile(f);
+    for (const f of e.dataTransfer.files) (/\.toml$/i.test(f.name) ? importRoom(f) : loadFile(f));
   }));
   $('export-trace').onclick = () => guard('export', () => download('rdw-trace.csv', st.pg.traceCsv(0), 'text/csv'));
   $('export-results').onclick = () => guard('export', () => {

@@ -5,6 +5,7 @@ import { models, modelPresets } from './models.js';
 import { physicalPoint, virtualPoint, virtualPixel } from './views.js';
 import { showLeaderboard } from './board.js';
 import { rankForRoom } from './rank.js';
+import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './room-editor.js';
 
 /**
  * `window.rdwPage`: the page's test API. Every member is read-only; the actions go through
@@ -37,6 +38,10 @@ import { rankForRoom } from './rank.js';
  *   view fits the layout when there is one).
  * - `virtualPixel(x, z)`: draws the views now and returns the colour `[r, g, b, a]` (0-255)
  *   `#virt` shows at virtual point (x, z).
+ * - `roomEditor()`: the room editor's state, `{open, closed, polygon: [[x, z], ...],
+ *   obstacles: [{x, z, width, depth}], problem (the last refusal's reason, or null), undo,
+ *   redo (the stacks' depths)}`.
+ * - `roomPoint(x, z)`: the CSS pixel `{x, y}` of room point (x, z) in `#room-canvas`.
  * - `catalogue()`: the registry's entries with descriptions and citations, `{parts,
  *   presets, redirectors, prefixes}` (what the menus offer).
  *
@@ -75,6 +80,8 @@ export function installPageApi(ready) {
     virtualPoint: (x, z) => virtualPoint(x, z),
     virtualPixel: (x, z) => virtualPixel(x, z),
     catalogue: () => structuredClone(st.catalogue),
+    roomEditor: () => editorState(),
+    roomPoint: (x, z) => roomPoint(x, z),
     step: (n) => step(n),
     setObstacles: (list) => setObstacles(list),
     clearBench: () => { st.lastBench = null; },

@@ -12,22 +12,17 @@ pub fn scenario_file(path: &Path) -> Result<Scenario, Error> {
         .map_err(|e| Error::invalid(format!("scenario {}", path.display()), e.to_string()))
 }
 
-/// Reads a room file: a scenario file (usually just `[room]` and `[[obstacles.fixed]]`, but
-/// any key of a scenario). Every key it holds replaces that key of `base`, and only those.
+/// Reads a room file (`Scenario::with_room_file`: a scenario file, usually just `[room]` and
+/// `[[obstacles.fixed]]`; its keys replace those of `base`). Errors name the file.
 pub fn room_file(path: &Path, base: Scenario) -> Result<Scenario, Error> {
-    let field = format!("room file {}", path.display());
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::invalid("room_file", format!("cannot read {}: {e}", path.display())))?;
-    // Checked as a scenario on its own first, so errors name its own keys and lines.
-    Scenario::from_toml(&text).map_err(|e| Error::invalid(&field, e.to_string()))?;
-    let file: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| Error::invalid(&field, e.to_string().replace('\n', " ")))?;
-    let mut merged =
-        toml::Table::try_from(&base).map_err(|e| Error::invalid(&field, e.to_string()))?;
-    merge(&mut merged, file);
-    let text = toml::to_string(&merged).map_err(|e| Error::invalid(&field, e.to_string()))?;
-    Scenario::from_toml(&text).map_err(|e| Error::invalid(&field, e.to_string()))
+    base.with_room_file(&text).map_err(|e| match e {
+        Error::Invalid { message, .. } => {
+            Error::invalid(format!("room file {}", path.display()), message)
+        }
+        e => e,
+    })
 }
 
 /// A room file (the `--room-file` schema) read as a virtual layout, each obstacle's size
@@ -55,18 +50,6 @@ pub fn virtual_file(path: &Path) -> Result<rdw_core::scenario::VirtualSpec, Erro
             })
             .collect(),
     }))
-}
-
-/// Puts every key of `over` into `base`, descending into tables (arrays are replaced whole).
-fn merge(base: &mut toml::Table, over: toml::Table) {
-    for (k, v) in over {
-        match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
-            (_, v) => {
-                base.insert(k, v);
-            }
-        }
-    }
 }
 
 /// The most folders a replay folder walk reads.

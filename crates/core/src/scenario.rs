@@ -458,6 +458,62 @@ impl Scenario {
         Ok(s)
     }
 
+    /// Reads a room file (the CLI's `--room-file`, the page's room import): a scenario file,
+    /// usually just `reset_buffer`, `[room]` and `[[obstacles.fixed]]`, but any key of a
+    /// scenario. Every key it holds replaces that key of `self` (descending into tables; arrays
+    /// are replaced whole), and only those. Errors name the field `room file`.
+    pub fn with_room_file(&self, text: &str) -> Result<Scenario, Error> {
+        let field = "room file";
+        // Checked as a scenario on its own first, so errors name its own keys and lines.
+        Scenario::from_toml(text).map_err(|e| Error::invalid(field, e.to_string()))?;
+        let file: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            Error::invalid(field, e.to_string().replace('\n', " "))
+        })?;
+        let mut merged =
+            toml::Table::try_from(self).map_err(|e| Error::invalid(field, e.to_string()))?;
+        merge_tables(&mut merged, file);
+        let text = toml::to_string(&merged).map_err(|e| Error::invalid(field, e.to_string()))?;
+        Scenario::from_toml(&text).map_err(|e| Error::invalid(field, e.to_string()))
+    }
+
+    /// This scenario's room as a room file (what `with_room_file` and `--room-file` read):
+    /// `format`, `reset_buffer`, `[room]` and `[[obstacles.fixed]]`, each number written as
+    /// its shortest f32 decimal (2.35, not 2.3499999046), so the file reads back bit for bit.
+    pub fn room_file(&self) -> Result<String, Error> {
+        use toml::Value;
+        let num = |v: f32| Value::Float(v.to_string().parse::<f64>().unwrap_or(v as f64));
+        let mut room = toml::Table::new();
+        room.insert("shape".into(), Value::String(self.room.shape.clone()));
+        if self.room.shape == "polygon" {
+            let pts = self.room.polygon.iter();
+            let pts = pts.map(|p| Value::Array(vec![num(p[0]), num(p[1])]));
+            room.insert("polygon".into(), Value::Array(pts.collect()));
+        } else {
+            room.insert("width".into(), num(self.room.width));
+            room.insert("depth".into(), num(self.room.depth));
+            room.insert("size".into(), num(self.room.size));
+        }
+        let fixed = self.obstacles.fixed.iter().map(|f| {
+            let mut t = toml::Table::new();
+            t.insert("x".into(), num(f.x));
+            t.insert("z".into(), num(f.z));
+            for (k, v) in [("size", f.size), ("width", f.width), ("depth", f.depth)] {
+                if let Some(v) = v {
+                    t.insert(k.into(), num(v));
+                }
+            }
+            Value::Table(t)
+        });
+        let mut obstacles = toml::Table::new();
+        obstacles.insert("fixed".into(), Value::Array(fixed.collect()));
+        let mut file = toml::Table::new();
+        file.insert("format".into(), Value::Integer(self.format.into()));
+        file.insert("reset_buffer".into(), num(self.reset_buffer));
+        file.insert("room".into(), Value::Table(room));
+        file.insert("obstacles".into(), Value::Table(obstacles));
+        toml::to_string(&file).map_err(|e| Error::invalid("room file", e.to_string()))
+    }
+
     /// Refuses a file of a newer format than this build reads.
     pub fn check_format(&self) -> Result<(), Error> {
         if (1..=FORMAT).contains(&self.format) {
@@ -552,6 +608,18 @@ impl Scenario {
                 e => e,
             })?;
         Ok(space)
+    }
+}
+
+/// Puts every key of `over` into `base`, descending into tables (arrays are replaced whole).
+fn merge_tables(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
     }
 }
 
@@ -674,6 +742,56 @@ mod tests {
         let err = s.space().unwrap_err().to_string();
         assert!(
             err.contains("obstacles.fixed[0]") && err.contains("not fully inside"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn room_file_round_trip() {
+        let mut s = Scenario::user_study();
+        s.room = RoomSpec {
+            shape: "polygon".into(),
+            polygon: vec![
+                [-5.0, -5.0],
+                [5.0, -5.0],
+                [5.0, 0.35],
+                [0.0, 0.35],
+                [0.0, 5.0],
+                [-5.0, 5.0],
+            ],
+            ..RoomSpec::default()
+        };
+        s.obstacles.fixed = vec![FixedObstacle {
+            x: -2.35,
+            z: 1.05,
+            size: None,
+            width: Some(1.1),
+            depth: Some(0.6),
+        }];
+        s.reset_buffer = 0.3;
+        let text = s.room_file().unwrap();
+        assert!(text.contains("2.35") && !text.contains("2.349"), "{text}");
+        // Read into another scenario, the file replaces the room, obstacles and buffer only.
+        let base = Scenario {
+            seed: 9,
+            ..Scenario::default()
+        };
+        let r = base.with_room_file(&text).unwrap();
+        assert_eq!(
+            (&r.room, &r.obstacles.fixed, r.reset_buffer),
+            (&s.room, &s.obstacles.fixed, s.reset_buffer)
+        );
+        assert_eq!(
+            (r.seed, r.steps, r.obstacles.random),
+            (9, base.steps, base.obstacles.random)
+        );
+        r.space().unwrap();
+        let err = base
+            .with_room_file("[room]\ncolour = 1")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("room file") && err.contains("colour"),
             "{err}"
         );
     }

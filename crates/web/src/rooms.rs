@@ -64,3 +64,72 @@ pub fn room_boundary(room: JsValue) -> Result<JsValue, JsError> {
         .collect();
     to_js(&v)
 }
+
+/// Parses a scenario strictly (unknown keys and bad values are errors, as in files).
+fn strict(scenario_json: &str) -> Result<Scenario, rdw_core::Error> {
+    let s: Scenario = serde_json::from_str(scenario_json)
+        .map_err(|e| rdw_core::Error::invalid("scenario", e.to_string()))?;
+    s.check_format()?;
+    Ok(s)
+}
+
+/// Why a walk cannot start from the scenario (JSON), or null when it can: the core's rules
+/// (a self-intersecting room, an obstacle outside it, a room too small to walk, a start
+/// covered), which the room editor asks before it applies a shape.
+#[wasm_bindgen(js_name = scenarioProblem)]
+pub fn scenario_problem(scenario_json: &str) -> Option<String> {
+    strict(scenario_json)
+        .and_then(|s| crate::scenario::check(&s))
+        .err()
+        .map(|e| e.to_string())
+}
+
+/// The room of a scenario (JSON) as the editor draws it: `{polygon: [[x, z], ...],
+/// obstacles: [{x, z, width, depth}, ...]}` (each obstacle's size by the core's rule).
+#[wasm_bindgen(js_name = roomOutline)]
+pub fn room_outline(scenario_json: &str) -> Result<JsValue, JsError> {
+    #[derive(Serialize)]
+    struct Rect {
+        x: f32,
+        z: f32,
+        width: f32,
+        depth: f32,
+    }
+    #[derive(Serialize)]
+    struct Outline {
+        polygon: Vec<[f32; 2]>,
+        obstacles: Vec<Rect>,
+    }
+    let s = strict(scenario_json).map_err(js_err)?;
+    let polygon = s.room.shape().map_err(js_err)?.vertices();
+    let size = s.obstacles.size;
+    let obstacles = s.obstacles.fixed.iter().map(|f| {
+        let (width, depth) = f.dims(size);
+        Rect {
+            x: f.x,
+            z: f.z,
+            width,
+            depth,
+        }
+    });
+    to_js(&Outline {
+        polygon: polygon.iter().map(|p| [p.x, p.y]).collect(),
+        obstacles: obstacles.collect(),
+    })
+}
+
+/// The scenario's room as the room file `rdw eval --room-file` reads (`Scenario::room_file`).
+#[wasm_bindgen(js_name = roomFile)]
+pub fn room_file(scenario_json: &str) -> Result<String, JsError> {
+    strict(scenario_json)
+        .and_then(|s| s.room_file())
+        .map_err(js_err)
+}
+
+/// The scenario (JSON) with a room file's keys (`Scenario::with_room_file`); not checked
+/// further (ask `scenarioProblem`).
+#[wasm_bindgen(js_name = readRoomFile)]
+pub fn read_room_file(scenario_json: &str, text: &str) -> Result<JsValue, JsError> {
+    let s = strict(scenario_json).and_then(|s| s.with_room_file(text));
+    to_js(&s.map_err(js_err)?)
+}
