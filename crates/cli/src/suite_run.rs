@@ -8,8 +8,8 @@ use clap::{Args, Subcommand};
 use rayon::prelude::*;
 use rdw_core::{Error, Registry};
 pub use rdw_suite::{
-    CellInfo, CellStat, METRICS, MeanCi, Overall, Provenance, Results, RunMetrics, RunRecord,
-    STEINICKE_CURVATURE, STEINICKE_TRANSLATION, walk,
+    BEYOND_THRESHOLDS, CellInfo, CellStat, METRICS, MeanCi, Overall, Provenance, Results,
+    RunMetrics, RunRecord, walk,
 };
 use rdw_suite::{Suite, sha256_hex};
 use serde::{Deserialize, Serialize};

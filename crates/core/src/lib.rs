@@ -27,6 +27,7 @@ pub mod sim;
 pub mod space;
 #[cfg(test)]
 mod testing;
+pub mod thresholds;
 pub mod vispoly;
 pub mod world;
 

@@ -13,6 +13,4 @@ pub use file::{
     StatsSettings, Suite, SuiteFile, WALKING_SPEED_MPS, buffer_label, sha256_hex,
 };
 pub use results::{CellInfo, CellStat, MeanCi, Overall, Provenance, Results};
-pub use run::{
-    METRICS, RunMetrics, RunRecord, STEINICKE_CURVATURE, STEINICKE_TRANSLATION, SuiteObserver, walk,
-};
+pub use run::{BEYOND_THRESHOLDS, METRICS, RunMetrics, RunRecord, SuiteObserver, walk};

@@ -6,15 +6,12 @@ use crate::{Suite, stats};
 use rdw_core::{Error, Observer, Registry, ResetEvent, StepEvent};
 use serde::{Deserialize, Serialize};
 
-/// Steinicke et al. 2010 (IEEE TVCG 16(1), "Estimation of detection thresholds for
-/// redirected walking techniques"): the detection thresholds, i.e. the gains users could not
-/// reliably tell from 1 (75 % correct in 2AFC). Translation 0.86 to 1.26; a curvature radius of
-/// at least 22 m (|g_C| <= 1/22 per metre); rotation 0.67 to 1.24. The simulation clamps g_T
-/// to exactly [0.86, 1.26] and g_R to [0.67, 1.24] (so those shares are 0 by construction and
-/// rotation gains are not counted), but g_C only to 1/7.5 m (Grechkin et al. 2016's practical
-/// bound): the curvature share is the one the clamps leave to the controller.
-pub const STEINICKE_TRANSLATION: (f32, f32) = (0.86, 1.26);
-pub const STEINICKE_CURVATURE: f32 = 1.0 / 22.0;
+/// The thresholds of the share of steps "beyond perceptual thresholds": Steinicke et al.
+/// 2010's (`rdw_core::thresholds`). The simulation clamps g_T to exactly their translation
+/// range and g_R to their rotation range (so those shares are 0 by construction and rotation
+/// gains are not counted), but g_C only to 1/7.5 m (Grechkin et al. 2016's practical bound):
+/// the curvature share is the one the clamps leave to the controller.
+pub use rdw_core::thresholds::STEINICKE_2010 as BEYOND_THRESHOLDS;
 
 /// Watches one journey and computes the field's metrics.
 #[derive(Default)]
@@ -55,11 +52,7 @@ impl Observer for SuiteObserver {
             (e.gains.curvature.abs() * e.physical_m) as f64 + e.rotation_injected as f64;
         self.abs_dgc += e.delta.curvature.abs() as f64;
         self.abs_dgt += e.delta.translation.abs() as f64;
-        let (lo, hi) = STEINICKE_TRANSLATION;
-        if e.gains.curvature.abs() > STEINICKE_CURVATURE
-            || e.gains.translation < lo
-            || e.gains.translation > hi
-        {
+        if BEYOND_THRESHOLDS.beyond(&e.gains) {
             self.beyond += 1;
         }
     }
