@@ -14,6 +14,7 @@ import { wireBench } from './bench.js';
 import { wireBoard } from './board.js';
 import { wireRank } from './rank.js';
 import { wireRoomEditor, draw as drawRoomEditor } from './room-editor.js';
+import { wireThresholds } from './thresholds.js';
 import { installPageApi } from './page-api.js';
 
 const $ = (id) => document.getElementById(id);
@@ -94,6 +95,8 @@ async function main() {
   wireBoard();
   wireRank();
   wireRoomEditor();
+  wireThresholds();
+  $('heat').onchange = () => { st.heat = $('heat').checked; st.dirty = true; };
   requestAnimationFrame(frame);
 }
 

@@ -2,7 +2,7 @@
 // do, so that they never reach into the page state.
 import { st, scenario, controllers, setObstacles, step } from './state.js';
 import { models, modelPresets } from './models.js';
-import { physicalPoint, virtualPoint, virtualPixel } from './views.js';
+import { physicalPoint, virtualPoint, virtualPixel, physicalPixel } from './views.js';
 import { showLeaderboard } from './board.js';
 import { rankForRoom } from './rank.js';
 import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './room-editor.js';
@@ -42,6 +42,11 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
  *   obstacles: [{x, z, width, depth}], problem (the last refusal's reason, or null), undo,
  *   redo (the stacks' depths)}`.
  * - `roomPoint(x, z)`: the CSS pixel `{x, y}` of room point (x, z) in `#room-canvas`.
+ * - `physicalPixel(x, z)`: the colour `[r, g, b, a]` `#phys` shows at room point (x, z).
+ * - `heatMap(lane)`: where the lane's resets happened, `{lo: [x, z], cell, nx, nz, counts,
+ *   max}` (counts row by row from `lo`, x fastest).
+ * - `beyond(lane)`: the share of the lane's steps beyond each threshold set,
+ *   `[{name, steps, translation, curvature}]`.
  * - `catalogue()`: the registry's entries with descriptions and citations, `{parts,
  *   presets, redirectors, prefixes}` (what the menus offer).
  *
@@ -81,6 +86,9 @@ export function installPageApi(ready) {
     virtualPixel: (x, z) => virtualPixel(x, z),
     catalogue: () => structuredClone(st.catalogue),
     roomEditor: () => editorState(),
+    physicalPixel: (x, z) => physicalPixel(x, z),
+    heatMap: (lane) => st.pg.heatMap(lane),
+    beyond: (lane) => st.pg.beyond(lane),
     roomPoint: (x, z) => roomPoint(x, z),
     step: (n) => step(n),
     setObstacles: (list) => setObstacles(list),

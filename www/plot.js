@@ -1,12 +1,32 @@
 // Live gain plots: one line per lane over the last 100 m walked.
 
-/** Draws column `col` of each series (flat [metres, g_T, g_C, ...]) between `lo` and `hi`. */
-export function drawPlot(canvas, series, col, lo, hi, colours) {
+/** The band's fill: the gains users could not tell from 1. */
+export const BAND = '#dff0df';
+
+/**
+ * Draws column `col` of each series (flat [metres, g_T, g_C, ...]) between `lo` and `hi`;
+ * `band` (`{lo, hi, label}`, or null): the perceptual thresholds, shaded, with their name.
+ */
+export function drawPlot(canvas, series, col, lo, hi, colours, band = null) {
   const g = canvas.getContext('2d');
   const w = canvas.width, h = canvas.height;
   g.fillStyle = '#fafaf6';
   g.fillRect(0, 0, w, h);
   const y = (v) => h - 4 - ((v - lo) / (hi - lo)) * (h - 8);
+  if (band) {
+    const top = y(Math.min(band.hi, hi)), bottom = y(Math.max(band.lo, lo));
+    g.fillStyle = BAND;
+    g.fillRect(0, top, w, bottom - top);
+    g.strokeStyle = '#8b8';
+    g.setLineDash([4, 3]);
+    g.beginPath();
+    g.moveTo(0, top); g.lineTo(w, top); g.moveTo(0, bottom); g.lineTo(w, bottom);
+    g.stroke();
+    g.setLineDash([]);
+    g.fillStyle = '#474';
+    g.font = '10px sans-serif';
+    g.fillText(band.label, w - 6 - g.measureText(band.label).width, top - 2 > 10 ? top - 2 : top + 10);
+  }
   g.strokeStyle = '#ccc';
   g.lineWidth = 1;
   g.beginPath();

@@ -2,6 +2,7 @@
 import { st } from './state.js';
 import { say } from './messages.js';
 import { drawPlot } from './plot.js';
+import { band, showBeyond } from './thresholds.js';
 import * as rdw from './pkg/rdw_web.js';
 
 const $ = (id) => document.getElementById(id);
@@ -36,6 +37,7 @@ export function showStats() {
   });
   $('label').textContent = stats[0].label;
   const series = stats.map((_, i) => st.pg.gains(i));
-  drawPlot($('plot-curvature'), series, 2, -0.14, 0.14, laneColours());
-  drawPlot($('plot-translation'), series, 1, 0.84, 1.28, laneColours());
+  drawPlot($('plot-curvature'), series, 2, -0.14, 0.14, laneColours(), band('curvature'));
+  drawPlot($('plot-translation'), series, 1, 0.84, 1.28, laneColours(), band('translation'));
+  showBeyond(laneColours());
 }

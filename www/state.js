@@ -32,6 +32,10 @@ export const st = {
   /** Models and walks given to this page, passed on to the benchmark worker. */
   modelBytes: new Map(),
   walkTexts: new Map(),
+  /** Resets shown as a heat map instead of dots; the perceptual threshold set the gain plots
+   * show (a name of `rdw.thresholdSets()`). */
+  heat: false,
+  thresholds: 'steinicke-2010',
   /** Timing and the last readouts (see page-api.js). */
   frames: 0,
   fpsT: performance.now(),

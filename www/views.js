@@ -85,8 +85,9 @@ export function layoutViews() {
 export function draw() {
   const pg = st.pg;
   if (st.race) {
-    st.raceViews.forEach((v, i) => { if (v && i < pg.laneCount()) v.drawPhysical(pg, i, -1); });
+    st.raceViews.forEach((v, i) => { if (v && i < pg.laneCount()) { v.setHeatMap(st.heat); v.drawPhysical(pg, i, -1); } });
   } else if (st.phys) {
+    st.phys.setHeatMap(st.heat);
     st.phys.drawPhysical(pg, 0, st.selected);
   }
   if (st.virt) st.virt.drawVirtual(pg, 0);
@@ -104,19 +105,23 @@ export const physicalPoint = (x, z) => viewPoint(st.phys, $('phys'), x, z);
 export const virtualPoint = (x, z) => viewPoint(st.virt, $('virt'), x, z);
 
 /**
- * The colour `[r, g, b, a]` (0-255) the virtual view shows at virtual point (x, z): draws the
- * views and reads the canvas back in the same task (a WebGL canvas keeps its pixels only so).
+ * The colour `[r, g, b, a]` (0-255) a view shows at point (x, z): draws the views and reads
+ * the canvas back in the same task (a WebGL canvas keeps its pixels only so).
  */
-export function virtualPixel(x, z) {
+function pixel(view, id, x, z) {
   draw();
-  const c = $('virt');
-  const p = viewPoint(st.virt, c, x, z), css = c.clientWidth / c.width;
+  const c = $(id);
+  const p = viewPoint(view(), c, x, z), css = c.clientWidth / c.width;
   const o = document.createElement('canvas');
   o.width = 1; o.height = 1;
   const g = o.getContext('2d');
   g.drawImage(c, Math.round(p.x / css), Math.round(p.y / css), 1, 1, 0, 0, 1, 1);
   return [...g.getImageData(0, 0, 1, 1).data];
 }
+/** The colour the virtual view shows at virtual point (x, z). */
+export const virtualPixel = (x, z) => pixel(() => st.virt, 'virt', x, z);
+/** The colour the physical view shows at room point (x, z). */
+export const physicalPixel = (x, z) => pixel(() => st.phys, 'phys', x, z);
 
 function canvasPoint(e) {
   const c = e.currentTarget;

@@ -158,3 +158,13 @@ pub fn time_decision(name: &str, n: u32) -> Result<f64, JsError> {
 pub fn add_walk(name: &str, csv: &str) -> Result<f32, JsError> {
     assets::add_walk(name, csv).map_err(js_err)
 }
+
+/// The perceptual threshold sets (`rdw_core::thresholds::SETS`), the first the default:
+/// `[{name, citation, translation: [lo, hi] | null, rotation: [lo, hi] | null,
+/// curvature_radius_m}]`. Through JSON, so the f32 figures read as written (0.67, not
+/// 0.6700000166893005).
+#[wasm_bindgen(js_name = thresholdSets)]
+pub fn threshold_sets() -> Result<JsValue, JsError> {
+    let text = serde_json::to_string(&rdw_core::thresholds::SETS).map_err(js_err)?;
+    js_sys::JSON::parse(&text).map_err(|_| JsError::new("thresholds: not JSON"))
+}

@@ -1,6 +1,7 @@
 //! One walk on the page: a journey plus what the views and plots show of its past (trails,
 //! reset marks, the gains of the last 100 m, the trace for export), kept by an observer.
 
+use rdw_core::thresholds::SETS;
 use rdw_core::{
     Journey, Observer, Registry, ResetEvent, Scenario, Sim, StepEvent, TraceRecorder, TraceRow,
     Vec2,
@@ -14,6 +15,45 @@ pub const MAX_TRACE: usize = 200_000;
 /// Steps between trace rows (plus every reset).
 pub const TRACE_STRIDE: u64 = 10;
 
+/// Cells along the longer side of the room in the reset heat map.
+pub const HEAT_CELLS: f32 = 40.0;
+
+/// Where the resets happened: counts on a grid over the room's bounding box.
+pub struct Heat {
+    pub lo: Vec2,
+    /// A cell's side (m).
+    pub cell: f32,
+    pub nx: usize,
+    pub nz: usize,
+    /// Row by row from `lo` (x fastest).
+    pub counts: Vec<u32>,
+    pub max: u32,
+}
+
+impl Heat {
+    fn new(lo: Vec2, hi: Vec2) -> Heat {
+        let e = (hi - lo).max(Vec2::splat(0.05));
+        let cell = (e.x.max(e.y) / HEAT_CELLS).max(0.05);
+        let nx = (e.x / cell).ceil().max(1.0) as usize;
+        let nz = (e.y / cell).ceil().max(1.0) as usize;
+        Heat {
+            lo,
+            cell,
+            nx,
+            nz,
+            counts: vec![0; nx * nz],
+            max: 0,
+        }
+    }
+    fn add(&mut self, p: Vec2) {
+        let i = (((p.x - self.lo.x) / self.cell) as usize).min(self.nx - 1);
+        let j = (((p.y - self.lo.y) / self.cell) as usize).min(self.nz - 1);
+        let c = &mut self.counts[j * self.nx + i];
+        *c += 1;
+        self.max = self.max.max(*c);
+    }
+}
+
 /// What the page shows of a walk's past; it watches the journey.
 pub struct History {
     pub phys: VecDeque<Vec2>,
@@ -24,6 +64,12 @@ pub struct History {
     pub trace: VecDeque<TraceRow>,
     /// The core's trace rule; its rows move to `trace` (capped) after each walk.
     recorder: TraceRecorder,
+    /// Every reset of the walk on a grid (the heat map).
+    pub heat: Heat,
+    /// Steps walked, and per threshold set (`rdw_core::thresholds::SETS`) the steps whose
+    /// translation and curvature gains were beyond it.
+    pub steps: u64,
+    pub beyond: [[u64; 2]; SETS.len()],
     /// Points kept per trail (0: no trails, plots or trace: the benchmark).
     trail: usize,
 }
@@ -33,6 +79,7 @@ impl Observer for History {
         if self.trail == 0 {
             return;
         }
+        self.heat.add(e.pos);
         self.reset_marks.push_back(e.pos);
         if self.reset_marks.len() > self.trail {
             self.reset_marks.pop_front();
@@ -41,6 +88,11 @@ impl Observer for History {
     fn on_step(&mut self, e: &StepEvent) {
         if self.trail == 0 {
             return;
+        }
+        self.steps += 1;
+        for (b, t) in self.beyond.iter_mut().zip(SETS) {
+            b[0] += t.translation_beyond(e.gains.translation) as u64;
+            b[1] += t.curvature_beyond(e.gains.curvature) as u64;
         }
         self.phys.push_back(e.user.phys_pos);
         self.virt.push_back(e.user.virt_pos);
@@ -67,6 +119,7 @@ impl Lane {
         let journey = reg.journey(s)?;
         let p = journey.sim.user().phys_pos;
         let v = journey.sim.user().virt_pos;
+        let (lo, hi) = journey.sim.space().bounds();
         Ok(Lane {
             journey,
             history: History {
@@ -76,6 +129,9 @@ impl Lane {
                 gains: VecDeque::new(),
                 trace: VecDeque::new(),
                 recorder: TraceRecorder::new(TRACE_STRIDE),
+                heat: Heat::new(lo, hi),
+                steps: 0,
+                beyond: [[0; 2]; SETS.len()],
                 trail,
             },
             error: None,

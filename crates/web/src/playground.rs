@@ -302,6 +302,69 @@ impl Playground {
         Ok(js_sys::Float32Array::from(&flat[..]))
     }
 
+    /// Where a lane's resets happened: `{lo: [x, z], cell, nx, nz, counts, max}` (counts row
+    /// by row from `lo`, x fastest; every reset since the walk started).
+    #[wasm_bindgen(js_name = heatMap)]
+    pub fn heat_map(&self, lane: usize) -> Result<JsValue, JsError> {
+        #[derive(Serialize)]
+        struct H<'a> {
+            lo: [f32; 2],
+            cell: f32,
+            nx: usize,
+            nz: usize,
+            counts: &'a [u32],
+            max: u32,
+        }
+        let l = self
+            .lanes
+            .get(lane)
+            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
+        let h = &l.history.heat;
+        to_js(&H {
+            lo: [h.lo.x, h.lo.y],
+            cell: h.cell,
+            nx: h.nx,
+            nz: h.nz,
+            counts: &h.counts,
+            max: h.max,
+        })
+    }
+
+    /// The share of a lane's steps whose gains were beyond each threshold set
+    /// (`rdw_core::thresholds::SETS`): `[{name, steps, translation, curvature}]`.
+    pub fn beyond(&self, lane: usize) -> Result<JsValue, JsError> {
+        #[derive(Serialize)]
+        struct B {
+            name: &'static str,
+            steps: u64,
+            translation: f64,
+            curvature: f64,
+        }
+        let l = self
+            .lanes
+            .get(lane)
+            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
+        let h = &l.history;
+        let share = |n: u64| {
+            if h.steps == 0 {
+                0.0
+            } else {
+                n as f64 / h.steps as f64
+            }
+        };
+        let v: Vec<B> = rdw_core::thresholds::SETS
+            .iter()
+            .zip(&h.beyond)
+            .map(|(t, b)| B {
+                name: t.name,
+                steps: h.steps,
+                translation: share(b[0]),
+                curvature: share(b[1]),
+            })
+            .collect();
+        to_js(&v)
+    }
+
     /// The trace of a lane (every 10th step and every reset) as CSV.
     #[wasm_bindgen(js_name = traceCsv)]
     pub fn trace_csv(&self, lane: usize) -> Result<String, JsError> {

@@ -137,6 +137,67 @@ fn space_shapes(t: &Transform, space: &rdw_core::Space, selected: i32) -> Vec<Sh
     shapes
 }
 
+/// Pieces a trail is drawn in, the oldest faintest.
+pub const TRAIL_PIECES: usize = 8;
+
+/// A trail as `TRAIL_PIECES` lines whose opacity grows with recency (each piece shares its
+/// last point with the next, so the line is unbroken).
+fn faded_trail(
+    t: &Transform,
+    pts: &std::collections::VecDeque<Vec2>,
+    color: Rgba,
+    out: &mut Vec<Shape>,
+) {
+    let n = pts.len();
+    if n < 2 {
+        return;
+    }
+    let per = n.div_ceil(TRAIL_PIECES);
+    for k in 0..TRAIL_PIECES {
+        let a = k * per;
+        if a + 1 >= n {
+            break;
+        }
+        let b = ((k + 1) * per + 1).min(n);
+        let age = (k + 1) as f32 / TRAIL_PIECES as f32;
+        out.push(Shape::Line {
+            pts: pts.range(a..b).map(|p| t.px(*p)).collect(),
+            width: 1.5,
+            color: [color[0], color[1], color[2], color[3] * (0.1 + 0.9 * age)],
+            closed: false,
+        });
+    }
+}
+
+/// The reset heat map: one rectangle per cell with resets, from pale yellow (few) to dark
+/// red (the most), by the square root of its share of the busiest cell's count.
+fn heat_shapes(t: &Transform, h: &crate::lane::Heat, out: &mut Vec<Shape>) {
+    if h.max == 0 {
+        return;
+    }
+    for j in 0..h.nz {
+        for i in 0..h.nx {
+            let c = h.counts[j * h.nx + i];
+            if c == 0 {
+                continue;
+            }
+            let f = (c as f32 / h.max as f32).sqrt();
+            let lo = h.lo + Vec2::new(i as f32, j as f32) * h.cell;
+            let (a, b) = (t.px(lo), t.px(lo + Vec2::splat(h.cell)));
+            out.push(Shape::Rect {
+                min: [a[0], b[1]],
+                max: [b[0], a[1]],
+                color: [
+                    1.0 - 0.35 * f,
+                    0.85 * (1.0 - f),
+                    0.2 * (1.0 - f),
+                    0.35 + 0.6 * f,
+                ],
+            });
+        }
+    }
+}
+
 fn heading_tick(t: &Transform, p: Vec2, heading: f32, px: f32) -> Shape {
     let a = t.px(p);
     let d = Vec2::new(heading.cos(), heading.sin()) * (px / t.scale);
@@ -155,6 +216,8 @@ pub struct View {
     width: f32,
     height: f32,
     last: Option<Transform>,
+    /// The physical view shows the resets as a heat map instead of dots.
+    heat: bool,
 }
 
 #[wasm_bindgen]
@@ -174,6 +237,7 @@ impl View {
                         width: w,
                         height: h,
                         last: None,
+                        heat: false,
                     });
                 }
                 Err(e) if prefer == "gpu" || prefer == "webgl" => {
@@ -194,6 +258,7 @@ impl View {
                 width: w,
                 height: h,
                 last: None,
+                heat: false,
             }),
             #[cfg(all(feature = "gpu", target_arch = "wasm32"))]
             Err(e) if !gpu_error.is_empty() => Err(JsError::new(&format!(
@@ -201,6 +266,12 @@ impl View {
             ))),
             Err(e) => Err(JsError::new(&e)),
         }
+    }
+
+    /// Resets drawn as a heat map (true) or as dots (false) in the physical view.
+    #[wasm_bindgen(js_name = setHeatMap)]
+    pub fn set_heat_map(&mut self, on: bool) {
+        self.heat = on;
     }
 
     /// "webgpu", "webgl2" or "canvas2d".
@@ -235,18 +306,18 @@ impl View {
         let (lo, hi) = space.bounds();
         let t = Transform::fit(lo, hi, self.width, self.height);
         let mut shapes = space_shapes(&t, space, selected);
-        shapes.push(Shape::Line {
-            pts: l.history.phys.iter().map(|p| t.px(*p)).collect(),
-            width: 1.5,
-            color: lane_trail(lane),
-            closed: false,
-        });
-        for p in &l.history.reset_marks {
-            shapes.push(Shape::Dot {
-                at: t.px(*p),
-                radius: 3.0,
-                color: RESET,
-            });
+        if self.heat {
+            heat_shapes(&t, &l.history.heat, &mut shapes);
+        }
+        faded_trail(&t, &l.history.phys, lane_trail(lane), &mut shapes);
+        if !self.heat {
+            for p in &l.history.reset_marks {
+                shapes.push(Shape::Dot {
+                    at: t.px(*p),
+                    radius: 3.0,
+                    color: RESET,
+                });
+            }
         }
         let u = l.sim().user();
         shapes.push(Shape::Dot {
@@ -286,13 +357,8 @@ impl View {
                 (t, Vec::with_capacity(4))
             }
         };
+        faded_trail(&t, &l.history.virt, VIRT_TRAIL, &mut shapes);
         shapes.extend([
-            Shape::Line {
-                pts: l.history.virt.iter().map(|p| t.px(*p)).collect(),
-                width: 1.5,
-                color: VIRT_TRAIL,
-                closed: false,
-            },
             Shape::Dot {
                 at: t.px(u.target),
                 radius: 6.0,
