@@ -15,6 +15,7 @@ import { wireBoard } from './board.js';
 import { wireRank } from './rank.js';
 import { wireRoomEditor, draw as drawRoomEditor } from './room-editor.js';
 import { wireThresholds } from './thresholds.js';
+import { wireUser, tickUser } from './user-controller.js';
 import { installPageApi } from './page-api.js';
 
 const $ = (id) => document.getElementById(id);
@@ -30,6 +31,7 @@ function frame() {
   const start = performance.now();
   try {
     if (st.playing) st.pg.step(st.speed);
+    tickUser();
     // Paused and unchanged: nothing to draw.
     if (st.playing || st.dirty) {
       st.dirty = false;
@@ -96,6 +98,7 @@ async function main() {
   wireRank();
   wireRoomEditor();
   wireThresholds();
+  wireUser();
   $('heat').onchange = () => { st.heat = $('heat').checked; st.dirty = true; };
   requestAnimationFrame(frame);
 }

@@ -5,6 +5,7 @@ import { models, modelPresets } from './models.js';
 import { physicalPoint, virtualPoint, virtualPixel, physicalPixel } from './views.js';
 import { showLeaderboard } from './board.js';
 import { rankForRoom } from './rank.js';
+import { runCode, stopCode, benchCode } from './user-controller.js';
 import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './room-editor.js';
 
 /**
@@ -47,12 +48,20 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
  *   max}` (counts row by row from `lo`, x fastest).
  * - `beyond(lane)`: the share of the lane's steps beyond each threshold set,
  *   `[{name, steps, translation, curvature}]`.
+ * - `userController()`: "your controller", `{running, failed, stats}` (`stats`: the lane's
+ *   `{label, steps, resets, physical_m, virtual_m, resets_per_100m, pos, heading_deg,
+ *   clamped: [g_T, g_C, g_R], error}`; `failed`: why it stopped, or null).
  * - `catalogue()`: the registry's entries with descriptions and citations, `{parts,
  *   presets, redirectors, prefixes}` (what the menus offer).
  *
  * Actions
  * - `step(n)`: walks every lane `n` steps (also while paused).
  * - `setObstacles(list)`: replaces the fixed obstacles; true when accepted.
+ * - `runUserCode()`: runs the code in the editor as "your controller"; resolves to true once
+ *   its lane walks, false when it was refused (the reason in `userController().failed`).
+ * - `stopUserCode()`: stops it.
+ * - `benchUserCode(code, km)`: walks `code` to `km` km in a worker of its own on the scenario
+ *   on screen; resolves to `{summary, stats, seconds}`, rejects with the reason it stopped.
  * - `clearBench()`: forgets `lastBench` (to wait for the next one).
  * - `leaderboard()`: loads and shows the committed leaderboard; resolves to it (results.json
  *   without its runs) or null on an error (shown as a message).
@@ -92,6 +101,10 @@ export function installPageApi(ready) {
     roomPoint: (x, z) => roomPoint(x, z),
     step: (n) => step(n),
     setObstacles: (list) => setObstacles(list),
+    userController: () => ({ running: st.user.running, failed: st.user.failed, stats: st.user.stats }),
+    runUserCode: () => runCode(),
+    stopUserCode: () => stopCode(),
+    benchUserCode: (code, km) => benchCode(code, km),
     clearBench: () => { st.lastBench = null; },
     leaderboard: () => showLeaderboard(),
     rankForRoom: (opts) => rankForRoom(opts),

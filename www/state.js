@@ -36,6 +36,10 @@ export const st = {
    * show (a name of `rdw.thresholdSets()`). */
   heat: false,
   thresholds: 'steinicke-2010',
+  /** "Your controller" (user-controller.js): the code, its worker (running its own lane),
+   * whether a batch is out, the lane's last stats, trail and room, why it stopped, and
+   * whether the code came from a link (shown, not run) or goes into it (once run). */
+  user: { code: '', worker: null, running: false, busy: false, stats: null, trail: null, room: null, failed: null, fromLink: false, inLink: false },
   /** Timing and the last readouts (see page-api.js). */
   frames: 0,
   fpsT: performance.now(),

@@ -1,10 +1,12 @@
-// The shared link: `#s=<scenario JSON>` and, in race mode, `&race=<JSON list of controllers>`.
+// The shared link: `#s=<scenario JSON>` and, in race mode, `&race=<JSON list of controllers>`;
+// `&js=<base64 of the code>` once "your controller" ran (or came from a link).
 // The scenario carries the virtual world (`virtual`, absent for the open plane) and the
 // turning speed (`turn_speed`, absent for instant turns), so links made before either
 // existed load as the open plane with instant turns.
 import * as rdw from './pkg/rdw_web.js';
 import { st } from './state.js';
 import { say, errText } from './messages.js';
+import { linkCode, codeFromLink } from './user-controller.js';
 
 const PARTS = ['translation', 'reset', 'curvature'];
 
@@ -30,6 +32,8 @@ export function writeUrl() {
     const h = new URLSearchParams();
     h.set('s', st.pg.scenarioJson());
     if (st.race) h.set('race', JSON.stringify(st.pg.controllers()));
+    const js = linkCode();
+    if (js) h.set('js', js);
     history.replaceState(null, '', `#${h.toString()}`);
   } catch (e) {
     say(`link: ${errText(e)}`, 'error');
@@ -48,6 +52,7 @@ export function readUrl() {
     scenario = r.scenario;
     for (const p of r.problems) say(`link: ${p}`, 'error');
   }
+  if (h.has('js')) codeFromLink(h.get('js'));
   let race = null;
   if (h.has('race')) {
     try {

@@ -13,6 +13,7 @@ pub mod rank;
 pub mod render;
 pub mod rooms;
 pub mod scenario;
+pub mod user;
 
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
@@ -44,3 +45,4 @@ pub use catalogue::{add_model, add_walk, models};
 pub use playground::Playground;
 pub use rank::Rank;
 pub use render::View;
+pub use user::UserLane;

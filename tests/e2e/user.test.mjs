@@ -1,0 +1,125 @@
+// End-to-end tests of "your controller": JavaScript typed into the page runs in a worker;
+// an endless loop, a syntax error, an exception and a NaN are each reported (with the line and
+// column where the code has them) while the page keeps walking; gains out of range are clamped
+// and counted; the S2C template agrees with the built-in S2C; code from a link runs only
+// after a click.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { join } from 'node:path';
+import { homedir } from 'node:os';
+import { serve, browser, open, shot, stats, walksOn } from './harness.mjs';
+
+const RDW = process.env.RDW_BIN || join(process.env.CARGO_TARGET_DIR || join(homedir(), '.cache/rdw-target'), 'release/rdw');
+
+let server, ctx;
+before(async () => { server = await serve(); ctx = await browser(); });
+after(async () => { await ctx?.close(); await server?.close(); });
+
+const user = (page) => page.evaluate(() => window.rdwPage.userController());
+/** Types `code` into the editor and presses run; resolves when it runs or stopped. */
+async function run(page, code) {
+  await page.fill('#js-code', code);
+  await page.click('#js-run');
+  await page.waitForFunction(() => { const u = window.rdwPage.userController(); return u.failed || (u.running && u.stats && u.stats.steps > 0); }, null, { timeout: 20000 });
+  return user(page);
+}
+/** Waits until "your controller" stopped; resolves to its reason. */
+async function stopped(page) {
+  await page.waitForFunction(() => window.rdwPage.userController().failed, null, { timeout: 20000 });
+  return (await user(page)).failed;
+}
+
+test('an endless loop, a syntax error, an exception and a NaN are each reported while the page walks on', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  // A working controller first: its lane walks.
+  let u = await run(page, 'function curvatureGain(ctx) {\n  return 0.05;\n}\n');
+  assert.equal(u.failed, null);
+  await page.waitForFunction(() => window.rdwPage.userController().stats.steps > 200);
+  await shot(page, '24-your-controller');
+  // An endless loop: the page stops the worker.
+  let t = performance.now();
+  u = await run(page, 'function curvatureGain(ctx) {\n  while (true) {}\n}\n');
+  const loop = await stopped(page);
+  assert.match(loop, /no answer in \d+ ms.*endless loop/);
+  assert.ok(performance.now() - t < 10000);
+  let s = (await stats(page))[0].steps;
+  await walksOn(page, s + 100);
+  // The page answers: a click still pauses it.
+  t = performance.now();
+  await page.click('#play');
+  assert.ok(performance.now() - t < 1000, 'the page stays responsive');
+  assert.equal(await page.evaluate(() => window.rdwPage.playing), false);
+  await page.click('#play');
+  // A syntax error, with its line and column.
+  await run(page, 'function curvatureGain(ctx) {\n  return 0.1 +;\n}\n');
+  assert.match(await stopped(page), /SyntaxError.*\(line 2, column \d+\)/);
+  assert.match(await page.textContent('#js-status'), /stopped: .*SyntaxError/);
+  // An exception at run time, with its line and column.
+  await run(page, 'function curvatureGain(ctx) {\n  return ctx.nothing.x;\n}\n');
+  assert.match(await stopped(page), /curvatureGain: TypeError: .*\(line 2, column 22\)/);
+  // A NaN gain.
+  await run(page, '// NaN\nfunction translationGain(ctx) {\n  return NaN;\n}\n');
+  assert.match(await stopped(page), /translationGain returned NaN, not a finite number \(line 2\)/);
+  // A slow call: over the 20 ms limit.
+  await run(page, 'function curvatureGain(ctx) {\n  const t = performance.now();\n  while (performance.now() - t < 40) {}\n  return 0;\n}\n');
+  assert.match(await stopped(page), /curvatureGain took \d+ ms, more than the limit of 20 ms/);
+  s = (await stats(page))[0].steps;
+  await walksOn(page, s + 100);
+  const messages = await page.evaluate(() => window.rdwPage.messages());
+  assert.ok(messages.some((m) => m.startsWith('your controller:')), messages.join('\n'));
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('gains out of range are clamped and counted', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  await run(page, 'function translationGain(ctx) { return 2; }\nfunction curvatureGain(ctx) { return ctx.step % 2 ? 1 / 7.5 : -1; }\n');
+  await page.waitForFunction(() => window.rdwPage.userController().stats.steps > 100);
+  const u = await user(page);
+  assert.equal(u.failed, null);
+  const n = u.stats.steps;
+  // Every translation gain is clamped; half the curvature gains (1/7.5 is allowed).
+  assert.ok(u.stats.clamped[0] >= n - 1, JSON.stringify(u.stats));
+  assert.ok(Math.abs(u.stats.clamped[1] - u.stats.clamped[0] / 2) <= 2, JSON.stringify(u.stats));
+  assert.match(await page.textContent('#js-status'), /clamped g_T \d+, g_C \d+/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the S2C template in JavaScript agrees with the built-in S2C within 2 %', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  await page.selectOption('#js-template', '0');
+  const code = await page.inputValue('#js-code');
+  assert.match(code, /Steer-to-centre/);
+  const KM = 100;
+  const js = await page.evaluate(([c, km]) => window.rdwPage.benchUserCode(c, km), [code, KM]);
+  const rust = JSON.parse(execFileSync(RDW, ['eval', '--translation', 'none', '--reset', 't2f', '--curvature', 's2c', '--distance', String(KM), '--json'], { encoding: 'utf8' }));
+  const rel = Math.abs(js.summary.resets - rust.resets) / rust.resets;
+  console.log(`S2C ${KM} km: JS ${js.summary.resets} resets in ${js.seconds.toFixed(2)} s, Rust ${rust.resets} (${(100 * rel).toFixed(2)} %)`);
+  assert.ok(rust.resets > 100);
+  assert.ok(rel < 0.02, `JS ${js.summary.resets} vs Rust ${rust.resets} resets`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('code from a link is shown and runs only after a click', async () => {
+  const errors = [];
+  const code = 'function curvatureGain(ctx) {\n  return -0.04; // from a link\n}\n';
+  const b64 = Buffer.from(code, 'utf8').toString('base64');
+  const page = await open(ctx, `${server.url}#js=${encodeURIComponent(b64)}`, errors);
+  assert.equal(await page.inputValue('#js-code'), code);
+  assert.match(await page.textContent('#js-status'), /code from the link/);
+  await page.waitForTimeout(500);
+  assert.equal((await user(page)).running, false, 'not run before the click');
+  await page.click('#js-run');
+  await page.waitForFunction(() => window.rdwPage.userController().running);
+  // Kept in the browser and in the link.
+  assert.equal(await page.evaluate(() => localStorage.getItem('rdw.userCode')), code);
+  assert.ok((await page.evaluate(() => location.hash)).includes('js='));
+  assert.deepEqual(errors, []);
+  await page.close();
+});
