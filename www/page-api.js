@@ -5,7 +5,7 @@ import { models, modelPresets } from './models.js';
 import { physicalPoint, virtualPoint, virtualPixel, physicalPixel } from './views.js';
 import { showLeaderboard } from './board.js';
 import { rankForRoom } from './rank.js';
-import { runCode, stopCode, benchCode } from './user-controller.js';
+import { runCode, stopCode, benchCode, openCodeEditor } from './user-controller.js';
 import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './room-editor.js';
 
 /**
@@ -60,6 +60,8 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
  * - `runUserCode()`: runs the code in the editor as "your controller"; resolves to true once
  *   its lane walks, false when it was refused (the reason in `userController().failed`).
  * - `stopUserCode()`: stops it.
+ * - `openCodeEditor()`: loads CodeMirror (first time) in place of the text box; resolves to
+ *   true when it is open.
  * - `benchUserCode(code, km)`: walks `code` to `km` km in a worker of its own on the scenario
  *   on screen; resolves to `{summary, stats, seconds}`, rejects with the reason it stopped.
  * - `clearBench()`: forgets `lastBench` (to wait for the next one).
@@ -104,6 +106,7 @@ export function installPageApi(ready) {
     userController: () => ({ running: st.user.running, failed: st.user.failed, stats: st.user.stats }),
     runUserCode: () => runCode(),
     stopUserCode: () => stopCode(),
+    openCodeEditor: () => openCodeEditor(),
     benchUserCode: (code, km) => benchCode(code, km),
     clearBench: () => { st.lastBench = null; },
     leaderboard: () => showLeaderboard(),

@@ -59,8 +59,41 @@ function codeWorker(onLate) {
   return me;
 }
 
+/** The CodeMirror editor once opened (`code-editor.js`, bundled at build time), or null. */
+let editor = null;
+
+/** Puts `code` into the editor (the text box and CodeMirror when open). */
+function setCode(code) {
+  $('js-code').value = code;
+  U().code = code;
+  editor?.set(code);
+  save();
+}
+
+/** Opens the code editor: loads CodeMirror the first time (it is not part of the first paint). */
+export async function openCodeEditor() {
+  if (editor) { editor.focus(); return true; }
+  try {
+    const m = await import('./code-editor.js');
+    const box = $('js-code');
+    const host = document.createElement('div');
+    host.id = 'js-editor-view';
+    box.after(host);
+    editor = m.makeEditor(host, box.value, (text) => { box.value = text; U().code = text; save(); });
+    box.hidden = true;
+    $('js-editor').hidden = true;
+    editor.focus();
+    return true;
+  } catch (e) {
+    say(`code editor: ${errText(e)}; the plain text box stays`, 'error');
+    return false;
+  }
+}
+
 function fail(message) {
   const u = U();
+  const at = /line (\d+)(?:, column (\d+))?/.exec(message);
+  if (editor && at) editor.showError(Number(at[1]), Number(at[2] ?? 1), message);
   u.failed = message;
   u.running = false;
   u.worker?.stop();
@@ -76,6 +109,7 @@ export async function runCode() {
   u.code = code;
   stopCode(true);
   u.failed = null;
+  editor?.clearError();
   u.fromLink = false;
   u.inLink = true;
   save();
@@ -226,8 +260,9 @@ export function wireUser() {
     const t = TEMPLATES[Number(sel.value)];
     sel.value = '';
     if (!t) return;
-    $('js-code').value = t.code; u.code = t.code; save();
+    setCode(t.code);
   };
+  $('js-editor').onclick = () => { openCodeEditor(); };
   $('js-run').onclick = () => { runCode().catch((e) => fail(errText(e))); };
   $('js-stop').onclick = () => stopCode();
   // A new walk (room, seed, path) restarts the user's lane on it.

@@ -123,3 +123,26 @@ test('code from a link is shown and runs only after a click', async () => {
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('the code editor (CodeMirror 6) loads only when first opened and marks the error line', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  const loaded = () => page.evaluate(() => performance.getEntriesByType('resource').some((r) => r.name.endsWith('/code-editor.js')));
+  assert.equal(await loaded(), false, 'not part of the first paint');
+  await page.click('#js-editor');
+  await page.waitForSelector('#js-editor-view .cm-content');
+  assert.equal(await loaded(), true);
+  assert.equal(await page.isHidden('#js-code'), true);
+  await page.click('#js-editor-view .cm-content');
+  await page.keyboard.press('Control+A');
+  await page.keyboard.press('Delete');
+  const code = 'function curvatureGain(ctx) {\n  return 0.1 +;\n}\n';
+  await page.keyboard.insertText(code);
+  assert.equal(await page.inputValue('#js-code'), code, 'the text box follows the editor');
+  await page.click('#js-run');
+  assert.match(await stopped(page), /SyntaxError.*\(line 2, column \d+\)/);
+  await page.waitForSelector('#js-editor-view .cm-lintRange-error');
+  await shot(page, '25-code-editor');
+  assert.deepEqual(errors, []);
+  await page.close();
+});

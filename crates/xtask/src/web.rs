@@ -106,10 +106,33 @@ pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
     ] {
         std::fs::copy(root().join(from), &to).map_err(|e| format!("{from}: {e}"))?;
     }
+    bundle_code_editor(&out)?;
     eprintln!(
         "xtask: page built in {} ({} model(s))",
         out.display(),
         names.len()
     );
     Ok(out)
+}
+
+/// Bundles the code editor (CodeMirror 6 from npm, `tools/code-editor`) with esbuild into
+/// `out/www/code-editor.js`, which the page imports when "your controller"'s editor is first
+/// opened. Installs the packages from the lock file when they are missing. Without npm the
+/// page keeps its plain text box (and says so).
+fn bundle_code_editor(out: &Path) -> Result<(), String> {
+    let dir = root().join("tools/code-editor");
+    if !crate::tools::on_path("npm") {
+        eprintln!("xtask: npm not found: the page's code editor falls back to a plain text box");
+        return Ok(());
+    }
+    let esbuild = dir.join("node_modules/.bin/esbuild");
+    if !esbuild.exists() {
+        run(Command::new("npm")
+            .args(["ci", "--no-audit", "--no-fund", "--prefix"])
+            .arg(&dir))?;
+    }
+    run(Command::new(&esbuild)
+        .arg(dir.join("src/editor.js"))
+        .args(["--bundle", "--format=esm", "--minify", "--log-level=warning"])
+        .arg(format!("--outfile={}", out.join("code-editor.js").display())))
 }
