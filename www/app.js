@@ -16,6 +16,7 @@ import { wireRank } from './rank.js';
 import { wireRoomEditor, draw as drawRoomEditor } from './room-editor.js';
 import { wireThresholds } from './thresholds.js';
 import { wireUser, tickUser } from './user-controller.js';
+import { wireIntro } from './intro.js';
 import { installPageApi } from './page-api.js';
 
 const $ = (id) => document.getElementById(id);
@@ -99,6 +100,7 @@ async function main() {
   wireRoomEditor();
   wireThresholds();
   wireUser();
+  wireIntro();
   $('heat').onchange = () => { st.heat = $('heat').checked; st.dirty = true; };
   requestAnimationFrame(frame);
 }

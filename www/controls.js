@@ -168,7 +168,11 @@ function renderRaceLanes() {
     });
     const l = document.createElement('label');
     l.append(`controller ${i + 1} `, sel);
-    box.append(l);
+    // What it is, from the registry (the option's title), under the select.
+    const about = document.createElement('div');
+    about.className = 'about';
+    about.textContent = sel.selectedOptions[0]?.title ?? '';
+    box.append(l, about);
   }
 }
 

@@ -443,3 +443,29 @@ test('the maze: the walk runs in it, the view draws it, the link keeps it; race 
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('a first visit shows "what is redirected walking"; dismissed, it stays away; each point lights its live view', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  await page.evaluate(() => localStorage.removeItem('rdw.introSeen'));
+  await page.reload();
+  await page.waitForFunction(() => window.rdwPage && window.rdwPage.isReady);
+  assert.equal(await page.isVisible('#intro'), true);
+  assert.match(await page.textContent('#intro'), /Curvature gain.*Translation gain.*Reset/s);
+  await page.hover('#intro li[data-lit~="plot-curvature"]');
+  assert.equal(await page.evaluate(() => document.getElementById('plot-curvature').classList.contains('lit')), true);
+  await shot(page, '26-intro');
+  await page.click('#intro-close');
+  assert.equal(await page.isVisible('#intro'), false);
+  await page.reload();
+  await page.waitForFunction(() => window.rdwPage && window.rdwPage.isReady);
+  assert.equal(await page.isVisible('#intro'), false, 'dismissed for good');
+  await page.click('#intro-open');
+  assert.equal(await page.isVisible('#intro'), true);
+  // The race lanes say what each controller is.
+  await page.check('#race');
+  await page.waitForSelector('#race-lanes .about');
+  assert.match(await page.textContent('#race-lanes .about'), /\(.+\)/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
