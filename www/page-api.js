@@ -30,6 +30,8 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
  * - `messages()`: the texts of the messages shown, newest first.
  * - `race` (boolean), `playing` (boolean), `speed` (steps per frame).
  * - `fps` (frames per second shown), `workMs` (main-thread ms per frame, smoothed).
+ * - `frameWork()`: the page's own work (ms: step, draw, counters, plots) of each of the last
+ *   600 frames.
  * - `backend`: the physical view's renderer (`webgpu`, `webgl2`, `canvas2d`).
  * - `lastBench`: the last benchmark, `{km, seconds, results}`, or null.
  * - `physicalPoint(x, z)`: the CSS pixel `{x, y}` of world point (x, z) in `#phys`.
@@ -89,6 +91,7 @@ export function installPageApi(ready) {
     get speed() { return st.speed; },
     get fps() { return st.fps; },
     get workMs() { return st.workMs; },
+    frameWork: () => [...st.frameWork],
     get backend() { return st.phys ? st.phys.backend() : null; },
     get lastBench() { return st.lastBench; },
     physicalPoint: (x, z) => physicalPoint(x, z),

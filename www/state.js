@@ -45,6 +45,8 @@ export const st = {
   fpsT: performance.now(),
   fps: 0,
   workMs: undefined,
+  /** The page's own work (ms) of each of the last 600 frames. */
+  frameWork: [],
   firstDrawMs: null,
   moduleMs: null,
   lastStats: null,

@@ -1,0 +1,32 @@
+// Measures the page's own work per animation frame (step, draw, counters, plots; Performance
+// API) in race mode with 4 lanes, 10,000-point trails and the reset heat map on, and prints
+// the median and the 95th percentile (the issue's budget: 8 ms at the 95th percentile).
+// Usage: node tests/e2e/measure-frame.mjs [--steps N] [--no-heat] [--renderer auto|2d|webgl]
+// (N steps per frame, default 10), after
+// `cargo xtask web`.
+import { serve, browser, sleep } from './harness.mjs';
+
+const at = process.argv.indexOf('--steps');
+const steps = at > 0 ? Number(process.argv[at + 1]) : 10;
+const heat = !process.argv.includes('--no-heat');
+const r = process.argv.indexOf('--renderer');
+const renderer = r > 0 ? process.argv[r + 1] : 'auto';
+const server = await serve();
+const ctx = await browser();
+const p = await ctx.newPage();
+await p.goto(`${server.url}?renderer=${renderer}`);
+await p.waitForFunction(() => window.rdwPage && window.rdwPage.isReady, null, { timeout: 60000 });
+await p.selectOption('#race-n', '4');
+await p.check('#race');
+await p.waitForFunction(() => window.rdwPage.race && window.rdwPage.stats().length === 4);
+if (heat) await p.check('#heat');
+await p.evaluate((n) => { const s = document.getElementById('speed'); s.value = String(Math.log10(n)); s.dispatchEvent(new Event('input')); }, steps);
+// Trails full: 10,000 points each.
+await p.evaluate(() => window.rdwPage.step(10500));
+await sleep(12000);
+const w = (await p.evaluate(() => window.rdwPage.frameWork())).sort((a, b) => a - b);
+const q = (f) => w[Math.min(w.length - 1, Math.floor(f * w.length))];
+const backend = await p.textContent('#backend');
+console.log(`page work per frame, race 4 lanes, 10,000-point trails, heat map ${heat ? 'on' : 'off'}, ${steps} steps/frame, ${backend}: median ${q(0.5).toFixed(2)} ms, 95th percentile ${q(0.95).toFixed(2)} ms over ${w.length} frames (budget 8 ms)`);
+await ctx.close();
+await server.close();
