@@ -1,10 +1,14 @@
-// The benchmark: the walk's scenario (each race lane too) to `km` km in a worker.
+// The benchmark: the walk's scenario (each race lane too) to `km` km in a worker; "your
+// controller", when it runs, in a worker of its own (user-controller.js).
 import { st } from './state.js';
 import { say, errText } from './messages.js';
+import { benchCode, stopBenchCode } from './user-controller.js';
 
 const $ = (id) => document.getElementById(id);
 
-function stop() {
+/** Ends the benchmark's worker; `all`: "your controller"'s too (the stop button). */
+function stop(all = false) {
+  if (all) stopBenchCode();
   if (st.bench) st.bench.terminate();
   st.bench = null;
   $('bench').textContent = 'run 100 km';
@@ -20,9 +24,21 @@ function showResults(m) {
   }
 }
 
+/** "Your controller" over the same kilometres: its own row when it ends. */
+function benchUser(km) {
+  st.lastUserBench = null;
+  benchCode(st.user.code, km).then((r) => {
+    st.lastUserBench = { km, seconds: r.seconds, summary: r.summary, error: null };
+    showResults({ results: [{ label: 'your controller (JS)', summary: r.summary, error: null }], seconds: r.seconds });
+  }, (e) => {
+    st.lastUserBench = { km, seconds: null, summary: null, error: errText(e) };
+    if (errText(e) !== 'stopped') say(`benchmark, your controller: ${errText(e)}`, 'error');
+  });
+}
+
 /** Starts the benchmark, or stops the one running. */
 export function runBench() {
-  if (st.bench) { stop(); return; }
+  if (st.bench) { stop(true); return; }
   try {
     const km = Number($('bench-km').value) || 100;
     const all = st.pg.controllers();
@@ -44,6 +60,7 @@ export function runBench() {
     };
     w.onerror = (e) => { e.preventDefault(); say(`benchmark worker: ${e.message}`, 'error'); stop(); };
     w.postMessage({ scenario, lanes, km, models: [...st.modelBytes], walks: [...st.walkTexts] });
+    if (st.user.running) benchUser(km);
   } catch (e) {
     say(`benchmark: ${errText(e)}`, 'error');
     stop();

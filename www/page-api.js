@@ -34,6 +34,8 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
  *   600 frames.
  * - `backend`: the physical view's renderer (`webgpu`, `webgl2`, `canvas2d`).
  * - `lastBench`: the last benchmark, `{km, seconds, results}`, or null.
+ * - `lastUserBench`: "your controller"'s row of the last benchmark, `{km, seconds, summary,
+ *   error}`, or null.
  * - `physicalPoint(x, z)`: the CSS pixel `{x, y}` of world point (x, z) in `#phys`.
  * - `virtualLayout()`: the virtual layout lane 0 walks (the scenario's `virtual`), or null
  *   on the open plane: `{boundary: [[x, z], ...], obstacles: [{centre, half}], start, nodes}`.
@@ -94,6 +96,7 @@ export function installPageApi(ready) {
     frameWork: () => [...st.frameWork],
     get backend() { return st.phys ? st.phys.backend() : null; },
     get lastBench() { return st.lastBench; },
+    get lastUserBench() { return st.lastUserBench; },
     physicalPoint: (x, z) => physicalPoint(x, z),
     virtualLayout: () => st.pg.virtualLayout(),
     virtualPoint: (x, z) => virtualPoint(x, z),

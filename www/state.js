@@ -52,6 +52,8 @@ export const st = {
   lastStats: null,
   bench: null,
   lastBench: null,
+  /** The last benchmark of "your controller": `{km, seconds, summary, error}`. */
+  lastUserBench: null,
   /** The benchmark suite: its file's text, the committed leaderboard, the board shown
    * (`{results, source, family, cell, sort}`), a running ranking and the last one's results. */
   suiteToml: null,

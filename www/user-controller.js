@@ -164,10 +164,14 @@ export function tickUser() {
  * Walks `code` to `km` kilometres in a worker of its own (the scenario on screen); resolves
  * to `{summary, stats, seconds}`, rejects with the reason it stopped.
  */
+let benching = null;
+/** Stops a benchmark of the user's code in progress. */
+export function stopBenchCode() { benching?.stop(); benching = null; }
 export async function benchCode(code, km) {
   const bad = await checkSyntax(code);
   if (bad) throw new Error(bad);
   const w = codeWorker();
+  benching = w;
   try {
     await w.ask({ start: { scenario: JSON.stringify(scenario()), code, trail: 0, km } }, SLACK_MS * 4);
     const r = await w.ask({ bench: { batch: 200 } }, SLACK_MS * 4);
@@ -175,6 +179,7 @@ export async function benchCode(code, km) {
     return { summary: r.summary, stats: r.stats, seconds: r.seconds };
   } finally {
     w.stop();
+    if (benching === w) benching = null;
   }
 }
 

@@ -146,3 +146,20 @@ test('the code editor (CodeMirror 6) loads only when first opened and marks the 
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('the benchmark runs "your controller" too, in its own worker, as its own row', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  await page.selectOption('#js-template', '0');
+  assert.equal((await run(page, await page.inputValue('#js-code'))).failed, null);
+  await page.fill('#bench-km', '2');
+  await page.click('#bench');
+  await page.waitForFunction(() => window.rdwPage.lastBench && window.rdwPage.lastUserBench, null, { timeout: 60000 });
+  const u = await page.evaluate(() => window.rdwPage.lastUserBench);
+  assert.equal(u.error, null);
+  assert.ok(u.summary.physical_m >= 2000 && u.summary.resets > 10, JSON.stringify(u));
+  const rows = await page.$$eval('#bench-table tbody tr', (trs) => trs.map((r) => r.cells[0].textContent));
+  assert.ok(rows.includes('your controller (JS)'), rows.join(' | '));
+  assert.deepEqual(errors, []);
+  await page.close();
+});
