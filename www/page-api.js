@@ -43,7 +43,7 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
  *   view fits the layout when there is one).
  * - `virtualPixel(x, z)`: draws the views now and returns the colour `[r, g, b, a]` (0-255)
  *   `#virt` shows at virtual point (x, z).
- * - `roomEditor()`: the room editor's state, `{open, closed, polygon: [[x, z], ...],
+ * - `roomEditor()`: the room editor's state, `{open, target ('room' | 'virtual'), closed, polygon: [[x, z], ...],
  *   obstacles: [{x, z, width, depth}], problem (the last refusal's reason, or null), undo,
  *   redo (the stacks' depths)}`.
  * - `roomPoint(x, z)`: the CSS pixel `{x, y}` of room point (x, z) in `#room-canvas`.

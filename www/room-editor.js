@@ -1,4 +1,4 @@
-// The room editor: the tracked space drawn as a polygon by clicking its corners (snapped to
+// The room editor (the tracked room, or the virtual layout the same way): the tracked space drawn as a polygon by clicking its corners (snapped to
 // 0.05 m), corners dragged, inserted (double-click an edge) and deleted (right-click, or
 // select + Delete), obstacles as rectangles (drag on the floor to draw one, drag it to move,
 // right-click to delete), undo/redo, the sizes shown. Whether a shape is valid is the core's
@@ -18,16 +18,28 @@ const HIT = 9;
 const snap = (v) => +(Math.round(v / SNAP) * SNAP).toFixed(2);
 const clone = (d) => structuredClone(d);
 
-/** The draft a scenario's room makes: its outline (closed) and obstacles. */
+const virtualTarget = () => R().target === 'virtual';
+
+/**
+ * The draft a scenario makes of what is edited (its room, or its virtual layout): the
+ * outline (closed) and obstacles; the open plane gives an empty outline to draw.
+ */
 function draftOf(s) {
-  const o = rdw.roomOutline(JSON.stringify(s));
+  const o = virtualTarget() ? rdw.virtualOutline(JSON.stringify(s)) : rdw.roomOutline(JSON.stringify(s));
+  if (!o) return { polygon: [], obstacles: [], closed: false };
   return { polygon: o.polygon.map(([x, z]) => [+x.toFixed(4), +z.toFixed(4)]), obstacles: o.obstacles.map((r) => ({ x: +r.x.toFixed(4), z: +r.z.toFixed(4), width: +r.width.toFixed(4), depth: +r.depth.toFixed(4) })), closed: true };
 }
 
-/** The walk's scenario with the draft as its room. */
+/** A scenario whose tracked room is the draft (also how a virtual layout is exported). */
+function asRoom(s, d) {
+  return { ...s, room: { ...s.room, shape: 'polygon', polygon: d.polygon }, obstacles: { ...s.obstacles, fixed: d.obstacles.map((o) => ({ ...o })) } };
+}
+/** The walk's scenario with the draft as its room or, editing the virtual world, as its
+ * layout (which walks its own roadmap: the random path). */
 function withDraft(d) {
   const s = scenario();
-  return { ...s, room: { ...s.room, shape: 'polygon', polygon: d.polygon }, obstacles: { ...s.obstacles, fixed: d.obstacles.map((o) => ({ ...o })) } };
+  if (!virtualTarget()) return asRoom(s, d);
+  return { ...s, path: 'random', virtual: { room: { shape: 'polygon', polygon: d.polygon }, obstacles: d.obstacles.map((o) => ({ ...o })) } };
 }
 
 /** Why the core refuses the draft, or null (an open outline is not checked yet). */
@@ -350,7 +362,7 @@ export function draw() {
   });
   // The user where the walk is now, when the draft is the walk's room.
   if (d.closed && !r.preview && st.lastStats) {
-    const [a, b] = px(...st.lastStats[0].pos);
+    const [a, b] = px(...(virtualTarget() ? st.lastStats[0].virt_pos : st.lastStats[0].pos));
     g.fillStyle = '#2266dd'; g.beginPath(); g.arc(a, b, 4, 0, 2 * Math.PI); g.fill();
   }
   // A 1 m scale bar.
@@ -372,6 +384,7 @@ export function draw() {
 
 export function openEditor() {
   const r = R();
+  r.target = $('room-target').value === 'virtual' ? 'virtual' : 'room';
   r.draft = draftOf(scenario());
   r.undo = []; r.redo = []; r.selected = null; r.problem = null; r.drag = null; r.preview = null;
   r.open = true;
@@ -387,14 +400,21 @@ function closeEditor() {
 function exportRoom() {
   const d = R().draft;
   if (!d.closed) { say('room file: close the outline first'); return; }
-  download('room.toml', rdw.roomFile(JSON.stringify(withDraft(d))), 'application/toml');
+  // A virtual layout is written as a room file too: `rdw eval --virtual FILE` reads it.
+  const [name, s] = virtualTarget() ? ['virtual.toml', asRoom(scenario(), d)] : ['room.toml', withDraft(d)];
+  download(name, rdw.roomFile(JSON.stringify(s)), 'application/toml');
 }
 
 /** Reads a room file (`--room-file`'s schema); a refused file leaves the room as it was. */
 export async function importRoom(file) {
   try {
     const text = await file.text();
-    const s = rdw.readRoomFile(JSON.stringify(scenario()), text);
+    let s = rdw.readRoomFile(JSON.stringify(scenario()), text);
+    if (R().open && virtualTarget()) {
+      // Into the virtual layout: the file's room and obstacles, the rest of the walk kept.
+      const o = rdw.roomOutline(JSON.stringify(s));
+      s = { ...scenario(), path: 'random', virtual: { room: { shape: 'polygon', polygon: o.polygon }, obstacles: o.obstacles } };
+    }
     const p = rdw.scenarioProblem(JSON.stringify(s));
     if (p) { say(`${file.name} refused: ${p}`, 'error'); return false; }
     const before = R().open ? R().draft : null;
@@ -409,11 +429,11 @@ export async function importRoom(file) {
   }
 }
 
-/** The editor's state for the tests: `{open, closed, polygon, obstacles, problem, undo, redo}`. */
+/** The editor's state for the tests: `{open, target, closed, polygon, obstacles, problem, undo, redo}`. */
 export function editorState() {
   const r = R();
   if (!r.draft) return { open: false };
-  return { open: r.open, closed: r.draft.closed, polygon: clone(r.draft.polygon), obstacles: clone(r.draft.obstacles), problem: r.problem, undo: r.undo.length, redo: r.redo.length };
+  return { open: r.open, target: r.target, closed: r.draft.closed, polygon: clone(r.draft.polygon), obstacles: clone(r.draft.obstacles), problem: r.problem, undo: r.undo.length, redo: r.redo.length };
 }
 
 export function wireRoomEditor() {
@@ -433,6 +453,7 @@ export function wireRoomEditor() {
   click('room-redo', redo);
   click('room-fit', () => { fit(); draw(); });
   click('room-export', exportRoom);
+  $('room-target').onchange = safe(() => { if (R().open) openEditor(); });
   $('room-import').onchange = safe(() => { for (const f of $('room-import').files) importRoom(f); $('room-import').value = ''; });
   // Another control changed the room (a preset, an obstacle clicked in the physical view):
   // the editor shows it, and undo goes back.

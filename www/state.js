@@ -62,10 +62,10 @@ export const st = {
   rank: null,
   lastRank: null,
   reportedError: null,
-  /** The room editor (room-editor.js): open, the draft `{polygon, obstacles, closed}`, its
+  /** The room editor (room-editor.js): open, what it edits ('room' or 'virtual'), the draft `{polygon, obstacles, closed}`, its
    * undo and redo stacks, the selection, a drag in progress and its preview, the view's
    * scale, and the reason of the last refused edit. */
-  room: { open: false, draft: null, undo: [], redo: [], selected: null, drag: null, preview: null, previewProblem: null, problem: null, view: null, mouse: null, applying: false },
+  room: { open: false, target: 'room', draft: null, undo: [], redo: [], selected: null, drag: null, preview: null, previewProblem: null, problem: null, view: null, mouse: null, applying: false },
 };
 
 const listeners = [];

@@ -18,7 +18,7 @@ export function fillWorldSelects() {
 export function syncWorldControls(s) {
   const v = s.virtual;
   if (isOpen(v) || typeof v === 'string') selectValue($('virtual'), isOpen(v) ? 'open' : v);
-  else selectValue($('virtual'), 'own', 'own layout (from the link)');
+  else selectValue($('virtual'), 'own', 'own layout (drawn or from a link)');
   const t = s.turn_speed ?? null;
   selectValue($('turn-speed'), t === null ? '' : String(t), speedText(t));
   for (const o of $('path').options) {

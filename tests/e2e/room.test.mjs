@@ -150,3 +150,40 @@ test('refused shapes keep the previous room and say why; undo, redo, insert and 
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('the virtual layout is drawn the same way and walks in `rdw eval --virtual FILE` as in the page', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  await page.click('#room-edit');
+  await page.selectOption('#room-target', 'virtual');
+  let e = await editor(page);
+  assert.deepEqual([e.target, e.closed, e.polygon], ['virtual', false, []], 'the open plane: an outline to draw');
+  // A 14 x 10 m hall (the empty view spans 15 m) with a 4 x 1 m wall piece in it.
+  const hall = [[-7, -5], [7, -5], [7, 5], [-7, 5]];
+  for (const [x, z] of hall) await click(page, x, z);
+  await click(page, ...hall[0]);
+  e = await editor(page);
+  assert.equal(e.closed, true, e.problem ?? '');
+  await drag(page, [-2, 1.5], [2, 2.5]);
+  e = await editor(page);
+  assert.deepEqual(e.polygon, hall, e.problem ?? '');
+  assert.deepEqual(e.obstacles, [{ x: 0, z: 2, width: 4, depth: 1 }]);
+  const s = await scenario(page);
+  assert.deepEqual(s.virtual.room.polygon, hall);
+  assert.equal(s.path, 'random');
+  assert.ok((await page.evaluate(() => window.rdwPage.virtualLayout())).nodes > 0, 'the layout has a roadmap');
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#room-export')]);
+  const file = join(mkdtempSync(join(tmpdir(), 'rdw-virtual-')), 'virtual.toml');
+  await dl.saveAs(file);
+  const N = 10000;
+  const cli = JSON.parse(execFileSync(RDW, ['eval', '--virtual', file, '--steps', String(N), '--json'], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] }));
+  if (await page.evaluate(() => window.rdwPage.playing)) await page.click('#play');
+  await page.click('#restart');
+  const mine = await page.evaluate((n) => { window.rdwPage.step(n); return window.rdwPage.stats()[0]; }, N);
+  assert.ok(cli.resets > 0 && cli.virtual_m > 500, `resets ${cli.resets}, ${cli.virtual_m} m`);
+  assert.equal(mine.resets, cli.resets, 'resets');
+  assert.ok(Math.abs(mine.virtual_m - cli.virtual_m) < 1e-6 * cli.virtual_m, `virtual ${mine.virtual_m} vs ${cli.virtual_m}`);
+  await shot(page, '27-virtual-layout-editor');
+  assert.deepEqual(errors, []);
+  await page.close();
+});

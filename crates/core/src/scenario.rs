@@ -254,6 +254,9 @@ pub enum VirtualSpec {
     Layout(VirtualLayoutSpec),
 }
 
+/// The side (m) of a written-out layout's obstacle that gives no size of its own.
+pub const VIRTUAL_OBSTACLE_SIZE: f32 = 1.0;
+
 /// A virtual layout written out: its boundary and its obstacles.
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -295,7 +298,8 @@ impl VirtualSpec {
                     ));
                 }
                 let mut space = Space::new(&l.room.shape().map_err(named)?).map_err(named)?;
-                let obstacles = FixedObstacle::all(&l.obstacles, 1.0, "virtual.obstacles")?;
+                let obstacles =
+                    FixedObstacle::all(&l.obstacles, VIRTUAL_OBSTACLE_SIZE, "virtual.obstacles")?;
                 space.set_obstacles(obstacles).map_err(named)?;
                 Ok(Some(space))
             }

@@ -133,3 +133,66 @@ pub fn read_room_file(scenario_json: &str, text: &str) -> Result<JsValue, JsErro
     let s = strict(scenario_json).and_then(|s| s.with_room_file(text));
     to_js(&s.map_err(js_err)?)
 }
+
+/// The virtual layout of a scenario (JSON) as the editor draws it, `{polygon, obstacles}` as
+/// in `roomOutline` (a written-out layout as written, a preset's geometry), or null for the
+/// open plane.
+#[wasm_bindgen(js_name = virtualOutline)]
+pub fn virtual_outline(scenario_json: &str) -> Result<JsValue, JsError> {
+    use rdw_core::scenario::VirtualSpec;
+    #[derive(Serialize)]
+    struct Rect {
+        x: f32,
+        z: f32,
+        width: f32,
+        depth: f32,
+    }
+    #[derive(Serialize)]
+    struct Outline {
+        polygon: Vec<[f32; 2]>,
+        obstacles: Vec<Rect>,
+    }
+    let s = strict(scenario_json).map_err(js_err)?;
+    let outline = match &s.virtual_world {
+        VirtualSpec::Layout(l) => Outline {
+            polygon: l
+                .room
+                .shape()
+                .map_err(js_err)?
+                .vertices()
+                .iter()
+                .map(|p| [p.x, p.y])
+                .collect(),
+            obstacles: l
+                .obstacles
+                .iter()
+                .map(|f| {
+                    let (width, depth) = f.dims(rdw_core::scenario::VIRTUAL_OBSTACLE_SIZE);
+                    Rect {
+                        x: f.x,
+                        z: f.z,
+                        width,
+                        depth,
+                    }
+                })
+                .collect(),
+        },
+        v => match v.space().map_err(js_err)? {
+            None => return Ok(JsValue::NULL),
+            Some(sp) => Outline {
+                polygon: sp.boundary().iter().map(|p| [p.x, p.y]).collect(),
+                obstacles: sp
+                    .obstacles()
+                    .iter()
+                    .map(|o| Rect {
+                        x: o.centre.x,
+                        z: o.centre.y,
+                        width: o.half.x * 2.0,
+                        depth: o.half.y * 2.0,
+                    })
+                    .collect(),
+            },
+        },
+    };
+    to_js(&outline)
+}
