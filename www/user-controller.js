@@ -8,9 +8,8 @@ import { st, scenario, onChange } from './state.js';
 import { say, errText } from './messages.js';
 import { $ } from './dom.js';
 import { TEMPLATES } from './user-templates.js';
+import { CALL_LIMIT_MS } from './user-limits.js';
 
-/** The longest one call may take (ms), as the worker enforces it. */
-export const CALL_LIMIT_MS = 20;
 /** Extra time (ms) a batch may take beyond CALL_LIMIT_MS per call before the worker is stopped. */
 const SLACK_MS = 500;
 const STORE = 'rdw.userCode';

@@ -3,12 +3,12 @@
 // and reports after every batch of steps. The page terminates this worker when a batch does
 // not come back in time (an endless loop); here every call is timed, and an exception, a
 // call over the limit or a value that is not a finite number stops the lane with the line and
-// column in the code.
+// column in the code (a call over the limit: three in a row).
 import init, * as rdw from './pkg/rdw_web.js';
 
 const ready = init();
 /** The longest a call may take (ms). */
-export const CALL_LIMIT_MS = 20;
+import { CALL_LIMIT_MS, LATE_CALLS } from './user-limits.js';
 const NAMES = ['translationGain', 'curvatureGain', 'rotationGain', 'resetHeading'];
 // `new Function` puts two lines before the code ("function anonymous(\n) {").
 const OFFSET = 2;
@@ -67,6 +67,7 @@ function fill(ctx, s) {
 /** The `decide(kind, state)` the Rust lane calls: the user's function, timed and checked. */
 function decider(code, fns) {
   let ctx = null;
+  let late = 0;
   const decide = (kind, state) => {
     const f = fns[kind], name = NAMES[kind];
     fill(ctx, state);
@@ -79,7 +80,10 @@ function decider(code, fns) {
       throw new Error(`${name}: ${e && e.name ? `${e.name}: ` : ''}${e && e.message ? e.message : String(e)}${at ? ` (${at})` : ''}`);
     }
     const ms = performance.now() - t;
-    if (ms > CALL_LIMIT_MS) throw new Error(`${name} took ${ms.toFixed(0)} ms, more than the limit of ${CALL_LIMIT_MS} ms (${defined(code, name)})`);
+    // A lone late call is the machine (a busy core, the garbage collector), not the code: the
+    // lane stops at the third call in a row over the limit.
+    late = ms > CALL_LIMIT_MS ? late + 1 : 0;
+    if (late >= LATE_CALLS) throw new Error(`${name} took ${ms.toFixed(0)} ms, more than the limit of ${CALL_LIMIT_MS} ms (${LATE_CALLS} calls in a row; ${defined(code, name)})`);
     if (typeof r !== 'number' || !Number.isFinite(r)) throw new Error(`${name} returned ${typeof r === 'number' ? r : typeof r}, not a finite number (${defined(code, name)})`);
     return r;
   };

@@ -89,22 +89,31 @@ test('gains out of range are clamped and counted', async () => {
   await page.close();
 });
 
-test('the S2C template in JavaScript agrees with the built-in S2C within 2 %', async () => {
-  const errors = [];
-  const page = await open(ctx, server.url, errors);
-  await page.selectOption('#js-template', '0');
-  const code = await page.inputValue('#js-code');
-  assert.match(code, /Steer-to-centre/);
-  const KM = 100;
-  const js = await page.evaluate(([c, km]) => window.rdwPage.benchUserCode(c, km), [code, KM]);
-  const rust = JSON.parse(execFileSync(RDW, ['eval', '--translation', 'none', '--reset', 't2f', '--curvature', 's2c', '--distance', String(KM), '--json'], { encoding: 'utf8' }));
-  const rel = Math.abs(js.summary.resets - rust.resets) / rust.resets;
-  console.log(`S2C ${KM} km: JS ${js.summary.resets} resets in ${js.seconds.toFixed(2)} s, Rust ${rust.resets} (${(100 * rel).toFixed(2)} %)`);
-  assert.ok(rust.resets > 100);
-  assert.ok(rel < 0.02, `JS ${js.summary.resets} vs Rust ${rust.resets} resets`);
-  assert.deepEqual(errors, []);
-  await page.close();
-});
+// S2C's walks in f64 (JS) and f32 (Rust) stay close: the same seed is compared. APF's part
+// after a while (its turn flips side at the gradient, so rounding picks another side), so its
+// JS walk is compared with the mean of the Rust walks of seeds 1 to 6 (their SD: 1.1 %).
+for (const [name, template, flags, seeds] of [
+  ['S2C', '0', ['--translation', 'none', '--reset', 't2f', '--curvature', 's2c'], [1]],
+  ['APF', '1', ['--controller', 'thomas-apf'], [1, 2, 3, 4, 5, 6]],
+]) {
+  test(`the ${name} template in JavaScript agrees with the built-in ${name} within 2 % over 100 km`, async () => {
+    const errors = [];
+    const page = await open(ctx, server.url, errors);
+    await page.selectOption('#js-template', template);
+    const code = await page.inputValue('#js-code');
+    assert.match(code, name === 'S2C' ? /Steer-to-centre/ : /potential field/);
+    const KM = 100;
+    const js = await page.evaluate(([c, km]) => window.rdwPage.benchUserCode(c, km), [code, KM]);
+    const runs = seeds.map((seed) => JSON.parse(execFileSync(RDW, ['eval', ...flags, '--distance', String(KM), '--seed', String(seed), '--json'], { encoding: 'utf8' })).resets);
+    const rust = { resets: runs.reduce((a, b) => a + b, 0) / runs.length };
+    const rel = Math.abs(js.summary.resets - rust.resets) / rust.resets;
+    console.log(`${name} ${KM} km: JS ${js.summary.resets} resets in ${js.seconds.toFixed(2)} s, Rust ${rust.resets.toFixed(1)} (seeds ${seeds.join(', ')}: ${runs.join(', ')}), ${(100 * rel).toFixed(2)} % apart`);
+    assert.ok(rust.resets > 100);
+    assert.ok(rel < 0.02, `JS ${js.summary.resets} vs Rust ${rust.resets} resets`);
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+}
 
 test('code from a link is shown and runs only after a click', async () => {
   const errors = [];
