@@ -1,7 +1,7 @@
 // The playground page: starts the wasm module, builds the walk from the link, and runs the
 // frame loop. The concerns live in their own modules: state.js (the state and its edits),
 // controls.js, views.js, readout.js, models.js, bench.js, board.js (the leaderboard view),
-// rank.js ("rank for my room"), url.js, page-api.js.
+// rank.js ("rank for my room"), room-editor.js (the room editor), url.js, page-api.js.
 import init, * as rdw from './pkg/rdw_web.js';
 import { st, onChange, build } from './state.js';
 import { say, errText } from './messages.js';
@@ -13,6 +13,10 @@ import { showStats } from './readout.js';
 import { wireBench } from './bench.js';
 import { wireBoard } from './board.js';
 import { wireRank } from './rank.js';
+import { wireRoomEditor, draw as drawRoomEditor } from './room-editor.js';
+import { wireThresholds } from './thresholds.js';
+import { wireUser, tickUser } from './user-controller.js';
+import { wireIntro } from './intro.js';
 import { installPageApi } from './page-api.js';
 
 const $ = (id) => document.getElementById(id);
@@ -28,12 +32,14 @@ function frame() {
   const start = performance.now();
   try {
     if (st.playing) st.pg.step(st.speed);
+    tickUser();
     // Paused and unchanged: nothing to draw.
     if (st.playing || st.dirty) {
       st.dirty = false;
       draw();
       if (st.firstDrawMs === null) { st.firstDrawMs = performance.now(); st.moduleMs = st.firstDrawMs - t0; performance.mark('rdw-first-draw'); }
       showStats();
+      if (st.room.open && st.frames % 10 === 0) drawRoomEditor();
       firstFrame.ok();
     }
   } catch (e) {
@@ -43,6 +49,8 @@ function frame() {
   const now = performance.now();
   // Main-thread time of a frame (step, draw, counters, plots), smoothed.
   st.workMs = st.workMs === undefined ? now - start : 0.95 * st.workMs + 0.05 * (now - start);
+  st.frameWork.push(now - start);
+  if (st.frameWork.length > 600) st.frameWork.shift();
   if (now - st.fpsT >= 1000) {
     st.fps = (st.frames * 1000) / (now - st.fpsT);
     st.frames = 0; st.fpsT = now;
@@ -92,6 +100,11 @@ async function main() {
   wireBench();
   wireBoard();
   wireRank();
+  wireRoomEditor();
+  wireThresholds();
+  wireUser();
+  wireIntro();
+  $('heat').onchange = () => { st.heat = $('heat').checked; st.dirty = true; };
   requestAnimationFrame(frame);
 }
 

@@ -2,9 +2,11 @@
 // do, so that they never reach into the page state.
 import { st, scenario, controllers, setObstacles, step } from './state.js';
 import { models, modelPresets } from './models.js';
-import { physicalPoint, virtualPoint, virtualPixel } from './views.js';
+import { physicalPoint, virtualPoint, virtualPixel, physicalPixel } from './views.js';
 import { showLeaderboard } from './board.js';
 import { rankForRoom } from './rank.js';
+import { runCode, stopCode, benchCode, openCodeEditor } from './user-controller.js';
+import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './room-editor.js';
 
 /**
  * `window.rdwPage`: the page's test API. Every member is read-only; the actions go through
@@ -28,8 +30,12 @@ import { rankForRoom } from './rank.js';
  * - `messages()`: the texts of the messages shown, newest first.
  * - `race` (boolean), `playing` (boolean), `speed` (steps per frame).
  * - `fps` (frames per second shown), `workMs` (main-thread ms per frame, smoothed).
+ * - `frameWork()`: the page's own work (ms: step, draw, counters, plots) of each of the last
+ *   600 frames.
  * - `backend`: the physical view's renderer (`webgpu`, `webgl2`, `canvas2d`).
  * - `lastBench`: the last benchmark, `{km, seconds, results}`, or null.
+ * - `lastUserBench`: "your controller"'s row of the last benchmark, `{km, seconds, summary,
+ *   error}`, or null.
  * - `physicalPoint(x, z)`: the CSS pixel `{x, y}` of world point (x, z) in `#phys`.
  * - `virtualLayout()`: the virtual layout lane 0 walks (the scenario's `virtual`), or null
  *   on the open plane: `{boundary: [[x, z], ...], obstacles: [{centre, half}], start, nodes}`.
@@ -37,12 +43,31 @@ import { rankForRoom } from './rank.js';
  *   view fits the layout when there is one).
  * - `virtualPixel(x, z)`: draws the views now and returns the colour `[r, g, b, a]` (0-255)
  *   `#virt` shows at virtual point (x, z).
+ * - `roomEditor()`: the room editor's state, `{open, target ('room' | 'virtual'), closed, polygon: [[x, z], ...],
+ *   obstacles: [{x, z, width, depth}], problem (the last refusal's reason, or null), undo,
+ *   redo (the stacks' depths)}`.
+ * - `roomPoint(x, z)`: the CSS pixel `{x, y}` of room point (x, z) in `#room-canvas`.
+ * - `physicalPixel(x, z)`: the colour `[r, g, b, a]` `#phys` shows at room point (x, z).
+ * - `heatMap(lane)`: where the lane's resets happened, `{lo: [x, z], cell, nx, nz, counts,
+ *   max}` (counts row by row from `lo`, x fastest).
+ * - `beyond(lane)`: the share of the lane's steps beyond each threshold set,
+ *   `[{name, steps, translation, curvature}]`.
+ * - `userController()`: "your controller", `{running, failed, stats}` (`stats`: the lane's
+ *   `{label, steps, resets, physical_m, virtual_m, resets_per_100m, pos, heading_deg,
+ *   clamped: [g_T, g_C, g_R], error}`; `failed`: why it stopped, or null).
  * - `catalogue()`: the registry's entries with descriptions and citations, `{parts,
  *   presets, redirectors, prefixes}` (what the menus offer).
  *
  * Actions
  * - `step(n)`: walks every lane `n` steps (also while paused).
  * - `setObstacles(list)`: replaces the fixed obstacles; true when accepted.
+ * - `runUserCode()`: runs the code in the editor as "your controller"; resolves to true once
+ *   its lane walks, false when it was refused (the reason in `userController().failed`).
+ * - `stopUserCode()`: stops it.
+ * - `openCodeEditor()`: loads CodeMirror (first time) in place of the text box; resolves to
+ *   true when it is open.
+ * - `benchUserCode(code, km)`: walks `code` to `km` km in a worker of its own on the scenario
+ *   on screen; resolves to `{summary, stats, seconds}`, rejects with the reason it stopped.
  * - `clearBench()`: forgets `lastBench` (to wait for the next one).
  * - `leaderboard()`: loads and shows the committed leaderboard; resolves to it (results.json
  *   without its runs) or null on an error (shown as a message).
@@ -68,15 +93,27 @@ export function installPageApi(ready) {
     get speed() { return st.speed; },
     get fps() { return st.fps; },
     get workMs() { return st.workMs; },
+    frameWork: () => [...st.frameWork],
     get backend() { return st.phys ? st.phys.backend() : null; },
     get lastBench() { return st.lastBench; },
+    get lastUserBench() { return st.lastUserBench; },
     physicalPoint: (x, z) => physicalPoint(x, z),
     virtualLayout: () => st.pg.virtualLayout(),
     virtualPoint: (x, z) => virtualPoint(x, z),
     virtualPixel: (x, z) => virtualPixel(x, z),
     catalogue: () => structuredClone(st.catalogue),
+    roomEditor: () => editorState(),
+    physicalPixel: (x, z) => physicalPixel(x, z),
+    heatMap: (lane) => st.pg.heatMap(lane),
+    beyond: (lane) => st.pg.beyond(lane),
+    roomPoint: (x, z) => roomPoint(x, z),
     step: (n) => step(n),
     setObstacles: (list) => setObstacles(list),
+    userController: () => ({ running: st.user.running, failed: st.user.failed, stats: st.user.stats }),
+    runUserCode: () => runCode(),
+    stopUserCode: () => stopCode(),
+    openCodeEditor: () => openCodeEditor(),
+    benchUserCode: (code, km) => benchCode(code, km),
     clearBench: () => { st.lastBench = null; },
     leaderboard: () => showLeaderboard(),
     rankForRoom: (opts) => rankForRoom(opts),

@@ -34,16 +34,28 @@ export const st = {
   /** What each bundled model was trained for (`models.js` `card`). */
   modelCards: new Map(),
   walkTexts: new Map(),
+  /** Resets shown as a heat map instead of dots; the perceptual threshold set the gain plots
+   * show (a name of `rdw.thresholdSets()`). */
+  heat: false,
+  thresholds: 'steinicke-2010',
+  /** "Your controller" (user-controller.js): the code, its worker (running its own lane),
+   * whether a batch is out, the lane's last stats, trail and room, why it stopped, and
+   * whether the code came from a link (shown, not run) or goes into it (once run). */
+  user: { code: '', worker: null, running: false, busy: false, stats: null, trail: null, room: null, failed: null, fromLink: false, inLink: false },
   /** Timing and the last readouts (see page-api.js). */
   frames: 0,
   fpsT: performance.now(),
   fps: 0,
   workMs: undefined,
+  /** The page's own work (ms) of each of the last 600 frames. */
+  frameWork: [],
   firstDrawMs: null,
   moduleMs: null,
   lastStats: null,
   bench: null,
   lastBench: null,
+  /** The last benchmark of "your controller": `{km, seconds, summary, error}`. */
+  lastUserBench: null,
   /** The benchmark suite: its file's text, the committed leaderboard, the board shown
    * (`{results, source, family, cell, sort}`), a running ranking and the last one's results. */
   suiteToml: null,
@@ -52,6 +64,10 @@ export const st = {
   rank: null,
   lastRank: null,
   reportedError: null,
+  /** The room editor (room-editor.js): open, what it edits ('room' or 'virtual'), the draft `{polygon, obstacles, closed}`, its
+   * undo and redo stacks, the selection, a drag in progress and its preview, the view's
+   * scale, and the reason of the last refused edit. */
+  room: { open: false, target: 'room', draft: null, undo: [], redo: [], selected: null, drag: null, preview: null, previewProblem: null, problem: null, view: null, mouse: null, applying: false },
 };
 
 const listeners = [];

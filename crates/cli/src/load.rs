@@ -11,13 +11,17 @@ pub fn scenario_file(path: &Path) -> Result<Scenario, Error> {
         .map_err(|e| Error::invalid(format!("scenario {}", path.display()), e.to_string()))
 }
 
-/// Reads a room file: a scenario file (usually just `[room]` and `[[obstacles.fixed]]`, but
-/// any key of a scenario). Every key it holds replaces that key of `base`, and only those
-/// (`Scenario::with_toml`).
+/// Reads a room file (`Scenario::with_room_file`: a scenario file, usually just `[room]` and
+/// `[[obstacles.fixed]]`; its keys replace those of `base`). Errors name the file.
 pub fn room_file(path: &Path, base: Scenario) -> Result<Scenario, Error> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::invalid("room_file", format!("cannot read {}: {e}", path.display())))?;
-    base.with_toml(&text, &format!("room file {}", path.display()))
+    base.with_room_file(&text).map_err(|e| match e {
+        Error::Invalid { message, .. } => {
+            Error::invalid(format!("room file {}", path.display()), message)
+        }
+        e => e,
+    })
 }
 
 /// A room file (the `--room-file` schema) read as a virtual layout, each obstacle's size

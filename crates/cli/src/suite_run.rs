@@ -9,8 +9,8 @@ use rayon::prelude::*;
 use rdw_core::{Error, Registry};
 use rdw_suite::Plan;
 pub use rdw_suite::{
-    CellInfo, CellStat, METRICS, MeanCi, Overall, Provenance, Results, RunMetrics, RunRecord,
-    STEINICKE_CURVATURE, STEINICKE_TRANSLATION, walk,
+    BEYOND_THRESHOLDS, CellInfo, CellStat, METRICS, MeanCi, Overall, Provenance, Results,
+    RunMetrics, RunRecord, walk,
 };
 use rdw_suite::{Suite, sha256_hex};
 use serde::{Deserialize, Serialize};

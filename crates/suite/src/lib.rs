@@ -15,6 +15,4 @@ pub use file::{
 };
 pub use plan::{Job, Plan};
 pub use results::{CellInfo, CellStat, MeanCi, Overall, Provenance, Results};
-pub use run::{
-    METRICS, RunMetrics, RunRecord, STEINICKE_CURVATURE, STEINICKE_TRANSLATION, SuiteObserver, walk,
-};
+pub use run::{BEYOND_THRESHOLDS, METRICS, RunMetrics, RunRecord, SuiteObserver, walk};

@@ -132,11 +132,8 @@ fn job(cli: Cli) -> Result<Job, Fail> {
             .clone()
             .unwrap_or_else(|| train::envs::scenario(&cfg));
         let s = base
-            .with_toml(
-                &read(p, "room-file")?,
-                &format!("--room-file {}", p.display()),
-            )
-            .map_err(|e| Fail::Input(e.to_string()))?;
+            .with_room_file(&read(p, "room-file")?)
+            .map_err(|e| Fail::Input(format!("--room-file {}: {e}", p.display())))?;
         // The paper's defaults for obstacles and path now live in the scenario.
         cfg.obstacles = Config::default().obstacles;
         cfg.path = Config::default().path;
