@@ -218,7 +218,8 @@ pub fn reward(component: Component, r: &RewardInput) -> f32 {
         // Both gains' terms: the joint policy sets both.
         Component::Joint => {
             for c in [Component::Curvature, Component::Translation] {
-                total += reward(c, &RewardInput { reset: false, ..*r }) - near_obstacle_reward(r.rays);
+                total +=
+                    reward(c, &RewardInput { reset: false, ..*r }) - near_obstacle_reward(r.rays);
             }
         }
     }
@@ -579,7 +580,10 @@ mod tests {
                     break;
                 }
             }
-            assert!(resets > 0 && reset_decisions == resets, "{resets} {reset_decisions}");
+            assert!(
+                resets > 0 && reset_decisions == resets,
+                "{resets} {reset_decisions}"
+            );
             assert_eq!(decisions, 4_000 + reset_decisions);
             let mut sim = Registry::builtin().sim(&sc).unwrap();
             let mut r = Const(a);

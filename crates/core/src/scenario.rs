@@ -807,4 +807,3 @@ mod tests {
         assert_eq!(Scenario::from_toml(&text).unwrap(), s);
     }
 }
-

@@ -279,3 +279,32 @@ fn trains_for_a_room_file_and_a_scenario_and_the_card_says_which() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--room-file missing.toml"), "{err}");
 }
+
+/// `component = "joint"`: one policy for translation, curvature and reset heading (3
+/// actions). The exported model says `joint`, loads as a 3-action policy, and runs as one
+/// whole controller (`rdw eval --controller rl:FILE`: the same rl:FILE in all three slots).
+#[test]
+fn a_joint_policy_trains_exports_and_runs_as_one_controller() {
+    let d = common::dir("joint");
+    let out = d.join("joint.onnx");
+    let card = run(&job(tiny("joint"), out.clone())).unwrap();
+    assert_eq!(card["component"], "joint");
+    assert!(card["evaluation"]["rl"]["resets"].as_u64().is_some());
+    let bytes = std::fs::read(&out).unwrap();
+    let p = rdw_policy::Policy::from_bytes(&bytes, 3).unwrap();
+    assert_eq!(p.component(), Some("joint"));
+    assert!(rdw_policy::Policy::from_bytes(&bytes, 1).is_err());
+    let mut reg = rdw_core::Registry::builtin();
+    rdw_policy::register(&mut reg, |f| rdw_policy::read_file(std::path::Path::new(f)));
+    let spec = reg
+        .controller_spec(&format!("rl:{}", out.display()))
+        .unwrap();
+    let sc = rdw_core::Scenario {
+        steps: 3_000,
+        controller: spec,
+        ..rdw_core::Scenario::default()
+    };
+    let mut j = reg.journey(&sc).unwrap();
+    j.run_to_stop(&mut ()).unwrap();
+    assert_eq!(j.summary().steps, 3_000);
+}

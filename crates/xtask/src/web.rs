@@ -139,6 +139,14 @@ fn bundle_code_editor(out: &Path) -> Result<(), String> {
     }
     run(Command::new(&esbuild)
         .arg(dir.join("src/editor.js"))
-        .args(["--bundle", "--format=esm", "--minify", "--log-level=warning"])
-        .arg(format!("--outfile={}", out.join("code-editor.js").display())))
+        .args([
+            "--bundle",
+            "--format=esm",
+            "--minify",
+            "--log-level=warning",
+        ])
+        .arg(format!(
+            "--outfile={}",
+            out.join("code-editor.js").display()
+        )))
 }
