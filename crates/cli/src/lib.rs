@@ -50,47 +50,47 @@ enum Command {
 pub struct ScenarioArgs {
     /// A TOML scenario file (room, obstacles, path, steps, seed, start, controller).
     #[arg(long)]
-    scenario: Option<PathBuf>,
+    pub scenario: Option<PathBuf>,
     /// Room: WxH in metres (e.g. 15x15), or a preset: square, L, T, cross, user-study.
     #[arg(long)]
-    room: Option<String>,
+    pub room: Option<String>,
     /// A room file: TOML with a [room] table (shape/width/depth/size/polygon) and optional [[obstacles.fixed]].
     #[arg(long, conflicts_with = "room")]
-    room_file: Option<PathBuf>,
+    pub room_file: Option<PathBuf>,
     /// Number of random square obstacles, re-placed every 1,000 steps.
     #[arg(long, allow_negative_numbers = true)]
-    obstacles: Option<usize>,
+    pub obstacles: Option<usize>,
     /// Side of the random obstacles, metres.
     #[arg(long, allow_negative_numbers = true)]
-    obstacle_size: Option<f32>,
+    pub obstacle_size: Option<f32>,
     /// Reset when the next step would come closer than this to a wall or obstacle, metres.
     #[arg(long, allow_negative_numbers = true)]
-    reset_buffer: Option<f32>,
+    pub reset_buffer: Option<f32>,
     /// Virtual path: office, exploration-small, exploration-large, long-walk, random, straight, or replay:FILE_OR_DIR.
     #[arg(long)]
-    path: Option<String>,
+    pub path: Option<String>,
     /// Steps of 0.1 m (1,000,000 = 99.25 km on the paper's preset, where the last bit of
     /// each leg is shorter).
     #[arg(long, allow_negative_numbers = true)]
-    steps: Option<u64>,
+    pub steps: Option<u64>,
     /// Stop after this many physical kilometres instead of a number of steps (the page's rule).
     #[arg(long, conflicts_with = "steps", allow_negative_numbers = true)]
-    distance: Option<f64>,
+    pub distance: Option<f64>,
     /// Random seed (path and obstacles).
     #[arg(long, allow_negative_numbers = true)]
-    seed: Option<u64>,
+    pub seed: Option<u64>,
     /// Start pose X,Z,HEADING_DEG (heading counter-clockwise from +x).
     #[arg(long, allow_hyphen_values = true)]
-    start: Option<String>,
+    pub start: Option<String>,
     /// Virtual world: open (the paper's plane), furnished, offices, maze, or a room file
     /// (the --room-file schema) drawn as the virtual layout. In a layout the path follows its
     /// navigation graph.
     #[arg(long = "virtual")]
-    virtual_world: Option<String>,
+    pub virtual_world: Option<String>,
     /// Turn in place toward each new target at this many degrees per second (OpenRDW's walker:
     /// 90) instead of instantly, with the controller's rotation gain; resets take time too.
     #[arg(long, allow_negative_numbers = true)]
-    turn_speed: Option<f32>,
+    pub turn_speed: Option<f32>,
 }
 
 #[derive(Args)]
@@ -211,18 +211,12 @@ fn io_err(field: &str) -> impl Fn(rdw_io::IoError) -> Error + '_ {
 
 fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
     let mut s = a.scenario.resolve()?;
-    if let Some(name) = a.controller.as_deref() {
-        s.controller = reg.controller_spec(name)?;
-    }
-    if let Some(v) = &a.translation {
-        s.controller.translation = v.clone();
-    }
-    if let Some(v) = &a.reset {
-        s.controller.reset = v.clone();
-    }
-    if let Some(v) = &a.curvature {
-        s.controller.curvature = v.clone();
-    }
+    set_controller(
+        reg,
+        &mut s,
+        a.controller.as_deref(),
+        [&a.translation, &a.reset, &a.curvature].map(|v| v.as_deref()),
+    )?;
     if let Some(p) = &a.trace {
         // Checked before the walk: the trace must not replace an input or an existing file.
         let inputs = [a.scenario.scenario.clone(), a.scenario.room_file.clone()];
@@ -263,17 +257,55 @@ fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
     bar.finish_and_clear();
     let summary = journey.summary();
     if a.json {
-        let mut v = serde_json::to_value(&summary).expect("summary serialises");
-        v["seconds"] = seconds.into();
-        v["controller"] = label.into();
-        v["seed"] = s.seed.into();
-        v["path"] = s.path.clone().into();
-        v["obstacles"] = s.obstacles.random.into();
-        println!("{v}");
+        println!("{}", eval_json(&label, &s, &summary, seconds));
     } else {
         print_summary(&label, &s, &summary, seconds);
     }
     Ok(())
+}
+
+/// `--controller NAME` then `--translation`, `--reset`, `--curvature` (in that order) applied
+/// to `s`: the rule `rdw eval` and the Python package's `rdw.evaluate` share.
+pub fn set_controller(
+    reg: &Registry,
+    s: &mut Scenario,
+    controller: Option<&str>,
+    [translation, reset, curvature]: [Option<&str>; 3],
+) -> Result<(), Error> {
+    if let Some(name) = controller {
+        s.controller = reg.controller_spec(name)?;
+    }
+    for (slot, v) in [
+        (&mut s.controller.translation, translation),
+        (&mut s.controller.reset, reset),
+        (&mut s.controller.curvature, curvature),
+    ] {
+        if let Some(v) = v {
+            *slot = v.to_string();
+        }
+    }
+    Ok(())
+}
+
+/// The object `rdw eval --json` prints: the summary, the wall time, the controller's label,
+/// seed, path and random obstacle count.
+pub fn eval_json(label: &str, s: &Scenario, summary: &Summary, seconds: f64) -> serde_json::Value {
+    let mut v = serde_json::to_value(summary).expect("summary serialises");
+    v["seconds"] = seconds.into();
+    v["controller"] = label.into();
+    v["seed"] = s.seed.into();
+    v["path"] = s.path.clone().into();
+    v["obstacles"] = s.obstacles.random.into();
+    v
+}
+
+/// Walks `s` to its stop rule and returns what `rdw eval --json` prints (without a trace).
+pub fn evaluate(reg: &Registry, s: &Scenario) -> Result<serde_json::Value, Error> {
+    let mut journey = reg.journey(s)?;
+    let t0 = std::time::Instant::now();
+    journey.run_to_stop(&mut ())?;
+    let seconds = t0.elapsed().as_secs_f64();
+    Ok(eval_json(&journey.label(), s, &journey.summary(), seconds))
 }
 
 /// The registry as the help shows it: one line per entry with its citation.

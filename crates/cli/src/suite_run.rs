@@ -371,19 +371,115 @@ fn journal_text(header: &JournalHeader, records: &[RunRecord]) -> String {
 /// The output files of a run, in the folder.
 pub const OUTPUTS: [&str; 2] = ["results.json", "LEADERBOARD.md"];
 
-fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
-    let suite = Suite::load(&a.suite, reg)?;
-    let rows = suite.select_rows(a.controllers.as_deref())?;
-    let cells = suite.select_cells(a.quick);
-    // Every row must build here (an rl: file that is missing fails now, not after an hour).
-    for &r in &rows {
-        reg.controller(&suite.rows[r].1).map_err(|e| {
+/// The runs one invocation selects: rows, cells, and every (row, cell, replicate) in the
+/// suite's order. `rdw suite run` and the Python package (in process or as Ray tasks) share it.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub rows: Vec<usize>,
+    pub cells: Vec<usize>,
+    pub quick: bool,
+    pub jobs: Vec<(usize, usize, usize)>,
+}
+
+impl Plan {
+    /// Selects rows (`--controllers`) and cells (`--quick`); every row must build here (an
+    /// rl: file that is missing fails now, not after an hour).
+    pub fn new(
+        reg: &Registry,
+        suite: &Suite,
+        controllers: Option<&str>,
+        quick: bool,
+    ) -> Result<Plan, Error> {
+        let rows = suite.select_rows(controllers)?;
+        let cells = suite.select_cells(quick);
+        for &r in &rows {
+            reg.controller(&suite.rows[r].1).map_err(|e| {
+                Error::invalid(
+                    format!("controllers.{}", suite.rows[r].0.name),
+                    e.to_string(),
+                )
+            })?;
+        }
+        let mut jobs = Vec::new();
+        for &r in &rows {
+            for &c in &cells {
+                for k in suite.replicates(c, quick) {
+                    jobs.push((r, c, k));
+                }
+            }
+        }
+        Ok(Plan {
+            rows,
+            cells,
+            quick,
+            jobs,
+        })
+    }
+
+    /// The journal key of a job.
+    pub fn key(suite: &Suite, (r, c, k): (usize, usize, usize)) -> (String, String, String) {
+        (
+            suite.rows[r].0.name.clone(),
+            suite.cells[c].id.clone(),
+            suite.cells[c].replicates[k].id.clone(),
+        )
+    }
+
+    /// Walks one job; an error names the run.
+    pub fn walk(
+        reg: &Registry,
+        suite: &Suite,
+        (r, c, k): (usize, usize, usize),
+    ) -> Result<RunRecord, Error> {
+        walk(reg, suite, r, c, k).map_err(|e| {
             Error::invalid(
-                format!("controllers.{}", suite.rows[r].0.name),
+                format!(
+                    "run {} {} {}",
+                    suite.rows[r].0.name, suite.cells[c].id, suite.cells[c].replicates[k].id
+                ),
                 e.to_string(),
             )
-        })?;
+        })
     }
+
+    /// results.json from completed runs in any order: only this plan's runs, in the suite's
+    /// order, then the statistics.
+    pub fn results(
+        &self,
+        suite: &Suite,
+        done: Vec<RunRecord>,
+        binary_sha256: String,
+        command: String,
+        secs: f64,
+    ) -> Results {
+        let want: HashMap<(String, String, String), usize> = self
+            .jobs
+            .iter()
+            .enumerate()
+            .map(|(i, &j)| (Plan::key(suite, j), i))
+            .collect();
+        let mut runs: Vec<(usize, RunRecord)> = done
+            .into_iter()
+            .filter_map(|r| want.get(&r.key()).map(|&i| (i, r)))
+            .collect();
+        runs.sort_by_key(|(i, _)| *i);
+        let runs = runs.into_iter().map(|(_, r)| r).collect();
+        Results::build(
+            suite,
+            &self.rows,
+            &self.cells,
+            runs,
+            binary_sha256,
+            command,
+            secs,
+        )
+    }
+}
+
+fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
+    let suite = Suite::load(&a.suite, reg)?;
+    let plan = Plan::new(reg, &suite, a.controllers.as_deref(), a.quick)?;
+    let cells = plan.cells.clone();
     let out = &a.out;
     std::fs::create_dir_all(out)
         .map_err(|e| Error::invalid("out", format!("cannot create {}: {e}", out.display())))?;
@@ -405,27 +501,18 @@ fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     let jpath = out.join("journal.jsonl");
     let mut done = read_journal(&jpath, &header, a.overwrite)?;
     let have: HashSet<_> = done.iter().map(RunRecord::key).collect();
-    let mut jobs = Vec::new();
-    for &r in &rows {
-        for &c in &cells {
-            for k in suite.replicates(c, a.quick) {
-                let key = (
-                    suite.rows[r].0.name.clone(),
-                    suite.cells[c].id.clone(),
-                    suite.cells[c].replicates[k].id.clone(),
-                );
-                if !have.contains(&key) {
-                    jobs.push((r, c, k));
-                }
-            }
-        }
-    }
+    let jobs: Vec<_> = plan
+        .jobs
+        .iter()
+        .copied()
+        .filter(|&j| !have.contains(&Plan::key(&suite, j)))
+        .collect();
     let total = jobs.len() + have.len();
     eprintln!(
         "suite {} ({}): {} rows x {} cells, {} runs ({} in the journal)",
         suite.file.version,
         a.suite.display(),
-        rows.len(),
+        plan.rows.len(),
         cells.len(),
         total,
         have.len()
@@ -438,18 +525,8 @@ fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     for chunk in jobs.chunks(batch) {
         let new: Result<Vec<RunRecord>, Error> = chunk
             .par_iter()
-            .map(|&(r, c, k)| {
-                let rec = walk(reg, &suite, r, c, k).map_err(|e| {
-                    Error::invalid(
-                        format!(
-                            "run {} {} {}",
-                            suite.rows[r].0.name,
-                            suite.cells[c].id,
-                            suite.cells[c].replicates[k].id
-                        ),
-                        e.to_string(),
-                    )
-                });
+            .map(|&j| {
+                let rec = Plan::walk(reg, &suite, j);
                 bar.inc(1);
                 rec
             })
@@ -459,42 +536,6 @@ fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     }
     bar.finish_and_clear();
     let secs = t0.elapsed().as_secs_f64();
-    // Only the selected rows and cells, in the suite's order.
-    let row_names: Vec<&str> = rows
-        .iter()
-        .map(|&r| suite.rows[r].0.name.as_str())
-        .collect();
-    let cell_ids: Vec<&str> = cells.iter().map(|&c| suite.cells[c].id.as_str()).collect();
-    let order = |rec: &RunRecord| {
-        let r = row_names.iter().position(|n| *n == rec.controller);
-        let c = cell_ids.iter().position(|n| *n == rec.cell);
-        (r, c)
-    };
-    let mut runs: Vec<RunRecord> = done
-        .into_iter()
-        .filter(|r| order(r).0.is_some() && order(r).1.is_some())
-        .collect();
-    let rep_pos: HashMap<(&str, &str), usize> = cells
-        .iter()
-        .flat_map(|&c| {
-            let cell = &suite.cells[c];
-            suite
-                .replicates(c, a.quick)
-                .into_iter()
-                .map(move |k| ((cell.id.as_str(), cell.replicates[k].id.as_str()), k))
-        })
-        .collect();
-    // Only the replicates this invocation selects (a quick run after a full one reports the
-    // quick subset).
-    runs.retain(|r| rep_pos.contains_key(&(r.cell.as_str(), r.replicate.as_str())));
-    runs.sort_by_key(|r| {
-        (
-            order(r),
-            rep_pos
-                .get(&(r.cell.as_str(), r.replicate.as_str()))
-                .copied(),
-        )
-    });
     let command = format!(
         "rdw suite run --suite {}{}{} --out {}",
         a.suite.display(),
@@ -504,15 +545,7 @@ fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
         if a.quick { " --quick" } else { "" },
         out.display()
     );
-    let results = Results::build(
-        &suite,
-        &rows,
-        &cells,
-        runs,
-        header.binary_sha256.clone(),
-        command,
-        secs,
-    );
+    let results = plan.results(&suite, done, header.binary_sha256.clone(), command, secs);
     let (md, charts) = crate::suite_report::render(&suite, &results)?;
     let mut set = rdw_io::OutputSet::new();
     for (name, svg) in charts {
