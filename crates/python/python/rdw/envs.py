@@ -1,0 +1,215 @@
+"""Gymnasium environments over ``rdw_core::Env`` (Chang et al. 2021 SPEC section 6: the
+64-value observation, the action of one part, the per-step reward).
+
+* ``terminated`` is always False: redirected walking has no terminal state; an episode is cut
+  after ``episode_steps`` simulation steps, which is ``truncated``.
+* Seeding: ``reset(seed=s)`` seeds ``np_random`` and walks the core with seed ``s`` (the same
+  journey as ``rdw eval --seed s``); ``reset()`` draws the core's seed from ``np_random``.
+* The reset part acts at resets only: one decision covers ``info["sim_steps"]`` simulation
+  steps and its reward sums them (SPEC section 6), so a user can discount per step.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+
+from . import _rdw
+
+COMPONENTS = ("curvature", "translation", "reset")
+ENV_IDS = {c: f"rdw/{c.capitalize()}-v0" for c in COMPONENTS}
+DEFAULT_EPISODE_STEPS = 10_000  # the trainer's default (crates/train/src/config.rs)
+_SEED_HIGH = 2**63
+
+OBSERVATION_SPACE = spaces.Box(-1.0, 1.0, shape=(_rdw.OBS_SIZE,), dtype=np.float32)
+ACTION_SPACE = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+
+
+def _native(component: str, episode_steps: int, num_envs: int, scenario: Any, kw: dict[str, Any]):
+    from . import scenario as make_scenario
+
+    if component not in COMPONENTS:
+        raise ValueError(f"component: unknown component {component!r} (allowed: {', '.join(COMPONENTS)})")
+    file = kw.pop("scenario_file", None)
+    if scenario is not None and file is not None:
+        raise ValueError("scenario_file: give scenario or scenario_file, not both")
+    sc = make_scenario(scenario if scenario is not None else file, **kw)
+    if isinstance(episode_steps, bool) or not isinstance(episode_steps, (int, np.integer)):
+        raise ValueError(f"episode_steps: expected an integer, got {episode_steps!r}")
+    return _rdw.VecEnv(sc, component, int(episode_steps), int(num_envs))
+
+
+def _info_row(counts: np.ndarray, state: np.ndarray) -> dict[str, Any]:
+    info = {name: int(counts[j]) for j, name in enumerate(_rdw.COUNTS)}
+    for j, name in enumerate(_rdw.STATE[:4]):
+        info[name] = float(state[j])
+    info["phys_pose"] = state[4:7].copy()
+    info["virt_pose"] = state[7:10].copy()
+    return info
+
+
+def _actions(action: Any, n: int) -> np.ndarray:
+    a = np.asarray(action, dtype=np.float32).reshape(-1)
+    if a.shape != (n,):
+        raise ValueError(f"action: expected {n} value(s) (shape ({n}, 1) or ({n},)), got shape {np.shape(action)}")
+    return np.ascontiguousarray(a)
+
+
+class RdwEnv(gym.Env):
+    """One redirected-walking environment whose ``component`` part (curvature, translation
+    or reset) takes the agent's action in [-1, 1]; the other parts are the paper's heuristic
+    (ACTG, T2F, S2C). The scenario: ``scenario`` (a :class:`rdw.Scenario`, mapping or TOML
+    path), ``scenario_file``, or the CLI's flags as keywords (``room``, ``obstacles``,
+    ``path``, ``virtual``, ``reset_buffer``, ``room_file``, ``obstacle_size``, ``start``,
+    ``turn_speed``).
+
+    ``info``: ``sim_steps`` (simulation steps this decision covered), ``resets`` (in it),
+    ``episode_resets``, ``physical_m`` and ``virtual_m`` walked this episode, the last step's
+    ``translation_gain`` and ``curvature_gain``, ``phys_pose`` and ``virt_pose`` (x, z,
+    heading in radians)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, component: str = "curvature", *, episode_steps: int = DEFAULT_EPISODE_STEPS,
+                 scenario: Any = None, **scenario_kw: Any) -> None:
+        super().__init__()
+        self.component = component
+        self._env = _native(component, episode_steps, 1, scenario, dict(scenario_kw))
+        self.episode_steps = int(episode_steps)
+        self.observation_space = OBSERVATION_SPACE
+        self.action_space = ACTION_SPACE
+        self._zero_seed = np.zeros(1, dtype=np.uint64)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        core = seed if seed is not None else int(self.np_random.integers(0, _SEED_HIGH))
+        if core < 0:
+            raise ValueError(f"seed: must be >= 0, got {core}")
+        obs, _, _, _, counts, state = self._env.reset(np.array([core], dtype=np.uint64))
+        return obs[0], _info_row(counts[0], state[0])
+
+    def step(self, action: Any):
+        obs, reward, done, _, counts, state = self._env.step(_actions(action, 1), self._zero_seed, False)
+        return obs[0], float(reward[0]), False, bool(done[0]), _info_row(counts[0], state[0])
+
+
+class RdwVectorEnv(VectorEnv):
+    """``num_envs`` environments of one part stepped in one Rust call (GIL released, rayon
+    over the environments). Gymnasium 1.x ``VectorEnv`` with ``AutoresetMode.NEXT_STEP`` (the
+    1.x default): the step after an episode ends resets that environment, ignores its action
+    and returns its first observation with reward 0. Each sub-environment seeds and draws as
+    :class:`RdwEnv` does (``reset(seed=s)`` gives environment i the seed s + i, as
+    ``SyncVectorEnv``), so the batch equals ``num_envs`` single environments.
+
+    ``infos`` holds one array per key of :class:`RdwEnv`'s info (``phys_pose`` and
+    ``virt_pose`` of shape (num_envs, 3)), each with its ``_key`` mask."""
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, component: str = "curvature", num_envs: int = 8, *,
+                 episode_steps: int = DEFAULT_EPISODE_STEPS, scenario: Any = None, **scenario_kw: Any) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
+            raise ValueError(f"num_envs: expected an integer, got {num_envs!r}")
+        self.component = component
+        self._env = _native(component, episode_steps, int(num_envs), scenario, dict(scenario_kw))
+        self.num_envs = int(num_envs)
+        self.episode_steps = int(episode_steps)
+        self.single_observation_space = OBSERVATION_SPACE
+        self.single_action_space = ACTION_SPACE
+        self.observation_space = gym.vector.utils.batch_space(OBSERVATION_SPACE, self.num_envs)
+        self.action_space = gym.vector.utils.batch_space(ACTION_SPACE, self.num_envs)
+        self._rngs: list[np.random.Generator] | None = None
+        self._next = np.zeros(self.num_envs, dtype=np.uint64)
+        self._falses = np.zeros(self.num_envs, dtype=np.bool_)
+
+    def _infos(self, counts: np.ndarray, state: np.ndarray) -> dict[str, Any]:
+        mask = np.ones(self.num_envs, dtype=np.bool_)
+        infos: dict[str, Any] = {}
+        for j, name in enumerate(_rdw.COUNTS):
+            infos[name] = counts[:, j]
+        for j, name in enumerate(_rdw.STATE[:4]):
+            infos[name] = state[:, j]
+        infos["phys_pose"] = state[:, 4:7]
+        infos["virt_pose"] = state[:, 7:10]
+        for k in list(infos):
+            infos["_" + k] = mask
+        return infos
+
+    def _draw(self, i: int) -> None:
+        assert self._rngs is not None
+        self._next[i] = self._rngs[i].integers(0, 2**63)
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
+        from gymnasium.utils import seeding
+
+        n = self.num_envs
+        if seed is None:
+            seeds: list[int | None] = [None] * n
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed: expected {n} seeds, got {len(seeds)}")
+        mask = None
+        if options and "reset_mask" in options:
+            mask = np.asarray(options["reset_mask"], dtype=np.bool_)
+            if mask.shape != (n,):
+                raise ValueError(f"reset_mask: expected shape ({n},), got {mask.shape}")
+        if self._rngs is None:
+            self._rngs = [seeding.np_random(None)[0] for _ in range(n)]
+        core = np.zeros(n, dtype=np.uint64)
+        for i, s in enumerate(seeds):
+            if mask is not None and not mask[i]:
+                continue
+            if s is not None:
+                if s < 0:
+                    raise ValueError(f"seed: must be >= 0, got {s}")
+                self._rngs[i] = seeding.np_random(int(s))[0]
+                core[i] = s
+            else:
+                core[i] = self._rngs[i].integers(0, 2**63)
+            self._draw(i)  # the seed of this environment's next episode, as RdwEnv draws it
+        obs, _, _, _, counts, state = self._env.reset(core, mask)
+        return obs, self._infos(counts, state)
+
+    def step(self, actions: Any):
+        if self._rngs is None:
+            raise RuntimeError("step: call reset() first")
+        obs, reward, done, autoreset, counts, state = self._env.step(
+            _actions(actions, self.num_envs), self._next, True)
+        for i in np.flatnonzero(autoreset):
+            self._draw(int(i))
+        return obs, reward, self._falses.copy(), done, self._infos(counts, state)
+
+
+def _make_single(component: str):
+    def make(**kw: Any) -> RdwEnv:
+        return RdwEnv(component, **kw)
+
+    return make
+
+
+def _make_vector(component: str):
+    def make(num_envs: int = 1, **kw: Any) -> RdwVectorEnv:
+        kw.pop("render_mode", None)
+        return RdwVectorEnv(component, num_envs, **kw)
+
+    return make
+
+
+def register_envs() -> None:
+    """Registers the three parts' environments (the joint one is not built yet)."""
+    for c, env_id in ENV_IDS.items():
+        if env_id in gym.registry:
+            continue
+        gym.register(
+            id=env_id,
+            entry_point=_make_single(c),
+            vector_entry_point=_make_vector(c),
+            disable_env_checker=False,
+        )
