@@ -162,6 +162,8 @@ class RdwVectorEnv(VectorEnv):
                 raise ValueError(f"reset_mask: expected shape ({n},), got {mask.shape}")
         if self._rngs is None:
             self._rngs = [seeding.np_random(None)[0] for _ in range(n)]
+            for i in range(n):
+                self._draw(i)
         core = np.zeros(n, dtype=np.uint64)
         for i, s in enumerate(seeds):
             if mask is not None and not mask[i]:
@@ -172,7 +174,7 @@ class RdwVectorEnv(VectorEnv):
                 self._rngs[i] = seeding.np_random(int(s))[0]
                 core[i] = s
             else:
-                core[i] = self._rngs[i].integers(0, 2**63)
+                core[i] = self._next[i]  # drawn from np_random when the last episode began
             self._draw(i)  # the seed of this environment's next episode, as RdwEnv draws it
         obs, _, _, _, counts, state = self._env.reset(core, mask)
         return obs, self._infos(counts, state)

@@ -1,0 +1,94 @@
+"""Gymnasium's env checker on each environment; scenario keywords and files; bad input."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import rdw
+
+
+@pytest.mark.parametrize("env_id", sorted(rdw.ENV_IDS.values()))
+def test_check_env(env_id):
+    env = gym.make(env_id, episode_steps=500)
+    check_env(env.unwrapped, skip_render_check=True)
+    obs, info = env.reset(seed=5)
+    assert obs.shape == (64,) and obs.dtype == np.float32
+    assert env.observation_space.contains(obs)
+    for key in ("sim_steps", "resets", "episode_resets", "physical_m", "virtual_m",
+                "translation_gain", "curvature_gain", "phys_pose", "virt_pose"):
+        assert key in info, key
+
+
+def test_registered_ids():
+    assert set(rdw.ENV_IDS.values()) == {"rdw/Curvature-v0", "rdw/Translation-v0", "rdw/Reset-v0"}
+    for i in rdw.ENV_IDS.values():
+        assert i in gym.registry
+
+
+def test_truncated_not_terminated_at_episode_length():
+    env = rdw.RdwEnv("curvature", episode_steps=25)
+    env.reset(seed=1)
+    for k in range(25):
+        _, _, term, trunc, info = env.step(np.array([0.5], np.float32))
+        assert not term
+        assert trunc == (k == 24), k
+        assert info["sim_steps"] == 1
+
+
+def test_reset_env_reports_sim_steps_per_decision():
+    env = rdw.RdwEnv("reset", episode_steps=3000)
+    env.reset(seed=2)
+    total, decisions = 0, 0
+    trunc = False
+    while not trunc:
+        _, r, _, trunc, info = env.step([0.0])
+        total += info["sim_steps"]
+        decisions += 1
+    assert decisions > 3
+    assert total > decisions  # a decision covers the walk up to the next reset
+
+
+def test_scenario_keywords_change_the_walk(root):
+    a = rdw.RdwEnv("curvature", episode_steps=200)
+    b = rdw.RdwEnv("curvature", episode_steps=200, room="L", obstacles=2, path="office", reset_buffer=0.3)
+    c = rdw.RdwEnv("curvature", episode_steps=200, scenario_file=str(root / "tests/scenarios/maze-arc-turns.toml"))
+    d = rdw.RdwEnv("curvature", episode_steps=200, scenario=root / "tests/scenarios/maze-arc-turns.toml")
+    e = rdw.RdwEnv("curvature", episode_steps=200, virtual="furnished")
+    oa, ob, oc, od, oe = (x.reset(seed=3)[0] for x in (a, b, c, d, e))
+    assert not np.array_equal(oa, ob)
+    assert np.array_equal(oc, od)
+    assert not np.array_equal(oa, oe) or not np.array_equal(oa, oc)
+
+
+@pytest.mark.parametrize(
+    "kw, field",
+    [
+        ({"obstacles": -1}, "obstacles"),
+        ({"room": "nowhere"}, "room"),
+        ({"path": "no-such-path"}, "path"),
+        ({"reset_buffer": -2.0}, "reset_buffer"),
+        ({"episode_steps": 0}, "episode_steps"),
+        ({"bogus": 1}, "bogus"),
+        ({"scenario_file": "/no/such/file.toml"}, "scenario"),
+    ],
+)
+def test_bad_input_names_the_field(kw, field):
+    with pytest.raises(ValueError) as e:
+        rdw.RdwEnv("curvature", **kw)
+    assert field.replace("_", "-") in str(e.value).replace("_", "-"), str(e.value)
+
+
+def test_bad_component_and_action():
+    with pytest.raises(ValueError, match="component"):
+        rdw.RdwEnv("joint")
+    env = rdw.RdwEnv("curvature", episode_steps=10)
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match="actions"):
+        env.step([float("nan")])
+    with pytest.raises(ValueError, match="action"):
+        env.step([0.1, 0.2])
+    with pytest.raises(ValueError, match="num_envs"):
+        rdw.RdwVectorEnv("curvature", 0)
