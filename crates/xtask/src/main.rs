@@ -7,9 +7,11 @@
 //!   determinism check, the web crate's browser tests (`wasm-pack test --headless --chrome`)
 //!   and the page's end-to-end tests (playwright-core driving Debian's chromium).
 //! - `cargo xtask test-web`: only the browser and end-to-end tests.
+//! - `cargo xtask test-python`: only the Python package's tests (venv and wheel cached in ~/.cache).
 //!
 //! Each installs what a fresh machine lacks (the wasm32 target) first.
 
+mod python;
 mod serve;
 mod test;
 mod tools;
@@ -47,11 +49,12 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let r = match args.first().map(String::as_str) {
         Some("test") => test::test(&args[1..]),
+        Some("test-python") => python::python_tests(),
         Some("test-web") => test::browser_tests().and_then(|_| test::e2e_tests()),
         Some("run") | Some("serve") => serve::serve(&args[1..]),
         Some("web") => web::build_web(args[1..].iter().any(|a| a == "--wasm-opt")).map(|_| ()),
         Some("eval") => eval(&args[1..]),
-        _ => Err("usage: cargo xtask run|serve [--port N] [--no-build] [--wasm-opt] | cargo xtask web | cargo xtask eval [rdw eval flags] | cargo xtask test [cargo test flags] | cargo xtask test-web".into()),
+        _ => Err("usage: cargo xtask run|serve [--port N] [--no-build] [--wasm-opt] | cargo xtask web | cargo xtask eval [rdw eval flags] | cargo xtask test [cargo test flags] | cargo xtask test-web | cargo xtask test-python".into()),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

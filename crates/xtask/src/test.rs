@@ -20,6 +20,8 @@ pub(crate) fn test(extra: &[String]) -> Result<(), String> {
         "--example",
         "own_controller",
     ]))?;
+    // The Python package: the envs, the vector env, evaluate/suite against the CLI, Ray.
+    crate::python::python_tests()?;
     run(cargo().args([
         "build",
         "--release",

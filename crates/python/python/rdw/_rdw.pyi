@@ -1,0 +1,79 @@
+"""Type stubs of the native module (crates/python/src/lib.rs)."""
+
+from os import PathLike
+from typing import Final
+
+import numpy as np
+import numpy.typing as npt
+
+OBS_SIZE: Final[int]
+COUNTS: Final[list[str]]
+STATE: Final[list[str]]
+
+class Scenario:
+    """A scenario resolved by the CLI's rules: keywords override the file, which overrides
+    the paper's defaults. Raises ValueError naming the field for bad input."""
+
+    def __init__(
+        self,
+        scenario_file: str | PathLike[str] | None = None,
+        *,
+        room: str | None = None,
+        room_file: str | PathLike[str] | None = None,
+        obstacles: int | None = None,
+        obstacle_size: float | None = None,
+        reset_buffer: float | None = None,
+        path: str | None = None,
+        steps: int | None = None,
+        distance: float | None = None,
+        seed: int | None = None,
+        start: tuple[float, float, float] | None = None,
+        virtual: str | None = None,
+        turn_speed: float | None = None,
+    ) -> None: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def path(self) -> str: ...
+    def to_json(self) -> str: ...
+
+_Batch = tuple[
+    npt.NDArray[np.float32],  # obs (n, 64)
+    npt.NDArray[np.float32],  # reward (n,)
+    npt.NDArray[np.bool_],  # done: the episode reached its length (n,)
+    npt.NDArray[np.bool_],  # autoreset: this call reset the environment (n,)
+    npt.NDArray[np.uint64],  # counts (n, 3): COUNTS
+    npt.NDArray[np.float64],  # state (n, 10): STATE
+]
+
+class VecEnv:
+    def __init__(self, scenario: Scenario, component: str, episode_steps: int, num_envs: int) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def component(self) -> str: ...
+    def reset(self, seeds: npt.NDArray[np.uint64], mask: npt.NDArray[np.bool_] | None = None) -> _Batch: ...
+    def step(self, actions: npt.NDArray[np.float32], next_seeds: npt.NDArray[np.uint64], autoreset: bool = True) -> _Batch: ...
+
+def evaluate_json(
+    scenario: Scenario,
+    controller: str | None = None,
+    translation: str | None = None,
+    reset: str | None = None,
+    curvature: str | None = None,
+) -> str: ...
+def fingerprint_action(k: int) -> float: ...
+def env_fingerprint(scenario: Scenario, component: str, episode_steps: int, seed: int, decisions: int) -> int: ...
+def suite_jobs(suite: str | PathLike[str], controllers: str | None = None, quick: bool = False) -> list[tuple[int, int, int]]: ...
+def suite_walk(suite: str | PathLike[str], jobs: list[tuple[int, int, int]]) -> list[str]: ...
+def suite_results(
+    suite: str | PathLike[str],
+    runs: list[str],
+    controllers: str | None = None,
+    quick: bool = False,
+    binary_sha256: str = ...,
+    command: str = ...,
+    wall_seconds: float = ...,
+) -> str: ...
