@@ -31,8 +31,10 @@ fn invalid(field: &str, msg: impl std::fmt::Display) -> PyErr {
 
 /// A non-negative integer argument, or a ValueError naming the field.
 fn count(field: &str, v: Option<i128>) -> PyResult<Option<u64>> {
-    v.map(|x| u64::try_from(x).map_err(|_| invalid(field, format!("must be in 0..=2^64-1, got {x}"))))
-        .transpose()
+    v.map(|x| {
+        u64::try_from(x).map_err(|_| invalid(field, format!("must be in 0..=2^64-1, got {x}")))
+    })
+    .transpose()
 }
 
 /// A scenario: the CLI's `--scenario` file and flags, resolved by the CLI's own rules
@@ -126,6 +128,8 @@ struct Slot {
     env: Env,
     /// The episode ended at the last step: the next `step` resets it (next-step autoreset).
     ended: bool,
+    /// The last observation returned (a masked `reset` returns it for the others).
+    obs: [f32; OBS_SIZE],
 }
 
 /// What one `step` or `reset` returns, filled without the GIL.
@@ -206,9 +210,9 @@ fn fill_state(env: &Env, counts: &mut [u64], state: &mut [f64]) {
 
 impl Slot {
     fn reset(&mut self, seed: u64, row: Row) -> Result<(), Error> {
-        let obs = self.env.reset(seed)?;
+        self.obs = self.env.reset(seed)?;
         self.ended = false;
-        row.obs.copy_from_slice(&obs);
+        row.obs.copy_from_slice(&self.obs);
         *row.reward = 0.0;
         *row.done = false;
         row.counts[0] = 0;
@@ -217,7 +221,13 @@ impl Slot {
         Ok(())
     }
 
-    fn step(&mut self, action: f32, next_seed: u64, autoreset: bool, row: Row) -> Result<(), Error> {
+    fn step(
+        &mut self,
+        action: f32,
+        next_seed: u64,
+        autoreset: bool,
+        row: Row,
+    ) -> Result<(), Error> {
         if autoreset && self.ended {
             *row.autoreset = true;
             return self.reset(next_seed, row);
@@ -225,6 +235,7 @@ impl Slot {
         *row.autoreset = false;
         let t = self.env.step(action)?;
         self.ended = t.done;
+        self.obs = t.obs;
         row.obs.copy_from_slice(&t.obs);
         *row.reward = t.reward;
         *row.done = t.done;
@@ -232,6 +243,49 @@ impl Slot {
         row.counts[1] = t.resets;
         fill_state(&self.env, row.counts, row.state);
         Ok(())
+    }
+}
+
+/// Below this many environments a call steps them on the calling thread: rayon's hand-off
+/// to its pool costs more than it saves.
+const PARALLEL_FROM: usize = 8;
+
+/// The rows in order, on this thread.
+fn rows_seq(b: &mut Batch) -> impl Iterator<Item = Row<'_>> {
+    b.obs
+        .chunks_mut(OBS_SIZE)
+        .zip(b.reward.iter_mut())
+        .zip(b.done.iter_mut())
+        .zip(b.autoreset.iter_mut())
+        .zip(b.counts.chunks_mut(COUNTS))
+        .zip(b.state.chunks_mut(STATE))
+        .map(
+            |(((((obs, reward), done), autoreset), counts), state)| Row {
+                obs,
+                reward,
+                done,
+                autoreset,
+                counts,
+                state,
+            },
+        )
+}
+
+/// Runs `f` for every (index, row, slot), in parallel from `PARALLEL_FROM` environments.
+fn each<F>(b: &mut Batch, slots: &mut [Slot], f: F) -> Result<(), Error>
+where
+    F: Fn(usize, Row, &mut Slot) -> Result<(), Error> + Sync,
+{
+    if slots.len() < PARALLEL_FROM {
+        rows_seq(b)
+            .zip(slots.iter_mut())
+            .enumerate()
+            .try_for_each(|(i, (row, slot))| f(i, row, slot))
+    } else {
+        rows(b)
+            .zip(slots.par_iter_mut())
+            .enumerate()
+            .try_for_each(|(i, (row, slot))| f(i, row, slot))
     }
 }
 
@@ -243,14 +297,16 @@ fn rows(b: &mut Batch) -> impl IndexedParallelIterator<Item = Row<'_>> {
         .zip(b.autoreset.par_iter_mut())
         .zip(b.counts.par_chunks_mut(COUNTS))
         .zip(b.state.par_chunks_mut(STATE))
-        .map(|(((((obs, reward), done), autoreset), counts), state)| Row {
-            obs,
-            reward,
-            done,
-            autoreset,
-            counts,
-            state,
-        })
+        .map(
+            |(((((obs, reward), done), autoreset), counts), state)| Row {
+                obs,
+                reward,
+                done,
+                autoreset,
+                counts,
+                state,
+            },
+        )
 }
 
 /// N environments of one RL part (`rdw_core::Env`: the paper's observation and reward,
@@ -267,15 +323,27 @@ struct PyVecEnv {
 impl PyVecEnv {
     #[new]
     #[pyo3(signature = (scenario, component, episode_steps, num_envs))]
-    fn new(scenario: PyScenario, component: &str, episode_steps: i128, num_envs: i64) -> PyResult<Self> {
+    fn new(
+        scenario: PyScenario,
+        component: &str,
+        episode_steps: i128,
+        num_envs: i64,
+    ) -> PyResult<Self> {
         let component = Component::from_name(component).map_err(err)?;
         if !(1..=MAX_ENVS).contains(&num_envs) {
-            return Err(invalid("num_envs", format!("must be in 1..={MAX_ENVS}, got {num_envs}")));
+            return Err(invalid(
+                "num_envs",
+                format!("must be in 1..={MAX_ENVS}, got {num_envs}"),
+            ));
         }
         let steps = count("episode_steps", Some(episode_steps))?.unwrap_or(0);
         let slots = (0..num_envs)
             .map(|_| {
-                Env::new(scenario.inner.clone(), component, steps).map(|env| Slot { env, ended: false })
+                Env::new(scenario.inner.clone(), component, steps).map(|env| Slot {
+                    env,
+                    ended: false,
+                    obs: [0.0; OBS_SIZE],
+                })
             })
             .collect::<Result<Vec<_>, _>>()
             .map_err(err)?;
@@ -312,18 +380,17 @@ impl PyVecEnv {
         let b = py
             .detach(|| {
                 let mut b = Batch::new(n);
-                rows(&mut b)
-                    .zip(slots.par_iter_mut())
-                    .enumerate()
-                    .try_for_each(|(i, (row, slot))| {
-                        if mask.as_ref().is_none_or(|m| m[i]) {
-                            slot.reset(seeds[i], row)
-                        } else {
-                            fill_state(&slot.env, row.counts, row.state);
-                            Ok(())
-                        }
-                    })
-                    .map(|_| b)
+                each(&mut b, slots, |i, row, slot| {
+                    if mask.as_ref().is_none_or(|m| m[i]) {
+                        slot.reset(seeds[i], row)
+                    } else {
+                        // Not reset: its last observation and current state.
+                        row.obs.copy_from_slice(&slot.obs);
+                        fill_state(&slot.env, row.counts, row.state);
+                        Ok(())
+                    }
+                })
+                .map(|_| b)
             })
             .map_err(err)?;
         drop(guard);
@@ -352,20 +419,10 @@ impl PyVecEnv {
         let b = py
             .detach(|| {
                 let mut b = Batch::new(n);
-                let r = if n < 8 {
-                    // Too few to be worth rayon's fork and join.
-                    rows(&mut b)
-                        .zip(slots.par_iter_mut())
-                        .enumerate()
-                        .with_min_len(n)
-                        .try_for_each(|(i, (row, slot))| slot.step(actions[i], seeds[i], autoreset, row))
-                } else {
-                    rows(&mut b)
-                        .zip(slots.par_iter_mut())
-                        .enumerate()
-                        .try_for_each(|(i, (row, slot))| slot.step(actions[i], seeds[i], autoreset, row))
-                };
-                r.map(|_| b)
+                each(&mut b, slots, |i, row, slot| {
+                    slot.step(actions[i], seeds[i], autoreset, row)
+                })
+                .map(|_| b)
             })
             .map_err(err)?;
         drop(guard);
@@ -379,10 +436,17 @@ impl PyVecEnv {
             .lock()
             .map_err(|_| PyRuntimeError::new_err("VecEnv: an earlier call failed mid-step"))
     }
-    fn vector<T: numpy::Element + Copy>(&self, field: &str, a: &PyReadonlyArray1<T>) -> PyResult<Vec<T>> {
+    fn vector<T: numpy::Element + Copy>(
+        &self,
+        field: &str,
+        a: &PyReadonlyArray1<T>,
+    ) -> PyResult<Vec<T>> {
         let v = a.as_array();
         if v.len() != self.n {
-            return Err(invalid(field, format!("expected {} values, got {}", self.n, v.len())));
+            return Err(invalid(
+                field,
+                format!("expected {} values, got {}", self.n, v.len()),
+            ));
         }
         Ok(v.iter().copied().collect())
     }
@@ -412,7 +476,9 @@ fn env_fingerprint(
     py.detach(|| {
         let mut env = Env::new(scenario.inner, component, episode_steps)?;
         let mut h = Fnv::default();
-        env.reset(seed)?.iter().for_each(|x| h.bytes(&x.to_le_bytes()));
+        env.reset(seed)?
+            .iter()
+            .for_each(|x| h.bytes(&x.to_le_bytes()));
         for k in 0..decisions {
             let t = env.step(fingerprint_action(k))?;
             t.obs.iter().for_each(|x| h.bytes(&x.to_le_bytes()));
@@ -462,7 +528,11 @@ fn evaluate_json(
             &reg,
             &mut s,
             controller.as_deref(),
-            [translation.as_deref(), reset.as_deref(), curvature.as_deref()],
+            [
+                translation.as_deref(),
+                reset.as_deref(),
+                curvature.as_deref(),
+            ],
         )?;
         rdw::evaluate(&reg, &s).map(|v| v.to_string())
     })
@@ -477,26 +547,41 @@ fn load_suite(reg: &rdw_core::Registry, path: &Path) -> Result<Suite, Error> {
 /// replicate) indices in the suite's order.
 #[pyfunction]
 #[pyo3(signature = (suite, controllers=None, quick=false))]
-fn suite_jobs(suite: PathBuf, controllers: Option<String>, quick: bool) -> PyResult<Vec<(usize, usize, usize)>> {
+fn suite_jobs(
+    suite: PathBuf,
+    controllers: Option<String>,
+    quick: bool,
+) -> PyResult<Vec<(usize, usize, usize)>> {
     let reg = rdw::default_registry();
     let s = load_suite(&reg, &suite).map_err(err)?;
-    Ok(Plan::new(&reg, &s, controllers.as_deref(), quick).map_err(err)?.jobs)
+    Ok(Plan::new(&reg, &s, controllers.as_deref(), quick)
+        .map_err(err)?
+        .jobs)
 }
 
 /// Walks the given jobs (in parallel, GIL released); one results.json run record (JSON text)
 /// each. A Ray task calls this with its share of the jobs.
 #[pyfunction]
-fn suite_walk(py: Python<'_>, suite: PathBuf, jobs: Vec<(usize, usize, usize)>) -> PyResult<Vec<String>> {
+fn suite_walk(
+    py: Python<'_>,
+    suite: PathBuf,
+    jobs: Vec<(usize, usize, usize)>,
+) -> PyResult<Vec<String>> {
     py.detach(|| {
         let reg = rdw::default_registry();
         let s = load_suite(&reg, &suite)?;
         for &(r, c, k) in &jobs {
             if r >= s.rows.len() || c >= s.cells.len() || k >= s.cells[c].replicates.len() {
-                return Err(Error::invalid("jobs", format!("({r}, {c}, {k}) is not a run of this suite")));
+                return Err(Error::invalid(
+                    "jobs",
+                    format!("({r}, {c}, {k}) is not a run of this suite"),
+                ));
             }
         }
         jobs.par_iter()
-            .map(|&j| Plan::walk(&reg, &s, j).map(|rec| serde_json::to_string(&rec).expect("serialises")))
+            .map(|&j| {
+                Plan::walk(&reg, &s, j).map(|rec| serde_json::to_string(&rec).expect("serialises"))
+            })
             .collect()
     })
     .map_err(err)
@@ -525,7 +610,8 @@ fn suite_results(
             .iter()
             .enumerate()
             .map(|(i, r)| {
-                serde_json::from_str::<RunRecord>(r).map_err(|e| Error::invalid(format!("runs[{i}]"), e.to_string()))
+                serde_json::from_str::<RunRecord>(r)
+                    .map_err(|e| Error::invalid(format!("runs[{i}]"), e.to_string()))
             })
             .collect::<Result<Vec<_>, _>>()?;
         let got = runs.len();
@@ -537,7 +623,10 @@ fn suite_results(
         }
         let results = plan.results(&s, runs, binary_sha256, command, wall_seconds);
         if results.runs.len() != plan.jobs.len() {
-            return Err(Error::invalid("runs", "some runs are not this plan's (or repeat one)"));
+            return Err(Error::invalid(
+                "runs",
+                "some runs are not this plan's (or repeat one)",
+            ));
         }
         Ok(serde_json::to_string(&results).expect("serialises"))
     })
@@ -559,8 +648,16 @@ fn _rdw(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add(
         "STATE",
         [
-            "physical_m", "virtual_m", "translation_gain", "curvature_gain", "phys_x", "phys_z",
-            "phys_heading", "virt_x", "virt_z", "virt_heading",
+            "physical_m",
+            "virtual_m",
+            "translation_gain",
+            "curvature_gain",
+            "phys_x",
+            "phys_z",
+            "phys_heading",
+            "virt_x",
+            "virt_z",
+            "virt_heading",
         ],
     )?;
     Ok(())

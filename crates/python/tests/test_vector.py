@@ -56,7 +56,8 @@ def test_reset_mask_resets_only_those():
     new, _ = vec.reset(seed=1, options={"reset_mask": mask})
     first, _ = rdw.RdwEnv("curvature", episode_steps=100).reset(seed=1)
     assert np.array_equal(new[0], first)
-    # Environments 1 and 2 keep their episode going.
+    # Environments 1 and 2 keep their episode going (and their last observation).
+    assert np.array_equal(new[1:], obs[1:])
     o2, *_ = vec.step(np.zeros((3, 1), np.float32))
     assert not np.array_equal(o2[1], first)
 

@@ -71,9 +71,15 @@ fn python_has(py: &Path, module: &str) -> bool {
 
 pub(crate) fn python_tests() -> Result<(), String> {
     let t0 = Instant::now();
-    let python = ["python3.11", "python3.12", "python3.10", "python3.13", "python3"]
-        .into_iter()
-        .find(|p| on_path(p));
+    let python = [
+        "python3.11",
+        "python3.12",
+        "python3.10",
+        "python3.13",
+        "python3",
+    ]
+    .into_iter()
+    .find(|p| on_path(p));
     let Some(python) = python else {
         eprintln!("xtask: SKIPPED the Python package's tests: python3 is not on the PATH");
         return Ok(());
@@ -85,7 +91,11 @@ pub(crate) fn python_tests() -> Result<(), String> {
     if !py.exists() {
         run(Command::new(python).args(["-m", "venv"]).arg(&venv))?;
     }
-    let pip = |args: &[&str]| run(Command::new(&py).args(["-m", "pip", "install", "-q"]).args(args));
+    let pip = |args: &[&str]| {
+        run(Command::new(&py)
+            .args(["-m", "pip", "install", "-q"])
+            .args(args))
+    };
     let missing: Vec<&str> = [
         ("maturin", "maturin>=1.9,<2"),
         ("gymnasium", "gymnasium>=1.0"),
@@ -121,7 +131,14 @@ pub(crate) fn python_tests() -> Result<(), String> {
         }
         None => {
             run(Command::new(venv.join("bin/maturin"))
-                .args(["build", "--release", "--quiet", "-m", "crates/python/Cargo.toml", "-o"])
+                .args([
+                    "build",
+                    "--release",
+                    "--quiet",
+                    "-m",
+                    "crates/python/Cargo.toml",
+                    "-o",
+                ])
                 .arg(&wheels)
                 .env("CARGO_TARGET_DIR", target_dir()))?;
             wheel(&wheels).ok_or("maturin wrote no wheel")?
@@ -130,7 +147,14 @@ pub(crate) fn python_tests() -> Result<(), String> {
     let marker = venv.join("rdw-wheel.key");
     if std::fs::read_to_string(&marker).ok().as_deref() != Some(key.as_str()) {
         run(Command::new(&py)
-            .args(["-m", "pip", "install", "-q", "--force-reinstall", "--no-deps"])
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "-q",
+                "--force-reinstall",
+                "--no-deps",
+            ])
             .arg(&whl))?;
         std::fs::write(&marker, &key).map_err(|e| e.to_string())?;
     }
