@@ -17,10 +17,11 @@ from pathlib import Path
 from typing import Any, Mapping, Union
 
 from . import _rdw
-from ._rdw import OBS_SIZE, Scenario, VecEnv as _NativeVecEnv
+from ._rdw import OBS_SIZE, Policy, Scenario, VecEnv as _NativeVecEnv
 
 __all__ = [
     "Scenario",
+    "Policy",
     "scenario",
     "evaluate",
     "suite",
