@@ -31,6 +31,8 @@ export const st = {
   catalogue: null,
   /** Models and walks given to this page, passed on to the benchmark worker. */
   modelBytes: new Map(),
+  /** What each bundled model was trained for (`models.js` `card`). */
+  modelCards: new Map(),
   walkTexts: new Map(),
   /** Timing and the last readouts (see page-api.js). */
   frames: 0,
@@ -42,6 +44,13 @@ export const st = {
   lastStats: null,
   bench: null,
   lastBench: null,
+  /** The benchmark suite: its file's text, the committed leaderboard, the board shown
+   * (`{results, source, family, cell, sort}`), a running ranking and the last one's results. */
+  suiteToml: null,
+  leaderboard: null,
+  board: null,
+  rank: null,
+  lastRank: null,
   reportedError: null,
 };
 

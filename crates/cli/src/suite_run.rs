@@ -4,10 +4,15 @@
 //! (results.json, LEADERBOARD.md, SVG charts) written as one set.
 
 use crate::stats;
-use crate::suite::{Suite, sha256_hex};
 use clap::{Args, Subcommand};
 use rayon::prelude::*;
-use rdw_core::{Error, Observer, Registry, ResetEvent, StepEvent};
+use rdw_core::{Error, Registry};
+use rdw_suite::Plan;
+pub use rdw_suite::{
+    CellInfo, CellStat, METRICS, MeanCi, Overall, Provenance, Results, RunMetrics, RunRecord,
+    STEINICKE_CURVATURE, STEINICKE_TRANSLATION, walk,
+};
+use rdw_suite::{Suite, sha256_hex};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -20,6 +25,8 @@ pub enum SuiteCommand {
     Compare(CompareArgs),
     /// Re-walk the runs of a results.json with this build: does every number reproduce?
     Verify(crate::suite_verify::VerifyArgs),
+    /// Write LEADERBOARD.md, the charts and leaderboard.json again from a results.json.
+    Report(ReportArgs),
 }
 
 #[derive(Args)]
@@ -31,7 +38,7 @@ pub struct SuiteArgs {
 #[derive(Args)]
 pub struct RunArgs {
     /// The suite file.
-    #[arg(long, default_value = "suites/rdw-2027.toml")]
+    #[arg(long, default_value = "suites/rdw-2027.2.toml")]
     suite: PathBuf,
     /// Rows to run: names and @groups (@heuristic, @field, @learned), comma separated; the
     /// baseline always runs. Default: every row.
@@ -40,12 +47,30 @@ pub struct RunArgs {
     /// Only the cells the file lists under [quick].
     #[arg(long)]
     quick: bool,
+    /// Only these cells (ids as in results.json, e.g. sq10/random/b0.2), comma separated.
+    #[arg(long)]
+    cells: Option<String>,
     /// Output folder: journal.jsonl (completed runs; a rerun skips them), results.json,
     /// LEADERBOARD.md, charts.
     #[arg(long)]
     out: PathBuf,
     /// Replace results of an earlier run in --out (and start a journal of another suite or
     /// binary afresh).
+    #[arg(long)]
+    overwrite: bool,
+}
+
+#[derive(Args)]
+pub struct ReportArgs {
+    /// The results.json to report.
+    results: PathBuf,
+    /// The suite file it was run on (default: the path the result names).
+    #[arg(long)]
+    suite: Option<PathBuf>,
+    /// Output folder for LEADERBOARD.md, the charts and leaderboard.json.
+    #[arg(long)]
+    out: PathBuf,
+    /// Replace those files if they exist.
     #[arg(long)]
     overwrite: bool,
 }
@@ -66,224 +91,8 @@ pub fn run(reg: &Registry, a: &SuiteArgs) -> Result<(), Error> {
         SuiteCommand::Run(r) => run_suite(reg, r),
         SuiteCommand::Compare(c) => compare(c),
         SuiteCommand::Verify(v) => crate::suite_verify::verify(reg, v),
+        SuiteCommand::Report(r) => report(reg, r),
     }
-}
-
-// ---------------------------------------------------------------------------------------
-// The metrics of one run.
-
-/// Steinicke et al. 2010 (IEEE TVCG 16(1), "Estimation of detection thresholds for
-/// redirected walking techniques"): the detection thresholds, i.e. the gains users could not
-/// reliably tell from 1 (75 % correct in 2AFC). Translation 0.86 to 1.26; a curvature radius of
-/// at least 22 m (|g_C| <= 1/22 per metre); rotation 0.67 to 1.24. The simulation clamps g_T
-/// to exactly [0.86, 1.26] and g_R to [0.67, 1.24] (so those shares are 0 by construction and
-/// rotation gains are not counted), but g_C only to 1/7.5 m (Grechkin et al. 2016's practical
-/// bound): the curvature share is the one the clamps leave to the controller.
-pub const STEINICKE_TRANSLATION: (f32, f32) = (0.86, 1.26);
-pub const STEINICKE_CURVATURE: f32 = 1.0 / 22.0;
-
-/// Watches one journey and computes the field's metrics.
-#[derive(Default)]
-struct SuiteObserver {
-    steps: u64,
-    physical_m: f64,
-    virtual_m: f64,
-    resets: u64,
-    virt_since_reset: f64,
-    last_time_s: f64,
-    time_at_reset: f64,
-    between_v: Vec<f64>,
-    between_t: Vec<f64>,
-    first_reset_virtual_m: Option<f64>,
-    injected_rad: f64,
-    abs_dgc: f64,
-    abs_dgt: f64,
-    beyond: u64,
-}
-
-impl Observer for SuiteObserver {
-    fn on_reset(&mut self, _e: &ResetEvent) {
-        self.resets += 1;
-        self.between_v.push(self.virt_since_reset);
-        self.between_t.push(self.last_time_s - self.time_at_reset);
-        self.virt_since_reset = 0.0;
-        self.time_at_reset = self.last_time_s;
-        self.first_reset_virtual_m.get_or_insert(self.virtual_m);
-    }
-    fn on_step(&mut self, e: &StepEvent) {
-        self.steps += 1;
-        self.physical_m += e.physical_m as f64;
-        self.virtual_m += e.virtual_m as f64;
-        self.virt_since_reset += e.virtual_m as f64;
-        self.last_time_s = e.time_s;
-        // The field's "gain cost": curvature turns |g_C| x metres plus rotation-gain turns.
-        self.injected_rad +=
-            (e.gains.curvature.abs() * e.physical_m) as f64 + e.rotation_injected as f64;
-        self.abs_dgc += e.delta.curvature.abs() as f64;
-        self.abs_dgt += e.delta.translation.abs() as f64;
-        let (lo, hi) = STEINICKE_TRANSLATION;
-        if e.gains.curvature.abs() > STEINICKE_CURVATURE
-            || e.gains.translation < lo
-            || e.gains.translation > hi
-        {
-            self.beyond += 1;
-        }
-    }
-}
-
-/// The figures of one run (every metric the suite reports).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RunMetrics {
-    pub steps: u64,
-    pub physical_m: f64,
-    pub virtual_m: f64,
-    pub resets: u64,
-    pub resets_per_100m: f64,
-    /// Virtual metres between consecutive resets (the first counted from the start).
-    pub mean_virtual_m_between_resets: Option<f64>,
-    pub sd_virtual_m_between_resets: Option<f64>,
-    /// Seconds between resets at the stated walking speed (1 m/s), turns included.
-    pub mean_s_between_resets: Option<f64>,
-    /// Virtual metres before the first reset (None: no reset in the run).
-    pub virtual_m_before_first_reset: Option<f64>,
-    /// Degrees of injected rotation (|g_C| x physical metres + rotation-gain turns) per
-    /// physical metre.
-    pub injected_deg_per_m: f64,
-    pub mean_abs_delta_curvature: f64,
-    pub mean_abs_delta_translation: f64,
-    /// Share of steps beyond Steinicke et al. 2010's detection thresholds.
-    pub share_beyond_thresholds: f64,
-}
-
-/// The metrics in the order the reports show them: (field, label, lower is better).
-pub const METRICS: [(&str, &str, bool); 10] = [
-    ("resets_per_100m", "resets per 100 m", true),
-    (
-        "mean_virtual_m_between_resets",
-        "virtual m between resets (mean)",
-        false,
-    ),
-    (
-        "sd_virtual_m_between_resets",
-        "virtual m between resets (SD)",
-        true,
-    ),
-    ("mean_s_between_resets", "s between resets (1 m/s)", false),
-    (
-        "virtual_m_before_first_reset",
-        "virtual m before the first reset",
-        false,
-    ),
-    ("injected_deg_per_m", "injected rotation (deg/m)", true),
-    (
-        "mean_abs_delta_curvature",
-        "mean |delta g_C| per step",
-        true,
-    ),
-    (
-        "mean_abs_delta_translation",
-        "mean |delta g_T| per step",
-        true,
-    ),
-    (
-        "share_beyond_thresholds",
-        "share of steps beyond Steinicke 2010",
-        true,
-    ),
-    ("physical_m", "physical m", false),
-];
-
-impl RunMetrics {
-    fn of(o: &SuiteObserver) -> Self {
-        let per_step = |x: f64| x / o.steps.max(1) as f64;
-        RunMetrics {
-            steps: o.steps,
-            physical_m: o.physical_m,
-            virtual_m: o.virtual_m,
-            resets: o.resets,
-            resets_per_100m: if o.physical_m > 0.0 {
-                o.resets as f64 * 100.0 / o.physical_m
-            } else {
-                0.0
-            },
-            mean_virtual_m_between_resets: (!o.between_v.is_empty())
-                .then(|| stats::mean(&o.between_v)),
-            sd_virtual_m_between_resets: stats::sd(&o.between_v),
-            mean_s_between_resets: (!o.between_t.is_empty()).then(|| stats::mean(&o.between_t)),
-            virtual_m_before_first_reset: o.first_reset_virtual_m,
-            injected_deg_per_m: if o.physical_m > 0.0 {
-                o.injected_rad.to_degrees() / o.physical_m
-            } else {
-                0.0
-            },
-            mean_abs_delta_curvature: per_step(o.abs_dgc),
-            mean_abs_delta_translation: per_step(o.abs_dgt),
-            share_beyond_thresholds: per_step(o.beyond as f64),
-        }
-    }
-
-    /// A metric by its field name.
-    pub fn get(&self, name: &str) -> Option<f64> {
-        match name {
-            "steps" => Some(self.steps as f64),
-            "physical_m" => Some(self.physical_m),
-            "virtual_m" => Some(self.virtual_m),
-            "resets" => Some(self.resets as f64),
-            "resets_per_100m" => Some(self.resets_per_100m),
-            "mean_virtual_m_between_resets" => self.mean_virtual_m_between_resets,
-            "sd_virtual_m_between_resets" => self.sd_virtual_m_between_resets,
-            "mean_s_between_resets" => self.mean_s_between_resets,
-            "virtual_m_before_first_reset" => self.virtual_m_before_first_reset,
-            "injected_deg_per_m" => Some(self.injected_deg_per_m),
-            "mean_abs_delta_curvature" => Some(self.mean_abs_delta_curvature),
-            "mean_abs_delta_translation" => Some(self.mean_abs_delta_translation),
-            "share_beyond_thresholds" => Some(self.share_beyond_thresholds),
-            _ => None,
-        }
-    }
-}
-
-/// One completed run: a journal line and an entry of results.json.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
-    pub controller: String,
-    pub cell: String,
-    pub replicate: String,
-    pub seed: u64,
-    pub metrics: RunMetrics,
-}
-
-impl RunRecord {
-    fn key(&self) -> (String, String, String) {
-        (
-            self.controller.clone(),
-            self.cell.clone(),
-            self.replicate.clone(),
-        )
-    }
-}
-
-/// Walks one run of the suite.
-pub fn walk(
-    reg: &Registry,
-    suite: &Suite,
-    row: usize,
-    cell: usize,
-    rep: usize,
-) -> Result<RunRecord, Error> {
-    let s = suite.scenario(row, cell, rep);
-    let mut journey = reg.journey(&s)?;
-    let mut obs = SuiteObserver::default();
-    journey.run_to_stop(&mut obs)?;
-    let m = RunMetrics::of(&obs);
-    debug_assert_eq!(m.resets, journey.summary().resets);
-    Ok(RunRecord {
-        controller: suite.rows[row].0.name.clone(),
-        cell: suite.cells[cell].id.clone(),
-        replicate: suite.cells[cell].replicates[rep].id.clone(),
-        seed: s.seed,
-        metrics: m,
-    })
 }
 
 // ---------------------------------------------------------------------------------------
@@ -368,117 +177,75 @@ fn journal_text(header: &JournalHeader, records: &[RunRecord]) -> String {
 // ---------------------------------------------------------------------------------------
 // The run.
 
-/// The output files of a run, in the folder.
-pub const OUTPUTS: [&str; 2] = ["results.json", "LEADERBOARD.md"];
+/// The output files of a run, in the folder (with the charts). leaderboard.json is
+/// results.json without its runs: what the page's leaderboard view loads.
+pub const OUTPUTS: [&str; 3] = ["results.json", "LEADERBOARD.md", "leaderboard.json"];
 
-/// The runs one invocation selects: rows, cells, and every (row, cell, replicate) in the
-/// suite's order. `rdw suite run` and the Python package (in process or as Ray tasks) share it.
-#[derive(Clone, Debug)]
-pub struct Plan {
-    pub rows: Vec<usize>,
-    pub cells: Vec<usize>,
-    pub quick: bool,
-    pub jobs: Vec<(usize, usize, usize)>,
+/// Stages LEADERBOARD.md, the charts and leaderboard.json of `results` in `out`.
+fn stage_report(
+    set: &mut rdw_io::OutputSet,
+    out: &Path,
+    suite: &Suite,
+    results: &Results,
+) -> Result<(), Error> {
+    let (md, charts) = crate::suite_report::render(suite, results)?;
+    for (name, svg) in charts {
+        set.stage(out.join(name), svg);
+    }
+    set.stage(out.join("LEADERBOARD.md"), md.as_bytes());
+    let compact = Results {
+        runs: Vec::new(),
+        ..results.clone()
+    };
+    set.stage(
+        out.join("leaderboard.json"),
+        serde_json::to_string(&compact).expect("serialises"),
+    );
+    Ok(())
 }
 
-impl Plan {
-    /// Selects rows (`--controllers`) and cells (`--quick`); every row must build here (an
-    /// rl: file that is missing fails now, not after an hour).
-    pub fn new(
-        reg: &Registry,
-        suite: &Suite,
-        controllers: Option<&str>,
-        quick: bool,
-    ) -> Result<Plan, Error> {
-        let rows = suite.select_rows(controllers)?;
-        let cells = suite.select_cells(quick);
-        for &r in &rows {
-            reg.controller(&suite.rows[r].1).map_err(|e| {
-                Error::invalid(
-                    format!("controllers.{}", suite.rows[r].0.name),
-                    e.to_string(),
-                )
-            })?;
-        }
-        let mut jobs = Vec::new();
-        for &r in &rows {
-            for &c in &cells {
-                for k in suite.replicates(c, quick) {
-                    jobs.push((r, c, k));
-                }
-            }
-        }
-        Ok(Plan {
-            rows,
-            cells,
-            quick,
-            jobs,
+/// `rdw suite report`: the report files of a results.json, without walking.
+fn report(reg: &Registry, a: &ReportArgs) -> Result<(), Error> {
+    let r = read_results(&a.results)?;
+    let suite = crate::suite_verify::suite_of(reg, &r, a.suite.as_deref())?;
+    let ids: Vec<usize> = r
+        .cells
+        .iter()
+        .map(|c| {
+            suite
+                .cells
+                .iter()
+                .position(|x| x.id == c.id)
+                .ok_or_else(|| {
+                    Error::invalid("results", format!("cell {} is not in the suite", c.id))
+                })
         })
+        .collect::<Result<_, _>>()?;
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| Error::invalid("out", format!("cannot create {}: {e}", a.out.display())))?;
+    for f in OUTPUTS[1..]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(crate::suite_report::chart_names(&suite, &ids))
+    {
+        rdw_io::check_writable(&a.out.join(f), a.overwrite).map_err(io("out"))?;
     }
-
-    /// The journal key of a job.
-    pub fn key(suite: &Suite, (r, c, k): (usize, usize, usize)) -> (String, String, String) {
-        (
-            suite.rows[r].0.name.clone(),
-            suite.cells[c].id.clone(),
-            suite.cells[c].replicates[k].id.clone(),
-        )
-    }
-
-    /// Walks one job; an error names the run.
-    pub fn walk(
-        reg: &Registry,
-        suite: &Suite,
-        (r, c, k): (usize, usize, usize),
-    ) -> Result<RunRecord, Error> {
-        walk(reg, suite, r, c, k).map_err(|e| {
-            Error::invalid(
-                format!(
-                    "run {} {} {}",
-                    suite.rows[r].0.name, suite.cells[c].id, suite.cells[c].replicates[k].id
-                ),
-                e.to_string(),
-            )
-        })
-    }
-
-    /// results.json from completed runs in any order: only this plan's runs, in the suite's
-    /// order, then the statistics.
-    pub fn results(
-        &self,
-        suite: &Suite,
-        done: Vec<RunRecord>,
-        binary_sha256: String,
-        command: String,
-        secs: f64,
-    ) -> Results {
-        let want: HashMap<(String, String, String), usize> = self
-            .jobs
-            .iter()
-            .enumerate()
-            .map(|(i, &j)| (Plan::key(suite, j), i))
-            .collect();
-        let mut runs: Vec<(usize, RunRecord)> = done
-            .into_iter()
-            .filter_map(|r| want.get(&r.key()).map(|&i| (i, r)))
-            .collect();
-        runs.sort_by_key(|(i, _)| *i);
-        let runs = runs.into_iter().map(|(_, r)| r).collect();
-        Results::build(
-            suite,
-            &self.rows,
-            &self.cells,
-            runs,
-            binary_sha256,
-            command,
-            secs,
-        )
-    }
+    let mut set = rdw_io::OutputSet::new();
+    stage_report(&mut set, &a.out, &suite, &r)?;
+    set.commit().map_err(io("out"))?;
+    eprintln!("wrote {}", a.out.join("LEADERBOARD.md").display());
+    Ok(())
 }
 
 fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     let suite = Suite::load(&a.suite, reg)?;
-    let plan = Plan::new(reg, &suite, a.controllers.as_deref(), a.quick)?;
+    let plan = Plan::new(
+        reg,
+        &suite,
+        a.controllers.as_deref(),
+        a.quick,
+        a.cells.as_deref(),
+    )?;
     let cells = plan.cells.clone();
     let out = &a.out;
     std::fs::create_dir_all(out)
@@ -537,21 +304,20 @@ fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     bar.finish_and_clear();
     let secs = t0.elapsed().as_secs_f64();
     let command = format!(
-        "rdw suite run --suite {}{}{} --out {}",
+        "rdw suite run --suite {}{}{}{} --out {}",
         a.suite.display(),
         a.controllers
             .as_ref()
             .map_or(String::new(), |c| format!(" --controllers {c}")),
         if a.quick { " --quick" } else { "" },
+        a.cells
+            .as_ref()
+            .map_or(String::new(), |c| format!(" --cells {c}")),
         out.display()
     );
     let results = plan.results(&suite, done, header.binary_sha256.clone(), command, secs);
-    let (md, charts) = crate::suite_report::render(&suite, &results)?;
     let mut set = rdw_io::OutputSet::new();
-    for (name, svg) in charts {
-        set.stage(out.join(name), svg);
-    }
-    set.stage(out.join("LEADERBOARD.md"), md.as_bytes());
+    stage_report(&mut set, out, &suite, &results)?;
     set.marker(
         out.join("results.json"),
         serde_json::to_string_pretty(&results).expect("serialises"),
@@ -563,307 +329,6 @@ fn run_suite(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
         out.join("LEADERBOARD.md").display()
     );
     Ok(())
-}
-
-// ---------------------------------------------------------------------------------------
-// results.json
-
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Provenance {
-    pub suite_version: String,
-    pub suite_file: String,
-    pub suite_sha256: String,
-    pub rdw_version: String,
-    pub binary_sha256: String,
-    pub command: String,
-    /// Wall time of the runs this invocation walked (journal entries from before excluded).
-    pub wall_seconds: f64,
-    pub walking_speed_mps: f64,
-    pub baseline: String,
-    pub bootstrap_resamples: usize,
-    pub alpha: f64,
-}
-
-/// One metric of one row in one cell: mean and 95 % bootstrap interval over replicates.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct MeanCi {
-    pub n: usize,
-    pub mean: f64,
-    pub lo: f64,
-    pub hi: f64,
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct CellStat {
-    pub controller: String,
-    pub cell: String,
-    pub metrics: BTreeMap<String, MeanCi>,
-    /// Paired Wilcoxon against the baseline on resets per 100 m (None for the baseline).
-    pub wilcoxon: Option<stats::Wilcoxon>,
-    /// Holm-adjusted p over the rows in this cell.
-    pub p_holm: Option<f64>,
-    /// -1 fewer resets than the baseline (significant after Holm), +1 more, 0 neither.
-    pub vs_baseline: i8,
-    /// Rank in the cell by mean resets per 100 m (1 = fewest; ties averaged).
-    pub rank: f64,
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Overall {
-    pub controller: String,
-    pub group: String,
-    pub mean_rank: f64,
-    pub rank_lo: f64,
-    pub rank_hi: f64,
-    /// Mean over cells of the cell means of resets per 100 m.
-    pub resets_per_100m: f64,
-    pub better_cells: usize,
-    pub worse_cells: usize,
-    pub cells: usize,
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct CellInfo {
-    pub id: String,
-    pub room: String,
-    pub family: String,
-    pub path: String,
-    pub buffer: f32,
-    pub replicates: usize,
-    pub distance_km: f64,
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Results {
-    pub provenance: Provenance,
-    pub controllers: Vec<(String, String, String)>,
-    pub cells: Vec<CellInfo>,
-    pub overall: Vec<Overall>,
-    /// Overall tables per room family.
-    pub families: BTreeMap<String, Vec<Overall>>,
-    pub cell_stats: Vec<CellStat>,
-    pub runs: Vec<RunRecord>,
-}
-
-impl Results {
-    pub fn build(
-        suite: &Suite,
-        rows: &[usize],
-        cells: &[usize],
-        runs: Vec<RunRecord>,
-        binary_sha256: String,
-        command: String,
-        secs: f64,
-    ) -> Results {
-        let st = &suite.file.stats;
-        let baseline = suite.file.baseline.clone();
-        let names: Vec<String> = rows.iter().map(|&r| suite.rows[r].0.name.clone()).collect();
-        let mut by: HashMap<(&str, &str), Vec<&RunRecord>> = HashMap::new();
-        for r in &runs {
-            by.entry((r.controller.as_str(), r.cell.as_str()))
-                .or_default()
-                .push(r);
-        }
-        let mut cell_stats = Vec::new();
-        for &c in cells {
-            let cell = &suite.cells[c];
-            let value = |name: &str, m: &str| -> Vec<Option<f64>> {
-                by.get(&(name, cell.id.as_str()))
-                    .map(|v| v.iter().map(|r| r.metrics.get(m)).collect())
-                    .unwrap_or_default()
-            };
-            let base = value(&baseline, "resets_per_100m");
-            let mut here: Vec<CellStat> = names
-                .iter()
-                .map(|name| {
-                    let mut metrics = BTreeMap::new();
-                    for (m, _, _) in METRICS {
-                        let x: Vec<f64> = value(name, m).into_iter().flatten().collect();
-                        let (lo, hi) = stats::bootstrap_mean_ci(
-                            &x,
-                            st.bootstrap,
-                            stats::seed_for(st.seed, &format!("{name}|{}|{m}", cell.id)),
-                        );
-                        metrics.insert(
-                            m.to_string(),
-                            MeanCi {
-                                n: x.len(),
-                                mean: stats::mean(&x),
-                                lo,
-                                hi,
-                            },
-                        );
-                    }
-                    // Paired by replicate (both lists are in replicate order).
-                    let mine = value(name, "resets_per_100m");
-                    let wilcoxon = (name != &baseline
-                        && mine.len() == base.len()
-                        && !base.is_empty())
-                    .then(|| {
-                        let d: Vec<f64> = mine
-                            .iter()
-                            .zip(&base)
-                            .map(|(a, b)| a.unwrap_or(0.0) - b.unwrap_or(0.0))
-                            .collect();
-                        stats::wilcoxon(&d)
-                    });
-                    CellStat {
-                        controller: name.clone(),
-                        cell: cell.id.clone(),
-                        metrics,
-                        wilcoxon,
-                        p_holm: None,
-                        vs_baseline: 0,
-                        rank: f64::NAN,
-                    }
-                })
-                .collect();
-            let tested: Vec<usize> = (0..here.len())
-                .filter(|&i| here[i].wilcoxon.is_some())
-                .collect();
-            let adj = stats::holm(
-                &tested
-                    .iter()
-                    .map(|&i| here[i].wilcoxon.unwrap().p)
-                    .collect::<Vec<_>>(),
-            );
-            for (&i, p) in tested.iter().zip(adj) {
-                here[i].p_holm = Some(p);
-                if p < st.alpha {
-                    let d = here[i].metrics["resets_per_100m"].mean
-                        - stats::mean(&base.iter().flatten().copied().collect::<Vec<_>>());
-                    here[i].vs_baseline = if d < 0.0 { -1 } else { 1 };
-                }
-            }
-            let means: Vec<f64> = here
-                .iter()
-                .map(|s| s.metrics["resets_per_100m"].mean)
-                .collect();
-            for (s, r) in here.iter_mut().zip(stats::ranks(&means)) {
-                s.rank = r;
-            }
-            cell_stats.extend(here);
-        }
-        let overall_of = |cell_ids: &[&str], key: &str| -> Vec<Overall> {
-            let per_cell: Vec<Vec<f64>> = cell_ids
-                .iter()
-                .map(|id| {
-                    names
-                        .iter()
-                        .map(|n| {
-                            cell_stats
-                                .iter()
-                                .find(|s| s.cell == *id && &s.controller == n)
-                                .map_or(f64::NAN, |s| s.rank)
-                        })
-                        .collect()
-                })
-                .collect();
-            let ci = stats::mean_rank_ci(&per_cell, st.bootstrap, stats::seed_for(st.seed, key));
-            let mut v: Vec<Overall> = names
-                .iter()
-                .zip(ci)
-                .map(|(n, (m, lo, hi))| {
-                    let mine: Vec<&CellStat> = cell_stats
-                        .iter()
-                        .filter(|s| &s.controller == n && cell_ids.contains(&s.cell.as_str()))
-                        .collect();
-                    Overall {
-                        controller: n.clone(),
-                        group: suite
-                            .rows
-                            .iter()
-                            .find(|(r, _)| &r.name == n)
-                            .map(|(r, _)| r.group.clone())
-                            .unwrap_or_default(),
-                        mean_rank: m,
-                        rank_lo: lo,
-                        rank_hi: hi,
-                        resets_per_100m: stats::mean(
-                            &mine
-                                .iter()
-                                .map(|s| s.metrics["resets_per_100m"].mean)
-                                .collect::<Vec<_>>(),
-                        ),
-                        better_cells: mine.iter().filter(|s| s.vs_baseline < 0).count(),
-                        worse_cells: mine.iter().filter(|s| s.vs_baseline > 0).count(),
-                        cells: mine.len(),
-                    }
-                })
-                .collect();
-            v.sort_by(|a, b| a.mean_rank.total_cmp(&b.mean_rank));
-            v
-        };
-        let all_ids: Vec<&str> = cells.iter().map(|&c| suite.cells[c].id.as_str()).collect();
-        let overall = overall_of(&all_ids, "overall");
-        let mut families = BTreeMap::new();
-        let mut fams: Vec<&str> = cells
-            .iter()
-            .map(|&c| suite.cells[c].family.as_str())
-            .collect();
-        fams.dedup();
-        let fams: Vec<&str> = fams.into_iter().fold(Vec::new(), |mut v, f| {
-            if !v.contains(&f) {
-                v.push(f);
-            }
-            v
-        });
-        for f in fams {
-            let ids: Vec<&str> = cells
-                .iter()
-                .filter(|&&c| suite.cells[c].family == f)
-                .map(|&c| suite.cells[c].id.as_str())
-                .collect();
-            families.insert(f.to_string(), overall_of(&ids, &format!("family|{f}")));
-        }
-        Results {
-            provenance: Provenance {
-                suite_version: suite.file.version.clone(),
-                suite_file: suite.path.display().to_string(),
-                suite_sha256: suite.sha256.clone(),
-                rdw_version: env!("CARGO_PKG_VERSION").into(),
-                binary_sha256,
-                command,
-                wall_seconds: secs,
-                walking_speed_mps: suite.file.walking_speed_mps,
-                baseline,
-                bootstrap_resamples: st.bootstrap,
-                alpha: st.alpha,
-            },
-            controllers: rows
-                .iter()
-                .map(|&r| {
-                    (
-                        suite.rows[r].0.name.clone(),
-                        suite.rows[r].0.group.clone(),
-                        suite.rows[r].1.label(),
-                    )
-                })
-                .collect(),
-            cells: cells
-                .iter()
-                .map(|&c| {
-                    let cell = &suite.cells[c];
-                    CellInfo {
-                        id: cell.id.clone(),
-                        room: cell.room.clone(),
-                        family: cell.family.clone(),
-                        path: cell.path.clone(),
-                        buffer: cell.buffer,
-                        replicates: runs
-                            .iter()
-                            .filter(|r| r.cell == cell.id && r.controller == suite.file.baseline)
-                            .count(),
-                        distance_km: cell.scenario.distance_km.unwrap_or_default(),
-                    }
-                })
-                .collect(),
-            overall,
-            families,
-            cell_stats,
-            runs,
-        }
-    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -968,43 +433,4 @@ fn compare(c: &CompareArgs) -> Result<(), Error> {
         keys.len()
     );
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn observer_by_hand() {
-        let mut o = SuiteObserver {
-            virtual_m: 3.0,
-            virt_since_reset: 3.0,
-            last_time_s: 2.5,
-            ..SuiteObserver::default()
-        };
-        o.on_reset(&ResetEvent {
-            step: 25,
-            pos: rdw_core::Vec2::ZERO,
-            angle_deg: 90.0,
-            fallback: false,
-        });
-        o.virt_since_reset = 5.0;
-        o.virtual_m = 8.0;
-        o.last_time_s = 7.5;
-        o.on_reset(&ResetEvent {
-            step: 75,
-            pos: rdw_core::Vec2::ZERO,
-            angle_deg: 90.0,
-            fallback: false,
-        });
-        o.physical_m = 10.0;
-        o.steps = 100;
-        let m = RunMetrics::of(&o);
-        assert_eq!(m.resets, 2);
-        assert!((m.resets_per_100m - 20.0).abs() < 1e-12);
-        assert_eq!(m.mean_virtual_m_between_resets, Some(4.0));
-        assert!((m.sd_virtual_m_between_resets.unwrap() - 2f64.sqrt()).abs() < 1e-12);
-        assert_eq!(m.mean_s_between_resets, Some(3.75));
-        assert_eq!(m.virtual_m_before_first_reset, Some(3.0));
-    }
 }

@@ -9,8 +9,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use rdw::ScenarioArgs;
-use rdw::suite::Suite;
-use rdw::suite_run::{Plan, RunRecord};
+use rdw::suite::{Plan, RunRecord, Suite};
 use rdw_core::{Component, Env, Error, OBS_SIZE};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -546,17 +545,20 @@ fn load_suite(reg: &rdw_core::Registry, path: &Path) -> Result<Suite, Error> {
 /// The jobs of a suite run (`rdw suite run [--controllers] [--quick]`): (row, cell,
 /// replicate) indices in the suite's order.
 #[pyfunction]
-#[pyo3(signature = (suite, controllers=None, quick=false))]
+#[pyo3(signature = (suite, controllers=None, quick=false, cells=None))]
 fn suite_jobs(
     suite: PathBuf,
     controllers: Option<String>,
     quick: bool,
+    cells: Option<String>,
 ) -> PyResult<Vec<(usize, usize, usize)>> {
     let reg = rdw::default_registry();
     let s = load_suite(&reg, &suite).map_err(err)?;
-    Ok(Plan::new(&reg, &s, controllers.as_deref(), quick)
-        .map_err(err)?
-        .jobs)
+    Ok(
+        Plan::new(&reg, &s, controllers.as_deref(), quick, cells.as_deref())
+            .map_err(err)?
+            .jobs,
+    )
 }
 
 /// Walks the given jobs (in parallel, GIL released); one results.json run record (JSON text)
@@ -590,7 +592,7 @@ fn suite_walk(
 /// results.json (JSON text) from run records in any order, by `Plan::results` (the suite's
 /// statistics); `binary_sha256`, `command` and `wall_seconds` go to its provenance.
 #[pyfunction]
-#[pyo3(signature = (suite, runs, controllers=None, quick=false, binary_sha256=String::from("unknown"), command=String::new(), wall_seconds=0.0))]
+#[pyo3(signature = (suite, runs, controllers=None, quick=false, binary_sha256=String::from("unknown"), command=String::new(), wall_seconds=0.0, cells=None))]
 #[allow(clippy::too_many_arguments)]
 fn suite_results(
     py: Python<'_>,
@@ -601,11 +603,12 @@ fn suite_results(
     binary_sha256: String,
     command: String,
     wall_seconds: f64,
+    cells: Option<String>,
 ) -> PyResult<String> {
     py.detach(|| {
         let reg = rdw::default_registry();
         let s = load_suite(&reg, &suite)?;
-        let plan = Plan::new(&reg, &s, controllers.as_deref(), quick)?;
+        let plan = Plan::new(&reg, &s, controllers.as_deref(), quick, cells.as_deref())?;
         let runs = runs
             .iter()
             .enumerate()

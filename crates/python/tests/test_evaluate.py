@@ -59,7 +59,8 @@ SUITE_KEYS = ("controllers", "cells", "overall", "families", "cell_stats", "runs
 
 
 def test_suite_equals_cli(rdw_bin, root, tmp_path):
-    subprocess.run([rdw_bin, "suite", "run", "--quick", "--controllers", "arc", "--out", str(tmp_path)],
+    subprocess.run([rdw_bin, "suite", "run", "--suite", "suites/rdw-2027.toml", "--quick", "--controllers", "arc",
+                    "--out", str(tmp_path)],
                    cwd=root, check=True, capture_output=True)
     cli = json.loads((tmp_path / "results.json").read_text())
     py = rdw.suite(root / "suites" / "rdw-2027.toml", controllers="arc", quick=True)

@@ -26,30 +26,44 @@ pub trait TrainEnv: Send {
     fn step(&mut self, action: &[f32]) -> Result<StepOut, String>;
 }
 
-/// The paper's room (15 x 15 m) with `obstacles` random obstacles, one RL-controlled part.
-pub fn scenario(obstacles: usize, path: &str) -> Scenario {
+/// The training scenario: the configuration's own, or the paper's room (15 x 15 m) with
+/// `obstacles` random obstacles on `path`.
+pub fn scenario(cfg: &crate::config::Config) -> Scenario {
+    if let Some(s) = &cfg.scenario {
+        return s.clone();
+    }
     let mut s = Scenario {
-        path: path.into(),
+        path: cfg.path.clone(),
         ..Scenario::default()
     };
-    s.obstacles.random = obstacles;
+    s.obstacles.random = cfg.obstacles;
     s
+}
+
+/// The registry the trainer builds walks with: the core's parts, `rl:FILE` models and
+/// `replay:FILE_OR_DIR` recorded walks on this machine.
+pub fn registry() -> rdw_core::Registry {
+    let mut reg = rdw_core::Registry::builtin();
+    rdw_policy::register(&mut reg, |f| rdw_policy::read_file(std::path::Path::new(f)));
+    rdw_io::walks::register_replay(&mut reg);
+    reg
 }
 
 pub struct RdwEnv {
     env: Env,
+    actions: usize,
 }
 
 impl RdwEnv {
     pub fn new(
         component: Component,
-        obstacles: usize,
-        path: &str,
+        scenario: Scenario,
         episode_steps: u64,
     ) -> Result<Self, String> {
-        let sc = scenario(obstacles, path);
         Ok(RdwEnv {
-            env: Env::new(sc, component, episode_steps).map_err(|e| e.to_string())?,
+            env: Env::with_registry(scenario, component, episode_steps, registry())
+                .map_err(|e| e.to_string())?,
+            actions: component.actions(),
         })
     }
 }
@@ -59,7 +73,7 @@ impl TrainEnv for RdwEnv {
         rdw_core::OBS_SIZE
     }
     fn actions(&self) -> usize {
-        1
+        self.actions
     }
     fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String> {
         self.env
@@ -69,7 +83,7 @@ impl TrainEnv for RdwEnv {
     }
     fn step(&mut self, action: &[f32]) -> Result<StepOut, String> {
         let before = self.env.sim().metrics().physical_m;
-        let t = self.env.step(action[0]).map_err(|e| e.to_string())?;
+        let t = self.env.step_actions(action).map_err(|e| e.to_string())?;
         let metres = self.env.sim().metrics().physical_m - before;
         Ok(StepOut {
             obs: t.obs.to_vec(),

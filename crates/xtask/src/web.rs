@@ -80,6 +80,12 @@ pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
             let name = e.file_name().to_string_lossy().to_string();
             if name.ends_with(".onnx") {
                 std::fs::copy(e.path(), models.join(&name)).map_err(|e| e.to_string())?;
+                // Its card (what it was trained for), when there is one.
+                let card = e.path().with_extension("json");
+                if card.exists() {
+                    std::fs::copy(&card, models.join(name.replace(".onnx", ".json")))
+                        .map_err(|e| e.to_string())?;
+                }
                 names.push(name);
             }
         }
@@ -94,6 +100,18 @@ pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
             .join(", ")
     );
     std::fs::write(models.join("index.json"), index).map_err(|e| e.to_string())?;
+    // The benchmark suite and the committed leaderboard, loaded by the page when first asked.
+    let suites = out.join("suites");
+    std::fs::create_dir_all(&suites).map_err(|e| e.to_string())?;
+    for (from, to) in [
+        ("suites/rdw-2027.2.toml", suites.join("rdw-2027.2.toml")),
+        (
+            "docs/leaderboard/leaderboard.json",
+            out.join("leaderboard.json"),
+        ),
+    ] {
+        std::fs::copy(root().join(from), &to).map_err(|e| format!("{from}: {e}"))?;
+    }
     eprintln!(
         "xtask: page built in {} ({} model(s))",
         out.display(),

@@ -115,7 +115,7 @@ def build_id() -> str:
 
 
 def _default_suite() -> str:
-    return "suites/rdw-2027.toml"
+    return "suites/rdw-2027.2.toml"  # the default of `rdw suite run --suite`
 
 
 def suite(
@@ -123,20 +123,21 @@ def suite(
     *,
     controllers: str | None = None,
     quick: bool = False,
+    cells: str | None = None,
     out: str | os.PathLike | None = None,
 ) -> dict[str, Any]:
     """Runs the benchmark suite in this process (all cores, GIL released) like
-    ``rdw suite run [--controllers ...] [--quick]`` and returns results.json as a dict (the
+    ``rdw suite run [--controllers ...] [--quick] [--cells ...]`` and returns results.json as a dict (the
     same runs, order and statistics). With ``out``, writes ``out/results.json`` (refusing to
     replace one)."""
     import time
 
     path = os.fspath(suite if suite is not None else _default_suite())
     t0 = time.perf_counter()
-    jobs = _rdw.suite_jobs(path, controllers, quick)
+    jobs = _rdw.suite_jobs(path, controllers, quick, cells)
     runs = _rdw.suite_walk(path, jobs)
     secs = time.perf_counter() - t0
-    return suite_results(path, runs, controllers=controllers, quick=quick, wall_seconds=secs,
+    return suite_results(path, runs, controllers=controllers, quick=quick, cells=cells, wall_seconds=secs,
                          command=_command("rdw.suite", path, controllers, quick), out=out)
 
 
@@ -151,13 +152,15 @@ def suite_results(
     *,
     controllers: str | None = None,
     quick: bool = False,
+    cells: str | None = None,
     wall_seconds: float = 0.0,
     command: str = "",
     out: str | os.PathLike | None = None,
 ) -> dict[str, Any]:
     """results.json from run records (JSON texts from ``_rdw.suite_walk``, any order): the
     CLI library's statistics. Used by :func:`suite` and by ``rdw.ray``."""
-    text = _rdw.suite_results(os.fspath(suite), list(runs), controllers, quick, build_id(), command, wall_seconds)
+    text = _rdw.suite_results(os.fspath(suite), list(runs), controllers, quick, build_id(), command, wall_seconds,
+                              cells)
     res = json.loads(text)
     if out is not None:
         p = Path(out) / "results.json"

@@ -26,6 +26,7 @@ def suite(
     *,
     controllers: str | None = None,
     quick: bool = False,
+    cells: str | None = None,
     out: str | os.PathLike[str] | None = None,
 ) -> dict[str, Any]: ...
 def suite_results(
@@ -34,6 +35,7 @@ def suite_results(
     *,
     controllers: str | None = None,
     quick: bool = False,
+    cells: str | None = None,
     wall_seconds: float = 0.0,
     command: str = "",
     out: str | os.PathLike[str] | None = None,

@@ -42,6 +42,7 @@ def suite(
     *,
     controllers: str | None = None,
     quick: bool = False,
+    cells: str | None = None,
     address: str | None = None,
     tasks: int | None = None,
     out: str | os.PathLike | None = None,
@@ -55,14 +56,14 @@ def suite(
     init(address, **init_kw)
     path = str(Path(suite if suite is not None else _default_suite()).resolve())
     t0 = time.perf_counter()
-    jobs = _rdw.suite_jobs(path, controllers, quick)
+    jobs = _rdw.suite_jobs(path, controllers, quick, cells)
     n = tasks or max(1, 4 * int(ray.cluster_resources().get("CPU", 1)))
     n = min(n, len(jobs)) or 1
     walk = _walk_remote()
     shares = [jobs[i::n] for i in range(n)]
     runs = [r for part in ray.get([walk.remote(path, s) for s in shares]) for r in part]
     secs = time.perf_counter() - t0
-    return suite_results(path, runs, controllers=controllers, quick=quick, wall_seconds=secs,
+    return suite_results(path, runs, controllers=controllers, quick=quick, cells=cells, wall_seconds=secs,
                          command=_command("rdw.ray.suite", path, controllers, quick), out=out)
 
 
