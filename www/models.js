@@ -67,19 +67,25 @@ async function card(name) {
   } catch (_) { return null; }
 }
 
+/** JSON with every object's keys sorted (cards list keys alphabetically, scenarios in field order). */
+function canonical(v) {
+  return JSON.stringify(v, (_, x) => (x && typeof x === 'object' && !Array.isArray(x)
+    ? Object.fromEntries(Object.keys(x).sort().map((k) => [k, x[k]])) : x));
+}
+
 /**
  * The models in menu order: those trained for the room on screen (same room, then same
  * obstacles) first; any model still runs in any room (as the paper's Simulation 2 runs the
  * obstacle-free model with obstacles).
  */
 export function modelsForRoom(list, s) {
-  const room = JSON.stringify(s.room);
+  const room = canonical(s.room);
   const score = (n) => {
     const c = st.modelCards.get(n);
     if (!c) return 2;
-    if (JSON.stringify(c.scenario.room) !== room) return 2;
+    if (canonical(c.scenario.room) !== room) return 2;
     const o = c.scenario.obstacles, so = s.obstacles;
-    return o.random === so.random && JSON.stringify(o.fixed) === JSON.stringify(so.fixed) ? 0 : 1;
+    return o.random === so.random && canonical(o.fixed) === canonical(so.fixed) ? 0 : 1;
   };
   return [...list].sort((a, b) => score(a[0]) - score(b[0]));
 }

@@ -21,6 +21,12 @@ test('model menus name the training room and put the models of the room on scree
   // then those trained in the same room with obstacles.
   assert.equal(opts[0][0], 'rl:rl-curvature');
   assert.match(opts[0][1], /trained for rect 15 x 15 m$/);
+  // In the L room the model trained for it (`train --room-file rooms/L-15.toml`) comes first.
+  await page.selectOption('#room-shape', 'L');
+  await page.waitForFunction(() => window.rdwPage.scenario().room.shape === 'L');
+  opts = await rlOptions(page);
+  assert.equal(opts[0][0], 'rl:rl-curvature-L');
+  assert.match(opts[0][1], /trained for L 15 m$/);
   // In the user-study room no curvature model was trained for it: the order is the plain one.
   await page.selectOption('#room-shape', 'user-study');
   await page.waitForFunction(() => window.rdwPage.scenario().room.width === 8);

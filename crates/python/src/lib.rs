@@ -338,7 +338,14 @@ impl PyVecEnv {
         let steps = count("episode_steps", Some(episode_steps))?.unwrap_or(0);
         let slots = (0..num_envs)
             .map(|_| {
-                Env::new(scenario.inner.clone(), component, steps).map(|env| Slot {
+                // The CLI's registry: `rl:` files and `replay:` recorded walks resolve.
+                Env::with_registry(
+                    scenario.inner.clone(),
+                    component,
+                    steps,
+                    rdw::default_registry(),
+                )
+                .map(|env| Slot {
                     env,
                     ended: false,
                     obs: [0.0; OBS_SIZE],
@@ -473,7 +480,12 @@ fn env_fingerprint(
 ) -> PyResult<u64> {
     let component = Component::from_name(component).map_err(err)?;
     py.detach(|| {
-        let mut env = Env::new(scenario.inner, component, episode_steps)?;
+        let mut env = Env::with_registry(
+            scenario.inner,
+            component,
+            episode_steps,
+            rdw::default_registry(),
+        )?;
         let mut h = Fnv::default();
         env.reset(seed)?
             .iter()

@@ -92,3 +92,14 @@ def test_bad_component_and_action():
         env.step([0.1, 0.2])
     with pytest.raises(ValueError, match="num_envs"):
         rdw.RdwVectorEnv("curvature", 0)
+
+
+def test_a_recorded_walk_is_a_path():
+    """`path="replay:DIR"` walks OpenRDW's recorded walks (the CLI's registry resolves it)."""
+    import pathlib
+    walk = pathlib.Path(__file__).resolve().parents[3] / "data/openrdw/real-user-paths/props-searching/user0"
+    env = rdw.RdwEnv("curvature", episode_steps=200, path=f"replay:{walk}")
+    env.reset(seed=1)
+    for _ in range(200):
+        _, _, _, trunc, info = env.step(np.array([0.0], np.float32))
+    assert trunc and info["physical_m"] > 15.0, info
