@@ -27,11 +27,15 @@ test('model menus name the training room and put the models of the room on scree
   opts = await rlOptions(page);
   assert.equal(opts[0][0], 'rl:rl-curvature-L');
   assert.match(opts[0][1], /trained for L 15 m$/);
-  // In the user-study room no curvature model was trained for it: the order is the plain one.
+  // In the user-study room (8 x 8 m, two fixed obstacles) the model trained for it, obstacles
+  // and all, comes first; the others keep their plain order.
   await page.selectOption('#room-shape', 'user-study');
   await page.waitForFunction(() => window.rdwPage.scenario().room.width === 8);
   opts = await rlOptions(page);
-  assert.deepEqual(opts.map(([v]) => v), [...opts.map(([v]) => v)].sort());
+  assert.equal(opts[0][0], 'rl:rl-curvature-user-study');
+  assert.match(opts[0][1], /trained for rect 8 x 8 m, 2 fixed obstacle\(s\)$/);
+  const rest = opts.slice(1).map(([v]) => v);
+  assert.deepEqual(rest, [...rest].sort());
   assert.deepEqual(errors, []);
   await page.close();
 });
