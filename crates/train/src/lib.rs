@@ -441,12 +441,13 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
     let onnx = policy
         .to_onnx_for(component(cfg).map(|c| c.name()))
         .map_err(Fail::Run)?;
+    let sc = envs::scenario(cfg);
     let mut card = serde_json::json!({
         "component": cfg.component,
-        "room": room_label(&envs::scenario(cfg)),
-        "obstacles": envs::scenario(cfg).obstacles.random,
-        "path": envs::scenario(cfg).path,
-        "scenario": envs::scenario(cfg),
+        "room": room_label(&sc),
+        "obstacles": sc.obstacles.random,
+        "path": sc.path,
+        "scenario": sc,
         "steps": state.steps,
         "experiences": state.experiences,
         "updates": state.update,

@@ -2,57 +2,14 @@
 //! `train` command (bad checkpoints, divergence, config floats, outputs and their lock), and a
 //! property test of the checkpoint loader on mutated checkpoints.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 use train::config::Config;
 
 mod common;
-use common::{dir, job, tiny};
+use common::{dir, job, tiny, tiny_toml, train_bin};
 use train::{Fail, run};
-
-/// The `tiny("curvature")` configuration as a TOML file for the binary.
-fn tiny_toml(d: &Path, extra: &str) -> PathBuf {
-    let c = tiny("curvature");
-    let p = d.join("run.toml");
-    let base = format!(
-        "steps = {}\nenvs = {}\nepisode_steps = {}\nbuffer_size = {}\nbatch_size = {}\nepochs = {}\nhidden = {}\ncheckpoint_every = 1\neval_steps = {}\n",
-        c.steps,
-        c.envs,
-        c.episode_steps,
-        c.buffer_size,
-        c.batch_size,
-        c.epochs,
-        c.hidden,
-        c.eval_steps
-    );
-    // The keys in `extra` replace the base's.
-    let key = |l: &str| l.split('=').next().unwrap_or("").trim().to_string();
-    let given: Vec<String> = extra.lines().map(key).collect();
-    let mut text: String = base
-        .lines()
-        .filter(|l| !given.contains(&key(l)))
-        .map(|l| format!("{l}\n"))
-        .collect();
-    text.push_str(extra);
-    text.push('\n');
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-/// Runs the `train` binary in `d`; returns (exit code, stderr).
-fn train_bin(d: &Path, args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_train"))
-        .current_dir(d)
-        .args(args)
-        .arg("--quiet")
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn edit_json(src: &Path, dst: &Path, f: impl FnOnce(&mut serde_json::Value)) {
     let mut v: serde_json::Value =

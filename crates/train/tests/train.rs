@@ -188,28 +188,8 @@ fn trains_for_a_room_file_and_a_scenario_and_the_card_says_which() {
         "[room]\nshape = \"L\"\nsize = 10.0\n\n[[obstacles.fixed]]\nx = -2.0\nz = -2.0\nsize = 1.0\n",
     )
     .unwrap();
-    let toml = d.join("run.toml");
-    let c = common::tiny("curvature");
-    std::fs::write(
-        &toml,
-        format!(
-            "steps = {}\nenvs = {}\nepisode_steps = {}\nbuffer_size = {}\nbatch_size = {}\nepochs = {}\nhidden = {}\neval_steps = {}\n",
-            c.steps, c.envs, c.episode_steps, c.buffer_size, c.batch_size, c.epochs, c.hidden, c.eval_steps
-        ),
-    )
-    .unwrap();
-    let run = |args: &[&str]| {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
-            .current_dir(&d)
-            .args(args)
-            .arg("--quiet")
-            .output()
-            .unwrap();
-        (
-            out.status.code().unwrap_or(-1),
-            String::from_utf8_lossy(&out.stderr).into_owned(),
-        )
-    };
+    common::tiny_toml(&d, "");
+    let run = |args: &[&str]| common::train_bin(&d, args);
     let (code, err) = run(&[
         "--config",
         "run.toml",
