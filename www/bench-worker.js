@@ -1,16 +1,16 @@
 // The "run 100 km" benchmark: walks each controller in this worker, posting progress.
 import init, * as rdw from './pkg/rdw_web.js';
+import { register } from './assets.js';
 
 const ready = init();
 
 onmessage = async (e) => {
-  const { scenario, lanes, km, models, walks, check } = e.data;
+  const { scenario, lanes, km, check } = e.data;
   try {
     await ready;
     // A model the page was given: loaded here first, so a file that trips tract costs only this worker.
     if (check) { postMessage({ checked: rdw.addModel(check.name, check.bytes) }); return; }
-    for (const [name, bytes] of models || []) rdw.addModel(name, bytes);
-    for (const [name, text] of walks || []) rdw.addWalk(name, text);
+    register(rdw, e.data);
     const bench = new rdw.Bench(scenario, lanes, km);
     const t = performance.now();
     let last = t;

@@ -2,6 +2,7 @@
 // controller", when it runs, in a worker of its own (user-controller.js).
 import { st } from './state.js';
 import { say, errText } from './messages.js';
+import { assets } from './assets.js';
 import { benchCode, stopBenchCode } from './user-controller.js';
 
 const $ = (id) => document.getElementById(id);
@@ -59,7 +60,7 @@ export function runBench() {
       }
     };
     w.onerror = (e) => { e.preventDefault(); say(`benchmark worker: ${e.message}`, 'error'); stop(); };
-    w.postMessage({ scenario, lanes, km, models: [...st.modelBytes], walks: [...st.walkTexts] });
+    w.postMessage({ scenario, lanes, km, ...assets(st) });
     if (st.user.running) benchUser(km);
   } catch (e) {
     say(`benchmark: ${errText(e)}`, 'error');

@@ -71,7 +71,8 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
  * - `clearBench()`: forgets `lastBench` (to wait for the next one).
  * - `leaderboard()`: loads and shows the committed leaderboard; resolves to it (results.json
  *   without its runs) or null on an error (shown as a message).
- * - `rankForRoom({rows, paths, workers})`: "rank for my room" on the room on screen; resolves
+ * - `rankForRoom({rows, paths, workers})`: "rank for my room" on the room on screen (`paths`:
+ *   names of the suite's generated paths, or 'all'); resolves
  *   to its results (results.json's format, runs included), rejects on an error.
  * - `lastRank`: the last ranking's results, or null.
  */

@@ -1,6 +1,7 @@
 // "Rank for my room": walks the suite runs the page hands this worker, one at a time, and
 // computes the suite's statistics when asked (rdw-suite's code, as `rdw suite run` does).
 import init, * as rdw from './pkg/rdw_web.js';
+import { register } from './assets.js';
 
 const ready = init();
 let rank = null;
@@ -10,9 +11,8 @@ onmessage = async (e) => {
   try {
     await ready;
     if (m.init) {
-      const { toml, scenario, rows, paths, models, walks } = m.init;
-      for (const [name, bytes] of models || []) rdw.addModel(name, bytes);
-      for (const [name, text] of walks || []) rdw.addWalk(name, text);
+      const { toml, scenario, rows, paths } = m.init;
+      register(rdw, m.init);
       rank = new rdw.Rank(toml, scenario, rows, paths);
       postMessage({ ready: rank.jobs() });
     } else if (m.job !== undefined) {

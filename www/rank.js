@@ -6,9 +6,9 @@ import * as rdw from './pkg/rdw_web.js';
 import { st } from './state.js';
 import { say, errText } from './messages.js';
 import { showBoard } from './board.js';
+import { assets } from './assets.js';
 
 const $ = (id) => document.getElementById(id);
-export const FIVE_PATHS = ['random', 'office', 'exploration-small', 'exploration-large', 'long-walk'];
 
 async function suiteToml() {
   if (!st.suiteToml) {
@@ -53,12 +53,14 @@ function onMessage(run, w, m) {
 
 /**
  * Runs the suite's rows (`rows`: names, or null for every row this page can build) on
- * `paths` over the room on screen; resolves to the results (results.json's format) and
+ * `paths` (names, or 'all': every generated path of the suite) over the room on screen;
+ * resolves to the results (results.json's format) and
  * shows them in the board. Rejects on an error or a cancel.
  */
 export async function rankForRoom({ rows = null, paths = ['random'], workers = null } = {}) {
   if (st.rank) throw new Error('a ranking is running');
   const toml = await suiteToml();
+  if (paths === 'all') paths = rdw.suitePaths(toml);
   if (!rows) {
     const all = rdw.suiteRows(toml);
     const off = all.filter((r) => r.unavailable);
@@ -72,7 +74,7 @@ export async function rankForRoom({ rows = null, paths = ['random'], workers = n
     $('rank-room').textContent = 'cancel';
     $('rank-progress').value = 0;
     status(`starting ${n} workers`);
-    const init = { toml, scenario: st.pg.scenarioJson(), rows, paths, models: [...st.modelBytes], walks: [...st.walkTexts] };
+    const init = { toml, scenario: st.pg.scenarioJson(), rows, paths, ...assets(st) };
     for (let i = 0; i < n; i++) {
       const w = new Worker('rank-worker.js', { type: 'module' });
       w.onmessage = (e) => onMessage(run, w, e.data);
@@ -87,7 +89,7 @@ export async function rankForRoom({ rows = null, paths = ['random'], workers = n
 async function onButton() {
   if (st.rank) { finish(st.rank, new Error('cancelled')); return; }
   try {
-    await rankForRoom({ paths: $('rank-paths').value === 'all' ? FIVE_PATHS : ['random'] });
+    await rankForRoom({ paths: $('rank-paths').value === 'all' ? 'all' : ['random'] });
   } catch (e) {
     const m = errText(e);
     status(m === 'cancelled' ? 'cancelled' : '');

@@ -111,9 +111,13 @@ test('rank for my room: the workers give the CLI\'s runs of the same suite cell 
     assert.equal(a.mean, b.mean, `${name}: mean`);
     assert.ok(Math.abs(a.lo - b.lo) < 0.01 * b.mean && Math.abs(a.hi - b.hi) < 0.01 * b.mean, `${name}: intervals ${JSON.stringify([a, b])}`);
   }
-  // The button: a full ranking starts in workers and cancels; the walk goes on.
+  // The button: a full ranking over the suite's five generated paths starts in workers (every
+  // row x 5 paths x 15 seeds) and cancels; the walk goes on.
+  await page.selectOption('#rank-paths', 'all');
   await page.click('#rank-room');
-  await page.waitForFunction(() => document.getElementById('rank-status').textContent.includes('runs'));
+  await page.waitForFunction(() => / \/ \d+ runs/.test(document.getElementById('rank-status').textContent));
+  const planned = Number((await page.textContent('#rank-status')).match(/ \/ (\d+) runs/)[1]);
+  assert.equal(planned, 19 * 5 * 15, 'every row on the five generated paths');
   await page.click('#rank-room');
   await page.waitForFunction(() => document.getElementById('rank-status').textContent === 'cancelled');
   await walksOn(page, (await stats(page))[0].steps + 20);

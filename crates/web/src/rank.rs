@@ -69,6 +69,18 @@ pub fn suite_rows(suite_toml: &str) -> Result<JsValue, JsError> {
     to_js(&v)
 }
 
+/// The suite's generated paths (the ones "rank for my room" can walk), in the file's order.
+#[wasm_bindgen(js_name = suitePaths)]
+pub fn suite_paths(suite_toml: &str) -> Result<Vec<String>, JsError> {
+    let file = SuiteFile::parse(suite_toml, "bundled suite").map_err(js_err)?;
+    Ok(file
+        .paths
+        .iter()
+        .filter(|p| p.model.is_some())
+        .map(|p| p.name.clone())
+        .collect())
+}
+
 #[wasm_bindgen]
 impl Rank {
     /// The suite (its TOML text) over the room of `scenario_json` on the suite's `paths`
