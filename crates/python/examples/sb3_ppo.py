@@ -17,6 +17,8 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +39,16 @@ def main() -> None:
     ap.add_argument("--obstacles", type=int, default=0)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--overwrite", action="store_true", help="replace an existing model, curve or card")
     a = ap.parse_args()
+    # The model, its curve and its card: refused up front if any exists (before hours of
+    # training), each written to a temporary file and renamed into place, the card last.
+    outs = [a.out, a.out.with_suffix(".csv"), a.out.with_suffix(".json")]
+    taken = [str(o) for o in outs if o.exists()]
+    if taken and not a.overwrite:
+        print(f"out: {', '.join(taken)} exists; pass --overwrite to replace it", file=sys.stderr)
+        sys.exit(2)
+    tmp = {o: o.with_name(f".{o.name}.tmp") for o in outs}
 
     env = RdwSB3VecEnv("curvature", a.envs, episode_steps=a.episode_steps, obstacles=a.obstacles)
     env.seed(a.seed)
@@ -78,26 +89,31 @@ def main() -> None:
     names = ["version_number", "memory_size", "continuous_actions", "continuous_action_output_shape",
              "deterministic_continuous_actions"]
     a.out.parent.mkdir(parents=True, exist_ok=True)
-    torch.onnx.export(Export(), (torch.zeros(1, rdw.OBS_SIZE),), str(a.out), input_names=["obs_0"],
+    onnx_tmp = tmp[a.out]
+    torch.onnx.export(Export(), (torch.zeros(1, rdw.OBS_SIZE),), str(onnx_tmp), input_names=["obs_0"],
                       output_names=names, dynamic_axes={"obs_0": {0: "batch"}, "continuous_actions": {0: "batch"},
                                                         "deterministic_continuous_actions": {0: "batch"}},
                       opset_version=13, dynamo=False)
     import onnx
 
-    m = onnx.load(str(a.out))
+    m = onnx.load(str(onnx_tmp))
     m.metadata_props.add(key="rdw.component", value="curvature")
-    onnx.save(m, str(a.out))
+    onnx.save(m, str(onnx_tmp))
 
-    with open(a.out.with_suffix(".csv"), "w", newline="") as f:
+    with open(tmp[outs[1]], "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["steps", "mean_reward_per_step"])
         w.writerows(curve)
-    # The 100 km evaluation against the heuristic, by the CLI's own evaluation.
+    # The model and curve in place, then the 100 km evaluation against the heuristic (by the
+    # CLI's own evaluation, naming the model's file) and the card, last.
+    for o in outs[:2]:
+        os.replace(tmp[o], o)
     res = {
         "rl": rdw.evaluate(None, curvature=f"rl:{a.out}", distance=100.0, seed=1000004),
         "heuristic": rdw.evaluate(None, distance=100.0, seed=1000004),
     }
-    a.out.with_suffix(".json").write_text(json.dumps(res, indent=2))
+    tmp[outs[2]].write_text(json.dumps(res, indent=2))
+    os.replace(tmp[outs[2]], outs[2])
     print(json.dumps({k: {"resets": v["resets"], "resets_per_100m": v["resets_per_100m"]} for k, v in res.items()}))
 
 
