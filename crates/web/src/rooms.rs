@@ -5,6 +5,44 @@ use rdw_core::Scenario;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
+/// An obstacle as the page's editor and controllers see it: centre and full size (m).
+#[derive(Serialize)]
+pub(crate) struct Rect {
+    x: f32,
+    z: f32,
+    width: f32,
+    depth: f32,
+}
+
+impl Rect {
+    /// A scenario's fixed obstacle, sized by the core's rule (`FixedObstacle::dims`).
+    fn fixed(f: &rdw_core::scenario::FixedObstacle, default_size: f32) -> Self {
+        let (width, depth) = f.dims(default_size);
+        Rect {
+            x: f.x,
+            z: f.z,
+            width,
+            depth,
+        }
+    }
+    /// An obstacle of a built space.
+    pub(crate) fn of(o: &rdw_core::Obstacle) -> Self {
+        Rect {
+            x: o.centre.x,
+            z: o.centre.y,
+            width: o.half.x * 2.0,
+            depth: o.half.y * 2.0,
+        }
+    }
+}
+
+/// A room (or virtual layout) as the editor draws it.
+#[derive(Serialize)]
+struct Outline {
+    polygon: Vec<[f32; 2]>,
+    obstacles: Vec<Rect>,
+}
+
 /// The room presets: `scenario` (JSON) with the room `name` (`square`, `L`, `T`, `cross`,
 /// `user-study`, or `WxH`) and, for square/L/T/cross, side `size` (m); the new scenario.
 #[wasm_bindgen(js_name = applyRoom)]
@@ -88,33 +126,17 @@ pub fn scenario_problem(scenario_json: &str) -> Option<String> {
 /// obstacles: [{x, z, width, depth}, ...]}` (each obstacle's size by the core's rule).
 #[wasm_bindgen(js_name = roomOutline)]
 pub fn room_outline(scenario_json: &str) -> Result<JsValue, JsError> {
-    #[derive(Serialize)]
-    struct Rect {
-        x: f32,
-        z: f32,
-        width: f32,
-        depth: f32,
-    }
-    #[derive(Serialize)]
-    struct Outline {
-        polygon: Vec<[f32; 2]>,
-        obstacles: Vec<Rect>,
-    }
     let s = strict(scenario_json).map_err(js_err)?;
     let polygon = s.room.shape().map_err(js_err)?.vertices();
     let size = s.obstacles.size;
-    let obstacles = s.obstacles.fixed.iter().map(|f| {
-        let (width, depth) = f.dims(size);
-        Rect {
-            x: f.x,
-            z: f.z,
-            width,
-            depth,
-        }
-    });
     to_js(&Outline {
         polygon: polygon.iter().map(|p| [p.x, p.y]).collect(),
-        obstacles: obstacles.collect(),
+        obstacles: s
+            .obstacles
+            .fixed
+            .iter()
+            .map(|f| Rect::fixed(f, size))
+            .collect(),
     })
 }
 
@@ -140,18 +162,6 @@ pub fn read_room_file(scenario_json: &str, text: &str) -> Result<JsValue, JsErro
 #[wasm_bindgen(js_name = virtualOutline)]
 pub fn virtual_outline(scenario_json: &str) -> Result<JsValue, JsError> {
     use rdw_core::scenario::VirtualSpec;
-    #[derive(Serialize)]
-    struct Rect {
-        x: f32,
-        z: f32,
-        width: f32,
-        depth: f32,
-    }
-    #[derive(Serialize)]
-    struct Outline {
-        polygon: Vec<[f32; 2]>,
-        obstacles: Vec<Rect>,
-    }
     let s = strict(scenario_json).map_err(js_err)?;
     let outline = match &s.virtual_world {
         VirtualSpec::Layout(l) => Outline {
@@ -166,31 +176,14 @@ pub fn virtual_outline(scenario_json: &str) -> Result<JsValue, JsError> {
             obstacles: l
                 .obstacles
                 .iter()
-                .map(|f| {
-                    let (width, depth) = f.dims(rdw_core::scenario::VIRTUAL_OBSTACLE_SIZE);
-                    Rect {
-                        x: f.x,
-                        z: f.z,
-                        width,
-                        depth,
-                    }
-                })
+                .map(|f| Rect::fixed(f, rdw_core::scenario::VIRTUAL_OBSTACLE_SIZE))
                 .collect(),
         },
         v => match v.space().map_err(js_err)? {
             None => return Ok(JsValue::NULL),
             Some(sp) => Outline {
                 polygon: sp.boundary().iter().map(|p| [p.x, p.y]).collect(),
-                obstacles: sp
-                    .obstacles()
-                    .iter()
-                    .map(|o| Rect {
-                        x: o.centre.x,
-                        z: o.centre.y,
-                        width: o.half.x * 2.0,
-                        depth: o.half.y * 2.0,
-                    })
-                    .collect(),
+                obstacles: sp.obstacles().iter().map(Rect::of).collect(),
             },
         },
     };

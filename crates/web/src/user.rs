@@ -6,6 +6,7 @@
 //! and the clamps counted.
 
 use crate::lane::Lane;
+use crate::rooms::Rect;
 use crate::{js_err, to_js};
 use rdw_core::controller::{
     MAX_CURVATURE, MAX_ROTATION, MAX_TRANSLATION, MIN_ROTATION, MIN_TRANSLATION, ResetPolicy,
@@ -214,13 +215,6 @@ impl UserLane {
     /// [{x, z, width, depth}], bounds: [[x, z], [x, z]]}` (the context's `room`).
     pub fn room(&self) -> Result<JsValue, JsError> {
         #[derive(Serialize)]
-        struct Rect {
-            x: f32,
-            z: f32,
-            width: f32,
-            depth: f32,
-        }
-        #[derive(Serialize)]
         struct Room {
             polygon: Vec<[f32; 2]>,
             centre: [f32; 2],
@@ -232,16 +226,7 @@ impl UserLane {
         to_js(&Room {
             polygon: sp.boundary().iter().map(|p| [p.x, p.y]).collect(),
             centre: [sp.centre().x, sp.centre().y],
-            obstacles: sp
-                .obstacles()
-                .iter()
-                .map(|o| Rect {
-                    x: o.centre.x,
-                    z: o.centre.y,
-                    width: o.half.x * 2.0,
-                    depth: o.half.y * 2.0,
-                })
-                .collect(),
+            obstacles: sp.obstacles().iter().map(Rect::of).collect(),
             bounds: [[lo.x, lo.y], [hi.x, hi.y]],
         })
     }
