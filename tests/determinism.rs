@@ -5,7 +5,10 @@
 #[test]
 fn native_matches_golden() {
     let report = rdw_tests::determinism_report().unwrap();
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/golden/determinism.json");
+    let path = &format!(
+        "{}/golden/determinism.json",
+        std::env::var("CARGO_MANIFEST_DIR").expect("cargo test sets CARGO_MANIFEST_DIR")
+    );
     if std::env::var_os("RDW_BLESS").is_some() {
         std::fs::write(path, &report).unwrap();
     }

@@ -18,7 +18,10 @@ fn cases() -> u32 {
 
 /// The golden scenario files, the seeds of the mutations.
 fn seeds() -> Vec<String> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let dir = std::path::Path::new(
+        &std::env::var("CARGO_MANIFEST_DIR").expect("cargo test sets CARGO_MANIFEST_DIR"),
+    )
+    .join("scenarios");
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .flatten()

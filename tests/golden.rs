@@ -5,7 +5,10 @@ use std::path::Path;
 
 #[test]
 fn scenarios_match_expected() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let dir = Path::new(
+        &std::env::var("CARGO_MANIFEST_DIR").expect("cargo test sets CARGO_MANIFEST_DIR"),
+    )
+    .join("scenarios");
     let mut names: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .flatten()

@@ -245,9 +245,9 @@ fn byte_order_mark_in_a_replay_csv_is_read() {
 
 #[test]
 fn a_policy_trained_for_another_part_is_refused() {
-    let m = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../models/rl-translation.onnx"
+    let m = &format!(
+        "{}/../../models/rl-translation.onnx",
+        std::env::var("CARGO_MANIFEST_DIR").expect("cargo test sets CARGO_MANIFEST_DIR")
     );
     let reset = format!("rl:{m}");
     refused(

@@ -15,7 +15,7 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn walks() -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+    Path::new(&std::env::var("CARGO_MANIFEST_DIR").expect("cargo test sets CARGO_MANIFEST_DIR"))
         .join("../../data/openrdw/real-user-paths/props-searching/user0")
         .display()
         .to_string()
@@ -320,7 +320,10 @@ fn for_room_gives_the_suite_cells_scenarios() {
     use rdw_core::Scenario;
     use rdw_suite::{Suite, SuiteFile};
     let reg = rdw::default_registry();
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../suites/rdw-2027.2.toml");
+    let path = Path::new(
+        &std::env::var("CARGO_MANIFEST_DIR").expect("cargo test sets CARGO_MANIFEST_DIR"),
+    )
+    .join("../../suites/rdw-2027.2.toml");
     let suite = Suite::load(&path, &reg).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     let file = SuiteFile::parse(&text, "test").unwrap();

@@ -210,8 +210,10 @@ fn trains_for_a_room_file_and_a_scenario_and_the_card_says_which() {
     assert!(ev["heuristic"]["resets"].as_u64().unwrap() > 0);
 
     // A recorded walk as the path, through a scenario file.
-    let walk = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../data/openrdw/real-user-paths/props-searching/user0");
+    let walk = std::path::Path::new(
+        &std::env::var("CARGO_MANIFEST_DIR").expect("cargo test sets CARGO_MANIFEST_DIR"),
+    )
+    .join("../../data/openrdw/real-user-paths/props-searching/user0");
     let sc = d.join("walk.toml");
     std::fs::write(
         &sc,

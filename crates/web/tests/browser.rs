@@ -85,7 +85,11 @@ mod native {
         let text = golden_lines(&r);
         if std::env::var_os("RDW_BLESS").is_some() {
             std::fs::write(
-                concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden-resets.txt"),
+                &format!(
+                    "{}/tests/golden-resets.txt",
+                    std::env::var("CARGO_MANIFEST_DIR")
+                        .expect("cargo test sets CARGO_MANIFEST_DIR")
+                ),
                 &text,
             )
             .unwrap();
@@ -103,9 +107,9 @@ mod native {
     #[test]
     fn fixture_model() {
         use rdw_policy::onnx::{Dense, MlpPolicy};
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/fixtures/tiny-curvature.onnx"
+        let path = &format!(
+            "{}/tests/fixtures/tiny-curvature.onnx",
+            std::env::var("CARGO_MANIFEST_DIR").expect("cargo test sets CARGO_MANIFEST_DIR")
         );
         let n = rdw_core::OBS_SIZE;
         let h = 8;
