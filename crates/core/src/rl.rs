@@ -135,9 +135,7 @@ impl Redirector for Acting {
 /// The 60 range-finder distances (metres), one every 6 degrees counter-clockwise from the
 /// heading, capped at the room's diagonal.
 pub fn rays(space: &Space, user: &User) -> [f32; RAYS] {
-    let max = space.diagonal();
-    let step = 2.0 * PI / RAYS as f32;
-    std::array::from_fn(|k| space.ray(user.phys_pos, user.phys_heading + step * k as f32, max))
+    space.ray_fan(user.phys_pos, user.phys_heading, space.diagonal())
 }
 
 /// The observation of SPEC section 6 from precomputed rays.

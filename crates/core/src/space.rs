@@ -25,6 +25,54 @@ fn edge(a: Vec2, b: Vec2) -> Segment {
     Segment::new(a - d, b + d)
 }
 
+/// One segment against a fan of rays from `origin` (unit-ish directions `dx`, `dy`), lowering
+/// `best` where a ray hits it closer: parry2d's `RayCast for Segment` (2D) per pair.
+fn fan_segment<const N: usize>(
+    seg: &Segment,
+    origin: Vec2,
+    dx: &[f32; N],
+    dy: &[f32; N],
+    best: &mut [f32; N],
+) {
+    const EPS: f32 = f32::EPSILON; // parry2d's DEFAULT_EPSILON
+    let sd = seg.b - seg.a;
+    let r = origin - seg.a;
+    let e = sd.length_squared();
+    let f = sd.dot(r);
+    let n = seg.normal().unwrap_or(Vec2::ZERO);
+    let cast = |k: usize, best: &mut f32| {
+        let ray = Ray::new(origin, Vec2::new(dx[k], dy[k]));
+        if let Some(t) = seg.cast_local_ray(&ray, *best, true) {
+            *best = t;
+        }
+    };
+    if e <= EPS {
+        (0..N).for_each(|k| cast(k, &mut best[k]));
+        return;
+    }
+    let mut parallel = [false; N];
+    for k in 0..N {
+        let d = Vec2::new(dx[k], dy[k]);
+        let a = d.length_squared();
+        let c = d.dot(r);
+        let b = d.dot(sd);
+        let (ae, bb) = (a * e, b * b);
+        let denom = ae - bb;
+        // parry2d: `denom <= eps || ulps_eq!(ae, bb)`; ae, bb >= 0, so the ulps test is on bits.
+        parallel[k] = a <= EPS || denom <= EPS || ae.to_bits().abs_diff(bb.to_bits()) <= 4;
+        let s = (b * f - c * e) / denom;
+        let t = (b * s + f) / e;
+        let hit =
+            !parallel[k] && s >= 0.0 && s <= best[k] && t >= 0.0 && t <= 1.0 && n.dot(d) != 0.0;
+        best[k] = if hit { s } else { best[k] };
+    }
+    for k in 0..N {
+        if parallel[k] {
+            cast(k, &mut best[k]);
+        }
+    }
+}
+
 /// Margin (m) kept between the user and the buffer so that the user never starts a ray cast
 /// exactly on a surface, where casts are ill-defined.
 pub const SURFACE_EPS: f32 = 1e-3;
@@ -420,6 +468,30 @@ impl Space {
         self.free_length(origin, dir(heading), 0.0, max)
     }
 
+    /// `N` range-finder rays at once, ray `k` along `heading + 2 pi k / N` (the RL observation's
+    /// fan): bit for bit what `N` calls of [`Space::ray`] return, in one pass over the room's
+    /// few segments. Why by hand: parry2d casts one ray against one shape, and for 60 rays
+    /// against 4-16 segments its per-call work (a normal normalised per hit, the obstacle box
+    /// test) was most of an RL decision. Each ray-segment pair repeats parry2d 0.31's
+    /// arithmetic for a segment (`closest_points_line_line_parameters_eps`, same operations in
+    /// the same order, so the same floats), in a branch-free loop the compiler vectorises; the
+    /// pairs parry2d would call parallel, and degenerate segments, go to parry2d itself.
+    pub fn ray_fan<const N: usize>(&self, origin: Vec2, heading: f32, max: f32) -> [f32; N] {
+        let step = 2.0 * std::f32::consts::PI / N as f32;
+        let mut dx = [0.0f32; N];
+        let mut dy = [0.0f32; N];
+        for k in 0..N {
+            // `sincosf` gives `dir`'s cosf and sinf bits (the same kernels) in one reduction.
+            (dy[k], dx[k]) = libm::sincosf(heading + step * k as f32);
+        }
+        let mut best = [max; N];
+        let edges = self.obstacle_edges.iter().flat_map(|(_, e)| e.iter());
+        for seg in self.walls.iter().chain(edges) {
+            fan_segment(seg, origin, &dx, &dy, &mut best);
+        }
+        best
+    }
+
     /// Every corner of the scene: wall vertices and obstacle corners.
     pub fn vertices(&self) -> impl Iterator<Item = Vec2> + '_ {
         self.boundary
@@ -479,6 +551,103 @@ impl Space {
 mod tests {
     use super::*;
     use std::f32::consts::PI;
+
+    /// `libm::sincosf` is `dir`'s `cosf` and `sinf` bit for bit (the ray fan relies on it),
+    /// over every heading the fan can ask for and a stride through all finite floats.
+    #[test]
+    fn sincosf_is_cosf_and_sinf() {
+        let check = |x: f32| {
+            let (s, c) = libm::sincosf(x);
+            let d = dir(x);
+            assert_eq!(
+                (c.to_bits(), s.to_bits()),
+                (d.x.to_bits(), d.y.to_bits()),
+                "{x}"
+            );
+        };
+        let mut x = -4.0 * PI;
+        while x < 4.0 * PI {
+            check(x);
+            x = f32::from_bits(if x < 0.0 {
+                x.to_bits() - 97
+            } else {
+                x.to_bits() + 97
+            });
+            if x.abs() < 1e-30 {
+                x = 1e-30; // across zero; the stride covers tiny values below
+            }
+        }
+        for b in (0..0x7f80_0000u32).step_by(4099) {
+            check(f32::from_bits(b));
+            check(-f32::from_bits(b));
+        }
+    }
+
+    /// The fan of rays equals one `ray` call per ray bit for bit: rectangles, an L, a
+    /// polygon with slanted walls, with and without obstacles, from random free points and at
+    /// headings along the walls (where parry2d's parallel branch decides).
+    #[test]
+    fn ray_fan_is_ray_by_ray() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(11);
+        let poly = RoomShape::Polygon(vec![
+            Vec2::new(-6.0, -5.0),
+            Vec2::new(7.3, -6.1),
+            Vec2::new(5.0, 4.2),
+            Vec2::new(0.3, 7.7),
+            Vec2::new(-4.9, 3.3),
+        ]);
+        let shapes = [
+            RoomShape::Rect {
+                width: 15.0,
+                depth: 15.0,
+            },
+            RoomShape::Rect {
+                width: 8.0,
+                depth: 4.5,
+            },
+            RoomShape::L { size: 15.0 },
+            RoomShape::Cross { size: 12.0 },
+            poly,
+        ];
+        let mut checked = 0;
+        for shape in &shapes {
+            let bare = Space::new(shape).unwrap();
+            for count in [0, 1, 3, 6] {
+                let layout = crate::layout::RandomLayout {
+                    count,
+                    size: 1.5,
+                    every: 0,
+                };
+                let space = layout.place(&bare, &[], &[], 0.0, &mut rng).unwrap();
+                let (lo, hi) = space.bounds();
+                for i in 0..400 {
+                    let p = lo + (hi - lo) * Vec2::new(rng.random(), rng.random());
+                    if space.clearance(p) < 0.01 {
+                        continue;
+                    }
+                    let heading = match i % 4 {
+                        0 => 0.0,
+                        1 => PI / 2.0 * (i % 7) as f32,
+                        _ => rng.random::<f32>() * 2.0 * PI - PI,
+                    };
+                    let max = space.diagonal();
+                    let fan = space.ray_fan::<60>(p, heading, max);
+                    let step = 2.0 * PI / 60.0;
+                    for (k, got) in fan.iter().enumerate() {
+                        let want = space.ray(p, heading + step * k as f32, max);
+                        assert_eq!(
+                            got.to_bits(),
+                            want.to_bits(),
+                            "{shape:?} {count} {p} {heading} ray {k}"
+                        );
+                    }
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 5_000, "{checked}");
+    }
 
     fn room15() -> Space {
         Space::new(&RoomShape::Rect {
