@@ -163,6 +163,13 @@ fn job(cli: Cli) -> Result<Job, Fail> {
 }
 
 fn main() {
+    // candle's element-wise ops spin at a barrier for their worker threads; on this 2-core
+    // machine with anything else running, that spinning was a third of the training time, and
+    // CANDLE_NUM_THREADS=1 trained twice as fast (matrix products still use every core).
+    if std::env::var_os("CANDLE_NUM_THREADS").is_none() {
+        // SAFETY: first thing in main, before any thread exists.
+        unsafe { std::env::set_var("CANDLE_NUM_THREADS", "1") };
+    }
     let cli = Cli::parse();
     let result = job(cli).and_then(|j| train::run(&j).map(|card| (j, card)));
     match result {

@@ -3,7 +3,7 @@
 //! runs them in candle (autodiff) for updates and in plain Rust for rollouts; both are the
 //! same function, and `to_policy` exports the mean network with its normalisation.
 
-use candle_core::{Device, Tensor, Var};
+use candle_core::{CpuStorage, CustomOp1, CustomOp2, Device, Layout, Shape, Tensor, Var};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use rdw_policy::onnx::{CLIP_OBS, Dense, MlpPolicy};
@@ -342,6 +342,78 @@ impl Nets {
     }
 }
 
+/// tanh as Eigen's `generic_fast_tanh_float`: a [13/6] rational fit on [-7.99, 7.99],
+/// within 5e-7 (about 7 ulps) of tanh. Why not `f32::tanh`: the C library's tanhf (through expm1f)
+/// was a third of the training time, one element at a time; this loop vectorises. The
+/// trainer's rollouts and its candle updates both use it, so the two stay one function.
+#[inline(always)]
+pub fn tanh(x: f32) -> f32 {
+    const A: [f32; 7] = [
+        4.893_524_6e-3,
+        6.372_619_3e-4,
+        1.485_722_4e-5,
+        5.122_297e-8,
+        -8.604_672e-11,
+        2.000_188e-13,
+        -2.760_768_5e-16,
+    ];
+    const B: [f32; 4] = [4.893_525e-3, 2.268_434_6e-3, 1.185_347_1e-4, 1.198_258_4e-6];
+    let c = x.clamp(-7.998_812, 7.998_812);
+    let x2 = c * c;
+    let p = ((((((A[6] * x2 + A[5]) * x2 + A[4]) * x2 + A[3]) * x2 + A[2]) * x2 + A[1]) * x2
+        + A[0])
+        * c;
+    let q = ((B[3] * x2 + B[2]) * x2 + B[1]) * x2 + B[0];
+    let y = (p / q).clamp(-1.0, 1.0);
+    if x.abs() < 4e-4 { x } else { y }
+}
+
+/// [`tanh`] as a candle op, with its gradient `g (1 - y^2)` in one pass.
+struct FastTanh;
+
+fn contiguous<'a>(s: &'a CpuStorage, l: &Layout) -> candle_core::Result<&'a [f32]> {
+    match (s, l.contiguous_offsets()) {
+        (CpuStorage::F32(v), Some((a, b))) => Ok(&v[a..b]),
+        _ => Err(candle_core::Error::Msg(
+            "tanh: contiguous f32 expected".into(),
+        )),
+    }
+}
+
+impl CustomOp1 for FastTanh {
+    fn name(&self) -> &'static str {
+        "fast-tanh"
+    }
+    fn cpu_fwd(&self, s: &CpuStorage, l: &Layout) -> candle_core::Result<(CpuStorage, Shape)> {
+        let y: Vec<f32> = contiguous(s, l)?.iter().map(|&x| tanh(x)).collect();
+        Ok((CpuStorage::F32(y), l.shape().clone()))
+    }
+    fn bwd(&self, _: &Tensor, res: &Tensor, grad: &Tensor) -> candle_core::Result<Option<Tensor>> {
+        res.apply_op2_no_bwd(&grad.contiguous()?, &TanhGrad)
+            .map(Some)
+    }
+}
+
+/// `grad (1 - y^2)` for tanh's output y.
+struct TanhGrad;
+
+impl CustomOp2 for TanhGrad {
+    fn name(&self) -> &'static str {
+        "fast-tanh-grad"
+    }
+    fn cpu_fwd(
+        &self,
+        s1: &CpuStorage,
+        l1: &Layout,
+        s2: &CpuStorage,
+        l2: &Layout,
+    ) -> candle_core::Result<(CpuStorage, Shape)> {
+        let (y, g) = (contiguous(s1, l1)?, contiguous(s2, l2)?);
+        let d: Vec<f32> = y.iter().zip(g).map(|(&y, &g)| g * (1.0 - y * y)).collect();
+        Ok((CpuStorage::F32(d), l1.shape().clone()))
+    }
+}
+
 /// A tanh MLP over [w, b] pairs, linear last layer; w is [inputs][outputs].
 fn mlp(layers: &[Param], x: &[f32]) -> Vec<f32> {
     let mut x = x.to_vec();
@@ -357,7 +429,7 @@ fn mlp(layers: &[Param], x: &[f32]) -> Vec<f32> {
             }
         }
         if l + 1 < n {
-            y.iter_mut().for_each(|v| *v = v.tanh());
+            y.iter_mut().for_each(|v| *v = tanh(*v));
         }
         x = y;
     }
@@ -378,12 +450,17 @@ pub fn normalize_rows(norm: &Normalizer, rows: &[f32]) -> Vec<f32> {
 pub fn mlp_tensor(vars: &[Var], x: &Tensor) -> candle_core::Result<Tensor> {
     let n = vars.len() / 2;
     let mut h = x.clone();
+    // The bias as an outer product with a column of ones rather than a broadcast add: its
+    // gradient is then one matrix product (ones^T g) instead of candle's strided sum over
+    // the batch, which took an eighth of the training time.
+    let ones = Tensor::ones((x.dim(0)?, 1), x.dtype(), x.device())?;
     for l in 0..n {
+        let b = vars[2 * l + 1].as_tensor();
         h = h
             .matmul(vars[2 * l].as_tensor())?
-            .broadcast_add(vars[2 * l + 1].as_tensor())?;
+            .add(&ones.matmul(&b.reshape((1, b.dim(0)?))?)?)?;
         if l + 1 < n {
-            h = h.tanh()?;
+            h = h.contiguous()?.apply_op1(FastTanh)?;
         }
     }
     Ok(h)
@@ -419,4 +496,49 @@ pub fn actor_critic_tensor(
     let mu = mlp_tensor(&vars[..d], x)?;
     let v = mlp_tensor(&vars[d + 1..], x)?.squeeze(1)?;
     Ok((mu, vars[d].as_tensor().clone(), v))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tanh_is_within_5e_7_of_tanh() {
+        let mut worst = 0.0f64;
+        for i in -2_000_000..=2_000_000 {
+            let x = i as f32 * 5e-6;
+            worst = worst.max((tanh(x) as f64 - (x as f64).tanh()).abs());
+        }
+        for x in [-1e30f32, -20.0, -8.0, 8.0, 20.0, 1e30, 1e-39, -3e-4] {
+            worst = worst.max((tanh(x) as f64 - (x as f64).tanh()).abs());
+        }
+        assert!(worst < 5e-7, "{worst}");
+        assert!(tanh(f32::NAN).is_nan());
+    }
+
+    /// The candle op's gradient is 1 - tanh^2, as candle's own tanh has it.
+    #[test]
+    fn fast_tanh_gradient() {
+        let x: Vec<f32> = (0..64).map(|i| (i as f32 - 32.0) * 0.17).collect();
+        let v = Var::from_vec(x.clone(), (8, 8), &Device::Cpu).unwrap();
+        let y = v.as_tensor().apply_op1(FastTanh).unwrap();
+        let w = Tensor::from_vec(
+            (0..64).map(|i| i as f32 * 0.01).collect::<Vec<_>>(),
+            (8, 8),
+            &Device::Cpu,
+        )
+        .unwrap();
+        let grads = y.mul(&w).unwrap().sum_all().unwrap().backward().unwrap();
+        let g = grads
+            .get(v.as_tensor())
+            .unwrap()
+            .flatten_all()
+            .unwrap()
+            .to_vec1::<f32>()
+            .unwrap();
+        for (i, (&gi, &xi)) in g.iter().zip(&x).enumerate() {
+            let want = i as f64 * 0.01 * (1.0 - (xi as f64).tanh().powi(2));
+            assert!((gi as f64 - want).abs() < 1e-6, "{i}: {gi} vs {want}");
+        }
+    }
 }
