@@ -222,7 +222,7 @@ impl Slot {
 
     fn step(
         &mut self,
-        action: f32,
+        action: &[f32],
         next_seed: u64,
         autoreset: bool,
         row: Row,
@@ -232,7 +232,7 @@ impl Slot {
             return self.reset(next_seed, row);
         }
         *row.autoreset = false;
-        let t = self.env.step(action)?;
+        let t = self.env.step_actions(action)?;
         self.ended = t.done;
         self.obs = t.obs;
         row.obs.copy_from_slice(&t.obs);
@@ -368,6 +368,11 @@ impl PyVecEnv {
     fn component(&self) -> &'static str {
         self.component.name()
     }
+    /// Action values per environment: 1, or 3 for `joint` (curvature, translation, reset).
+    #[getter]
+    fn actions(&self) -> usize {
+        self.component.actions()
+    }
 
     /// Resets the environments whose `mask` entry is true (all when `mask` is None) with their
     /// `seeds`; returns (obs, reward, done, autoreset, counts, state) as `step` does.
@@ -414,7 +419,19 @@ impl PyVecEnv {
         next_seeds: PyReadonlyArray1<'py, u64>,
         autoreset: bool,
     ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
-        let actions = self.vector("actions", &actions)?;
+        let k = self.component.actions();
+        let actions: Vec<f32> = actions.as_array().iter().copied().collect();
+        if actions.len() != self.n * k {
+            return Err(invalid(
+                "actions",
+                format!(
+                    "expected {} values ({} per environment), got {}",
+                    self.n * k,
+                    k,
+                    actions.len()
+                ),
+            ));
+        }
         let seeds = self.vector("next_seeds", &next_seeds)?;
         if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
             return Err(invalid("actions", format!("entry {i} is {}", actions[i])));
@@ -426,7 +443,7 @@ impl PyVecEnv {
             .detach(|| {
                 let mut b = Batch::new(n);
                 each(&mut b, slots, |i, row, slot| {
-                    slot.step(actions[i], seeds[i], autoreset, row)
+                    slot.step(&actions[i * k..(i + 1) * k], seeds[i], autoreset, row)
                 })
                 .map(|_| b)
             })
@@ -458,8 +475,9 @@ impl PyVecEnv {
     }
 }
 
-/// The action of decision `k` in the fingerprint walk: a fixed sequence in [-1, 1] that
-/// Python can write exactly (an integer formula, divided in f64 then rounded to f32).
+/// Action value `k` of the fingerprint walk (decision d's values are d n .. d n + n - 1 for
+/// n values a decision): a fixed sequence in [-1, 1] that Python can write exactly (an
+/// integer formula, divided in f64 then rounded to f32).
 #[pyfunction]
 fn fingerprint_action(k: u64) -> f32 {
     (((k * 7919) % 2001) as f64 / 1000.0 - 1.0) as f32
@@ -490,8 +508,10 @@ fn env_fingerprint(
         env.reset(seed)?
             .iter()
             .for_each(|x| h.bytes(&x.to_le_bytes()));
+        let n = component.actions() as u64;
         for k in 0..decisions {
-            let t = env.step(fingerprint_action(k))?;
+            let a: Vec<f32> = (0..n).map(|j| fingerprint_action(k * n + j)).collect();
+            let t = env.step_actions(&a)?;
             t.obs.iter().for_each(|x| h.bytes(&x.to_le_bytes()));
             h.bytes(&t.reward.to_le_bytes());
             h.bytes(&t.sim_steps.to_le_bytes());

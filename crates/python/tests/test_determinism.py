@@ -18,10 +18,12 @@ def python_fingerprint(component: str, episode_steps: int, seed: int, **kw) -> i
     env = rdw.RdwEnv(component, episode_steps=episode_steps, **kw)
     obs, _ = env.reset(seed=seed)
     h = fnv1a(obs.astype("<f4").tobytes())
+    n = env.action_space.shape[0]
     for k in range(DECISIONS):
-        a = np.float32(_rdw.fingerprint_action(k))
-        assert a == np.float32(((k * 7919) % 2001) / 1000.0 - 1.0)  # the formula, in Python too
-        obs, r, _, trunc, info = env.step(np.array([a], np.float32))
+        a = np.array([_rdw.fingerprint_action(k * n + j) for j in range(n)], np.float32)
+        want = [((i * 7919) % 2001) / 1000.0 - 1.0 for i in range(k * n, k * n + n)]
+        assert np.array_equal(a, np.array(want, np.float32))  # the formula, in Python too
+        obs, r, _, trunc, info = env.step(a)
         h = fnv1a(obs.astype("<f4").tobytes(), h)
         h = fnv1a(np.float32(r).astype("<f4").tobytes(), h)
         h = fnv1a(np.uint64(info["sim_steps"]).astype("<u8").tobytes(), h)
@@ -32,7 +34,7 @@ def python_fingerprint(component: str, episode_steps: int, seed: int, **kw) -> i
     return h
 
 
-@pytest.mark.parametrize("component, episode_steps", [("curvature", 60), ("translation", 60), ("reset", 2500)])
+@pytest.mark.parametrize("component, episode_steps", [("curvature", 60), ("translation", 60), ("reset", 2500), ("joint", 2500)])
 def test_same_trajectory_as_rust(component, episode_steps):
     kw = {"obstacles": 1}
     py = python_fingerprint(component, episode_steps, 7, **kw)

@@ -23,7 +23,7 @@ def test_check_env(env_id):
 
 
 def test_registered_ids():
-    assert set(rdw.ENV_IDS.values()) == {"rdw/Curvature-v0", "rdw/Translation-v0", "rdw/Reset-v0"}
+    assert set(rdw.ENV_IDS.values()) == {"rdw/Curvature-v0", "rdw/Translation-v0", "rdw/Reset-v0", "rdw/Joint-v0"}
     for i in rdw.ENV_IDS.values():
         assert i in gym.registry
 
@@ -83,7 +83,7 @@ def test_bad_input_names_the_field(kw, field):
 
 def test_bad_component_and_action():
     with pytest.raises(ValueError, match="component"):
-        rdw.RdwEnv("joint")
+        rdw.RdwEnv("swerc")
     env = rdw.RdwEnv("curvature", episode_steps=10)
     env.reset(seed=1)
     with pytest.raises(ValueError, match="actions"):
@@ -103,3 +103,27 @@ def test_a_recorded_walk_is_a_path():
     for _ in range(200):
         _, _, _, trunc, info = env.step(np.array([0.0], np.float32))
     assert trunc and info["physical_m"] > 15.0, info
+
+
+def test_joint_takes_three_actions_and_decides_resets():
+    """Joint-v0: both gains per step, the reset heading as a decision of its own (zero
+    simulation steps), as the trainer's joint environment and ``rdw_policy::Joint``."""
+    env = gym.make("rdw/Joint-v0", episode_steps=3000, obstacles=2)
+    assert env.action_space.shape == (3,)
+    env.reset(seed=3)
+    with pytest.raises(ValueError, match="action: expected 3"):
+        env.step(np.array([0.1], np.float32))
+    covered, decisions, resets = 0, 0, 0
+    for _ in range(3000):
+        _, r, _, trunc, info = env.step(np.array([1.0, 0.0, 0.3], np.float32))
+        assert np.isfinite(r)
+        covered += info["sim_steps"]
+        resets += info["resets"]
+        decisions += info["sim_steps"] == 0
+        if trunc:
+            break
+    assert resets > 0 and decisions > 0, (resets, decisions)
+    v = rdw.RdwVectorEnv("joint", 4, episode_steps=100)
+    v.reset(seed=1)
+    obs, *_ = v.step(np.zeros((4, 3), np.float32))
+    assert obs.shape == (4, 64)

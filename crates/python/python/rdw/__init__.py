@@ -3,7 +3,7 @@
 Gymnasium environments, a vectorised environment stepped in Rust, evaluation equal to
 ``rdw eval --json`` and the benchmark suite.
 
-Importing ``rdw`` registers ``rdw/Curvature-v0``, ``rdw/Translation-v0`` and ``rdw/Reset-v0``
+Importing ``rdw`` registers ``rdw/Curvature-v0``, ``rdw/Translation-v0``, ``rdw/Reset-v0`` and ``rdw/Joint-v0``
 with Gymnasium. Every rule (gains, observation, reward, metrics, statistics) is the core's;
 this package converts arguments and results only.
 """

@@ -20,13 +20,21 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from . import _rdw
 
-COMPONENTS = ("curvature", "translation", "reset")
+COMPONENTS = ("curvature", "translation", "reset", "joint")
 ENV_IDS = {c: f"rdw/{c.capitalize()}-v0" for c in COMPONENTS}
 DEFAULT_EPISODE_STEPS = 10_000  # the trainer's default (crates/train/src/config.rs)
 _SEED_HIGH = 2**63
 
 OBSERVATION_SPACE = spaces.Box(-1.0, 1.0, shape=(_rdw.OBS_SIZE,), dtype=np.float32)
 ACTION_SPACE = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+#: ``joint``: curvature, translation and reset-heading actions at once (a decision at a reset
+#: uses the third; the gains' decisions the first two), as ``rdw_policy::Joint`` acts.
+JOINT_ACTION_SPACE = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+
+
+def action_space(component: str) -> spaces.Box:
+    """The action space of one environment of ``component``."""
+    return JOINT_ACTION_SPACE if component == "joint" else ACTION_SPACE
 
 
 def _native(component: str, episode_steps: int, num_envs: int, scenario: Any, kw: dict[str, Any]):
@@ -52,16 +60,18 @@ def _info_row(counts: np.ndarray, state: np.ndarray) -> dict[str, Any]:
     return info
 
 
-def _actions(action: Any, n: int) -> np.ndarray:
+def _actions(action: Any, n: int, k: int = 1) -> np.ndarray:
     a = np.asarray(action, dtype=np.float32).reshape(-1)
-    if a.shape != (n,):
-        raise ValueError(f"action: expected {n} value(s) (shape ({n}, 1) or ({n},)), got shape {np.shape(action)}")
+    if a.shape != (n * k,):
+        want = f"({n}, {k})" if k > 1 else f"({n}, 1) or ({n},)"
+        raise ValueError(f"action: expected {n * k} value(s) (shape {want}), got shape {np.shape(action)}")
     return np.ascontiguousarray(a)
 
 
 class RdwEnv(gym.Env):
     """One redirected-walking environment whose ``component`` part (curvature, translation
-    or reset) takes the agent's action in [-1, 1]; the other parts are the paper's heuristic
+    or reset; or ``joint``: all three, three actions) takes the agent's action in [-1, 1];
+    the other parts are the paper's heuristic
     (ACTG, T2F, S2C). The scenario: ``scenario`` (a :class:`rdw.Scenario`, mapping or TOML
     path), ``scenario_file``, or the CLI's flags as keywords (``room``, ``obstacles``,
     ``path``, ``virtual``, ``reset_buffer``, ``room_file``, ``obstacle_size``, ``start``,
@@ -81,7 +91,7 @@ class RdwEnv(gym.Env):
         self._env = _native(component, episode_steps, 1, scenario, dict(scenario_kw))
         self.episode_steps = int(episode_steps)
         self.observation_space = OBSERVATION_SPACE
-        self.action_space = ACTION_SPACE
+        self.action_space = action_space(component)
         self._zero_seed = np.zeros(1, dtype=np.uint64)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -93,7 +103,8 @@ class RdwEnv(gym.Env):
         return obs[0], _info_row(counts[0], state[0])
 
     def step(self, action: Any):
-        obs, reward, done, _, counts, state = self._env.step(_actions(action, 1), self._zero_seed, False)
+        obs, reward, done, _, counts, state = self._env.step(
+            _actions(action, 1, self._env.actions), self._zero_seed, False)
         return obs[0], float(reward[0]), False, bool(done[0]), _info_row(counts[0], state[0])
 
 
@@ -119,9 +130,9 @@ class RdwVectorEnv(VectorEnv):
         self.num_envs = int(num_envs)
         self.episode_steps = int(episode_steps)
         self.single_observation_space = OBSERVATION_SPACE
-        self.single_action_space = ACTION_SPACE
+        self.single_action_space = action_space(component)
         self.observation_space = gym.vector.utils.batch_space(OBSERVATION_SPACE, self.num_envs)
-        self.action_space = gym.vector.utils.batch_space(ACTION_SPACE, self.num_envs)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
         self._rngs: list[np.random.Generator] | None = None
         self._next = np.zeros(self.num_envs, dtype=np.uint64)
         self._falses = np.zeros(self.num_envs, dtype=np.bool_)
@@ -183,7 +194,7 @@ class RdwVectorEnv(VectorEnv):
         if self._rngs is None:
             raise RuntimeError("step: call reset() first")
         obs, reward, done, autoreset, counts, state = self._env.step(
-            _actions(actions, self.num_envs), self._next, True)
+            _actions(actions, self.num_envs, self._env.actions), self._next, True)
         for i in np.flatnonzero(autoreset):
             self._draw(int(i))
         return obs, reward, self._falses.copy(), done, self._infos(counts, state)

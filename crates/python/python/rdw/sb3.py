@@ -54,7 +54,7 @@ class RdwSB3VecEnv(_Base):  # type: ignore[misc, valid-type]
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs)
+        self._actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, -1)
 
     def step_wait(self):
         if not self._reset_called:
