@@ -2,7 +2,7 @@
 //! on the paper's preset room, without and with 3 random obstacles; of every registered whole
 //! redirector and every reset and curvature part (the others the heuristic's) with 3 obstacles
 //! (whole redirectors also in the `offices` virtual layout); and the time to build each
-//! virtual layout's navigation graph. A controller registered in `Registry::builtin()` is
+//! virtual layout's navigation graph; and the RL environment's step. A controller registered in `Registry::builtin()` is
 //! benchmarked without a change here.
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rdw_core::scenario::VirtualSpec;
@@ -63,6 +63,31 @@ fn bench(c: &mut Criterion) {
         }
     }
     run(c, "methods", methods);
+
+    // The RL environment (what the trainer and the Python package step): one decision of the
+    // curvature part per simulation step, observation and reward included.
+    let mut g = c.benchmark_group("rl_env");
+    g.throughput(Throughput::Elements(N));
+    for obstacles in [0usize, 3] {
+        g.bench_function(format!("curvature/{obstacles}_obstacles"), |b| {
+            let mut s = Scenario::default();
+            s.obstacles.random = obstacles;
+            let mut env =
+                rdw_core::rl::Env::new(s, rdw_core::Component::Curvature, 10_000).unwrap();
+            env.reset(1).unwrap();
+            let mut k = 0u64;
+            b.iter(|| {
+                for _ in 0..N {
+                    k += 1;
+                    let a = ((k * 7919) % 2001) as f32 / 1000.0 - 1.0;
+                    if env.step(a).unwrap().done {
+                        env.reset(k).unwrap();
+                    }
+                }
+            })
+        });
+    }
+    g.finish();
 
     let mut g = c.benchmark_group("layout_build");
     for name in rdw_core::world::VIRTUAL_PRESETS {

@@ -25,8 +25,69 @@ fn edge(a: Vec2, b: Vec2) -> Segment {
     Segment::new(a - d, b + d)
 }
 
-/// One segment against a fan of rays from `origin` (unit-ish directions `dx`, `dy`), lowering
-/// `best` where a ray hits it closer: parry2d's `RayCast for Segment` (2D) per pair.
+/// One segment and rays from one origin: parry2d 0.31's `RayCast for Segment` (2D), its
+/// `closest_points_line_line_parameters_eps` with the same operations in the same order, so
+/// the same floats; the pairs it calls parallel (and degenerate segments) go to parry2d.
+struct SegmentFan<'a> {
+    seg: &'a Segment,
+    origin: Vec2,
+    sd: Vec2,
+    r: Vec2,
+    e: f32,
+    f: f32,
+    n: Vec2,
+}
+
+/// parry2d's DEFAULT_EPSILON.
+const PARRY_EPS: f32 = f32::EPSILON;
+
+impl<'a> SegmentFan<'a> {
+    fn new(seg: &'a Segment, origin: Vec2) -> Self {
+        let sd = seg.b - seg.a;
+        let r = origin - seg.a;
+        SegmentFan {
+            seg,
+            origin,
+            sd,
+            r,
+            e: sd.length_squared(),
+            f: sd.dot(r),
+            n: seg.normal().unwrap_or(Vec2::ZERO),
+        }
+    }
+
+    /// The new best distance along `d` (`best` if this segment is not hit closer), and
+    /// whether parry2d would take the pair as parallel (then the distance is not decided).
+    #[inline(always)]
+    fn toi(&self, d: Vec2, best: f32) -> (f32, bool) {
+        let a = d.length_squared();
+        let c = d.dot(self.r);
+        let b = d.dot(self.sd);
+        let (ae, bb) = (a * self.e, b * b);
+        let denom = ae - bb;
+        // parry2d: `denom <= eps || ulps_eq!(ae, bb)`; ae, bb >= 0, so the ulps test is on bits.
+        let parallel = self.e <= PARRY_EPS
+            || a <= PARRY_EPS
+            || denom <= PARRY_EPS
+            || ae.to_bits().abs_diff(bb.to_bits()) <= 4;
+        let s = (b * self.f - c * self.e) / denom;
+        let t = (b * s + self.f) / self.e;
+        let hit =
+            !parallel && s >= 0.0 && s <= best && t >= 0.0 && t <= 1.0 && self.n.dot(d) != 0.0;
+        (if hit { s } else { best }, parallel)
+    }
+
+    /// parry2d itself, for the pairs `toi` leaves undecided.
+    fn cast(&self, d: Vec2, best: f32) -> f32 {
+        self.seg
+            .cast_local_ray(&Ray::new(self.origin, d), best, true)
+            .unwrap_or(best)
+    }
+}
+
+/// One segment against a fan of rays (directions `dx`, `dy`), lowering `best` where a ray
+/// hits it closer: a branch-free pass the compiler vectorises, then parry2d for the pairs
+/// left undecided.
 fn fan_segment<const N: usize>(
     seg: &Segment,
     origin: Vec2,
@@ -34,43 +95,58 @@ fn fan_segment<const N: usize>(
     dy: &[f32; N],
     best: &mut [f32; N],
 ) {
-    const EPS: f32 = f32::EPSILON; // parry2d's DEFAULT_EPSILON
-    let sd = seg.b - seg.a;
-    let r = origin - seg.a;
-    let e = sd.length_squared();
-    let f = sd.dot(r);
-    let n = seg.normal().unwrap_or(Vec2::ZERO);
-    let cast = |k: usize, best: &mut f32| {
-        let ray = Ray::new(origin, Vec2::new(dx[k], dy[k]));
-        if let Some(t) = seg.cast_local_ray(&ray, *best, true) {
-            *best = t;
-        }
-    };
-    if e <= EPS {
-        (0..N).for_each(|k| cast(k, &mut best[k]));
-        return;
-    }
+    let p = SegmentFan::new(seg, origin);
     let mut parallel = [false; N];
     for k in 0..N {
-        let d = Vec2::new(dx[k], dy[k]);
-        let a = d.length_squared();
-        let c = d.dot(r);
-        let b = d.dot(sd);
-        let (ae, bb) = (a * e, b * b);
-        let denom = ae - bb;
-        // parry2d: `denom <= eps || ulps_eq!(ae, bb)`; ae, bb >= 0, so the ulps test is on bits.
-        parallel[k] = a <= EPS || denom <= EPS || ae.to_bits().abs_diff(bb.to_bits()) <= 4;
-        let s = (b * f - c * e) / denom;
-        let t = (b * s + f) / e;
-        let hit =
-            !parallel[k] && s >= 0.0 && s <= best[k] && t >= 0.0 && t <= 1.0 && n.dot(d) != 0.0;
-        best[k] = if hit { s } else { best[k] };
+        (best[k], parallel[k]) = p.toi(Vec2::new(dx[k], dy[k]), best[k]);
     }
     for k in 0..N {
         if parallel[k] {
-            cast(k, &mut best[k]);
+            best[k] = p.cast(Vec2::new(dx[k], dy[k]), best[k]);
         }
     }
+}
+
+/// Writes into `lanes` the rays (directions `dx`, `dy` from `origin`) that can meet the
+/// obstacle box `b` or its lengthened edges, and returns how many. Conservative: the box is
+/// grown by a millimetre, far beyond the edges' `EDGE_OVERLAP` and any rounding of the cone
+/// test; from inside the grown box every ray counts.
+fn lanes_towards<const N: usize>(
+    b: &Aabb,
+    origin: Vec2,
+    dx: &[f32; N],
+    dy: &[f32; N],
+    lanes: &mut [usize; N],
+) -> usize {
+    const GROW: f32 = 1e-3;
+    let (lo, hi) = (b.mins - Vec2::splat(GROW), b.maxs + Vec2::splat(GROW));
+    if origin.cmpgt(lo).all() && origin.cmplt(hi).all() {
+        (0..N).for_each(|k| lanes[k] = k);
+        return N;
+    }
+    let c = [
+        lo - origin,
+        Vec2::new(hi.x, lo.y) - origin,
+        hi - origin,
+        Vec2::new(lo.x, hi.y) - origin,
+    ];
+    // Seen from outside, a box spans less than half a turn: its cone runs from the corner
+    // every other corner is left of (`right`) to the one every other is right of (`left`).
+    let right = c.iter().find(|v| c.iter().all(|w| v.perp_dot(*w) >= 0.0));
+    let left = c.iter().find(|v| c.iter().all(|w| w.perp_dot(**v) >= 0.0));
+    let (Some(&right), Some(&left)) = (right, left) else {
+        (0..N).for_each(|k| lanes[k] = k);
+        return N;
+    };
+    let mut m = 0;
+    for k in 0..N {
+        let d = Vec2::new(dx[k], dy[k]);
+        if right.perp_dot(d) >= 0.0 && d.perp_dot(left) >= 0.0 {
+            lanes[m] = k;
+            m += 1;
+        }
+    }
+    m
 }
 
 /// Margin (m) kept between the user and the buffer so that the user never starts a ray cast
@@ -485,9 +561,22 @@ impl Space {
             (dy[k], dx[k]) = libm::sincosf(heading + step * k as f32);
         }
         let mut best = [max; N];
-        let edges = self.obstacle_edges.iter().flat_map(|(_, e)| e.iter());
-        for seg in self.walls.iter().chain(edges) {
+        for seg in &self.walls {
             fan_segment(seg, origin, &dx, &dy, &mut best);
+        }
+        let mut lanes = [0usize; N];
+        for (b, edges) in &self.obstacle_edges {
+            // Only the rays inside the cone the (grown) box spans from `origin` can hit its
+            // edges; the others are skipped, which changes no distance.
+            let m = lanes_towards(b, origin, &dx, &dy, &mut lanes);
+            for seg in edges {
+                let p = SegmentFan::new(seg, origin);
+                for &k in &lanes[..m] {
+                    let d = Vec2::new(dx[k], dy[k]);
+                    let (t, parallel) = p.toi(d, best[k]);
+                    best[k] = if parallel { p.cast(d, best[k]) } else { t };
+                }
+            }
         }
         best
     }
