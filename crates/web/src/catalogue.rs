@@ -127,14 +127,9 @@ pub fn models() -> Result<JsValue, JsError> {
     to_js(&assets::models())
 }
 
-/// Microseconds per RL decision (60 rays, the observation and one forward pass) of a
-/// registered one-action model, averaged over `n` decisions along a walk of the default scenario.
+/// `n` user poses along a walk of the default scenario (the decision timings' inputs).
 #[cfg(feature = "rl")]
-#[wasm_bindgen(js_name = timeDecision)]
-pub fn time_decision(name: &str, n: u32) -> Result<f64, JsError> {
-    let bytes = assets::model_bytes(name)
-        .ok_or_else(|| JsError::new(&format!("no model '{name}' is loaded")))?;
-    let policy = rdw_policy::Policy::from_bytes(&bytes, 1).map_err(js_err)?;
+fn timing_walk(n: u32) -> Result<(rdw_core::Journey, Vec<rdw_core::User>), JsError> {
     let s = rdw_core::Scenario::default();
     let mut j = rdw_core::Registry::builtin().journey(&s).map_err(js_err)?;
     let mut users = Vec::with_capacity(n.max(1) as usize);
@@ -142,6 +137,23 @@ pub fn time_decision(name: &str, n: u32) -> Result<f64, JsError> {
         users.push(*j.sim.user());
         j.step(&mut ()).map_err(js_err)?;
     }
+    Ok((j, users))
+}
+
+#[cfg(feature = "rl")]
+fn timing_policy(name: &str) -> Result<rdw_policy::Policy, JsError> {
+    let bytes = assets::model_bytes(name)
+        .ok_or_else(|| JsError::new(&format!("no model '{name}' is loaded")))?;
+    rdw_policy::Policy::from_bytes(&bytes, 1).map_err(js_err)
+}
+
+/// Microseconds per RL decision (60 rays, the observation and one forward pass) of a
+/// registered one-action model, averaged over `n` decisions along a walk of the default scenario.
+#[cfg(feature = "rl")]
+#[wasm_bindgen(js_name = timeDecision)]
+pub fn time_decision(name: &str, n: u32) -> Result<f64, JsError> {
+    let policy = timing_policy(name)?;
+    let (j, users) = timing_walk(n)?;
     let sim = &j.sim;
     let t = js_sys::Date::now();
     let mut acc = 0.0;
@@ -149,8 +161,48 @@ pub fn time_decision(name: &str, n: u32) -> Result<f64, JsError> {
         let obs = rdw_core::rl::observe(sim.space(), u, 0.0);
         acc += policy.act(&obs).map_err(js_err)?[0];
     }
-    let per = (js_sys::Date::now() - t) * 1000.0 / n.max(1) as f64;
+    let per = (js_sys::Date::now() - t) * 1000.0 / users.len() as f64;
     Ok(if acc.is_finite() { per } else { f64::NAN })
+}
+
+/// The decision's two halves timed apart over the same `n` poses:
+/// `{observe_us, forward_us, observations}` with the observations (n x 64, flat) so a page
+/// can time another runtime (onnxruntime-web) on exactly the same inputs.
+#[cfg(feature = "rl")]
+#[wasm_bindgen(js_name = timeDecisionParts)]
+pub fn time_decision_parts(name: &str, n: u32) -> Result<JsValue, JsError> {
+    let policy = timing_policy(name)?;
+    let (j, users) = timing_walk(n)?;
+    let sim = &j.sim;
+    let t = js_sys::Date::now();
+    let obs: Vec<[f32; rdw_core::OBS_SIZE]> = users
+        .iter()
+        .map(|u| rdw_core::rl::observe(sim.space(), u, 0.0))
+        .collect();
+    let observe_us = (js_sys::Date::now() - t) * 1000.0 / users.len() as f64;
+    let t = js_sys::Date::now();
+    let mut acc = 0.0;
+    for o in &obs {
+        acc += policy.act(o).map_err(js_err)?[0];
+    }
+    let forward_us = (js_sys::Date::now() - t) * 1000.0 / users.len() as f64;
+    let flat: Vec<f32> = obs.iter().flatten().copied().collect();
+    let out = js_sys::Object::new();
+    let set = |k: &str, v: JsValue| js_sys::Reflect::set(&out, &k.into(), &v).map(|_| ());
+    set("observe_us", observe_us.into()).map_err(|_| JsError::new("timing: set"))?;
+    set(
+        "forward_us",
+        if acc.is_finite() {
+            forward_us
+        } else {
+            f64::NAN
+        }
+        .into(),
+    )
+    .map_err(|_| JsError::new("timing: set"))?;
+    set("observations", js_sys::Float32Array::from(&flat[..]).into())
+        .map_err(|_| JsError::new("timing: set"))?;
+    Ok(out.into())
 }
 
 /// Keeps a recorded walk (`x, z` lines) as the path `replay:NAME`; returns its length in metres.
