@@ -73,7 +73,7 @@ impl<'a> SegmentFan<'a> {
         let s = (b * self.f - c * self.e) / denom;
         let t = (b * s + self.f) / self.e;
         let hit =
-            !parallel && s >= 0.0 && s <= best && t >= 0.0 && t <= 1.0 && self.n.dot(d) != 0.0;
+            !parallel && s >= 0.0 && s <= best && (0.0..=1.0).contains(&t) && self.n.dot(d) != 0.0;
         (if hit { s } else { best }, parallel)
     }
 

@@ -85,7 +85,7 @@ mod native {
         let text = golden_lines(&r);
         if std::env::var_os("RDW_BLESS").is_some() {
             std::fs::write(
-                &format!(
+                format!(
                     "{}/tests/golden-resets.txt",
                     std::env::var("CARGO_MANIFEST_DIR")
                         .expect("cargo test sets CARGO_MANIFEST_DIR")
