@@ -181,7 +181,14 @@ pub struct RewardInput<'a> {
     pub reset: bool,
     /// The rays after the step.
     pub rays: &'a [f32; RAYS],
+    /// The weight of the gain-change term |delta g| (the paper's 0.1, [`DELTA_PENALTY`]).
+    pub delta_weight: f32,
 }
+
+/// The paper's weight of the gain-change penalty (SPEC section 6: -0.1 |delta g|, gains
+/// normalised to [-1, 1]). A trainer may raise it for smoother gains (issue "RL past the
+/// paper": the field's penalty on |delta g|).
+pub const DELTA_PENALTY: f32 = 0.1;
 
 /// The near-obstacle term: 0.2 (d_min / d_max - 1) over the 60 rays, in [-0.2, 0].
 pub fn near_obstacle_reward(rays: &[f32; RAYS]) -> f32 {
@@ -205,12 +212,12 @@ pub fn reward(component: Component, r: &RewardInput) -> f32 {
         Component::Curvature => {
             let g = r.curvature / MAX_CURVATURE;
             let dg = (r.curvature - r.last_curvature) / MAX_CURVATURE;
-            total += -0.01 * g * g - 0.1 * dg.abs();
+            total += -0.01 * g * g - r.delta_weight * dg.abs();
         }
         Component::Translation => {
             let g = (r.translation - 1.0) / 0.26;
             let dg = (r.translation - r.last_translation) / 0.26;
-            total += -0.01 * g * g - 0.1 * dg.abs();
+            total += -0.01 * g * g - r.delta_weight * dg.abs();
         }
         Component::Reset => {}
         // Both gains' terms: the joint policy sets both.
@@ -250,6 +257,7 @@ pub struct Env {
     prev_action: f32,
     /// Joint: a reset is due and the next action is its heading.
     reset_due: bool,
+    delta_weight: f32,
 }
 
 impl Env {
@@ -285,7 +293,21 @@ impl Env {
             redirector,
             prev_action: 0.0,
             reset_due: false,
+            delta_weight: DELTA_PENALTY,
         })
+    }
+
+    /// Weighs the reward's gain-change term |delta g| by `w` instead of the paper's 0.1;
+    /// `w` must be finite and at least 0 (field `delta_penalty`).
+    pub fn with_delta_penalty(mut self, w: f32) -> Result<Self, Error> {
+        if !w.is_finite() || w < 0.0 {
+            return Err(Error::invalid(
+                "delta_penalty",
+                format!("must be a finite number >= 0, got {w}"),
+            ));
+        }
+        self.delta_weight = w;
+        Ok(self)
     }
 
     pub fn component(&self) -> Component {
@@ -429,6 +451,7 @@ impl Env {
                         last_translation: last_t,
                         reset,
                         rays: &r,
+                        delta_weight: self.delta_weight,
                     },
                 );
                 let obs = observe_with(self.sim.space(), self.sim.user(), &r, a[0]);
@@ -497,10 +520,32 @@ mod tests {
             last_translation: 1.0,
             reset: true,
             rays: &r,
+            delta_weight: DELTA_PENALTY,
         };
         assert!((reward(Component::Curvature, &input) - (near - 45.0 - 0.01 - 0.1)).abs() < 1e-4);
         assert!((reward(Component::Translation, &input) - (near - 45.0 - 0.01 - 0.1)).abs() < 1e-4);
         assert!((reward(Component::Reset, &input) - (near - 45.0)).abs() < 1e-4);
+        // A heavier gain-change weight costs |delta g| (here 1, normalised) times the extra.
+        let heavy = RewardInput {
+            delta_weight: 1.0,
+            ..input
+        };
+        let extra = reward(Component::Curvature, &input) - reward(Component::Curvature, &heavy);
+        assert!((extra - 0.9).abs() < 1e-4, "{extra}");
+        assert_eq!(
+            reward(Component::Reset, &heavy),
+            reward(Component::Reset, &input)
+        );
+    }
+
+    #[test]
+    fn delta_penalty_is_checked() {
+        let env = || Env::new(Scenario::default(), Component::Curvature, 10).unwrap();
+        assert!(env().with_delta_penalty(1.0).is_ok());
+        for bad in [-0.1, f32::NAN, f32::INFINITY] {
+            let e = env().with_delta_penalty(bad).err().unwrap().to_string();
+            assert!(e.contains("delta_penalty"), "{e}");
+        }
     }
 
     #[test]

@@ -53,6 +53,9 @@ pub struct Config {
     /// Running mean / variance normalisation of observations (exported inside the ONNX graph).
     pub normalize: bool,
     pub init_log_std: f64,
+    /// Weight of the reward's gain-change term |delta g| (the paper's 0.1,
+    /// `rdw_core::rl::DELTA_PENALTY`; more for smoother gains), at most 10.
+    pub delta_penalty: f64,
     /// Updates between checkpoints.
     pub checkpoint_every: u64,
     /// Length of the evaluation written to the card, in simulation steps (1e6 = 100 km).
@@ -93,6 +96,7 @@ impl Default for Config {
             layers: 2,
             normalize: true,
             init_log_std: 0.0,
+            delta_penalty: rdw_core::rl::DELTA_PENALTY as f64,
             checkpoint_every: 5,
             eval_steps: 1_000_000,
             scenario: None,
@@ -182,6 +186,7 @@ impl Config {
             ("value_coef", self.value_coef),
             ("max_grad_norm", self.max_grad_norm),
             ("init_log_std", self.init_log_std),
+            ("delta_penalty", self.delta_penalty),
         ] {
             if !v.is_finite() {
                 return Err(format!("{k} must be a finite number, got {v}"));
@@ -195,6 +200,12 @@ impl Config {
                 INIT_LOG_STD.0.exp(),
                 INIT_LOG_STD.1.exp(),
                 self.init_log_std
+            ));
+        }
+        if !(0.0..=10.0).contains(&self.delta_penalty) {
+            return Err(format!(
+                "delta_penalty must be in [0, 10], got {}",
+                self.delta_penalty
             ));
         }
         for (k, v) in [("gamma", self.gamma), ("lambda", self.lambda)] {

@@ -59,9 +59,11 @@ impl RdwEnv {
         component: Component,
         scenario: Scenario,
         episode_steps: u64,
+        delta_penalty: f32,
     ) -> Result<Self, String> {
         Ok(RdwEnv {
             env: Env::with_registry(scenario, component, episode_steps, registry())
+                .and_then(|e| e.with_delta_penalty(delta_penalty))
                 .map_err(|e| e.to_string())?,
             actions: component.actions(),
         })

@@ -125,7 +125,12 @@ fn component(cfg: &Config) -> Option<Component> {
 
 fn make_env(cfg: &Config) -> Result<Box<dyn TrainEnv>, String> {
     Ok(match component(cfg) {
-        Some(c) => Box::new(RdwEnv::new(c, envs::scenario(cfg), cfg.episode_steps)?),
+        Some(c) => Box::new(RdwEnv::new(
+            c,
+            envs::scenario(cfg),
+            cfg.episode_steps,
+            cfg.delta_penalty as f32,
+        )?),
         None => Box::new(Pendulum::new(cfg.episode_steps)),
     })
 }

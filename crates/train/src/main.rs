@@ -28,6 +28,9 @@ struct Cli {
     /// GAE lambda (the paper prints 0.995; ML-Agents' default is 0.95).
     #[arg(long)]
     lambda: Option<f64>,
+    /// Weight of the reward's |delta g| term (the paper's 0.1; more for smoother gains).
+    #[arg(long)]
+    delta_penalty: Option<f64>,
     /// Parallel environments.
     #[arg(long)]
     envs: Option<usize>,
@@ -112,6 +115,7 @@ fn job(cli: Cli) -> Result<Job, Fail> {
         steps,
         seed,
         lambda,
+        delta_penalty,
         envs,
         episode_steps,
         eval_steps
