@@ -321,12 +321,13 @@ struct PyVecEnv {
 #[pymethods]
 impl PyVecEnv {
     #[new]
-    #[pyo3(signature = (scenario, component, episode_steps, num_envs))]
+    #[pyo3(signature = (scenario, component, episode_steps, num_envs, delta_penalty=rdw_core::rl::DELTA_PENALTY))]
     fn new(
         scenario: PyScenario,
         component: &str,
         episode_steps: i128,
         num_envs: i64,
+        delta_penalty: f32,
     ) -> PyResult<Self> {
         let component = Component::from_name(component).map_err(err)?;
         if !(1..=MAX_ENVS).contains(&num_envs) {
@@ -345,6 +346,7 @@ impl PyVecEnv {
                     steps,
                     rdw::default_registry(),
                 )
+                .and_then(|env| env.with_delta_penalty(delta_penalty))
                 .map(|env| Slot {
                     env,
                     ended: false,

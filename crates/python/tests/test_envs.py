@@ -127,3 +127,15 @@ def test_joint_takes_three_actions_and_decides_resets():
     v.reset(seed=1)
     obs, *_ = v.step(np.zeros((4, 3), np.float32))
     assert obs.shape == (4, 64)
+
+
+def test_delta_penalty_weighs_the_gain_change():
+    """``delta_penalty`` is the reward's |delta g| weight (the paper's 0.1): flipping the
+    curvature gain every step costs more with a heavier weight; a bad weight is refused."""
+    def flips(w):
+        env = rdw.RdwEnv("curvature", episode_steps=200, delta_penalty=w)
+        env.reset(seed=2)
+        return sum(env.step(np.array([(-1.0) ** k], np.float32))[1] for k in range(200))
+    assert flips(1.0) < flips(0.1) - 50
+    with pytest.raises(ValueError, match="delta_penalty"):
+        rdw.RdwEnv("curvature", delta_penalty=-1.0)

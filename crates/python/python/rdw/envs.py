@@ -23,6 +23,9 @@ from . import _rdw
 COMPONENTS = ("curvature", "translation", "reset", "joint")
 ENV_IDS = {c: f"rdw/{c.capitalize()}-v0" for c in COMPONENTS}
 DEFAULT_EPISODE_STEPS = 10_000  # the trainer's default (crates/train/src/config.rs)
+#: The reward's gain-change weight, the paper's (``rdw_core::rl::DELTA_PENALTY``); more gives
+#: smoother gains (``delta_penalty=`` on every environment, as ``train --delta-penalty``).
+DELTA_PENALTY = 0.1
 _SEED_HIGH = 2**63
 
 OBSERVATION_SPACE = spaces.Box(-1.0, 1.0, shape=(_rdw.OBS_SIZE,), dtype=np.float32)
@@ -37,7 +40,8 @@ def action_space(component: str) -> spaces.Box:
     return JOINT_ACTION_SPACE if component == "joint" else ACTION_SPACE
 
 
-def _native(component: str, episode_steps: int, num_envs: int, scenario: Any, kw: dict[str, Any]):
+def _native(component: str, episode_steps: int, num_envs: int, scenario: Any, kw: dict[str, Any],
+            delta_penalty: float = DELTA_PENALTY):
     from . import scenario as make_scenario
 
     if component not in COMPONENTS:
@@ -48,7 +52,7 @@ def _native(component: str, episode_steps: int, num_envs: int, scenario: Any, kw
     sc = make_scenario(scenario if scenario is not None else file, **kw)
     if isinstance(episode_steps, bool) or not isinstance(episode_steps, (int, np.integer)):
         raise ValueError(f"episode_steps: expected an integer, got {episode_steps!r}")
-    return _rdw.VecEnv(sc, component, int(episode_steps), int(num_envs))
+    return _rdw.VecEnv(sc, component, int(episode_steps), int(num_envs), float(delta_penalty))
 
 
 def _info_row(counts: np.ndarray, state: np.ndarray) -> dict[str, Any]:
@@ -85,10 +89,10 @@ class RdwEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, component: str = "curvature", *, episode_steps: int = DEFAULT_EPISODE_STEPS,
-                 scenario: Any = None, **scenario_kw: Any) -> None:
+                 scenario: Any = None, delta_penalty: float = DELTA_PENALTY, **scenario_kw: Any) -> None:
         super().__init__()
         self.component = component
-        self._env = _native(component, episode_steps, 1, scenario, dict(scenario_kw))
+        self._env = _native(component, episode_steps, 1, scenario, dict(scenario_kw), delta_penalty)
         self.episode_steps = int(episode_steps)
         self.observation_space = OBSERVATION_SPACE
         self.action_space = action_space(component)
@@ -122,11 +126,12 @@ class RdwVectorEnv(VectorEnv):
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, component: str = "curvature", num_envs: int = 8, *,
-                 episode_steps: int = DEFAULT_EPISODE_STEPS, scenario: Any = None, **scenario_kw: Any) -> None:
+                 episode_steps: int = DEFAULT_EPISODE_STEPS, scenario: Any = None,
+                 delta_penalty: float = DELTA_PENALTY, **scenario_kw: Any) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
             raise ValueError(f"num_envs: expected an integer, got {num_envs!r}")
         self.component = component
-        self._env = _native(component, episode_steps, int(num_envs), scenario, dict(scenario_kw))
+        self._env = _native(component, episode_steps, int(num_envs), scenario, dict(scenario_kw), delta_penalty)
         self.num_envs = int(num_envs)
         self.episode_steps = int(episode_steps)
         self.single_observation_space = OBSERVATION_SPACE
