@@ -50,11 +50,35 @@ pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
     copy_dir(&root().join("www"), &out)?;
     let pkg = out.join("pkg");
     run(Command::new("wasm-bindgen")
-        .args(["--target", "web", "--no-typescript", "--out-dir"])
+        // The name section (function names for stack traces) is 0.8 MB of the gzipped page.
+        .args([
+            "--target",
+            "web",
+            "--no-typescript",
+            "--remove-name-section",
+            "--out-dir",
+        ])
         .arg(&pkg)
         .arg(&wasm))?;
     if wasm_opt {
         need("wasm-opt", "apt-get install -y binaryen")?;
+        // Debian's binaryen 108 rewrites wasm-bindgen 0.2.130's externref table so that the
+        // page fails at start ("WebAssembly.Table.set(): Argument 1 is invalid for table").
+        let v = Command::new("wasm-opt")
+            .arg("--version")
+            .output()
+            .map_err(|e| e.to_string())?;
+        let text = String::from_utf8_lossy(&v.stdout).to_string();
+        let version = text
+            .split_whitespace()
+            .find_map(|w| w.parse::<u32>().ok())
+            .unwrap_or(0);
+        if version <= 108 {
+            return Err(format!(
+                "--wasm-opt: {} breaks the page's reference-types table (a later binaryen may not); build without it",
+                text.trim()
+            ));
+        }
         let f = pkg.join("rdw_web_bg.wasm");
         let flags = [
             "--enable-bulk-memory",
