@@ -42,11 +42,19 @@ pub fn scenario(cfg: &crate::config::Config) -> Scenario {
 
 /// The registry the trainer builds walks with: the core's parts, `rl:FILE` models and
 /// `replay:FILE_OR_DIR` recorded walks on this machine.
+#[cfg(feature = "native")]
 pub fn registry() -> rdw_core::Registry {
     let mut reg = rdw_core::Registry::builtin();
     rdw_policy::register(&mut reg, |f| rdw_policy::read_file(std::path::Path::new(f)));
     rdw_io::walks::register_replay(&mut reg);
     reg
+}
+
+/// Without files (the page's worker): the core's parts only; a scenario naming a model file
+/// or recorded walks is refused with the core's message.
+#[cfg(not(feature = "native"))]
+pub fn registry() -> rdw_core::Registry {
+    rdw_core::Registry::builtin()
 }
 
 pub struct RdwEnv {
