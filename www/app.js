@@ -1,7 +1,8 @@
 // The playground page: starts the wasm module, builds the walk from the link, and runs the
 // frame loop. The concerns live in their own modules: state.js (the state and its edits),
 // controls.js, views.js, readout.js, models.js, bench.js, board.js (the leaderboard view),
-// rank.js ("rank for my room"), room-editor.js (the room editor), url.js, page-api.js.
+// rank.js ("rank for my room"), room-editor.js (the room editor), train.js ("train for
+// this room"), url.js, page-api.js.
 import init, * as rdw from './pkg/rdw_web.js';
 import { st, onChange, build } from './state.js';
 import { say, errText } from './messages.js';
@@ -106,6 +107,10 @@ async function main() {
   wireIntro();
   $('heat').onchange = () => { st.heat = $('heat').checked; st.dirty = true; };
   requestAnimationFrame(frame);
+  // "Train for this room" after the first frame: its modules are not part of the first paint
+  // (its wasm loads only in its worker, when a training starts).
+  await ready.catch(() => {});
+  try { await (await import('./train.js')).wireTrain(); } catch (e) { say(`train: ${errText(e)}`, 'error'); }
 }
 
 main().catch((e) => {

@@ -50,21 +50,36 @@ export async function loadFile(file) {
 }
 
 /**
- * What a bundled model was trained for, from its card (`models/NAME.json`): `{room, scenario}`
- * (the room in words and the training scenario's room and obstacles), or null without a card.
+ * What a model was trained for, from its card (`models/NAME.json`'s format, a parsed object):
+ * `{room, scenario}` (the room in words and the training scenario's room and obstacles).
  * Cards written before `train --scenario` name the paper's room and a count of obstacles.
  */
+export function cardInfo(c) {
+  const base = rdw.defaultScenario();
+  const scenario = c.scenario ?? { ...base, obstacles: { ...base.obstacles, random: c.obstacles ?? 0 } };
+  const n = scenario.obstacles.random, f = scenario.obstacles.fixed.length;
+  const obst = [n ? `${n} random obstacle(s)` : '', f && !/fixed/.test(c.room) ? `${f} fixed` : ''].filter(Boolean).join(', ');
+  return { room: `${c.room}${obst ? `, ${obst}` : ''}`, scenario };
+}
+
+/** A bundled model's card (`cardInfo`), or null without one. */
 async function card(name) {
   try {
     const r = await fetch(`models/${name}.json`);
     if (!r.ok) return null;
-    const c = await r.json();
-    const base = rdw.defaultScenario();
-    const scenario = c.scenario ?? { ...base, obstacles: { ...base.obstacles, random: c.obstacles ?? 0 } };
-    const n = scenario.obstacles.random, f = scenario.obstacles.fixed.length;
-    const obst = [n ? `${n} random obstacle(s)` : '', f && !/fixed/.test(c.room) ? `${f} fixed` : ''].filter(Boolean).join(', ');
-    return { room: `${c.room}${obst ? `, ${obst}` : ''}`, scenario };
+    return cardInfo(await r.json());
   } catch (_) { return null; }
+}
+
+/**
+ * Registers a model made in this page (`train.js`): its bytes with the module (so the walk,
+ * race mode and the workers get it, as a bundled one) and its card; the menus follow.
+ */
+export function addTrained(name, bytes, cardObj) {
+  rdw.addModel(name, bytes);
+  st.modelBytes.set(name, bytes);
+  st.modelCards.set(name, cardInfo(cardObj));
+  changed('models');
 }
 
 /** JSON with every object's keys sorted (cards list keys alphabetically, scenarios in field order). */

@@ -19,12 +19,16 @@ async function files(dir) {
   }
   return r;
 }
-let raw = 0, gz = 0;
+// "Train for this room" loads after the first frame, its wasm only in its worker: counted apart.
+const training = (f) => /[\\/](pkg-train[\\/]|train(-worker|-store)?\.js$)/.test(f);
+let raw = 0, gz = 0, trainRaw = 0, trainGz = 0;
 for (const f of (await files(WWW)).filter((f) => /\.(js|wasm)$/.test(f))) {
   const b = await readFile(f);
-  raw += b.length; gz += gzipSync(b, { level: 9 }).length;
+  const z = gzipSync(b, { level: 9 }).length;
+  if (training(f)) { trainRaw += b.length; trainGz += z; } else { raw += b.length; gz += z; }
 }
 report('page weight, all wasm + JS', `${(raw / 1e6).toFixed(2)} MB raw, ${(gz / 1e6).toFixed(2)} MB gzip (target <= 4 MB gzip)`);
+report('the trainer (train.js after the first frame, its worker and wasm when a training starts)', `${(trainRaw / 1e6).toFixed(2)} MB raw, ${(trainGz / 1e6).toFixed(2)} MB gzip`);
 
 const server = await serve();
 const ctx = await browser();

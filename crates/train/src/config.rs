@@ -165,6 +165,23 @@ impl Config {
         pos("layers", self.layers as f64)?;
         pos("learning_rate", self.learning_rate)?;
         pos("checkpoint_every", self.checkpoint_every as f64)?;
+        // Upper bounds, so a form or a file cannot ask for more memory or time than a
+        // machine (or a browser tab) has: far above every setting used (docs/TRAINING.md).
+        for (k, v, max) in [
+            ("steps", self.steps, 10_000_000_000),
+            ("envs", self.envs as u64, 1_024),
+            ("episode_steps", self.episode_steps, 100_000_000),
+            ("buffer_size", self.buffer_size as u64, 4_194_304),
+            ("epochs", self.epochs as u64, 1_000),
+            ("time_horizon", self.time_horizon as u64, 4_194_304),
+            ("hidden", self.hidden as u64, 4_096),
+            ("layers", self.layers as u64, 16),
+            ("eval_steps", self.eval_steps, 1_000_000_000),
+        ] {
+            if v > max {
+                return Err(format!("{k} must be at most {max}, got {v}"));
+            }
+        }
         if self.buffer_size < self.batch_size || !self.buffer_size.is_multiple_of(self.envs) {
             return Err(format!(
                 "buffer_size ({}) must be a multiple of envs ({}) and at least batch_size ({})",

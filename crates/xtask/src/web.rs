@@ -53,24 +53,11 @@ pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
         .args(["--target", "web", "--no-typescript", "--out-dir"])
         .arg(&pkg)
         .arg(&wasm))?;
+    let train_pkg = build_train_worker(&out)?;
     if wasm_opt {
         need("wasm-opt", "apt-get install -y binaryen")?;
-        let f = pkg.join("rdw_web_bg.wasm");
-        let flags = [
-            "--enable-bulk-memory",
-            "--enable-nontrapping-float-to-int",
-            "--enable-sign-ext",
-            "--enable-reference-types",
-            "--enable-multivalue",
-            "--enable-mutable-globals",
-            "--enable-simd",
-        ];
-        run(Command::new("wasm-opt")
-            .arg("-Os")
-            .args(flags)
-            .arg(&f)
-            .arg("-o")
-            .arg(&f))?;
+        optimise(&pkg.join("rdw_web_bg.wasm"))?;
+        optimise(&train_pkg.join("rdw_train_web_bg.wasm"))?;
     }
     let models = out.join("models");
     std::fs::create_dir_all(&models).map_err(|e| e.to_string())?;
@@ -119,6 +106,55 @@ pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
         names.len()
     );
     Ok(out)
+}
+
+/// The training worker's own wasm module (`crates/train-web`: the PPO trainer, candle and
+/// tract) into `out/www/pkg-train`, loaded only by `train-worker.js`, never at first paint.
+/// Its profile (`web-train`) is its own because candle's rand needs getrandom's `wasm_js`
+/// cfg, and RUSTFLAGS shared with the page's build would rebuild one for the other.
+fn build_train_worker(out: &Path) -> Result<PathBuf, String> {
+    let mut build = cargo();
+    build.args([
+        "build",
+        "--profile",
+        "web-train",
+        "--target",
+        "wasm32-unknown-unknown",
+        "-p",
+        "rdw-train-web",
+        "--lib",
+    ]);
+    build.env(
+        "RUSTFLAGS",
+        "-C target-feature=+simd128 --cfg getrandom_backend=\"wasm_js\"",
+    );
+    run(&mut build)?;
+    let wasm = target_dir().join("wasm32-unknown-unknown/web-train/rdw_train_web.wasm");
+    let pkg = out.join("pkg-train");
+    run(Command::new("wasm-bindgen")
+        .args(["--target", "web", "--no-typescript", "--out-dir"])
+        .arg(&pkg)
+        .arg(&wasm))?;
+    Ok(pkg)
+}
+
+/// `wasm-opt -Os` in place (Debian's binaryen), with the features the modules use.
+fn optimise(f: &Path) -> Result<(), String> {
+    let flags = [
+        "--enable-bulk-memory",
+        "--enable-nontrapping-float-to-int",
+        "--enable-sign-ext",
+        "--enable-reference-types",
+        "--enable-multivalue",
+        "--enable-mutable-globals",
+        "--enable-simd",
+    ];
+    run(Command::new("wasm-opt")
+        .arg("-Os")
+        .args(flags)
+        .arg(f)
+        .arg("-o")
+        .arg(f))
 }
 
 /// Bundles the code editor (CodeMirror 6 from npm, `tools/code-editor`) with esbuild into
