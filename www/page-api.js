@@ -76,7 +76,7 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
  *   to its results (results.json's format, runs included), rejects on an error.
  * - `lastRank`: the last ranking's results, or null.
  * - `training()`: "train for this room", `{worker (a worker is open), running (the trainer
- *   runs), paused, finishing, updates, rows (the curve's last 3 rows), steps, total,
+ *   runs), paused (asked), held (the worker stopped after saving), finishing, updates, rows (the curve's last 3 rows), steps, total,
  *   checkpointSteps (the steps of this run's last checkpoint in IndexedDB, or null), saved
  *   (`{name, steps}` kept in IndexedDB, or null), error, model (`{name, card}`, or null),
  *   kept (names of models trained earlier)}`.
@@ -126,7 +126,7 @@ export function installPageApi(ready) {
     get lastRank() { return st.lastRank; },
     training: () => {
       const t = st.train;
-      return { worker: !!t.worker, running: t.running, paused: t.paused, finishing: t.finishing, updates: t.rows.length,
+      return { worker: !!t.worker, running: t.running, paused: t.paused, held: t.held, finishing: t.finishing, updates: t.rows.length,
         rows: t.rows.slice(-3), steps: t.steps, total: t.total, checkpointSteps: t.savedSteps, saved: t.saved, error: t.error,
         model: t.model ? { name: t.model.name, card: t.model.card } : null, kept: [...t.kept] };
     },

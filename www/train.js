@@ -70,7 +70,7 @@ function show(steps, total) {
 function endWorker() {
   const t = T();
   if (t.worker) t.worker.terminate();
-  t.worker = null; t.running = false; t.paused = false; t.finishing = false;
+  t.worker = null; t.running = false; t.paused = false; t.held = false; t.finishing = false;
   buttons();
 }
 
@@ -97,7 +97,7 @@ function onMessage(m) {
   if (m.history) { t.rows = m.history; t.record = m.record; t.running = true; show(m.steps, m.total); }
   if (m.row) { t.rows.push(m.row); show(m.steps, m.total); }
   if (m.saved !== undefined) t.savedSteps = m.saved;
-  if (m.paused) { status(`${$('train-status').textContent.replace(/, paused$/, '')}, paused`); }
+  if (m.paused) { t.held = true; status(`${$('train-status').textContent.replace(/, paused$/, '')}, paused`); }
   if (m.finishing) { t.finishing = true; buttons(); status(`exporting and evaluating rl:${t.record ? t.record.name : ''} over ${t.record ? t.record.config.eval_steps : ''} steps`); }
   if (m.model) onModel(m.model);
 }
@@ -196,6 +196,7 @@ export function pause() {
   const t = T();
   if (!t.worker || t.finishing) return;
   t.paused = !t.paused;
+  t.held = false;
   t.worker.postMessage(t.paused ? { pause: true } : { go: true });
   buttons();
 }

@@ -18,15 +18,16 @@ before(async () => { server = await serve(); ctx = await browser(); });
 after(async () => { await ctx?.close(); await server?.close(); });
 
 // A run of seconds: small networks and buffers, one checkpoint per update.
-const SETTINGS = { seed: 3, envs: 2, episode_steps: 300, buffer_size: 512, batch_size: 256, epochs: 2, hidden: 16, checkpoint_every: 1, eval_steps: 3000 };
-const STEPS = 8000;
+const SETTINGS = { seed: 3, envs: 2, episode_steps: 1000, buffer_size: 4096, batch_size: 1024, epochs: 3, hidden: 64, checkpoint_every: 1, eval_steps: 3000 };
+// More steps than the test waits for: it pauses, and after the resume finishes early ("finish now").
+const STEPS = 4000000;
 const training = (page) => page.evaluate(() => window.rdwPage.training());
 
 async function wired(page) {
   await page.waitForSelector('#train-fields input', { state: 'attached', timeout: 20000 });
 }
 
-test('a policy trained in the page: curve, cancel, reload, resume from IndexedDB, finish, race, rdw eval', { timeout: 120000 }, async () => {
+test('a policy trained in the page: curve, cancel, reload, resume from IndexedDB, finish, race, rdw eval', { timeout: 120000 }, async (t) => {
   const errors = [];
   let page = await open(ctx, server.url, errors);
   await wired(page);
@@ -51,9 +52,13 @@ test('a policy trained in the page: curve, cancel, reload, resume from IndexedDB
   for (const r of a.rows) assert.ok(Number.isFinite(r.episode_reward) && Number.isFinite(r.resets_per_100m) && r.steps_per_s > 0);
   // The walk goes on meanwhile.
   const w0 = (await stats(page))[0].steps;
-  await walksOn(page, w0 + 200);
-  // Cancel once a checkpoint is kept.
-  await page.waitForFunction(() => window.rdwPage.training().checkpointSteps > 0, null, { timeout: 20000 });
+  await walksOn(page, w0 + 50);
+  // Pause: the checkpoint goes to IndexedDB and the curve stops; then cancel.
+  await page.click('#train-pause');
+  await page.waitForFunction(() => { const t = window.rdwPage.training(); return t.held && t.checkpointSteps === t.steps; }, null, { timeout: 20000 });
+  const p = await training(page);
+  await new Promise((ok) => setTimeout(ok, 700));
+  assert.equal((await training(page)).updates, p.updates, 'no update while paused');
   await page.click('#train-cancel');
   await page.waitForFunction(() => window.rdwPage.training().saved !== null, null, { timeout: 10000 });
   const kept = (await training(page)).saved;
@@ -70,14 +75,19 @@ test('a policy trained in the page: curve, cancel, reload, resume from IndexedDB
   await page.waitForFunction(() => window.rdwPage.training().running, null, { timeout: 30000 });
   const b = await training(page);
   assert.ok(b.steps >= kept.steps, `resumed at ${b.steps}, saved ${kept.steps}`);
+  // The curve came back from the checkpoint, and grows on.
+  assert.ok(b.updates >= p.updates, `${b.updates} rows after the resume, ${p.updates} before`);
+  await page.waitForFunction((n) => window.rdwPage.training().updates >= n + 2, b.updates, { timeout: 20000 });
+  await page.click('#train-finish');
   // Finish: export, evaluation, the model in the menus.
   await page.waitForFunction(() => window.rdwPage.training().model !== null || window.rdwPage.training().error !== null, null, { timeout: 60000 });
   const done = await training(page);
   assert.equal(done.error, null);
   const card = JSON.parse(done.model.card);
   assert.equal(card.component, 'curvature');
-  assert.ok(card.steps >= STEPS, `card steps ${card.steps}`);
-  assert.equal(card.hyperparameters.hidden, 16);
+  assert.ok(card.steps > kept.steps && card.steps < STEPS, `card steps ${card.steps}`);
+  assert.equal(card.hyperparameters.steps, STEPS);
+  assert.equal(card.hyperparameters.hidden, 64);
   assert.ok(card.evaluation.rl.resets > 0 && card.evaluation.heuristic.resets > 0);
   const name = `rl:${done.model.name}`;
   assert.ok((await page.evaluate(() => window.rdwPage.models())).some(([n]) => `rl:${n}` === name));
@@ -87,7 +97,12 @@ test('a policy trained in the page: curve, cancel, reload, resume from IndexedDB
   // Race it against the heuristic and benchmark both.
   await page.selectOption('#part-curvature', name);
   await page.check('#race');
+  await page.waitForSelector('#race-lane-1');
+  const h = await page.evaluate(() => [...document.querySelectorAll('#race-lane-1 option')].findIndex((o) => o.textContent.startsWith('heuristic')));
+  assert.ok(h >= 0, 'the heuristic in the race lane menu');
+  await page.selectOption('#race-lane-1', String(h));
   await page.waitForSelector('#counter-1');
+  await page.waitForFunction(() => window.rdwPage.controllers()[1]?.curvature === 's2c');
   const c = await page.evaluate(() => window.rdwPage.controllers());
   assert.equal(c[0].curvature, name);
   assert.equal(c[1].curvature, 's2c');
@@ -102,7 +117,7 @@ test('a policy trained in the page: curve, cancel, reload, resume from IndexedDB
   const bench = await page.evaluate(() => window.rdwPage.lastBench);
   assert.equal(bench.results.length, 2);
   for (const r of bench.results) assert.ok(r.summary.resets >= 0 && !r.error, JSON.stringify(r));
-  assert.ok(bench.results.some((r) => r.label.includes(done.model.name)), bench.results.map((r) => r.label).join(', '));
+  assert.ok(bench.results.some((r) => r.label.toLowerCase().includes(done.model.name)), bench.results.map((r) => r.label).join(', '));
   await shot(page, '41-train-raced');
 
   // Downloads: the ONNX file loads natively; the card's heuristic walk is the CLI's.
@@ -119,6 +134,7 @@ test('a policy trained in the page: curve, cancel, reload, resume from IndexedDB
   assert.ok(rl.resets > 0, JSON.stringify(rl));
   const heur = JSON.parse(execFileSync(RDW, ['eval', ...flags], { encoding: 'utf8' }));
   assert.equal(heur.resets, ev.heuristic.resets, 'the heuristic walk on the card is the CLI\'s');
+  t.diagnostic(`${ev.km} km, seed ${ev.seed}: rl native ${rl.resets} resets, page ${ev.rl.resets}; heuristic ${heur.resets} both`);
   // The RL figure agrees up to tract's wasm32 rounding (docs/RESULTS.md): within 5 %.
   assert.ok(Math.abs(rl.resets - ev.rl.resets) <= Math.max(2, 0.05 * ev.rl.resets), `native ${rl.resets}, page ${ev.rl.resets}`);
 
