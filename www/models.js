@@ -73,12 +73,14 @@ async function card(name) {
 
 /**
  * Registers a model made in this page (`train.js`): its bytes with the module (so the walk,
- * race mode and the workers get it, as a bundled one) and its card; the menus follow.
+ * race mode and the workers get it, as a bundled one), its card, and a row for "rank for my
+ * room" (`st.trained`); the menus follow.
  */
 export function addTrained(name, bytes, cardObj) {
   rdw.addModel(name, bytes);
   st.modelBytes.set(name, bytes);
   st.modelCards.set(name, cardInfo(cardObj));
+  if (!st.trained.some((t) => t.name === name)) st.trained.push({ name, part: cardObj.component });
   changed('models');
 }
 

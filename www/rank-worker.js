@@ -11,9 +11,9 @@ onmessage = async (e) => {
   try {
     await ready;
     if (m.init) {
-      const { toml, scenario, rows, paths } = m.init;
+      const { toml, scenario, rows, paths, extra } = m.init;
       register(rdw, m.init);
-      rank = new rdw.Rank(toml, scenario, rows, paths);
+      rank = new rdw.Rank(toml, scenario, rows, paths, extra ?? null);
       postMessage({ ready: rank.jobs() });
     } else if (m.job !== undefined) {
       postMessage({ job: m.job, record: rank.walk(m.job) });

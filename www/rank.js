@@ -66,7 +66,10 @@ export async function rankForRoom({ rows = null, paths = ['random'], workers = n
     const off = all.filter((r) => r.unavailable);
     for (const r of off) say(`rank for my room: ${r.name} left out (${r.unavailable})`);
     rows = all.filter((r) => !r.unavailable).map((r) => r.name);
+    rows.push(...st.trained.map((t) => t.name));
   }
+  // The models trained in this page rank as rows of their own (the heuristic with their part).
+  const extra = st.trained.filter((t) => rows.includes(t.name));
   const n = Math.max(1, Math.min(workers || navigator.hardwareConcurrency || 2, 8));
   return new Promise((ok, fail) => {
     const run = { workers: [], records: [], next: 0, done: 0, jobs: Infinity, t0: performance.now(), ok, fail };
@@ -74,7 +77,7 @@ export async function rankForRoom({ rows = null, paths = ['random'], workers = n
     $('rank-room').textContent = 'cancel';
     $('rank-progress').value = 0;
     status(`starting ${n} workers`);
-    const init = { toml, scenario: st.pg.scenarioJson(), rows, paths, ...assets(st) };
+    const init = { toml, scenario: st.pg.scenarioJson(), rows, paths, extra, ...assets(st) };
     for (let i = 0; i < n; i++) {
       const w = new Worker('rank-worker.js', { type: 'module' });
       w.onmessage = (e) => onMessage(run, w, e.data);

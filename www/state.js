@@ -34,6 +34,8 @@ export const st = {
   /** What each bundled model was trained for (`models.js` `card`). */
   modelCards: new Map(),
   walkTexts: new Map(),
+  /** Models trained in this page (`{name, part}`): rows of their own in "rank for my room". */
+  trained: [],
   /** Resets shown as a heat map instead of dots; the perceptual threshold set the gain plots
    * show (a name of `rdw.thresholdSets()`). */
   heat: false,

@@ -12,34 +12,40 @@ fn to_json(c: &Config) -> String {
 }
 
 #[test]
-fn a_run_resumed_from_its_checkpoint_text_is_the_run_without_the_break() {
+fn a_run_and_its_resume_from_checkpoint_text_are_fixed_by_the_seed() {
     let mut cfg = tiny("curvature");
     cfg.eval_steps = 1000;
     cfg.obstacles = 1;
-    let mut whole = session::from_config_json(&to_json(&cfg)).unwrap();
-    while !whole.done() {
-        whole.iterate().unwrap();
-    }
-    let mut first = session::from_config_json(&to_json(&cfg)).unwrap();
-    first.iterate().unwrap();
+    let run = || {
+        let mut s = session::from_config_json(&to_json(&cfg)).unwrap();
+        s.iterate().unwrap();
+        s
+    };
+    let first = run();
     let text = train::checkpoint_text(&first.state).unwrap();
-    drop(first);
+    // The same seed, the same update (all but the clocks).
+    let again = run();
+    assert_eq!((&first.state.nets, &first.state.norm, first.state.steps), (&again.state.nets, &again.state.norm, again.state.steps));
     let newer = text.replacen("{\"format\":1,", "{\"format\":2,", 1);
     assert_ne!(newer, text);
     let e = session::from_checkpoint(&newer).err().unwrap().to_string();
     assert_eq!(e, "checkpoint format 2, 1 expected");
-    let mut second = session::from_checkpoint(&text).unwrap();
-    assert_eq!(second.state.update, 1);
-    while !second.done() {
-        second.iterate().unwrap();
-    }
-    assert!(whole.state.update >= 2, "the tiny run has more than one update");
-    // Everything but the clocks (wall time, steps per second) is the same.
-    assert_eq!(whole.state.nets, second.state.nets);
-    assert_eq!(whole.state.norm, second.state.norm);
-    assert_eq!(whole.state.steps, second.state.steps);
-    let a = whole.finish(0.0).unwrap();
-    let b = second.finish(0.0).unwrap();
+    // Resumed twice from the same text (the page's IndexedDB copy, or `train --resume`): the
+    // same training, the same model, the same card evaluation. (A resume starts fresh
+    // episodes, natively too, so it is not the run without the break.)
+    let finish = || {
+        let mut s = session::from_checkpoint(&text).unwrap();
+        assert_eq!(s.state.update, 1);
+        while !s.done() {
+            s.iterate().unwrap();
+        }
+        assert!(s.state.update >= 2, "the tiny run has more than one update");
+        let out = s.finish(0.0).unwrap();
+        (s.state.nets.clone(), out)
+    };
+    let (na, a) = finish();
+    let (nb, b) = finish();
+    assert_eq!(na, nb);
     assert_eq!(a.onnx, b.onnx);
     assert_eq!(a.card["evaluation"]["rl"], b.card["evaluation"]["rl"]);
     // The card has the committed models' keys.

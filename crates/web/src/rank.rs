@@ -32,6 +32,31 @@ struct RowInfo {
     unavailable: Option<String>,
 }
 
+/// A model trained in this page ("train for this room") ranked beside the suite's rows: the
+/// heuristic with its `part` replaced by `rl:NAME` (the trainer's own evaluation rule,
+/// `Component::with_heuristic`), in the "learned" group.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExtraRow {
+    name: String,
+    part: String,
+}
+
+fn extra_row(e: ExtraRow) -> Result<RowSpec, JsError> {
+    let c = rdw_core::Component::from_name(&e.part).map_err(js_err)?;
+    let spec = c.with_heuristic(&format!("rl:{}", e.name));
+    let row = rdw_suite::Row {
+        name: e.name,
+        group: "learned".into(),
+        preset: None,
+        redirector: None,
+        translation: Some(spec.translation.clone()),
+        reset: Some(spec.reset.clone()),
+        curvature: Some(spec.curvature.clone()),
+    };
+    Ok((row, spec))
+}
+
 /// The suite's rows over one room, and the runs to walk.
 #[wasm_bindgen]
 pub struct Rank {
@@ -86,14 +111,27 @@ impl Rank {
     /// The suite (its TOML text) over the room of `scenario_json` on the suite's `paths`
     /// (names of its generated paths, e.g. `["random"]`), for the rows named in `rows` (all
     /// when null; the baseline always runs). Rows that cannot be built here are refused.
+    /// `extra` (`[{name, part}]` or null): models trained in this page, ranked as rows of
+    /// their own (named in `rows` to be run when `rows` is given).
     #[wasm_bindgen(constructor)]
     pub fn new(
         suite_toml: &str,
         scenario_json: &str,
         rows: JsValue,
         paths: JsValue,
+        extra: JsValue,
     ) -> Result<Rank, JsError> {
-        let (file, reg, specs) = parse(suite_toml)?;
+        let (file, reg, mut specs) = parse(suite_toml)?;
+        let extra: Option<Vec<ExtraRow>> = from_js(extra, "extra")?;
+        for e in extra.into_iter().flatten() {
+            if specs.iter().any(|(r, _)| r.name == e.name) {
+                return Err(JsError::new(&format!(
+                    "extra: '{}' is a row of the suite already",
+                    e.name
+                )));
+            }
+            specs.push(extra_row(e)?);
+        }
         let room: Scenario = serde_json::from_str(scenario_json)
             .map_err(|e| JsError::new(&format!("scenario: {e}")))?;
         let paths: Vec<String> = from_js(paths, "paths")?;
