@@ -1,6 +1,6 @@
 // End-to-end: "train for this room". A short PPO run in the page's training worker: the curve
 // moves while the walk goes on, cancel, reload, resume from IndexedDB, finish; the policy is a
-// model in the menus at once (raced and benchmarked against the heuristic), kept for the next
+// model in the menus at once (raced, benchmarked and ranked against the heuristic), kept for the next
 // visit, and its downloaded ONNX file runs natively in `rdw eval --curvature rl:FILE`, whose
 // heuristic walk on the card's seed gives the card's heuristic figure exactly.
 import { test, before, after } from 'node:test';
@@ -118,6 +118,10 @@ test('a policy trained in the page: curve, cancel, reload, resume from IndexedDB
   assert.equal(bench.results.length, 2);
   for (const r of bench.results) assert.ok(r.summary.resets >= 0 && !r.error, JSON.stringify(r));
   assert.ok(bench.results.some((r) => r.label.toLowerCase().includes(done.model.name)), bench.results.map((r) => r.label).join(', '));
+  // "Rank for my room" ranks it as a row of its own, beside the heuristic.
+  const ranked = await page.evaluate((n) => window.rdwPage.rankForRoom({ rows: [n, 'heuristic'], paths: ['random'] }), done.model.name);
+  assert.ok(ranked.overall.some((o) => o.controller === done.model.name), JSON.stringify(ranked.overall.map((o) => o.controller)));
+  assert.ok(ranked.runs.filter((r) => r.controller === done.model.name).length === 15);
   await shot(page, '41-train-raced');
 
   // Downloads: the ONNX file loads natively; the card's heuristic walk is the CLI's.
