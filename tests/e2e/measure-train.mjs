@@ -1,26 +1,28 @@
 // The trainer's throughput in the page's training worker (headless Chromium) against the
 // native trainer on one thread, the same configuration in one run:
-//   cargo xtask web && node tests/e2e/measure-train.mjs [--updates N] [--obstacles K]
+//   cargo xtask web && node tests/e2e/measure-train.mjs [--updates N] [--rounds R] [--obstacles K]
 // The configuration is the paper's curvature settings (the worker's own `paperConfig`) in the
 // paper's 15 x 15 m room with K random obstacles (default 3); both sides run N PPO updates
 // (default 3) through `train::session::Session` and report each update's simulation steps
-// per second. The native side is `cargo run --release -p train --example throughput` with
+// per second; the two sides take turns R times (default 2), so a change in the machine's load
+// falls on both. The native side is `cargo run --release -p train --example throughput` with
 // RAYON_NUM_THREADS=1 (rayon's rollouts and candle's matrix products on one thread).
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, writeFileSync, readFileSync } from 'node:fs';
 import { join, dirname, resolve } from 'node:path';
 import { tmpdir } from 'node:os';
 import { fileURLToPath } from 'node:url';
 import { serve, browser } from './harness.mjs';
 
 const arg = (k, d) => (process.argv.includes(k) ? Number(process.argv[process.argv.indexOf(k) + 1]) : d);
-const UPDATES = arg('--updates', 3), OBSTACLES = arg('--obstacles', 3);
+const UPDATES = arg('--updates', 3), OBSTACLES = arg('--obstacles', 3), ROUNDS = arg('--rounds', 2);
 const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const median = (v) => { const s = [...v].sort((a, b) => a - b); return s.length % 2 ? s[(s.length - 1) / 2] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2; };
 
+const load = () => readFileSync('/proc/loadavg', 'utf8').split(' ')[0];
 const server = await serve();
 const ctx = await browser();
-let config, web;
+const web = [], native = [];
 try {
   const page = await ctx.newPage();
   // A document of the page's origin without the playground (its frame loop would share the CPU).
@@ -31,26 +33,28 @@ try {
     w.onerror = (e) => { w.terminate(); fail(new Error(e.message || 'worker failed')); };
     w.postMessage(m);
   }), msg);
-  config = (await ask({ defaults: 'curvature' })).defaults;
+  const config = (await ask({ defaults: 'curvature' })).defaults;
   config.obstacles = OBSTACLES;
-  const t = Date.now();
-  web = (await ask({ bench: { config, updates: UPDATES } })).bench;
-  console.error(`worker: ${UPDATES} updates in ${((Date.now() - t) / 1000).toFixed(1)} s`);
+  const file = join(mkdtempSync(join(tmpdir(), 'rdw-throughput-')), 'config.json');
+  writeFileSync(file, JSON.stringify(config));
+  execFileSync('cargo', ['build', '--release', '-p', 'train', '--example', 'throughput'], { cwd: ROOT, stdio: ['ignore', 'ignore', 'inherit'] });
+  const bin = join(process.env.CARGO_TARGET_DIR || join(ROOT, 'target'), 'release/examples/throughput');
+  for (let round = 1; round <= ROUNDS; round++) {
+    const l0 = load();
+    web.push(...(await ask({ bench: { config, updates: UPDATES } })).bench);
+    const l1 = load();
+    const out = execFileSync(bin, [file, String(UPDATES)], { encoding: 'utf8', env: { ...process.env, RAYON_NUM_THREADS: '1' } });
+    native.push(...out.trim().split('\n').map((l) => JSON.parse(l)));
+    console.error(`round ${round}: load average ${l0} before the worker, ${l1} before native, ${load()} after`);
+  }
+  console.log(`configuration: curvature, the paper's settings (envs ${config.envs}, buffer ${config.buffer_size}, minibatch ${config.batch_size}, ${config.epochs} epochs, ${config.layers} x ${config.hidden}), 15 x 15 m, ${OBSTACLES} random obstacle(s), ${ROUNDS} rounds of ${UPDATES} updates each`);
 } finally {
   await ctx.close();
   await server.close();
 }
 
-const file = join(mkdtempSync(join(tmpdir(), 'rdw-throughput-')), 'config.json');
-writeFileSync(file, JSON.stringify(config));
-execFileSync('cargo', ['build', '--release', '-p', 'train', '--example', 'throughput'], { cwd: ROOT, stdio: ['ignore', 'ignore', 'inherit'] });
-const bin = join(process.env.CARGO_TARGET_DIR || join(ROOT, 'target'), 'release/examples/throughput');
-const out = execFileSync(bin, [file, String(UPDATES)], { encoding: 'utf8', env: { ...process.env, RAYON_NUM_THREADS: '1' } });
-const native = out.trim().split('\n').map((l) => JSON.parse(l));
-
 const show = (rows) => rows.map((r) => Math.round(r.steps_per_s)).join(', ');
 const w = median(web.map((r) => r.steps_per_s)), n = median(native.map((r) => r.steps_per_s));
-console.log(`configuration: curvature, the paper's settings (envs ${config.envs}, buffer ${config.buffer_size}, minibatch ${config.batch_size}, ${config.epochs} epochs, ${config.layers} x ${config.hidden}), 15 x 15 m, ${OBSTACLES} random obstacle(s), ${UPDATES} updates each`);
 console.log(`worker (headless Chromium, wasm32): ${show(web)} steps/s per update, median ${Math.round(w)}`);
 console.log(`native, one thread:                 ${show(native)} steps/s per update, median ${Math.round(n)}`);
 console.log(`worker / native one thread: ${(w / n).toFixed(2)} (goal >= 0.5)`);
