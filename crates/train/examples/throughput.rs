@@ -21,6 +21,9 @@ fn main() {
     eprintln!("threads: {}", rayon::current_num_threads());
     for _ in 0..n {
         let row = s.iterate().unwrap_or_else(|e| fail(e.to_string()));
-        println!("{}", train::session::row_json(&row).unwrap_or_else(|e| fail(e)));
+        println!(
+            "{}",
+            train::session::row_json(&row).unwrap_or_else(|e| fail(e))
+        );
     }
 }

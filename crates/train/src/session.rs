@@ -134,8 +134,7 @@ impl Session {
         } else {
             let make = || -> Box<dyn TrainEnv> { Box::new(Pendulum::new(cfg.episode_steps)) };
             let episodes = (cfg.eval_steps / cfg.episode_steps).max(1);
-            let ret =
-                ppo::evaluate_return(state, &make, episodes, cfg.seed).map_err(Fail::Run)?;
+            let ret = ppo::evaluate_return(state, &make, episodes, cfg.seed).map_err(Fail::Run)?;
             card["evaluation"] =
                 serde_json::json!({ "episodes": episodes, "mean_return_deterministic": ret });
         }

@@ -267,4 +267,3 @@ fn stopped(update: u64, stop: &ppo::Stop, checkpoint: &Path, saved: Option<u64>)
         ppo::Stop::Failed(m) => format!("update {update} failed: {m}; {kept}"),
     })
 }
-

@@ -25,7 +25,10 @@ fn a_run_and_its_resume_from_checkpoint_text_are_fixed_by_the_seed() {
     let text = train::checkpoint_text(&first.state).unwrap();
     // The same seed, the same update (all but the clocks).
     let again = run();
-    assert_eq!((&first.state.nets, &first.state.norm, first.state.steps), (&again.state.nets, &again.state.norm, again.state.steps));
+    assert_eq!(
+        (&first.state.nets, &first.state.norm, first.state.steps),
+        (&again.state.nets, &again.state.norm, again.state.steps)
+    );
     let newer = text.replacen("{\"format\":1,", "{\"format\":2,", 1);
     assert_ne!(newer, text);
     let e = session::from_checkpoint(&newer).err().unwrap().to_string();
@@ -49,10 +52,24 @@ fn a_run_and_its_resume_from_checkpoint_text_are_fixed_by_the_seed() {
     assert_eq!(a.onnx, b.onnx);
     assert_eq!(a.card["evaluation"]["rl"], b.card["evaluation"]["rl"]);
     // The card has the committed models' keys.
-    for k in ["component", "room", "scenario", "steps", "hyperparameters", "onnx", "evaluation", "export_max_abs_diff"] {
+    for k in [
+        "component",
+        "room",
+        "scenario",
+        "steps",
+        "hyperparameters",
+        "onnx",
+        "evaluation",
+        "export_max_abs_diff",
+    ] {
         assert!(a.card.get(k).is_some(), "card key {k}");
     }
-    assert!(a.card["evaluation"]["rl_resets_vs_heuristic"].as_f64().unwrap() > 0.0);
+    assert!(
+        a.card["evaluation"]["rl_resets_vs_heuristic"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
 }
 
 #[test]
@@ -75,16 +92,30 @@ fn the_page_configuration_is_checked_and_the_message_names_the_field() {
     let e = config_from_json(&v.to_string()).unwrap_err();
     assert!(e.starts_with("learning_rate must be positive"), "{e}");
     // A checkpoint's text that is not one is refused with the field.
-    let e = session::from_checkpoint("{\"format\": 1, \"state\": {}}").err().unwrap().to_string();
-    assert!(e.starts_with("not a checkpoint of this trainer: state"), "{e}");
-
+    let e = session::from_checkpoint("{\"format\": 1, \"state\": {}}")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.starts_with("not a checkpoint of this trainer: state"),
+        "{e}"
+    );
 }
 
 #[test]
 fn the_paper_settings_of_the_reset_part_are_the_config_file_over_the_defaults() {
     let r = paper_config("reset").unwrap();
     assert_eq!(r.component, "reset");
-    assert_eq!((r.discount.as_str(), r.buffer_size, r.batch_size, r.time_horizon, r.value_clip), ("step", 2048, 256, 64, false));
+    assert_eq!(
+        (
+            r.discount.as_str(),
+            r.buffer_size,
+            r.batch_size,
+            r.time_horizon,
+            r.value_clip
+        ),
+        ("step", 2048, 256, 64, false)
+    );
     assert_eq!(r.learning_rate, Config::default().learning_rate);
     assert!(paper_config("pendulum").is_err());
 }
