@@ -99,7 +99,7 @@ function onMessage(m) {
   if (m.saved !== undefined) t.savedSteps = m.saved;
   if (m.paused) { t.held = true; status(`${$('train-status').textContent.replace(/, paused$/, '')}, paused`); }
   if (m.finishing) { t.finishing = true; buttons(); status(`exporting and evaluating rl:${t.record ? t.record.name : ''} over ${t.record ? t.record.config.eval_steps : ''} steps`); }
-  if (m.model) onModel(m.model);
+  if (m.model) onModel(m.model).catch((e) => { t.error = errText(e); say(`train: ${t.error}`, 'error'); endWorker(); });
 }
 
 function startWorker() {
