@@ -88,10 +88,13 @@ async function main() {
   $('path').replaceChildren(...st.names.paths.map((p) => new Option(p, p)), new Option('recorded walk (OpenRDW)', `replay:${WALK}`));
   // The views first, so the first drawing does not wait for the models.
   await makeMainViews();
-  await loadWalk();
-  await loadBundled();
-  fillControllerSelects();
   const { scenario, race } = readUrl();
+  // The models and the recorded walk load after the first frame (they are not part of the
+  // first paint), unless the link's scenario or race asks for one of them.
+  const early = /"(rl|replay):/.test(JSON.stringify([scenario, race ?? null]));
+  const assets = async () => { try { await loadWalk(); await loadBundled(); } finally { st.assetsReady = true; } };
+  if (early) await assets();
+  fillControllerSelects();
   if (race) setRaceLanes(race);
   if (!build(scenario)) {
     st.race = false;
@@ -107,6 +110,7 @@ async function main() {
   wireIntro();
   $('heat').onchange = () => { st.heat = $('heat').checked; st.dirty = true; };
   requestAnimationFrame(frame);
+  if (!early) { await ready.catch(() => {}); await assets(); }
   // "Train for this room" after the first frame: its modules are not part of the first paint
   // (its wasm loads only in its worker, when a training starts).
   await ready.catch(() => {});

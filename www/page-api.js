@@ -15,7 +15,8 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
  * Start
  * - `ready` (Promise<void>): settles when the page has drawn its first frame and counters;
  *   rejects with the start error.
- * - `isReady` (boolean): the same as a flag (for `waitForFunction`).
+ * - `isReady` (boolean): the first frame is drawn and the bundled models and the recorded walk
+ *   (fetched after it) are loaded (for `waitForFunction`).
  * - `firstDrawMs` (number | null): `performance.now()` at the first drawing.
  * - `moduleMs` (number | null): the same, from the start of app.js.
  *
@@ -84,7 +85,7 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
 export function installPageApi(ready) {
   const api = {
     ready,
-    get isReady() { return st.firstDrawMs !== null && st.lastStats !== null; },
+    get isReady() { return st.firstDrawMs !== null && st.lastStats !== null && st.assetsReady; },
     get firstDrawMs() { return st.firstDrawMs; },
     get moduleMs() { return st.moduleMs; },
     stats: () => st.pg.stats(),

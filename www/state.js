@@ -52,6 +52,8 @@ export const st = {
   /** The page's own work (ms) of each of the last 600 frames. */
   frameWork: [],
   firstDrawMs: null,
+  /** The bundled models and the recorded walk are loaded (after the first frame). */
+  assetsReady: false,
   moduleMs: null,
   lastStats: null,
   bench: null,
