@@ -29,37 +29,13 @@ pub(crate) fn copy_dir(from: &Path, to: &Path) -> Result<(), String> {
 /// static files, and the ONNX models of `models/` with their `index.json`.
 pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
     ensure_web_tools(false)?;
-    let mut build = cargo();
-    build.args([
-        "build",
-        "--profile",
-        "web",
-        "--target",
-        "wasm32-unknown-unknown",
-        "-p",
-        "rdw-web",
-        "--lib",
-    ]);
-    build.env("RUSTFLAGS", "-C target-feature=+simd128");
-    run(&mut build)?;
-    let wasm = target_dir().join("wasm32-unknown-unknown/web/rdw_web.wasm");
     let out = www_out();
     if out.exists() {
         std::fs::remove_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     }
     copy_dir(&root().join("www"), &out)?;
     let pkg = out.join("pkg");
-    run(Command::new("wasm-bindgen")
-        // The name section (function names for stack traces) is 0.8 MB of the gzipped page.
-        .args([
-            "--target",
-            "web",
-            "--no-typescript",
-            "--remove-name-section",
-            "--out-dir",
-        ])
-        .arg(&pkg)
-        .arg(&wasm))?;
+    wasm_module("web", "rdw-web", "-C target-feature=+simd128", &pkg)?;
     let train_pkg = build_train_worker(&out)?;
     if wasm_opt {
         need("wasm-opt", "apt-get install -y binaryen")?;
@@ -137,25 +113,39 @@ pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
 /// Its profile (`web-train`) is its own because candle's rand needs getrandom's `wasm_js`
 /// cfg, and RUSTFLAGS shared with the page's build would rebuild one for the other.
 fn build_train_worker(out: &Path) -> Result<PathBuf, String> {
+    let pkg = out.join("pkg-train");
+    wasm_module(
+        "web-train",
+        "rdw-train-web",
+        "-C target-feature=+simd128 --cfg getrandom_backend=\"wasm_js\"",
+        &pkg,
+    )?;
+    Ok(pkg)
+}
+
+/// Builds `package`'s wasm32 library with `profile` and `rustflags` and binds it with
+/// wasm-bindgen (ES module, no name section) into `pkg`.
+fn wasm_module(profile: &str, package: &str, rustflags: &str, pkg: &Path) -> Result<(), String> {
     let mut build = cargo();
     build.args([
         "build",
         "--profile",
-        "web-train",
+        profile,
         "--target",
         "wasm32-unknown-unknown",
         "-p",
-        "rdw-train-web",
+        package,
         "--lib",
     ]);
-    build.env(
-        "RUSTFLAGS",
-        "-C target-feature=+simd128 --cfg getrandom_backend=\"wasm_js\"",
-    );
+    build.env("RUSTFLAGS", rustflags);
     run(&mut build)?;
-    let wasm = target_dir().join("wasm32-unknown-unknown/web-train/rdw_train_web.wasm");
-    let pkg = out.join("pkg-train");
+    let file = format!("{}.wasm", package.replace('-', "_"));
+    let wasm = target_dir()
+        .join("wasm32-unknown-unknown")
+        .join(profile)
+        .join(file);
     run(Command::new("wasm-bindgen")
+        // The name section (function names for stack traces) is 0.8 MB of the gzipped page.
         .args([
             "--target",
             "web",
@@ -163,9 +153,8 @@ fn build_train_worker(out: &Path) -> Result<PathBuf, String> {
             "--remove-name-section",
             "--out-dir",
         ])
-        .arg(&pkg)
-        .arg(&wasm))?;
-    Ok(pkg)
+        .arg(pkg)
+        .arg(&wasm))
 }
 
 /// `wasm-opt -Os` in place (Debian's binaryen), with the features the modules use.
