@@ -61,8 +61,9 @@ pub struct Row {
     pub learning_rate: f64,
     pub std: f64,
     /// Seconds of this update: wall time of the rollout, CPU time in environments and in the
-    /// rollout's forward passes (summed over threads), and the update's forward, backward and
-    /// optimiser parts.
+    /// rollout's forward passes (summed over threads), and the update's parts: `t_forward`
+    /// gathering the minibatches, `t_backward` their forward and backward passes (two halves
+    /// in parallel), `t_optimizer` Adam.
     pub t_rollout: f64,
     pub t_env: f64,
     pub t_act: f64,
@@ -395,7 +396,13 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, Stop> {
             let rt = Tensor::from_vec(gather(&ret, 1), bs, &dev).map_err(e)?;
             let vo = Tensor::from_vec(gather(&vold, 1), bs, &dev).map_err(e)?;
             let vars = state.nets.vars().map_err(e)?;
-            let step = || -> candle_core::Result<_> {
+            // The minibatch's two halves go forward and backward on two threads (candle's
+            // products barely use the second core at this size); the mean losses' gradients
+            // are the halves' weighted by their share, and the entropy term is in both alike.
+            let half = |lo: usize, len: usize| -> candle_core::Result<(Vec<Vec<f32>>, [f32; 6])> {
+                let nr = |t: &Tensor| t.narrow(0, lo, len);
+                let (x, a, lp_old) = (nr(&x)?, nr(&a)?, nr(&lp_old)?);
+                let (advt, rt, vo) = (nr(&advt)?, nr(&rt)?, nr(&vo)?);
                 let (mu, log_std, v) = actor_critic_tensor(&state.nets, &vars, &x)?;
                 let z = a.broadcast_sub(&mu)?.broadcast_div(&log_std.exp()?)?;
                 let lp = z
@@ -430,30 +437,45 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, Stop> {
                     .gt(eps as f64)?
                     .to_dtype(candle_core::DType::F32)?
                     .mean_all()?;
-                Ok((loss, pg, v_loss, entropy, approx_kl, clipped))
+                let grads = loss.backward()?;
+                let mut g: Vec<Vec<f32>> = Vec::with_capacity(vars.len());
+                for (var, p) in vars.iter().zip(&state.nets.params) {
+                    g.push(match grads.get(var.as_tensor()) {
+                        Some(t) => t.flatten_all()?.to_vec1::<f32>()?,
+                        None => vec![0.0; p.data.len()],
+                    });
+                }
+                let s = |t: &Tensor| t.to_scalar::<f32>();
+                let stats = [
+                    s(&loss)?,
+                    s(&pg)?,
+                    s(&v_loss)?,
+                    s(&entropy)?,
+                    s(&approx_kl)?,
+                    s(&clipped)?,
+                ];
+                Ok((g, stats))
             };
-            let (loss, pg, v_loss, entropy, approx_kl, clipped) = step().map_err(e)?;
+            let t1 = Instant::now();
+            let h = bs / 2;
+            let (r1, r2) = rayon::join(|| half(0, h), || half(h, bs - h));
+            let ((g1, s1), (g2, s2)) = (r1.map_err(e)?, r2.map_err(e)?);
+            let (w1, w2) = (h as f32 / bs as f32, (bs - h) as f32 / bs as f32);
+            let g: Vec<Vec<f32>> = g1
+                .iter()
+                .zip(&g2)
+                .map(|(a, b)| a.iter().zip(b).map(|(a, b)| w1 * a + w2 * b).collect())
+                .collect();
+            let [total_loss, pg, v_loss, entropy, approx_kl, clipped]: [f32; 6] =
+                std::array::from_fn(|i| w1 * s1[i] + w2 * s2[i]);
             let where_ = || format!("epoch {}, minibatch {}", epoch + 1, b + 1);
-            let total_loss = loss.to_scalar::<f32>().map_err(e)?;
             if !total_loss.is_finite() {
                 return Err(Stop::Diverged(format!(
                     "the loss is {total_loss} ({})",
                     where_()
                 )));
             }
-            let t1 = Instant::now();
-            let grads = loss.backward().map_err(e)?;
             let t2 = Instant::now();
-            let mut g: Vec<Vec<f32>> = Vec::with_capacity(vars.len());
-            for (var, p) in vars.iter().zip(&state.nets.params) {
-                g.push(match grads.get(var.as_tensor()) {
-                    Some(t) => t
-                        .flatten_all()
-                        .and_then(|t| t.to_vec1::<f32>())
-                        .map_err(e)?,
-                    None => vec![0.0; p.data.len()],
-                });
-            }
             adam(&mut state.nets, &g, lr, cfg.max_grad_norm as f32);
             if let Some(w) = state.nets.first_non_finite() {
                 return Err(Stop::Diverged(format!(
@@ -464,12 +486,11 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, Stop> {
             row.t_forward += (t1 - t0).as_secs_f64();
             row.t_backward += (t2 - t1).as_secs_f64();
             row.t_optimizer += t2.elapsed().as_secs_f64();
-            let s = |t: Tensor| t.to_scalar::<f32>().map(|v| v as f64).map_err(e);
-            pl += s(pg)?;
-            vl += s(v_loss)?;
-            ent += s(entropy)?;
-            kl += s(approx_kl)?;
-            cf += s(clipped)?;
+            pl += pg as f64;
+            vl += v_loss as f64;
+            ent += entropy as f64;
+            kl += approx_kl as f64;
+            cf += clipped as f64;
             count += 1.0;
         }
     }
