@@ -8,6 +8,7 @@ import { st, onChange, build } from './state.js';
 import { say, errText } from './messages.js';
 import { readUrl, writeUrl } from './url.js';
 import { loadBundled } from './models.js';
+import { SRL_FILES } from './assets.js';
 import { fillControllerSelects, syncControls, wireControls, setRaceLanes } from './controls.js';
 import { makeMainViews, layoutViews, draw } from './views.js';
 import { showStats } from './readout.js';
@@ -80,6 +81,20 @@ async function loadWalk() {
   } catch (e) { say(`recorded walk: ${errText(e)}`, 'error'); }
 }
 
+/** The SRL nets (0.8 MB), which the module no longer carries: SRL walks once they are here. */
+async function loadSrl() {
+  if (!st.names.rl) return;
+  for (const [i, file] of SRL_FILES.entries()) {
+    try {
+      const r = await fetch(file);
+      if (!r.ok) throw new Error(`HTTP ${r.status}`);
+      const bytes = new Uint8Array(await r.arrayBuffer());
+      rdw.addSrlNet(i, bytes);
+      st.srlBytes.set(i, bytes);
+    } catch (e) { say(`${file}: ${errText(e)}`, 'error'); }
+  }
+}
+
 async function main() {
   await init();
   st.names = rdw.partNames();
@@ -89,10 +104,10 @@ async function main() {
   // The views first, so the first drawing does not wait for the models.
   await makeMainViews();
   const { scenario, race } = readUrl();
-  // The models and the recorded walk load after the first frame (they are not part of the
-  // first paint), unless the link's scenario or race asks for one of them.
-  const early = /"(rl|replay):/.test(JSON.stringify([scenario, race ?? null]));
-  const assets = async () => { try { await loadWalk(); await loadBundled(); } finally { st.assetsReady = true; } };
+  // The models, the recorded walk and the SRL nets load after the first frame (they are not
+  // part of the first paint), unless the link's scenario or race asks for one of them.
+  const early = /"(rl|replay):|"srl"/.test(JSON.stringify([scenario, race ?? null]));
+  const assets = async () => { try { await loadWalk(); await loadBundled(); await loadSrl(); } finally { st.assetsReady = true; } };
   if (early) await assets();
   fillControllerSelects();
   if (race) setRaceLanes(race);

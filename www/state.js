@@ -31,6 +31,8 @@ export const st = {
   catalogue: null,
   /** Models and walks given to this page, passed on to the benchmark worker. */
   modelBytes: new Map(),
+  /** The SRL nets' bytes by index (fetched after the first frame; workers get them too). */
+  srlBytes: new Map(),
   /** What each bundled model was trained for (`models.js` `card`). */
   modelCards: new Map(),
   walkTexts: new Map(),

@@ -46,7 +46,10 @@ use tract_onnx::prelude::*;
 /// The square sizes (m) the nets were trained for, in file order.
 pub const SIZES: [u32; 5] = [10, 20, 30, 40, 50];
 
-/// The five nets as shipped (`models/srl/SRLNet_N.onnx`, copied unchanged from OpenRDW).
+/// The five nets as shipped (`models/srl/SRLNet_N.onnx`, copied unchanged from OpenRDW),
+/// compiled in natively. In wasm32 the page hands them over with [`set_net`] after its first
+/// frame instead (0.8 MB that the first paint does not need).
+#[cfg(not(target_arch = "wasm32"))]
 const BYTES: [&[u8]; 5] = [
     include_bytes!("../../../models/srl/SRLNet_10.onnx"),
     include_bytes!("../../../models/srl/SRLNet_20.onnx"),
@@ -171,11 +174,44 @@ fn build(bytes: &[u8]) -> Result<Plan, Error> {
     typed.into_runnable().map_err(tract)
 }
 
+#[cfg(not(target_arch = "wasm32"))]
+fn net_bytes(i: usize) -> Result<&'static [u8], Error> {
+    BYTES
+        .get(i)
+        .copied()
+        .ok_or_else(|| Error::Shape(format!("no SRL net number {i}")))
+}
+
+#[cfg(target_arch = "wasm32")]
+static GIVEN: [OnceLock<Vec<u8>>; 5] = [const { OnceLock::new() }; 5];
+
+/// Gives net `i` of `SIZES` its bytes (wasm32: the page fetches `models/srl/`); the first
+/// bytes given stay.
+#[cfg(target_arch = "wasm32")]
+pub fn set_net(i: usize, bytes: Vec<u8>) -> Result<(), Error> {
+    let cell = GIVEN
+        .get(i)
+        .ok_or_else(|| Error::Shape(format!("no SRL net number {i} (0 to 4)")))?;
+    let _ = cell.set(bytes);
+    Ok(())
+}
+
+#[cfg(target_arch = "wasm32")]
+fn net_bytes(i: usize) -> Result<&'static [u8], Error> {
+    GIVEN
+        .get(i)
+        .ok_or_else(|| Error::Shape(format!("no SRL net number {i}")))?
+        .get()
+        .map(|v| v.as_slice())
+        .ok_or_else(|| Error::Io {
+            path: format!("models/srl/SRLNet_{}.onnx", SIZES[i]),
+            message: "not loaded yet (the page fetches the SRL nets after its first frame)".into(),
+        })
+}
+
 /// The plan of net `i` (an index into `SIZES`).
 fn plan(i: usize) -> Result<Plan, Error> {
-    let bytes = BYTES
-        .get(i)
-        .ok_or_else(|| Error::Shape(format!("no SRL net number {i}")))?;
+    let bytes = net_bytes(i)?;
     PLANS[i]
         .get_or_init(|| {
             #[cfg(not(target_arch = "wasm32"))]

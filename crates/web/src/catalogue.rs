@@ -121,6 +121,14 @@ pub fn add_model(name: &str, bytes: Vec<u8>) -> Result<usize, JsError> {
     assets::add_model(name, bytes).map_err(|e| JsError::new(&e))
 }
 
+/// Gives SRL net `index` (0 = 10 m .. 4 = 50 m, `models/srl/`) its bytes: the module does not
+/// carry them, so the page fetches them after its first frame.
+#[cfg(feature = "rl")]
+#[wasm_bindgen(js_name = addSrlNet)]
+pub fn add_srl_net(index: usize, bytes: Vec<u8>) -> Result<(), JsError> {
+    rdw_policy::srl::set_net(index, bytes).map_err(js_err)
+}
+
 /// The registered models as `[[name, actions, part or null], ...]`.
 #[wasm_bindgen]
 pub fn models() -> Result<JsValue, JsError> {

@@ -78,6 +78,14 @@ pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
         }
     }
     names.sort();
+    // The SRL nets, which the page fetches after its first frame.
+    let srl = models.join("srl");
+    std::fs::create_dir_all(&srl).map_err(|e| e.to_string())?;
+    for m in [10, 20, 30, 40, 50] {
+        let f = format!("SRLNet_{m}.onnx");
+        std::fs::copy(root().join("models/srl").join(&f), srl.join(&f))
+            .map_err(|e| format!("models/srl/{f}: {e}"))?;
+    }
     let index = format!(
         "[{}]\n",
         names
