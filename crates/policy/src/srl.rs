@@ -185,6 +185,12 @@ fn net_bytes(i: usize) -> Result<&'static [u8], Error> {
 #[cfg(target_arch = "wasm32")]
 static GIVEN: [OnceLock<Vec<u8>>; 5] = [const { OnceLock::new() }; 5];
 
+/// Natively the nets are compiled in: the bytes are not needed (only the index is checked).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn set_net(i: usize, _bytes: Vec<u8>) -> Result<(), Error> {
+    net_bytes(i).map(|_| ())
+}
+
 /// Gives net `i` of `SIZES` its bytes (wasm32: the page fetches `models/srl/`); the first
 /// bytes given stay.
 #[cfg(target_arch = "wasm32")]
