@@ -1,13 +1,14 @@
 // A policy trained in the page for the paper's room with 3 random obstacles within a budget,
 // then evaluated natively over 100 km against the heuristic on the same seeds:
-//   cargo xtask web && node tests/e2e/measure-train-room.mjs [--minutes 10] [--steps 4000000] [--seeds 3] [--out DIR]
+//   cargo xtask web && node tests/e2e/measure-train-room.mjs [--minutes 10] [--steps 4000000] [--seeds 3] [--out DIR] [--overwrite]
 // The page trains with the paper's settings (the settings left empty) and `--steps` as the
 // run's length (its schedules run over it), stopping at `--minutes` of training; the walk on
-// screen is paused meanwhile. The ONNX file and card are saved to DIR; then `rdw eval
+// screen is paused meanwhile. The ONNX file and card are saved to DIR (refused up front if
+// either is there, unless --overwrite; each written to a temporary file and renamed); then `rdw eval
 // --obstacles 3 --steps 1000000 --seed S` with `--curvature rl:FILE`, with the heuristic and
 // with the committed `models/rl-curvature-obs3.onnx` (16 M steps natively), seeds 1..N.
 import { execFileSync } from 'node:child_process';
-import { mkdirSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, renameSync, writeFileSync } from 'node:fs';
 import { join, dirname, resolve } from 'node:path';
 import { homedir } from 'node:os';
 import { fileURLToPath } from 'node:url';
@@ -18,6 +19,13 @@ const MINUTES = Number(arg('--minutes', 10)), STEPS = Number(arg('--steps', 4000
 const OUT = resolve(arg('--out', '/tmp/rdw-train-room'));
 const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const RDW = process.env.RDW_BIN || join(process.env.CARGO_TARGET_DIR || join(homedir(), '.cache/rdw-target'), 'release/rdw');
+const ONNX = join(OUT, 'trained.onnx'), CARD = join(OUT, 'trained.json');
+for (const f of [ONNX, CARD]) {
+  if (existsSync(f) && !process.argv.includes('--overwrite')) {
+    console.error(`error: --out: ${f} exists (--overwrite replaces it)`);
+    process.exit(2);
+  }
+}
 mkdirSync(OUT, { recursive: true });
 
 const server = await serve();
@@ -48,8 +56,10 @@ try {
     await new Promise((ok) => setTimeout(ok, 15000));
   }
   const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#train-onnx')]);
-  await dl.saveAs(join(OUT, 'trained.onnx'));
-  writeFileSync(join(OUT, 'trained.json'), JSON.stringify(card, null, 2));
+  await dl.saveAs(`${ONNX}.tmp`);
+  renameSync(`${ONNX}.tmp`, ONNX);
+  writeFileSync(`${CARD}.tmp`, JSON.stringify(card, null, 2));
+  renameSync(`${CARD}.tmp`, CARD);
   if (errors.length) console.error(errors.join('\n'));
 } finally {
   await ctx.close();
@@ -62,7 +72,7 @@ const evalResets = (flags) => JSON.parse(execFileSync(RDW, ['eval', '--obstacles
 const sum = { page: 0, heuristic: 0, obs3: 0 };
 for (let seed = 1; seed <= SEEDS; seed++) {
   const f = ['--seed', String(seed)];
-  const r = { page: evalResets(['--curvature', `rl:${join(OUT, 'trained.onnx')}`, ...f]), heuristic: evalResets(f), obs3: evalResets(['--curvature', 'rl:models/rl-curvature-obs3.onnx', ...f]) };
+  const r = { page: evalResets(['--curvature', `rl:${ONNX}`, ...f]), heuristic: evalResets(f), obs3: evalResets(['--curvature', 'rl:models/rl-curvature-obs3.onnx', ...f]) };
   for (const k of Object.keys(sum)) sum[k] += r[k];
   console.log(`seed ${seed}, 100 km (1,000,000 steps), 3 random obstacles: trained in the page ${r.page}, heuristic ${r.heuristic}, rl-curvature-obs3 ${r.obs3} resets`);
 }

@@ -385,8 +385,11 @@ impl PyVecEnv {
         seeds: PyReadonlyArray1<'py, u64>,
         mask: Option<PyReadonlyArray1<'py, bool>>,
     ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
-        let seeds = self.vector("seeds", &seeds)?;
-        let mask = mask.as_ref().map(|m| self.vector("mask", m)).transpose()?;
+        let seeds = self.vector("seeds", &seeds, 1)?;
+        let mask = mask
+            .as_ref()
+            .map(|m| self.vector("mask", m, 1))
+            .transpose()?;
         let n = self.n;
         let mut guard = self.lock()?;
         let slots: &mut Vec<Slot> = &mut guard;
@@ -422,19 +425,8 @@ impl PyVecEnv {
         autoreset: bool,
     ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
         let k = self.component.actions();
-        let actions: Vec<f32> = actions.as_array().iter().copied().collect();
-        if actions.len() != self.n * k {
-            return Err(invalid(
-                "actions",
-                format!(
-                    "expected {} values ({} per environment), got {}",
-                    self.n * k,
-                    k,
-                    actions.len()
-                ),
-            ));
-        }
-        let seeds = self.vector("next_seeds", &next_seeds)?;
+        let actions = self.vector("actions", &actions, k)?;
+        let seeds = self.vector("next_seeds", &next_seeds, 1)?;
         if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
             return Err(invalid("actions", format!("entry {i} is {}", actions[i])));
         }
@@ -461,16 +453,23 @@ impl PyVecEnv {
             .lock()
             .map_err(|_| PyRuntimeError::new_err("VecEnv: an earlier call failed mid-step"))
     }
+    /// `a` as a vector of `per` values per environment, its length checked.
     fn vector<T: numpy::Element + Copy>(
         &self,
         field: &str,
         a: &PyReadonlyArray1<T>,
+        per: usize,
     ) -> PyResult<Vec<T>> {
         let v = a.as_array();
-        if v.len() != self.n {
+        if v.len() != self.n * per {
+            let each = if per == 1 {
+                String::new()
+            } else {
+                format!(" ({per} per environment)")
+            };
             return Err(invalid(
                 field,
-                format!("expected {} values, got {}", self.n, v.len()),
+                format!("expected {} values{each}, got {}", self.n * per, v.len()),
             ));
         }
         Ok(v.iter().copied().collect())
