@@ -1,7 +1,7 @@
 // One RL decision in wasm, in headless chromium, in one run: the page's observation (60 rays)
-// and tract's forward pass of models/rl-curvature.onnx timed apart over the same 20,000 poses,
-// and onnxruntime-web (wasm backend, one thread) on exactly those observations, same model,
-// same browser. A measurement, not a test: onnxruntime-web is fetched only for it
+// and the forward pass of models/rl-curvature.onnx timed apart over the same 20,000 poses, as
+// `rl:` runs it (rdw_policy::mlp) and in tract, and onnxruntime-web (wasm backend, one thread)
+// on exactly those observations, same model, same browser. A measurement, not a test: onnxruntime-web is fetched only for it
 // (`npm install --no-save onnxruntime-web` in tests/e2e; without it that row is skipped).
 // Usage: node tests/e2e/measure-decision.mjs [--n 20000] (after `cargo xtask web`).
 import { existsSync } from 'node:fs';
@@ -30,10 +30,13 @@ try {
   const r = await p.evaluate(async ({ bytes, n, ort }) => {
     const rdw = await import('./pkg/rdw_web.js');
     rdw.addModel('bench-curvature', new Uint8Array(bytes));
-    rdw.timeDecisionParts('bench-curvature', 3000); // warm tract and the wasm tiers up
+    rdw.timeDecisionParts('bench-curvature', 3000); // warm the wasm tiers up
+    rdw.timeDecisionParts('bench-curvature', 3000, true);
     const ours = rdw.timeDecisionParts('bench-curvature', n);
+    const tract = rdw.timeDecisionParts('bench-curvature', n, true);
     const whole = rdw.timeDecision('bench-curvature', n);
-    const out = { observe_us: ours.observe_us, forward_us: ours.forward_us, decision_us: whole };
+    const wholeTract = rdw.timeDecision('bench-curvature', n, true);
+    const out = { observe_us: ours.observe_us, forward_us: ours.forward_us, engine: ours.engine, tract_us: tract.forward_us, decision_us: whole, decision_tract_us: wholeTract };
     if (ort) {
       const m = await import('/ort/ort.wasm.min.mjs');
       m.env.wasm.numThreads = 1;
@@ -55,11 +58,13 @@ try {
   }, { bytes: [...model], n, ort: existsSync(ORT) });
   console.log(`headless chromium, models/rl-curvature.onnx, ${n} poses of the default scenario`);
   console.log(`  observe (60 rays), wasm:        ${r.observe_us.toFixed(2)} us (goal: whole decision <= 15 us)`);
-  console.log(`  forward pass, tract in wasm:    ${r.forward_us.toFixed(2)} us`);
-  console.log(`  whole decision, wasm:           ${r.decision_us.toFixed(2)} us`);
+  console.log(`  forward pass, rl: (${r.engine}):   ${r.forward_us.toFixed(2)} us`);
+  console.log(`  forward pass, tract in wasm:    ${r.tract_us.toFixed(2)} us`);
+  console.log(`  whole decision, rl: (${r.engine}): ${r.decision_us.toFixed(2)} us`);
+  console.log(`  whole decision, tract:          ${r.decision_tract_us.toFixed(2)} us`);
   if (r.ort_forward_us !== undefined) {
     console.log(`  forward pass, onnxruntime-web ${r.ort_version} (wasm, 1 thread): ${r.ort_forward_us.toFixed(2)} us`);
-    console.log(`  tract vs onnxruntime-web: ${(r.ort_forward_us / r.forward_us).toFixed(2)}x faster (goal >= 3x)`);
+    console.log(`  rl: (${r.engine}) vs onnxruntime-web: ${(r.ort_forward_us / r.forward_us).toFixed(2)}x faster (goal >= 3x); tract ${(r.ort_forward_us / r.tract_us).toFixed(2)}x`);
   } else {
     console.log('  onnxruntime-web: not installed (npm install --no-save onnxruntime-web in tests/e2e)');
   }

@@ -2,7 +2,7 @@
 // moves while the walk goes on, cancel, reload, resume from IndexedDB, finish; the policy is a
 // model in the menus at once (raced, benchmarked and ranked against the heuristic), kept for the next
 // visit, and its downloaded ONNX file runs natively in `rdw eval --curvature rl:FILE`, whose
-// heuristic walk on the card's seed gives the card's heuristic figure exactly.
+// walks on the card's seed give the card's heuristic and RL figures exactly.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -139,8 +139,8 @@ test('a policy trained in the page: curve, cancel, reload, resume from IndexedDB
   const heur = JSON.parse(execFileSync(RDW, ['eval', ...flags], { encoding: 'utf8' }));
   assert.equal(heur.resets, ev.heuristic.resets, 'the heuristic walk on the card is the CLI\'s');
   t.diagnostic(`${ev.km} km, seed ${ev.seed}: rl native ${rl.resets} resets, page ${ev.rl.resets}; heuristic ${heur.resets} both`);
-  // The RL figure agrees up to tract's wasm32 rounding (docs/RESULTS.md): within 5 %.
-  assert.ok(Math.abs(rl.resets - ev.rl.resets) <= Math.max(2, 0.05 * ev.rl.resets), `native ${rl.resets}, page ${ev.rl.resets}`);
+  // Our exports run in rdw_policy::mlp, the same bits in wasm32 and natively: the same walk.
+  assert.equal(rl.resets, ev.rl.resets, `native ${rl.resets}, page ${ev.rl.resets}`);
 
   // A reload keeps the model in the menus.
   await page.reload();

@@ -1,9 +1,9 @@
 //! One RL decision as the RL parts make it: the observation (60 rays) and one forward pass
-//! of a 64-128-128-1 policy in tract.
+//! of a 64-128-128-1 policy, in our own loops (`rdw_policy::mlp`, what `rl:` runs) and in tract.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rdw_core::Scenario;
-use rdw_policy::Policy;
+use rdw_policy::{Engine, Policy};
 use rdw_policy::onnx::{Dense, MlpPolicy};
 use std::hint::black_box;
 
@@ -30,7 +30,10 @@ fn bench(c: &mut Criterion) {
         hidden: vec![layer(64, 128, &mut seed), layer(128, 128, &mut seed)],
         head: layer(128, 1, &mut seed),
     };
-    let policy = Policy::from_bytes(&p.to_onnx().unwrap(), 1).unwrap();
+    let bytes = p.to_onnx().unwrap();
+    let policy = Policy::from_bytes(&bytes, 1).unwrap();
+    assert_eq!(policy.engine(), "mlp");
+    let tract = Policy::from_bytes_with(&bytes, 1, Engine::Tract).unwrap();
     let mut sc = Scenario::default();
     sc.obstacles.random = 3;
     let mut j = rdw_core::Registry::builtin().journey(&sc).unwrap();
@@ -52,8 +55,11 @@ fn bench(c: &mut Criterion) {
             ))
         })
     });
-    c.bench_function("forward (tract)", |b| {
+    c.bench_function("forward (ours)", |b| {
         b.iter(|| black_box(policy.act(black_box(&obs)).unwrap()))
+    });
+    c.bench_function("forward (tract)", |b| {
+        b.iter(|| black_box(tract.act(black_box(&obs)).unwrap()))
     });
 }
 

@@ -4,11 +4,12 @@
 //! from bytes (`load_file` is a native convenience). `srl`: Strauss et al. 2020's trained
 //! steering nets (shipped in `models/srl/`, built in) as whole redirectors `srl`, `srl-10` ..
 
+pub mod mlp;
 pub mod onnx;
 mod parts;
 pub mod srl;
 
-pub use parts::{Joint, PolicyResolver, RlPart, register};
+pub use parts::{Joint, PolicyResolver, RlPart, TRACT_PREFIX, register};
 
 use rdw_core::OBS_SIZE;
 use std::sync::Arc;
@@ -41,10 +42,27 @@ impl From<Error> for rdw_core::Error {
     }
 }
 
+/// What runs a policy's forward pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Engine {
+    /// Our own exports (exactly the graph `onnx::MlpPolicy::to_onnx` writes) in [`mlp`], the
+    /// same bits natively and in wasm32; any other file in tract.
+    #[default]
+    Auto,
+    /// Every file in tract (what suites rdw-2027.1 and rdw-2027.2 were measured with).
+    Tract,
+}
+
+enum Run {
+    Mlp(mlp::Mlp),
+    /// A run state (it holds the plan) kept between calls (spawning one per call costs a few
+    /// microseconds).
+    Tract(std::sync::Mutex<TypedSimpleState>),
+}
+
 /// A loaded policy: `obs_0` [1, 64] in, `deterministic_continuous_actions` [1, k] out.
 pub struct Policy {
-    /// A run state (it holds the plan) kept between calls (spawning one per call costs a few microseconds).
-    state: std::sync::Mutex<TypedSimpleState>,
+    run: Run,
     actions: usize,
     label: String,
     /// The part it was trained for, from its metadata (`onnx::METADATA_COMPONENT`).
@@ -257,12 +275,35 @@ impl Policy {
     /// Loads an ONNX policy from its bytes and checks that it takes `obs_0` float32
     /// [batch, 64] and gives `deterministic_continuous_actions` with `actions` columns.
     pub fn from_bytes(bytes: &[u8], actions: usize) -> Result<Policy, Error> {
+        Policy::from_bytes_with(bytes, actions, Engine::Auto)
+    }
+
+    /// [`Policy::from_bytes`] with the forward pass run by `engine`.
+    pub fn from_bytes_with(bytes: &[u8], actions: usize, engine: Engine) -> Result<Policy, Error> {
         use prost::Message;
         if bytes.is_empty() {
             return Err(Error::Corrupt("the file is empty".into()));
         }
         let proto = pb::ModelProto::decode(bytes).map_err(|e| Error::Corrupt(e.to_string()))?;
         check_proto(&proto, actions)?;
+        let component = proto
+            .metadata_props
+            .iter()
+            .find(|p| p.key == onnx::METADATA_COMPONENT)
+            .map(|p| p.value.clone());
+        let own = match engine {
+            Engine::Auto => onnx::MlpPolicy::from_proto(&proto)
+                .filter(|p| p.obs_size == OBS_SIZE && p.actions() == actions),
+            Engine::Tract => None,
+        };
+        if let Some(p) = own {
+            return Ok(Policy {
+                run: Run::Mlp(mlp::Mlp::new(&p)),
+                actions,
+                label: "policy".into(),
+                component,
+            });
+        }
         // tract should return errors, but a model built to trip it must not crash the caller.
         #[cfg(not(target_arch = "wasm32"))]
         let plan =
@@ -275,13 +316,8 @@ impl Policy {
         let state = plan
             .spawn()
             .map_err(|e| Error::Corrupt(format!("{e:#}").replace('\n', " ")))?;
-        let component = proto
-            .metadata_props
-            .iter()
-            .find(|p| p.key == onnx::METADATA_COMPONENT)
-            .map(|p| p.value.clone());
         Ok(Policy {
-            state: std::sync::Mutex::new(state),
+            run: Run::Tract(std::sync::Mutex::new(state)),
             actions,
             label: "policy".into(),
             component,
@@ -321,20 +357,32 @@ impl Policy {
     pub fn actions(&self) -> usize {
         self.actions
     }
+    /// What runs the forward pass: "mlp" (ours) or "tract".
+    pub fn engine(&self) -> &'static str {
+        match self.run {
+            Run::Mlp(_) => "mlp",
+            Run::Tract(_) => "tract",
+        }
+    }
 
     /// The deterministic action for one observation; NaN or infinite values are errors.
     pub fn act(&self, obs: &[f32; OBS_SIZE]) -> Result<Vec<f32>, Error> {
-        let input =
-            Tensor::from_shape(&[1, OBS_SIZE], obs).map_err(|e| Error::Run(e.to_string()))?;
-        let mut state = self.state.lock().unwrap_or_else(|p| p.into_inner());
-        let out = state
-            .run(tvec![input.into()])
-            .map_err(|e| Error::Run(format!("{e:#}").replace('\n', " ")))?;
-        let t = out.first().ok_or_else(|| Error::Run("no output".into()))?;
-        let v = t
-            .to_plain_array_view::<f32>()
-            .map_err(|e| Error::Run(e.to_string()))?;
-        let a: Vec<f32> = v.iter().copied().collect();
+        let a = match &self.run {
+            Run::Mlp(m) => m.act(obs),
+            Run::Tract(state) => {
+                let input = Tensor::from_shape(&[1, OBS_SIZE], obs)
+                    .map_err(|e| Error::Run(e.to_string()))?;
+                let mut state = state.lock().unwrap_or_else(|p| p.into_inner());
+                let out = state
+                    .run(tvec![input.into()])
+                    .map_err(|e| Error::Run(format!("{e:#}").replace('\n', " ")))?;
+                let t = out.first().ok_or_else(|| Error::Run("no output".into()))?;
+                let v = t
+                    .to_plain_array_view::<f32>()
+                    .map_err(|e| Error::Run(e.to_string()))?;
+                v.iter().copied().collect()
+            }
+        };
         if a.len() != self.actions {
             return Err(Error::Run(format!(
                 "{} action values, {} expected",

@@ -89,21 +89,57 @@ impl MlpPolicy {
         Ok(())
     }
 
-    /// The forward pass on one observation, in plain Rust (the graph's reference semantics).
+    /// The forward pass on one observation, as `Policy` runs our exports (`crate::mlp`).
     pub fn forward(&self, obs: &[f32]) -> Vec<f32> {
-        let mut x: Vec<f32> = obs
-            .iter()
-            .zip(&self.obs_mean)
-            .zip(&self.obs_inv_std)
-            .map(|((o, m), s)| ((o - m) * s).clamp(-self.clip_obs, self.clip_obs))
-            .collect();
-        for l in &self.hidden {
-            x = dense(l, &x).into_iter().map(f32::tanh).collect();
+        crate::mlp::Mlp::new(self).act(obs)
+    }
+
+    /// The policy a file holds if its graph is exactly the one [`MlpPolicy::to_onnx`] writes
+    /// for some weights: the weights are read by name, the graph is rebuilt from them and
+    /// compared whole (nodes, constants, shapes), so running [`crate::mlp::Mlp`] on them is
+    /// running that graph. `None` for any other graph (tract runs those).
+    pub fn from_proto(m: &pb::ModelProto) -> Option<MlpPolicy> {
+        let g = m.graph.as_ref()?;
+        let find = |name: &str| g.initializer.iter().find(|t| t.name == name);
+        let values = |t: &pb::TensorProto| -> Option<Vec<f32>> {
+            (t.data_type == FLOAT && t.raw_data.len() % 4 == 0).then(|| {
+                t.raw_data
+                    .chunks_exact(4)
+                    .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                    .collect()
+            })
+        };
+        let dense = |name: &str| -> Option<Dense> {
+            let w = find(&format!("{name}.weight"))?;
+            let [o, i] = w.dims[..] else { return None };
+            let (outputs, inputs) = (usize::try_from(o).ok()?, usize::try_from(i).ok()?);
+            let (w, b) = (values(w)?, values(find(&format!("{name}.bias"))?)?);
+            (inputs.checked_mul(outputs)? == w.len() && b.len() == outputs).then_some(Dense {
+                inputs,
+                outputs,
+                w,
+                b,
+            })
+        };
+        let mut hidden = Vec::new();
+        while let Some(l) = dense(&format!("hidden{}", hidden.len())) {
+            hidden.push(l);
         }
-        dense(&self.head, &x)
-            .into_iter()
-            .map(|v| v.clamp(-1.0, 1.0))
-            .collect()
+        let obs_mean = values(find("obs_mean")?)?;
+        let p = MlpPolicy {
+            obs_size: obs_mean.len(),
+            obs_mean,
+            obs_inv_std: values(find("obs_inv_std")?)?,
+            clip_obs: *values(find("obs_clip_hi")?)?.first()?,
+            hidden,
+            head: dense("mu")?,
+        };
+        p.check().ok()?;
+        // The clip is a clamp's bound: NaN or negative would be no bound at all.
+        if !(p.clip_obs > 0.0) {
+            return None;
+        }
+        (model_proto(&p).graph.as_ref() == Some(g)).then_some(p)
     }
 
     /// The ONNX file.
@@ -124,19 +160,6 @@ impl MlpPolicy {
         }
         Ok(m.encode_to_vec())
     }
-}
-
-fn dense(l: &Dense, x: &[f32]) -> Vec<f32> {
-    (0..l.outputs)
-        .map(|o| {
-            l.b[o]
-                + l.w[o * l.inputs..(o + 1) * l.inputs]
-                    .iter()
-                    .zip(x)
-                    .map(|(w, v)| w * v)
-                    .sum::<f32>()
-        })
-        .collect()
 }
 
 const FLOAT: i32 = pb::tensor_proto::DataType::Float as i32;

@@ -3,7 +3,7 @@
 //! as `rdw_core::Env` does in training, and maps the action with the core's mappings.
 //! `register` puts the `rl:` prefix into a registry.
 
-use crate::{Error, Policy};
+use crate::{Engine, Error, Policy};
 use rdw_core::controller::{
     curvature_from_action, reset_turn_from_action, translation_from_action,
 };
@@ -122,13 +122,21 @@ type Loader = dyn Fn(&str) -> Result<Vec<u8>, Error> + Send + Sync;
 /// three a joint model. `load` turns FILE into bytes (a file natively, a model the page was
 /// given in the browser). A model whose metadata names another part is refused.
 pub struct PolicyResolver {
-    load: Box<Loader>,
+    load: Arc<Loader>,
+    engine: Engine,
+    prefix: &'static str,
 }
+
+/// `rl-tract:FILE`: as `rl:FILE`, with the forward pass always in tract (suites rdw-2027.1
+/// and rdw-2027.2 were measured so, and keep reproducing; `rdw_suite` maps their `rl:` rows).
+pub const TRACT_PREFIX: &str = "rl-tract:";
 
 impl PolicyResolver {
     pub fn new(load: impl Fn(&str) -> Result<Vec<u8>, Error> + Send + Sync + 'static) -> Self {
         PolicyResolver {
-            load: Box::new(load),
+            load: Arc::new(load),
+            engine: Engine::Auto,
+            prefix: "rl:",
         }
     }
 
@@ -140,11 +148,13 @@ impl PolicyResolver {
                 }
                 _ => "",
             };
-            rdw_core::Error::invalid(field, format!("rl:{file}: {e}{hint}"))
+            rdw_core::Error::invalid(field, format!("{}{file}: {e}{hint}", self.prefix))
         };
         let bytes = (self.load)(file).map_err(bad)?;
         Ok(Arc::new(
-            Policy::from_bytes(&bytes, k).map_err(bad)?.with_label(file),
+            Policy::from_bytes_with(&bytes, k, self.engine)
+                .map_err(bad)?
+                .with_label(file),
         ))
     }
 }
@@ -157,7 +167,10 @@ impl Resolver for PolicyResolver {
         {
             return Err(rdw_core::Error::invalid(
                 slot.name(),
-                format!("rl:{file} was trained for the {c} part, not {slot}"),
+                format!(
+                    "{}{file} was trained for the {c} part, not {slot}",
+                    self.prefix
+                ),
             ));
         }
         let part = RlPart::new(p);
@@ -176,19 +189,34 @@ impl Resolver for PolicyResolver {
     }
 }
 
-/// Registers the `rl:` prefix with `load` in `registry`, and the built-in SRL nets of
-/// Strauss et al. 2020 as whole redirectors `srl`, `srl-10` .. `srl-50` (`crate::srl`).
+/// Registers the `rl:` and `rl-tract:` prefixes with `load` in `registry`, and the built-in
+/// SRL nets of Strauss et al. 2020 as whole redirectors `srl`, `srl-10` .. `srl-50`
+/// (`crate::srl`).
 pub fn register(
     registry: &mut Registry,
     load: impl Fn(&str) -> Result<Vec<u8>, Error> + Send + Sync + 'static,
 ) -> &mut Registry {
     crate::srl::register(registry);
+    let rl = PolicyResolver::new(load);
+    let tract = PolicyResolver {
+        load: rl.load.clone(),
+        engine: Engine::Tract,
+        prefix: TRACT_PREFIX,
+    };
     registry.register_prefix(
         Info::new(
             "rl:",
             "an ONNX policy (Unity ML-Agents 2.x layout): one action for one part, three (curvature, translation, reset) for a joint model",
             "Chang et al. 2021",
         ),
-        PolicyResolver::new(load),
+        rl,
+    );
+    registry.register_prefix(
+        Info::new(
+            TRACT_PREFIX,
+            "an rl: policy with its forward pass in tract (how suites rdw-2027.1/.2 ran them)",
+            "Chang et al. 2021",
+        ),
+        tract,
     )
 }

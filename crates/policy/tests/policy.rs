@@ -3,7 +3,7 @@
 use prost::Message;
 use rdw_core::{Controller, ControllerSpec, Parts, Registry, Scenario};
 use rdw_policy::onnx::{DETERMINISTIC, Dense, MlpPolicy};
-use rdw_policy::{Error, Policy, RlPart};
+use rdw_policy::{Engine, Error, Policy, RlPart};
 use std::sync::Arc;
 use tract_onnx::pb;
 
@@ -91,6 +91,79 @@ fn tiny_model_loads_and_acts_like_the_reference() {
         );
         assert!((-1.0..=1.0).contains(&a[0]));
     }
+}
+
+/// Our own exports run in `rdw_policy::mlp`, bit for bit `MlpPolicy::forward`, and within
+/// 1e-5 of tract on the same file.
+#[test]
+fn own_exports_run_in_the_mlp_engine_and_agree_with_tract() {
+    for k in [1, 3] {
+        let p = tiny(64, k, 11 + k as u64);
+        let bytes = p.to_onnx_for(Some("joint")).unwrap();
+        let own = Policy::from_bytes(&bytes, k).unwrap();
+        let tract = Policy::from_bytes_with(&bytes, k, Engine::Tract).unwrap();
+        assert_eq!((own.engine(), tract.engine()), ("mlp", "tract"));
+        for i in 0..50 {
+            let o = obs(i + 100);
+            let (a, t) = (own.act(&o).unwrap(), tract.act(&o).unwrap());
+            assert_eq!(a, p.forward(&o));
+            for (x, y) in a.iter().zip(&t) {
+                assert!((x - y).abs() <= 1e-5, "ours {x} vs tract {y}");
+            }
+        }
+    }
+}
+
+/// Every committed model is recognised as our export (so `rl:` runs it in the same bits
+/// natively and in the page), and its actions are within 1e-4 of tract's.
+#[test]
+fn committed_models_run_in_the_mlp_engine() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().and_then(|x| x.to_str()) != Some("onnx") {
+            continue;
+        }
+        let bytes = std::fs::read(&path).unwrap();
+        let k = if Policy::from_bytes(&bytes, 1).is_ok() { 1 } else { 3 };
+        let own = Policy::from_bytes(&bytes, k).unwrap();
+        assert_eq!(own.engine(), "mlp", "{}", path.display());
+        let tract = Policy::from_bytes_with(&bytes, k, Engine::Tract).unwrap();
+        for i in 0..20 {
+            let o = obs(i + 7);
+            let (a, t) = (own.act(&o).unwrap(), tract.act(&o).unwrap());
+            for (x, y) in a.iter().zip(&t) {
+                assert!((x - y).abs() <= 1e-4, "{}: {x} vs {y}", path.display());
+            }
+        }
+        n += 1;
+    }
+    assert!(n >= 8, "{n} models in {}", dir.display());
+}
+
+/// A graph that is not exactly our writer's (here one more node) runs in tract, unchanged.
+#[test]
+fn other_graphs_run_in_tract() {
+    let p = tiny(64, 1, 21);
+    let mut proto = pb::ModelProto::decode(&*p.to_onnx().unwrap()).unwrap();
+    let g = proto.graph.as_mut().unwrap();
+    let mut extra = g.node.iter().find(|n| n.name == "continuous_actions_identity").unwrap().clone();
+    extra.name = "spare".into();
+    extra.output = vec!["spare_out".into()];
+    g.node.push(extra);
+    let bytes = proto.encode_to_vec();
+    let pol = Policy::from_bytes(&bytes, 1).unwrap();
+    assert_eq!(pol.engine(), "tract");
+    let o = obs(3);
+    assert!((pol.act(&o).unwrap()[0] - p.forward(&o)[0]).abs() <= 1e-5);
+    // A NaN clip bound is not ours to run either (a clamp would have no bound).
+    let mut q = tiny(64, 1, 22);
+    q.clip_obs = f32::NAN;
+    assert_eq!(
+        MlpPolicy::from_proto(&pb::ModelProto::decode(&*q.to_onnx().unwrap()).unwrap()),
+        None
+    );
 }
 
 #[test]

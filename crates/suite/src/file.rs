@@ -31,6 +31,20 @@ pub struct SuiteFile {
     pub paths: Vec<PathDef>,
     pub cells: Vec<CellGroup>,
     pub quick: Quick,
+    /// What runs the `rl:` rows' forward passes: "auto" (our own exports in rdw-policy's
+    /// plain loops, the same bits natively and in the page; from rdw-2027.3) or "tract" (the
+    /// default, so rdw-2027.1 and rdw-2027.2, measured with tract, keep reproducing).
+    #[serde(default)]
+    pub rl_engine: Option<String>,
+}
+
+/// The prefix an `rl:` row runs under for the suite's `rl_engine` (see `SuiteFile`).
+fn engine_prefix(engine: Option<&str>) -> Result<&'static str, Error> {
+    match engine.unwrap_or("tract") {
+        "tract" => Ok("rl-tract:"),
+        "auto" => Ok("rl:"),
+        e => Err(inv("rl_engine", format!("unknown '{e}' (allowed: auto, tract)"))),
+    }
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -227,6 +241,14 @@ impl SuiteFile {
         reg: &Registry,
         rl: impl Fn(&str) -> String,
     ) -> Result<Vec<(Row, ControllerSpec)>, Error> {
+        let prefix = engine_prefix(self.rl_engine.as_deref())?;
+        let rl = |name: &str| {
+            let n = rl(name);
+            match n.strip_prefix("rl:") {
+                Some(f) => format!("{prefix}{f}"),
+                None => n,
+            }
+        };
         // Rows.
         let mut rows = Vec::new();
         for (i, r) in self.controllers.iter().enumerate() {

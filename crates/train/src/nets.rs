@@ -342,31 +342,8 @@ impl Nets {
     }
 }
 
-/// tanh as Eigen's `generic_fast_tanh_float`: a [13/6] rational fit on [-7.99, 7.99],
-/// within 5e-7 (about 7 ulps) of tanh. Why not `f32::tanh`: the C library's tanhf (through expm1f)
-/// was a third of the training time, one element at a time; this loop vectorises. The
-/// trainer's rollouts and its candle updates both use it, so the two stay one function.
-#[inline(always)]
-pub fn tanh(x: f32) -> f32 {
-    const A: [f32; 7] = [
-        4.893_524_6e-3,
-        6.372_619_3e-4,
-        1.485_722_4e-5,
-        5.122_297e-8,
-        -8.604_672e-11,
-        2.000_188e-13,
-        -2.760_768_5e-16,
-    ];
-    const B: [f32; 4] = [4.893_525e-3, 2.268_434_6e-3, 1.185_347_1e-4, 1.198_258_4e-6];
-    let c = x.clamp(-7.998_812, 7.998_812);
-    let x2 = c * c;
-    let p = ((((((A[6] * x2 + A[5]) * x2 + A[4]) * x2 + A[3]) * x2 + A[2]) * x2 + A[1]) * x2
-        + A[0])
-        * c;
-    let q = ((B[3] * x2 + B[2]) * x2 + B[1]) * x2 + B[0];
-    let y = (p / q).clamp(-1.0, 1.0);
-    if x.abs() < 4e-4 { x } else { y }
-}
+/// The shared tanh of trainer and deployed policy (`rdw_policy::mlp::tanh`, why there).
+pub use rdw_policy::mlp::tanh;
 
 /// [`tanh`] as a candle op, with its gradient `g (1 - y^2)` in one pass.
 struct FastTanh;
@@ -414,26 +391,13 @@ impl CustomOp2 for TanhGrad {
     }
 }
 
-/// A tanh MLP over [w, b] pairs, linear last layer; w is [inputs][outputs].
+/// A tanh MLP over [w, b] pairs, linear last layer; w is [inputs][outputs]: the deployed
+/// policy's own forward pass (`rdw_policy::mlp::forward`), so rollouts act as the export does.
 fn mlp(layers: &[Param], x: &[f32]) -> Vec<f32> {
-    let mut x = x.to_vec();
-    let n = layers.len() / 2;
-    for (l, p) in layers.chunks(2).enumerate() {
-        let (w, b) = (&p[0], &p[1]);
-        let o = w.shape[1];
-        let mut y = b.data.clone();
-        for (i, &xi) in x.iter().enumerate() {
-            let row = &w.data[i * o..(i + 1) * o];
-            for (yj, wj) in y.iter_mut().zip(row) {
-                *yj += xi * wj;
-            }
-        }
-        if l + 1 < n {
-            y.iter_mut().for_each(|v| *v = tanh(*v));
-        }
-        x = y;
-    }
-    x
+    rdw_policy::mlp::forward(
+        layers.chunks(2).map(|p| (p[0].data.as_slice(), p[1].data.as_slice())),
+        x,
+    )
 }
 
 /// Normalises raw observations (rows) in plain Rust, as the graph does.
@@ -501,20 +465,6 @@ pub fn actor_critic_tensor(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn tanh_is_within_5e_7_of_tanh() {
-        let mut worst = 0.0f64;
-        for i in -2_000_000..=2_000_000 {
-            let x = i as f32 * 5e-6;
-            worst = worst.max((tanh(x) as f64 - (x as f64).tanh()).abs());
-        }
-        for x in [-1e30f32, -20.0, -8.0, 8.0, 20.0, 1e30, 1e-39, -3e-4] {
-            worst = worst.max((tanh(x) as f64 - (x as f64).tanh()).abs());
-        }
-        assert!(worst < 5e-7, "{worst}");
-        assert!(tanh(f32::NAN).is_nan());
-    }
 
     /// The candle op's gradient is 1 - tanh^2, as candle's own tanh has it.
     #[test]

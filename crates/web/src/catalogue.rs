@@ -149,18 +149,25 @@ fn timing_walk(n: u32) -> Result<(rdw_core::Journey, Vec<rdw_core::User>), JsErr
 }
 
 #[cfg(feature = "rl")]
-fn timing_policy(name: &str) -> Result<rdw_policy::Policy, JsError> {
+/// The model `name` as `rl:` runs it, or in tract (`tract`: to time the two in one run).
+fn timing_policy(name: &str, tract: bool) -> Result<rdw_policy::Policy, JsError> {
     let bytes = assets::model_bytes(name)
         .ok_or_else(|| JsError::new(&format!("no model '{name}' is loaded")))?;
-    rdw_policy::Policy::from_bytes(&bytes, 1).map_err(js_err)
+    let engine = if tract {
+        rdw_policy::Engine::Tract
+    } else {
+        rdw_policy::Engine::Auto
+    };
+    rdw_policy::Policy::from_bytes_with(&bytes, 1, engine).map_err(js_err)
 }
 
 /// Microseconds per RL decision (60 rays, the observation and one forward pass) of a
-/// registered one-action model, averaged over `n` decisions along a walk of the default scenario.
+/// registered one-action model, averaged over `n` decisions along a walk of the default
+/// scenario; `tract`: the forward pass in tract rather than as `rl:` runs it.
 #[cfg(feature = "rl")]
 #[wasm_bindgen(js_name = timeDecision)]
-pub fn time_decision(name: &str, n: u32) -> Result<f64, JsError> {
-    let policy = timing_policy(name)?;
+pub fn time_decision(name: &str, n: u32, tract: Option<bool>) -> Result<f64, JsError> {
+    let policy = timing_policy(name, tract.unwrap_or(false))?;
     let (j, users) = timing_walk(n)?;
     let sim = &j.sim;
     let t = js_sys::Date::now();
@@ -174,12 +181,13 @@ pub fn time_decision(name: &str, n: u32) -> Result<f64, JsError> {
 }
 
 /// The decision's two halves timed apart over the same `n` poses:
-/// `{observe_us, forward_us, observations}` with the observations (n x 64, flat) so a page
-/// can time another runtime (onnxruntime-web) on exactly the same inputs.
+/// `{observe_us, forward_us, engine, observations}` with the observations (n x 64, flat) so
+/// a page can time another runtime (onnxruntime-web) on exactly the same inputs; `tract` as
+/// for `timeDecision`.
 #[cfg(feature = "rl")]
 #[wasm_bindgen(js_name = timeDecisionParts)]
-pub fn time_decision_parts(name: &str, n: u32) -> Result<JsValue, JsError> {
-    let policy = timing_policy(name)?;
+pub fn time_decision_parts(name: &str, n: u32, tract: Option<bool>) -> Result<JsValue, JsError> {
+    let policy = timing_policy(name, tract.unwrap_or(false))?;
     let (j, users) = timing_walk(n)?;
     let sim = &j.sim;
     let t = js_sys::Date::now();
@@ -198,6 +206,7 @@ pub fn time_decision_parts(name: &str, n: u32) -> Result<JsValue, JsError> {
     let out = js_sys::Object::new();
     let set = |k: &str, v: JsValue| js_sys::Reflect::set(&out, &k.into(), &v).map(|_| ());
     set("observe_us", observe_us.into()).map_err(|_| JsError::new("timing: set"))?;
+    set("engine", policy.engine().into()).map_err(|_| JsError::new("timing: set"))?;
     set(
         "forward_us",
         if acc.is_finite() {
