@@ -37,14 +37,35 @@ pub fn tanh(x: f32) -> f32 {
 }
 
 /// `y = b + x W` for `w` stored [inputs][outputs] (row i: input i's weight to each output),
-/// summed in input order.
+/// each output summed from its bias in input order.
 pub fn dense(w: &[f32], b: &[f32], x: &[f32]) -> Vec<f32> {
+    /// Outputs summed together: their sums stay in registers across the inputs (8 SSE or
+    /// simd128 registers) instead of a load and a store of y per input. The order of each
+    /// output's own sum is unchanged, so the bits are too.
+    const BLOCK: usize = 32;
     let o = b.len();
-    let mut y = b.to_vec();
-    for (row, &xi) in w.chunks_exact(o).zip(x) {
-        for (yj, wj) in y.iter_mut().zip(row) {
-            *yj += xi * wj;
+    let mut y = vec![0.0; o];
+    let mut j0 = 0;
+    while j0 < o {
+        let n = BLOCK.min(o - j0);
+        let mut acc = [0.0f32; BLOCK];
+        acc[..n].copy_from_slice(&b[j0..j0 + n]);
+        if n == BLOCK {
+            for (row, &xi) in w.chunks_exact(o).zip(x) {
+                let row: &[f32; BLOCK] = row[j0..j0 + BLOCK].try_into().expect("a block");
+                for k in 0..BLOCK {
+                    acc[k] += xi * row[k];
+                }
+            }
+        } else {
+            for (row, &xi) in w.chunks_exact(o).zip(x) {
+                for (a, wj) in acc[..n].iter_mut().zip(&row[j0..j0 + n]) {
+                    *a += xi * wj;
+                }
+            }
         }
+        y[j0..j0 + n].copy_from_slice(&acc[..n]);
+        j0 += n;
     }
     y
 }
@@ -127,6 +148,29 @@ mod tests {
         }
         assert!(worst < 5e-7, "{worst}");
         assert!(tanh(f32::NAN).is_nan());
+    }
+
+    /// Blocks of outputs give each output the sum a plain loop over inputs gives, bit for bit
+    /// (70 outputs: two full blocks and a part).
+    #[test]
+    fn blocked_dense_is_the_plain_sum() {
+        let (i, o) = (37, 70);
+        let mut s = 1u32;
+        let mut r = || {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (s >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        };
+        let w: Vec<f32> = (0..i * o).map(|_| r()).collect();
+        let b: Vec<f32> = (0..o).map(|_| r()).collect();
+        let x: Vec<f32> = (0..i).map(|_| r() * 4.0).collect();
+        let y = dense(&w, &b, &x);
+        for j in 0..o {
+            let mut want = b[j];
+            for k in 0..i {
+                want += x[k] * w[k * o + j];
+            }
+            assert_eq!(y[j].to_bits(), want.to_bits(), "output {j}");
+        }
     }
 
     /// The sums run in input order from the bias: the same value as the written-out sum.
