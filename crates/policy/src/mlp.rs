@@ -39,10 +39,6 @@ pub fn tanh(x: f32) -> f32 {
 /// `y = b + x W` for `w` stored [inputs][outputs] (row i: input i's weight to each output),
 /// each output summed from its bias in input order.
 pub fn dense(w: &[f32], b: &[f32], x: &[f32]) -> Vec<f32> {
-    /// Outputs summed together: their sums stay in registers across the inputs (8 SSE or
-    /// simd128 registers) instead of a load and a store of y per input. The order of each
-    /// output's own sum is unchanged, so the bits are too.
-    const BLOCK: usize = 32;
     let o = b.len();
     let mut y = vec![0.0; o];
     let mut j0 = 0;
@@ -51,12 +47,7 @@ pub fn dense(w: &[f32], b: &[f32], x: &[f32]) -> Vec<f32> {
         let mut acc = [0.0f32; BLOCK];
         acc[..n].copy_from_slice(&b[j0..j0 + n]);
         if n == BLOCK {
-            for (row, &xi) in w.chunks_exact(o).zip(x) {
-                let row: &[f32; BLOCK] = row[j0..j0 + BLOCK].try_into().expect("a block");
-                for k in 0..BLOCK {
-                    acc[k] += xi * row[k];
-                }
-            }
+            block(w, o, j0, x, &mut acc);
         } else {
             for (row, &xi) in w.chunks_exact(o).zip(x) {
                 for (a, wj) in acc[..n].iter_mut().zip(&row[j0..j0 + n]) {
@@ -68,6 +59,46 @@ pub fn dense(w: &[f32], b: &[f32], x: &[f32]) -> Vec<f32> {
         j0 += n;
     }
     y
+}
+
+/// Outputs summed together by [`dense`]: their sums stay in registers across the inputs (8
+/// SSE or simd128 registers) instead of a load and a store of y per input. The order of each
+/// output's own sum is unchanged, so the bits are too.
+const BLOCK: usize = 32;
+
+/// `acc[k] += x_i w_i(j0 + k)` over the inputs in order, for one block of outputs. Natively
+/// the compiler vectorises this loop.
+#[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+fn block(w: &[f32], o: usize, j0: usize, x: &[f32], acc: &mut [f32; BLOCK]) {
+    for (row, &xi) in w.chunks_exact(o).zip(x) {
+        let row: &[f32; BLOCK] = row[j0..j0 + BLOCK].try_into().expect("a block");
+        for k in 0..BLOCK {
+            acc[k] += xi * row[k];
+        }
+    }
+}
+
+/// [`block`] in simd128 by hand: the page's wasm is built for size (opt-level "s"), where the
+/// compiler does not vectorise. A lane's multiply and add are the scalar ones (no fused
+/// multiply-add in simd128), so the bits are those of the loop above.
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+fn block(w: &[f32], o: usize, j0: usize, x: &[f32], acc: &mut [f32; BLOCK]) {
+    use core::arch::wasm32::{f32x4_add, f32x4_mul, f32x4_splat, v128, v128_load, v128_store};
+    // SAFETY: each array holds BLOCK values and q < BLOCK / 4, so the 16 bytes at value 4q are
+    // inside it; v128_load and v128_store take unaligned addresses.
+    let load = |r: &[f32; BLOCK], q: usize| unsafe { v128_load(r.as_ptr().add(4 * q).cast()) };
+    let mut a: [v128; BLOCK / 4] = core::array::from_fn(|q| load(acc, q));
+    for (row, &xi) in w.chunks_exact(o).zip(x) {
+        let r: &[f32; BLOCK] = row[j0..j0 + BLOCK].try_into().expect("a block");
+        let xv = f32x4_splat(xi);
+        for (q, aq) in a.iter_mut().enumerate() {
+            *aq = f32x4_add(*aq, f32x4_mul(xv, load(r, q)));
+        }
+    }
+    for (q, aq) in a.iter().enumerate() {
+        // SAFETY: as for `load`.
+        unsafe { v128_store(acc.as_mut_ptr().add(4 * q).cast(), *aq) };
+    }
 }
 
 /// A tanh MLP over `(w, b)` layers (w as in [`dense`]): tanh after every layer but the last.
