@@ -73,7 +73,8 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
  * - `leaderboard()`: loads and shows the committed leaderboard; resolves to it (results.json
  *   without its runs) or null on an error (shown as a message).
  * - `rankForRoom({rows, paths, workers})`: "rank for my room" on the room on screen (`paths`:
- *   names of the suite's generated paths, or 'all'); resolves
+ *   names of the suite's generated paths, or 'all'; "your controller", once it runs, is the
+ *   row `your-controller`: ranked when `rows` is null or names it); resolves
  *   to its results (results.json's format, runs included), rejects on an error.
  * - `lastRank`: the last ranking's results, or null.
  * - `training()`: "train for this room", `{worker (a worker is open), running (the trainer

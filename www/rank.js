@@ -1,12 +1,18 @@
 // "Rank for my room": the benchmark suite's rows over the room on screen (its obstacles, reset
 // buffer and virtual world) on the suite's generated paths, spread over one worker per core
 // (`navigator.hardwareConcurrency`). Each worker walks the run it is handed (rank-worker.js);
-// the statistics are the suite's own (rdw-suite), so the table is the CLI's.
+// the statistics are the suite's own (rdw-suite), so the table is the CLI's. "Your controller"
+// (the JavaScript in the page, once run) ranks as the row `your-controller`: its runs are
+// walked by a worker of the user's code (user-controller.js), with its time limits.
 import * as rdw from './pkg/rdw_web.js';
 import { st } from './state.js';
 import { say, errText } from './messages.js';
 import { showBoard } from './board.js';
 import { assets } from './assets.js';
+import { rankCode, stopRankCode } from './user-controller.js';
+
+/** The row of "your controller" (the wasm module's `USER_ROW`). */
+const USER_ROW = 'your-controller';
 
 const $ = (id) => document.getElementById(id);
 
@@ -23,6 +29,7 @@ function status(text) { $('rank-status').textContent = text; }
 
 function finish(run, err, results) {
   for (const w of run.workers) w.terminate();
+  if (run.userStarted) stopRankCode();
   if (st.rank === run) st.rank = null;
   $('rank-room').textContent = 'rank for my room';
   if (err) { run.fail(err); return; }
@@ -35,9 +42,20 @@ function finish(run, err, results) {
 function onMessage(run, w, m) {
   if (st.rank !== run) return;
   if (m.error) { finish(run, new Error(m.job !== undefined ? `run ${m.job}: ${m.error}` : m.error)); return; }
-  const give = () => { if (run.next < run.jobs) w.postMessage({ job: run.next++ }); };
+  const give = () => {
+    while (run.userJobs.has(run.next)) run.next++;
+    if (run.next < run.jobs) w.postMessage({ job: run.next++ });
+  };
   if (m.ready !== undefined) {
     run.jobs = m.ready;
+    if (m.user.length && !run.userStarted) {
+      // The first worker ready names "your controller"'s runs; they go to the code's worker,
+      // and come back here as records through this worker.
+      run.userStarted = true;
+      for (const u of m.user) run.userJobs.add(u.job);
+      rankCode(run.code, m.user, (job, metrics) => { if (st.rank === run) w.postMessage({ userRecord: { job, metrics } }); })
+        .catch((e) => { if (st.rank === run) finish(run, new Error(`${USER_ROW}: ${errText(e)}`)); });
+    }
     give();
   } else if (m.record) {
     run.records[m.job] = m.record;
@@ -61,6 +79,10 @@ export async function rankForRoom({ rows = null, paths = ['random'], workers = n
   if (st.rank) throw new Error('a ranking is running');
   const toml = await suiteToml();
   if (paths === 'all') paths = rdw.suitePaths(toml);
+  // "Your controller" ranks once it runs (its code approved): always when all rows run,
+  // when named otherwise.
+  const user = Boolean(st.user.running && st.user.code) && (!rows || rows.includes(USER_ROW));
+  if (rows) rows = rows.filter((r) => r !== USER_ROW);
   if (!rows) {
     const all = rdw.suiteRows(toml);
     const off = all.filter((r) => r.unavailable);
@@ -72,12 +94,12 @@ export async function rankForRoom({ rows = null, paths = ['random'], workers = n
   const extra = st.trained.filter((t) => rows.includes(t.name));
   const n = Math.max(1, Math.min(workers || navigator.hardwareConcurrency || 2, 8));
   return new Promise((ok, fail) => {
-    const run = { workers: [], records: [], next: 0, done: 0, jobs: Infinity, t0: performance.now(), ok, fail };
+    const run = { workers: [], records: [], next: 0, done: 0, jobs: Infinity, t0: performance.now(), ok, fail, code: st.user.code, userJobs: new Set(), userStarted: false };
     st.rank = run;
     $('rank-room').textContent = 'cancel';
     $('rank-progress').value = 0;
     status(`starting ${n} workers`);
-    const init = { toml, scenario: st.pg.scenarioJson(), rows, paths, extra, ...assets(st) };
+    const init = { toml, scenario: st.pg.scenarioJson(), rows, paths, extra, user, ...assets(st) };
     for (let i = 0; i < n; i++) {
       const w = new Worker('rank-worker.js', { type: 'module' });
       w.onmessage = (e) => onMessage(run, w, e.data);

@@ -159,6 +159,14 @@ export function tickUser() {
   }, (e) => { if (u.worker === w) fail(errText(e)); });
 }
 
+/** One walk of `code` to its stop rule in the code worker `w`: `start` as user-worker.js takes it. */
+async function walkToStop(w, start) {
+  await w.ask({ start }, SLACK_MS * 4);
+  const r = await w.ask({ bench: { batch: 200, run: start.run } }, SLACK_MS * 4);
+  if (r.stats.error) throw new Error(r.stats.error);
+  return r;
+}
+
 /**
  * Walks `code` to `km` kilometres in a worker of its own (the scenario on screen); resolves
  * to `{summary, stats, seconds}`, rejects with the reason it stopped.
@@ -172,13 +180,34 @@ export async function benchCode(code, km) {
   const w = codeWorker();
   benching = w;
   try {
-    await w.ask({ start: { scenario: JSON.stringify(scenario()), code, trail: 0, km } }, SLACK_MS * 4);
-    const r = await w.ask({ bench: { batch: 200 } }, SLACK_MS * 4);
-    if (r.stats.error) throw new Error(r.stats.error);
+    const r = await walkToStop(w, { scenario: JSON.stringify(scenario()), code, trail: 0, km });
     return { summary: r.summary, stats: r.stats, seconds: r.seconds };
   } finally {
     w.stop();
     if (benching === w) benching = null;
+  }
+}
+
+/**
+ * "Rank for my room": walks each of `runs` (`{job, scenario}`, the suite's runs of the row
+ * "your-controller") with `code` in one worker of its own, calling `each(job, metrics)` after
+ * every run; rejects with the reason it stopped. `stopRankCode` ends it.
+ */
+let ranking = null;
+export function stopRankCode() { ranking?.stop(); ranking = null; }
+export async function rankCode(code, runs, each) {
+  const bad = await checkSyntax(code);
+  if (bad) throw new Error(bad);
+  const w = codeWorker();
+  ranking = w;
+  try {
+    for (const r of runs) {
+      const a = await walkToStop(w, { scenario: r.scenario, code, trail: 0, run: true });
+      each(r.job, a.metrics);
+    }
+  } finally {
+    w.stop();
+    if (ranking === w) ranking = null;
   }
 }
 

@@ -90,7 +90,7 @@ function decider(code, fns) {
   return { decide, setContext: (c) => { ctx = c; } };
 }
 
-function start({ scenario, code, trail, km }) {
+function start({ scenario, code, trail, km, run }) {
   let fns;
   try {
     fns = compile(code);
@@ -101,7 +101,7 @@ function start({ scenario, code, trail, km }) {
   if (!fns.some(Boolean)) throw new Error(`the code defines none of ${NAMES.join(', ')}`);
   const d = decider(code, fns);
   lane?.free();
-  lane = new rdw.UserLane(scenario, d.decide, new Uint8Array(fns.map((f) => (f ? 1 : 0))), /\brays\b/.test(code), trail, km ?? undefined);
+  lane = new rdw.UserLane(scenario, d.decide, new Uint8Array(fns.map((f) => (f ? 1 : 0))), /\brays\b/.test(code), trail, km ?? undefined, Boolean(run));
   d.setContext(makeContext(lane.room()));
 }
 
@@ -118,14 +118,16 @@ onmessage = async (e) => {
       lane.advance(m.step);
       report(m.trail ? { trail: lane.trail() } : {});
     } else if (m.bench) {
-      // The benchmark: batches of steps, a report after each, to the stop rule.
+      // The benchmark (or a run of "rank for my room", `run`): batches of steps, a report
+      // after each, to the stop rule.
       const t = performance.now();
       let p = 0;
       while (p < 1) {
         p = lane.advanceToStop(m.bench.batch);
         postMessage({ progress: p });
       }
-      report({ done: true, summary: lane.summary(), seconds: (performance.now() - t) / 1000 });
+      const ran = m.bench.run && !lane.stats().error ? { metrics: lane.runMetrics() } : {};
+      report({ done: true, summary: lane.summary(), seconds: (performance.now() - t) / 1000, ...ran });
     }
   } catch (err) {
     postMessage({ error: err && err.message ? err.message : String(err) });

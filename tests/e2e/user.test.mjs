@@ -2,7 +2,7 @@
 // an endless loop, a syntax error, an exception and a NaN are each reported (with the line and
 // column where the code has them) while the page keeps walking; gains out of range are clamped
 // and counted; the S2C template agrees with the built-in S2C; code from a link runs only
-// after a click.
+// after a click; "rank for my room" ranks it as a row of its own.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -169,6 +169,46 @@ test('the benchmark runs "your controller" too, in its own worker, as its own ro
   assert.ok(u.summary.physical_m >= 2000 && u.summary.resets > 10, JSON.stringify(u));
   const rows = await page.$$eval('#bench-table tbody tr', (trs) => trs.map((r) => r.cells[0].textContent));
   assert.ok(rows.includes('your controller (JS)'), rows.join(' | '));
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('"rank for my room" ranks your controller as a row of its own, on the same runs as every other row', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  // (NONE, 2TO1, NONE) in JavaScript: the suite's row `none` is the same controller in Rust
+  // (f64 here against f32 there, so the walks may part after a while).
+  const code = 'function resetHeading(ctx) {\n  return ctx.phys.heading + Math.PI;\n}\n';
+  assert.equal((await run(page, code)).failed, null);
+  const r = await page.evaluate(() => window.rdwPage.rankForRoom({ rows: ['none', 'your-controller'], paths: ['random'] }));
+  const of = (name) => r.runs.filter((x) => x.controller === name);
+  const [mine, none] = [of('your-controller'), of('none')];
+  assert.equal(mine.length, 15);
+  assert.equal(none.length, 15);
+  for (const m of mine) {
+    const n = none.find((x) => x.replicate === m.replicate && x.cell === m.cell);
+    assert.ok(n, `${m.replicate} walked by both`);
+    assert.equal(m.seed, n.seed);
+  }
+  const sum = (runs) => runs.reduce((s, x) => s + x.metrics.resets, 0);
+  console.log(`rank for my room, your controller (2:1 in JS): ${sum(mine)} resets over 15 runs, the row none ${sum(none)}`);
+  assert.ok(sum(none) > 100 && Math.abs(sum(mine) - sum(none)) <= 0.02 * sum(none), `${sum(mine)} vs ${sum(none)}`);
+  assert.ok(r.overall.some((o) => o.controller === 'your-controller' && o.group === 'user'));
+  const names = await page.$$eval('#board-overall tbody tr', (trs) => trs.map((t) => t.textContent));
+  assert.ok(names.some((t) => t.includes('your-controller')), names.join(' | '));
+  await shot(page, '28-rank-your-controller');
+  // An endless loop in your controller stops the ranking with the reason; the page walks on.
+  // Paused, the lane on screen starts but walks no step, so only the rank's runs reach it.
+  await page.click('#play');
+  assert.equal(await page.evaluate(() => window.rdwPage.playing), false);
+  await page.fill('#js-code', 'function curvatureGain(ctx) {\n  if (ctx.step > 500) { for (;;) {} }\n  return 0;\n}\n');
+  await page.click('#js-run');
+  await page.waitForFunction(() => window.rdwPage.userController().running);
+  const err = await page.evaluate(() => window.rdwPage.rankForRoom({ rows: ['your-controller'], paths: ['random'] }).then(() => null, (e) => String(e.message || e)));
+  assert.match(err, /your-controller: .*no answer/);
+  await page.click('#play');
+  const before = (await stats(page))[0].steps;
+  await walksOn(page, before + 50);
   assert.deepEqual(errors, []);
   await page.close();
 });

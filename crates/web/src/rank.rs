@@ -57,12 +57,18 @@ fn extra_row(e: ExtraRow) -> Result<RowSpec, JsError> {
     Ok((row, spec))
 }
 
+/// The row of "your controller" (the page's JavaScript): its runs are walked by the worker
+/// that holds the code (`UserLane` with `run`), not by `Rank::walk`.
+pub const USER_ROW: &str = "your-controller";
+
 /// The suite's rows over one room, and the runs to walk.
 #[wasm_bindgen]
 pub struct Rank {
     suite: Suite,
     reg: Registry,
     plan: Plan,
+    /// The index of [`USER_ROW`] among the suite's rows, if it ranks.
+    user: Option<usize>,
 }
 
 /// A suite row with the controller it names.
@@ -112,7 +118,8 @@ impl Rank {
     /// (names of its generated paths, e.g. `["random"]`), for the rows named in `rows` (all
     /// when null; the baseline always runs). Rows that cannot be built here are refused.
     /// `extra` (`[{name, part}]` or null): models trained in this page, ranked as rows of
-    /// their own (named in `rows` to be run when `rows` is given).
+    /// their own (named in `rows` to be run when `rows` is given). `user`: "your controller"
+    /// ranks too, as the row [`USER_ROW`] (its runs: `userJobs`, `jobScenario`, `jobRecord`).
     #[wasm_bindgen(constructor)]
     pub fn new(
         suite_toml: &str,
@@ -120,6 +127,7 @@ impl Rank {
         rows: JsValue,
         paths: JsValue,
         extra: JsValue,
+        user: Option<bool>,
     ) -> Result<Rank, JsError> {
         let (file, reg, mut specs) = parse(suite_toml)?;
         let extra: Option<Vec<ExtraRow>> = from_js(extra, "extra")?;
@@ -135,7 +143,28 @@ impl Rank {
         let room: Scenario = serde_json::from_str(scenario_json)
             .map_err(|e| JsError::new(&format!("scenario: {e}")))?;
         let paths: Vec<String> = from_js(paths, "paths")?;
-        let wanted: Option<Vec<String>> = from_js(rows, "rows")?;
+        let mut wanted: Option<Vec<String>> = from_js(rows, "rows")?;
+        let user = if user.unwrap_or(false) {
+            if specs.iter().any(|(r, _)| r.name == USER_ROW) {
+                return Err(JsError::new(&format!("'{USER_ROW}' is a row already")));
+            }
+            // Every other row by name, so the plan builds only what the registry can.
+            let names: Vec<String> = specs.iter().map(|(r, _)| r.name.clone()).collect();
+            wanted.get_or_insert(names).retain(|n| n != USER_ROW);
+            let row = rdw_suite::Row {
+                name: USER_ROW.into(),
+                group: "user".into(),
+                preset: None,
+                redirector: Some("js".into()),
+                translation: None,
+                reset: None,
+                curvature: None,
+            };
+            specs.push((row, rdw_core::ControllerSpec::whole("js")));
+            Some(specs.len() - 1)
+        } else {
+            None
+        };
         let suite = Suite::for_room(
             file,
             sha256_hex(suite_toml.as_bytes()),
@@ -146,8 +175,22 @@ impl Rank {
         )
         .map_err(js_err)?;
         let wanted = wanted.map(|w| w.join(","));
-        let plan = Plan::new(&reg, &suite, wanted.as_deref(), false, None).map_err(js_err)?;
-        Ok(Rank { suite, reg, plan })
+        let mut plan = Plan::new(&reg, &suite, wanted.as_deref(), false, None).map_err(js_err)?;
+        if let Some(u) = user {
+            // The same cells and replicates as every other row (the pairing of the statistics).
+            plan.rows.push(u);
+            for &c in &plan.cells {
+                for k in suite.replicates(c, false) {
+                    plan.jobs.push((u, c, k));
+                }
+            }
+        }
+        Ok(Rank {
+            suite,
+            reg,
+            plan,
+            user,
+        })
     }
 
     /// How many runs there are.
@@ -155,16 +198,56 @@ impl Rank {
         self.plan.jobs.len()
     }
 
-    /// Walks run `job` (0-based); returns its record `{controller, cell, replicate, seed,
-    /// metrics}` (results.json's format).
-    pub fn walk(&self, job: usize) -> Result<JsValue, JsError> {
-        let &j = self
-            .plan
+    fn job(&self, job: usize) -> Result<rdw_suite::Job, JsError> {
+        self.plan
             .jobs
             .get(job)
-            .ok_or_else(|| JsError::new(&format!("job {job} of {}", self.plan.jobs.len())))?;
+            .copied()
+            .ok_or_else(|| JsError::new(&format!("job {job} of {}", self.plan.jobs.len())))
+    }
+
+    /// Walks run `job` (0-based); returns its record `{controller, cell, replicate, seed,
+    /// metrics}` (results.json's format). "Your controller"'s runs are refused here.
+    pub fn walk(&self, job: usize) -> Result<JsValue, JsError> {
+        let j = self.job(job)?;
+        if Some(j.0) == self.user {
+            return Err(JsError::new(&format!(
+                "run {job} is {USER_ROW}'s: its worker walks it"
+            )));
+        }
         let rec = Plan::walk(&self.reg, &self.suite, j).map_err(js_err)?;
         to_js(&rec)
+    }
+
+    /// The runs of "your controller" (job numbers), empty when it does not rank.
+    #[wasm_bindgen(js_name = userJobs)]
+    pub fn user_jobs(&self) -> Vec<u32> {
+        (0..self.plan.jobs.len())
+            .filter(|&i| Some(self.plan.jobs[i].0) == self.user)
+            .map(|i| i as u32)
+            .collect()
+    }
+
+    /// Run `job`'s scenario (JSON): the room, path, seed and stop rule every row walks in
+    /// that run, for `UserLane` with `run`.
+    #[wasm_bindgen(js_name = jobScenario)]
+    pub fn job_scenario(&self, job: usize) -> Result<String, JsError> {
+        let (r, c, k) = self.job(job)?;
+        serde_json::to_string(&self.suite.scenario(r, c, k)).map_err(|e| JsError::new(&e.to_string()))
+    }
+
+    /// The record of run `job` from the metrics its walk gave (`UserLane::runMetrics`).
+    #[wasm_bindgen(js_name = jobRecord)]
+    pub fn job_record(&self, job: usize, metrics: JsValue) -> Result<JsValue, JsError> {
+        let (r, c, k) = self.job(job)?;
+        let (controller, cell, replicate) = Plan::key(&self.suite, (r, c, k));
+        to_js(&RunRecord {
+            controller,
+            cell,
+            replicate,
+            seed: self.suite.scenario(r, c, k).seed,
+            metrics: from_js(metrics, "metrics")?,
+        })
     }
 
     /// The statistics over `runs` (every job's record, any order), as results.json holds

@@ -163,6 +163,8 @@ pub struct UserLane {
     lane: Lane,
     trail: usize,
     clamped: std::sync::Arc<std::sync::Mutex<[u64; 3]>>,
+    /// A run of "rank for my room": the suite's own observer of the walk (`runMetrics`).
+    run: Option<rdw_suite::SuiteObserver>,
 }
 
 #[wasm_bindgen]
@@ -171,7 +173,9 @@ impl UserLane {
     /// (`kind` 0 translation, 1 curvature, 2 rotation, 3 reset; `state` a Float64Array, see
     /// `STATE_LEN`), `has` which of the four the code defines (`[bool; 4]`), `rays` whether
     /// it reads the ray distances; `trail` points kept (0 for a benchmark); `km`: walk to that
-    /// many kilometres (the core's stop rule) instead of on and on.
+    /// many kilometres (the core's stop rule) instead of on and on; `run`: a run of "rank
+    /// for my room" (the scenario is `Rank::jobScenario`'s, walked to its own stop rule by
+    /// `advanceToStop` with the suite's observer; `runMetrics` gives its metrics).
     #[wasm_bindgen(constructor)]
     pub fn new(
         scenario_json: &str,
@@ -180,6 +184,7 @@ impl UserLane {
         rays: bool,
         trail: usize,
         km: Option<f64>,
+        run: Option<bool>,
     ) -> Result<UserLane, JsError> {
         let mut s: Scenario = serde_json::from_str(scenario_json)
             .map_err(|e| JsError::new(&format!("scenario: {e}")))?;
@@ -208,6 +213,7 @@ impl UserLane {
             lane,
             trail,
             clamped,
+            run: run.unwrap_or(false).then(rdw_suite::SuiteObserver::default),
         })
     }
 
@@ -239,7 +245,16 @@ impl UserLane {
     /// Walks up to `n` steps toward the stop rule (a benchmark); the progress in [0, 1].
     #[wasm_bindgen(js_name = advanceToStop)]
     pub fn advance_to_stop(&mut self, n: u32) -> f64 {
-        self.lane.advance_to_stop(n);
+        match &mut self.run {
+            Some(obs) => {
+                if self.lane.error.is_none()
+                    && let Err(e) = self.lane.journey.advance(n as u64, obs)
+                {
+                    self.lane.error = Some(e.to_string());
+                }
+            }
+            None => self.lane.advance_to_stop(n),
+        }
         if self.lane.error.is_some() {
             1.0
         } else {
@@ -282,6 +297,16 @@ impl UserLane {
             trail: flat(&mut h.phys.iter()),
             resets: flat(&mut h.reset_marks.iter().rev().take(200)),
         })
+    }
+
+    /// A rank run's metrics (`RunRecord`'s `metrics`, the suite's rule), once walked to its stop.
+    #[wasm_bindgen(js_name = runMetrics)]
+    pub fn run_metrics(&self) -> Result<JsValue, JsError> {
+        let obs = self
+            .run
+            .as_ref()
+            .ok_or_else(|| JsError::new("not a rank run"))?;
+        to_js(&rdw_suite::RunMetrics::of(obs))
     }
 
     /// The lane's summary (the benchmark's figures), as the Rust benchmark gives them.
