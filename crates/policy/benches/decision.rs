@@ -3,8 +3,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rdw_core::Scenario;
-use rdw_policy::{Engine, Policy};
 use rdw_policy::onnx::{Dense, MlpPolicy};
+use rdw_policy::{Engine, Policy};
 use std::hint::black_box;
 
 fn layer(inputs: usize, outputs: usize, seed: &mut u32) -> Dense {

@@ -126,7 +126,11 @@ fn committed_models_run_in_the_mlp_engine() {
             continue;
         }
         let bytes = std::fs::read(&path).unwrap();
-        let k = if Policy::from_bytes(&bytes, 1).is_ok() { 1 } else { 3 };
+        let k = if Policy::from_bytes(&bytes, 1).is_ok() {
+            1
+        } else {
+            3
+        };
         let own = Policy::from_bytes(&bytes, k).unwrap();
         assert_eq!(own.engine(), "mlp", "{}", path.display());
         let tract = Policy::from_bytes_with(&bytes, k, Engine::Tract).unwrap();
@@ -148,7 +152,12 @@ fn other_graphs_run_in_tract() {
     let p = tiny(64, 1, 21);
     let mut proto = pb::ModelProto::decode(&*p.to_onnx().unwrap()).unwrap();
     let g = proto.graph.as_mut().unwrap();
-    let mut extra = g.node.iter().find(|n| n.name == "continuous_actions_identity").unwrap().clone();
+    let mut extra = g
+        .node
+        .iter()
+        .find(|n| n.name == "continuous_actions_identity")
+        .unwrap()
+        .clone();
     extra.name = "spare".into();
     extra.output = vec!["spare_out".into()];
     g.node.push(extra);

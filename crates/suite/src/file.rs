@@ -43,7 +43,10 @@ fn engine_prefix(engine: Option<&str>) -> Result<&'static str, Error> {
     match engine.unwrap_or("tract") {
         "tract" => Ok("rl-tract:"),
         "auto" => Ok("rl:"),
-        e => Err(inv("rl_engine", format!("unknown '{e}' (allowed: auto, tract)"))),
+        e => Err(inv(
+            "rl_engine",
+            format!("unknown '{e}' (allowed: auto, tract)"),
+        )),
     }
 }
 
