@@ -102,7 +102,7 @@ impl MlpPolicy {
         let g = m.graph.as_ref()?;
         let find = |name: &str| g.initializer.iter().find(|t| t.name == name);
         let values = |t: &pb::TensorProto| -> Option<Vec<f32>> {
-            (t.data_type == FLOAT && t.raw_data.len() % 4 == 0).then(|| {
+            (t.data_type == FLOAT && t.raw_data.len().is_multiple_of(4)).then(|| {
                 t.raw_data
                     .chunks_exact(4)
                     .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
@@ -136,7 +136,7 @@ impl MlpPolicy {
         };
         p.check().ok()?;
         // The clip is a clamp's bound: NaN or negative would be no bound at all.
-        if !(p.clip_obs > 0.0) {
+        if p.clip_obs.is_nan() || p.clip_obs <= 0.0 {
             return None;
         }
         (model_proto(&p).graph.as_ref() == Some(g)).then_some(p)
