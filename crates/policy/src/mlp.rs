@@ -102,7 +102,10 @@ fn block(w: &[f32], o: usize, j0: usize, x: &[f32], acc: &mut [f32; BLOCK]) {
 }
 
 /// A tanh MLP over `(w, b)` layers (w as in [`dense`]): tanh after every layer but the last.
-pub fn forward<'a>(layers: impl ExactSizeIterator<Item = (&'a [f32], &'a [f32])>, x: &[f32]) -> Vec<f32> {
+pub fn forward<'a>(
+    layers: impl ExactSizeIterator<Item = (&'a [f32], &'a [f32])>,
+    x: &[f32],
+) -> Vec<f32> {
     let n = layers.len();
     let mut x = x.to_vec();
     for (l, (w, b)) in layers.enumerate() {
@@ -114,12 +117,16 @@ pub fn forward<'a>(layers: impl ExactSizeIterator<Item = (&'a [f32], &'a [f32])>
     x
 }
 
-/// Normalises one observation as the exported graph does: `clip((o - mean) * inv_std, +-clip)`.
+/// Normalises observations (one, or rows of `mean.len()` values one after another) as the
+/// exported graph does: `clip((o - mean) * inv_std, +-clip)`.
 pub fn normalise(obs: &[f32], mean: &[f32], inv_std: &[f32], clip: f32) -> Vec<f32> {
-    obs.iter()
-        .zip(mean)
-        .zip(inv_std)
-        .map(|((o, m), s)| ((o - m) * s).clamp(-clip, clip))
+    obs.chunks(mean.len().max(1))
+        .flat_map(|row| {
+            row.iter()
+                .zip(mean)
+                .zip(inv_std)
+                .map(|((o, m), s)| ((o - m) * s).clamp(-clip, clip))
+        })
         .collect()
 }
 
@@ -148,7 +155,12 @@ impl Mlp {
             mean: p.obs_mean.clone(),
             inv_std: p.obs_inv_std.clone(),
             clip: p.clip_obs,
-            layers: p.hidden.iter().chain(std::iter::once(&p.head)).map(t).collect(),
+            layers: p
+                .hidden
+                .iter()
+                .chain(std::iter::once(&p.head))
+                .map(t)
+                .collect(),
         }
     }
 
@@ -156,7 +168,10 @@ impl Mlp {
     /// `deterministic_continuous_actions`).
     pub fn act(&self, obs: &[f32]) -> Vec<f32> {
         let x = normalise(obs, &self.mean, &self.inv_std, self.clip);
-        let layers = self.layers.iter().map(|(w, b)| (w.as_slice(), b.as_slice()));
+        let layers = self
+            .layers
+            .iter()
+            .map(|(w, b)| (w.as_slice(), b.as_slice()));
         let mut y = forward(layers, &x);
         y.iter_mut().for_each(|v| *v = v.clamp(-1.0, 1.0));
         y

@@ -60,20 +60,28 @@ impl Plan {
                 )
             })?;
         }
-        let mut jobs = Vec::new();
-        for &r in &rows {
-            for &c in &picked {
-                for k in suite.replicates(c, quick) {
-                    jobs.push((r, c, k));
-                }
-            }
-        }
-        Ok(Plan {
-            rows,
+        let mut plan = Plan {
+            rows: Vec::new(),
             cells: picked,
             quick,
-            jobs,
-        })
+            jobs: Vec::new(),
+        };
+        for r in rows {
+            plan.add_row(suite, r);
+        }
+        Ok(plan)
+    }
+
+    /// Adds row `r` with its runs: every replicate of every selected cell, in the suite's
+    /// order (the pairing the statistics rely on). The page's "your controller" row is
+    /// added so, after the rows the registry builds.
+    pub fn add_row(&mut self, suite: &Suite, r: usize) {
+        self.rows.push(r);
+        for &c in &self.cells {
+            for k in suite.replicates(c, self.quick) {
+                self.jobs.push((r, c, k));
+            }
+        }
     }
 
     /// The journal key of a job: (row name, cell id, replicate id), as `RunRecord::key`.

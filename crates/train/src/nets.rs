@@ -395,19 +395,17 @@ impl CustomOp2 for TanhGrad {
 /// policy's own forward pass (`rdw_policy::mlp::forward`), so rollouts act as the export does.
 fn mlp(layers: &[Param], x: &[f32]) -> Vec<f32> {
     rdw_policy::mlp::forward(
-        layers.chunks(2).map(|p| (p[0].data.as_slice(), p[1].data.as_slice())),
+        layers
+            .chunks(2)
+            .map(|p| (p[0].data.as_slice(), p[1].data.as_slice())),
         x,
     )
 }
 
-/// Normalises raw observations (rows) in plain Rust, as the graph does.
+/// Normalises raw observations (rows) as the graph does: the deployed policy's rule
+/// (`rdw_policy::mlp::normalise`).
 pub fn normalize_rows(norm: &Normalizer, rows: &[f32]) -> Vec<f32> {
-    let (m, s, c) = (norm.mean_f32(), norm.inv_std(), norm.clip());
-    let n = m.len();
-    rows.iter()
-        .enumerate()
-        .map(|(i, &x)| ((x - m[i % n]) * s[i % n]).clamp(-c, c))
-        .collect()
+    rdw_policy::mlp::normalise(rows, &norm.mean_f32(), &norm.inv_std(), norm.clip())
 }
 
 /// The candle forward of a tanh MLP over variables `[w, b, w, b, ...]`.

@@ -178,12 +178,7 @@ impl Rank {
         let mut plan = Plan::new(&reg, &suite, wanted.as_deref(), false, None).map_err(js_err)?;
         if let Some(u) = user {
             // The same cells and replicates as every other row (the pairing of the statistics).
-            plan.rows.push(u);
-            for &c in &plan.cells {
-                for k in suite.replicates(c, false) {
-                    plan.jobs.push((u, c, k));
-                }
-            }
+            plan.add_row(&suite, u);
         }
         Ok(Rank {
             suite,
@@ -233,7 +228,8 @@ impl Rank {
     #[wasm_bindgen(js_name = jobScenario)]
     pub fn job_scenario(&self, job: usize) -> Result<String, JsError> {
         let (r, c, k) = self.job(job)?;
-        serde_json::to_string(&self.suite.scenario(r, c, k)).map_err(|e| JsError::new(&e.to_string()))
+        serde_json::to_string(&self.suite.scenario(r, c, k))
+            .map_err(|e| JsError::new(&e.to_string()))
     }
 
     /// The record of run `job` from the metrics its walk gave (`UserLane::runMetrics`).
