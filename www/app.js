@@ -17,7 +17,7 @@ import { wireBoard } from './board.js';
 import { wireRank } from './rank.js';
 import { wireRoomEditor, draw as drawRoomEditor } from './room-editor.js';
 import { wireThresholds } from './thresholds.js';
-import { wireUser, tickUser } from './user-controller.js';
+import { wireUser, tickUser, holdsPage } from './user-controller.js';
 import { wireIntro } from './intro.js';
 import { installPageApi } from './page-api.js';
 
@@ -33,7 +33,8 @@ installPageApi(ready);
 function frame() {
   const start = performance.now();
   try {
-    if (st.playing) st.pg.step(st.speed);
+    // The lanes race "your controller" step for step: they wait while it is behind.
+    if (st.playing && !holdsPage()) st.pg.step(st.speed);
     tickUser();
     // Paused and unchanged: nothing to draw.
     if (st.playing || st.dirty) {

@@ -257,7 +257,7 @@ export function wireControls() {
   wireWorldControls();
   $('seed').onchange = () => editScenario((s) => ({ ...s, seed: Math.max(0, Math.floor(Number($('seed').value) || 0)) }));
   $('buffer').onchange = () => setResetBuffer(Number($('buffer').value));
-  $('restart').onclick = restart;
+  $('restart').onclick = () => restart();
   $('play').onclick = togglePlay;
   $('step').onclick = () => step(1);
   $('speed').oninput = speedFromSlider;

@@ -11,18 +11,34 @@ let colours = null;
 const laneColours = () => (colours ??= rdw.laneColours());
 const esc = (t) => String(t).replace(/&/g, '&amp;').replace(/</g, '&lt;');
 
-/** Reads the lanes' stats into `st.lastStats` and draws the counters and plots from them. */
+/** "Your controller"'s colour (its trail's in its view). */
+export const USER_COLOUR = 'rgb(120,60,200)';
+
+/** "Your controller"'s lane as the counters and plots show it, once it ran, or null. */
+function userLane() {
+  const u = st.user;
+  if (!(u.running || u.failed) || !u.stats) return null;
+  return { stats: { ...u.stats, label: `your controller (JavaScript): ${u.stats.label}`, error: u.failed }, gains: u.gains, beyond: u.beyond };
+}
+
+/**
+ * Reads the lanes' stats into `st.lastStats` and draws the counters and plots from them;
+ * "your controller", once it ran, is the last counter and plot line (its own colour).
+ */
 export function showStats() {
   const stats = st.pg.stats();
   st.lastStats = stats;
+  const mine = userLane();
+  const rows = mine ? [...stats, mine.stats] : stats;
+  const colourOf = (i) => (i < stats.length ? laneColours()[i % 4] : USER_COLOUR);
   const box = $('counters');
-  while (box.children.length < stats.length) box.append(document.createElement('div'));
-  while (box.children.length > stats.length) box.lastChild.remove();
-  stats.forEach((s, i) => {
+  while (box.children.length < rows.length) box.append(document.createElement('div'));
+  while (box.children.length > rows.length) box.lastChild.remove();
+  rows.forEach((s, i) => {
     const d = box.children[i];
     d.className = 'counter';
-    d.id = `counter-${i}`;
-    d.style.setProperty('--c', laneColours()[i % 4]);
+    d.id = i < stats.length ? `counter-${i}` : 'counter-user';
+    d.style.setProperty('--c', colourOf(i));
     d.dataset.resets = s.resets;
     d.dataset.steps = s.steps;
     const lines = [
@@ -33,11 +49,14 @@ export function showStats() {
     ];
     if (s.error) lines.push(`<span class="err">stopped: ${esc(s.error)}</span>`);
     d.innerHTML = lines.join('<br>');
-    if (s.error && st.reportedError !== s.error) { st.reportedError = s.error; say(`controller ${i + 1}: ${s.error}`, 'error'); }
+    // "Your controller"'s stop is said where it stops (user-controller.js).
+    if (s.error && i < stats.length && st.reportedError !== s.error) { st.reportedError = s.error; say(`controller ${i + 1}: ${s.error}`, 'error'); }
   });
   $('label').textContent = stats[0].label;
   const series = stats.map((_, i) => st.pg.gains(i));
-  drawPlot($('plot-curvature'), series, 2, -0.14, 0.14, laneColours(), band('curvature'));
-  drawPlot($('plot-translation'), series, 1, 0.84, 1.28, laneColours(), band('translation'));
-  showBeyond(laneColours());
+  if (mine?.gains) series.push(mine.gains);
+  const colours = series.map((_, i) => colourOf(i));
+  drawPlot($('plot-curvature'), series, 2, -0.14, 0.14, colours, band('curvature'));
+  drawPlot($('plot-translation'), series, 1, 0.84, 1.28, colours, band('translation'));
+  showBeyond(colours, mine?.beyond ?? null);
 }

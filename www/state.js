@@ -43,9 +43,10 @@ export const st = {
   heat: false,
   thresholds: 'steinicke-2010',
   /** "Your controller" (user-controller.js): the code, its worker (running its own lane),
-   * whether a batch is out, the lane's last stats, trail and room, why it stopped, and
+   * whether a batch is out (since `sentAt`), the lane's last stats, trail, gains of the last 100 m, shares
+   * beyond the thresholds and room, why it stopped, and
    * whether the code came from a link (shown, not run) or goes into it (once run). */
-  user: { code: '', worker: null, running: false, busy: false, stats: null, trail: null, room: null, failed: null, fromLink: false, inLink: false },
+  user: { code: '', worker: null, running: false, busy: false, sentAt: 0, stats: null, trail: null, gains: null, beyond: null, room: null, failed: null, fromLink: false, inLink: false },
   /** Timing and the last readouts (see page-api.js). */
   frames: 0,
   fpsT: performance.now(),
@@ -83,7 +84,7 @@ export const st = {
 };
 
 const listeners = [];
-/** Calls `f(what)` after every edit (`what`: 'build', 'controller', 'scenario', 'models', 'race'). */
+/** Calls `f(what)` after every edit (`what`: 'build', 'controller', 'scenario', 'models', 'race', 'restart'). */
 export function onChange(f) { listeners.push(f); }
 /** Tells the listeners that `what` changed; a listener's error is a message, not a throw. */
 export function changed(what) {
@@ -182,10 +183,11 @@ export function setObstacles(list, { quiet = false, announce = true } = {}) {
   return true;
 }
 
-/** Every walk from its start. */
-export function restart() {
+/** Every walk from its start; `announce`: tell the listeners ('restart': "your controller"
+ * starts again with the page's lanes). */
+export function restart({ announce = true } = {}) {
   try { st.pg.restart(); } catch (e) { say(errText(e), 'error'); }
-  st.dirty = true;
+  if (announce) changed('restart'); else st.dirty = true;
 }
 
 /** `n` steps of every lane. */

@@ -23,14 +23,19 @@ export function band(what) {
   return { lo: t.translation[0], hi: t.translation[1], label: `${title(t)}: ${t.translation[0]}–${t.translation[1]}` };
 }
 
-/** Writes each lane's share of steps beyond the chosen set under the plots. */
-export function showBeyond(colours) {
+/**
+ * Writes each lane's share of steps beyond the chosen set under the plots; `extra`: one more
+ * lane's shares ("your controller", `UserLane.beyond()`), coloured `colours[laneCount]`.
+ */
+export function showBeyond(colours, extra = null) {
   const t = chosen();
   const rows = [];
   for (let i = 0; i < st.pg.laneCount(); i++) {
     const b = st.pg.beyond(i).find((x) => x.name === t.name);
     rows.push({ i, b });
   }
+  const b = extra?.find((x) => x.name === t.name);
+  if (b) rows.push({ i: rows.length, b });
   const line = (what) => rows.map(({ i, b }) => `<b style="color:${colours[i % colours.length]}">${pct(b[what])}</b>`).join(' · ');
   $('beyond-curvature').innerHTML = `beyond ${title(t)}'s curvature threshold (|g<sub>C</sub>| > 1/${t.curvature_radius_m} m): ${line('curvature')} of the steps walked`;
   $('beyond-translation').innerHTML = t.translation

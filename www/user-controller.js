@@ -4,16 +4,20 @@
 // column), starts the lane's worker, sends it the steps of each frame and terminates it when
 // an answer does not come in time (an endless loop). The code is kept in localStorage and,
 // once run, in the link; code that arrives in a link is shown and runs only after a click.
-import { st, scenario, onChange } from './state.js';
+import { st, scenario, onChange, restart } from './state.js';
 import { say, errText } from './messages.js';
 import { $ } from './dom.js';
 import { TEMPLATES } from './user-templates.js';
 import { CALL_LIMIT_MS } from './user-limits.js';
+import { USER_COLOUR } from './readout.js';
 
 /** Extra time (ms) a batch may take beyond CALL_LIMIT_MS per call before the worker is stopped. */
 const SLACK_MS = 500;
 const STORE = 'rdw.userCode';
 const TRAIL = 3000;
+/** The longest (ms) the page's lanes wait for a batch of "your controller" before walking on:
+ * a frame or two for a normal batch, while an endless loop never stops the walk. */
+const HOLD_MS = 250;
 
 const U = () => st.user;
 
@@ -122,9 +126,13 @@ export async function runCode() {
     u.room = r.room;
     u.stats = r.stats;
     u.trail = null;
+    u.gains = null;
+    u.beyond = null;
     u.running = true;
+    // A race: every lane from the walk's start, together.
+    restart({ announce: false });
     $('user-fig').hidden = false;
-    say('your controller runs in its own lane (right)', 'ok');
+    say('your controller races the page\'s lanes in its own lane (right; its counter is the last)', 'ok');
     show();
     return true;
   } catch (e) {
@@ -143,20 +151,45 @@ export function stopCode(quiet = false) {
   if (!quiet) show();
 }
 
-/** Each frame: the lane walks as many steps as the page's lanes, one batch at a time. */
+/** The most steps of one batch of "your controller", and the steps after which its worker
+ * says it is alive (the watchdog's unit: 500 ms + 20 ms x 3 x 50 = 3.5 s). */
+const MAX_BATCH = 20000;
+const CHUNK = 50;
+
+/**
+ * Each frame: the lane walks to the page's lanes' step (one batch at a time, also while
+ * paused, so a paused race lines up).
+ */
 export function tickUser() {
   const u = U();
-  if (!u.running || u.busy || !st.playing || !u.worker) return;
-  const w = u.worker, n = st.speed;
+  if (!u.running || u.busy || !u.worker || !u.stats) return;
+  const w = u.worker, n = Math.min(MAX_BATCH, Number(st.pg.steps()) - u.stats.steps);
+  if (n <= 0) return;
   u.busy = true;
-  w.ask({ step: n, trail: true }, SLACK_MS + CALL_LIMIT_MS * 3 * n).then((r) => {
+  u.sentAt = performance.now();
+  w.ask({ step: n, chunk: CHUNK, trail: true }, SLACK_MS + CALL_LIMIT_MS * 3 * CHUNK).then((r) => {
     if (u.worker !== w) return;
     u.busy = false;
     u.stats = r.stats;
     u.trail = r.trail;
+    u.gains = r.gains;
+    u.beyond = r.beyond;
+    st.dirty = true; // its counter and plot line, also while paused
     if (r.stats.error) fail(r.stats.error);
     else show();
   }, (e) => { if (u.worker === w) fail(errText(e)); });
+}
+
+/**
+ * Whether the page's lanes wait this frame: "your controller" runs and has not yet walked as
+ * many steps as they have, and its batch is out for less than HOLD_MS (so the lanes race step
+ * for step, at most one batch apart; a controller slower than that falls behind instead of
+ * stopping the walk).
+ */
+export function holdsPage() {
+  const u = U();
+  return Boolean(u.running && u.worker && u.stats && u.stats.steps < Number(st.pg.steps())
+    && (!u.busy || performance.now() - u.sentAt < HOLD_MS));
 }
 
 /** One walk of `code` to its stop rule in the code worker `w`: `start` as user-worker.js takes it. */
@@ -241,9 +274,10 @@ function drawLane() {
   for (const o of u.room.obstacles) { const [a, b] = px(o.x - o.width / 2, o.z + o.depth / 2); g.fillRect(a, b, o.width * k, o.depth * k); }
   const t = u.trail?.trail;
   if (t && t.length >= 4) {
-    g.strokeStyle = 'rgba(120,60,200,.7)'; g.beginPath();
+    g.strokeStyle = USER_COLOUR; g.globalAlpha = 0.7; g.beginPath();
     for (let i = 0; i < t.length; i += 2) { const [a, b] = px(t[i], t[i + 1]); if (i) g.lineTo(a, b); else g.moveTo(a, b); }
     g.stroke();
+    g.globalAlpha = 1;
     g.fillStyle = '#c22';
     const r = u.trail.resets;
     for (let i = 0; i < r.length; i += 2) { const [a, b] = px(r[i], r[i + 1]); g.fillRect(a - 2, b - 2, 4, 4); }
@@ -298,7 +332,7 @@ export function wireUser() {
   $('js-editor').onclick = () => { openCodeEditor(); };
   $('js-run').onclick = () => { runCode().catch((e) => fail(errText(e))); };
   $('js-stop').onclick = () => stopCode();
-  // A new walk (room, seed, path) restarts the user's lane on it.
-  onChange((what) => { if (what === 'build' && u.running) runCode().catch((e) => fail(errText(e))); });
+  // A new walk (room, seed, path) or a restart starts the user's lane again with it.
+  onChange((what) => { if ((what === 'build' || what === 'restart') && u.running) runCode().catch((e) => fail(errText(e))); });
   show();
 }

@@ -115,8 +115,14 @@ onmessage = async (e) => {
       start(m.start);
       report({ started: true, room: lane.room() });
     } else if (m.step !== undefined) {
-      lane.advance(m.step);
-      report(m.trail ? { trail: lane.trail() } : {});
+      // In chunks, with a word after each: the page's watchdog waits for a chunk, not for
+      // the whole batch.
+      const chunk = m.chunk ?? m.step;
+      for (let left = m.step; left > 0; left -= chunk) {
+        lane.advance(Math.min(chunk, left));
+        if (left > chunk) postMessage({ progress: 1 - left / m.step });
+      }
+      report(m.trail ? { trail: lane.trail(), gains: lane.gains(), beyond: lane.beyond() } : {});
     } else if (m.bench) {
       // The benchmark (or a run of "rank for my room", `run`): batches of steps, a report
       // after each, to the stop rule.

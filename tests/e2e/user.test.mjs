@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
 import { homedir } from 'node:os';
-import { serve, browser, open, shot, stats, walksOn } from './harness.mjs';
+import { serve, browser, open, shot, stats, scenario, walksOn } from './harness.mjs';
 
 const RDW = process.env.RDW_BIN || join(process.env.CARGO_TARGET_DIR || join(homedir(), '.cache/rdw-target'), 'release/rdw');
 
@@ -114,6 +114,47 @@ for (const [name, template, flags, seeds] of [
     await page.close();
   });
 }
+
+test('race: the S2C template in JavaScript races the Rust S2C step for step, as a counter and plot line of the race', async () => {
+  const errors = [];
+  let page = await open(ctx, server.url, errors);
+  // Lane 1 the Rust S2C as the template's comparison (no translation gain, T2F), lane 2 S2C
+  // with ACTG; the link opens the race.
+  const s = await scenario(page);
+  s.controller = { translation: 'none', reset: 't2f', curvature: 's2c' };
+  const race = [s.controller, { translation: 'actg', reset: 't2f', curvature: 's2c' }];
+  await page.close();
+  page = await open(ctx, `${server.url}#s=${encodeURIComponent(JSON.stringify(s))}&race=${encodeURIComponent(JSON.stringify(race))}`, errors);
+  assert.equal(await page.evaluate(() => window.rdwPage.race), true);
+  await page.evaluate(() => { const e = document.getElementById('speed'); e.value = '3'; e.dispatchEvent(new Event('input')); });
+  await page.selectOption('#js-template', '0');
+  assert.equal((await run(page, await page.inputValue('#js-code'))).failed, null);
+  await page.waitForSelector('#counter-user');
+  // Every lane started again with your controller's; they walk on together.
+  const at = () => page.evaluate(() => [...document.querySelectorAll('#counters .counter')].map((d) => [d.id, Number(d.dataset.steps), Number(d.dataset.resets)]));
+  await page.waitForFunction(() => window.rdwPage.stats()[0].steps > 20000, null, { timeout: 60000 });
+  await page.click('#play');
+  await page.waitForFunction(() => { const u = window.rdwPage.userController(); return u.stats.steps === window.rdwPage.stats()[0].steps; }, null, { timeout: 10000 });
+  await page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
+  const c = await at();
+  console.log(`race at ${c[0][1]} steps: ${c.map(([id, n, r]) => `${id} ${r} resets`).join(', ')}`);
+  assert.deepEqual(c.map((x) => x[0]), ['counter-0', 'counter-1', 'counter-user']);
+  assert.equal(c[2][1], c[0][1], 'your controller walked as many steps as the lanes');
+  const [rust, js] = [c[0][2], c[2][2]];
+  assert.ok(rust > 50, `${rust} resets`);
+  assert.ok(Math.abs(js - rust) <= Math.max(5, 0.1 * rust), `JS S2C ${js} resets against the Rust S2C's ${rust}`);
+  assert.match(await page.textContent('#counter-user'), /your controller \(JavaScript\)/);
+  assert.match(await page.innerHTML('#beyond-curvature'), /rgb\(120, ?60, ?200\)/);
+  await shot(page, '29-race-your-controller');
+  // An endless loop does not stop the race: the lanes walk on once it is stopped.
+  await page.click('#play');
+  await run(page, 'function curvatureGain(ctx) {\n  if (ctx.step > 200) { for (;;) {} }\n  return 0;\n}\n');
+  assert.match(await stopped(page), /no answer/);
+  const before = (await stats(page))[0].steps;
+  await walksOn(page, before + 500);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
 
 test('code from a link is shown and runs only after a click', async () => {
   const errors = [];

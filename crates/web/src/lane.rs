@@ -54,6 +54,15 @@ impl Heat {
     }
 }
 
+/// A lane's share of steps beyond one threshold set (`rdw_core::thresholds::SETS`).
+#[derive(serde::Serialize)]
+pub struct Beyond {
+    pub name: &'static str,
+    pub steps: u64,
+    pub translation: f64,
+    pub curvature: f64,
+}
+
 /// What the page shows of a walk's past; it watches the journey.
 pub struct History {
     pub phys: VecDeque<Vec2>,
@@ -174,5 +183,31 @@ impl Lane {
 
     pub fn label(&self) -> String {
         self.journey.label()
+    }
+
+    /// The share of the steps walked whose gains were beyond each threshold set.
+    pub fn beyond(&self) -> Vec<Beyond> {
+        let h = &self.history;
+        let share = |n: u64| {
+            if h.steps == 0 {
+                0.0
+            } else {
+                n as f64 / h.steps as f64
+            }
+        };
+        SETS.iter()
+            .zip(&h.beyond)
+            .map(|(t, b)| Beyond {
+                name: t.name,
+                steps: h.steps,
+                translation: share(b[0]),
+                curvature: share(b[1]),
+            })
+            .collect()
+    }
+
+    /// The gains of the last 100 m, flat: `[metres, g_T, g_C, ...]` (the gain plots' series).
+    pub fn gains_flat(&self) -> Vec<f32> {
+        self.history.gains.iter().flatten().copied().collect()
     }
 }

@@ -132,6 +132,11 @@ impl Playground {
         self.lanes.len()
     }
 
+    /// Steps the first lane has walked since the walk started (every lane walks as many).
+    pub fn steps(&self) -> u64 {
+        self.lanes.first().map_or(0, |l| l.sim().summary().steps)
+    }
+
     /// Points kept per trail.
     #[wasm_bindgen(js_name = setTrailLength)]
     pub fn set_trail_length(&mut self, n: usize) {
@@ -298,8 +303,7 @@ impl Playground {
             .lanes
             .get(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        let flat: Vec<f32> = l.history.gains.iter().flatten().copied().collect();
-        Ok(js_sys::Float32Array::from(&flat[..]))
+        Ok(js_sys::Float32Array::from(&l.gains_flat()[..]))
     }
 
     /// Where a lane's resets happened: `{lo: [x, z], cell, nx, nz, counts, max}` (counts row
@@ -333,36 +337,11 @@ impl Playground {
     /// The share of a lane's steps whose gains were beyond each threshold set
     /// (`rdw_core::thresholds::SETS`): `[{name, steps, translation, curvature}]`.
     pub fn beyond(&self, lane: usize) -> Result<JsValue, JsError> {
-        #[derive(Serialize)]
-        struct B {
-            name: &'static str,
-            steps: u64,
-            translation: f64,
-            curvature: f64,
-        }
         let l = self
             .lanes
             .get(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        let h = &l.history;
-        let share = |n: u64| {
-            if h.steps == 0 {
-                0.0
-            } else {
-                n as f64 / h.steps as f64
-            }
-        };
-        let v: Vec<B> = rdw_core::thresholds::SETS
-            .iter()
-            .zip(&h.beyond)
-            .map(|(t, b)| B {
-                name: t.name,
-                steps: h.steps,
-                translation: share(b[0]),
-                curvature: share(b[1]),
-            })
-            .collect();
-        to_js(&v)
+        to_js(&l.beyond())
     }
 
     /// The trace of a lane (every 10th step and every reset) as CSV.

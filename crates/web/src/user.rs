@@ -151,6 +151,8 @@ struct UserStats {
     resets_per_100m: f64,
     pos: [f32; 2],
     heading_deg: f32,
+    /// The last step's translation and curvature gains (the counter's line, as a page lane's).
+    gains: [f32; 2],
     /// Gains clamped to the allowed range: translation, curvature, rotation.
     clamped: [u64; 3],
     progress: f64,
@@ -267,6 +269,7 @@ impl UserLane {
         let m = self.lane.sim().summary();
         let u = self.lane.sim().user();
         let clamped = self.clamped.lock().map(|c| *c).unwrap_or([0; 3]);
+        let (gt, gc) = self.lane.sim().last_gains();
         to_js(&UserStats {
             label: self.lane.label(),
             steps: m.steps,
@@ -276,6 +279,7 @@ impl UserLane {
             resets_per_100m: m.resets_per_100m,
             pos: [u.phys_pos.x, u.phys_pos.y],
             heading_deg: u.phys_heading.to_degrees(),
+            gains: [gt, gc],
             clamped,
             progress: self.lane.journey.progress(),
             error: self.lane.error.clone(),
@@ -297,6 +301,16 @@ impl UserLane {
             trail: flat(&mut h.phys.iter()),
             resets: flat(&mut h.reset_marks.iter().rev().take(200)),
         })
+    }
+
+    /// The gains of the last 100 m: `[metres, g_T, g_C, ...]` (`Playground::gains` of a lane).
+    pub fn gains(&self) -> js_sys::Float32Array {
+        js_sys::Float32Array::from(&self.lane.gains_flat()[..])
+    }
+
+    /// The share of the steps beyond each threshold set (`Playground::beyond` of a lane).
+    pub fn beyond(&self) -> Result<JsValue, JsError> {
+        to_js(&self.lane.beyond())
     }
 
     /// A rank run's metrics (`RunRecord`'s `metrics`, the suite's rule), once walked to its stop.
