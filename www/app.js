@@ -32,14 +32,17 @@ installPageApi(ready);
 
 function frame() {
   const start = performance.now();
+  let stepped = start, drawn = start;
   try {
     // The lanes race "your controller" step for step: they wait while it is behind.
     if (st.playing && !holdsPage()) st.pg.step(st.speed);
     tickUser();
+    stepped = drawn = performance.now();
     // Paused and unchanged: nothing to draw.
     if (st.playing || st.dirty) {
       st.dirty = false;
       draw();
+      drawn = performance.now();
       if (st.firstDrawMs === null) { st.firstDrawMs = performance.now(); st.moduleMs = st.firstDrawMs - t0; performance.mark('rdw-first-draw'); }
       showStats();
       if (st.room.open && st.frames % 10 === 0) drawRoomEditor();
@@ -53,7 +56,8 @@ function frame() {
   // Main-thread time of a frame (step, draw, counters, plots), smoothed.
   st.workMs = st.workMs === undefined ? now - start : 0.95 * st.workMs + 0.05 * (now - start);
   st.frameWork.push(now - start);
-  if (st.frameWork.length > 600) st.frameWork.shift();
+  st.frameParts.push([stepped - start, drawn - stepped, now - drawn]);
+  if (st.frameWork.length > 600) { st.frameWork.shift(); st.frameParts.shift(); }
   if (now - st.fpsT >= 1000) {
     st.fps = (st.frames * 1000) / (now - st.fpsT);
     st.frames = 0; st.fpsT = now;

@@ -32,7 +32,8 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
  * - `race` (boolean), `playing` (boolean), `speed` (steps per frame).
  * - `fps` (frames per second shown), `workMs` (main-thread ms per frame, smoothed).
  * - `frameWork()`: the page's own work (ms: step, draw, counters, plots) of each of the last
- *   600 frames.
+ *   600 frames; `frameParts()`: the same frames as `[step, draw (the views), counters and
+ *   plots]`.
  * - `backend`: the physical view's renderer (`webgpu`, `webgl2`, `canvas2d`).
  * - `lastBench`: the last benchmark, `{km, seconds, results}`, or null.
  * - `lastUserBench`: "your controller"'s row of the last benchmark, `{km, seconds, summary,
@@ -102,6 +103,7 @@ export function installPageApi(ready) {
     get fps() { return st.fps; },
     get workMs() { return st.workMs; },
     frameWork: () => [...st.frameWork],
+    frameParts: () => st.frameParts.map((x) => [...x]),
     get backend() { return st.phys ? st.phys.backend() : null; },
     get lastBench() { return st.lastBench; },
     get lastUserBench() { return st.lastUserBench; },

@@ -8,7 +8,9 @@ export const BAND = '#dff0df';
  * `band` (`{lo, hi, label}`, or null): the perceptual thresholds, shaded, with their name.
  */
 export function drawPlot(canvas, series, col, lo, hi, colours, band = null) {
-  const g = canvas.getContext('2d');
+  // A small canvas redrawn every frame: in memory (no GPU round trip per frame; the first
+  // call's options fix the context).
+  const g = canvas.getContext('2d', { willReadFrequently: true });
   const w = canvas.width, h = canvas.height;
   g.fillStyle = '#fafaf6';
   g.fillRect(0, 0, w, h);

@@ -9,7 +9,6 @@ const $ = (id) => document.getElementById(id);
 // The lanes' colours come from the wasm module, which draws the trails in them too.
 let colours = null;
 const laneColours = () => (colours ??= rdw.laneColours());
-const esc = (t) => String(t).replace(/&/g, '&amp;').replace(/</g, '&lt;');
 
 /** "Your controller"'s colour (its trail's in its view). */
 export const USER_COLOUR = 'rgb(120,60,200)';
@@ -41,14 +40,15 @@ export function showStats() {
     d.style.setProperty('--c', colourOf(i));
     d.dataset.resets = s.resets;
     d.dataset.steps = s.steps;
-    const lines = [
-      esc(s.label),
-      `resets <b class="resets">${s.resets}</b> · ${s.resets_per_100m.toFixed(2)} / 100 m`,
-      `walked ${(s.physical_m / 1000).toFixed(3)} km physical, ${(s.virtual_m / 1000).toFixed(3)} km virtual`,
-      `g<sub>T</sub> ${s.gains[0].toFixed(3)} · g<sub>C</sub> ${s.gains[1].toFixed(4)} /m`,
-    ];
-    if (s.error) lines.push(`<span class="err">stopped: ${esc(s.error)}</span>`);
-    d.innerHTML = lines.join('<br>');
+    // The counter's markup once; each frame only its numbers (text nodes: no parsing).
+    if (!d.fields) {
+      d.innerHTML = '<span></span><br>resets <b class="resets"></b> · <span></span> / 100 m<br>walked <span></span> km physical, <span></span> km virtual<br>g<sub>T</sub> <span></span> · g<sub>C</sub> <span></span> /m<span class="err"></span>';
+      d.fields = [...d.querySelectorAll(':scope > span, :scope > b')];
+    }
+    const f = d.fields;
+    const text = [s.label, s.resets, s.resets_per_100m.toFixed(2), (s.physical_m / 1000).toFixed(3), (s.virtual_m / 1000).toFixed(3),
+      s.gains[0].toFixed(3), s.gains[1].toFixed(4), s.error ? ` stopped: ${s.error}` : ''];
+    text.forEach((t, k) => { const v = String(t); if (f[k].textContent !== v) f[k].textContent = v; });
     // "Your controller"'s stop is said where it stops (user-controller.js).
     if (s.error && i < stats.length && st.reportedError !== s.error) { st.reportedError = s.error; say(`controller ${i + 1}: ${s.error}`, 'error'); }
   });

@@ -54,6 +54,8 @@ export const st = {
   workMs: undefined,
   /** The page's own work (ms) of each of the last 600 frames. */
   frameWork: [],
+  /** The same frames in parts: [step, draw (the views), counters and plots] (ms). */
+  frameParts: [],
   firstDrawMs: null,
   /** The bundled models and the recorded walk are loaded (after the first frame). */
   assetsReady: false,

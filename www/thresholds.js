@@ -23,6 +23,13 @@ export function band(what) {
   return { lo: t.translation[0], hi: t.translation[1], label: `${title(t)}: ${t.translation[0]}–${t.translation[1]}` };
 }
 
+const shown = new Map();
+function set(id, html) {
+  if (shown.get(id) === html) return;
+  shown.set(id, html);
+  $(id).innerHTML = html;
+}
+
 /**
  * Writes each lane's share of steps beyond the chosen set under the plots; `extra`: one more
  * lane's shares ("your controller", `UserLane.beyond()`), coloured `colours[laneCount]`.
@@ -37,10 +44,11 @@ export function showBeyond(colours, extra = null) {
   const b = extra?.find((x) => x.name === t.name);
   if (b) rows.push({ i: rows.length, b });
   const line = (what) => rows.map(({ i, b }) => `<b style="color:${colours[i % colours.length]}">${pct(b[what])}</b>`).join(' · ');
-  $('beyond-curvature').innerHTML = `beyond ${title(t)}'s curvature threshold (|g<sub>C</sub>| > 1/${t.curvature_radius_m} m): ${line('curvature')} of the steps walked`;
-  $('beyond-translation').innerHTML = t.translation
+  // Written only when a share shown changed (they move by 0.1 % now and then, not each frame).
+  set('beyond-curvature', `beyond ${title(t)}'s curvature threshold (|g<sub>C</sub>| > 1/${t.curvature_radius_m} m): ${line('curvature')} of the steps walked`);
+  set('beyond-translation', t.translation
     ? `beyond ${title(t)}'s translation thresholds: ${line('translation')} of the steps walked (the step clamps g<sub>T</sub> to this range)`
-    : `${title(t)} gives no translation threshold`;
+    : `${title(t)} gives no translation threshold`);
 }
 
 export function wireThresholds() {

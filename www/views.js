@@ -25,13 +25,34 @@ function freshCanvas(canvas) {
 }
 
 /**
+ * The name of the WebGL renderer when it draws in software (SwiftShader, llvmpipe), else null.
+ * There the GPU path costs the page more per frame than a Canvas2D in memory (race, 4 lanes,
+ * 10,000-point trails, on this machine's headless Chromium: a median of 16.5 ms against 8.7 ms,
+ * `tests/e2e/measure-frame.mjs`), so "auto" starts with Canvas2D.
+ */
+let software;
+export function softwareGl() {
+  if (software !== undefined) return software;
+  software = null;
+  try {
+    const gl = document.createElement('canvas').getContext('webgl2');
+    const info = gl && gl.getExtension('WEBGL_debug_renderer_info');
+    const name = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : '';
+    if (/swiftshader|llvmpipe|softpipe|software/i.test(name)) software = name;
+    gl?.getExtension('WEBGL_lose_context')?.loseContext();
+  } catch (_) { /* no WebGL: the order below finds out */ }
+  return software;
+}
+
+/**
  * A view with the preferred renderer: "auto" tries WebGPU, then WebGL2 (both through wgpu),
- * then Canvas2D; a canvas whose GPU start failed keeps its context, so each try gets a fresh
+ * then Canvas2D (Canvas2D first on a software GL, `softwareGl`); a canvas whose GPU start failed keeps its context, so each try gets a fresh
  * one. Once a renderer failed, later views skip it (a failed WebGPU start can cost the page
  * its WebGL contexts in SwiftShader). Resolves to `{view, canvas}`.
  */
 export async function makeView(canvas, prefer) {
-  const order = (prefer === 'auto' ? ['gpu', 'webgl', '2d'] : [prefer, '2d']).filter((p) => !st.failedRenderers.has(p));
+  const auto = softwareGl() ? ['2d'] : ['gpu', 'webgl', '2d'];
+  const order = (prefer === 'auto' ? auto : [prefer, '2d']).filter((p) => !st.failedRenderers.has(p));
   let last = 'every renderer failed before';
   for (const p of order) {
     try {
@@ -56,6 +77,7 @@ export async function makeMainViews() {
   wirePhysicalMouse(phys.canvas);
   st.virt = (await makeView($('virt'), st.prefer)).view;
   $('backend').textContent = st.phys.backend();
+  if (st.prefer === 'auto' && softwareGl()) $('backend').title = `renderer (Canvas2D: WebGL here is ${softwareGl()}, in software; ?renderer=webgl to use it)`;
 }
 
 let laying = Promise.resolve();

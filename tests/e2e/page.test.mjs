@@ -33,15 +33,18 @@ test('both views draw: their pixels change over time', async () => {
     const two = await page.locator(id).screenshot();
     assert.ok(!one.equals(two), `${id} did not change`);
   }
-  // The Canvas2D backend draws too.
-  const p2 = await open(ctx, `${server.url}?renderer=2d`, errors);
-  assert.equal(await p2.textContent('#backend'), 'canvas2d');
-  const one = await p2.locator('#phys').screenshot();
-  await sleep(700);
-  assert.ok(!one.equals(await p2.locator('#phys').screenshot()), 'canvas2d view did not change');
-  await shot(p2, '02-canvas2d');
+  // Canvas2D and the GPU path (wgpu on WebGL2: here WebGPU starts but never presents) draw too.
+  for (const [renderer, want] of [['2d', /^canvas2d$/], ['webgl', /^webgl2$/]]) {
+    const p2 = await open(ctx, `${server.url}?renderer=${renderer}`, errors);
+    assert.match(await p2.textContent('#backend'), want);
+    const one = await p2.locator('#phys').screenshot();
+    await sleep(700);
+    assert.ok(!one.equals(await p2.locator('#phys').screenshot()), `${renderer} view did not change`);
+    await shot(p2, `02-${renderer}`);
+    await p2.close();
+  }
   assert.deepEqual(errors, []);
-  await page.close(); await p2.close();
+  await page.close();
 });
 
 test('a click adds an obstacle and the walk goes round it', async () => {

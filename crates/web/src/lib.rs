@@ -28,9 +28,13 @@ pub(crate) fn js_err(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
 }
 
+/// A value as the JavaScript object of its JSON. Through a JSON string and `JSON.parse`, which
+/// is several times faster than building the object field by field across the boundary
+/// (serde-wasm-bindgen): the counters read every lane's stats every frame. A non-finite
+/// number becomes null, as in JSON.
 pub(crate) fn to_js<T: Serialize>(v: &T) -> Result<JsValue, JsError> {
-    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
-        .map_err(js_err)
+    let text = serde_json::to_string(v).map_err(js_err)?;
+    js_sys::JSON::parse(&text).map_err(|e| JsError::new(&format!("{e:?}")))
 }
 
 pub(crate) fn from_js<T: serde::de::DeserializeOwned>(

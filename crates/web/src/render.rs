@@ -140,6 +140,28 @@ fn space_shapes(t: &Transform, space: &rdw_core::Space, selected: i32) -> Vec<Sh
 /// Pieces a trail is drawn in, the oldest faintest.
 pub const TRAIL_PIECES: usize = 8;
 
+/// Pixels a trail's drawn point must be from the last one drawn: closer points add nothing
+/// one can see and most of the vertices (a 0.1 m step is 1.5-3 px in these views).
+pub const TRAIL_MIN_PX: f32 = 2.0;
+
+/// The points of a polyline (pixels) without those within `TRAIL_MIN_PX` of the last kept
+/// one; the first and last are always kept, so pieces still meet.
+fn decimated(pts: impl Iterator<Item = [f32; 2]>) -> Vec<[f32; 2]> {
+    let mut out: Vec<[f32; 2]> = Vec::new();
+    let mut last_skipped = None;
+    for p in pts {
+        match out.last() {
+            Some(q) if (p[0] - q[0]).hypot(p[1] - q[1]) < TRAIL_MIN_PX => last_skipped = Some(p),
+            _ => {
+                out.push(p);
+                last_skipped = None;
+            }
+        }
+    }
+    out.extend(last_skipped);
+    out
+}
+
 /// A trail as `TRAIL_PIECES` lines whose opacity grows with recency (each piece shares its
 /// last point with the next, so the line is unbroken).
 fn faded_trail(
@@ -161,7 +183,7 @@ fn faded_trail(
         let b = ((k + 1) * per + 1).min(n);
         let age = (k + 1) as f32 / TRAIL_PIECES as f32;
         out.push(Shape::Line {
-            pts: pts.range(a..b).map(|p| t.px(*p)).collect(),
+            pts: decimated(pts.range(a..b).map(|p| t.px(*p))),
             width: 1.5,
             color: [color[0], color[1], color[2], color[3] * (0.1 + 0.9 * age)],
             closed: false,

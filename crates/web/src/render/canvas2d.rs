@@ -20,8 +20,13 @@ fn css(c: Rgba) -> String {
 
 impl Canvas2d {
     pub fn new(canvas: &HtmlCanvasElement) -> Result<Self, String> {
+        // In memory (`willReadFrequently`): lines on a small canvas rasterise on the CPU
+        // without a GPU round trip per frame.
+        let options = js_sys::Object::new();
+        js_sys::Reflect::set(&options, &"willReadFrequently".into(), &true.into())
+            .map_err(|_| "canvas2d: options".to_string())?;
         let ctx = canvas
-            .get_context("2d")
+            .get_context_with_context_options("2d", &options)
             .map_err(|_| "canvas2d: getContext failed".to_string())?
             .ok_or_else(|| "canvas2d: the canvas already has another context".to_string())?
             .dyn_into::<CanvasRenderingContext2d>()

@@ -16,8 +16,9 @@ struct Out { @builtin(position) pos: vec4<f32>, @location(0) color: vec4<f32> };
 @fragment fn fs(i: Out) -> @location(0) vec4<f32> { return i.color; }
 "#;
 
-/// Floats per vertex: x, y (clip space), r, g, b, a.
-const VERTEX_FLOATS: usize = 6;
+/// Words per vertex: x, y (clip space, f32) and the colour (r, g, b, a as unorm8, one word):
+/// half the bytes of four f32 colours, for the 10,000-point trails uploaded every frame.
+const VERTEX_WORDS: usize = 3;
 
 pub struct Gpu {
     surface: wgpu::Surface<'static>,
@@ -27,7 +28,7 @@ pub struct Gpu {
     buffer: Option<wgpu::Buffer>,
     srgb: bool,
     name: &'static str,
-    verts: Vec<f32>,
+    verts: Vec<u32>,
 }
 
 impl Gpu {
@@ -107,7 +108,7 @@ impl Gpu {
                 shader_location: 0,
             },
             wgpu::VertexAttribute {
-                format: wgpu::VertexFormat::Float32x4,
+                format: wgpu::VertexFormat::Unorm8x4,
                 offset: 8,
                 shader_location: 1,
             },
@@ -120,7 +121,7 @@ impl Gpu {
                 entry_point: Some("vs"),
                 compilation_options: Default::default(),
                 buffers: &[wgpu::VertexBufferLayout {
-                    array_stride: (VERTEX_FLOATS * 4) as u64,
+                    array_stride: (VERTEX_WORDS * 4) as u64,
                     step_mode: wgpu::VertexStepMode::Vertex,
                     attributes: &attrs,
                 }],
@@ -162,12 +163,18 @@ impl Gpu {
     }
 }
 
+/// A colour as four unorm8 in one word (r in the lowest byte, as `Unorm8x4` reads it).
+fn pack(c: Rgba) -> u32 {
+    let b = |v: f32| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u32;
+    b(c[0]) | b(c[1]) << 8 | b(c[2]) << 16 | b(c[3]) << 24
+}
+
 /// Appends the triangles of a scene, in clip space.
-fn tessellate(scene: &Scene, out: &mut Vec<f32>, colour: impl Fn(Rgba) -> Rgba) {
+fn tessellate(scene: &Scene, out: &mut Vec<u32>, colour: impl Fn(Rgba) -> Rgba) {
     let (sx, sy) = (2.0 / scene.width, -2.0 / scene.height);
-    let mut tri = |p: [[f32; 2]; 3], c: Rgba| {
+    let mut tri = |p: [[f32; 2]; 3], c: u32| {
         for v in p {
-            out.extend_from_slice(&[v[0] * sx - 1.0, v[1] * sy + 1.0, c[0], c[1], c[2], c[3]]);
+            out.extend_from_slice(&[(v[0] * sx - 1.0).to_bits(), (v[1] * sy + 1.0).to_bits(), c]);
         }
     };
     for s in &scene.shapes {
@@ -178,7 +185,7 @@ fn tessellate(scene: &Scene, out: &mut Vec<f32>, colour: impl Fn(Rgba) -> Rgba) 
                 color,
                 closed,
             } => {
-                let c = colour(*color);
+                let c = pack(colour(*color));
                 let n = pts.len();
                 let segs = if *closed { n } else { n.saturating_sub(1) };
                 for i in 0..segs {
@@ -201,12 +208,12 @@ fn tessellate(scene: &Scene, out: &mut Vec<f32>, colour: impl Fn(Rgba) -> Rgba) 
                 }
             }
             Shape::Rect { min, max, color } => {
-                let c = colour(*color);
+                let c = pack(colour(*color));
                 tri([*min, [max[0], min[1]], *max], c);
                 tri([*min, *max, [min[0], max[1]]], c);
             }
             Shape::Dot { at, radius, color } => {
-                let c = colour(*color);
+                let c = pack(colour(*color));
                 const K: usize = 12;
                 let p = |k: usize| {
                     let a = k as f32 * std::f32::consts::TAU / K as f32;
@@ -229,7 +236,7 @@ impl Renderer for Gpu {
         let mut verts = std::mem::take(&mut self.verts);
         verts.clear();
         tessellate(scene, &mut verts, |c| self.colour(c));
-        // SAFETY: any f32 is four initialised bytes; the slice borrows `verts` only here.
+        // SAFETY: any u32 is four initialised bytes; the slice borrows `verts` only here.
         let bytes =
             unsafe { std::slice::from_raw_parts(verts.as_ptr() as *const u8, verts.len() * 4) };
         let need = (bytes.len() as u64).max(16).next_power_of_two();
@@ -277,7 +284,7 @@ impl Renderer for Gpu {
             });
             pass.set_pipeline(&self.pipeline);
             pass.set_vertex_buffer(0, buffer.slice(..));
-            pass.draw(0..(verts.len() / VERTEX_FLOATS) as u32, 0..1);
+            pass.draw(0..(verts.len() / VERTEX_WORDS) as u32, 0..1);
         }
         self.queue.submit([enc.finish()]);
         frame.present();
