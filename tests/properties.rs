@@ -111,15 +111,9 @@ fn fixed_obstacles_are_walked_around() {
         steps: 20_000,
         ..Scenario::default()
     };
-    s.obstacles.fixed = vec![rdw_core::scenario::FixedObstacle {
-        x: 3.0,
-        z: 0.0,
-        size: Some(2.0),
-        width: None,
-        depth: None,
-    }];
+    s.obstacles.fixed = vec![rdw_core::scenario::FixedObstacle::square(3.0, 0.0, 2.0)];
     let mut j = journey(&s).unwrap();
-    let o = j.sim.space().obstacles()[0];
+    let o = j.sim.space().obstacles()[0].clone();
     for _ in 0..s.steps {
         j.step(&mut ()).unwrap();
         assert!(!o.contains(j.sim.user().phys_pos));

@@ -74,6 +74,9 @@ pub(crate) fn nearest_on_segment(p: Vec2, a: Vec2, b: Vec2) -> Vec2 {
 /// (the normal of the nearest side; for `p` outside, the side the clamp landed on).
 #[inline]
 pub(crate) fn nearest_on_box(p: Vec2, o: &Obstacle) -> (Vec2, Vec2) {
+    if let Some(poly) = &o.polygon {
+        return nearest_on_polygon(p, poly);
+    }
     let (lo, hi) = (o.centre - o.half, o.centre + o.half);
     let q = Vec2::new(p.x.clamp(lo.x, hi.x), p.y.clamp(lo.y, hi.y));
     // Distances from p to the four side lines (negative outside that side).
@@ -96,6 +99,22 @@ pub(crate) fn nearest_on_box(p: Vec2, o: &Obstacle) -> (Vec2, Vec2) {
         .iter()
         .fold((f32::MAX, Vec2::X), |m, s| if s.0 < m.0 { *s } else { m });
     (p + d * n, n)
+}
+
+/// The nearest point of a polygon obstacle's outline (counter-clockwise corners) to `p`, and
+/// the outward normal of that edge (its right normal).
+fn nearest_on_polygon(p: Vec2, poly: &[Vec2]) -> (Vec2, Vec2) {
+    let n = poly.len();
+    let mut best = (p, f32::MAX, Vec2::X);
+    for i in 0..n {
+        let (a, c) = (poly[i], poly[(i + 1) % n]);
+        let q = nearest_on_segment(p, a, c);
+        let d2 = (p - q).length_squared();
+        if d2 < best.1 {
+            best = (q, d2, -(c - a).perp().normalize_or(Vec2::X));
+        }
+    }
+    (best.0, best.2)
 }
 
 /// The nearest point of any wall or obstacle to `p`, its distance, and the unit vector from
@@ -463,8 +482,8 @@ impl Pieces {
         }
         for o in space.obstacles() {
             let k = o.corners();
-            for i in 0..4 {
-                let (a, c) = (k[i], k[(i + 1) % 4]);
+            for i in 0..k.len() {
+                let (a, c) = (k[i], k[(i + 1) % k.len()]);
                 // Counter-clockwise corners: the right normal faces out of the obstacle.
                 cut(a, c, -(c - a).perp().normalize_or_zero());
             }

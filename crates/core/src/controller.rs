@@ -552,10 +552,10 @@ mod tests {
         // User at the east wall; an obstacle covers the west and the centre. T2F must not
         // face the centre (blocked at 2.25 m) but a long free line past the obstacle.
         let mut s = room();
-        s.set_obstacles(vec![Obstacle {
-            centre: Vec2::new(0.0, 0.0),
-            half: Vec2::new(3.0, 3.0),
-        }])
+        s.set_obstacles(vec![Obstacle::rect(
+            Vec2::new(0.0, 0.0),
+            Vec2::new(3.0, 3.0),
+        )])
         .unwrap();
         let u = user(Vec2::new(7.0, 0.0), 0.0);
         let c = ctx(&u, &s);

@@ -77,7 +77,8 @@ impl RoomSpec {
     }
 }
 
-/// A fixed obstacle: a `width` x `depth` rectangle (or a `size` square) centred at (x, z).
+/// A fixed obstacle: a `width` x `depth` rectangle (or a `size` square) centred at (x, z), or
+/// a polygon: `polygon`'s corners `[dx, dz]` placed at (x, z) (so moving it is moving (x, z)).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FixedObstacle {
@@ -89,16 +90,85 @@ pub struct FixedObstacle {
     pub width: Option<f32>,
     #[serde(default)]
     pub depth: Option<f32>,
+    /// A polygon obstacle's corners relative to (x, z), metres; it takes no size.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub polygon: Option<Vec<[f32; 2]>>,
 }
 
 impl FixedObstacle {
+    /// A `size` square at (x, z).
+    pub fn square(x: f32, z: f32, size: f32) -> Self {
+        FixedObstacle {
+            size: Some(size),
+            width: None,
+            depth: None,
+            ..FixedObstacle::rect(x, z, size, size)
+        }
+    }
+
+    /// A `width` x `depth` rectangle at (x, z).
+    pub fn rect(x: f32, z: f32, width: f32, depth: f32) -> Self {
+        FixedObstacle {
+            x,
+            z,
+            size: None,
+            width: Some(width),
+            depth: Some(depth),
+            polygon: None,
+        }
+    }
+
     /// Width and depth: its own `width`/`depth`, else its `size`, else the scenario's
-    /// obstacle size (the one rule; the page's hit test reads it back through the wasm layer).
+    /// obstacle size (the one rule; the page's hit test reads it back through the wasm layer);
+    /// a polygon's bounding box.
     pub fn dims(&self, default_size: f32) -> (f32, f32) {
+        if let Some(p) = self.polygon.as_ref().filter(|p| !p.is_empty()) {
+            let (lo, hi) = p
+                .iter()
+                .fold(([f32::MAX; 2], [f32::MIN; 2]), |(lo, hi), c| {
+                    (
+                        [lo[0].min(c[0]), lo[1].min(c[1])],
+                        [hi[0].max(c[0]), hi[1].max(c[1])],
+                    )
+                });
+            return (hi[0] - lo[0], hi[1] - lo[1]);
+        }
         (
             self.width.or(self.size).unwrap_or(default_size),
             self.depth.or(self.size).unwrap_or(default_size),
         )
+    }
+
+    /// The same obstacle with its size written out (`dims`), so it keeps it under another
+    /// default size (a room file read as a virtual layout); a polygon as it is.
+    pub fn sized(&self, default_size: f32) -> FixedObstacle {
+        if self.polygon.is_some() {
+            return self.clone();
+        }
+        let (w, d) = self.dims(default_size);
+        FixedObstacle::rect(self.x, self.z, w, d)
+    }
+
+    /// As geometry, checked (the reason without the field's name).
+    pub fn obstacle(&self, default_size: f32) -> Result<Obstacle, String> {
+        if !(self.x.is_finite() && self.z.is_finite()) {
+            return Err("needs finite x and z".into());
+        }
+        if let Some(p) = &self.polygon {
+            if self.size.is_some() || self.width.is_some() || self.depth.is_some() {
+                return Err("a polygon obstacle takes no size, width or depth".into());
+            }
+            let at = Vec2::new(self.x, self.z);
+            return Obstacle::polygon(p.iter().map(|c| at + Vec2::new(c[0], c[1])).collect());
+        }
+        let (w, d) = self.dims(default_size);
+        if !(w.is_finite() && d.is_finite() && w > 0.0 && d > 0.0) {
+            return Err("needs finite x, z and a positive size".into());
+        }
+        Ok(Obstacle::rect(
+            Vec2::new(self.x, self.z),
+            Vec2::new(w / 2.0, d / 2.0),
+        ))
     }
 
     /// The obstacles of `list` as geometry (the room's and a virtual layout's), each checked:
@@ -108,26 +178,25 @@ impl FixedObstacle {
         default_size: f32,
         field: &str,
     ) -> Result<Vec<Obstacle>, Error> {
+        let corners: usize = list
+            .iter()
+            .filter_map(|f| f.polygon.as_ref())
+            .map(Vec::len)
+            .sum();
+        if corners > crate::space::MAX_VERTICES {
+            return Err(Error::invalid(
+                field,
+                format!(
+                    "{corners} polygon corners in all, at most {}",
+                    crate::space::MAX_VERTICES
+                ),
+            ));
+        }
         list.iter()
             .enumerate()
             .map(|(i, f)| {
-                let (w, d) = f.dims(default_size);
-                let ok = w.is_finite()
-                    && d.is_finite()
-                    && w > 0.0
-                    && d > 0.0
-                    && f.x.is_finite()
-                    && f.z.is_finite();
-                if !ok {
-                    return Err(Error::invalid(
-                        format!("{field}[{i}]"),
-                        "needs finite x, z and a positive size",
-                    ));
-                }
-                Ok(Obstacle {
-                    centre: Vec2::new(f.x, f.z),
-                    half: Vec2::new(w / 2.0, d / 2.0),
-                })
+                f.obstacle(default_size)
+                    .map_err(|e| Error::invalid(format!("{field}[{i}]"), e))
             })
             .collect()
     }
@@ -367,13 +436,7 @@ impl Scenario {
     /// reset buffer, walks of 100 m. The paper does not give the squares' places; we put them
     /// on a diagonal, 2 m from the centre each way.
     pub fn user_study() -> Self {
-        let sq = |x, z| FixedObstacle {
-            x,
-            z,
-            size: Some(1.5),
-            width: None,
-            depth: None,
-        };
+        let sq = |x, z| FixedObstacle::square(x, z, 1.5);
         Scenario {
             room: RoomSpec {
                 width: 8.0,
@@ -505,6 +568,10 @@ impl Scenario {
                 if let Some(v) = v {
                     t.insert(k.into(), num(v));
                 }
+            }
+            if let Some(p) = &f.polygon {
+                let pts = p.iter().map(|c| Value::Array(vec![num(c[0]), num(c[1])]));
+                t.insert("polygon".into(), Value::Array(pts.collect()));
             }
             Value::Table(t)
         });
@@ -765,13 +832,7 @@ mod tests {
             ],
             ..RoomSpec::default()
         };
-        s.obstacles.fixed = vec![FixedObstacle {
-            x: -2.35,
-            z: 1.05,
-            size: None,
-            width: Some(1.1),
-            depth: Some(0.6),
-        }];
+        s.obstacles.fixed = vec![FixedObstacle::rect(-2.35, 1.05, 1.1, 0.6)];
         s.reset_buffer = 0.3;
         let text = s.room_file().unwrap();
         assert!(text.contains("2.35") && !text.contains("2.349"), "{text}");
@@ -798,6 +859,66 @@ mod tests {
             err.starts_with("room file") && err.contains("colour"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn polygon_obstacles_in_room_files() {
+        let text = "[[obstacles.fixed]]\nx = 2.0\nz = 1.0\npolygon = [[0.0, 0.0], [1.5, 0.0], [0.0, 1.0]]\n";
+        let base = Scenario::default();
+        let s = base.with_room_file(text).unwrap();
+        let o = &s.fixed_obstacles().unwrap()[0];
+        assert_eq!(o.corners().len(), 3);
+        assert!(o.contains(Vec2::new(2.2, 1.2)) && !o.contains(Vec2::new(3.2, 1.9)));
+        // Written and read back unchanged; it walks.
+        let again = base.with_room_file(&s.room_file().unwrap()).unwrap();
+        assert_eq!(again.obstacles.fixed, s.obstacles.fixed);
+        let mut walk = s.clone();
+        walk.steps = 20_000;
+        crate::testing::walk_in_free_space(&walk);
+        // A polygon with a size is refused, naming the obstacle.
+        let bad = base
+            .with_room_file(&format!("{text}size = 2.0\n"))
+            .and_then(|s| s.space())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            bad.contains("obstacles.fixed[0]") && bad.contains("takes no size"),
+            "{bad}"
+        );
+        let bow =
+            "[[obstacles.fixed]]\nx = 0.0\nz = 3.0\npolygon = [[0, 0], [1, 1], [1, 0], [0, 1]]\n";
+        let bad = base
+            .with_room_file(bow)
+            .and_then(|s| s.space())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            bad.contains("obstacles.fixed[0]") && bad.contains("self-intersecting"),
+            "{bad}"
+        );
+    }
+
+    #[test]
+    fn every_controller_walks_round_a_polygon_obstacle() {
+        // A pentagon pillar at (2, 1) and an L-shaped counter in a corner, in the L room.
+        let text = "[room]\nshape = \"L\"\nsize = 12.0\n\n[[obstacles.fixed]]\nx = -3.0\nz = 1.0\npolygon = [[0.6, 0.0], [0.19, 0.57], [-0.49, 0.35], [-0.49, -0.35], [0.19, -0.57]]\n\n[[obstacles.fixed]]\nx = -6.0\nz = -6.0\npolygon = [[0, 0], [3, 0], [3, 0.6], [0.6, 0.6], [0.6, 3], [0, 3]]\n";
+        let room = Scenario::default().with_room_file(text).unwrap();
+        for c in [
+            "heuristic",
+            "thomas-apf",
+            "messinger-apf",
+            "arc",
+            "vis-poly",
+            "none",
+        ] {
+            let mut s = room.clone();
+            s.controller = crate::registry::Registry::builtin()
+                .controller_spec(c)
+                .unwrap();
+            s.steps = 5_000;
+            let j = crate::testing::walk_in_free_space(&s);
+            assert!(j.sim.summary().physical_m > 100.0, "{c}");
+        }
     }
 
     #[test]

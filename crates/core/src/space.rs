@@ -1,9 +1,9 @@
-//! The physical (tracked) space: a simple-polygon boundary and axis-aligned rectangular
-//! obstacles, with the three geometric queries the simulation needs (ray cast, clearance,
+//! The physical (tracked) space: a simple-polygon boundary and obstacles (axis-aligned
+//! rectangles, or simple polygons), with the three geometric queries the simulation needs (ray cast, clearance,
 //! containment), all answered by parry2d.
 //!
 //! Every wall and obstacle edge is kept as one flat list of parry2d `Segment`s: for the few
-//! edges of a room (4 to 12 walls, 4 per obstacle) a linear scan beats a BVH, and a reset
+//! edges of a room (4 to 12 walls, 4 per rectangular obstacle) a linear scan beats a BVH, and a reset
 //! buffer turns each segment into a `Capsule` of that radius, so "how far can the user walk
 //! before coming within the buffer" is one ray cast either way.
 
@@ -12,7 +12,7 @@ use crate::math::{angle_of, dir};
 use glam::Vec2;
 use parry2d::bounding_volume::Aabb;
 use parry2d::query::{PointQuery, Ray, RayCast};
-use parry2d::shape::{Capsule, Segment};
+use parry2d::shape::{Capsule, Segment, SegmentPointLocation};
 use serde::{Deserialize, Serialize};
 
 /// Edges are lengthened by this much (m) at both ends so a ray through a shared vertex
@@ -153,28 +153,87 @@ fn lanes_towards<const N: usize>(
 /// exactly on a surface, where casts are ill-defined.
 pub const SURFACE_EPS: f32 = 1e-3;
 
-/// An axis-aligned rectangular obstacle (the paper's 2.5 m "cubes" seen from above).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// The most corners one polygon obstacle may have (a round pillar is well drawn with 32).
+pub const MAX_OBSTACLE_CORNERS: usize = 256;
+
+/// An obstacle: an axis-aligned rectangle (the paper's 2.5 m "cubes" seen from above), or a
+/// simple polygon (a counter, a sofa, a round pillar drawn with corners; the room editor's
+/// polygon obstacles, issue 12). A polygon keeps its bounding box in `centre` and `half`, so
+/// the box tests that skip far obstacles hold for both.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Obstacle {
-    /// Centre (x, z) in metres.
+    /// Centre (x, z) in metres (of the bounding box, for a polygon).
     pub centre: Vec2,
-    /// Half the width (x) and half the depth (z), metres.
+    /// Half the width (x) and half the depth (z), metres (of the bounding box, for a polygon).
     pub half: Vec2,
+    /// A polygon obstacle's corners, counter-clockwise; `None`: the rectangle itself.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub polygon: Option<Vec<Vec2>>,
 }
 
 impl Obstacle {
-    /// A square obstacle of side `size` centred on `centre`.
-    pub fn square(centre: Vec2, size: f32) -> Self {
+    /// A `2 half.x` x `2 half.y` rectangle centred on `centre`.
+    pub fn rect(centre: Vec2, half: Vec2) -> Self {
         Obstacle {
             centre,
-            half: Vec2::splat(size / 2.0),
+            half,
+            polygon: None,
         }
     }
 
+    /// A square obstacle of side `size` centred on `centre`.
+    pub fn square(centre: Vec2, size: f32) -> Self {
+        Obstacle::rect(centre, Vec2::splat(size / 2.0))
+    }
+
+    /// A polygon obstacle with these corners (either orientation; a closing repeat of the first
+    /// corner and repeated corners are dropped, as for a room). Refused, with the reason: fewer
+    /// than 3 corners, more than `MAX_OBSTACLE_CORNERS`, a corner not finite, crossing edges,
+    /// or less than 1 cm^2 of area.
+    pub fn polygon(corners: Vec<Vec2>) -> Result<Self, String> {
+        let mut p = corners;
+        if p.len() > MAX_OBSTACLE_CORNERS {
+            return Err(format!(
+                "has {} corners, at most {MAX_OBSTACLE_CORNERS}",
+                p.len()
+            ));
+        }
+        if p.iter().any(|v| !v.is_finite()) {
+            return Err("corners must be finite numbers".into());
+        }
+        p.dedup();
+        if p.len() > 1 && p.first() == p.last() {
+            p.pop();
+        }
+        if p.len() < 3 {
+            return Err("a polygon needs at least 3 corners".into());
+        }
+        if let Some((i, j)) = crossing_edges(&p) {
+            return Err(format!("is self-intersecting: edge {i} crosses edge {j}"));
+        }
+        let area = signed_area(&p);
+        if area.abs() < 1e-4 {
+            return Err("has (nearly) zero area".into());
+        }
+        if area < 0.0 {
+            p.reverse();
+        }
+        let lo = p.iter().fold(Vec2::splat(f32::MAX), |m, v| m.min(*v));
+        let hi = p.iter().fold(Vec2::splat(f32::MIN), |m, v| m.max(*v));
+        Ok(Obstacle {
+            centre: (lo + hi) / 2.0,
+            half: (hi - lo) / 2.0,
+            polygon: Some(p),
+        })
+    }
+
     /// Corners, counter-clockwise.
-    pub fn corners(&self) -> [Vec2; 4] {
+    pub fn corners(&self) -> Vec<Vec2> {
+        if let Some(p) = &self.polygon {
+            return p.clone();
+        }
         let (c, h) = (self.centre, self.half);
-        [
+        vec![
             Vec2::new(c.x - h.x, c.y - h.y),
             Vec2::new(c.x + h.x, c.y - h.y),
             Vec2::new(c.x + h.x, c.y + h.y),
@@ -185,8 +244,74 @@ impl Obstacle {
     /// Whether `p` is inside or on the obstacle.
     pub fn contains(&self, p: Vec2) -> bool {
         let d = (p - self.centre).abs();
-        d.x <= self.half.x && d.y <= self.half.y
+        let in_box = d.x <= self.half.x && d.y <= self.half.y;
+        match &self.polygon {
+            None => in_box,
+            Some(poly) => {
+                in_box && (parry2d::utils::point_in_poly2d(p, poly) || on_outline(p, poly))
+            }
+        }
     }
+
+    /// Whether `p` is strictly inside (not on the outline, within 0.1 mm).
+    pub fn strictly_contains(&self, p: Vec2) -> bool {
+        match &self.polygon {
+            None => {
+                let d = (p - self.centre).abs();
+                d.x < self.half.x && d.y < self.half.y
+            }
+            Some(poly) => {
+                self.contains(p)
+                    && outline(poly)
+                        .all(|(a, b)| edge(a, b).distance_to_local_point(p, true) > 1e-4)
+            }
+        }
+    }
+
+    /// The triangles that fill it (ear clipping, parry2d's `TriMesh::from_polygon`), for drawing.
+    pub fn triangles(&self) -> Vec<[Vec2; 3]> {
+        let k = self.corners();
+        if self.polygon.is_none() {
+            return vec![[k[0], k[1], k[2]], [k[0], k[2], k[3]]];
+        }
+        parry2d::shape::TriMesh::from_polygon(k.clone())
+            .map(|m| {
+                m.indices()
+                    .iter()
+                    .map(|t| [k[t[0] as usize], k[t[1] as usize], k[t[2] as usize]])
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+}
+
+/// The edges of a closed polygon, `(corner i, corner i + 1)`.
+fn outline(p: &[Vec2]) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
+    (0..p.len()).map(move |i| (p[i], p[(i + 1) % p.len()]))
+}
+
+/// Whether `p` lies on the polygon's outline (within 0.1 mm).
+fn on_outline(p: Vec2, poly: &[Vec2]) -> bool {
+    outline(poly).any(|(a, b)| Segment::new(a, b).distance_to_local_point(p, true) <= 1e-4)
+}
+
+/// The first two non-adjacent edges of a closed polygon that cross, if any.
+fn crossing_edges(p: &[Vec2]) -> Option<(usize, usize)> {
+    let n = p.len();
+    for i in 0..n {
+        for j in i + 1..n {
+            let adjacent = j == i + 1 || (i == 0 && j == n - 1);
+            if adjacent {
+                continue;
+            }
+            let (a, b) = (p[i], p[(i + 1) % n]);
+            let (c, d) = (p[j], p[(j + 1) % n]);
+            if parry2d::utils::segments_intersection2d(a, b, c, d, 1e-6).is_some() {
+                return Some((i, j));
+            }
+        }
+    }
+    None
 }
 
 /// Named room shapes. Sizes are in metres; the shapes other than `Rect` are drawn on a
@@ -286,8 +411,9 @@ pub struct Space {
     boundary: Vec<Vec2>,
     obstacles: Vec<Obstacle>,
     walls: Vec<Segment>,
-    /// Per obstacle: its box (a cheap first test for rays and the exact distance) and edges.
-    obstacle_edges: Vec<(Aabb, [Segment; 4])>,
+    /// Per obstacle: its box (a cheap first test for rays, and a rectangle's exact distance)
+    /// and edges.
+    obstacle_edges: Vec<(Aabb, Vec<Segment>)>,
     centre: Vec2,
     bbox_min: Vec2,
     bbox_max: Vec2,
@@ -344,21 +470,11 @@ impl Space {
             return Err(Error::invalid("room.polygon", "needs at least 3 vertices"));
         }
         let n = boundary.len();
-        for i in 0..n {
-            for j in i + 1..n {
-                let adjacent = j == i + 1 || (i == 0 && j == n - 1);
-                if adjacent {
-                    continue;
-                }
-                let (a, b) = (boundary[i], boundary[(i + 1) % n]);
-                let (c, d) = (boundary[j], boundary[(j + 1) % n]);
-                if parry2d::utils::segments_intersection2d(a, b, c, d, 1e-6).is_some() {
-                    return Err(Error::invalid(
-                        "room.polygon",
-                        format!("is self-intersecting: edge {i} crosses edge {j}"),
-                    ));
-                }
-            }
+        if let Some((i, j)) = crossing_edges(&boundary) {
+            return Err(Error::invalid(
+                "room.polygon",
+                format!("is self-intersecting: edge {i} crosses edge {j}"),
+            ));
         }
         let mut area = signed_area(&boundary);
         if area.abs() < 1e-3 {
@@ -425,16 +541,28 @@ impl Space {
         parry2d::utils::point_in_poly2d(p, &self.boundary)
     }
 
-    /// Whether an obstacle lies fully inside the boundary: its corners inside and no wall
-    /// vertex strictly inside it (which catches the reflex corner of an L).
+    /// Whether an obstacle lies fully inside the boundary: its corners inside, no wall vertex
+    /// strictly inside it (which catches the reflex corner of an L) and, for a polygon, no
+    /// wall crossing one of its edges.
     pub fn obstacle_fits(&self, o: &Obstacle) -> bool {
+        let corners = o.corners();
         o.half.x > 0.0
             && o.half.y > 0.0
-            && o.corners().iter().all(|c| self.inside_boundary(*c))
-            && !self.boundary.iter().any(|v| {
-                let d = (*v - o.centre).abs();
-                d.x < o.half.x && d.y < o.half.y
-            })
+            && corners.iter().all(|c| self.inside_boundary(*c))
+            && !self.boundary.iter().any(|v| o.strictly_contains(*v))
+            && (o.polygon.is_none()
+                || !outline(&corners).any(|(a, b)| {
+                    outline(&self.boundary).any(|(c, d)| {
+                        // A proper crossing; touching a wall at a corner is allowed.
+                        matches!(
+                            parry2d::utils::segments_intersection2d(a, b, c, d, 1e-6),
+                            Some(parry2d::utils::SegmentsIntersection::Point {
+                                loc1: SegmentPointLocation::OnEdge(_),
+                                loc2: SegmentPointLocation::OnEdge(_),
+                            })
+                        )
+                    })
+                }))
     }
 
     /// Replaces the obstacles. Each must fit inside the room (field `obstacles[i]`).
@@ -465,7 +593,7 @@ impl Space {
                 let c = o.corners();
                 (
                     Aabb::new(o.centre - o.half, o.centre + o.half),
-                    std::array::from_fn(|k| edge(c[k], c[(k + 1) % 4])),
+                    outline(&c).map(|(a, b)| edge(a, b)).collect(),
                 )
             })
             .collect();
@@ -487,10 +615,20 @@ impl Space {
             .walls
             .iter()
             .map(|s| s.distance_to_local_point(p, true));
+        // A rectangle's distance is its box's; a polygon's, its nearest edge's.
         let boxes = self
             .obstacle_edges
             .iter()
-            .map(|(b, _)| b.distance_to_local_point(p, true));
+            .zip(&self.obstacles)
+            .map(|((b, e), o)| {
+                if o.polygon.is_none() {
+                    b.distance_to_local_point(p, true)
+                } else {
+                    e.iter()
+                        .map(|s| s.distance_to_local_point(p, true))
+                        .fold(f32::MAX, f32::min)
+                }
+            });
         walls.chain(boxes).fold(f32::MAX, f32::min)
     }
 
@@ -514,7 +652,7 @@ impl Space {
             cast(s, &mut best);
         }
         for (b, edges) in &self.obstacle_edges {
-            // Skip the four edges when the ray misses the (buffer-grown) box.
+            // Skip the edges when the ray misses the (buffer-grown) box.
             let grown = Aabb::new(
                 b.mins - Vec2::splat(buffer + EDGE_OVERLAP),
                 b.maxs + Vec2::splat(buffer + EDGE_OVERLAP),
@@ -795,6 +933,94 @@ mod tests {
         ]);
         let err = Space::new(&bow).unwrap_err().to_string();
         assert!(err.contains("self-intersecting"), "{err}");
+    }
+
+    /// A triangle (0,0)-(2,0)-(0,2) placed at (2, -1): a polygon obstacle as the rectangle's
+    /// queries see it.
+    fn triangle_room() -> Space {
+        let mut s = room15();
+        let t = Obstacle::polygon(vec![
+            Vec2::new(2.0, -1.0),
+            Vec2::new(2.0, 1.0),
+            Vec2::new(4.0, -1.0),
+        ])
+        .unwrap();
+        s.set_obstacles(vec![t]).unwrap();
+        s
+    }
+
+    #[test]
+    fn polygon_obstacle_blocks_rays_and_counts_in_clearance() {
+        let s = triangle_room();
+        // Its vertical edge x = 2 (z in -1..1) blocks the ray along +x from the centre.
+        assert!((s.ray(Vec2::ZERO, 0.0, 100.0) - 2.0).abs() < 1e-3);
+        // Above the triangle's tip the ray along +x passes (the box alone would block it).
+        let above = s.ray(Vec2::new(0.0, 1.5), 0.0, 100.0);
+        assert!((above - 7.5).abs() < 1e-3, "{above}");
+        // Clearance to the hypotenuse, not to the box: from (3.5, 0.5) the box is 0 away.
+        let p = Vec2::new(3.5, 0.5);
+        assert!(s.is_free(p));
+        let want = (p.x + p.y - 3.0).abs() / 2f32.sqrt();
+        assert!(
+            (s.clearance(p) - want).abs() < 1e-4,
+            "{} vs {want}",
+            s.clearance(p)
+        );
+        assert!(!s.is_free(Vec2::new(2.5, -0.5)));
+        // The fan equals ray by ray.
+        let fan: [f32; 60] = s.ray_fan(Vec2::new(0.5, 0.2), 0.3, 20.0);
+        for (k, f) in fan.iter().enumerate() {
+            let r = s.ray(Vec2::new(0.5, 0.2), 0.3 + 2.0 * PI / 60.0 * k as f32, 20.0);
+            assert_eq!(f.to_bits(), r.to_bits(), "ray {k}");
+        }
+    }
+
+    #[test]
+    fn polygon_obstacles_are_checked() {
+        let bow = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.0, 1.0),
+        ];
+        assert!(
+            Obstacle::polygon(bow)
+                .unwrap_err()
+                .contains("self-intersecting")
+        );
+        let two = vec![Vec2::ZERO, Vec2::X, Vec2::X];
+        assert!(Obstacle::polygon(two).unwrap_err().contains("at least 3"));
+        let flat = vec![Vec2::ZERO, Vec2::X, Vec2::new(2.0, 0.0)];
+        assert!(Obstacle::polygon(flat).unwrap_err().contains("zero area"));
+        let nan = vec![Vec2::ZERO, Vec2::X, Vec2::new(f32::NAN, 1.0)];
+        assert!(Obstacle::polygon(nan).unwrap_err().contains("finite"));
+        // Clockwise corners come out counter-clockwise, with their bounding box.
+        let cw = Obstacle::polygon(vec![Vec2::ZERO, Vec2::Y, Vec2::ONE, Vec2::X]).unwrap();
+        assert!(signed_area(cw.polygon.as_ref().unwrap()) > 0.0);
+        assert_eq!((cw.centre, cw.half), (Vec2::splat(0.5), Vec2::splat(0.5)));
+        // A sliver through the L's reflex corner: all corners inside, but edges cross walls.
+        let s = Space::new(&RoomShape::L { size: 15.0 }).unwrap();
+        let sliver = Obstacle::polygon(vec![
+            Vec2::new(-1.0, 1.0),
+            Vec2::new(1.0, -1.0),
+            Vec2::new(1.2, -0.8),
+            Vec2::new(-0.8, 1.2),
+        ])
+        .unwrap();
+        assert!(sliver.corners().iter().all(|c| s.inside_boundary(*c)));
+        assert!(!s.obstacle_fits(&sliver));
+        // An L-shaped counter in the room's corner, touching both walls, fits.
+        let counter = Obstacle::polygon(vec![
+            Vec2::new(-7.5, -7.5),
+            Vec2::new(-4.5, -7.5),
+            Vec2::new(-4.5, -6.9),
+            Vec2::new(-6.9, -6.9),
+            Vec2::new(-6.9, -4.5),
+            Vec2::new(-7.5, -4.5),
+        ])
+        .unwrap();
+        assert!(room15().obstacle_fits(&counter));
+        assert_eq!(counter.triangles().len(), 4);
     }
 
     #[test]

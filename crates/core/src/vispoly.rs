@@ -78,8 +78,8 @@ impl Scene {
         }
         for o in space.obstacles() {
             let c = o.corners();
-            for k in 0..4 {
-                edges.push((c[k], c[(k + 1) % 4]));
+            for k in 0..c.len() {
+                edges.push((c[k], c[(k + 1) % c.len()]));
             }
         }
         let mut s = Scene::from_edges(edges);
@@ -819,10 +819,10 @@ mod tests {
         // -2.5: (5,-2.5), then (2,-1), (2,1), (5,2.5), corner (5,5) at 45, corner (-5,5) at
         // 135: 8 vertices.
         let mut s = room(10.0, 10.0);
-        s.set_obstacles(vec![Obstacle {
-            centre: Vec2::new(3.0, 0.0),
-            half: Vec2::new(1.0, 1.0),
-        }])
+        s.set_obstacles(vec![Obstacle::rect(
+            Vec2::new(3.0, 0.0),
+            Vec2::new(1.0, 1.0),
+        )])
         .unwrap();
         let scene = Scene::of(&s);
         let mut poly = Vec::new();
@@ -898,10 +898,10 @@ mod tests {
         // ahead too (dot 0). |25 - 20| = 5 is the nearest: the first in order, bisector -y,
         // a turn to the right: positive g_C. Translation: 10 / 2 = 5 -> clamped 1.26.
         let mut s = room(10.0, 10.0);
-        s.set_obstacles(vec![Obstacle {
-            centre: Vec2::new(3.0, 0.0),
-            half: Vec2::new(1.0, 1.0),
-        }])
+        s.set_obstacles(vec![Obstacle::rect(
+            Vec2::new(3.0, 0.0),
+            Vec2::new(1.0, 1.0),
+        )])
         .unwrap();
         let v = room(20.0, 4.0);
         let u = User::at(Vec2::ZERO, 0.0);

@@ -36,9 +36,8 @@ pub const VIRTUAL_PRESETS: [&str; 4] = ["open", "furnished", "offices", "maze"];
 
 /// A virtual layout by preset name; `None` for the open plane.
 pub fn preset(name: &str) -> Result<Option<Space>, Error> {
-    let rect = |x: f32, z: f32, w: f32, d: f32| Obstacle {
-        centre: Vec2::new(x, z),
-        half: Vec2::new(w / 2.0, d / 2.0),
+    let rect = |x: f32, z: f32, w: f32, d: f32| {
+        Obstacle::rect(Vec2::new(x, z), Vec2::new(w / 2.0, d / 2.0))
     };
     let room = |w: f32, d: f32| Space::new(&RoomShape::Rect { width: w, depth: d });
     let (mut space, obstacles) = match name {
@@ -193,7 +192,12 @@ impl World {
                 ),
             ));
         }
-        let edges_n = (space.boundary().len() + 4 * space.obstacles().len()) as u64;
+        let edges_n = (space.boundary().len()
+            + space
+                .obstacles()
+                .iter()
+                .map(|o| o.corners().len())
+                .sum::<usize>()) as u64;
         let work = (nx as u64)
             .saturating_mul(nz as u64)
             .saturating_mul(5)
@@ -544,10 +548,10 @@ mod tests {
             depth: 10.0,
         })
         .unwrap();
-        s.set_obstacles(vec![Obstacle {
-            centre: Vec2::new(0.0, -1.0),
-            half: Vec2::new(0.1, 3.99),
-        }])
+        s.set_obstacles(vec![Obstacle::rect(
+            Vec2::new(0.0, -1.0),
+            Vec2::new(0.1, 3.99),
+        )])
         .unwrap();
         let w = World::new(s).unwrap();
         let a = w.node_near(Vec2::new(-3.0, -3.0));

@@ -192,8 +192,8 @@ impl Playground {
             .fixed
             .iter()
             .position(|o| {
-                let (w, d) = o.dims(size);
-                (x - o.x).abs() <= w / 2.0 && (z - o.z).abs() <= d / 2.0
+                o.obstacle(size)
+                    .is_ok_and(|g| g.contains(rdw_core::Vec2::new(x, z)))
             })
             .map_or(-1, |i| i as i32)
     }
@@ -243,13 +243,7 @@ impl Playground {
             .map_err(js_err)?;
         let mut out = self.scenario.obstacles.fixed.clone();
         for o in &placed.obstacles()[space.obstacles().len()..] {
-            out.push(FixedObstacle {
-                x: o.centre.x,
-                z: o.centre.y,
-                size: Some(size),
-                width: None,
-                depth: None,
-            });
+            out.push(FixedObstacle::square(o.centre.x, o.centre.y, size));
         }
         to_js(&out)
     }

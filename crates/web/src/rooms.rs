@@ -5,13 +5,16 @@ use rdw_core::Scenario;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
-/// An obstacle as the page's editor and controllers see it: centre and full size (m).
+/// An obstacle as the page's editor and controllers see it: its place and full size (m; a
+/// polygon's bounding box), and a polygon's corners relative to (x, z).
 #[derive(Serialize)]
 pub(crate) struct Rect {
     x: f32,
     z: f32,
     width: f32,
     depth: f32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    polygon: Option<Vec<[f32; 2]>>,
 }
 
 impl Rect {
@@ -23,15 +26,21 @@ impl Rect {
             z: f.z,
             width,
             depth,
+            polygon: f.polygon.clone(),
         }
     }
-    /// An obstacle of a built space.
+    /// An obstacle of a built space (a polygon's corners relative to its box's centre).
     pub(crate) fn of(o: &rdw_core::Obstacle) -> Self {
+        let c = o.centre;
         Rect {
-            x: o.centre.x,
-            z: o.centre.y,
+            x: c.x,
+            z: c.y,
             width: o.half.x * 2.0,
             depth: o.half.y * 2.0,
+            polygon: o
+                .polygon
+                .as_ref()
+                .map(|p| p.iter().map(|v| [v.x - c.x, v.y - c.y]).collect()),
         }
     }
 }
