@@ -4,8 +4,8 @@ the heuristic (ACTG, T2F, S2C), with `rdw eval`; prints one markdown row per mod
 mean +- SD over the models (the training seeds) of resets and mean |delta g_C| against the
 heuristic's.
 
-Usage: tools/seed_spread.py --rdw PATH --obstacles N --part curvature [--seeds 1000004,...]
-       MODEL.onnx [MODEL.onnx ...]
+Usage: tools/seed_spread.py --rdw PATH --obstacles N --part curvature|joint
+       [--room-file FILE] [--seeds 1000004,...] MODEL.onnx [MODEL.onnx ...]
 """
 import argparse
 import json
@@ -13,9 +13,11 @@ import statistics
 import subprocess
 
 
-def walk(rdw, obstacles, seed, steps, part=None, model=None):
+def walk(rdw, obstacles, seed, steps, part=None, model=None, room_file=None):
     cmd = [rdw, "eval", "--json", "--steps", str(steps), "--seed", str(seed),
            "--obstacles", str(obstacles)]
+    if room_file:
+        cmd += ["--room-file", room_file]
     if model:
         cmd += ["--controller" if part == "joint" else f"--{part}", f"rl:{model}"]
     out = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
@@ -30,10 +32,11 @@ def main():
     ap.add_argument("--part", default="curvature")
     ap.add_argument("--seeds", default="1000004,1000005,1000006")
     ap.add_argument("--steps", type=int, default=1_000_000)
+    ap.add_argument("--room-file", help="walk in this room (the models trained for it)")
     ap.add_argument("models", nargs="+")
     a = ap.parse_args()
     seeds = [int(s) for s in a.seeds.split(",")]
-    heur = [walk(a.rdw, a.obstacles, s, a.steps) for s in seeds]
+    heur = [walk(a.rdw, a.obstacles, s, a.steps, room_file=a.room_file) for s in seeds]
     h_resets = sum(r for r, _ in heur)
     h_osc = statistics.mean(d for _, d in heur)
     print(f"heuristic over seeds {a.seeds}: {h_resets} resets, mean abs delta g_C {h_osc:.5f}")
@@ -41,7 +44,7 @@ def main():
     print("|---|---|---|---|---|")
     ratios, oscs = [], []
     for m in a.models:
-        runs = [walk(a.rdw, a.obstacles, s, a.steps, a.part, m) for s in seeds]
+        runs = [walk(a.rdw, a.obstacles, s, a.steps, a.part, m, a.room_file) for s in seeds]
         r = sum(x for x, _ in runs)
         d = statistics.mean(x for _, x in runs)
         ratios.append(r / h_resets)

@@ -1,7 +1,8 @@
 // The room editor (the tracked room, or the virtual layout the same way): the tracked space drawn as a polygon by clicking its corners (snapped to
 // 0.05 m), corners dragged, inserted (double-click an edge) and deleted (right-click, or
-// select + Delete), obstacles as rectangles (drag on the floor to draw one, drag it to move,
-// right-click to delete), undo/redo, the sizes shown. Whether a shape is valid is the core's
+// select + Delete), obstacles as rectangles (drag on the floor to draw one) or polygons
+// ("polygon obstacle", then click its corners), dragged to move, right-clicked to delete,
+// undo/redo, the sizes shown. Whether a shape is valid is the core's
 // rule (`rdw.scenarioProblem`): a refused edit leaves the previous shape and says why. The
 // room file it imports and exports is the core's (`rdw.roomFile`, `rdw.readRoomFile`), the
 // one `rdw eval --room-file` reads. Its state is `st.room`; the walk owns the scenario.
@@ -19,6 +20,25 @@ const snap = (v) => +(Math.round(v / SNAP) * SNAP).toFixed(2);
 const clone = (d) => structuredClone(d);
 
 const virtualTarget = () => R().target === 'virtual';
+const r4 = (v) => +v.toFixed(4);
+
+/** An obstacle's corners, absolute (a rectangle's four; a polygon's are relative to (x, z)). */
+export function cornersOf(o) {
+  if (o.polygon) return o.polygon.map(([dx, dz]) => [o.x + dx, o.z + dz]);
+  const w = o.width / 2, d = o.depth / 2;
+  return [[o.x - w, o.z - d], [o.x + w, o.z - d], [o.x + w, o.z + d], [o.x - w, o.z + d]];
+}
+/** Whether (x, z) is inside the polygon (crossing count). */
+function inside([x, z], poly) {
+  let odd = false;
+  for (let i = 0, j = poly.length - 1; i < poly.length; j = i++) {
+    const [xi, zi] = poly[i], [xj, zj] = poly[j];
+    if ((zi > z) !== (zj > z) && x < ((xj - xi) * (z - zi)) / (zj - zi) + xi) odd = !odd;
+  }
+  return odd;
+}
+/** An obstacle as the scenario holds it: a rectangle's size, or a polygon's corners. */
+const asFixed = (o) => (o.polygon ? { x: o.x, z: o.z, polygon: o.polygon.map((c) => [...c]) } : { x: o.x, z: o.z, width: o.width, depth: o.depth });
 
 /**
  * The draft a scenario makes of what is edited (its room, or its virtual layout): the
@@ -27,19 +47,24 @@ const virtualTarget = () => R().target === 'virtual';
 function draftOf(s) {
   const o = virtualTarget() ? rdw.virtualOutline(JSON.stringify(s)) : rdw.roomOutline(JSON.stringify(s));
   if (!o) return { polygon: [], obstacles: [], closed: false };
-  return { polygon: o.polygon.map(([x, z]) => [+x.toFixed(4), +z.toFixed(4)]), obstacles: o.obstacles.map((r) => ({ x: +r.x.toFixed(4), z: +r.z.toFixed(4), width: +r.width.toFixed(4), depth: +r.depth.toFixed(4) })), closed: true };
+  const obstacle = (r) => {
+    const o = { x: r4(r.x), z: r4(r.z), width: r4(r.width), depth: r4(r.depth) };
+    if (r.polygon) o.polygon = r.polygon.map(([x, z]) => [r4(x), r4(z)]);
+    return o;
+  };
+  return { polygon: o.polygon.map(([x, z]) => [r4(x), r4(z)]), obstacles: o.obstacles.map(obstacle), closed: true };
 }
 
 /** A scenario whose tracked room is the draft (also how a virtual layout is exported). */
 function asRoom(s, d) {
-  return { ...s, room: { ...s.room, shape: 'polygon', polygon: d.polygon }, obstacles: { ...s.obstacles, fixed: d.obstacles.map((o) => ({ ...o })) } };
+  return { ...s, room: { ...s.room, shape: 'polygon', polygon: d.polygon }, obstacles: { ...s.obstacles, fixed: d.obstacles.map(asFixed) } };
 }
 /** The walk's scenario with the draft as its room or, editing the virtual world, as its
  * layout (which walks its own roadmap: the random path). */
 function withDraft(d) {
   const s = scenario();
   if (!virtualTarget()) return asRoom(s, d);
-  return { ...s, path: 'random', virtual: { room: { shape: 'polygon', polygon: d.polygon }, obstacles: d.obstacles.map((o) => ({ ...o })) } };
+  return { ...s, path: 'random', virtual: { room: { shape: 'polygon', polygon: d.polygon }, obstacles: d.obstacles.map(asFixed) } };
 }
 
 /** Why the core refuses the draft, or null (an open outline is not checked yet). */
@@ -100,7 +125,7 @@ const canvas = () => $('room-canvas');
 function fit() {
   const c = canvas();
   const pts = [...R().draft.polygon];
-  for (const o of R().draft.obstacles) pts.push([o.x - o.width / 2, o.z - o.depth / 2], [o.x + o.width / 2, o.z + o.depth / 2]);
+  for (const o of R().draft.obstacles) pts.push(...cornersOf(o));
   if (pts.length < 2) pts.push([-6, -6], [6, 6]);
   const xs = pts.map((p) => p[0]), zs = pts.map((p) => p[1]);
   const [x0, x1, z0, z1] = [Math.min(...xs), Math.max(...xs), Math.min(...zs), Math.max(...zs)];
@@ -133,7 +158,7 @@ function cornerAt(d, w) {
 function obstacleAt(d, w) {
   for (let i = d.obstacles.length - 1; i >= 0; i--) {
     const o = d.obstacles[i];
-    if (Math.abs(w[0] - o.x) <= o.width / 2 && Math.abs(w[1] - o.z) <= o.depth / 2) return i;
+    if (o.polygon ? inside(w, cornersOf(o)) : Math.abs(w[0] - o.x) <= o.width / 2 && Math.abs(w[1] - o.z) <= o.depth / 2) return i;
   }
   return -1;
 }
@@ -182,6 +207,27 @@ function newOutline() {
   commit(d, 'a new outline');
   say('click the corners of the room; click the first corner again (or press Enter) to close it', 'ok');
 }
+/** Starts a polygon obstacle: its corners are clicked one by one. */
+function newPolygonObstacle() {
+  if (!R().draft.closed) { say('close the room\'s outline first'); return; }
+  R().poly = [];
+  R().selected = null;
+  say('click the corners of the obstacle; click its first corner again (or press Enter) to close it, Escape to cancel', 'ok');
+  draw();
+}
+/** Closes the polygon obstacle being drawn: placed at its box's snapped centre, corners relative. */
+function closePolygonObstacle() {
+  const r = R(), c = r.poly;
+  if (!c || c.length < 3) { say('a polygon obstacle needs at least 3 corners'); return; }
+  const xs = c.map((p) => p[0]), zs = c.map((p) => p[1]);
+  const x = snap((Math.min(...xs) + Math.max(...xs)) / 2), z = snap((Math.min(...zs) + Math.max(...zs)) / 2);
+  const o = { x, z, width: r4(Math.max(...xs) - Math.min(...xs)), depth: r4(Math.max(...zs) - Math.min(...zs)), polygon: c.map(([a, b]) => [r4(a - x), r4(b - z)]) };
+  const d = clone(r.draft);
+  d.obstacles.push(o);
+  r.poly = null;
+  if (commit(d, 'the new polygon obstacle')) r.selected = { kind: 'obstacle', i: d.obstacles.length - 1 };
+  draw();
+}
 function closeOutline() {
   const d = R().draft;
   if (d.closed) return;
@@ -211,6 +257,12 @@ function onDown(e) {
   if (e.button !== 0) return;
   const r = R(), d = r.draft, w = world(e);
   r.mouse = w;
+  if (r.poly) {
+    if (r.poly.length >= 3 && cornerAt({ polygon: [r.poly[0]] }, w) === 0) { closePolygonObstacle(); return; }
+    r.poly.push([snap(w[0]), snap(w[1])]);
+    draw();
+    return;
+  }
   if (!d.closed) {
     if (d.polygon.length >= 3 && cornerAt({ polygon: [d.polygon[0]] }, w) === 0) { closeOutline(); return; }
     const next = clone(d);
@@ -266,6 +318,7 @@ function onDouble(e) {
 function onContext(e) {
   e.preventDefault();
   const r = R(), d = r.draft, w = world(e);
+  if (r.poly) { r.poly.pop(); draw(); return; }
   if (!d.closed) {
     // Right-click while drawing: takes the last corner back.
     if (d.polygon.length) { const next = clone(d); next.polygon.pop(); commit(next, 'removing a corner'); }
@@ -284,7 +337,9 @@ function onKey(e) {
   else if (ctrl && e.code === 'KeyZ') undo();
   else if (ctrl && e.code === 'KeyY') redo();
   else if ((e.code === 'Delete' || e.code === 'Backspace') && R().selected) deleteSelected();
+  else if (e.code === 'Enter' && R().poly) closePolygonObstacle();
   else if (e.code === 'Enter' && !R().draft.closed) closeOutline();
+  else if (e.code === 'Escape' && R().poly) { R().poly = null; draw(); }
   else if (e.code === 'Escape' && R().drag) { R().drag = null; R().preview = null; draw(); }
   else done = false;
   if (done) { e.preventDefault(); e.stopImmediatePropagation(); }
@@ -351,15 +406,27 @@ export function draw() {
     });
   }
   d.obstacles.forEach((o, i) => {
-    const [a, b] = px(o.x - o.width / 2, o.z + o.depth / 2);
+    const k = cornersOf(o);
     const sel = r.selected?.kind === 'obstacle' && r.selected.i === i;
+    g.beginPath();
+    k.forEach((p, j) => { const [a, b] = px(...p); if (j === 0) g.moveTo(a, b); else g.lineTo(a, b); });
+    g.closePath();
     g.fillStyle = sel ? 'rgba(238,136,0,.45)' : 'rgba(90,90,90,.45)';
-    g.fillRect(a, b, o.width * v.k, o.depth * v.k);
+    g.fill();
     g.strokeStyle = bad ? '#c22' : '#444';
-    g.strokeRect(a, b, o.width * v.k, o.depth * v.k);
+    g.stroke();
     g.fillStyle = '#222';
-    g.fillText(`${o.width.toFixed(2)} x ${o.depth.toFixed(2)}`, a + 2, b - 3);
+    const [a, b] = px(Math.min(...k.map((p) => p[0])), Math.max(...k.map((p) => p[1])));
+    g.fillText(o.polygon ? `${o.polygon.length} corners, ${o.width.toFixed(2)} x ${o.depth.toFixed(2)}` : `${o.width.toFixed(2)} x ${o.depth.toFixed(2)}`, a + 2, b - 3);
   });
+  // The polygon obstacle being drawn.
+  if (r.poly?.length) {
+    g.beginPath();
+    r.poly.forEach((p, j) => { const [a, b] = px(...p); if (j === 0) g.moveTo(a, b); else g.lineTo(a, b); });
+    if (r.mouse) { const [a, b] = px(snap(r.mouse[0]), snap(r.mouse[1])); g.lineTo(a, b); }
+    g.strokeStyle = '#444'; g.lineWidth = 2; g.stroke(); g.lineWidth = 1;
+    r.poly.forEach((p, j) => { const [a, b] = px(...p); g.fillStyle = j === 0 ? '#2a2' : '#444'; g.fillRect(a - 3, b - 3, 6, 6); });
+  }
   // The user where the walk is now, when the draft is the walk's room.
   if (d.closed && !r.preview && st.lastStats) {
     const [a, b] = px(...(virtualTarget() ? st.lastStats[0].virt_pos : st.lastStats[0].pos));
@@ -386,7 +453,7 @@ export function openEditor() {
   const r = R();
   r.target = $('room-target').value === 'virtual' ? 'virtual' : 'room';
   r.draft = draftOf(scenario());
-  r.undo = []; r.redo = []; r.selected = null; r.problem = null; r.drag = null; r.preview = null;
+  r.undo = []; r.redo = []; r.selected = null; r.problem = null; r.drag = null; r.preview = null; r.poly = null;
   r.open = true;
   $('room-fig').hidden = false;
   fit();
@@ -413,7 +480,7 @@ export async function importRoom(file) {
     if (R().open && virtualTarget()) {
       // Into the virtual layout: the file's room and obstacles, the rest of the walk kept.
       const o = rdw.roomOutline(JSON.stringify(s));
-      s = { ...scenario(), path: 'random', virtual: { room: { shape: 'polygon', polygon: o.polygon }, obstacles: o.obstacles } };
+      s = { ...scenario(), path: 'random', virtual: { room: { shape: 'polygon', polygon: o.polygon }, obstacles: o.obstacles.map(asFixed) } };
     }
     const p = rdw.scenarioProblem(JSON.stringify(s));
     if (p) { say(`${file.name} refused: ${p}`, 'error'); return false; }
@@ -433,7 +500,7 @@ export async function importRoom(file) {
 export function editorState() {
   const r = R();
   if (!r.draft) return { open: false };
-  return { open: r.open, target: r.target, closed: r.draft.closed, polygon: clone(r.draft.polygon), obstacles: clone(r.draft.obstacles), problem: r.problem, undo: r.undo.length, redo: r.redo.length };
+  return { open: r.open, target: r.target, closed: r.draft.closed, polygon: clone(r.draft.polygon), obstacles: clone(r.draft.obstacles), drawing: r.poly ? clone(r.poly) : null, problem: r.problem, undo: r.undo.length, redo: r.redo.length };
 }
 
 export function wireRoomEditor() {
@@ -449,6 +516,7 @@ export function wireRoomEditor() {
   click('room-close', closeEditor);
   click('room-new', newOutline);
   click('room-close-outline', closeOutline);
+  click('room-poly', newPolygonObstacle);
   click('room-undo', undo);
   click('room-redo', redo);
   click('room-fit', () => { fit(); draw(); });

@@ -74,7 +74,7 @@ export const st = {
   lastRank: null,
   reportedError: null,
   /** The room editor (room-editor.js): open, what it edits ('room' or 'virtual'), the draft `{polygon, obstacles, closed}`, its
-   * undo and redo stacks, the selection, a drag in progress and its preview, the view's
+   * undo and redo stacks, the selection, a drag in progress and its preview, the corners of a polygon obstacle being drawn, the view's
    * scale, and the reason of the last refused edit. */
   /** "Train for this room" (train.js): its worker, whether the trainer runs (its history
    * arrived), is paused (asked; `held`: the worker stopped and saved) or finishing (export and evaluation), the learning curve's rows, the
@@ -82,7 +82,7 @@ export const st = {
    * IndexedDB (`{name, steps}` or null), the last error, the model made
    * (`{name, onnx, card}`) and the models kept from earlier visits (names). */
   train: { worker: null, running: false, paused: false, held: false, finishing: false, rows: [], steps: 0, total: 0, record: null, saved: null, savedSteps: null, error: null, model: null, kept: [] },
-  room: { open: false, target: 'room', draft: null, undo: [], redo: [], selected: null, drag: null, preview: null, previewProblem: null, problem: null, view: null, mouse: null, applying: false },
+  room: { open: false, target: 'room', draft: null, undo: [], redo: [], selected: null, drag: null, poly: null, preview: null, previewProblem: null, problem: null, view: null, mouse: null, applying: false },
 };
 
 const listeners = [];

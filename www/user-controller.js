@@ -10,6 +10,7 @@ import { $ } from './dom.js';
 import { TEMPLATES } from './user-templates.js';
 import { CALL_LIMIT_MS } from './user-limits.js';
 import { USER_COLOUR } from './readout.js';
+import { cornersOf } from './room-editor.js';
 
 /** Extra time (ms) a batch may take beyond CALL_LIMIT_MS per call before the worker is stopped. */
 const SLACK_MS = 500;
@@ -271,7 +272,11 @@ function drawLane() {
   u.room.polygon.forEach((p, i) => { const [a, b] = px(...p); if (i) g.lineTo(a, b); else g.moveTo(a, b); });
   g.closePath(); g.stroke(); g.lineWidth = 1;
   g.fillStyle = 'rgba(90,90,100,.8)';
-  for (const o of u.room.obstacles) { const [a, b] = px(o.x - o.width / 2, o.z + o.depth / 2); g.fillRect(a, b, o.width * k, o.depth * k); }
+  for (const o of u.room.obstacles) {
+    g.beginPath();
+    cornersOf(o).forEach((p, i) => { const [a, b] = px(...p); if (i) g.lineTo(a, b); else g.moveTo(a, b); });
+    g.closePath(); g.fill();
+  }
   const t = u.trail?.trail;
   if (t && t.length >= 4) {
     g.strokeStyle = USER_COLOUR; g.globalAlpha = 0.7; g.beginPath();

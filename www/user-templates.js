@@ -1,7 +1,8 @@
 // Starter code for "your controller". Each function is optional and gets one context object:
 //   ctx.phys, ctx.virt   {x, z, heading}: positions (m) and headings (radians, counter-clockwise from +x)
 //   ctx.target           {x, z}: the virtual target; ctx.remaining: virtual metres left to it
-//   ctx.room             {polygon: [[x, z], ...], centre: {x, z}, obstacles: [{x, z, width, depth}], bounds}
+//   ctx.room             {polygon: [[x, z], ...], centre: {x, z}, obstacles: [{x, z, width, depth, polygon?}], bounds}
+//                        (a polygon obstacle: its corners [dx, dz] from (x, z), counter-clockwise; width, depth its box)
 //   ctx.rays             60 free distances (m) around the user, from the heading (read only if the code names them)
 //   ctx.last             {translation, curvature, rotation}: the gains of the previous step
 //   ctx.step, ctx.time   steps walked, seconds; ctx.turning: virtual turn left (rad) while turning in place, else null
@@ -66,6 +67,18 @@ function nearestOnSegment(px, pz, a, b) {
 }
 // The nearest point of an obstacle's outline and the outline's outward normal there.
 function nearestOnBox(px, pz, o) {
+  if (o.polygon) {
+    // Each edge's nearest point; the normal of the nearest edge (counter-clockwise: its right).
+    let m = [Infinity, 0, 0, 1, 0];
+    const n = o.polygon.length;
+    for (let i = 0; i < n; i++) {
+      const a = [o.x + o.polygon[i][0], o.z + o.polygon[i][1]], b = [o.x + o.polygon[(i + 1) % n][0], o.z + o.polygon[(i + 1) % n][1]];
+      const [qx, qz] = nearestOnSegment(px, pz, a, b);
+      const d2 = (px - qx) ** 2 + (pz - qz) ** 2, l = Math.hypot(b[0] - a[0], b[1] - a[1]) || 1;
+      if (d2 < m[0]) m = [d2, qx, qz, (b[1] - a[1]) / l, -(b[0] - a[0]) / l];
+    }
+    return [m[1], m[2], m[3], m[4]];
+  }
   const lo = [o.x - o.width / 2, o.z - o.depth / 2], hi = [o.x + o.width / 2, o.z + o.depth / 2];
   const qx = Math.min(hi[0], Math.max(lo[0], px)), qz = Math.min(hi[1], Math.max(lo[1], pz));
   const sides = [[px - lo[0], -1, 0], [hi[0] - px, 1, 0], [pz - lo[1], 0, -1], [hi[1] - pz, 0, 1]];

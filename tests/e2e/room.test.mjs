@@ -1,5 +1,6 @@
 // End-to-end tests of the room editor: an L-shaped room with a pillar drawn by mouse, exported
-// as a room file and walked by the `rdw` binary with the page's numbers; refused shapes keep
+// as a room file and walked by the `rdw` binary with the page's numbers, and a polygon
+// obstacle the same way; refused shapes keep
 // the previous room, say why, and the walk goes on.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -86,6 +87,54 @@ test('an L-shaped room with a pillar, drawn by mouse and exported, walks in `rdw
   await page.setInputFiles('#room-import', file);
   await page.waitForFunction(() => window.rdwPage.messages().some((m) => m.startsWith('room from room.toml')));
   assert.deepEqual((await scenario(page)).room.polygon, L);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('a polygon obstacle drawn by mouse walks in `rdw eval` as in the page; a crossed one is refused', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  await drawL(page);
+  // A triangular counter, its corners clicked; the first corner again closes it.
+  await page.click('#room-poly');
+  for (const [x, z] of [[-4, -4], [-2, -4], [-4, -2]]) await click(page, x + 0.01, z - 0.01);
+  assert.equal((await editor(page)).drawing.length, 3);
+  await click(page, -4, -4);
+  let e = await editor(page);
+  assert.equal(e.drawing, null, e.problem ?? '');
+  assert.equal(e.obstacles.length, 2, e.problem ?? '');
+  assert.deepEqual(e.obstacles[1], { x: -3, z: -3, width: 2, depth: 2, polygon: [[-1, -1], [1, -1], [-1, 1]] });
+  const fixed = (await scenario(page)).obstacles.fixed;
+  assert.deepEqual(fixed[1].polygon, [[-1, -1], [1, -1], [-1, 1]]);
+  await shot(page, '30-polygon-obstacle');
+  // A polygon whose edges cross is refused in place, with the reason; the room stays.
+  await page.click('#room-poly');
+  for (const [x, z] of [[-4, 2], [-2, 4], [-2, 2], [-4, 4]]) await click(page, x, z);
+  await page.keyboard.press('Enter');
+  e = await editor(page);
+  assert.match(e.problem, /polygon obstacle refused: .*self-intersecting/);
+  assert.equal(e.obstacles.length, 2);
+  assert.equal((await scenario(page)).obstacles.fixed.length, 2);
+  // Exported and walked by the CLI: the page's numbers.
+  await page.fill('#seed', '7');
+  await page.dispatchEvent('#seed', 'change');
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#room-export')]);
+  const file = join(mkdtempSync(join(tmpdir(), 'rdw-room-')), 'room.toml');
+  await dl.saveAs(file);
+  assert.match(readFileSync(file, 'utf8'), /polygon = \[\[-1\.0, -1\.0\]/);
+  const N = 20000;
+  const cli = JSON.parse(execFileSync(RDW, ['eval', '--room-file', file, '--steps', String(N), '--seed', '7', '--json'], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] }));
+  if (await page.evaluate(() => window.rdwPage.playing)) await page.click('#play');
+  await page.click('#restart');
+  const mine = await page.evaluate((n) => { window.rdwPage.step(n); return window.rdwPage.stats()[0]; }, N);
+  assert.ok(cli.resets > 10, `resets ${cli.resets}`);
+  assert.equal(mine.resets, cli.resets, 'resets');
+  assert.ok(Math.abs(mine.physical_m - cli.physical_m) < 1e-6 * cli.physical_m, `physical ${mine.physical_m} vs ${cli.physical_m}`);
+  // The physical view fills the triangle (obstacle grey), not its box's empty corner.
+  await page.click('#room-close');
+  const [inTri, outTri] = await page.evaluate(() => [window.rdwPage.physicalPixel(-3.5, -3.5), window.rdwPage.physicalPixel(-2.3, -2.3)]);
+  assert.ok(inTri[0] < 200 && Math.abs(inTri[0] - inTri[2]) < 30, `inside ${inTri}`);
+  assert.ok(outTri[0] > 200 || Math.abs(outTri[0] - outTri[2]) > 30, `outside ${outTri}`);
   assert.deepEqual(errors, []);
   await page.close();
 });

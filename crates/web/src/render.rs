@@ -30,6 +30,13 @@ pub enum Shape {
         radius: f32,
         color: Rgba,
     },
+    /// A filled simple polygon: its outline (Canvas2D fills the path) and the same area as
+    /// triangles (the GPU draws those).
+    Polygon {
+        outline: Vec<[f32; 2]>,
+        tris: Vec<[[f32; 2]; 3]>,
+        color: Rgba,
+    },
 }
 
 /// A frame of one view.
@@ -110,7 +117,8 @@ const RESET: Rgba = [0.85, 0.15, 0.15, 0.9];
 const USER: Rgba = [0.0, 0.0, 0.0, 1.0];
 const TARGET: Rgba = [0.95, 0.55, 0.0, 1.0];
 
-/// A space's boundary (closed line) and obstacles (filled rects; `selected` highlighted),
+/// A space's boundary (closed line) and obstacles (filled rects and polygons; `selected`
+/// highlighted),
 /// the first shapes of both views: the tracked room and the virtual layout.
 fn space_shapes(t: &Transform, space: &rdw_core::Space, selected: i32) -> Vec<Shape> {
     let mut shapes = Vec::with_capacity(8 + space.obstacles().len());
@@ -121,13 +129,25 @@ fn space_shapes(t: &Transform, space: &rdw_core::Space, selected: i32) -> Vec<Sh
         closed: true,
     });
     for (i, o) in space.obstacles().iter().enumerate() {
-        let a = t.px(o.centre - o.half);
-        let b = t.px(o.centre + o.half);
         let color = if i as i32 == selected {
             SELECTED
         } else {
             OBSTACLE
         };
+        if o.polygon.is_some() {
+            shapes.push(Shape::Polygon {
+                outline: o.corners().iter().map(|p| t.px(*p)).collect(),
+                tris: o
+                    .triangles()
+                    .iter()
+                    .map(|tri| tri.map(|p| t.px(p)))
+                    .collect(),
+                color,
+            });
+            continue;
+        }
+        let a = t.px(o.centre - o.half);
+        let b = t.px(o.centre + o.half);
         shapes.push(Shape::Rect {
             min: [a[0], b[1]],
             max: [b[0], a[1]],

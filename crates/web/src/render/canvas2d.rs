@@ -75,6 +75,19 @@ impl Renderer for Canvas2d {
                         (max[1] - min[1]) as f64,
                     );
                 }
+                Shape::Polygon { outline, color, .. } => {
+                    let Some(first) = outline.first() else {
+                        continue;
+                    };
+                    c.begin_path();
+                    c.move_to(first[0] as f64, first[1] as f64);
+                    for p in &outline[1..] {
+                        c.line_to(p[0] as f64, p[1] as f64);
+                    }
+                    c.close_path();
+                    c.set_fill_style_str(&css(*color));
+                    c.fill();
+                }
                 Shape::Dot { at, radius, color } => {
                     c.begin_path();
                     c.arc(

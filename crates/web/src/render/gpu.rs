@@ -212,6 +212,12 @@ fn tessellate(scene: &Scene, out: &mut Vec<u32>, colour: impl Fn(Rgba) -> Rgba) 
                 tri([*min, [max[0], min[1]], *max], c);
                 tri([*min, *max, [min[0], max[1]]], c);
             }
+            Shape::Polygon { tris, color, .. } => {
+                let c = pack(colour(*color));
+                for t in tris {
+                    tri(*t, c);
+                }
+            }
             Shape::Dot { at, radius, color } => {
                 let c = pack(colour(*color));
                 const K: usize = 12;
