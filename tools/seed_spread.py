@@ -5,12 +5,19 @@ mean +- SD over the models (the training seeds) of resets and mean |delta g_C| a
 heuristic's.
 
 Usage: tools/seed_spread.py --rdw PATH --obstacles N --part curvature|joint
-       [--room-file FILE] [--seeds 1000004,...] MODEL.onnx [MODEL.onnx ...]
+       [--room-file FILE] [--seeds 1000004,...] [--card CARD.json [--overwrite]]
+       MODEL.onnx [MODEL.onnx ...]
+
+--card writes the figures into that model card as `seed_spread` (through a temporary file
+and a rename; an existing `seed_spread` is replaced only with --overwrite). Each model's
+training seed is read from its own card (MODEL.json beside it).
 """
 import argparse
 import json
+import os
 import statistics
 import subprocess
+import sys
 
 
 def walk(rdw, obstacles, seed, steps, part=None, model=None, room_file=None):
@@ -33,8 +40,15 @@ def main():
     ap.add_argument("--seeds", default="1000004,1000005,1000006")
     ap.add_argument("--steps", type=int, default=1_000_000)
     ap.add_argument("--room-file", help="walk in this room (the models trained for it)")
+    ap.add_argument("--card", help="write the figures into this card as `seed_spread`")
+    ap.add_argument("--overwrite", action="store_true")
     ap.add_argument("models", nargs="+")
     a = ap.parse_args()
+    if a.card:
+        with open(a.card) as f:
+            card = json.load(f)
+        if "seed_spread" in card and not a.overwrite:
+            sys.exit(f"{a.card}: has a seed_spread already (--overwrite replaces it)")
     seeds = [int(s) for s in a.seeds.split(",")]
     heur = [walk(a.rdw, a.obstacles, s, a.steps, room_file=a.room_file) for s in seeds]
     h_resets = sum(r for r, _ in heur)
@@ -42,7 +56,7 @@ def main():
     print(f"heuristic over seeds {a.seeds}: {h_resets} resets, mean abs delta g_C {h_osc:.5f}")
     print("| model | resets (sum over the seeds) | vs heuristic | mean abs delta g_C | vs heuristic |")
     print("|---|---|---|---|---|")
-    ratios, oscs = [], []
+    ratios, oscs, rows = [], [], []
     for m in a.models:
         runs = [walk(a.rdw, a.obstacles, s, a.steps, a.part, m, a.room_file) for s in seeds]
         r = sum(x for x, _ in runs)
@@ -50,10 +64,37 @@ def main():
         ratios.append(r / h_resets)
         oscs.append(d / h_osc)
         print(f"| `{m}` | {r} | {r / h_resets:.3f}x | {d:.5f} | {d / h_osc:.2f}x |")
+        try:
+            with open(os.path.splitext(m)[0] + ".json") as f:
+                trained = json.load(f).get("seed")
+        except OSError:
+            trained = None
+        rows.append({"model": os.path.basename(m), "training_seed": trained, "resets": r,
+                     "resets_vs_heuristic": round(r / h_resets, 4),
+                     "mean_abs_delta_curvature": round(d, 6),
+                     "oscillation_vs_heuristic": round(d / h_osc, 3)})
     if len(ratios) > 1:
         print(f"| mean +- SD over {len(ratios)} training seeds | | "
               f"{statistics.mean(ratios):.3f}x +- {statistics.stdev(ratios):.3f} | | "
               f"{statistics.mean(oscs):.2f}x +- {statistics.stdev(oscs):.2f} |")
+    if a.card:
+        sd = (lambda v: round(statistics.stdev(v), 4)) if len(ratios) > 1 else (lambda v: None)
+        card["seed_spread"] = {
+            "command": "tools/seed_spread.py " + " ".join(sys.argv[1:]),
+            "evaluation_seeds": seeds, "steps": a.steps, "obstacles": a.obstacles,
+            "room_file": a.room_file,
+            "heuristic": {"controller": "(ACTG, T2F, S2C)", "resets": h_resets,
+                          "mean_abs_delta_curvature": round(h_osc, 6)},
+            "models": rows,
+            "resets_vs_heuristic": {"mean": round(statistics.mean(ratios), 4), "sd": sd(ratios)},
+            "oscillation_vs_heuristic": {"mean": round(statistics.mean(oscs), 3), "sd": sd(oscs)},
+        }
+        tmp = a.card + ".tmp"
+        with open(tmp, "w") as f:
+            json.dump(card, f, indent=2)
+            f.write("\n")
+        os.replace(tmp, a.card)
+        print(f"wrote seed_spread into {a.card}")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,7 @@
 // frame loop. The concerns live in their own modules: state.js (the state and its edits),
 // controls.js, views.js, readout.js, models.js, bench.js, board.js (the leaderboard view),
 // rank.js ("rank for my room"), room-editor.js (the room editor), train.js ("train for
-// this room"), url.js, page-api.js.
+// this room"), first-person.js (the first-person view), url.js, page-api.js.
 import init, * as rdw from './pkg/rdw_web.js';
 import { st, onChange, build } from './state.js';
 import { say, errText } from './messages.js';
@@ -19,6 +19,7 @@ import { wireRoomEditor, draw as drawRoomEditor } from './room-editor.js';
 import { wireThresholds } from './thresholds.js';
 import { wireUser, tickUser, holdsPage } from './user-controller.js';
 import { wireIntro } from './intro.js';
+import { wireFirstPerson, drawFirstPerson } from './first-person.js';
 import { installPageApi } from './page-api.js';
 
 const $ = (id) => document.getElementById(id);
@@ -42,6 +43,7 @@ function frame() {
     if (st.playing || st.dirty) {
       st.dirty = false;
       draw();
+      drawFirstPerson();
       drawn = performance.now();
       if (st.firstDrawMs === null) { st.firstDrawMs = performance.now(); st.moduleMs = st.firstDrawMs - t0; performance.mark('rdw-first-draw'); }
       showStats();
@@ -128,6 +130,7 @@ async function main() {
   wireThresholds();
   wireUser();
   wireIntro();
+  wireFirstPerson();
   $('heat').onchange = () => { st.heat = $('heat').checked; st.dirty = true; };
   requestAnimationFrame(frame);
   if (!early) { await ready.catch(() => {}); await assets(); }

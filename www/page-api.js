@@ -7,6 +7,7 @@ import { showLeaderboard } from './board.js';
 import { rankForRoom } from './rank.js';
 import { runCode, stopCode, benchCode, openCodeEditor } from './user-controller.js';
 import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './room-editor.js';
+import { FOV_DEG } from './first-person.js';
 
 /**
  * `window.rdwPage`: the page's test API. Every member is read-only; the actions go through
@@ -52,6 +53,9 @@ import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './ro
  * - `physicalPixel(x, z)`: the colour `[r, g, b, a]` `#phys` shows at room point (x, z).
  * - `heatMap(lane)`: where the lane's resets happened, `{lo: [x, z], cell, nx, nz, counts,
  *   max}` (counts row by row from `lo`, x fastest).
+ * - `firstPerson(columns)`: what the first-person view draws of lane 0: `columns` distances
+ *   (m) to the virtual layout's walls across its field of view, left to right (infinite on the
+ *   open plane), then the target's bearing and distance (a Float32Array).
  * - `beyond(lane)`: the share of the lane's steps beyond each threshold set,
  *   `[{name, steps, translation, curvature}]`.
  * - `userController()`: "your controller", `{running, failed, stats}` (`stats`: the lane's
@@ -115,6 +119,7 @@ export function installPageApi(ready) {
     roomEditor: () => editorState(),
     physicalPixel: (x, z) => physicalPixel(x, z),
     heatMap: (lane) => st.pg.heatMap(lane),
+    firstPerson: (columns) => st.pg.firstPerson(0, columns, FOV_DEG),
     beyond: (lane) => st.pg.beyond(lane),
     roomPoint: (x, z) => roomPoint(x, z),
     step: (n) => step(n),

@@ -41,6 +41,8 @@ export const st = {
   /** Resets shown as a heat map instead of dots; the perceptual threshold set the gain plots
    * show (a name of `rdw.thresholdSets()`). */
   heat: false,
+  /** The first-person view of the virtual world is shown (first-person.js). */
+  firstPerson: false,
   thresholds: 'steinicke-2010',
   /** "Your controller" (user-controller.js): the code, its worker (running its own lane),
    * whether a batch is out (since `sentAt`), the lane's last stats, trail, gains of the last 100 m, shares

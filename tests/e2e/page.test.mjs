@@ -325,6 +325,45 @@ test('a link with old-style [t, r, c] race lanes still loads, and is written bac
   await page.close(); await again.close();
 });
 
+test('the first-person view shows the virtual layout ahead, walls nearer drawn taller, and follows the walk', async () => {
+  const errors = [];
+  const page = await open(ctx, server.url, errors);
+  assert.equal(await page.isHidden('#fp-fig'), true);
+  await page.selectOption('#virtual', 'offices');
+  await page.check('#first-person');
+  assert.equal(await page.isVisible('#fp'), true);
+  // The rays the view draws: finite in a layout, and the columns' walls in the picture.
+  const r = await page.evaluate(() => Array.from(window.rdwPage.firstPerson(160)));
+  assert.equal(r.length, 162);
+  assert.ok(r.slice(0, 160).every((d) => Number.isFinite(d) && d > 0), 'every column meets a wall');
+  const column = async () => page.evaluate(() => {
+    const c = document.getElementById('fp'), g = c.getContext('2d', { willReadFrequently: true });
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    // Wall pixels (grey, neither sky nor floor) in each of 16 strips.
+    const strips = [];
+    for (let s = 0; s < 16; s++) {
+      let n = 0;
+      const x = Math.floor(((s + 0.5) * c.width) / 16);
+      for (let y = 0; y < c.height; y++) { const k = (y * c.width + x) * 4; if (Math.abs(d[k] - d[k + 1]) < 8 && d[k] < 225) n++; }
+      strips.push(n);
+    }
+    return strips;
+  });
+  const a = await column();
+  assert.ok(a.some((n) => n > 10), `walls drawn: ${a}`);
+  await shot(page, '31-first-person');
+  await page.waitForFunction(() => window.rdwPage.stats()[0].steps > 400);
+  const b = await column();
+  assert.notDeepEqual(a, b, 'the view follows the walk');
+  // On the open plane nothing stands ahead: no walls.
+  await page.selectOption('#virtual', 'open');
+  await page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
+  const r0 = await page.evaluate(() => Array.from(window.rdwPage.firstPerson(160)));
+  assert.ok(r0.slice(0, 160).every((d) => d === null || !Number.isFinite(d)), 'the open plane has no walls');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('the maze: the walk runs in it, the view draws it, the link keeps it; race mode runs ARC vs the heuristic', async () => {
   const errors = [];
   const page = await open(ctx, server.url, errors);

@@ -355,6 +355,46 @@ impl Playground {
         Ok(s)
     }
 
+    /// What lane `lane`'s user sees ahead in the virtual world (the first-person view, drawn
+    /// by `first-person.js`): the distance (m) to the layout's nearest wall or obstacle along
+    /// `columns` rays spread evenly over `fov_deg` degrees, from the left edge to the right
+    /// (infinite on the open plane), then the target's bearing (radians, positive to the left)
+    /// and distance: `[d_0, ..., d_{columns-1}, bearing, distance]`.
+    #[wasm_bindgen(js_name = firstPerson)]
+    pub fn first_person(
+        &self,
+        lane: usize,
+        columns: usize,
+        fov_deg: f32,
+    ) -> Result<js_sys::Float32Array, JsError> {
+        if !(1..=4096).contains(&columns) {
+            return Err(JsError::new("columns: 1 to 4096"));
+        }
+        if !(fov_deg > 1.0 && fov_deg < 179.0) {
+            return Err(JsError::new("fov_deg: between 1 and 179 degrees"));
+        }
+        let l = self
+            .lanes
+            .get(lane)
+            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
+        let u = l.sim().user();
+        let fov = fov_deg.to_radians();
+        let mut out = Vec::with_capacity(columns + 2);
+        for i in 0..columns {
+            let a = u.virt_heading + fov / 2.0 - fov * (i as f32 + 0.5) / columns as f32;
+            out.push(match l.sim().world() {
+                Some(w) => w.space().ray(u.virt_pos, a, 1e4),
+                None => f32::INFINITY,
+            });
+        }
+        let to = u.target - u.virt_pos;
+        out.push(rdw_core::math::wrap_angle(
+            to.y.atan2(to.x) - u.virt_heading,
+        ));
+        out.push(to.length());
+        Ok(js_sys::Float32Array::from(&out[..]))
+    }
+
     /// The virtual layout the lanes walk (the scenario's `virtual`), or null for the open
     /// plane: `{boundary: [[x, z], ...], obstacles: [{centre: [x, z], half: [w/2, d/2]}],
     /// start: [x, z], nodes}` (`nodes`: the roadmap's size).
