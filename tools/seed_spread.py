@@ -80,7 +80,8 @@ def main():
     if a.card:
         sd = (lambda v: round(statistics.stdev(v), 4)) if len(ratios) > 1 else (lambda v: None)
         card["seed_spread"] = {
-            "command": "tools/seed_spread.py " + " ".join(sys.argv[1:]),
+            # The binary as `rdw`: the path is this machine's.
+            "command": "tools/seed_spread.py " + " ".join("rdw" if x == a.rdw else x for x in sys.argv[1:]),
             "evaluation_seeds": seeds, "steps": a.steps, "obstacles": a.obstacles,
             "room_file": a.room_file,
             "heuristic": {"controller": "(ACTG, T2F, S2C)", "resets": h_resets,

@@ -50,7 +50,7 @@ function modelText(name) {
   if (!m) return 'an RL model that is not loaded';
   const [n, k, p] = m;
   const c = st.modelCards.get(n);
-  const room = c ? `, trained for ${c.room}` : '';
+  const room = c ? `, trained for ${c.room}${c.spread ? `; ${c.spread}` : ''}` : '';
   if (k === 3) return `${n}: a joint RL model (all three parts)${room}`;
   if (p && p !== 'joint') return `${n}: an RL ${p} model${room}`;
   return `${n}: a one-action RL model; its file does not say which part it was trained for${room}`;

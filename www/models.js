@@ -51,7 +51,8 @@ export async function loadFile(file) {
 
 /**
  * What a model was trained for, from its card (`models/NAME.json`'s format, a parsed object):
- * `{room, scenario}` (the room in words and the training scenario's room and obstacles).
+ * `{room, scenario, spread}` (the room in words, the training scenario's room and obstacles,
+ * and the seed spread in words when the card has one: `tools/seed_spread.py --card`).
  * Cards written before `train --scenario` name the paper's room and a count of obstacles.
  */
 export function cardInfo(c) {
@@ -59,7 +60,11 @@ export function cardInfo(c) {
   const scenario = c.scenario ?? { ...base, obstacles: { ...base.obstacles, random: c.obstacles ?? 0 } };
   const n = scenario.obstacles.random, f = scenario.obstacles.fixed.length;
   const obst = [n ? `${n} random obstacle(s)` : '', f && !/fixed/.test(c.room) ? `${f} fixed` : ''].filter(Boolean).join(', ');
-  return { room: `${c.room}${obst ? `, ${obst}` : ''}`, scenario };
+  const sp = c.seed_spread;
+  const spread = sp?.models?.length > 1
+    ? `over ${sp.models.length} training seeds ${sp.resets_vs_heuristic.mean.toFixed(3)}x ± ${sp.resets_vs_heuristic.sd.toFixed(3)} the heuristic's resets`
+    : null;
+  return { room: `${c.room}${obst ? `, ${obst}` : ''}`, scenario, spread };
 }
 
 /** A bundled model's card (`cardInfo`), or null without one. */

@@ -162,7 +162,7 @@ pub const TRAIL_PIECES: usize = 8;
 
 /// Pixels a trail's drawn point must be from the last one drawn: closer points add nothing
 /// one can see and most of the vertices (a 0.1 m step is 1.5-3 px in these views).
-pub const TRAIL_MIN_PX: f32 = 2.0;
+pub const TRAIL_MIN_PX: f32 = 3.0;
 
 /// The points of a polyline (pixels) without those within `TRAIL_MIN_PX` of the last kept
 /// one; the first and last are always kept, so pieces still meet.
