@@ -70,25 +70,25 @@ def main():
         except OSError:
             trained = None
         rows.append({"model": os.path.basename(m), "training_seed": trained, "resets": r,
-                     "resets_vs_heuristic": round(r / h_resets, 4),
-                     "mean_abs_delta_curvature": round(d, 6),
-                     "oscillation_vs_heuristic": round(d / h_osc, 3)})
+                     "resets_vs_heuristic": r / h_resets,
+                     "mean_abs_delta_curvature": d,
+                     "oscillation_vs_heuristic": d / h_osc})
     if len(ratios) > 1:
         print(f"| mean +- SD over {len(ratios)} training seeds | | "
               f"{statistics.mean(ratios):.3f}x +- {statistics.stdev(ratios):.3f} | | "
               f"{statistics.mean(oscs):.2f}x +- {statistics.stdev(oscs):.2f} |")
     if a.card:
-        sd = (lambda v: round(statistics.stdev(v), 4)) if len(ratios) > 1 else (lambda v: None)
+        sd = statistics.stdev if len(ratios) > 1 else (lambda v: None)
         card["seed_spread"] = {
             # The binary as `rdw`: the path is this machine's.
             "command": "tools/seed_spread.py " + " ".join("rdw" if x == a.rdw else x for x in sys.argv[1:]),
             "evaluation_seeds": seeds, "steps": a.steps, "obstacles": a.obstacles,
             "room_file": a.room_file,
             "heuristic": {"controller": "(ACTG, T2F, S2C)", "resets": h_resets,
-                          "mean_abs_delta_curvature": round(h_osc, 6)},
+                          "mean_abs_delta_curvature": h_osc},
             "models": rows,
-            "resets_vs_heuristic": {"mean": round(statistics.mean(ratios), 4), "sd": sd(ratios)},
-            "oscillation_vs_heuristic": {"mean": round(statistics.mean(oscs), 3), "sd": sd(oscs)},
+            "resets_vs_heuristic": {"mean": statistics.mean(ratios), "sd": sd(ratios)},
+            "oscillation_vs_heuristic": {"mean": statistics.mean(oscs), "sd": sd(oscs)},
         }
         tmp = a.card + ".tmp"
         with open(tmp, "w") as f:

@@ -20,7 +20,7 @@ test('model menus name the training room and put the models of the room on scree
   // The paper's empty 15 x 15 m room on screen: the model trained for exactly it comes first,
   // then those trained in the same room with obstacles.
   assert.equal(opts[0][0], 'rl:rl-curvature');
-  assert.match(opts[0][1], /trained for rect 15 x 15 m$/);
+  assert.match(opts[0][1], /trained for rect 15 x 15 m(;|$)/);
   // In the L room the model trained for it (`train --room-file rooms/L-15.toml`) comes first.
   await page.selectOption('#room-shape', 'L');
   await page.waitForFunction(() => window.rdwPage.scenario().room.shape === 'L');
@@ -33,7 +33,7 @@ test('model menus name the training room and put the models of the room on scree
   await page.waitForFunction(() => window.rdwPage.scenario().room.width === 8);
   opts = await rlOptions(page);
   assert.equal(opts[0][0], 'rl:rl-curvature-user-study');
-  assert.match(opts[0][1], /trained for rect 8 x 8 m, 2 fixed obstacle\(s\)$/);
+  assert.match(opts[0][1], /trained for rect 8 x 8 m, 2 fixed obstacle\(s\)(;|$)/);
   const rest = opts.slice(1).map(([v]) => v);
   assert.deepEqual(rest, [...rest].sort());
   assert.deepEqual(errors, []);
