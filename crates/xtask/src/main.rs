@@ -2,6 +2,8 @@
 //! - `cargo xtask run [--port N] [--no-build]` (alias `serve`): builds the wasm module and the
 //!   page into `out/www/` and serves it on 127.0.0.1, printing the address.
 //! - `cargo xtask web`: only builds `out/www/`.
+//! - `cargo xtask dist [--out DIR] [--overwrite]`: the page as a static folder (default
+//!   `out/dist`) for any static host.
 //! - `cargo xtask eval [rdw eval flags]`: the command-line evaluation (`rdw eval`).
 //! - `cargo xtask test [cargo test flags]`: every test: native workspace tests, the wasm32
 //!   determinism check, the web crate's browser tests (`wasm-pack test --headless --chrome`)
@@ -11,6 +13,7 @@
 //!
 //! Each installs what a fresh machine lacks (the wasm32 target) first.
 
+mod dist;
 mod python;
 mod serve;
 mod test;
@@ -54,7 +57,8 @@ fn main() -> ExitCode {
         Some("run") | Some("serve") => serve::serve(&args[1..]),
         Some("web") => web::build_web(args[1..].iter().any(|a| a == "--wasm-opt")).map(|_| ()),
         Some("eval") => eval(&args[1..]),
-        _ => Err("usage: cargo xtask run|serve [--port N] [--no-build] [--wasm-opt] | cargo xtask web | cargo xtask eval [rdw eval flags] | cargo xtask test [cargo test flags] | cargo xtask test-web | cargo xtask test-python".into()),
+        Some("dist") => dist::dist(&args[1..]),
+        _ => Err("usage: cargo xtask run|serve [--port N] [--no-build] [--wasm-opt] | cargo xtask web | cargo xtask dist [--out DIR] [--overwrite] | cargo xtask eval [rdw eval flags] | cargo xtask test [cargo test flags] | cargo xtask test-web | cargo xtask test-python".into()),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
