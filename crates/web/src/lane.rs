@@ -115,6 +115,21 @@ impl Observer for History {
     }
 }
 
+/// Walks up to `n` steps toward the stop rule unless the walk already stopped; keeps the
+/// first error (the lane stops there).
+fn advance_keeping_error(
+    journey: &mut Journey,
+    error: &mut Option<String>,
+    n: u32,
+    obs: &mut impl Observer,
+) {
+    if error.is_none()
+        && let Err(e) = journey.advance(n as u64, obs)
+    {
+        *error = Some(e.to_string());
+    }
+}
+
 pub struct Lane {
     pub journey: Journey,
     pub history: History,
@@ -174,11 +189,17 @@ impl Lane {
 
     /// Walks up to `n` steps toward the journey's stop rule (the benchmark).
     pub fn advance_to_stop(&mut self, n: u32) {
-        if self.error.is_none()
-            && let Err(e) = self.journey.advance(n as u64, &mut self.history)
-        {
-            self.error = Some(e.to_string());
-        }
+        let Lane {
+            journey,
+            history,
+            error,
+        } = self;
+        advance_keeping_error(journey, error, n, history);
+    }
+
+    /// The same with another observer of the walk (a rank run's `SuiteObserver`).
+    pub fn advance_to_stop_with(&mut self, n: u32, obs: &mut impl Observer) {
+        advance_keeping_error(&mut self.journey, &mut self.error, n, obs);
     }
 
     pub fn label(&self) -> String {

@@ -248,13 +248,7 @@ impl UserLane {
     #[wasm_bindgen(js_name = advanceToStop)]
     pub fn advance_to_stop(&mut self, n: u32) -> f64 {
         match &mut self.run {
-            Some(obs) => {
-                if self.lane.error.is_none()
-                    && let Err(e) = self.lane.journey.advance(n as u64, obs)
-                {
-                    self.lane.error = Some(e.to_string());
-                }
-            }
+            Some(obs) => self.lane.advance_to_stop_with(n, obs),
             None => self.lane.advance_to_stop(n),
         }
         if self.lane.error.is_some() {
