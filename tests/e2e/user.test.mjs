@@ -126,20 +126,24 @@ test('race: the S2C template in JavaScript races the Rust S2C step for step, as 
   await page.close();
   page = await open(ctx, `${server.url}#s=${encodeURIComponent(JSON.stringify(s))}&race=${encodeURIComponent(JSON.stringify(race))}`, errors);
   assert.equal(await page.evaluate(() => window.rdwPage.race), true);
-  await page.evaluate(() => { const e = document.getElementById('speed'); e.value = '3'; e.dispatchEvent(new Event('input')); });
-  await page.selectOption('#js-template', '0');
-  assert.equal((await run(page, await page.inputValue('#js-code'))).failed, null);
-  await page.waitForSelector('#counter-user');
-  // Every lane started again with your controller's; they walk on together.
-  const at = () => page.evaluate(() => [...document.querySelectorAll('#counters .counter')].map((d) => [d.id, Number(d.dataset.steps), Number(d.dataset.resets)]));
-  await page.waitForFunction(() => window.rdwPage.stats()[0].steps > 20000, null, { timeout: 60000 });
+  // Paused, so the race is compared at one step exactly (the JS walk is f64 and parts from
+  // the f32 one after a while; at a fixed step both are deterministic).
   await page.click('#play');
-  await page.waitForFunction(() => { const u = window.rdwPage.userController(); return u.stats.steps === window.rdwPage.stats()[0].steps; }, null, { timeout: 10000 });
+  assert.equal(await page.evaluate(() => window.rdwPage.playing), false);
+  await page.selectOption('#js-template', '0');
+  await page.click('#js-run');
+  await page.waitForFunction(() => window.rdwPage.userController().running, null, { timeout: 20000 });
+  await page.waitForSelector('#counter-user');
+  // Every lane started again with your controller's; the lanes walk, and paused, it catches up.
+  const N = 20000;
+  await page.evaluate((n) => window.rdwPage.step(n), N);
+  await page.waitForFunction((n) => window.rdwPage.userController().stats.steps === n, N, { timeout: 30000 });
   await page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
+  const at = () => page.evaluate(() => [...document.querySelectorAll('#counters .counter')].map((d) => [d.id, Number(d.dataset.steps), Number(d.dataset.resets)]));
   const c = await at();
   console.log(`race at ${c[0][1]} steps: ${c.map(([id, n, r]) => `${id} ${r} resets`).join(', ')}`);
   assert.deepEqual(c.map((x) => x[0]), ['counter-0', 'counter-1', 'counter-user']);
-  assert.equal(c[2][1], c[0][1], 'your controller walked as many steps as the lanes');
+  assert.deepEqual(c.map((x) => x[1]), [N, N, N], 'every lane, yours too, at the same step');
   const [rust, js] = [c[0][2], c[2][2]];
   assert.ok(rust > 50, `${rust} resets`);
   assert.ok(Math.abs(js - rust) <= Math.max(5, 0.1 * rust), `JS S2C ${js} resets against the Rust S2C's ${rust}`);
