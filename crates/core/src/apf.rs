@@ -104,17 +104,26 @@ pub(crate) fn nearest_on_box(p: Vec2, o: &Obstacle) -> (Vec2, Vec2) {
 /// The nearest point of a polygon obstacle's outline (counter-clockwise corners) to `p`, and
 /// the outward normal of that edge (its right normal).
 fn nearest_on_polygon(p: Vec2, poly: &[Vec2]) -> (Vec2, Vec2) {
-    let n = poly.len();
-    let mut best = (p, f32::MAX, Vec2::X);
+    let (q, _, n) = nearest_on_outline(p, poly, -1.0, Vec2::X);
+    (q, n)
+}
+
+/// The nearest point to `p` of the closed outline `pts` (counter-clockwise), its squared
+/// distance, and the unit normal of that edge on side `side` (1: the left, into a room; -1:
+/// the right, out of an obstacle); `fallback` for an edge of no length.
+fn nearest_on_outline(p: Vec2, pts: &[Vec2], side: f32, fallback: Vec2) -> (Vec2, f32, Vec2) {
+    let n = pts.len();
+    let mut best = (p, f32::MAX, fallback);
     for i in 0..n {
-        let (a, c) = (poly[i], poly[(i + 1) % n]);
+        let (a, c) = (pts[i], pts[(i + 1) % n]);
         let q = nearest_on_segment(p, a, c);
         let d2 = (p - q).length_squared();
         if d2 < best.1 {
-            best = (q, d2, -(c - a).perp().normalize_or(Vec2::X));
+            // Times 1 or -1: exact, so the room's normals are the bits they were.
+            best = (q, d2, ((c - a).perp() * side).normalize_or(fallback));
         }
     }
-    (best.0, best.2)
+    best
 }
 
 /// The nearest point of any wall or obstacle to `p`, its distance, and the unit vector from
@@ -122,18 +131,8 @@ fn nearest_on_polygon(p: Vec2, poly: &[Vec2]) -> (Vec2, Vec2) {
 /// `p` lies on it). The "normal" of OpenRDW2's MR2C, R2G and SFR2G resetters
 /// (`Utilities.GetNearestDistAndPosToObstacleAndTrackingSpace`).
 pub(crate) fn nearest_surface(space: &Space, p: Vec2) -> (Vec2, f32, Vec2) {
-    let b = space.boundary();
-    let n = b.len();
-    let mut best = (p, f32::MAX, Vec2::Y);
-    for i in 0..n {
-        let (a, c) = (b[i], b[(i + 1) % n]);
-        let q = nearest_on_segment(p, a, c);
-        let d2 = (p - q).length_squared();
-        if d2 < best.1 {
-            // The boundary is counter-clockwise: the left normal points into the room.
-            best = (q, d2, (c - a).perp().normalize_or(Vec2::Y));
-        }
-    }
+    // The boundary is counter-clockwise: the left normal points into the room.
+    let mut best = nearest_on_outline(p, space.boundary(), 1.0, Vec2::Y);
     for o in space.obstacles() {
         let (q, out) = nearest_on_box(p, o);
         let d2 = if o.contains(p) {
