@@ -26,7 +26,7 @@ test('model menus name the training room and put the models of the room on scree
   await page.waitForFunction(() => window.rdwPage.scenario().room.shape === 'L');
   opts = await rlOptions(page);
   assert.equal(opts[0][0], 'rl:rl-curvature-L');
-  assert.match(opts[0][1], /trained for L 15 m$/);
+  assert.match(opts[0][1], /trained for L 15 m(;|$)/);
   // In the user-study room (8 x 8 m, two fixed obstacles) the model trained for it, obstacles
   // and all, comes first; the others keep their plain order.
   await page.selectOption('#room-shape', 'user-study');
