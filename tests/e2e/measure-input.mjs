@@ -1,5 +1,5 @@
 // Measures how fast the page handles input while "your controller" (the S2C template) races
-// the lanes, a 100 km benchmark and "rank for my room" run in workers (issue 12: input
+// the lanes, a 2000 km benchmark and "rank for my room" run in workers (issue 12: input
 // handled within 100 ms): 40 key presses (the speed keys, which the page handles), each
 // event's delay from its time stamp to the page's handler (`performance.now() -
 // event.timeStamp` in a capturing listener). Prints the median, the 95th percentile and the
@@ -16,11 +16,11 @@ await p.waitForFunction(() => window.rdwPage && window.rdwPage.isReady, null, { 
 await p.selectOption('#js-template', '0');
 await p.click('#js-run');
 await p.waitForFunction(() => window.rdwPage.userController().running, null, { timeout: 20000 });
-await p.fill('#bench-km', '100');
+await p.fill('#bench-km', '2000');
 await p.click('#bench');
 const rank = p.evaluate(() => window.rdwPage.rankForRoom({ rows: null, paths: ['random'] }).then(() => 'done', (e) => String(e)));
 rank.catch(() => {});
-await sleep(3000);
+await sleep(1000);
 await p.evaluate(() => { window.__lat = []; document.addEventListener('keydown', (e) => window.__lat.push(performance.now() - e.timeStamp), true); });
 const busy = await p.evaluate(() => ({ yourControllerRuns: window.rdwPage.userController().running, benchmarkDoneBeforePresses: Boolean(window.rdwPage.lastBench) }));
 for (let i = 0; i < 40; i++) {
