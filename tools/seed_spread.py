@@ -48,7 +48,8 @@ def main():
         with open(a.card) as f:
             card = json.load(f)
         if "seed_spread" in card and not a.overwrite:
-            sys.exit(f"{a.card}: has a seed_spread already (--overwrite replaces it)")
+            print(f"{a.card}: has a seed_spread already (--overwrite replaces it)", file=sys.stderr)
+            sys.exit(2)
     seeds = [int(s) for s in a.seeds.split(",")]
     heur = [walk(a.rdw, a.obstacles, s, a.steps, room_file=a.room_file) for s in seeds]
     h_resets = sum(r for r, _ in heur)
@@ -56,13 +57,11 @@ def main():
     print(f"heuristic over seeds {a.seeds}: {h_resets} resets, mean abs delta g_C {h_osc:.5f}")
     print("| model | resets (sum over the seeds) | vs heuristic | mean abs delta g_C | vs heuristic |")
     print("|---|---|---|---|---|")
-    ratios, oscs, rows = [], [], []
+    rows = []
     for m in a.models:
         runs = [walk(a.rdw, a.obstacles, s, a.steps, a.part, m, a.room_file) for s in seeds]
         r = sum(x for x, _ in runs)
         d = statistics.mean(x for _, x in runs)
-        ratios.append(r / h_resets)
-        oscs.append(d / h_osc)
         print(f"| `{m}` | {r} | {r / h_resets:.3f}x | {d:.5f} | {d / h_osc:.2f}x |")
         try:
             with open(os.path.splitext(m)[0] + ".json") as f:
@@ -73,6 +72,8 @@ def main():
                      "resets_vs_heuristic": r / h_resets,
                      "mean_abs_delta_curvature": d,
                      "oscillation_vs_heuristic": d / h_osc})
+    ratios = [row["resets_vs_heuristic"] for row in rows]
+    oscs = [row["oscillation_vs_heuristic"] for row in rows]
     if len(ratios) > 1:
         print(f"| mean +- SD over {len(ratios)} training seeds | | "
               f"{statistics.mean(ratios):.3f}x +- {statistics.stdev(ratios):.3f} | | "

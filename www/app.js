@@ -57,9 +57,8 @@ function frame() {
   const now = performance.now();
   // Main-thread time of a frame (step, draw, counters, plots), smoothed.
   st.workMs = st.workMs === undefined ? now - start : 0.95 * st.workMs + 0.05 * (now - start);
-  st.frameWork.push(now - start);
   st.frameParts.push([stepped - start, drawn - stepped, now - drawn]);
-  if (st.frameWork.length > 600) { st.frameWork.shift(); st.frameParts.shift(); }
+  if (st.frameParts.length > 600) st.frameParts.shift();
   if (now - st.fpsT >= 1000) {
     st.fps = (st.frames * 1000) / (now - st.fpsT);
     st.frames = 0; st.fpsT = now;

@@ -106,7 +106,7 @@ export function installPageApi(ready) {
     get speed() { return st.speed; },
     get fps() { return st.fps; },
     get workMs() { return st.workMs; },
-    frameWork: () => [...st.frameWork],
+    frameWork: () => st.frameParts.map(([a, b, c]) => a + b + c),
     frameParts: () => st.frameParts.map((x) => [...x]),
     get backend() { return st.phys ? st.phys.backend() : null; },
     get lastBench() { return st.lastBench; },

@@ -54,9 +54,8 @@ export const st = {
   fpsT: performance.now(),
   fps: 0,
   workMs: undefined,
-  /** The page's own work (ms) of each of the last 600 frames. */
-  frameWork: [],
-  /** The same frames in parts: [step, draw (the views), counters and plots] (ms). */
+  /** The page's own work (ms) of each of the last 600 frames, in parts: [step, draw (the
+   * views), counters and plots] (their sum is the frame's work, `frameWork()`). */
   frameParts: [],
   firstDrawMs: null,
   /** The bundled models and the recorded walk are loaded (after the first frame). */

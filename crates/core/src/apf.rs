@@ -34,7 +34,7 @@ use crate::math::angle_of;
 use crate::registry::{Info, Part, Registry, Slot};
 use crate::scenario::ControllerSpec;
 use crate::sim::STEP;
-use crate::space::{Obstacle, Space};
+use crate::space::{Obstacle, Space, outline};
 use glam::Vec2;
 
 /// Squared distances below this (m^2) are "on the surface": the term has no direction and is
@@ -112,10 +112,8 @@ fn nearest_on_polygon(p: Vec2, poly: &[Vec2]) -> (Vec2, Vec2) {
 /// distance, and the unit normal of that edge on side `side` (1: the left, into a room; -1:
 /// the right, out of an obstacle); `fallback` for an edge of no length.
 fn nearest_on_outline(p: Vec2, pts: &[Vec2], side: f32, fallback: Vec2) -> (Vec2, f32, Vec2) {
-    let n = pts.len();
     let mut best = (p, f32::MAX, fallback);
-    for i in 0..n {
-        let (a, c) = (pts[i], pts[(i + 1) % n]);
+    for (a, c) in outline(pts) {
         let q = nearest_on_segment(p, a, c);
         let d2 = (p - q).length_squared();
         if d2 < best.1 {
@@ -474,15 +472,12 @@ impl Pieces {
             }
         };
         let b = space.boundary();
-        for i in 0..b.len() {
-            let (a, c) = (b[i], b[(i + 1) % b.len()]);
+        for (a, c) in outline(b) {
             // Counter-clockwise boundary: the left normal faces the room.
             cut(a, c, (c - a).perp().normalize_or_zero());
         }
         for o in space.obstacles() {
-            let k = o.corners();
-            for i in 0..k.len() {
-                let (a, c) = (k[i], k[(i + 1) % k.len()]);
+            for (a, c) in outline(&o.corners()) {
                 // Counter-clockwise corners: the right normal faces out of the obstacle.
                 cut(a, c, -(c - a).perp().normalize_or_zero());
             }

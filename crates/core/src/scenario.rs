@@ -123,15 +123,8 @@ impl FixedObstacle {
     /// a polygon's bounding box.
     pub fn dims(&self, default_size: f32) -> (f32, f32) {
         if let Some(p) = self.polygon.as_ref().filter(|p| !p.is_empty()) {
-            let (lo, hi) = p
-                .iter()
-                .fold(([f32::MAX; 2], [f32::MIN; 2]), |(lo, hi), c| {
-                    (
-                        [lo[0].min(c[0]), lo[1].min(c[1])],
-                        [hi[0].max(c[0]), hi[1].max(c[1])],
-                    )
-                });
-            return (hi[0] - lo[0], hi[1] - lo[1]);
+            let (lo, hi) = crate::space::bounds(p.iter().map(|c| Vec2::new(c[0], c[1])));
+            return (hi.x - lo.x, hi.y - lo.y);
         }
         (
             self.width.or(self.size).unwrap_or(default_size),

@@ -218,8 +218,7 @@ impl Obstacle {
         if area < 0.0 {
             p.reverse();
         }
-        let lo = p.iter().fold(Vec2::splat(f32::MAX), |m, v| m.min(*v));
-        let hi = p.iter().fold(Vec2::splat(f32::MIN), |m, v| m.max(*v));
+        let (lo, hi) = bounds(p.iter().copied());
         Ok(Obstacle {
             centre: (lo + hi) / 2.0,
             half: (hi - lo) / 2.0,
@@ -260,11 +259,7 @@ impl Obstacle {
                 let d = (p - self.centre).abs();
                 d.x < self.half.x && d.y < self.half.y
             }
-            Some(poly) => {
-                self.contains(p)
-                    && outline(poly)
-                        .all(|(a, b)| edge(a, b).distance_to_local_point(p, true) > 1e-4)
-            }
+            Some(poly) => self.contains(p) && !on_outline(p, poly),
         }
     }
 
@@ -285,8 +280,16 @@ impl Obstacle {
     }
 }
 
+/// The lower-left and upper-right corners of the box around `pts`.
+pub fn bounds(pts: impl IntoIterator<Item = Vec2>) -> (Vec2, Vec2) {
+    pts.into_iter().fold(
+        (Vec2::splat(f32::MAX), Vec2::splat(f32::MIN)),
+        |(lo, hi), v| (lo.min(v), hi.max(v)),
+    )
+}
+
 /// The edges of a closed polygon, `(corner i, corner i + 1)`.
-fn outline(p: &[Vec2]) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
+pub(crate) fn outline(p: &[Vec2]) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
     (0..p.len()).map(move |i| (p[i], p[(i + 1) % p.len()]))
 }
 
@@ -469,7 +472,6 @@ impl Space {
         if boundary.len() < 3 {
             return Err(Error::invalid("room.polygon", "needs at least 3 vertices"));
         }
-        let n = boundary.len();
         if let Some((i, j)) = crossing_edges(&boundary) {
             return Err(Error::invalid(
                 "room.polygon",
@@ -485,15 +487,8 @@ impl Space {
             area = -area;
         }
         let centre = centroid(&boundary, area);
-        let bbox_min = boundary
-            .iter()
-            .fold(Vec2::splat(f32::MAX), |m, v| m.min(*v));
-        let bbox_max = boundary
-            .iter()
-            .fold(Vec2::splat(f32::MIN), |m, v| m.max(*v));
-        let walls = (0..n)
-            .map(|i| edge(boundary[i], boundary[(i + 1) % n]))
-            .collect();
+        let (bbox_min, bbox_max) = bounds(boundary.iter().copied());
+        let walls = outline(&boundary).map(|(a, b)| edge(a, b)).collect();
         Ok(Space {
             boundary,
             obstacles: Vec::new(),

@@ -20,7 +20,7 @@ use crate::error::Error;
 use crate::math::{angle_of, dir, signed_angle};
 use crate::redirector::{Gains, Redirector};
 use crate::registry::{Info, Registry};
-use crate::space::{Obstacle, Space};
+use crate::space::{Obstacle, Space, outline};
 use glam::Vec2;
 
 /// Half the side (m) of the square that stands for the open plane when a scenario has no
@@ -71,16 +71,10 @@ fn ray_line(p: Vec2, d: Vec2, a: Vec2, b: Vec2) -> Option<(f32, f32)> {
 impl Scene {
     /// The scene of a space: boundary edges and obstacle edges.
     pub fn of(space: &Space) -> Scene {
-        let mut edges = Vec::new();
         let b = space.boundary();
-        for i in 0..b.len() {
-            edges.push((b[i], b[(i + 1) % b.len()]));
-        }
+        let mut edges: Vec<(Vec2, Vec2)> = outline(b).collect();
         for o in space.obstacles() {
-            let c = o.corners();
-            for k in 0..c.len() {
-                edges.push((c[k], c[(k + 1) % c.len()]));
-            }
+            edges.extend(outline(&o.corners()));
         }
         let mut s = Scene::from_edges(edges);
         s.key_boundary = b.to_vec();

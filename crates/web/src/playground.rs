@@ -378,14 +378,12 @@ impl Playground {
             .get(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
         let u = l.sim().user();
+        let layout = l.sim().world().map(|w| w.space());
         let fov = fov_deg.to_radians();
         let mut out = Vec::with_capacity(columns + 2);
         for i in 0..columns {
             let a = u.virt_heading + fov / 2.0 - fov * (i as f32 + 0.5) / columns as f32;
-            out.push(match l.sim().world() {
-                Some(w) => w.space().ray(u.virt_pos, a, 1e4),
-                None => f32::INFINITY,
-            });
+            out.push(layout.map_or(f32::INFINITY, |s| s.ray(u.virt_pos, a, 1e4)));
         }
         let to = u.target - u.virt_pos;
         out.push(rdw_core::math::wrap_angle(

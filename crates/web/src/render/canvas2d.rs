@@ -18,6 +18,22 @@ fn css(c: Rgba) -> String {
     )
 }
 
+/// Begins a path through `pts` (closed or not); false when there are no points.
+fn trace(c: &CanvasRenderingContext2d, pts: &[[f32; 2]], closed: bool) -> bool {
+    let Some(first) = pts.first() else {
+        return false;
+    };
+    c.begin_path();
+    c.move_to(first[0] as f64, first[1] as f64);
+    for p in &pts[1..] {
+        c.line_to(p[0] as f64, p[1] as f64);
+    }
+    if closed {
+        c.close_path();
+    }
+    true
+}
+
 impl Canvas2d {
     pub fn new(canvas: &HtmlCanvasElement) -> Result<Self, String> {
         // In memory (`willReadFrequently`): lines on a small canvas rasterise on the CPU
@@ -53,14 +69,8 @@ impl Renderer for Canvas2d {
                     color,
                     closed,
                 } => {
-                    let Some(first) = pts.first() else { continue };
-                    c.begin_path();
-                    c.move_to(first[0] as f64, first[1] as f64);
-                    for p in &pts[1..] {
-                        c.line_to(p[0] as f64, p[1] as f64);
-                    }
-                    if *closed {
-                        c.close_path();
+                    if !trace(c, pts, *closed) {
+                        continue;
                     }
                     c.set_line_width(*width as f64);
                     c.set_stroke_style_str(&css(*color));
@@ -76,15 +86,9 @@ impl Renderer for Canvas2d {
                     );
                 }
                 Shape::Polygon { outline, color, .. } => {
-                    let Some(first) = outline.first() else {
+                    if !trace(c, outline, true) {
                         continue;
-                    };
-                    c.begin_path();
-                    c.move_to(first[0] as f64, first[1] as f64);
-                    for p in &outline[1..] {
-                        c.line_to(p[0] as f64, p[1] as f64);
                     }
-                    c.close_path();
                     c.set_fill_style_str(&css(*color));
                     c.fill();
                 }
