@@ -7,7 +7,7 @@
 
 use proptest::prelude::*;
 use rdw_core::Scenario;
-use rdw_core::path::{legs_from_positions, parse_positions_csv};
+use rdw_core::sim::path::{legs_from_positions, parse_positions_csv};
 
 fn cases() -> u32 {
     std::env::var("RDW_FUZZ_CASES")

@@ -25,7 +25,7 @@ fn scenario() -> impl Strategy<Value = Scenario> {
     (
         (
             prop::sample::select(wholes()),
-            prop::sample::select(rdw_core::world::VIRTUAL_PRESETS.to_vec()),
+            prop::sample::select(rdw_core::scenario::presets::VIRTUAL_PRESETS.to_vec()),
             prop::sample::select(vec![None, Some(90.0f32)]),
         ),
         prop::sample::select(vec!["rect", "L", "T", "cross"]),
@@ -99,7 +99,7 @@ proptest! {
             prop_assert!(space.clearance(p) >= s.reset_buffer, "within the buffer at {p:?}: {}", space.clearance(p));
             if let Some(w) = j.sim.world() {
                 let v = j.sim.user().virt_pos;
-                prop_assert!(w.space().clearance(v) >= rdw_core::world::MARGIN - 0.01 && w.space().is_free(v), "virtual position {v:?} in a virtual wall");
+                prop_assert!(w.space().clearance(v) >= rdw_core::sim::world::MARGIN - 0.01 && w.space().is_free(v), "virtual position {v:?} in a virtual wall");
             }
         }
     }

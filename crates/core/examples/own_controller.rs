@@ -6,7 +6,8 @@
 //!
 //! `cargo run --release -p rdw-core --example own_controller`
 
-use rdw_core::controller::{MAX_CURVATURE, SteerToCentre};
+use rdw_core::controllers::steering::SteerToCentre;
+use rdw_core::units::MAX_CURVATURE;
 use rdw_core::{
     Context, ControllerSpec, CurvatureGain, Error, Info, Redirector, Registry, Scenario,
 };

@@ -4,40 +4,14 @@
 //! scenario. `Registry::builtin()` holds the paper's heuristics; outside code registers its
 //! own (see `examples/own_controller.rs`).
 
-use crate::controller::*;
 use crate::error::Error;
-use crate::path::{PATH_NAMES, PathModel};
-use crate::redirector::{Controller, Parts, Redirector};
-use crate::scenario::{ControllerSpec, Scenario, Stop};
-use crate::sim::{Sim, StepInfo};
-use crate::{Observer, Summary};
+pub use crate::scenario::Slot;
+use crate::scenario::{ControllerSpec, Scenario};
+use crate::sim::path::{PATH_NAMES, PathModel};
+use crate::sim::{
+    Controller, CurvatureGain, Journey, Parts, Redirector, ResetPolicy, Sim, TranslationGain,
+};
 use serde::{Deserialize, Serialize};
-
-/// The three decisions of the paper's controller shape.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Slot {
-    Translation,
-    Reset,
-    Curvature,
-}
-
-impl Slot {
-    pub const ALL: [Slot; 3] = [Slot::Translation, Slot::Reset, Slot::Curvature];
-    pub fn name(self) -> &'static str {
-        match self {
-            Slot::Translation => "translation",
-            Slot::Reset => "reset",
-            Slot::Curvature => "curvature",
-        }
-    }
-}
-
-impl std::fmt::Display for Slot {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
 
 /// A built part, for one slot.
 pub enum Part {
@@ -113,103 +87,6 @@ impl Registry {
     /// No entries at all.
     pub fn empty() -> Self {
         Registry::default()
-    }
-
-    /// The heuristics of the paper and of the field, and the presets `heuristic` and `none`.
-    pub fn builtin() -> Self {
-        use Slot::*;
-        type Entry = (Slot, &'static str, &'static str, &'static str, fn() -> Part);
-        let parts: [Entry; 10] = [
-            (
-                Translation,
-                "none",
-                "no translation gain (g_T = 1)",
-                "-",
-                || Part::Translation(Box::new(NoTranslation)),
-            ),
-            (
-                Translation,
-                "ctg",
-                "center-based translation gain: 1.26 while walking away from the centre",
-                "Azmandian et al. 2015",
-                || Part::Translation(Box::new(Ctg)),
-            ),
-            (
-                Translation,
-                "actg",
-                "advanced CTG: g_T = 1.06 - 0.2 cos(angle to the centre)",
-                "Chang et al. 2021, Algorithm 1",
-                || Part::Translation(Box::new(Actg)),
-            ),
-            (
-                Reset,
-                "2to1",
-                "2:1 turn: turn 180 degrees",
-                "Williams et al. 2007",
-                || Part::Reset(Box::new(TwoToOne)),
-            ),
-            (
-                Reset,
-                "t2c",
-                "turn to face the room centre",
-                "Peck et al. 2010",
-                || Part::Reset(Box::new(TurnToCentre)),
-            ),
-            (
-                Reset,
-                "corner",
-                "turn to face the farthest room corner",
-                "Chang et al. 2021 (after Peck et al. 2010)",
-                || Part::Reset(Box::new(TurnToCorner)),
-            ),
-            (
-                Reset,
-                "t2f",
-                "turn to the longest free straight line, walls and obstacles included",
-                "Chang et al. 2021",
-                || Part::Reset(Box::new(TurnToFurthest)),
-            ),
-            (Curvature, "none", "no curvature gain", "-", || {
-                Part::Curvature(Box::new(NoCurvature))
-            }),
-            (
-                Curvature,
-                "s2c",
-                "steer to centre, with a temporary target when the centre is behind",
-                "Razzaque 2005; Hodgson et al. 2011",
-                || Part::Curvature(Box::new(SteerToCentre::default())),
-            ),
-            (
-                Curvature,
-                "s2o",
-                "steer to orbit: toward a tangent point of a circle around the centre",
-                "Hodgson & Bachmann 2013",
-                || Part::Curvature(Box::new(SteerToOrbit::default())),
-            ),
-        ];
-        let mut r = Registry::empty();
-        for (slot, name, description, citation, make) in parts {
-            r.register_part(slot, Info::new(name, description, citation), make);
-        }
-        r.alias(Reset, "2:1", "2to1");
-        r.alias(Reset, "to-corner", "corner");
-        r.register_preset(
-            Info::new(
-                "heuristic",
-                "the paper's best heuristic (ACTG, T2F, S2C)",
-                "Chang et al. 2021",
-            ),
-            ControllerSpec::parts("actg", "t2f", "s2c"),
-        );
-        r.register_preset(
-            Info::new("none", "no gains, 2:1 resets", "Williams et al. 2007"),
-            ControllerSpec::parts("none", "2to1", "none"),
-        );
-        crate::apf::register(&mut r);
-        crate::resets::register(&mut r);
-        crate::arc::register(&mut r);
-        crate::vispoly::register(&mut r);
-        r
     }
 
     /// Registers a part for `slot`; a later entry of the same name replaces the earlier.
@@ -438,50 +315,5 @@ impl Registry {
             controller: self.controller(&s.controller)?,
             stop: s.stop(),
         })
-    }
-}
-
-/// A simulation with its controller and stop rule: what the CLI, the page and the tests run.
-pub struct Journey {
-    pub sim: Sim,
-    pub controller: Controller,
-    pub stop: Stop,
-}
-
-impl Journey {
-    /// One step.
-    pub fn step<O: Observer + ?Sized>(&mut self, obs: &mut O) -> Result<StepInfo, Error> {
-        self.sim.step(self.controller.redirector(), obs)
-    }
-    /// `n` steps, whatever the stop rule.
-    pub fn run<O: Observer + ?Sized>(&mut self, n: u64, obs: &mut O) -> Result<(), Error> {
-        self.sim.run(n, self.controller.redirector(), obs)
-    }
-    /// Steps until the stop rule says so, at most `max` of them; returns the steps walked.
-    pub fn advance<O: Observer + ?Sized>(&mut self, max: u64, obs: &mut O) -> Result<u64, Error> {
-        let mut n = 0;
-        while n < max && !self.done() {
-            self.sim.step(self.controller.redirector(), obs)?;
-            n += 1;
-        }
-        Ok(n)
-    }
-    /// Walks to the end of the journey.
-    pub fn run_to_stop<O: Observer + ?Sized>(&mut self, obs: &mut O) -> Result<(), Error> {
-        self.advance(u64::MAX, obs).map(|_| ())
-    }
-    /// Whether the stop rule is met.
-    pub fn done(&self) -> bool {
-        self.stop.done(self.sim.metrics())
-    }
-    /// How far the journey is, in [0, 1].
-    pub fn progress(&self) -> f64 {
-        self.stop.progress(self.sim.metrics())
-    }
-    pub fn summary(&self) -> Summary {
-        self.sim.summary()
-    }
-    pub fn label(&self) -> String {
-        self.controller.label()
     }
 }

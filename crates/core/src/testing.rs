@@ -1,8 +1,9 @@
 //! Helpers of the unit tests that walk a registered method (apf, resets, arc, vispoly): one
 //! scenario, one free-space walk, one speed measure.
 
-use crate::registry::{Journey, Registry};
+use crate::registry::Registry;
 use crate::scenario::{ControllerSpec, Scenario};
+use crate::sim::Journey;
 
 /// The paper's 15 x 15 m room with 3 random 2.5 m obstacles (placed anew every 1,000 steps),
 /// the open plane, `spec` deciding, `steps` long.

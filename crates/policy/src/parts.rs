@@ -4,7 +4,7 @@
 //! `register` puts the `rl:` prefix into a registry.
 
 use crate::{Engine, Error, Policy};
-use rdw_core::controller::{
+use rdw_core::rl::action::{
     curvature_from_action, reset_turn_from_action, translation_from_action,
 };
 use rdw_core::rl::observe_with;

@@ -8,9 +8,10 @@
 use crate::lane::Lane;
 use crate::rooms::Rect;
 use crate::{js_err, to_js};
-use rdw_core::controller::{
-    MAX_CURVATURE, MAX_ROTATION, MAX_TRANSLATION, MIN_ROTATION, MIN_TRANSLATION, ResetPolicy,
-    TurnToFurthest,
+use rdw_core::ResetPolicy;
+use rdw_core::controllers::turns::TurnToFurthest;
+use rdw_core::units::{
+    MAX_CURVATURE, MAX_ROTATION, MAX_TRANSLATION, MIN_ROTATION, MIN_TRANSLATION,
 };
 use rdw_core::{Context, Controller, ControllerSpec, Error, RAYS, Redirector, Scenario};
 use serde::Serialize;

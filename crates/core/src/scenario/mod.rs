@@ -2,8 +2,10 @@
 //! as one serde value. The CLI reads it from TOML, the page from its URL; unknown keys are
 //! errors so a typo never silently falls back to a default.
 
+pub mod presets;
+
 use crate::error::Error;
-use crate::space::{Obstacle, RoomShape, Space};
+use crate::geom::space::{Obstacle, RoomShape, Space};
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
@@ -123,7 +125,7 @@ impl FixedObstacle {
     /// a polygon's bounding box.
     pub fn dims(&self, default_size: f32) -> (f32, f32) {
         if let Some(p) = self.polygon.as_ref().filter(|p| !p.is_empty()) {
-            let (lo, hi) = crate::space::bounds(p.iter().map(|c| Vec2::new(c[0], c[1])));
+            let (lo, hi) = crate::geom::space::bounds(p.iter().map(|c| Vec2::new(c[0], c[1])));
             return (hi.x - lo.x, hi.y - lo.y);
         }
         (
@@ -176,12 +178,12 @@ impl FixedObstacle {
             .filter_map(|f| f.polygon.as_ref())
             .map(Vec::len)
             .sum();
-        if corners > crate::space::MAX_VERTICES {
+        if corners > crate::geom::space::MAX_VERTICES {
             return Err(Error::invalid(
                 field,
                 format!(
                     "{corners} polygon corners in all, at most {}",
-                    crate::space::MAX_VERTICES
+                    crate::geom::space::MAX_VERTICES
                 ),
             ));
         }
@@ -207,17 +209,6 @@ pub struct ObstacleSpec {
     pub fixed: Vec<FixedObstacle>,
 }
 
-impl ObstacleSpec {
-    /// The random layout these settings ask for (none when `random` is 0).
-    pub fn random_layout(&self) -> Option<crate::layout::RandomLayout> {
-        (self.random > 0).then_some(crate::layout::RandomLayout {
-            count: self.random,
-            size: self.size,
-            every: self.replace_every,
-        })
-    }
-}
-
 impl Default for ObstacleSpec {
     fn default() -> Self {
         ObstacleSpec {
@@ -226,6 +217,32 @@ impl Default for ObstacleSpec {
             replace_every: 1000,
             fixed: Vec::new(),
         }
+    }
+}
+
+/// The three decisions of the paper's controller shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Slot {
+    Translation,
+    Reset,
+    Curvature,
+}
+
+impl Slot {
+    pub const ALL: [Slot; 3] = [Slot::Translation, Slot::Reset, Slot::Curvature];
+    pub fn name(self) -> &'static str {
+        match self {
+            Slot::Translation => "translation",
+            Slot::Reset => "reset",
+            Slot::Curvature => "curvature",
+        }
+    }
+}
+
+impl std::fmt::Display for Slot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -264,8 +281,7 @@ impl ControllerSpec {
         [&self.translation, &self.reset, &self.curvature]
     }
     /// The name in one slot.
-    pub fn get(&self, slot: crate::registry::Slot) -> &str {
-        use crate::registry::Slot;
+    pub fn get(&self, slot: Slot) -> &str {
         match slot {
             Slot::Translation => &self.translation,
             Slot::Reset => &self.reset,
@@ -273,8 +289,7 @@ impl ControllerSpec {
         }
     }
     /// The same with one slot renamed.
-    pub fn with(mut self, slot: crate::registry::Slot, name: &str) -> Self {
-        use crate::registry::Slot;
+    pub fn with(mut self, slot: Slot, name: &str) -> Self {
         *match slot {
             Slot::Translation => &mut self.translation,
             Slot::Reset => &mut self.reset,
@@ -348,7 +363,7 @@ impl VirtualSpec {
             e => e,
         };
         match self {
-            VirtualSpec::Preset(name) => crate::world::preset(name),
+            VirtualSpec::Preset(name) => presets::preset(name),
             VirtualSpec::Layout(l) => {
                 if l.obstacles.len() > MAX_FIXED_OBSTACLES {
                     return Err(Error::invalid(
@@ -709,23 +724,6 @@ pub enum Stop {
 }
 
 impl Stop {
-    /// Whether a journey with these metrics is over.
-    pub fn done(&self, m: &crate::metrics::Metrics) -> bool {
-        match *self {
-            Stop::Steps(n) => m.steps >= n,
-            Stop::Distance { metres } => m.physical_m >= metres,
-        }
-    }
-    /// How far the journey is, in [0, 1].
-    pub fn progress(&self, m: &crate::metrics::Metrics) -> f64 {
-        let f = match *self {
-            Stop::Steps(0) => 1.0,
-            Stop::Steps(n) => m.steps as f64 / n as f64,
-            Stop::Distance { metres } if metres <= 0.0 => 1.0,
-            Stop::Distance { metres } => m.physical_m / metres,
-        };
-        f.clamp(0.0, 1.0)
-    }
     /// Checks the rule's number.
     pub fn check(&self) -> Result<(), Error> {
         match *self {
@@ -757,7 +755,7 @@ pub(crate) fn check_reset_buffer(buffer: f32) -> Result<(), Error> {
 
 /// The room leaves at least one step of walking room beyond `buffer`; the error names `field`.
 pub(crate) fn check_room_fits_buffer(space: &Space, buffer: f32, field: &str) -> Result<(), Error> {
-    let need = buffer + crate::sim::STEP + crate::space::SURFACE_EPS;
+    let need = buffer + crate::units::STEP + crate::geom::space::SURFACE_EPS;
     if space.max_clearance_estimate() > need {
         return Ok(());
     }

@@ -2,7 +2,7 @@
 //! field's papers measured them. One place for the suite's "beyond thresholds" metric and the
 //! page's threshold bands.
 
-use crate::redirector::Gains;
+use crate::sim::redirector::Gains;
 use serde::Serialize;
 
 /// One paper's thresholds. A range the paper did not measure is `None`.
@@ -75,7 +75,7 @@ mod tests {
 
     #[test]
     fn s2c_clamp_is_beyond_both_curvature_thresholds() {
-        let clamp = crate::controller::MAX_CURVATURE;
+        let clamp = crate::units::MAX_CURVATURE;
         assert!(
             SETS.iter()
                 .all(|t| t.curvature_beyond(clamp) && t.curvature_beyond(-clamp))

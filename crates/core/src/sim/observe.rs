@@ -2,8 +2,8 @@
 //! simulation walks and nothing else. The metrics, the CLI's trace, the page's trails and
 //! plots are observers.
 
-use crate::controller::User;
-use crate::redirector::Gains;
+use crate::sim::User;
+use crate::sim::redirector::Gains;
 use glam::Vec2;
 
 /// A reset, as it happens (before the step's move).

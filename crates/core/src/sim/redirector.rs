@@ -4,9 +4,34 @@
 //! [`Parts`] builds one from the paper's three parts; a [`Controller`] is a redirector with
 //! the names it was built from.
 
-use crate::controller::{Context, CurvatureGain, ResetPolicy, TranslationGain};
 use crate::error::Error;
 use crate::scenario::ControllerSpec;
+use crate::sim::Context;
+
+/// Chooses the translation gain `g_T` (virtual over physical distance) each step.
+pub trait TranslationGain: Send {
+    fn gain(&mut self, ctx: &Context) -> Result<f32, Error>;
+    /// Forgets any state (a new journey).
+    fn restart(&mut self) {}
+}
+
+/// Chooses the curvature gain `g_C` (radians of physical turn per physical metre, positive
+/// clockwise seen from above) each step. A steering method also scales turns in place
+/// (`rotation_gain`, asked while `ctx.turning()` is some): in the field the two come together.
+pub trait CurvatureGain: Send {
+    fn gain(&mut self, ctx: &Context) -> Result<f32, Error>;
+    /// `g_R` (virtual over physical turn) while the user turns in place; default 1.
+    fn rotation_gain(&mut self, _ctx: &Context) -> Result<f32, Error> {
+        Ok(1.0)
+    }
+    fn restart(&mut self) {}
+}
+
+/// Chooses the new physical heading (absolute, radians) at a reset.
+pub trait ResetPolicy: Send {
+    fn heading(&mut self, ctx: &Context) -> Result<f32, Error>;
+    fn restart(&mut self) {}
+}
 
 /// The gains of one step: translation `g_T` (virtual over physical distance) and curvature
 /// `g_C` (radians of physical turn per physical metre, positive clockwise).

@@ -13,14 +13,8 @@
 //! A scene (edges and corners) is built once per layout and kept until the layout changes (the
 //! paper room's random obstacles move every 1,000 steps).
 
-use crate::controller::{
-    Context, MAX_CURVATURE, MAX_ROTATION, MAX_TRANSLATION, MIN_ROTATION, MIN_TRANSLATION,
-};
-use crate::error::Error;
-use crate::math::{angle_of, dir, signed_angle};
-use crate::redirector::{Gains, Redirector};
-use crate::registry::{Info, Registry};
-use crate::space::{Obstacle, Space, outline};
+use crate::geom::math::{angle_of, dir};
+use crate::geom::space::{Obstacle, Space, outline};
 use glam::Vec2;
 
 /// Half the side (m) of the square that stands for the open plane when a scenario has no
@@ -142,7 +136,7 @@ impl Scene {
     }
 
     /// Whether this scene was built from a space (not `Scene::square`).
-    fn matches_any(&self) -> bool {
+    pub(crate) fn matches_any(&self) -> bool {
         !self.key_boundary.is_empty()
     }
 
@@ -181,7 +175,12 @@ impl Scene {
     }
 
     /// `visibility_polygon` with a buffer for the sweep's angles.
-    fn visibility_polygon_with(&self, p: Vec2, out: &mut Vec<Vec2>, angles: &mut Vec<f32>) {
+    pub(crate) fn visibility_polygon_with(
+        &self,
+        p: Vec2,
+        out: &mut Vec<Vec2>,
+        angles: &mut Vec<f32>,
+    ) {
         out.clear();
         angles.clear();
         if !p.is_finite() {
@@ -202,7 +201,7 @@ impl Scene {
 
     /// The sweep's angles from `p` (finite): those of the points, sorted, near-equal ones
     /// merged, into `angles` (cleared first).
-    fn angles(&self, p: Vec2, angles: &mut Vec<f32>) {
+    pub(crate) fn angles(&self, p: Vec2, angles: &mut Vec<f32>) {
         angles.clear();
         angles.extend(
             self.points
@@ -335,7 +334,7 @@ impl Scene {
     }
 
     /// Distance from `p` to the nearest edge.
-    fn clearance(&self, p: Vec2) -> f32 {
+    pub(crate) fn clearance(&self, p: Vec2) -> f32 {
         let mut best = f32::INFINITY;
         for &(a, b) in &self.edges {
             let e = b - a;
@@ -372,7 +371,7 @@ impl Scene {
     /// angle's, evaluated too); the last vertex's merge into the first is replayed when the
     /// sweep passes the angle pi, and otherwise cannot touch our last vertex, which is then
     /// far in angle from the first of all.
-    fn local_active_slice(
+    pub(crate) fn local_active_slice(
         &self,
         p: Vec2,
         h: Vec2,
@@ -595,205 +594,11 @@ pub fn most_similar_slice(h: Vec2, area: f32, slices: &[Slice]) -> Option<usize>
     pick(true).or_else(|| pick(false))
 }
 
-/// What Vis-Poly decides at one pose.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct VisPolyDecision {
-    pub gains: Gains,
-    /// The physical steering target: the user's position plus the chosen slice's bisector.
-    pub target: Vec2,
-}
-
-/// Vis-Poly (Williams, Bera & Manocha 2021, section 5): compute the visibility polygons of
-/// the user in the physical and the virtual space, take the virtual slice the user walks into,
-/// find the physical slice (ahead of the user) most like it by area, and steer toward that
-/// slice's bisector at the full curvature gain (1/7.5 m), as the authors' simulator does
-/// (`vis_poly_rdw::set_gains`); the translation gain is the ratio of the two active slices'
-/// heights, as ARC's is of the forward distances; while the user turns, a turn toward the
-/// target is sped up physically and a turn away slowed. The reset is ARC's
-/// (`arc::ArcReset`, the same authors' alignment reset).
-///
-/// Conventions: the authors' simulator applies its gains as physical over virtual motion; ours
-/// are virtual over physical (`g_T`, `g_R`), so its `phys / virt` translation gain is our
-/// `virt / phys`, its maximum rotation gain (turn more physically) our minimum.
-/// With no virtual layout the virtual polygon is a square of half side `OPEN_HALF_SIDE`
-/// around the user.
-#[derive(Default)]
-pub struct VisPoly {
-    phys: Scene,
-    virt: Scene,
-    poly: Vec<Vec2>,
-    phys_slices: Vec<Slice>,
-    virt_slices: Vec<Slice>,
-    /// The physical position (bits) `phys_slices` are of, while `phys` is unchanged.
-    phys_at: Option<[u32; 2]>,
-    /// The virtual position (bits) `virt_angles` and `virt_clearance` are of, while `virt`
-    /// is unchanged (and the open plane's square is centred there).
-    virt_at: Option<[u32; 2]>,
-    virt_angles: Vec<f32>,
-    virt_clearance: f32,
-    angles: Vec<f32>,
-    seq: Vec<(Vec2, bool)>,
-    reset: crate::arc::ArcReset,
-}
-
-fn bits(p: Vec2) -> [u32; 2] {
-    [p.x.to_bits(), p.y.to_bits()]
-}
-
-impl VisPoly {
-    fn scenes(&mut self, ctx: &Context) {
-        if !self.phys.matches(ctx.space()) {
-            self.phys = Scene::of(ctx.space());
-            self.phys_at = None;
-        }
-        let at = bits(ctx.user().virt_pos);
-        match ctx.virtual_layout() {
-            Some(v) => {
-                if !self.virt.matches(v) {
-                    self.virt = Scene::of(v);
-                    self.virt_at = None;
-                }
-            }
-            None => {
-                // The square depends on the position only; `matches` is false for it.
-                if self.virt_at != Some(at) || self.virt.matches_any() {
-                    self.virt = Scene::square(ctx.user().virt_pos, OPEN_HALF_SIDE);
-                    self.virt_at = None;
-                }
-            }
-        }
-    }
-
-    /// The virtual active slice at the context's pose, as `active_slice` picks it among the
-    /// slices of the whole virtual polygon.
-    fn virtual_slice(&mut self, p: Vec2, h: Vec2) -> Option<Slice> {
-        if self.virt_at != Some(bits(p)) {
-            if p.is_finite() {
-                self.virt.angles(p, &mut self.virt_angles);
-            } else {
-                self.virt_angles.clear();
-            }
-            self.virt_clearance = self.virt.clearance(p);
-            self.virt_at = Some(bits(p));
-        }
-        if let Some(s) = self.virt.local_active_slice(
-            p,
-            h,
-            &self.virt_angles,
-            &mut self.seq,
-            self.virt_clearance,
-        ) {
-            return Some(s);
-        }
-        self.virt
-            .visibility_polygon_with(p, &mut self.poly, &mut self.angles);
-        slices(p, &self.poly, &mut self.virt_slices);
-        active_slice(p, h, &self.virt_slices).map(|i| self.virt_slices[i])
-    }
-
-    /// The decision at the context's pose (gains before the step's clamping, finite).
-    pub fn decide(&mut self, ctx: &Context) -> VisPolyDecision {
-        self.scenes(ctx);
-        let u = ctx.user();
-        let neutral = VisPolyDecision {
-            gains: Gains {
-                translation: 1.0,
-                curvature: 0.0,
-            },
-            target: u.phys_pos + u.phys_dir(),
-        };
-        let vdir = dir(u.virt_heading);
-        let va = self.virtual_slice(u.virt_pos, vdir);
-        if self.phys_at != Some(bits(u.phys_pos)) {
-            self.phys
-                .visibility_polygon_with(u.phys_pos, &mut self.poly, &mut self.angles);
-            slices(u.phys_pos, &self.poly, &mut self.phys_slices);
-            self.phys_at = Some(bits(u.phys_pos));
-        }
-        let pdir = u.phys_dir();
-        let (Some(va), Some(pa)) = (va, active_slice(u.phys_pos, pdir, &self.phys_slices)) else {
-            return neutral;
-        };
-        let Some(best) = most_similar_slice(pdir, va.area, &self.phys_slices) else {
-            return neutral;
-        };
-        let bis = self.phys_slices[best].bisector;
-        let turn = signed_angle(pdir, bis);
-        // Counter-clockwise (left) is negative g_C.
-        let curvature = if turn > 1e-6 {
-            -MAX_CURVATURE
-        } else if turn < -1e-6 {
-            MAX_CURVATURE
-        } else {
-            0.0
-        };
-        let hp = self.phys_slices[pa].height.max(1e-3);
-        let ratio = va.height / hp;
-        let translation = if ratio.is_finite() {
-            ratio.clamp(MIN_TRANSLATION, MAX_TRANSLATION)
-        } else {
-            1.0
-        };
-        VisPolyDecision {
-            gains: Gains {
-                translation,
-                curvature,
-            },
-            target: u.phys_pos + bis,
-        }
-    }
-}
-
-impl Redirector for VisPoly {
-    fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        Ok(self.decide(ctx).gains.translation)
-    }
-    fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        Ok(self.decide(ctx).gains.curvature)
-    }
-    fn gains(&mut self, ctx: &Context) -> Result<Gains, Error> {
-        Ok(self.decide(ctx).gains)
-    }
-    fn rotation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        let Some(turn) = ctx.turning().filter(|t| t.abs() > 1e-6) else {
-            return Ok(1.0);
-        };
-        let d = self.decide(ctx);
-        let u = ctx.user();
-        let to_target = signed_angle(u.phys_dir(), d.target - u.phys_pos);
-        // Toward the target: turn more physically (g_R < 1); away: less.
-        Ok(if to_target * turn > 0.0 {
-            MIN_ROTATION
-        } else {
-            MAX_ROTATION
-        })
-    }
-    fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
-        use crate::controller::ResetPolicy;
-        self.reset.heading(ctx)
-    }
-    fn restart(&mut self) {
-        *self = Self::default();
-    }
-}
-
-pub(crate) fn register(r: &mut Registry) {
-    r.register_redirector(
-        Info::new(
-            "vis-poly",
-            "steer toward the physical visibility-polygon slice most like the virtual one ahead",
-            "Williams, Bera & Manocha 2021 (IEEE TVCG 27(11))",
-        ),
-        || Box::new(VisPoly::default()),
-    );
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::{Pose, User};
-    use crate::space::RoomShape;
-    use std::collections::VecDeque;
+    use crate::geom::RoomShape;
+    use crate::geom::math::dir;
 
     fn room(w: f32, d: f32) -> Space {
         Space::new(&RoomShape::Rect { width: w, depth: d }).unwrap()
@@ -881,48 +686,14 @@ mod tests {
         assert!(poly.is_empty());
     }
 
-    #[test]
-    fn steers_toward_the_similar_slice() {
-        // Physical: the room and box above, user at the origin facing +x (into the box's
-        // 2 m^2 slice). Virtual: a 20 x 4 corridor, user at its middle facing +x: the active
-        // virtual slice runs from (10,-2) to (10,2), area 10 x 4 / 2 = 20, height 10.
-        // Physical slices ahead: (5,-5)-(5,-2.5) area 6.25, (5,-2.5)-(2,-1) area 0,
-        // (2,-1)-(2,1) area 2, (2,1)-(5,2.5) area 0, (5,2.5)-(5,5) area 6.25; the slices
-        // (-5,-5)-(5,-5) and (5,5)-(-5,5) (area 25 each, bisectors -90 and +90 degrees) are
-        // ahead too (dot 0). |25 - 20| = 5 is the nearest: the first in order, bisector -y,
-        // a turn to the right: positive g_C. Translation: 10 / 2 = 5 -> clamped 1.26.
-        let mut s = room(10.0, 10.0);
-        s.set_obstacles(vec![Obstacle::rect(
-            Vec2::new(3.0, 0.0),
-            Vec2::new(1.0, 1.0),
-        )])
-        .unwrap();
-        let v = room(20.0, 4.0);
-        let u = User::at(Vec2::ZERO, 0.0);
-        let h: VecDeque<Pose> = VecDeque::new();
-        let ctx = Context::new(&u, &s, 0.0, 0, (1.0, 0.0), &h).with_virtual(Some(&v));
-        let mut vp = VisPoly::default();
-        let d = vp.decide(&ctx);
-        assert!(near(d.target, Vec2::new(0.0, -1.0)), "{}", d.target);
-        assert_eq!(d.gains.curvature, MAX_CURVATURE);
-        assert!((d.gains.translation - MAX_TRANSLATION).abs() < 1e-6);
-        // Turning left (away from the target on the right): slowed, g_R = 1.24.
-        let ctx = ctx.with_turn(Some(0.5));
-        assert_eq!(vp.rotation_gain(&ctx).unwrap(), MAX_ROTATION);
-        let ctx2 = Context::new(&u, &s, 0.0, 0, (1.0, 0.0), &h)
-            .with_virtual(Some(&v))
-            .with_turn(Some(-0.5));
-        assert_eq!(vp.rotation_gain(&ctx2).unwrap(), MIN_ROTATION);
-    }
-
     /// The local active slice (when it is sure) is bit for bit the one `active_slice` picks
     /// in the whole polygon, and `ray_fast` finds what `ray` does: every virtual preset and
     /// the paper room with obstacles, at many positions (free or not) and headings.
     #[test]
     fn local_slice_is_the_whole_polygons() {
-        let mut layouts: Vec<Space> = crate::world::VIRTUAL_PRESETS
+        let mut layouts: Vec<Space> = crate::scenario::presets::VIRTUAL_PRESETS
             .iter()
-            .filter_map(|n| crate::world::preset(n).unwrap())
+            .filter_map(|n| crate::scenario::presets::preset(n).unwrap())
             .collect();
         let mut r = room(15.0, 15.0);
         r.set_obstacles(vec![
@@ -993,9 +764,9 @@ mod tests {
     /// along the axes.
     #[test]
     fn ray_fast_is_ray() {
-        let mut layouts: Vec<Space> = crate::world::VIRTUAL_PRESETS
+        let mut layouts: Vec<Space> = crate::scenario::presets::VIRTUAL_PRESETS
             .iter()
-            .filter_map(|n| crate::world::preset(n).unwrap())
+            .filter_map(|n| crate::scenario::presets::preset(n).unwrap())
             .collect();
         let mut r = room(15.0, 15.0);
         r.set_obstacles(vec![
@@ -1078,34 +849,5 @@ mod tests {
             }
         }
         assert!(tested > 100_000, "{tested}");
-    }
-
-    const NAME: &str = "vis-poly";
-
-    /// 20,000 steps in the paper's 15 x 15 m room with 3 random 2.5 m obstacles (placed anew
-    /// every 1,000 steps), open plane: no error, the user always in free space.
-    #[test]
-    fn walks_20000_steps_with_three_obstacles() {
-        let j = crate::testing::walk_in_free_space(&crate::testing::paper_room(
-            &crate::scenario::ControllerSpec::whole(NAME),
-            20_000,
-        ));
-        assert!(j.summary().resets > 0);
-    }
-
-    /// Steps per second in every virtual preset, release build: `cargo test --release -p
-    /// rdw-core --lib vispoly::tests::speed -- --ignored --nocapture`.
-    #[test]
-    #[ignore]
-    fn speed() {
-        for world in crate::world::VIRTUAL_PRESETS {
-            let mut s = crate::testing::paper_room(
-                &crate::scenario::ControllerSpec::whole(NAME),
-                1_000_000,
-            );
-            s.virtual_world = crate::scenario::VirtualSpec::Preset(world.into());
-            let (rate, _) = crate::testing::steps_per_second(&s, 0, 100_000);
-            println!("{NAME} {world}: {rate:.0} steps/s");
-        }
     }
 }

@@ -25,21 +25,18 @@
 //! layout and kept inside the part (random obstacles move every 1,000 steps: the part
 //! compares the obstacle list, 3 x 4 floats, each step).
 
-use crate::controller::{
-    Context, CurvatureGain, MAX_CURVATURE, MAX_ROTATION, MAX_TRANSLATION, MIN_ROTATION,
-    ResetPolicy, STEP_SECONDS, TranslationGain,
-};
+use crate::sim::{Context, CurvatureGain, ResetPolicy, TranslationGain};
+
 use crate::error::Error;
-use crate::math::angle_of;
+use crate::geom::fastpow::{pow_pos, pow4_sse2_v};
+use crate::geom::math::angle_of;
+use crate::geom::nearest::{ON_SURFACE2, nearest_on_box, nearest_on_segment, nearest_surface};
+use crate::geom::space::{Obstacle, Space, outline};
 use crate::registry::{Info, Part, Registry, Slot};
 use crate::scenario::ControllerSpec;
-use crate::sim::STEP;
-use crate::space::{Obstacle, Space, outline};
+use crate::units::STEP;
+use crate::units::{MAX_CURVATURE, MAX_ROTATION, MAX_TRANSLATION, MIN_ROTATION, STEP_SECONDS};
 use glam::Vec2;
-
-/// Squared distances below this (m^2) are "on the surface": the term has no direction and is
-/// left out (no NaN at a wall or a corner).
-pub(crate) const ON_SURFACE2: f32 = 1e-12;
 
 /// Bachmann et al. 2019's force constant `C` (OpenRDW `MessingerAPF_Redirector.cs`, `C`).
 pub const BACHMANN_C: f32 = 0.00897;
@@ -57,100 +54,6 @@ pub const CURVATURE_RADIUS: f32 = 1.0 / MAX_CURVATURE;
 
 /// cos of the largest turn of one step (`MAX_CURVATURE` x `STEP` = 0.76 degrees).
 const ALIGNED_COS: f32 = 0.999_911_1;
-
-/// The nearest point of segment `a`-`b` to `p`.
-#[inline]
-pub(crate) fn nearest_on_segment(p: Vec2, a: Vec2, b: Vec2) -> Vec2 {
-    let ab = b - a;
-    let l2 = ab.length_squared();
-    if l2 <= 0.0 {
-        return a;
-    }
-    let t = ((p - a).dot(ab) / l2).clamp(0.0, 1.0);
-    a + t * ab
-}
-
-/// The nearest point of an obstacle's outline to `p`, and the outline's outward normal there
-/// (the normal of the nearest side; for `p` outside, the side the clamp landed on).
-#[inline]
-pub(crate) fn nearest_on_box(p: Vec2, o: &Obstacle) -> (Vec2, Vec2) {
-    if let Some(poly) = &o.polygon {
-        return nearest_on_polygon(p, poly);
-    }
-    let (lo, hi) = (o.centre - o.half, o.centre + o.half);
-    let q = Vec2::new(p.x.clamp(lo.x, hi.x), p.y.clamp(lo.y, hi.y));
-    // Distances from p to the four side lines (negative outside that side).
-    let sides = [
-        (p.x - lo.x, Vec2::NEG_X),
-        (hi.x - p.x, Vec2::X),
-        (p.y - lo.y, Vec2::NEG_Y),
-        (hi.y - p.y, Vec2::Y),
-    ];
-    if q != p {
-        // Outside: the side p is farthest beyond.
-        let n = sides
-            .iter()
-            .fold((f32::MAX, Vec2::X), |m, s| if s.0 < m.0 { *s } else { m })
-            .1;
-        return (q, n);
-    }
-    // Inside (or on the outline): project onto the nearest side.
-    let (d, n) = sides
-        .iter()
-        .fold((f32::MAX, Vec2::X), |m, s| if s.0 < m.0 { *s } else { m });
-    (p + d * n, n)
-}
-
-/// The nearest point of a polygon obstacle's outline (counter-clockwise corners) to `p`, and
-/// the outward normal of that edge (its right normal).
-fn nearest_on_polygon(p: Vec2, poly: &[Vec2]) -> (Vec2, Vec2) {
-    let (q, _, n) = nearest_on_outline(p, poly, -1.0, Vec2::X);
-    (q, n)
-}
-
-/// The nearest point to `p` of the closed outline `pts` (counter-clockwise), its squared
-/// distance, and the unit normal of that edge on side `side` (1: the left, into a room; -1:
-/// the right, out of an obstacle); `fallback` for an edge of no length.
-fn nearest_on_outline(p: Vec2, pts: &[Vec2], side: f32, fallback: Vec2) -> (Vec2, f32, Vec2) {
-    let mut best = (p, f32::MAX, fallback);
-    for (a, c) in outline(pts) {
-        let q = nearest_on_segment(p, a, c);
-        let d2 = (p - q).length_squared();
-        if d2 < best.1 {
-            // Times 1 or -1: exact, so the room's normals are the bits they were.
-            best = (q, d2, ((c - a).perp() * side).normalize_or(fallback));
-        }
-    }
-    best
-}
-
-/// The nearest point of any wall or obstacle to `p`, its distance, and the unit vector from
-/// that point toward the walkable side (`p - point` normalised; the surface's own normal when
-/// `p` lies on it). The "normal" of OpenRDW2's MR2C, R2G and SFR2G resetters
-/// (`Utilities.GetNearestDistAndPosToObstacleAndTrackingSpace`).
-pub(crate) fn nearest_surface(space: &Space, p: Vec2) -> (Vec2, f32, Vec2) {
-    // The boundary is counter-clockwise: the left normal points into the room.
-    let mut best = nearest_on_outline(p, space.boundary(), 1.0, Vec2::Y);
-    for o in space.obstacles() {
-        let (q, out) = nearest_on_box(p, o);
-        let d2 = if o.contains(p) {
-            0.0
-        } else {
-            (p - q).length_squared()
-        };
-        if d2 < best.1 {
-            best = (q, d2, out);
-        }
-    }
-    let (q, d2, surface_normal) = best;
-    // Inside an obstacle d2 is 0: the side's outward normal.
-    let away = if d2 >= ON_SURFACE2 {
-        (p - q) / d2.sqrt()
-    } else {
-        surface_normal
-    };
-    (q, d2.sqrt(), away)
-}
 
 /// How a term of Thomas & Rosenberg's gradient falls off: `d / |d|^k`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -193,131 +96,6 @@ pub fn thomas_gradient(space: &Space, p: Vec2, falloff: Falloff) -> Vec2 {
         g += term(d, r2);
     }
     g.normalize_or_zero()
-}
-
-/// Taylor coefficients of e^t after the t^8 / 8! term, highest first (Horner's order), shared
-/// by the scalar and the SSE2 power so both give the same bits.
-const EXP_TAYLOR: [f32; 7] = [
-    1.0 / 5040.0,
-    1.0 / 720.0,
-    1.0 / 120.0,
-    1.0 / 24.0,
-    1.0 / 6.0,
-    1.0 / 2.0,
-    1.0,
-];
-
-/// `x^e` for `x` in [1e-12, 1e30]: `exp2(e log2 x)` with short polynomials, branch-free so
-/// that four lanes run at once (relative error under 2e-5; `libm::powf` took ~60 ns a call,
-/// which made Bachmann's 60 to 100 pieces a step the bottleneck). Plain f32 arithmetic and
-/// bit operations: the same bits natively and on wasm32.
-#[inline(always)]
-pub(crate) fn pow_pos(x: f32, e: f32) -> f32 {
-    let bits = x.to_bits();
-    let exp = (bits >> 23) as i32 - 127;
-    let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000); // [1, 2)
-    // Reduce m to [sqrt(1/2), sqrt(2)).
-    let big = m > core::f32::consts::SQRT_2;
-    let m = if big { m * 0.5 } else { m };
-    let exp = exp + big as i32;
-    // ln m = 2 atanh(s), s = (m - 1) / (m + 1), |s| < 0.172: five terms leave < 2e-8.
-    let s = (m - 1.0) / (m + 1.0);
-    let s2 = s * s;
-    let ln_m = 2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 / 9.0))));
-    let y = (e * (exp as f32 + ln_m * core::f32::consts::LOG2_E)).clamp(-126.0, 127.0);
-    // floor(y) by truncation.
-    let i = y as i32;
-    let i = i - ((i as f32) > y) as i32;
-    // 2^f = e^t, t = f ln 2 in [0, 0.694): Taylor to t^8 leaves < 2e-7.
-    let t = (y - i as f32) * core::f32::consts::LN_2;
-    let mut p = t * (1.0 / 40320.0);
-    for c in EXP_TAYLOR {
-        p = t * (c + p);
-    }
-    let p = 1.0 + p;
-    p * f32::from_bits(((i + 127) as u32) << 23)
-}
-
-/// `pow_pos` on four lanes at once (the tests' handle on `pow4_sse2_v`): SSE2 on x86_64 (the same operations in the same order,
-/// each exact in IEEE arithmetic, so the same bits as `pow_pos` lane by lane), `pow_pos` per
-/// lane elsewhere.
-#[cfg(test)]
-fn pow4(x: [f32; 4], e: f32) -> [f32; 4] {
-    #[cfg(target_arch = "x86_64")]
-    {
-        // SAFETY: SSE2 is part of the x86_64 baseline; the intrinsics only read and write
-        // the local arrays.
-        unsafe { pow4_sse2(x, e) }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        x.map(|v| pow_pos(v, e))
-    }
-}
-
-#[cfg(all(test, target_arch = "x86_64"))]
-unsafe fn pow4_sse2(x: [f32; 4], e: f32) -> [f32; 4] {
-    use core::arch::x86_64::*;
-    // SAFETY: SSE2 intrinsics on registers and the local arrays only.
-    unsafe {
-        let mut out = [0.0f32; 4];
-        _mm_storeu_ps(out.as_mut_ptr(), pow4_sse2_v(_mm_loadu_ps(x.as_ptr()), e));
-        out
-    }
-}
-
-/// `pow4_sse2` on a register.
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn pow4_sse2_v(xv: core::arch::x86_64::__m128, e: f32) -> core::arch::x86_64::__m128 {
-    // SAFETY: SSE2 intrinsics on registers and the local arrays only.
-    unsafe {
-        use core::arch::x86_64::*;
-        let ps = |v: f32| _mm_set1_ps(v);
-        let bits = _mm_castps_si128(xv);
-        let exp = _mm_sub_epi32(_mm_srli_epi32(bits, 23), _mm_set1_epi32(127));
-        let m = _mm_castsi128_ps(_mm_or_si128(
-            _mm_and_si128(bits, _mm_set1_epi32(0x007f_ffff)),
-            _mm_set1_epi32(0x3f80_0000),
-        ));
-        let big = _mm_cmpgt_ps(m, ps(core::f32::consts::SQRT_2));
-        let m = _mm_or_ps(
-            _mm_and_ps(big, _mm_mul_ps(m, ps(0.5))),
-            _mm_andnot_ps(big, m),
-        );
-        // big is all ones (-1 as an integer) where set: exp + 1 = exp - (-1).
-        let exp = _mm_sub_epi32(exp, _mm_castps_si128(big));
-        let one = ps(1.0);
-        let s = _mm_div_ps(_mm_sub_ps(m, one), _mm_add_ps(m, one));
-        let s2 = _mm_mul_ps(s, s);
-        let mut q = _mm_div_ps(s2, ps(9.0));
-        q = _mm_mul_ps(s2, _mm_add_ps(ps(1.0 / 7.0), q));
-        q = _mm_mul_ps(s2, _mm_add_ps(ps(1.0 / 5.0), q));
-        q = _mm_mul_ps(s2, _mm_add_ps(ps(1.0 / 3.0), q));
-        let ln_m = _mm_mul_ps(_mm_mul_ps(ps(2.0), s), _mm_add_ps(one, q));
-        let y = _mm_mul_ps(
-            ps(e),
-            _mm_add_ps(
-                _mm_cvtepi32_ps(exp),
-                _mm_mul_ps(ln_m, ps(core::f32::consts::LOG2_E)),
-            ),
-        );
-        let y = _mm_min_ps(_mm_max_ps(y, ps(-126.0)), ps(127.0));
-        let i = _mm_cvttps_epi32(y);
-        let gt = _mm_cmpgt_ps(_mm_cvtepi32_ps(i), y);
-        let i = _mm_add_epi32(i, _mm_castps_si128(gt));
-        let t = _mm_mul_ps(
-            _mm_sub_ps(y, _mm_cvtepi32_ps(i)),
-            ps(core::f32::consts::LN_2),
-        );
-        let mut p = _mm_mul_ps(t, ps(1.0 / 40320.0));
-        for c in EXP_TAYLOR {
-            p = _mm_mul_ps(t, _mm_add_ps(ps(c), p));
-        }
-        p = _mm_add_ps(one, p);
-        let scale = _mm_castsi128_ps(_mm_slli_epi32(_mm_add_epi32(i, _mm_set1_epi32(127)), 23));
-        _mm_mul_ps(p, scale)
-    }
 }
 
 /// The sum over the pieces of `w d pow(|d|^2, exp)` (`d = p - centre`; weight 0 for a piece
@@ -773,8 +551,9 @@ pub(crate) fn register(r: &mut Registry) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::{Pose, User};
-    use crate::space::RoomShape;
+    use crate::geom::fastpow::pow4;
+    use crate::geom::space::RoomShape;
+    use crate::sim::{Pose, User};
     use std::collections::VecDeque;
 
     const NO_HISTORY: &VecDeque<Pose> = &VecDeque::new();
@@ -980,7 +759,10 @@ mod tests {
         let s = room10();
         let u = User::at(Vec2::ZERO, 0.3);
         let h = ApfReset::default().heading(&ctx(&u, &s)).unwrap();
-        assert!((crate::math::wrap_angle(h) - PI_F).abs() < 1e-5, "{h}");
+        assert!(
+            (crate::geom::math::wrap_angle(h) - PI_F).abs() < 1e-5,
+            "{h}"
+        );
         // Where the force cancels (centre of the empty room), T2F: a finite heading.
         let empty = Space::new(&RoomShape::Rect {
             width: 10.0,
@@ -1015,8 +797,8 @@ mod tests {
 mod walks {
     use super::*;
     use crate::Registry;
-    use crate::controller::{Pose, User};
-    use crate::space::RoomShape;
+    use crate::geom::space::RoomShape;
+    use crate::sim::{Pose, User};
     use crate::testing::{paper_room, steps_per_second, walk_in_free_space};
     use std::collections::VecDeque;
 

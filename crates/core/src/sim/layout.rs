@@ -2,9 +2,10 @@
 //! one placement rule the simulation and the page's "random" button use.
 
 use crate::error::Error;
-use crate::math::dir;
-use crate::sim::STEP;
-use crate::space::{Obstacle, SURFACE_EPS, Space};
+use crate::geom::math::dir;
+use crate::geom::space::{Obstacle, SURFACE_EPS, Space};
+use crate::scenario::ObstacleSpec;
+use crate::units::STEP;
 use glam::Vec2;
 use rand::RngExt;
 
@@ -81,6 +82,17 @@ impl RandomLayout {
             x: p.x,
             z: p.y,
             attempts: draws,
+        })
+    }
+}
+
+impl ObstacleSpec {
+    /// The random layout these settings ask for (none when `random` is 0).
+    pub fn random_layout(&self) -> Option<RandomLayout> {
+        (self.random > 0).then_some(RandomLayout {
+            count: self.random,
+            size: self.size,
+            every: self.replace_every,
         })
     }
 }

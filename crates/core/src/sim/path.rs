@@ -6,7 +6,7 @@
 //! only on the legs, so two controllers given the same seed walk the same virtual path.
 
 use crate::error::Error;
-use crate::math::signed_angle;
+use crate::geom::math::signed_angle;
 use glam::Vec2;
 use rand::RngExt;
 use std::f32::consts::{FRAC_PI_2, PI};

@@ -16,11 +16,12 @@
 //! - [`FreezeTurn`] (`freeze-turn`): turn 180 degrees with the virtual view frozen
 //!   (`FreezeTurnResetter.cs`).
 
-use crate::apf::{Falloff, nearest_surface, thomas_gradient};
-use crate::controller::{Context, ResetPolicy};
+use crate::controllers::apf::{Falloff, thomas_gradient};
 use crate::error::Error;
-use crate::math::{angle_of, rotate};
+use crate::geom::math::{angle_of, rotate};
+use crate::geom::nearest::nearest_surface;
 use crate::registry::{Info, Part, Registry, Slot};
+use crate::sim::{Context, ResetPolicy};
 use glam::Vec2;
 use std::f32::consts::PI;
 
@@ -114,7 +115,7 @@ impl ResetPolicy for ResetToGradient {
 pub struct StepForwardR2G;
 
 /// Where SFR2G's probe ends: `SFR2G_STEPS` steps of `SFR2G_STEP_LENGTH` along the gradient.
-pub fn sfr2g_probe(space: &crate::space::Space, p: Vec2) -> Vec2 {
+pub fn sfr2g_probe(space: &crate::geom::space::Space, p: Vec2) -> Vec2 {
     let mut q = p;
     for _ in 0..SFR2G_STEPS {
         q += SFR2G_STEP_LENGTH * thomas_gradient(space, q, Falloff::OpenRdw2);
@@ -185,9 +186,9 @@ pub(crate) fn register(r: &mut Registry) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::{Pose, User};
-    use crate::math::wrap_angle;
-    use crate::space::{Obstacle, RoomShape, Space};
+    use crate::geom::math::wrap_angle;
+    use crate::geom::space::{Obstacle, RoomShape, Space};
+    use crate::sim::{Pose, User};
     use std::collections::VecDeque;
 
     const NO_HISTORY: &VecDeque<Pose> = &VecDeque::new();

@@ -1,7 +1,7 @@
 //! What a journey is judged by: resets (the paper's headline metric), distances, reset
 //! angles, and the step-to-step change of the gains (the paper's "oscillation").
 
-use crate::observe::{Observer, ResetEvent, StepEvent};
+use crate::sim::observe::{Observer, ResetEvent, StepEvent};
 use serde::{Deserialize, Serialize};
 
 /// Running totals, updated by the simulation each step and at each reset.

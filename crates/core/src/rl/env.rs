@@ -2,21 +2,22 @@
 //! (in `controller`), the per-step reward, and a gym-like environment for one RL-controlled
 //! part. These are the only definitions: the trainer, the RL parts and the page use them.
 
-use crate::controller::{
-    Context, MAX_CURVATURE, User, curvature_from_action, reset_turn_from_action,
-    translation_from_action,
-};
+use crate::sim::{Context, User};
+
+use crate::units::MAX_CURVATURE;
+
 use crate::error::Error;
-use crate::math::signed_angle;
-use crate::redirector::{Controller, Redirector};
+use crate::geom::math::signed_angle;
+use crate::geom::space::Space;
 use crate::registry::{Registry, Slot};
+use crate::rl::action::{curvature_from_action, reset_turn_from_action, translation_from_action};
 use crate::scenario::{ControllerSpec, Scenario};
+use crate::sim::rays;
+use crate::sim::redirector::{Controller, Redirector};
 use crate::sim::{Decision, Sim};
-use crate::space::Space;
+use crate::units::RAYS;
 use std::f32::consts::PI;
 
-/// Range-finder rays in the observation.
-pub const RAYS: usize = 60;
 /// Observation length.
 pub const OBS_SIZE: usize = 64;
 /// Reward of one reset.
@@ -130,12 +131,6 @@ impl Redirector for Acting {
     fn restart(&mut self) {
         self.heuristic.redirector().restart();
     }
-}
-
-/// The 60 range-finder distances (metres), one every 6 degrees counter-clockwise from the
-/// heading, capped at the room's diagonal.
-pub fn rays(space: &Space, user: &User) -> [f32; RAYS] {
-    space.ray_fan(user.phys_pos, user.phys_heading, space.diagonal())
 }
 
 /// The observation of SPEC section 6 from precomputed rays.
@@ -474,7 +469,7 @@ impl Env {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::space::RoomShape;
+    use crate::geom::space::RoomShape;
     use glam::Vec2;
 
     fn centre_user(heading: f32) -> (Space, User) {

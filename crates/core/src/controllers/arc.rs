@@ -20,16 +20,15 @@
 //! curves toward the side with more physical room and keeps `g_T` at its maximum, and its
 //! reset faces the longest physical line away from the wall.
 
-use crate::controller::{
-    Context, MAX_CURVATURE, MAX_ROTATION, MAX_TRANSLATION, MIN_ROTATION, MIN_TRANSLATION,
-    ResetPolicy,
-};
+use crate::sim::{Context, ResetPolicy};
+
 use crate::error::Error;
-use crate::math::{dir, wrap_angle};
-use crate::redirector::{Gains, Redirector};
+use crate::geom::math::{dir, wrap_angle};
+use crate::geom::space::Space;
 use crate::registry::{Info, Registry, Slot};
-use crate::sim::STEP;
-use crate::space::Space;
+use crate::sim::redirector::{Gains, Redirector};
+use crate::units::STEP;
+use crate::units::{MAX_CURVATURE, MAX_ROTATION, MAX_TRANSLATION, MIN_ROTATION, MIN_TRANSLATION};
 use glam::Vec2;
 use std::f32::consts::{FRAC_PI_2, TAU};
 
@@ -185,8 +184,8 @@ pub fn arc_rotation_gain(ctx: &Context) -> f32 {
 /// The unit normal pointing from the nearest wall or obstacle edge to `p` (None when `p` lies
 /// on it): `apf::nearest_surface`'s, the one rule the resets share.
 pub fn nearest_normal(space: &Space, p: Vec2) -> Option<Vec2> {
-    let (_, d, n) = crate::apf::nearest_surface(space, p);
-    (d * d >= crate::apf::ON_SURFACE2).then_some(n)
+    let (_, d, n) = crate::geom::nearest::nearest_surface(space, p);
+    (d * d >= crate::geom::nearest::ON_SURFACE2).then_some(n)
 }
 
 /// ARC's reset (section 4.3; authors' `reset_to_forward_distance::reset`): of 20 headings
@@ -286,8 +285,8 @@ pub(crate) fn register(r: &mut Registry) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::{Pose, User};
-    use crate::space::RoomShape;
+    use crate::geom::space::RoomShape;
+    use crate::sim::{Pose, User};
     use std::collections::VecDeque;
 
     fn room(w: f32, d: f32) -> Space {

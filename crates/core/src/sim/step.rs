@@ -2,27 +2,28 @@
 //! per step toward virtual targets, redirected by a [`Redirector`] the step is given and
 //! reset at walls and obstacles. Observers see each step and reset; the metrics are one.
 
-use crate::controller::{
-    Context, HISTORY, MAX_CURVATURE, MAX_ROTATION, MAX_TRANSLATION, MIN_ROTATION, MIN_TRANSLATION,
-    Pose, STEP_SECONDS, User,
-};
+use crate::sim::{Context, Pose, User};
+
 use crate::error::Error;
-use crate::layout::RandomLayout;
-use crate::math::{dir, wrap_angle, wrap_deg_360};
-use crate::metrics::{Metrics, Summary};
-use crate::observe::{Observer, ResetEvent, StepEvent};
-use crate::path::{PathGen, PathModel};
-use crate::redirector::{Gains, Redirector};
+use crate::geom::math::{dir, wrap_angle, wrap_deg_360};
+use crate::geom::space::{Obstacle, SURFACE_EPS, Space};
 use crate::scenario::{Scenario, check_reset_buffer, check_room_fits_buffer};
-use crate::space::{Obstacle, SURFACE_EPS, Space};
-use crate::world::{World, WorldWalk};
+use crate::sim::layout::RandomLayout;
+use crate::sim::metrics::{Metrics, Summary};
+use crate::sim::observe::{Observer, ResetEvent, StepEvent};
+use crate::sim::path::{PathGen, PathModel};
+use crate::sim::redirector::{Gains, Redirector};
+use crate::sim::world::{World, WorldWalk};
+use crate::units::STEP;
+use crate::units::{
+    HISTORY, MAX_CURVATURE, MAX_ROTATION, MAX_TRANSLATION, MIN_ROTATION, MIN_TRANSLATION,
+    STEP_SECONDS,
+};
 use glam::Vec2;
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use std::collections::VecDeque;
 
-/// Physical length of one step, metres.
-pub const STEP: f32 = 0.1;
 /// Distance (m) at which the user counts as having reached the virtual target.
 const REACHED: f32 = 1e-5;
 

@@ -8,7 +8,7 @@
 //! before coming within the buffer" is one ray cast either way.
 
 use crate::error::Error;
-use crate::math::{angle_of, dir};
+use crate::geom::math::{angle_of, dir};
 use glam::Vec2;
 use parry2d::bounding_volume::Aabb;
 use parry2d::query::{PointQuery, Ray, RayCast};
@@ -751,7 +751,7 @@ impl Space {
                 consider((k as f32).to_radians());
             }
         }
-        (crate::math::wrap_angle(best.0), best.1.max(0.0))
+        (crate::geom::math::wrap_angle(best.0), best.1.max(0.0))
     }
 
     /// A coarse check that the room leaves somewhere to walk: the largest clearance over a
@@ -836,7 +836,7 @@ mod tests {
         for shape in &shapes {
             let bare = Space::new(shape).unwrap();
             for count in [0, 1, 3, 6] {
-                let layout = crate::layout::RandomLayout {
+                let layout = crate::sim::layout::RandomLayout {
                     count,
                     size: 1.5,
                     every: 0,
@@ -915,7 +915,10 @@ mod tests {
         let (a, len) = s.furthest_free(Vec2::new(5.0, 5.0), 0.0);
         // From (5,5) the far corner (-7.5,-7.5) is at 225 degrees, 12.5*sqrt(2) away.
         assert!((len - 12.5 * 2f32.sqrt()).abs() < 1e-2, "{len}");
-        assert!((crate::math::wrap_angle(a - 1.25 * PI)).abs() < 1e-3, "{a}");
+        assert!(
+            (crate::geom::math::wrap_angle(a - 1.25 * PI)).abs() < 1e-3,
+            "{a}"
+        );
     }
 
     #[test]

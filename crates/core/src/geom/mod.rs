@@ -1,0 +1,11 @@
+//! The geometry layer: the tracked or virtual `Space` (a simple polygon room and its
+//! obstacles) with its ray casts, the 60-ray fan and clearances; nearest points; visibility
+//! polygons; angle helpers and a fast power. It knows no user, step or controller.
+
+pub mod fastpow;
+pub mod math;
+pub mod nearest;
+pub mod space;
+pub mod visibility;
+
+pub use space::{Obstacle, RoomShape, Space};

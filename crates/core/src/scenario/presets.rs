@@ -1,0 +1,135 @@
+//! The virtual layout presets by name (`virtual = "maze"`): plain geometry a scenario names.
+
+use crate::error::Error;
+use crate::geom::{Obstacle, RoomShape, Space};
+use glam::Vec2;
+
+/// The names of the layout presets (`virtual = "NAME"`), "open" being the paper's plane.
+pub const VIRTUAL_PRESETS: [&str; 4] = ["open", "furnished", "offices", "maze"];
+
+/// A virtual layout by preset name; `None` for the open plane.
+pub fn preset(name: &str) -> Result<Option<Space>, Error> {
+    let rect = |x: f32, z: f32, w: f32, d: f32| {
+        Obstacle::rect(Vec2::new(x, z), Vec2::new(w / 2.0, d / 2.0))
+    };
+    let room = |w: f32, d: f32| Space::new(&RoomShape::Rect { width: w, depth: d });
+    let (mut space, obstacles) = match name {
+        "open" => return Ok(None),
+        // A 20 x 20 m hall with furniture: tables, shelves along walls, a sofa, pillars.
+        "furnished" => (
+            room(20.0, 20.0)?,
+            vec![
+                rect(-5.0, 5.0, 3.0, 1.5),
+                rect(5.0, 5.0, 3.0, 1.5),
+                rect(-5.0, -5.0, 1.5, 3.0),
+                rect(5.0, -4.0, 4.0, 1.0),
+                rect(0.0, 0.0, 1.0, 1.0),
+                rect(-9.0, 0.0, 1.0, 6.0),
+                rect(9.0, 2.0, 1.0, 5.0),
+                rect(0.0, 9.0, 6.0, 1.0),
+                rect(2.0, -8.0, 2.0, 2.0),
+                rect(-2.5, -1.0, 0.6, 0.6),
+            ],
+        ),
+        // Corridors and rooms: a 30 x 20 m floor, a 3 m corridor along x at z in [-1.5, 1.5]
+        // and a cross corridor at x in [-1.5, 1.5]; rooms off them through 1.5 m doors.
+        "offices" => {
+            let t = 0.2; // wall thickness
+            let mut w = Vec::new();
+            // Corridor walls along x (z = +-1.5), with doors at x = -10, -5, 5, 10 (1.5 m).
+            for z in [-1.5 - t / 2.0, 1.5 + t / 2.0] {
+                let xs = [-14.99, -10.75, -9.25, -5.75, -4.25, -1.5];
+                let mut k = 0;
+                while k + 1 < xs.len() {
+                    let (a, b) = (xs[k], xs[k + 1]);
+                    w.push(rect((a + b) / 2.0, z, b - a, t));
+                    w.push(rect(-(a + b) / 2.0, z, b - a, t));
+                    k += 2;
+                }
+            }
+            // Cross corridor walls along z (x = +-1.5), doors at z = +-6.
+            for x in [-1.5 - t / 2.0, 1.5 + t / 2.0] {
+                let zs = [1.5 + t, 5.25, 6.75, 9.99];
+                let mut k = 0;
+                while k + 1 < zs.len() {
+                    let (a, b) = (zs[k], zs[k + 1]);
+                    w.push(rect(x, (a + b) / 2.0, t, b - a));
+                    w.push(rect(x, -(a + b) / 2.0, t, b - a));
+                    k += 2;
+                }
+            }
+            // Walls between rooms (x = +-7.5), from the corridor to the outer wall.
+            for x in [-7.5, 7.5] {
+                w.push(rect(x, 5.75 + t / 2.0, t, 8.49 - t));
+                w.push(rect(x, -5.75 - t / 2.0, t, 8.49 - t));
+            }
+            (room(30.0, 20.0)?, w)
+        }
+        // A 20 x 20 m maze of 4 m cells (5 x 5), walls 0.2 m thick: a perfect maze (every
+        // cell reachable, one way between any two) carved by a depth-first search whose
+        // choices come from a fixed xorshift sequence, so the preset never changes.
+        "maze" => {
+            const N: usize = 5;
+            let (t, c, o) = (0.2, 4.0, -10.0);
+            // open[cell][k]: the wall toward neighbour k (0 east, 1 north, 2 west, 3 south).
+            let mut open = [[false; 4]; N * N];
+            let mut seen = [false; N * N];
+            let mut stack = vec![0usize];
+            seen[0] = true;
+            let mut x: u32 = 0x2545_f491;
+            while let Some(&cell) = stack.last() {
+                let (i, j) = (cell % N, cell / N);
+                let next: Vec<(usize, usize)> = [(1i32, 0i32), (0, 1), (-1, 0), (0, -1)]
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, &(di, dj))| {
+                        let (ni, nj) = (i as i32 + di, j as i32 + dj);
+                        (ni >= 0 && nj >= 0 && (ni as usize) < N && (nj as usize) < N)
+                            .then(|| (k, nj as usize * N + ni as usize))
+                    })
+                    .filter(|&(_, n)| !seen[n])
+                    .collect();
+                if next.is_empty() {
+                    stack.pop();
+                    continue;
+                }
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                let (k, n) = next[x as usize % next.len()];
+                open[cell][k] = true;
+                open[n][(k + 2) % 4] = true;
+                seen[n] = true;
+                stack.push(n);
+            }
+            let clip = |v: f32| v.clamp(o + 0.01, -o - 0.01);
+            let mut w = Vec::new();
+            for j in 0..N {
+                for i in 0..N {
+                    let cell = j * N + i;
+                    let (x0, z0) = (o + c * i as f32, o + c * j as f32);
+                    if i + 1 < N && !open[cell][0] {
+                        let (a, b) = (clip(z0 - t / 2.0), clip(z0 + c + t / 2.0));
+                        w.push(rect(x0 + c, (a + b) / 2.0, t, b - a));
+                    }
+                    if j + 1 < N && !open[cell][1] {
+                        let (a, b) = (clip(x0 - t / 2.0), clip(x0 + c + t / 2.0));
+                        w.push(rect((a + b) / 2.0, z0 + c, b - a, t));
+                    }
+                }
+            }
+            (room(20.0, 20.0)?, w)
+        }
+        other => {
+            return Err(Error::invalid(
+                "virtual",
+                format!(
+                    "unknown layout '{other}' (allowed: {}, or a table with room and obstacles)",
+                    VIRTUAL_PRESETS.join(", ")
+                ),
+            ));
+        }
+    };
+    space.set_obstacles(obstacles)?;
+    Ok(Some(space))
+}

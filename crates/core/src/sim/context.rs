@@ -1,0 +1,136 @@
+//! What a decision may read: the `Context` the simulation builds per decision.
+
+use crate::geom::Space;
+use crate::sim::{Pose, User};
+use crate::units::{RAYS, STEP_SECONDS};
+use glam::Vec2;
+use std::cell::OnceCell;
+use std::collections::VecDeque;
+
+/// What a decision may read. The fields are private so the type can grow without breaking
+/// implementors; what is costly (the 60 ray distances) is computed on first read only.
+pub struct Context<'a> {
+    user: &'a User,
+    space: &'a Space,
+    virtual_layout: Option<&'a Space>,
+    reset_buffer: f32,
+    step: u64,
+    time_s: Option<f64>,
+    turning: Option<f32>,
+    last_translation: f32,
+    last_curvature: f32,
+    last_rotation: f32,
+    history: &'a VecDeque<Pose>,
+    rays: OnceCell<[f32; RAYS]>,
+}
+
+impl<'a> Context<'a> {
+    /// A context; the simulation builds one per decision (tests and tools may build their own).
+    pub fn new(
+        user: &'a User,
+        space: &'a Space,
+        reset_buffer: f32,
+        step: u64,
+        last_gains: (f32, f32),
+        history: &'a VecDeque<Pose>,
+    ) -> Self {
+        Context {
+            user,
+            space,
+            virtual_layout: None,
+            reset_buffer,
+            step,
+            time_s: None,
+            turning: None,
+            last_translation: last_gains.0,
+            last_curvature: last_gains.1,
+            last_rotation: 1.0,
+            history,
+            rays: OnceCell::new(),
+        }
+    }
+    /// The same context in a virtual world with walls (`virtual_layout`).
+    pub fn with_virtual(mut self, layout: Option<&'a Space>) -> Self {
+        self.virtual_layout = layout;
+        self
+    }
+    /// The same context at simulated time `t` seconds (turns that take time make it differ
+    /// from `step x STEP_SECONDS`).
+    pub fn with_time(mut self, t: f64) -> Self {
+        self.time_s = Some(t);
+        self
+    }
+    /// The same context while the user turns in place, `turn` radians of virtual turn still
+    /// to go (positive counter-clockwise).
+    pub fn with_turn(mut self, turn: Option<f32>) -> Self {
+        self.turning = turn;
+        self
+    }
+    /// The same context with the rotation gain of the last turn tick.
+    pub fn with_last_rotation(mut self, g: f32) -> Self {
+        self.last_rotation = g;
+        self
+    }
+    /// The user's physical and virtual poses and the current virtual target.
+    pub fn user(&self) -> &'a User {
+        self.user
+    }
+    /// The tracked (physical) space: room and obstacles.
+    pub fn space(&self) -> &'a Space {
+        self.space
+    }
+    /// The virtual layout (walls and obstacles of the virtual world, the same type as the
+    /// tracked space); `None` on the open plane of the paper.
+    pub fn virtual_layout(&self) -> Option<&'a Space> {
+        self.virtual_layout
+    }
+    /// While the user turns in place toward a new target: the virtual turn still to go,
+    /// radians, positive counter-clockwise (`None` while walking).
+    pub fn turning(&self) -> Option<f32> {
+        self.turning
+    }
+    /// Distance (m) from walls and obstacles at which a reset triggers.
+    pub fn reset_buffer(&self) -> f32 {
+        self.reset_buffer
+    }
+    /// Steps walked so far.
+    pub fn step(&self) -> u64 {
+        self.step
+    }
+    /// Simulated seconds so far: `STEP_SECONDS` per step plus the time of turns and resets
+    /// when the user turns at a finite speed.
+    pub fn time_s(&self) -> f64 {
+        self.time_s.unwrap_or(self.step as f64 * STEP_SECONDS)
+    }
+    /// Translation gain applied at the previous step.
+    pub fn last_translation(&self) -> f32 {
+        self.last_translation
+    }
+    /// Curvature gain applied at the previous step.
+    pub fn last_curvature(&self) -> f32 {
+        self.last_curvature
+    }
+    /// Rotation gain applied at the last turn (1 before any).
+    pub fn last_rotation(&self) -> f32 {
+        self.last_rotation
+    }
+    /// The user's recent poses, oldest first, one per step (at most `HISTORY`); the current
+    /// pose is `user()`.
+    pub fn history(&self) -> &'a VecDeque<Pose> {
+        self.history
+    }
+    /// The 60 range-finder distances of the RL observation (`rl::rays`), computed once.
+    pub fn rays(&self) -> &[f32; RAYS] {
+        self.rays.get_or_init(|| rays(self.space, self.user))
+    }
+    /// Vector from the user to the room centre.
+    pub fn to_centre(&self) -> Vec2 {
+        self.space.centre() - self.user.phys_pos
+    }
+}
+
+/// The 60 range-finder distances (metres), one every 6 degrees counter-clockwise from the
+/// heading, capped at the room's diagonal.
+pub fn rays(space: &Space, user: &User) -> [f32; RAYS] {
+    space.ray_fan(user.phys_pos, user.phys_heading, space.diagonal())
+}

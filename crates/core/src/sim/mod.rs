@@ -1,0 +1,27 @@
+//! The simulation layer (SPEC section 2): the user, the decision `Context`, the `Redirector`
+//! and part traits, the step, observers and metrics, journeys, paths, the virtual world and
+//! the placement of random obstacles. It reads the scenario and the geometry below it.
+
+pub mod context;
+pub mod journey;
+pub mod layout;
+pub mod metrics;
+pub mod observe;
+pub mod path;
+pub mod redirector;
+pub mod step;
+pub mod thresholds;
+pub mod user;
+pub mod world;
+
+pub use context::{Context, rays};
+pub use journey::Journey;
+pub use metrics::{Metrics, Summary};
+pub use observe::{Observer, ResetEvent, StepEvent, TraceRecorder, TraceRow};
+pub use path::{Leg, PathModel};
+pub use redirector::{
+    Controller, CurvatureGain, Gains, Parts, Redirector, ResetPolicy, TranslationGain,
+};
+pub use step::{Decision, Sim, StepInfo};
+pub use user::{Pose, User};
+pub use world::World;
