@@ -14,6 +14,7 @@
 //! Each installs what a fresh machine lacks (the wasm32 target) first.
 
 mod dist;
+mod layers;
 mod python;
 mod serve;
 mod test;
@@ -58,7 +59,8 @@ fn main() -> ExitCode {
         Some("web") => web::build_web(args[1..].iter().any(|a| a == "--wasm-opt")).map(|_| ()),
         Some("eval") => eval(&args[1..]),
         Some("dist") => dist::dist(&args[1..]),
-        _ => Err("usage: cargo xtask run|serve [--port N] [--no-build] [--wasm-opt] | cargo xtask web | cargo xtask dist [--out DIR] [--overwrite] | cargo xtask eval [rdw eval flags] | cargo xtask test [cargo test flags] | cargo xtask test-web | cargo xtask test-python".into()),
+        Some("layers") => layers::check(),
+        _ => Err("usage: cargo xtask run|serve [--port N] [--no-build] [--wasm-opt] | cargo xtask web | cargo xtask dist [--out DIR] [--overwrite] | cargo xtask eval [rdw eval flags] | cargo xtask test [cargo test flags] | cargo xtask test-web | cargo xtask test-python | cargo xtask layers".into()),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

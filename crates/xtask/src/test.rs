@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 pub(crate) fn test(extra: &[String]) -> Result<(), String> {
+    crate::layers::check()?;
     ensure_wasm_target()?;
     run(cargo()
         .args(["test", "--workspace", "--release"])

@@ -6,12 +6,11 @@ use crate::controllers::turns::*;
 use crate::geom::Space;
 use crate::geom::math::angle_of;
 use crate::geom::space::{Obstacle, RoomShape};
-use crate::rl::action::*;
 use crate::sim::{Context, CurvatureGain, Pose, ResetPolicy, TranslationGain, User};
 use crate::units::MAX_CURVATURE;
 use glam::Vec2;
 use std::collections::VecDeque;
-use std::f32::consts::{FRAC_PI_2, PI};
+use std::f32::consts::PI;
 
 fn room() -> Space {
     Space::new(&RoomShape::Rect {
@@ -163,12 +162,4 @@ fn s2o_aims_at_a_tangent_point() {
     let u = user(Vec2::new(7.0, 0.0), 180.0);
     let g = settled(&mut SteerToOrbit::default(), &u, &s);
     assert!((g.abs() - MAX_CURVATURE).abs() < 1e-3, "{g}");
-}
-
-#[test]
-fn action_mappings() {
-    assert!((curvature_from_action(1.0) - MAX_CURVATURE).abs() < 1e-7);
-    assert!((translation_from_action(-1.0) - 0.86).abs() < 1e-6);
-    assert!((translation_from_action(5.0) - 1.26).abs() < 1e-6);
-    assert!((reset_turn_from_action(0.5) - FRAC_PI_2).abs() < 1e-6);
 }

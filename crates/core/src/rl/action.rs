@@ -18,3 +18,17 @@ pub fn reset_turn_from_action(a: f32) -> f32 {
 pub fn curvature_from_action(a: f32) -> f32 {
     MAX_CURVATURE * a.clamp(-1.0, 1.0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f32::consts::FRAC_PI_2;
+
+    #[test]
+    fn action_mappings() {
+        assert!((curvature_from_action(1.0) - MAX_CURVATURE).abs() < 1e-7);
+        assert!((translation_from_action(-1.0) - 0.86).abs() < 1e-6);
+        assert!((translation_from_action(5.0) - 1.26).abs() < 1e-6);
+        assert!((reset_turn_from_action(0.5) - FRAC_PI_2).abs() < 1e-6);
+    }
+}
