@@ -3,6 +3,7 @@
 //! never stands in a virtual wall, for every registered part and whole redirector.
 
 use proptest::prelude::*;
+use rdw_core::scenario::RoomKind;
 use rdw_core::{Obstacle, Registry, Scenario, Slot, Vec2};
 use rdw_tests::journey;
 
@@ -28,7 +29,12 @@ fn scenario() -> impl Strategy<Value = Scenario> {
             prop::sample::select(rdw_core::scenario::presets::VIRTUAL_PRESETS.to_vec()),
             prop::sample::select(vec![None, Some(90.0f32)]),
         ),
-        prop::sample::select(vec!["rect", "L", "T", "cross"]),
+        prop::sample::select(vec![
+            RoomKind::Rect,
+            RoomKind::L,
+            RoomKind::T,
+            RoomKind::Cross,
+        ]),
         6.0f32..20.0,
         0usize..4,
         0.5f32..3.0,
@@ -48,7 +54,7 @@ fn scenario() -> impl Strategy<Value = Scenario> {
                     path: path.into(),
                     ..Scenario::default()
                 };
-                s.room.shape = shape.into();
+                s.room.shape = shape;
                 s.room.size = size;
                 s.room.width = size;
                 s.room.depth = size * 0.8;
@@ -67,7 +73,7 @@ fn scenario() -> impl Strategy<Value = Scenario> {
                     s.path = "random".into();
                 }
                 s.turn_speed = turn;
-                if shape != "rect" {
+                if shape != RoomKind::Rect {
                     // The centroid of an L is inside; of T and cross too. Start there.
                     s.start = None;
                 }

@@ -66,7 +66,7 @@ pub fn determinism_cases() -> Vec<(&'static str, Scenario)> {
     cases.push(("heuristic-3obst", s));
     let mut s = base.clone();
     s.steps = 100_000;
-    s.room.shape = "L".into();
+    s.room.shape = rdw_core::scenario::RoomKind::L;
     s.reset_buffer = 0.3;
     s.path = "exploration-small".into();
     s.controller.translation = "ctg".into();
@@ -82,7 +82,7 @@ pub fn determinism_cases() -> Vec<(&'static str, Scenario)> {
     cases.push(("user-study-t2c", s));
     let mut s = base.clone();
     s.steps = 50_000;
-    s.room.shape = "cross".into();
+    s.room.shape = rdw_core::scenario::RoomKind::Cross;
     s.path = "long-walk".into();
     s.controller.reset = "corner".into();
     cases.push(("cross-corner-longwalk", s));

@@ -6,7 +6,7 @@
 
 use crate::error::Error;
 pub use crate::scenario::Slot;
-use crate::scenario::{ControllerSpec, Scenario};
+use crate::scenario::{ControllerSpec, Problem, Scenario};
 use crate::sim::path::{PATH_NAMES, PathModel};
 use crate::sim::{
     Controller, CurvatureGain, Journey, Parts, Redirector, ResetPolicy, Sim, TranslationGain,
@@ -302,9 +302,30 @@ impl Registry {
     /// The simulation of a scenario: its room, obstacles, start and path (the controller is
     /// given at each step).
     pub fn sim(&self, s: &Scenario) -> Result<Sim, Error> {
-        s.check_format()?;
-        s.stop().check()?;
-        Sim::new(s, self.path(&s.path)?)
+        let checked = s.checked()?;
+        Sim::new(s, checked, self.path(&s.path)?)
+    }
+
+    /// Every problem of a scenario: its own (`Scenario::problems`), then its path's and its
+    /// controller's names as this registry resolves them. Empty: a walk can start (but for
+    /// random obstacles that do not fit, found when they are placed).
+    pub fn problems(&self, s: &Scenario) -> Vec<Problem> {
+        let mut out = s.problems();
+        if let Err(e) = self.path(&s.path) {
+            out.push(e.into());
+        }
+        if let Err(e) = self.controller(&s.controller) {
+            out.push(
+                match e {
+                    Error::Invalid { field, message } if !field.starts_with("controller") => {
+                        Error::invalid(format!("controller.{field}"), message)
+                    }
+                    e => e,
+                }
+                .into(),
+            );
+        }
+        out
     }
 
     /// A journey: the scenario's simulation, its controller and its stop rule.

@@ -2,7 +2,7 @@
 //! (OpenRDW's format) or every one under a folder, as one looping path. Shared by the CLI and
 //! the trainer (the page and the suite in wasm32 register walks from memory instead).
 
-use rdw_core::path::{legs_from_positions, parse_positions_csv};
+use rdw_core::sim::path::{legs_from_positions, parse_positions_csv};
 use rdw_core::{Error, Info, PathModel, Registry};
 use std::path::{Path, PathBuf};
 

@@ -98,7 +98,7 @@ pub fn state(space: &Space, pos: Vec2, heading: f32) -> [f32; 3] {
             0.5
         }
     };
-    let deg = rdw_core::math::wrap_angle(heading).to_degrees();
+    let deg = rdw_core::geom::math::wrap_angle(heading).to_degrees();
     [
         axis(pos.x, lo.x, hi.x),
         axis(pos.y, lo.y, hi.y),

@@ -234,8 +234,8 @@ fn nan_action_stops_the_sim_with_the_step() {
     let reg = Registry::builtin();
     let mut sim = reg.sim(&Scenario::default()).unwrap();
     let mut c = Parts {
-        translation: Box::new(rdw_core::controller::Actg),
-        reset: Box::new(rdw_core::controller::TurnToFurthest),
+        translation: Box::new(rdw_core::controllers::translation::Actg),
+        reset: Box::new(rdw_core::controllers::turns::TurnToFurthest),
         curvature: Box::new(RlPart::new(policy)),
     };
     let err = sim.run(10, &mut c, &mut ()).unwrap_err();

@@ -7,11 +7,11 @@ use rdw_core::{Error, Observer, Registry, ResetEvent, StepEvent};
 use serde::{Deserialize, Serialize};
 
 /// The thresholds of the share of steps "beyond perceptual thresholds": Steinicke et al.
-/// 2010's (`rdw_core::thresholds`). The simulation clamps g_T to exactly their translation
+/// 2010's (`rdw_core::sim::thresholds`). The simulation clamps g_T to exactly their translation
 /// range and g_R to their rotation range (so those shares are 0 by construction and rotation
 /// gains are not counted), but g_C only to 1/7.5 m (Grechkin et al. 2016's practical bound):
 /// the curvature share is the one the clamps leave to the controller.
-pub use rdw_core::thresholds::STEINICKE_2010 as BEYOND_THRESHOLDS;
+pub use rdw_core::sim::thresholds::STEINICKE_2010 as BEYOND_THRESHOLDS;
 
 /// Watches one journey and computes the field's metrics.
 #[derive(Default)]

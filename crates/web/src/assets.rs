@@ -2,7 +2,7 @@
 //! parts) and recorded walks (`replay:NAME` paths). Both are kept per wasm instance, so the
 //! page and its benchmark worker each register what they use.
 
-use rdw_core::path::{legs_from_positions, parse_positions_csv};
+use rdw_core::sim::path::{legs_from_positions, parse_positions_csv};
 use rdw_core::{Error, Info, PathModel, Registry};
 use std::cell::RefCell;
 use std::collections::HashMap;

@@ -8,7 +8,7 @@ use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
 /// Part names the registry knows, per part, the generated paths, the virtual worlds
-/// (`rdw_core::world::VIRTUAL_PRESETS`) and the turning speeds a walker may have (degrees/s;
+/// (`rdw_core::scenario::presets::VIRTUAL_PRESETS`) and the turning speeds a walker may have (degrees/s;
 /// null = the paper's instant turn): `{translation: [...], reset: [...], curvature: [...],
 /// paths: [...], worlds: [...], turn_speeds: [null, 90], rl}`.
 #[wasm_bindgen(js_name = partNames)]
@@ -25,7 +25,7 @@ pub fn part_names() -> Result<JsValue, JsError> {
     }
     let reg = assets::registry();
     let names = |slot| reg.parts(slot).map(|i| i.name.clone()).collect();
-    let paths = rdw_core::path::PATH_NAMES
+    let paths = rdw_core::sim::path::PATH_NAMES
         .split(", ")
         .filter(|p| !p.starts_with("replay"))
         .map(str::to_string)
@@ -35,11 +35,11 @@ pub fn part_names() -> Result<JsValue, JsError> {
         reset: names(Slot::Reset),
         curvature: names(Slot::Curvature),
         paths,
-        worlds: rdw_core::world::VIRTUAL_PRESETS
+        worlds: rdw_core::scenario::presets::VIRTUAL_PRESETS
             .iter()
             .map(|w| w.to_string())
             .collect(),
-        turn_speeds: vec![None, Some(rdw_core::controller::TURN_SPEED_DEG_S)],
+        turn_speeds: vec![None, Some(rdw_core::units::TURN_SPEED_DEG_S)],
         rl: cfg!(feature = "rl"),
     })
 }
@@ -228,12 +228,12 @@ pub fn add_walk(name: &str, csv: &str) -> Result<f32, JsError> {
     assets::add_walk(name, csv).map_err(js_err)
 }
 
-/// The perceptual threshold sets (`rdw_core::thresholds::SETS`), the first the default:
+/// The perceptual threshold sets (`rdw_core::sim::thresholds::SETS`), the first the default:
 /// `[{name, citation, translation: [lo, hi] | null, rotation: [lo, hi] | null,
 /// curvature_radius_m}]`. Through JSON, so the f32 figures read as written (0.67, not
 /// 0.6700000166893005).
 #[wasm_bindgen(js_name = thresholdSets)]
 pub fn threshold_sets() -> Result<JsValue, JsError> {
-    let text = serde_json::to_string(&rdw_core::thresholds::SETS).map_err(js_err)?;
+    let text = serde_json::to_string(&rdw_core::sim::thresholds::SETS).map_err(js_err)?;
     js_sys::JSON::parse(&text).map_err(|_| JsError::new("thresholds: not JSON"))
 }

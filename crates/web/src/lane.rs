@@ -1,7 +1,7 @@
 //! One walk on the page: a journey plus what the views and plots show of its past (trails,
 //! reset marks, the gains of the last 100 m, the trace for export), kept by an observer.
 
-use rdw_core::thresholds::SETS;
+use rdw_core::sim::thresholds::SETS;
 use rdw_core::{
     Journey, Observer, Registry, ResetEvent, Scenario, Sim, StepEvent, TraceRecorder, TraceRow,
     Vec2,
@@ -54,7 +54,7 @@ impl Heat {
     }
 }
 
-/// A lane's share of steps beyond one threshold set (`rdw_core::thresholds::SETS`).
+/// A lane's share of steps beyond one threshold set (`rdw_core::sim::thresholds::SETS`).
 #[derive(serde::Serialize)]
 pub struct Beyond {
     pub name: &'static str,
@@ -75,7 +75,7 @@ pub struct History {
     recorder: TraceRecorder,
     /// Every reset of the walk on a grid (the heat map).
     pub heat: Heat,
-    /// Steps walked, and per threshold set (`rdw_core::thresholds::SETS`) the steps whose
+    /// Steps walked, and per threshold set (`rdw_core::sim::thresholds::SETS`) the steps whose
     /// translation and curvature gains were beyond it.
     pub steps: u64,
     pub beyond: [[u64; 2]; SETS.len()],

@@ -226,7 +226,7 @@ impl Playground {
         let mut keep: Vec<rdw_core::Vec2> =
             self.lanes.iter().map(|l| l.sim().user().phys_pos).collect();
         keep.push(start);
-        let layout = rdw_core::layout::RandomLayout {
+        let layout = rdw_core::sim::layout::RandomLayout {
             count: n,
             size,
             every: 0,
@@ -329,7 +329,7 @@ impl Playground {
     }
 
     /// The share of a lane's steps whose gains were beyond each threshold set
-    /// (`rdw_core::thresholds::SETS`): `[{name, steps, translation, curvature}]`.
+    /// (`rdw_core::sim::thresholds::SETS`): `[{name, steps, translation, curvature}]`.
     pub fn beyond(&self, lane: usize) -> Result<JsValue, JsError> {
         let l = self
             .lanes
@@ -386,7 +386,7 @@ impl Playground {
             out.push(layout.map_or(f32::INFINITY, |s| s.ray(u.virt_pos, a, 1e4)));
         }
         let to = u.target - u.virt_pos;
-        out.push(rdw_core::math::wrap_angle(
+        out.push(rdw_core::geom::math::wrap_angle(
             to.y.atan2(to.x) - u.virt_heading,
         ));
         out.push(to.length());

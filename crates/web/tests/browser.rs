@@ -20,7 +20,7 @@ fn golden_runs() -> Vec<(&'static str, Scenario, u32)> {
         path: "office".into(),
         ..Scenario::default()
     };
-    c.room.shape = "L".into();
+    c.room.shape = rdw_core::scenario::RoomKind::L;
     c.controller.curvature = "s2o".into();
     vec![
         ("paper-room seed 3", a, 20_000),

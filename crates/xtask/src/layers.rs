@@ -191,7 +191,12 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 /// A file's top-level module in its crate (`src/sim/step.rs` -> `sim`); `None` for the root.
 fn top_module(src: &Path, file: &Path) -> Option<String> {
     let rel = file.strip_prefix(src).ok()?;
-    let first = rel.components().next()?.as_os_str().to_string_lossy().to_string();
+    let first = rel
+        .components()
+        .next()?
+        .as_os_str()
+        .to_string_lossy()
+        .to_string();
     let name = first.strip_suffix(".rs").unwrap_or(&first).to_string();
     (!matches!(name.as_str(), "lib" | "main")).then_some(name)
 }
@@ -215,7 +220,9 @@ pub(crate) fn problems(src: &Path, layers: bool) -> Vec<String> {
         let shown = f.strip_prefix(root()).unwrap_or(f).display().to_string();
         if layers {
             let Some(own) = layer_of(&module) else {
-                out.push(format!("{shown}: module `{module}` is in no layer (xtask layers.rs)"));
+                out.push(format!(
+                    "{shown}: module `{module}` is in no layer (xtask layers.rs)"
+                ));
                 continue;
             };
             for m in &used {
@@ -310,8 +317,16 @@ mod tests {
         std::fs::write(d.join("geom/mod.rs"), "fn f() { crate::sim::step(); }").unwrap();
         std::fs::write(d.join("sim.rs"), "use crate::geom::Space;").unwrap();
         let p = problems(&d, true);
-        assert!(p.iter().any(|l| l.contains("imports crate::sim, a layer above `geom`")), "{p:?}");
-        assert_eq!(p.iter().filter(|l| l.contains("a loop")).count(), 2, "{p:?}");
+        assert!(
+            p.iter()
+                .any(|l| l.contains("imports crate::sim, a layer above `geom`")),
+            "{p:?}"
+        );
+        assert_eq!(
+            p.iter().filter(|l| l.contains("a loop")).count(),
+            2,
+            "{p:?}"
+        );
         std::fs::write(d.join("geom/mod.rs"), "pub struct Space;").unwrap();
         assert!(problems(&d, true).is_empty());
         let _ = std::fs::remove_dir_all(&d);

@@ -220,9 +220,9 @@ pub(crate) fn register(r: &mut Registry) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    
+
     use crate::geom::space::RoomShape;
-    
+
     use crate::geom::{Obstacle, Space};
     use crate::sim::{Pose, User};
     use std::collections::VecDeque;

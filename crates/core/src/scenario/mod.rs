@@ -2,19 +2,67 @@
 //! as one serde value. The CLI reads it from TOML, the page from its URL; unknown keys are
 //! errors so a typo never silently falls back to a default.
 
+pub mod check;
 pub mod presets;
+pub mod room_file;
+
+pub use check::{Checked, FieldPath, Problem, Segment};
 
 use crate::error::Error;
-use crate::geom::space::{Obstacle, RoomShape, Space};
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
+
+/// A room's outline kind, as scenario files, room files and links spell it (`square`, `l`
+/// and `t` still read, as older files wrote them).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum RoomKind {
+    /// A `width` x `depth` rectangle.
+    #[default]
+    #[serde(rename = "rect", alias = "square")]
+    Rect,
+    /// An L in a `size` square.
+    #[serde(rename = "L", alias = "l")]
+    L,
+    /// A T in a `size` square.
+    #[serde(rename = "T", alias = "t")]
+    T,
+    /// A cross in a `size` square.
+    #[serde(rename = "cross")]
+    Cross,
+    /// The simple polygon `polygon`.
+    #[serde(rename = "polygon")]
+    Polygon,
+}
+
+impl RoomKind {
+    /// Every kind, in the order the menus list them.
+    pub const ALL: [RoomKind; 5] = [
+        RoomKind::Rect,
+        RoomKind::L,
+        RoomKind::T,
+        RoomKind::Cross,
+        RoomKind::Polygon,
+    ];
+    /// The name files write: the serde name (so the derive is the one table of spellings).
+    pub fn name(self) -> String {
+        serde_name(&self)
+    }
+}
+
+/// The string a unit variant serialises to (its serde name).
+pub(crate) fn serde_name<T: Serialize>(v: &T) -> String {
+    match toml::Value::try_from(v) {
+        Ok(toml::Value::String(s)) => s,
+        _ => String::new(),
+    }
+}
 
 /// The room's boundary.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RoomSpec {
     /// rect, L, T, cross, or polygon.
-    pub shape: String,
+    pub shape: RoomKind,
     /// Width (x) and depth (z) of a rect, metres.
     pub width: f32,
     pub depth: f32,
@@ -27,55 +75,12 @@ pub struct RoomSpec {
 impl Default for RoomSpec {
     fn default() -> Self {
         RoomSpec {
-            shape: "rect".into(),
+            shape: RoomKind::Rect,
             width: 15.0,
             depth: 15.0,
             size: 15.0,
             polygon: Vec::new(),
         }
-    }
-}
-
-/// The names `RoomSpec::shape` accepts.
-pub const ROOM_SHAPES: &str = "rect, L, T, cross, polygon";
-
-impl RoomSpec {
-    /// The boundary this spec describes.
-    pub fn shape(&self) -> Result<RoomShape, Error> {
-        let pos = |field: &str, v: f32| {
-            if v.is_finite() && v > 0.0 {
-                Ok(v)
-            } else {
-                Err(Error::invalid(
-                    field,
-                    format!("must be a positive number of metres, got {v}"),
-                ))
-            }
-        };
-        Ok(match self.shape.as_str() {
-            "rect" | "square" => RoomShape::Rect {
-                width: pos("room.width", self.width)?,
-                depth: pos("room.depth", self.depth)?,
-            },
-            "L" | "l" => RoomShape::L {
-                size: pos("room.size", self.size)?,
-            },
-            "T" | "t" => RoomShape::T {
-                size: pos("room.size", self.size)?,
-            },
-            "cross" => RoomShape::Cross {
-                size: pos("room.size", self.size)?,
-            },
-            "polygon" => {
-                RoomShape::Polygon(self.polygon.iter().map(|p| Vec2::new(p[0], p[1])).collect())
-            }
-            other => {
-                return Err(Error::invalid(
-                    "room.shape",
-                    format!("unknown shape '{other}' (allowed: {ROOM_SHAPES})"),
-                ));
-            }
-        })
     }
 }
 
@@ -142,58 +147,6 @@ impl FixedObstacle {
         }
         let (w, d) = self.dims(default_size);
         FixedObstacle::rect(self.x, self.z, w, d)
-    }
-
-    /// As geometry, checked (the reason without the field's name).
-    pub fn obstacle(&self, default_size: f32) -> Result<Obstacle, String> {
-        if !(self.x.is_finite() && self.z.is_finite()) {
-            return Err("needs finite x and z".into());
-        }
-        if let Some(p) = &self.polygon {
-            if self.size.is_some() || self.width.is_some() || self.depth.is_some() {
-                return Err("a polygon obstacle takes no size, width or depth".into());
-            }
-            let at = Vec2::new(self.x, self.z);
-            return Obstacle::polygon(p.iter().map(|c| at + Vec2::new(c[0], c[1])).collect());
-        }
-        let (w, d) = self.dims(default_size);
-        if !(w.is_finite() && d.is_finite() && w > 0.0 && d > 0.0) {
-            return Err("needs finite x, z and a positive size".into());
-        }
-        Ok(Obstacle::rect(
-            Vec2::new(self.x, self.z),
-            Vec2::new(w / 2.0, d / 2.0),
-        ))
-    }
-
-    /// The obstacles of `list` as geometry (the room's and a virtual layout's), each checked:
-    /// an error names `field[i]`.
-    pub fn all(
-        list: &[FixedObstacle],
-        default_size: f32,
-        field: &str,
-    ) -> Result<Vec<Obstacle>, Error> {
-        let corners: usize = list
-            .iter()
-            .filter_map(|f| f.polygon.as_ref())
-            .map(Vec::len)
-            .sum();
-        if corners > crate::geom::space::MAX_VERTICES {
-            return Err(Error::invalid(
-                field,
-                format!(
-                    "{corners} polygon corners in all, at most {}",
-                    crate::geom::space::MAX_VERTICES
-                ),
-            ));
-        }
-        list.iter()
-            .enumerate()
-            .map(|(i, f)| {
-                f.obstacle(default_size)
-                    .map_err(|e| Error::invalid(format!("{field}[{i}]"), e))
-            })
-            .collect()
     }
 }
 
@@ -353,35 +306,6 @@ impl VirtualSpec {
     pub fn is_open(&self) -> bool {
         matches!(self, VirtualSpec::Preset(p) if p == "open")
     }
-    /// The layout's geometry; `None` for the open plane. Errors name `virtual...`.
-    pub fn space(&self) -> Result<Option<Space>, Error> {
-        let named = |e: Error| match e {
-            Error::Invalid { field, message } if !field.starts_with("virtual") => Error::Invalid {
-                field: format!("virtual.{field}"),
-                message,
-            },
-            e => e,
-        };
-        match self {
-            VirtualSpec::Preset(name) => presets::preset(name),
-            VirtualSpec::Layout(l) => {
-                if l.obstacles.len() > MAX_FIXED_OBSTACLES {
-                    return Err(Error::invalid(
-                        "virtual.obstacles",
-                        format!(
-                            "{} obstacles, at most {MAX_FIXED_OBSTACLES}",
-                            l.obstacles.len()
-                        ),
-                    ));
-                }
-                let mut space = Space::new(&l.room.shape().map_err(named)?).map_err(named)?;
-                let obstacles =
-                    FixedObstacle::all(&l.obstacles, VIRTUAL_OBSTACLE_SIZE, "virtual.obstacles")?;
-                space.set_obstacles(obstacles).map_err(named)?;
-                Ok(Some(space))
-            }
-        }
-    }
 }
 
 /// The largest turning speed (degrees per second) a scenario may give.
@@ -440,87 +364,6 @@ impl Default for Scenario {
 }
 
 impl Scenario {
-    /// The paper's user-study room: 8 x 8 m, two fixed 1.5 m off-limit squares, a 0.5 m
-    /// reset buffer, walks of 100 m. The paper does not give the squares' places; we put them
-    /// on a diagonal, 2 m from the centre each way.
-    pub fn user_study() -> Self {
-        let sq = |x, z| FixedObstacle::square(x, z, 1.5);
-        Scenario {
-            room: RoomSpec {
-                width: 8.0,
-                depth: 8.0,
-                ..RoomSpec::default()
-            },
-            obstacles: ObstacleSpec {
-                fixed: vec![sq(-2.0, 2.0), sq(2.0, -2.0)],
-                ..ObstacleSpec::default()
-            },
-            reset_buffer: 0.5,
-            steps: 1000,
-            ..Scenario::default()
-        }
-    }
-
-    /// The room presets `set_room` takes besides `WxH`.
-    pub const ROOM_PRESETS: &'static str = "WxH (e.g. 15x15), square, L, T, cross, user-study";
-
-    /// Sets the room from a preset name or `WxH` (the CLI's `--room`, the page's room menu).
-    /// `user-study` also sets its obstacles, reset buffer and walk length.
-    pub fn set_room(&mut self, name: &str) -> Result<(), Error> {
-        match name {
-            "square" => self.room = RoomSpec::default(),
-            "L" | "T" | "cross" => self.room.shape = name.into(),
-            "user-study" => {
-                let u = Scenario::user_study();
-                self.room = u.room;
-                self.obstacles = u.obstacles;
-                self.reset_buffer = u.reset_buffer;
-                self.steps = u.steps;
-                self.distance_km = None;
-            }
-            _ => {
-                let bad = || {
-                    Error::invalid(
-                        "room",
-                        format!("unknown room '{name}' (allowed: {})", Self::ROOM_PRESETS),
-                    )
-                };
-                let dims: Vec<&str> = name.split(['x', 'X']).collect();
-                let [w, d] = dims.as_slice() else {
-                    return Err(bad());
-                };
-                let (Ok(w), Ok(d)) = (w.parse::<f32>(), d.parse::<f32>()) else {
-                    return Err(bad());
-                };
-                self.room = RoomSpec {
-                    width: w,
-                    depth: d,
-                    ..RoomSpec::default()
-                };
-            }
-        }
-        Ok(())
-    }
-
-    /// The room preset this scenario's room is, if any: `user-study` when its room, fixed
-    /// obstacles and buffer are the user study's (how the page names a room read from a link).
-    pub fn room_preset(&self) -> Option<&'static str> {
-        let u = Scenario::user_study();
-        if self.room == u.room
-            && self.obstacles.fixed == u.obstacles.fixed
-            && self.reset_buffer == u.reset_buffer
-        {
-            return Some("user-study");
-        }
-        match self.room.shape.as_str() {
-            "rect" | "square" if self.room.width == self.room.depth => Some("square"),
-            "L" | "l" => Some("L"),
-            "T" | "t" => Some("T"),
-            "cross" => Some("cross"),
-            _ => None,
-        }
-    }
-
     /// Parses TOML; errors carry the key and line.
     pub fn from_toml(text: &str) -> Result<Self, Error> {
         let s: Scenario = toml::from_str(text).map_err(|e| {
@@ -533,81 +376,6 @@ impl Scenario {
         Ok(s)
     }
 
-    /// Reads a room file (the CLI's `--room-file`, the page's room import): a scenario file,
-    /// usually just `reset_buffer`, `[room]` and `[[obstacles.fixed]]`, but any key of a
-    /// scenario. Every key it holds replaces that key of `self` (descending into tables; arrays
-    /// are replaced whole), and only those. Errors name the field `room file`.
-    pub fn with_room_file(&self, text: &str) -> Result<Scenario, Error> {
-        let field = "room file";
-        // Checked as a scenario on its own first, so errors name its own keys and lines.
-        Scenario::from_toml(text).map_err(|e| Error::invalid(field, e.to_string()))?;
-        let file: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            Error::invalid(field, e.to_string().replace('\n', " "))
-        })?;
-        let mut merged =
-            toml::Table::try_from(self).map_err(|e| Error::invalid(field, e.to_string()))?;
-        merge_tables(&mut merged, file);
-        let text = toml::to_string(&merged).map_err(|e| Error::invalid(field, e.to_string()))?;
-        Scenario::from_toml(&text).map_err(|e| Error::invalid(field, e.to_string()))
-    }
-
-    /// This scenario's room as a room file (what `with_room_file` and `--room-file` read):
-    /// `format`, `reset_buffer`, `[room]` and `[[obstacles.fixed]]`, each number written as
-    /// its shortest f32 decimal (2.35, not 2.3499999046), so the file reads back bit for bit.
-    pub fn room_file(&self) -> Result<String, Error> {
-        use toml::Value;
-        let num = |v: f32| Value::Float(v.to_string().parse::<f64>().unwrap_or(v as f64));
-        let mut room = toml::Table::new();
-        room.insert("shape".into(), Value::String(self.room.shape.clone()));
-        if self.room.shape == "polygon" {
-            let pts = self.room.polygon.iter();
-            let pts = pts.map(|p| Value::Array(vec![num(p[0]), num(p[1])]));
-            room.insert("polygon".into(), Value::Array(pts.collect()));
-        } else {
-            room.insert("width".into(), num(self.room.width));
-            room.insert("depth".into(), num(self.room.depth));
-            room.insert("size".into(), num(self.room.size));
-        }
-        let fixed = self.obstacles.fixed.iter().map(|f| {
-            let mut t = toml::Table::new();
-            t.insert("x".into(), num(f.x));
-            t.insert("z".into(), num(f.z));
-            for (k, v) in [("size", f.size), ("width", f.width), ("depth", f.depth)] {
-                if let Some(v) = v {
-                    t.insert(k.into(), num(v));
-                }
-            }
-            if let Some(p) = &f.polygon {
-                let pts = p.iter().map(|c| Value::Array(vec![num(c[0]), num(c[1])]));
-                t.insert("polygon".into(), Value::Array(pts.collect()));
-            }
-            Value::Table(t)
-        });
-        let mut obstacles = toml::Table::new();
-        obstacles.insert("fixed".into(), Value::Array(fixed.collect()));
-        let mut file = toml::Table::new();
-        file.insert("format".into(), Value::Integer(self.format.into()));
-        file.insert("reset_buffer".into(), num(self.reset_buffer));
-        file.insert("room".into(), Value::Table(room));
-        file.insert("obstacles".into(), Value::Table(obstacles));
-        toml::to_string(&file).map_err(|e| Error::invalid("room file", e.to_string()))
-    }
-
-    /// Refuses a file of a newer format than this build reads.
-    pub fn check_format(&self) -> Result<(), Error> {
-        if (1..=FORMAT).contains(&self.format) {
-            Ok(())
-        } else {
-            Err(Error::invalid(
-                "format",
-                format!(
-                    "{} is not a scenario format this build reads (1 to {FORMAT}); update RDW Playground or remove the key",
-                    self.format
-                ),
-            ))
-        }
-    }
-
     /// When the journey ends: `distance_km` if given, else `steps`.
     pub fn stop(&self) -> Stop {
         match self.distance_km {
@@ -615,89 +383,6 @@ impl Scenario {
                 metres: km * 1000.0,
             },
             None => Stop::Steps(self.steps),
-        }
-    }
-
-    /// The fixed obstacles as geometry.
-    pub fn fixed_obstacles(&self) -> Result<Vec<Obstacle>, Error> {
-        FixedObstacle::all(
-            &self.obstacles.fixed,
-            self.obstacles.size,
-            "obstacles.fixed",
-        )
-    }
-
-    /// Checks the values that do not need the path or the controller, and builds the room.
-    pub fn space(&self) -> Result<Space, Error> {
-        check_reset_buffer(self.reset_buffer)?;
-        if self.obstacles.random > MAX_RANDOM_OBSTACLES {
-            return Err(Error::invalid(
-                "obstacles.random",
-                format!(
-                    "{} random obstacles, at most {MAX_RANDOM_OBSTACLES}",
-                    self.obstacles.random
-                ),
-            ));
-        }
-        if self.obstacles.fixed.len() > MAX_FIXED_OBSTACLES {
-            return Err(Error::invalid(
-                "obstacles.fixed",
-                format!(
-                    "{} fixed obstacles, at most {MAX_FIXED_OBSTACLES}",
-                    self.obstacles.fixed.len()
-                ),
-            ));
-        }
-        if self.steps > MAX_STEPS {
-            return Err(Error::invalid(
-                "steps",
-                format!("{} steps, at most {MAX_STEPS} (100,000 km)", self.steps),
-            ));
-        }
-        if self.obstacles.random > 0
-            && !(self.obstacles.size.is_finite() && self.obstacles.size > 0.0)
-        {
-            return Err(Error::invalid(
-                "obstacles.size",
-                format!(
-                    "must be a positive number of metres, got {}",
-                    self.obstacles.size
-                ),
-            ));
-        }
-        if let Some(w) = self.turn_speed
-            && !(w.is_finite() && (MIN_TURN_SPEED..=MAX_TURN_SPEED).contains(&w))
-        {
-            return Err(Error::invalid(
-                "turn_speed",
-                format!(
-                    "must be in [{MIN_TURN_SPEED}, {MAX_TURN_SPEED}] degrees per second, got {w}"
-                ),
-            ));
-        }
-        let mut space = Space::new(&self.room.shape()?)?;
-        check_room_fits_buffer(&space, self.reset_buffer, "room")?;
-        space
-            .set_obstacles(self.fixed_obstacles()?)
-            .map_err(|e| match e {
-                Error::Invalid { field, message } => Error::Invalid {
-                    field: field.replace("obstacles[", "obstacles.fixed["),
-                    message,
-                },
-                e => e,
-            })?;
-        Ok(space)
-    }
-}
-
-/// Puts every key of `over` into `base`, descending into tables (arrays are replaced whole).
-fn merge_tables(base: &mut toml::Table, over: toml::Table) {
-    for (k, v) in over {
-        match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o),
-            (_, v) => {
-                base.insert(k, v);
-            }
         }
     }
 }
@@ -723,52 +408,6 @@ pub enum Stop {
     Distance { metres: f64 },
 }
 
-impl Stop {
-    /// Checks the rule's number.
-    pub fn check(&self) -> Result<(), Error> {
-        match *self {
-            Stop::Distance { metres } if !(metres.is_finite() && metres > 0.0 && metres <= 1e8) => {
-                Err(Error::invalid(
-                    "distance_km",
-                    format!(
-                        "must be a positive number of km, at most 100000, got {}",
-                        metres / 1000.0
-                    ),
-                ))
-            }
-            _ => Ok(()),
-        }
-    }
-}
-
-/// A reset buffer is a finite number of metres, 0 or more (scenarios and the page's control).
-pub(crate) fn check_reset_buffer(buffer: f32) -> Result<(), Error> {
-    if buffer.is_finite() && buffer >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::invalid(
-            "reset_buffer",
-            format!("must be 0 or more metres, got {buffer}"),
-        ))
-    }
-}
-
-/// The room leaves at least one step of walking room beyond `buffer`; the error names `field`.
-pub(crate) fn check_room_fits_buffer(space: &Space, buffer: f32, field: &str) -> Result<(), Error> {
-    let need = buffer + crate::units::STEP + crate::geom::space::SURFACE_EPS;
-    if space.max_clearance_estimate() > need {
-        return Ok(());
-    }
-    let e = space.extent();
-    Err(Error::invalid(
-        field,
-        format!(
-            "{} x {} m leaves no room to walk with a reset buffer of {buffer} m",
-            e.x, e.y
-        ),
-    ))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -777,14 +416,29 @@ mod tests {
     fn typo_is_an_error_naming_the_key() {
         let err = Scenario::from_toml("stepz = 5").unwrap_err().to_string();
         assert!(err.contains("stepz"), "{err}");
+        // The shape is a typed name: an unknown one fails as the file is read, naming the
+        // line, the key and the names allowed.
         let err = Scenario::from_toml("[room]\nshape = \"hexagon\"")
-            .unwrap()
-            .space()
             .unwrap_err()
             .to_string();
         assert!(
-            err.contains("room.shape") && err.contains("allowed"),
+            err.contains("line 2")
+                && err.contains("shape = \"hexagon\"")
+                && err.contains("`cross`"),
             "{err}"
+        );
+        // Every spelling older files wrote still reads.
+        for (name, kind) in [
+            ("square", RoomKind::Rect),
+            ("l", RoomKind::L),
+            ("t", RoomKind::T),
+        ] {
+            let s = Scenario::from_toml(&format!("[room]\nshape = \"{name}\"")).unwrap();
+            assert_eq!(s.room.shape, kind);
+        }
+        assert_eq!(
+            RoomKind::ALL.map(RoomKind::name),
+            ["rect", "L", "T", "cross", "polygon"]
         );
     }
 
@@ -812,7 +466,7 @@ mod tests {
     fn room_file_round_trip() {
         let mut s = Scenario::user_study();
         s.room = RoomSpec {
-            shape: "polygon".into(),
+            shape: RoomKind::Polygon,
             polygon: vec![
                 [-5.0, -5.0],
                 [5.0, -5.0],

@@ -1,8 +1,95 @@
-//! The virtual layout presets by name (`virtual = "maze"`): plain geometry a scenario names.
+//! The presets a scenario names: rooms (`square`, `L`, `user-study`, `WxH`: the CLI's `--room`
+//! and the page's menu) and virtual layouts (`virtual = "maze"`), plain data and geometry.
 
 use crate::error::Error;
 use crate::geom::{Obstacle, RoomShape, Space};
+use crate::scenario::{FixedObstacle, ObstacleSpec, RoomKind, RoomSpec, Scenario};
 use glam::Vec2;
+
+impl Scenario {
+    /// The paper's user-study room: 8 x 8 m, two fixed 1.5 m off-limit squares, a 0.5 m
+    /// reset buffer, walks of 100 m. The paper does not give the squares' places; we put them
+    /// on a diagonal, 2 m from the centre each way.
+    pub fn user_study() -> Self {
+        let sq = |x, z| FixedObstacle::square(x, z, 1.5);
+        Scenario {
+            room: RoomSpec {
+                width: 8.0,
+                depth: 8.0,
+                ..RoomSpec::default()
+            },
+            obstacles: ObstacleSpec {
+                fixed: vec![sq(-2.0, 2.0), sq(2.0, -2.0)],
+                ..ObstacleSpec::default()
+            },
+            reset_buffer: 0.5,
+            steps: 1000,
+            ..Scenario::default()
+        }
+    }
+
+    /// The room presets `set_room` takes besides `WxH`.
+    pub const ROOM_PRESETS: &'static str = "WxH (e.g. 15x15), square, L, T, cross, user-study";
+
+    /// Sets the room from a preset name or `WxH` (the CLI's `--room`, the page's room menu).
+    /// `user-study` also sets its obstacles, reset buffer and walk length.
+    pub fn set_room(&mut self, name: &str) -> Result<(), Error> {
+        match name {
+            "square" => self.room = RoomSpec::default(),
+            "L" => self.room.shape = RoomKind::L,
+            "T" => self.room.shape = RoomKind::T,
+            "cross" => self.room.shape = RoomKind::Cross,
+            "user-study" => {
+                let u = Scenario::user_study();
+                self.room = u.room;
+                self.obstacles = u.obstacles;
+                self.reset_buffer = u.reset_buffer;
+                self.steps = u.steps;
+                self.distance_km = None;
+            }
+            _ => {
+                let bad = || {
+                    Error::invalid(
+                        "room",
+                        format!("unknown room '{name}' (allowed: {})", Self::ROOM_PRESETS),
+                    )
+                };
+                let dims: Vec<&str> = name.split(['x', 'X']).collect();
+                let [w, d] = dims.as_slice() else {
+                    return Err(bad());
+                };
+                let (Ok(w), Ok(d)) = (w.parse::<f32>(), d.parse::<f32>()) else {
+                    return Err(bad());
+                };
+                self.room = RoomSpec {
+                    width: w,
+                    depth: d,
+                    ..RoomSpec::default()
+                };
+            }
+        }
+        Ok(())
+    }
+
+    /// The room preset this scenario's room is, if any: `user-study` when its room, fixed
+    /// obstacles and buffer are the user study's (how the page names a room read from a link).
+    pub fn room_preset(&self) -> Option<&'static str> {
+        let u = Scenario::user_study();
+        if self.room == u.room
+            && self.obstacles.fixed == u.obstacles.fixed
+            && self.reset_buffer == u.reset_buffer
+        {
+            return Some("user-study");
+        }
+        match self.room.shape {
+            RoomKind::Rect if self.room.width == self.room.depth => Some("square"),
+            RoomKind::L => Some("L"),
+            RoomKind::T => Some("T"),
+            RoomKind::Cross => Some("cross"),
+            _ => None,
+        }
+    }
+}
 
 /// The names of the layout presets (`virtual = "NAME"`), "open" being the paper's plane.
 pub const VIRTUAL_PRESETS: [&str; 4] = ["open", "furnished", "offices", "maze"];

@@ -7,7 +7,8 @@ use crate::sim::{Context, Pose, User};
 use crate::error::Error;
 use crate::geom::math::{dir, wrap_angle, wrap_deg_360};
 use crate::geom::space::{Obstacle, SURFACE_EPS, Space};
-use crate::scenario::{Scenario, check_reset_buffer, check_room_fits_buffer};
+use crate::scenario::Scenario;
+use crate::scenario::check::{Checked, check_reset_buffer, check_room_fits_buffer};
 use crate::sim::layout::RandomLayout;
 use crate::sim::metrics::{Metrics, Summary};
 use crate::sim::observe::{Observer, ResetEvent, StepEvent};
@@ -98,76 +99,42 @@ fn finite(v: f32, part: &str, what: &str, step: u64) -> Result<f32, Error> {
     }
 }
 
-/// The decision context, built from disjoint fields so the redirector can be borrowed beside it.
-macro_rules! ctx {
-    ($s:expr) => {
-        Context::new(
-            &$s.user,
-            &$s.space,
-            $s.buffer,
-            $s.step,
-            ($s.last_translation, $s.last_curvature),
-            &$s.history,
-        )
-        .with_virtual($s.world.as_ref().map(|w| w.world().space()))
-        .with_time($s.time_s())
-        .with_last_rotation($s.last_rotation)
-    };
-}
-
 impl Sim {
-    /// Builds a journey's simulation from a scenario and its path, already resolved from
-    /// `scenario.path` (by `Registry::sim`, which is how callers build one). Checks the
-    /// room, the obstacles and the start pose, and places the first random obstacles.
-    pub(crate) fn new(scenario: &Scenario, path: PathModel) -> Result<Self, Error> {
-        let space = scenario.space()?;
+    /// The context a decision reads, at this step.
+    #[inline]
+    fn context(&self) -> Context<'_> {
+        Context::new(
+            &self.user,
+            &self.space,
+            self.buffer,
+            self.step,
+            (self.last_translation, self.last_curvature),
+            &self.history,
+        )
+        .with_virtual(self.world.as_ref().map(|w| w.world().space()))
+        .with_time(self.time_s())
+        .with_last_rotation(self.last_rotation)
+    }
+
+    /// Builds a journey's simulation from a scenario, what its checks built (`Scenario::checked`)
+    /// and its path, resolved from `scenario.path` (by `Registry::sim`, which is how callers
+    /// build one); places the first random obstacles.
+    pub(crate) fn new(
+        scenario: &Scenario,
+        checked: Checked,
+        path: PathModel,
+    ) -> Result<Self, Error> {
+        let Checked {
+            space,
+            start: (pos, heading),
+            virtual_space,
+        } = checked;
         let buffer = scenario.reset_buffer;
-        let (pos, heading) = match scenario.start {
-            Some([x, z, h]) => {
-                if !(x.is_finite() && z.is_finite() && h.is_finite()) {
-                    return Err(Error::invalid(
-                        "start",
-                        "needs three finite numbers: x, z, heading in degrees",
-                    ));
-                }
-                (Vec2::new(x, z), h.to_radians())
-            }
-            None => (space.centre(), std::f32::consts::FRAC_PI_2),
-        };
-        if !space.is_free(pos) {
-            return Err(Error::invalid(
-                "start",
-                format!(
-                    "({}, {}) is outside the room or inside an obstacle",
-                    pos.x, pos.y
-                ),
-            ));
-        }
-        if space.clearance(pos) <= buffer + SURFACE_EPS {
-            return Err(Error::invalid(
-                "start",
-                format!(
-                    "({}, {}) is within the reset buffer of {} m",
-                    pos.x, pos.y, buffer
-                ),
-            ));
-        }
         let layout = scenario.obstacles.random_layout();
         let seed = scenario.seed;
-        let world = match scenario.virtual_world.space()? {
+        let world = match virtual_space {
             None => None,
-            Some(v) => {
-                if path != PathModel::Random {
-                    return Err(Error::invalid(
-                        "path",
-                        format!(
-                            "'{}' walks the open plane; a virtual layout makes its own paths along its navigation graph (use path = \"random\" or virtual = \"open\")",
-                            scenario.path
-                        ),
-                    ));
-                }
-                Some(WorldWalk::new(std::sync::Arc::new(World::new(v)?)))
-            }
+            Some(v) => Some(WorldWalk::new(std::sync::Arc::new(World::new(v)?))),
         };
         let virt_start = world.as_ref().map_or(Vec2::ZERO, |w| w.world().start());
         let mut sim = Sim {
@@ -307,7 +274,7 @@ impl Sim {
 
     /// The rotation gain for a turn tick, checked and clamped.
     fn rotation_gain<R: Redirector + ?Sized>(&mut self, r: &mut R) -> Result<f32, Error> {
-        let g = r.rotation_gain(&ctx!(self).with_turn(Some(self.turn_left)))?;
+        let g = r.rotation_gain(&self.context().with_turn(Some(self.turn_left)))?;
         let g = finite(g, "rotation", "gain", self.step)?.clamp(MIN_ROTATION, MAX_ROTATION);
         self.last_rotation = g;
         Ok(g)
@@ -412,7 +379,12 @@ impl Sim {
         obs: &mut O,
     ) -> Result<ResetEvent, Error> {
         let old = self.user.phys_heading;
-        let chosen = finite(r.reset_heading(&ctx!(self))?, "reset", "heading", self.step)?;
+        let chosen = finite(
+            r.reset_heading(&self.context())?,
+            "reset",
+            "heading",
+            self.step,
+        )?;
         let p = self.user.phys_pos;
         let mut new = wrap_angle(chosen);
         let mut fallback = false;
@@ -480,7 +452,7 @@ impl Sim {
         let Gains {
             translation: gt,
             curvature: gc,
-        } = r.gains(&ctx!(self))?;
+        } = r.gains(&self.context())?;
         let gt =
             finite(gt, "translation", "gain", self.step)?.clamp(MIN_TRANSLATION, MAX_TRANSLATION);
         let gc = finite(gc, "curvature", "gain", self.step)?.clamp(-MAX_CURVATURE, MAX_CURVATURE);
