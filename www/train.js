@@ -25,7 +25,26 @@ function status(t) { $('train-status').textContent = t; }
 
 function buttons() {
   const t = T();
-  $('train-start').disabled = !!t.worker;
+  $('train-start').disabled = !!t.worker || !moduleReady;
+  $('train-resume').disabled = !moduleReady;
+// `cargo xtask run` serves the page as soon as its own module is built and builds the
+// trainer's module (pkg-train) after it: until that is there, training waits and says so.
+const BUILDING = 'the training module is still building (cargo xtask run builds it after the page); "train" works once it is here';
+let moduleReady = false;
+const moduleHere = (async () => {
+  for (;;) {
+    try {
+      const r = await fetch('pkg-train/rdw_train_web_bg.wasm', { method: 'HEAD', cache: 'no-store' });
+      if (r.status !== 404) break;
+    } catch (e) { /* the server is restarting: ask again */ }
+    if ($('train-status').textContent === '') status(BUILDING);
+    await new Promise((ok) => setTimeout(ok, 2000));
+  }
+  moduleReady = true;
+  if ($('train-status').textContent === BUILDING) status('');
+  buttons();
+})();
+
   $('train-pause').disabled = !t.worker || t.finishing;
   $('train-pause').textContent = t.paused ? 'go on' : 'pause';
   $('train-cancel').disabled = !t.worker;
@@ -113,7 +132,8 @@ function startWorker() {
 }
 
 /** The paper's settings for `part`, from the trainer itself (a worker of its own, closed after). */
-function defaults(part) {
+async function defaults(part) {
+  await moduleHere;
   return new Promise((ok, fail) => {
     const w = new Worker('train-worker.js', { type: 'module' });
     const done = (f, v) => { w.terminate(); f(v); };
@@ -173,6 +193,7 @@ export async function start() {
   try {
     const form = settingsFromForm();
     const budget = budgetFromForm();
+  if (!moduleReady) { say(`train: ${BUILDING}`, 'warn'); return false; }
     const name = modelName(form.part);
     t.rows = []; t.record = null;
     if (t.saved) { await del(RUN, 'current'); t.saved = null; }
@@ -185,7 +206,7 @@ export async function start() {
 /** Resumes the training saved in IndexedDB. */
 export function resume() {
   const t = T();
-  if (t.worker || !t.saved) return false;
+  if (t.worker || !t.saved || !moduleReady) return false;
   t.rows = [];
   startWorker().postMessage({ resume: true });
   status(`resuming rl:${t.saved.name}`);

@@ -1,6 +1,6 @@
 //! Serving `out/www` on 127.0.0.1 (`cargo xtask run`).
 
-use crate::web::{build_web, www_out};
+use crate::web::{build_page, build_train_worker, www_out};
 use std::io::{BufRead, BufReader, Write};
 use std::net::{TcpListener, TcpStream};
 use std::path::Path;
@@ -116,7 +116,16 @@ pub(crate) fn serve(extra: &[String]) -> Result<(), String> {
         }
     }
     let dir = if build {
-        build_web(wasm_opt)?
+        let dir = build_page(wasm_opt)?;
+        // Served as soon as the page's own module is built: the training worker's module
+        // (candle and the trainer on top of the page's tract) follows while the page is in
+        // use, and "train for this room" waits for it, saying so.
+        let out = dir.clone();
+        std::thread::spawn(move || match build_train_worker(&out, wasm_opt) {
+            Ok(_) => eprintln!("xtask: the training worker's module is built: \"train for this room\" is ready"),
+            Err(e) => eprintln!("xtask: the training worker's module did not build, \"train for this room\" stays off: {e}"),
+        });
+        dir
     } else {
         www_out()
     };

@@ -25,39 +25,38 @@ pub(crate) fn copy_dir(from: &Path, to: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Builds `out/www`: the wasm module (profile `web`, simd128) through wasm-bindgen, the page's
-/// static files, and the ONNX models of `models/` with their `index.json`.
+/// Both wasm modules are built with one profile and one set of flags, so that the trainer's
+/// build reuses the page's compile of tract, the core and the policies (one compile per crate
+/// for wasm32, as `rdw-hack-wasm` gives them one feature set): profile `web` (small, whole
+/// program optimised; the trainer's own crates at opt-level 3 there), simd128, and getrandom
+/// 0.3's `wasm_js` cfg, which candle's rand needs and which nothing in the page reads.
+const WASM_PROFILE: &str = "web";
+const WASM_RUSTFLAGS: &str = "-C target-feature=+simd128 --cfg getrandom_backend=\"wasm_js\"";
+
+/// Builds `out/www` whole: the page ([`build_page`]) and the training worker's module.
 pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
+    let out = build_page(wasm_opt)?;
+    build_train_worker(&out, wasm_opt)?;
+    Ok(out)
+}
+
+/// Builds `out/www` without the training worker's module: the page's wasm module through
+/// wasm-bindgen, the static files, and the ONNX models of `models/` with their `index.json`.
+/// The page works without `pkg-train/` and says that training waits for it.
+pub(crate) fn build_page(wasm_opt: bool) -> Result<PathBuf, String> {
     ensure_web_tools(false)?;
+    if wasm_opt {
+        check_wasm_opt()?;
+    }
     let out = www_out();
     if out.exists() {
         std::fs::remove_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     }
     copy_dir(&root().join("www"), &out)?;
     let pkg = out.join("pkg");
-    wasm_module("web", "rdw-web", "-C target-feature=+simd128", &pkg)?;
-    let train_pkg = build_train_worker(&out)?;
+    wasm_module("rdw-web", &pkg)?;
     if wasm_opt {
-        need("wasm-opt", "apt-get install -y binaryen")?;
-        // Debian's binaryen 108 rewrites wasm-bindgen 0.2.130's externref table so that the
-        // page fails at start ("WebAssembly.Table.set(): Argument 1 is invalid for table").
-        let v = Command::new("wasm-opt")
-            .arg("--version")
-            .output()
-            .map_err(|e| e.to_string())?;
-        let text = String::from_utf8_lossy(&v.stdout).to_string();
-        let version = text
-            .split_whitespace()
-            .find_map(|w| w.parse::<u32>().ok())
-            .unwrap_or(0);
-        if version <= 108 {
-            return Err(format!(
-                "--wasm-opt: {} breaks the page's reference-types table (a later binaryen may not); build without it",
-                text.trim()
-            ));
-        }
         optimise(&pkg.join("rdw_web_bg.wasm"))?;
-        optimise(&train_pkg.join("rdw_train_web_bg.wasm"))?;
     }
     let models = out.join("models");
     std::fs::create_dir_all(&models).map_err(|e| e.to_string())?;
@@ -116,41 +115,68 @@ pub(crate) fn build_web(wasm_opt: bool) -> Result<PathBuf, String> {
     Ok(out)
 }
 
+/// Debian's binaryen 108 rewrites wasm-bindgen 0.2.130's externref table so that the page
+/// fails at start ("WebAssembly.Table.set(): Argument 1 is invalid for table").
+fn check_wasm_opt() -> Result<(), String> {
+    need("wasm-opt", "apt-get install -y binaryen")?;
+    let v = Command::new("wasm-opt")
+        .arg("--version")
+        .output()
+        .map_err(|e| e.to_string())?;
+    let text = String::from_utf8_lossy(&v.stdout).to_string();
+    let version = text
+        .split_whitespace()
+        .find_map(|w| w.parse::<u32>().ok())
+        .unwrap_or(0);
+    if version <= 108 {
+        return Err(format!(
+            "--wasm-opt: {} breaks the page's reference-types table (a later binaryen may not); build without it",
+            text.trim()
+        ));
+    }
+    Ok(())
+}
+
 /// The training worker's own wasm module (`crates/train-web`: the PPO trainer, candle and
 /// tract) into `out/www/pkg-train`, loaded only by `train-worker.js`, never at first paint.
-/// Its profile (`web-train`) is its own because candle's rand needs getrandom's `wasm_js`
-/// cfg, and RUSTFLAGS shared with the page's build would rebuild one for the other.
-fn build_train_worker(out: &Path) -> Result<PathBuf, String> {
-    let pkg = out.join("pkg-train");
-    wasm_module(
-        "web-train",
-        "rdw-train-web",
-        "-C target-feature=+simd128 --cfg getrandom_backend=\"wasm_js\"",
-        &pkg,
-    )?;
+/// Bound in a folder beside it and renamed into place, so a server that already serves the
+/// page never hands out half a module.
+pub(crate) fn build_train_worker(out: &Path, wasm_opt: bool) -> Result<PathBuf, String> {
+    let (pkg, part) = (out.join("pkg-train"), out.join(".pkg-train.part"));
+    if part.exists() {
+        std::fs::remove_dir_all(&part).map_err(|e| format!("{}: {e}", part.display()))?;
+    }
+    wasm_module("rdw-train-web", &part)?;
+    if wasm_opt {
+        optimise(&part.join("rdw_train_web_bg.wasm"))?;
+    }
+    if pkg.exists() {
+        std::fs::remove_dir_all(&pkg).map_err(|e| format!("{}: {e}", pkg.display()))?;
+    }
+    std::fs::rename(&part, &pkg).map_err(|e| format!("{}: {e}", pkg.display()))?;
     Ok(pkg)
 }
 
-/// Builds `package`'s wasm32 library with `profile` and `rustflags` and binds it with
+/// Builds `package`'s wasm32 library (profile and flags above) and binds it with
 /// wasm-bindgen (ES module, no name section) into `pkg`.
-fn wasm_module(profile: &str, package: &str, rustflags: &str, pkg: &Path) -> Result<(), String> {
+fn wasm_module(package: &str, pkg: &Path) -> Result<(), String> {
     let mut build = cargo();
     build.args([
         "build",
         "--profile",
-        profile,
+        WASM_PROFILE,
         "--target",
         "wasm32-unknown-unknown",
         "-p",
         package,
         "--lib",
     ]);
-    build.env("RUSTFLAGS", rustflags);
+    build.env("RUSTFLAGS", WASM_RUSTFLAGS);
     run(&mut build)?;
     let file = format!("{}.wasm", package.replace('-', "_"));
     let wasm = target_dir()
         .join("wasm32-unknown-unknown")
-        .join(profile)
+        .join(WASM_PROFILE)
         .join(file);
     run(Command::new("wasm-bindgen")
         // The name section (function names for stack traces) is 0.8 MB of the gzipped page.
