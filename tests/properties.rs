@@ -4,7 +4,7 @@
 
 use proptest::prelude::*;
 use rdw_core::scenario::RoomKind;
-use rdw_core::{Obstacle, Registry, Scenario, Slot, Vec2};
+use rdw_core::{ControllerSpec, Obstacle, Registry, Scenario, Slot, Vec2};
 use rdw_tests::journey;
 
 /// Every registered part of a slot: a new heuristic is tested here without a change.
@@ -107,6 +107,45 @@ proptest! {
                 let v = j.sim.user().virt_pos;
                 prop_assert!(w.space().clearance(v) >= rdw_core::sim::world::MARGIN - 0.01 && w.space().is_free(v), "virtual position {v:?} in a virtual wall");
             }
+        }
+    }
+}
+
+/// Every registered part (the heuristic in the other slots) and every whole redirector walks
+/// 20,000 steps in the paper's room with 3 random 2.5 m obstacles (placed anew every 1,000
+/// steps): no error, the user always in free space. A new method is walked here unasked.
+#[test]
+fn every_registered_name_walks_20000_steps_in_free_space() {
+    let reg = Registry::builtin();
+    let mut specs: Vec<ControllerSpec> = Slot::ALL
+        .iter()
+        .flat_map(|&slot| {
+            names(slot)
+                .into_iter()
+                .map(move |n| ControllerSpec::default().with(slot, &n))
+        })
+        .collect();
+    specs.extend(reg.redirectors().map(|i| ControllerSpec::whole(&i.name)));
+    assert!(specs.len() > 20, "{} names", specs.len());
+    for spec in specs {
+        let mut s = Scenario {
+            steps: 20_000,
+            controller: spec.clone(),
+            ..Scenario::default()
+        };
+        s.obstacles.random = 3;
+        let mut j = reg.journey(&s).unwrap();
+        let label = spec.label();
+        for step in 0..s.steps {
+            j.step(&mut ())
+                .unwrap_or_else(|e| panic!("{label} step {step}: {e}"));
+            let p = j.sim.user().phys_pos;
+            let space = j.sim.space();
+            assert!(space.is_free(p), "{label} step {step}: {p} not free");
+            assert!(
+                !space.obstacles().iter().any(|o| o.contains(p)),
+                "{label} step {step}: {p} in an obstacle"
+            );
         }
     }
 }

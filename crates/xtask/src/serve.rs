@@ -122,8 +122,12 @@ pub(crate) fn serve(extra: &[String]) -> Result<(), String> {
         // use, and "train for this room" waits for it, saying so.
         let out = dir.clone();
         std::thread::spawn(move || match build_train_worker(&out, wasm_opt) {
-            Ok(_) => eprintln!("xtask: the training worker's module is built: \"train for this room\" is ready"),
-            Err(e) => eprintln!("xtask: the training worker's module did not build, \"train for this room\" stays off: {e}"),
+            Ok(_) => eprintln!(
+                "xtask: the training worker's module is built: \"train for this room\" is ready"
+            ),
+            Err(e) => eprintln!(
+                "xtask: the training worker's module did not build, \"train for this room\" stays off: {e}"
+            ),
         });
         dir
     } else {

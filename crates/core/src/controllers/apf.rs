@@ -799,7 +799,7 @@ mod walks {
     use crate::Registry;
     use crate::geom::space::RoomShape;
     use crate::sim::{Pose, User};
-    use crate::testing::{paper_room, steps_per_second, walk_in_free_space};
+    use crate::testing::{paper_room, steps_per_second};
     use std::collections::VecDeque;
 
     /// The specs walked: each APF part with its paper's companions, and each reset of this
@@ -815,20 +815,6 @@ mod walks {
             v.push(ControllerSpec::parts("actg", r, "apf"));
         }
         v
-    }
-
-    #[test]
-    fn each_method_walks_20000_steps_in_free_space() {
-        for spec in specs() {
-            let j = walk_in_free_space(&paper_room(&spec, 20_000));
-            let m = j.sim.metrics();
-            eprintln!(
-                "{}: {} resets, {} T2F fallbacks in 2 km",
-                spec.label(),
-                m.resets,
-                m.fallbacks
-            );
-        }
     }
 
     /// A regression test: the sim's step is `(g_T x 0.1) / g_T`, which can exceed the 0.1 m

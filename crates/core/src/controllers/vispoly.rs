@@ -271,17 +271,6 @@ mod tests {
 
     const NAME: &str = "vis-poly";
 
-    /// 20,000 steps in the paper's 15 x 15 m room with 3 random 2.5 m obstacles (placed anew
-    /// every 1,000 steps), open plane: no error, the user always in free space.
-    #[test]
-    fn walks_20000_steps_with_three_obstacles() {
-        let j = crate::testing::walk_in_free_space(&crate::testing::paper_room(
-            &crate::scenario::ControllerSpec::whole(NAME),
-            20_000,
-        ));
-        assert!(j.summary().resets > 0);
-    }
-
     /// Steps per second in every virtual preset, release build: `cargo test --release -p
     /// rdw-core --lib vispoly::tests::speed -- --ignored --nocapture`.
     #[test]
