@@ -5,7 +5,7 @@
 
 use crate::{Engine, Error, Policy};
 use rdw_core::rl::action::{
-    curvature_from_action, reset_turn_from_action, translation_from_action,
+    JointAction, curvature_from_action, reset_turn_from_action, translation_from_action,
 };
 use rdw_core::rl::observe_with;
 use rdw_core::{
@@ -78,7 +78,7 @@ impl ResetPolicy for RlPart {
     }
 }
 
-/// A joint model (3 actions: curvature, translation, reset) as one redirector: one forward
+/// A joint model (3 actions in `JointAction`'s order) as one redirector: one forward
 /// pass a step gives both gains; a reset asks anew. The observation's previous-action slot
 /// holds the previous curvature action.
 pub struct Joint {
@@ -94,11 +94,11 @@ impl Joint {
 
 impl Redirector for Joint {
     fn gains(&mut self, ctx: &Context) -> Result<Gains, rdw_core::Error> {
-        let a = act(&self.policy, "controller", ctx, self.prev)?;
-        self.prev = a[0];
+        let a = JointAction::from_slice(&act(&self.policy, "controller", ctx, self.prev)?);
+        self.prev = a.curvature;
         Ok(Gains {
-            translation: translation_from_action(a[1]),
-            curvature: curvature_from_action(a[0]),
+            translation: a.translation_gain(),
+            curvature: a.curvature_gain(),
         })
     }
     fn translation_gain(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
@@ -108,8 +108,8 @@ impl Redirector for Joint {
         self.gains(ctx).map(|g| g.curvature)
     }
     fn reset_heading(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
-        let a = act(&self.policy, "reset", ctx, self.prev)?;
-        Ok(ctx.user().phys_heading + reset_turn_from_action(a[2]))
+        let a = JointAction::from_slice(&act(&self.policy, "reset", ctx, self.prev)?);
+        Ok(a.reset_heading(ctx.user().phys_heading))
     }
     fn restart(&mut self) {
         self.prev = 0.0;

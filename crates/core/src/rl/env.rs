@@ -10,7 +10,9 @@ use crate::error::Error;
 use crate::geom::math::signed_angle;
 use crate::geom::space::Space;
 use crate::registry::{Registry, Slot};
-use crate::rl::action::{curvature_from_action, reset_turn_from_action, translation_from_action};
+use crate::rl::action::{
+    JointAction, curvature_from_action, reset_turn_from_action, translation_from_action,
+};
 use crate::scenario::{ControllerSpec, Scenario};
 use crate::sim::rays;
 use crate::sim::redirector::{Controller, Redirector};
@@ -60,7 +62,11 @@ impl Component {
     }
     /// The actions a policy for this part gives: 1, or 3 for `Joint`.
     pub fn actions(self) -> usize {
-        if self == Component::Joint { 3 } else { 1 }
+        if self == Component::Joint {
+            JointAction::LEN
+        } else {
+            1
+        }
     }
     /// The slot this part fills (`None`: the joint model fills all three).
     pub fn slot(self) -> Option<Slot> {
@@ -104,13 +110,14 @@ impl Redirector for Acting {
     fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
         match self.component {
             Component::Translation => Ok(translation_from_action(self.action[0])),
-            Component::Joint => Ok(translation_from_action(self.action[1])),
+            Component::Joint => Ok(JointAction::from_slice(&self.action).translation_gain()),
             _ => self.heuristic.redirector().translation_gain(ctx),
         }
     }
     fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
         match self.component {
-            Component::Curvature | Component::Joint => Ok(curvature_from_action(self.action[0])),
+            Component::Curvature => Ok(curvature_from_action(self.action[0])),
+            Component::Joint => Ok(JointAction::from_slice(&self.action).curvature_gain()),
             _ => self.heuristic.redirector().curvature_gain(ctx),
         }
     }
@@ -123,7 +130,7 @@ impl Redirector for Acting {
                 Ok(ctx.user().phys_heading + reset_turn_from_action(self.action[0]))
             }
             Component::Joint => {
-                Ok(ctx.user().phys_heading + reset_turn_from_action(self.action[2]))
+                Ok(JointAction::from_slice(&self.action).reset_heading(ctx.user().phys_heading))
             }
             _ => self.heuristic.redirector().reset_heading(ctx),
         }
@@ -588,13 +595,13 @@ mod tests {
         struct Const([f32; 3]);
         impl Redirector for Const {
             fn translation_gain(&mut self, _: &Context) -> Result<f32, Error> {
-                Ok(translation_from_action(self.0[1]))
+                Ok(JointAction::from_slice(&self.0).translation_gain())
             }
             fn curvature_gain(&mut self, _: &Context) -> Result<f32, Error> {
-                Ok(curvature_from_action(self.0[0]))
+                Ok(JointAction::from_slice(&self.0).curvature_gain())
             }
             fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
-                Ok(ctx.user().phys_heading + reset_turn_from_action(self.0[2]))
+                Ok(JointAction::from_slice(&self.0).reset_heading(ctx.user().phys_heading))
             }
         }
         let sc = Scenario {

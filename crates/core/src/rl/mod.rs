@@ -5,5 +5,7 @@
 pub mod action;
 pub mod env;
 
-pub use action::{curvature_from_action, reset_turn_from_action, translation_from_action};
+pub use action::{
+    JointAction, curvature_from_action, reset_turn_from_action, translation_from_action,
+};
 pub use env::*;
