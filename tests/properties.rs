@@ -26,7 +26,7 @@ fn scenario() -> impl Strategy<Value = Scenario> {
     (
         (
             prop::sample::select(wholes()),
-            prop::sample::select(rdw_core::scenario::presets::VIRTUAL_PRESETS.to_vec()),
+            prop::sample::select(rdw_core::scenario::presets::virtual_presets()),
             prop::sample::select(vec![None, Some(90.0f32)]),
         ),
         prop::sample::select(vec![
@@ -67,7 +67,7 @@ fn scenario() -> impl Strategy<Value = Scenario> {
                 if !whole.is_empty() {
                     s.controller = rdw_core::ControllerSpec::whole(&whole);
                 }
-                s.virtual_world = rdw_core::scenario::VirtualSpec::Preset(world.into());
+                s.virtual_world = rdw_core::scenario::VirtualSpec::Preset(world.clone());
                 if world != "open" {
                     // A layout walks its own navigation graph.
                     s.path = "random".into();

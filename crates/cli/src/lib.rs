@@ -336,14 +336,14 @@ pub fn registry_help(reg: &Registry) -> String {
     out.push_str("prefixes (any part, or all three for a whole controller):\n");
     reg.prefixes().for_each(|i| line(&mut out, i));
     out.push_str("paths:\n");
-    out.push_str(&format!("  {}\n", rdw_core::sim::path::PATH_NAMES));
+    out.push_str(&format!("  {}\n", rdw_core::PathModel::names().join(", ")));
     reg.path_prefixes().for_each(|i| line(&mut out, i));
     out.push_str(
         "virtual worlds (--virtual NAME or a room file; a layout walks its navigation graph):\n",
     );
     out.push_str(&format!(
         "  {}\n",
-        rdw_core::scenario::presets::VIRTUAL_PRESETS.join(", ")
+        rdw_core::scenario::presets::virtual_presets().join(", ")
     ));
     out
 }

@@ -90,7 +90,7 @@ fn bench(c: &mut Criterion) {
     g.finish();
 
     let mut g = c.benchmark_group("layout_build");
-    for name in rdw_core::scenario::presets::VIRTUAL_PRESETS {
+    for name in rdw_core::scenario::presets::virtual_presets() {
         if let Some(space) = rdw_core::scenario::presets::preset(name).unwrap() {
             g.bench_function(name, |b| b.iter(|| World::new(space.clone()).unwrap()));
         }

@@ -7,7 +7,7 @@
 use crate::error::Error;
 pub use crate::scenario::Slot;
 use crate::scenario::{ControllerSpec, Problem, Scenario};
-use crate::sim::path::{PATH_NAMES, PathModel};
+use crate::sim::path::PathModel;
 use crate::sim::{
     Controller, CurvatureGain, Journey, Parts, Redirector, ResetPolicy, Sim, TranslationGain,
 };
@@ -292,7 +292,8 @@ impl Registry {
             Some((prefix, _)) => Err(Error::invalid(
                 "path",
                 format!(
-                    "'{name}': no resolver for '{prefix}:' paths is registered here (allowed: {PATH_NAMES})"
+                    "'{name}': no resolver for '{prefix}:' paths is registered here (allowed: {})",
+                    PathModel::names().join(", ")
                 ),
             )),
             None => PathModel::from_name(name),

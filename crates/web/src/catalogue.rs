@@ -8,7 +8,7 @@ use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
 /// Part names the registry knows, per part, the generated paths, the virtual worlds
-/// (`rdw_core::scenario::presets::VIRTUAL_PRESETS`) and the turning speeds a walker may have (degrees/s;
+/// (`rdw_core::scenario::presets::virtual_presets()`) and the turning speeds a walker may have (degrees/s;
 /// null = the paper's instant turn): `{translation: [...], reset: [...], curvature: [...],
 /// paths: [...], worlds: [...], turn_speeds: [null, 90], rl}`.
 #[wasm_bindgen(js_name = partNames)]
@@ -25,20 +25,16 @@ pub fn part_names() -> Result<JsValue, JsError> {
     }
     let reg = assets::registry();
     let names = |slot| reg.parts(slot).map(|i| i.name.clone()).collect();
-    let paths = rdw_core::sim::path::PATH_NAMES
-        .split(", ")
-        .filter(|p| !p.starts_with("replay"))
-        .map(str::to_string)
+    let paths = rdw_core::PathModel::GENERATED
+        .iter()
+        .map(rdw_core::PathModel::name)
         .collect();
     to_js(&Names {
         translation: names(Slot::Translation),
         reset: names(Slot::Reset),
         curvature: names(Slot::Curvature),
         paths,
-        worlds: rdw_core::scenario::presets::VIRTUAL_PRESETS
-            .iter()
-            .map(|w| w.to_string())
-            .collect(),
+        worlds: rdw_core::scenario::presets::virtual_presets(),
         turn_speeds: vec![None, Some(rdw_core::units::TURN_SPEED_DEG_S)],
         rl: cfg!(feature = "rl"),
     })

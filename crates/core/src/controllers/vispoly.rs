@@ -276,12 +276,12 @@ mod tests {
     #[test]
     #[ignore]
     fn speed() {
-        for world in crate::scenario::presets::VIRTUAL_PRESETS {
+        for world in crate::scenario::presets::virtual_presets() {
             let mut s = crate::testing::paper_room(
                 &crate::scenario::ControllerSpec::whole(NAME),
                 1_000_000,
             );
-            s.virtual_world = crate::scenario::VirtualSpec::Preset(world.into());
+            s.virtual_world = crate::scenario::VirtualSpec::Preset(world.clone());
             let (rate, _) = crate::testing::steps_per_second(&s, 0, 100_000);
             println!("{NAME} {world}: {rate:.0} steps/s");
         }

@@ -691,7 +691,7 @@ mod tests {
     /// the paper room with obstacles, at many positions (free or not) and headings.
     #[test]
     fn local_slice_is_the_whole_polygons() {
-        let mut layouts: Vec<Space> = crate::scenario::presets::VIRTUAL_PRESETS
+        let mut layouts: Vec<Space> = crate::scenario::presets::virtual_presets()
             .iter()
             .filter_map(|n| crate::scenario::presets::preset(n).unwrap())
             .collect();
@@ -764,7 +764,7 @@ mod tests {
     /// along the axes.
     #[test]
     fn ray_fast_is_ray() {
-        let mut layouts: Vec<Space> = crate::scenario::presets::VIRTUAL_PRESETS
+        let mut layouts: Vec<Space> = crate::scenario::presets::virtual_presets()
             .iter()
             .filter_map(|n| crate::scenario::presets::preset(n).unwrap())
             .collect();

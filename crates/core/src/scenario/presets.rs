@@ -5,6 +5,7 @@ use crate::error::Error;
 use crate::geom::{Obstacle, RoomShape, Space};
 use crate::scenario::{FixedObstacle, ObstacleSpec, RoomKind, RoomSpec, Scenario};
 use glam::Vec2;
+use serde::{Deserialize, Serialize};
 
 impl Scenario {
     /// The paper's user-study room: 8 x 8 m, two fixed 1.5 m off-limit squares, a 0.5 m
@@ -91,19 +92,66 @@ impl Scenario {
     }
 }
 
-/// The names of the layout presets (`virtual = "NAME"`), "open" being the paper's plane.
-pub const VIRTUAL_PRESETS: [&str; 4] = ["open", "furnished", "offices", "maze"];
+/// The virtual layout presets (`virtual = "NAME"`); their serde names are the one table of
+/// the names (`VIRTUAL_PRESETS`, the CLI's list, the page's menu).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VirtualPreset {
+    /// The paper's open plane: no walls.
+    Open,
+    /// A 20 x 20 m hall with furniture.
+    Furnished,
+    /// Corridors and rooms on a 30 x 20 m floor.
+    Offices,
+    /// A 20 x 20 m maze of 4 m cells.
+    Maze,
+}
+
+impl VirtualPreset {
+    /// Every preset, in the order the menus list them.
+    pub const ALL: [VirtualPreset; 4] = [
+        VirtualPreset::Open,
+        VirtualPreset::Furnished,
+        VirtualPreset::Offices,
+        VirtualPreset::Maze,
+    ];
+    /// The name files write.
+    pub fn name(self) -> String {
+        crate::scenario::serde_name(&self)
+    }
+    /// The preset of that name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        use serde::de::IntoDeserializer;
+        let de: serde::de::value::StrDeserializer<'_, serde::de::value::Error> =
+            name.into_deserializer();
+        VirtualPreset::deserialize(de).ok()
+    }
+}
+
+/// The names of the layout presets, "open" being the paper's plane.
+pub fn virtual_presets() -> Vec<String> {
+    VirtualPreset::ALL.map(VirtualPreset::name).to_vec()
+}
 
 /// A virtual layout by preset name; `None` for the open plane.
 pub fn preset(name: &str) -> Result<Option<Space>, Error> {
+    let Some(kind) = VirtualPreset::from_name(name) else {
+        return Err(Error::invalid(
+            "virtual",
+            format!(
+                "unknown layout '{name}' (allowed: {}, or a table with room and obstacles)",
+                virtual_presets().join(", ")
+            ),
+        ));
+    };
     let rect = |x: f32, z: f32, w: f32, d: f32| {
         Obstacle::rect(Vec2::new(x, z), Vec2::new(w / 2.0, d / 2.0))
     };
     let room = |w: f32, d: f32| Space::new(&RoomShape::Rect { width: w, depth: d });
-    let (mut space, obstacles) = match name {
-        "open" => return Ok(None),
+    let (mut space, obstacles) = match kind {
+        VirtualPreset::Open => return Ok(None),
         // A 20 x 20 m hall with furniture: tables, shelves along walls, a sofa, pillars.
-        "furnished" => (
+        VirtualPreset::Furnished => (
             room(20.0, 20.0)?,
             vec![
                 rect(-5.0, 5.0, 3.0, 1.5),
@@ -120,7 +168,7 @@ pub fn preset(name: &str) -> Result<Option<Space>, Error> {
         ),
         // Corridors and rooms: a 30 x 20 m floor, a 3 m corridor along x at z in [-1.5, 1.5]
         // and a cross corridor at x in [-1.5, 1.5]; rooms off them through 1.5 m doors.
-        "offices" => {
+        VirtualPreset::Offices => {
             let t = 0.2; // wall thickness
             let mut w = Vec::new();
             // Corridor walls along x (z = +-1.5), with doors at x = -10, -5, 5, 10 (1.5 m).
@@ -155,7 +203,7 @@ pub fn preset(name: &str) -> Result<Option<Space>, Error> {
         // A 20 x 20 m maze of 4 m cells (5 x 5), walls 0.2 m thick: a perfect maze (every
         // cell reachable, one way between any two) carved by a depth-first search whose
         // choices come from a fixed xorshift sequence, so the preset never changes.
-        "maze" => {
+        VirtualPreset::Maze => {
             const N: usize = 5;
             let (t, c, o) = (0.2, 4.0, -10.0);
             // open[cell][k]: the wall toward neighbour k (0 east, 1 north, 2 west, 3 south).
@@ -206,15 +254,6 @@ pub fn preset(name: &str) -> Result<Option<Space>, Error> {
                 }
             }
             (room(20.0, 20.0)?, w)
-        }
-        other => {
-            return Err(Error::invalid(
-                "virtual",
-                format!(
-                    "unknown layout '{other}' (allowed: {}, or a table with room and obstacles)",
-                    VIRTUAL_PRESETS.join(", ")
-                ),
-            ));
         }
     };
     space.set_obstacles(obstacles)?;

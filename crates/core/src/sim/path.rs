@@ -9,6 +9,7 @@ use crate::error::Error;
 use crate::geom::math::signed_angle;
 use glam::Vec2;
 use rand::RngExt;
+use serde::{Deserialize, Serialize};
 use std::f32::consts::{FRAC_PI_2, PI};
 use std::sync::Arc;
 
@@ -19,8 +20,10 @@ pub struct Leg {
     pub distance: f32,
 }
 
-/// A path-generating method.
-#[derive(Clone, Debug, PartialEq)]
+/// A path-generating method. Its serde names (`office`, `long-walk`, ...) are the one table of
+/// the names scenario files, the CLI, the page and Python use.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum PathModel {
     /// unif(2, 8) m, a right angle left or right (the office-building corridor walk).
     Office,
@@ -34,43 +37,54 @@ pub enum PathModel {
     Random,
     /// One endless straight line (beyond the paper).
     Straight,
-    /// Legs taken from recorded walks, in order, looping at the end.
+    /// Legs taken from recorded walks, in order, looping at the end (`replay:FILE_OR_DIR`,
+    /// resolved by the registry's path prefix).
+    #[serde(skip)]
     Replay(Arc<[Leg]>),
 }
 
-/// The names `PathModel::from_name` accepts.
-pub const PATH_NAMES: &str =
-    "office, exploration-small, exploration-large, long-walk, random, straight, replay:FILE_OR_DIR";
+/// How the names list a replay: a prefix with its argument.
+pub const REPLAY_NAME: &str = "replay:FILE_OR_DIR";
 
 impl PathModel {
+    /// The generated paths, in the order the menus list them.
+    pub const GENERATED: [PathModel; 6] = [
+        PathModel::Office,
+        PathModel::ExplorationSmall,
+        PathModel::ExplorationLarge,
+        PathModel::LongWalk,
+        PathModel::Random,
+        PathModel::Straight,
+    ];
+
+    /// Every name a scenario's `path` takes: the generated ones, then `replay:FILE_OR_DIR`.
+    pub fn names() -> Vec<String> {
+        let mut v: Vec<String> = Self::GENERATED.iter().map(PathModel::name).collect();
+        v.push(REPLAY_NAME.into());
+        v
+    }
+
     /// Parses a generated path's name (replays are built with `replay`).
     pub fn from_name(name: &str) -> Result<Self, Error> {
-        Ok(match name {
-            "office" => PathModel::Office,
-            "exploration-small" => PathModel::ExplorationSmall,
-            "exploration-large" => PathModel::ExplorationLarge,
-            "long-walk" => PathModel::LongWalk,
-            "random" => PathModel::Random,
-            "straight" => PathModel::Straight,
-            other => {
-                return Err(Error::invalid(
-                    "path",
-                    format!("unknown path '{other}' (allowed: {PATH_NAMES})"),
-                ));
-            }
+        use serde::de::IntoDeserializer;
+        let de: serde::de::value::StrDeserializer<'_, serde::de::value::Error> =
+            name.into_deserializer();
+        PathModel::deserialize(de).map_err(|_| {
+            Error::invalid(
+                "path",
+                format!(
+                    "unknown path '{name}' (allowed: {})",
+                    Self::names().join(", ")
+                ),
+            )
         })
     }
 
-    /// The name, as `from_name` takes it.
-    pub fn name(&self) -> &'static str {
+    /// The name, as `from_name` takes it (`replay` for a replay).
+    pub fn name(&self) -> String {
         match self {
-            PathModel::Office => "office",
-            PathModel::ExplorationSmall => "exploration-small",
-            PathModel::ExplorationLarge => "exploration-large",
-            PathModel::LongWalk => "long-walk",
-            PathModel::Random => "random",
-            PathModel::Straight => "straight",
-            PathModel::Replay(_) => "replay",
+            PathModel::Replay(_) => "replay".into(),
+            m => crate::scenario::serde_name(m),
         }
     }
 

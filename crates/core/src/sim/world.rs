@@ -366,14 +366,14 @@ impl WorldWalk {
 mod tests {
     use super::*;
     use crate::geom::{Obstacle, RoomShape};
-    use crate::scenario::presets::{VIRTUAL_PRESETS, preset};
+    use crate::scenario::presets::{preset, virtual_presets};
     use rand::SeedableRng;
 
     #[test]
     fn presets_build_fast_and_connect() {
-        for name in VIRTUAL_PRESETS {
+        for name in virtual_presets() {
             let t = std::time::Instant::now();
-            let Some(space) = preset(name).unwrap() else {
+            let Some(space) = preset(&name).unwrap() else {
                 assert_eq!(name, "open");
                 continue;
             };
