@@ -98,7 +98,7 @@ impl TrainEnv for RdwEnv {
         Ok(StepOut {
             obs: t.obs.to_vec(),
             reward: t.reward,
-            done: t.done,
+            done: t.truncated,
             sim_steps: t.sim_steps,
             resets: t.resets,
             metres,

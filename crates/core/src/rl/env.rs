@@ -238,8 +238,11 @@ pub fn reward(component: Component, r: &RewardInput) -> f32 {
 pub struct Transition {
     pub obs: [f32; OBS_SIZE],
     pub reward: f32,
-    /// The episode reached its length.
-    pub done: bool,
+    /// The episode ended in a terminal state (gymnasium's `terminated`). The paper's task has
+    /// none: a walk ends only at its length, so this is always false.
+    pub terminated: bool,
+    /// The episode reached its length (gymnasium's `truncated`): bootstrap from `obs`.
+    pub truncated: bool,
     /// Simulation steps this transition covered (1, or more for the reset part).
     pub sim_steps: u64,
     /// Resets in this transition.
@@ -411,7 +414,8 @@ impl Env {
                 Transition {
                     obs,
                     reward,
-                    done,
+                    terminated: false,
+                    truncated: done,
                     sim_steps: n,
                     resets: 0,
                 }
@@ -425,7 +429,8 @@ impl Env {
                 Transition {
                     obs: observe_with(self.sim.space(), self.sim.user(), &r, self.prev_action),
                     reward: near_obstacle_reward(&r),
-                    done: self.sim.steps() >= self.episode_steps,
+                    terminated: false,
+                    truncated: self.sim.steps() >= self.episode_steps,
                     sim_steps: 0,
                     resets: 0,
                 }
@@ -460,7 +465,8 @@ impl Env {
                 Transition {
                     obs,
                     reward,
-                    done: self.sim.steps() >= self.episode_steps,
+                    terminated: false,
+                    truncated: self.sim.steps() >= self.episode_steps,
                     sim_steps: 1,
                     resets: 0,
                 }
@@ -564,7 +570,7 @@ mod tests {
             n += 1;
             resets += t.resets;
             total += t.reward;
-            if t.done {
+            if t.truncated {
                 break;
             }
         }
@@ -621,7 +627,7 @@ mod tests {
                     reset_decisions += 1;
                     assert_eq!(t.resets, 1, "a reset decision does one reset");
                 }
-                if t.done {
+                if t.truncated {
                     break;
                 }
             }
