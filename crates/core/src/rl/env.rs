@@ -25,40 +25,44 @@ pub const OBS_SIZE: usize = 64;
 /// Reward of one reset.
 pub const RESET_REWARD: f32 = -45.0;
 
-/// Which part the RL policy controls.
+/// Which part the RL policy controls: one of the three slots (in `Slot`'s order), or all
+/// three. Its serde names are the slots' names and `joint`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Component {
-    Curvature,
     Translation,
     Reset,
-    /// All three at once (the paper's future work): actions [curvature, translation, reset],
-    /// the layout of a joint ONNX model (`rdw_policy::Joint`). A step's curvature and
+    Curvature,
+    /// All three at once (the paper's future work): actions in `JointAction`'s order, the
+    /// layout of a joint ONNX model (`rdw_policy::Joint`). A step's curvature and
     /// translation actions are its gains; at a reset, a decision of its own whose reset
     /// action is the heading (a semi-MDP: that decision covers no walking step).
     Joint,
 }
 
 impl Component {
+    /// Every component: the three slots, then `joint`.
+    pub const ALL: [Component; 4] = [
+        Component::Translation,
+        Component::Reset,
+        Component::Curvature,
+        Component::Joint,
+    ];
+    /// The component of that name.
     pub fn from_name(s: &str) -> Result<Self, Error> {
-        match s {
-            "curvature" => Ok(Component::Curvature),
-            "translation" => Ok(Component::Translation),
-            "reset" => Ok(Component::Reset),
-            "joint" => Ok(Component::Joint),
-            _ => Err(Error::invalid(
+        Self::ALL.into_iter().find(|c| c.name() == s).ok_or_else(|| {
+            Error::invalid(
                 "component",
-                format!("unknown component '{s}' (allowed: curvature, translation, reset, joint)"),
-            )),
-        }
+                format!(
+                    "unknown component '{s}' (allowed: {})",
+                    Self::ALL.map(Component::name).join(", ")
+                ),
+            )
+        })
     }
+    /// Its name: the slot's, or `joint`.
     pub fn name(self) -> &'static str {
-        match self {
-            Component::Curvature => "curvature",
-            Component::Translation => "translation",
-            Component::Reset => "reset",
-            Component::Joint => "joint",
-        }
+        self.slot().map_or("joint", Slot::name)
     }
     /// The actions a policy for this part gives: 1, or 3 for `Joint`.
     pub fn actions(self) -> usize {
