@@ -151,13 +151,9 @@ impl Config {
                 Err(format!("{k} must be positive, got {v}"))
             }
         };
-        match self.component.as_str() {
-            "curvature" | "translation" | "reset" | "joint" | "pendulum" => {}
-            c => {
-                return Err(format!(
-                    "component: unknown '{c}' (allowed: curvature, translation, reset, joint)"
-                ));
-            }
+        // The core's names (one rule), and `pendulum`, the PPO check of docs/TRAINING.md.
+        if self.component != "pendulum" {
+            rdw_core::Component::from_name(&self.component).map_err(|e| e.to_string())?;
         }
         pos("steps", self.steps as f64)?;
         pos("envs", self.envs as f64)?;

@@ -145,12 +145,12 @@ impl Session {
 /// The paper's settings for `component`: the defaults (SPEC section 6) for curvature and
 /// translation, `configs/reset.toml` over them for the reset part (why: docs/TRAINING.md).
 pub fn paper_config(component: &str) -> Result<Config, String> {
-    let cfg = match component {
-        "curvature" | "translation" | "joint" => Config {
-            component: component.into(),
-            ..Config::default()
-        },
-        "reset" => {
+    let default = Config {
+        component: component.into(),
+        ..Config::default()
+    };
+    let cfg = match rdw_core::Component::from_name(component).map_err(|e| e.to_string())? {
+        rdw_core::Component::Reset => {
             let mut merged = toml::Table::try_from(Config::default()).map_err(|e| e.to_string())?;
             let file: toml::Table = include_str!("../configs/reset.toml")
                 .parse()
@@ -158,11 +158,7 @@ pub fn paper_config(component: &str) -> Result<Config, String> {
             merged.extend(file);
             Config::from_toml(&toml::to_string(&merged).map_err(|e| e.to_string())?)?
         }
-        c => {
-            return Err(format!(
-                "component: unknown '{c}' (allowed: curvature, translation, reset, joint)"
-            ));
-        }
+        _ => default,
     };
     Ok(cfg)
 }
