@@ -4,6 +4,7 @@
 
 pub mod apf;
 pub mod arc;
+pub mod constant;
 #[cfg(test)]
 mod paper_tests;
 pub mod resets;
@@ -36,6 +37,7 @@ pub fn register(r: &mut Registry) {
     resets::register(r);
     arc::register(r);
     vispoly::register(r);
+    constant::register(r);
 }
 
 impl Registry {
