@@ -157,7 +157,11 @@ pub fn env_fingerprint(
         let t = env.step(a)?;
         h.f32(t.reward);
         total += t.reward as f64;
-        obs = if t.truncated { env.reset(k + 11)? } else { t.obs };
+        obs = if t.truncated {
+            env.reset(k + 11)?
+        } else {
+            t.obs
+        };
     }
     Ok(serde_json::json!({ "obs_reward_fnv": h.hex(), "reward_sum": total }))
 }

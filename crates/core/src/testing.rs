@@ -1,5 +1,5 @@
-//! Helpers of the unit tests that walk a registered method (apf, resets, arc, vispoly): one
-//! scenario, one free-space walk, one speed measure.
+//! Helpers of the core's unit tests: the paper's room, a walk asserting free space each step,
+//! and a speed measure (the walk of every registered name is `tests/properties.rs`).
 
 use crate::registry::Registry;
 use crate::scenario::{ControllerSpec, Scenario};

@@ -1,17 +1,6 @@
-//! Visibility polygons and the Vis-Poly redirector of Williams, Bera & Manocha, "Redirected
-//! Walking in Static and Dynamic Scenes Using Visibility Polygons" (IEEE TVCG 27(11), 2021).
-//!
-//! The visibility polygon of a point is the region seen from it, walls and obstacles
-//! blocking the view (the paper's free-space representation, section 4). We compute it by an
-//! angular sweep over the scene's corners (and the crossings of overlapping obstacles' edges),
-//! exact rather than sampled: at each corner's angle we cast one ray just before and one just
-//! after it to learn which edge is seen on either side, then intersect the exact ray with those
-//! edges' lines. No crate fits: `geo` has no visibility polygon, the CGAL wrappers need C++,
-//! and the `visibility` crates found are unmaintained or for grids; the rooms here have tens of
-//! edges, where an O(corners x edges) sweep costs a few microseconds.
-//!
-//! A scene (edges and corners) is built once per layout and kept until the layout changes (the
-//! paper room's random obstacles move every 1,000 steps).
+//! The Vis-Poly redirector of Williams, Bera & Manocha, "Redirected Walking in Static and
+//! Dynamic Scenes Using Visibility Polygons" (IEEE TVCG 27(11), 2021): the physical and the
+//! virtual visibility polygons (`geom::visibility`) compared slice by slice.
 
 use crate::sim::Context;
 

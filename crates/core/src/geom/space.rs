@@ -1,6 +1,6 @@
-//! The physical (tracked) space: a simple-polygon boundary and obstacles (axis-aligned
-//! rectangles, or simple polygons), with the three geometric queries the simulation needs (ray cast, clearance,
-//! containment), all answered by parry2d.
+//! A space (the tracked room, or a virtual layout): a simple-polygon boundary and obstacles
+//! (rectangles or simple polygons, each a polygon to every query), with the geometric queries
+//! the simulation needs (ray cast, the 60-ray fan, clearance, containment), answered by parry2d.
 //!
 //! Every wall and obstacle edge is kept as one flat list of parry2d `Segment`s: for the few
 //! edges of a room (4 to 12 walls, 4 per rectangular obstacle) a linear scan beats a BVH, and a reset

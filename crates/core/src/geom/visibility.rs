@@ -1,5 +1,6 @@
-//! Visibility polygons and the Vis-Poly redirector of Williams, Bera & Manocha, "Redirected
-//! Walking in Static and Dynamic Scenes Using Visibility Polygons" (IEEE TVCG 27(11), 2021).
+//! Visibility polygons, as Williams, Bera & Manocha's Vis-Poly uses them ("Redirected Walking
+//! in Static and Dynamic Scenes Using Visibility Polygons", IEEE TVCG 27(11), 2021; the
+//! redirector is `controllers::vispoly`).
 //!
 //! The visibility polygon of a point is the region seen from it, walls and obstacles
 //! blocking the view (the paper's free-space representation, section 4). We compute it by an

@@ -1,6 +1,8 @@
 //! Actions in [-1, 1] to gains and turns (SPEC section 6): the one mapping the env, the
 //! trainer and the policies use.
 
+use crate::error::Error;
+use crate::scenario::{ControllerSpec, Slot};
 use crate::units::MAX_CURVATURE;
 use std::f32::consts::PI;
 
@@ -53,6 +55,76 @@ impl JointAction {
     /// The heading a reset turns to from `heading` (radians).
     pub fn reset_heading(self, heading: f32) -> f32 {
         heading + reset_turn_from_action(self.reset)
+    }
+}
+
+/// Which part the RL policy controls: one of the three slots (in `Slot`'s order), or all
+/// three. Its serde names are the slots' names and `joint`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Component {
+    Translation,
+    Reset,
+    Curvature,
+    /// All three at once (the paper's future work): actions in `JointAction`'s order, the
+    /// layout of a joint ONNX model (`rdw_policy::Joint`). A step's curvature and
+    /// translation actions are its gains; at a reset, a decision of its own whose reset
+    /// action is the heading (a semi-MDP: that decision covers no walking step).
+    Joint,
+}
+
+impl Component {
+    /// Every component: the three slots, then `joint`.
+    pub const ALL: [Component; 4] = [
+        Component::Translation,
+        Component::Reset,
+        Component::Curvature,
+        Component::Joint,
+    ];
+    /// The component of that name.
+    pub fn from_name(s: &str) -> Result<Self, Error> {
+        Self::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| {
+                Error::invalid(
+                    "component",
+                    format!(
+                        "unknown component '{s}' (allowed: {})",
+                        Self::ALL.map(Component::name).join(", ")
+                    ),
+                )
+            })
+    }
+    /// Its name: the slot's, or `joint`.
+    pub fn name(self) -> &'static str {
+        self.slot().map_or("joint", Slot::name)
+    }
+    /// The actions a policy for this part gives: 1, or 3 for `Joint`.
+    pub fn actions(self) -> usize {
+        if self == Component::Joint {
+            JointAction::LEN
+        } else {
+            1
+        }
+    }
+    /// The slot this part fills (`None`: the joint model fills all three).
+    pub fn slot(self) -> Option<Slot> {
+        match self {
+            Component::Curvature => Some(Slot::Curvature),
+            Component::Translation => Some(Slot::Translation),
+            Component::Reset => Some(Slot::Reset),
+            Component::Joint => None,
+        }
+    }
+    /// The heuristic (ACTG, T2F, S2C) with this part replaced by `name` (paper Table
+    /// "Algorithm used"): the one rule the trainer, the CLI's experiments and the page use.
+    /// A joint model is all three parts (the same `rl:FILE` in each slot).
+    pub fn with_heuristic(self, name: &str) -> ControllerSpec {
+        match self.slot() {
+            Some(slot) => ControllerSpec::default().with(slot, name),
+            None => ControllerSpec::parts(name, name, name),
+        }
     }
 }
 

@@ -1,96 +1,20 @@
-//! The paper's RL interface (SPEC section 6): the 64-value observation, the action mappings
-//! (in `controller`), the per-step reward, and a gym-like environment for one RL-controlled
-//! part. These are the only definitions: the trainer, the RL parts and the page use them.
+//! The gym-like environment (SPEC section 6): one simulation whose RL-controlled part (or all
+//! three) takes the agent's action; `(obs, reward, terminated, truncated)` per decision.
 
-use crate::sim::{Context, User};
-
-use crate::units::MAX_CURVATURE;
+use crate::sim::Context;
 
 use crate::error::Error;
-use crate::geom::math::signed_angle;
-use crate::geom::space::Space;
-use crate::registry::{Registry, Slot};
+use crate::registry::Registry;
+use crate::rl::action::Component;
 use crate::rl::action::{
     JointAction, curvature_from_action, reset_turn_from_action, translation_from_action,
 };
+use crate::rl::observation::{OBS_SIZE, observe, observe_with};
+use crate::rl::reward::{DELTA_PENALTY, RESET_REWARD, RewardInput, near_obstacle_reward, reward};
 use crate::scenario::{ControllerSpec, Scenario};
 use crate::sim::rays;
 use crate::sim::redirector::{Controller, Redirector};
 use crate::sim::{Decision, Sim};
-use crate::units::RAYS;
-use std::f32::consts::PI;
-
-/// Observation length.
-pub const OBS_SIZE: usize = 64;
-/// Reward of one reset.
-pub const RESET_REWARD: f32 = -45.0;
-
-/// Which part the RL policy controls: one of the three slots (in `Slot`'s order), or all
-/// three. Its serde names are the slots' names and `joint`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Component {
-    Translation,
-    Reset,
-    Curvature,
-    /// All three at once (the paper's future work): actions in `JointAction`'s order, the
-    /// layout of a joint ONNX model (`rdw_policy::Joint`). A step's curvature and
-    /// translation actions are its gains; at a reset, a decision of its own whose reset
-    /// action is the heading (a semi-MDP: that decision covers no walking step).
-    Joint,
-}
-
-impl Component {
-    /// Every component: the three slots, then `joint`.
-    pub const ALL: [Component; 4] = [
-        Component::Translation,
-        Component::Reset,
-        Component::Curvature,
-        Component::Joint,
-    ];
-    /// The component of that name.
-    pub fn from_name(s: &str) -> Result<Self, Error> {
-        Self::ALL.into_iter().find(|c| c.name() == s).ok_or_else(|| {
-            Error::invalid(
-                "component",
-                format!(
-                    "unknown component '{s}' (allowed: {})",
-                    Self::ALL.map(Component::name).join(", ")
-                ),
-            )
-        })
-    }
-    /// Its name: the slot's, or `joint`.
-    pub fn name(self) -> &'static str {
-        self.slot().map_or("joint", Slot::name)
-    }
-    /// The actions a policy for this part gives: 1, or 3 for `Joint`.
-    pub fn actions(self) -> usize {
-        if self == Component::Joint {
-            JointAction::LEN
-        } else {
-            1
-        }
-    }
-    /// The slot this part fills (`None`: the joint model fills all three).
-    pub fn slot(self) -> Option<Slot> {
-        match self {
-            Component::Curvature => Some(Slot::Curvature),
-            Component::Translation => Some(Slot::Translation),
-            Component::Reset => Some(Slot::Reset),
-            Component::Joint => None,
-        }
-    }
-    /// The heuristic (ACTG, T2F, S2C) with this part replaced by `name` (paper Table
-    /// "Algorithm used"): the one rule the trainer, the CLI's experiments and the page use.
-    /// A joint model is all three parts (the same `rl:FILE` in each slot).
-    pub fn with_heuristic(self, name: &str) -> ControllerSpec {
-        match self.slot() {
-            Some(slot) => ControllerSpec::default().with(slot, name),
-            None => ControllerSpec::parts(name, name, name),
-        }
-    }
-}
 
 /// The heuristic whose `component` part is the agent's action (set before each decision).
 struct Acting {
@@ -142,99 +66,6 @@ impl Redirector for Acting {
     fn restart(&mut self) {
         self.heuristic.redirector().restart();
     }
-}
-
-/// The observation of SPEC section 6 from precomputed rays.
-pub fn observe_with(
-    space: &Space,
-    user: &User,
-    rays: &[f32; RAYS],
-    prev_action: f32,
-) -> [f32; OBS_SIZE] {
-    let (lo, hi) = space.bounds();
-    let mid = (lo + hi) / 2.0;
-    let half = (hi - lo) / 2.0;
-    let mut o = [0.0f32; OBS_SIZE];
-    o[0] = (user.phys_pos.x - mid.x) / half.x;
-    o[1] = (user.phys_pos.y - mid.y) / half.y;
-    let to_c = space.centre() - user.phys_pos;
-    o[2] = if to_c.length_squared() < 1e-12 {
-        0.0
-    } else {
-        signed_angle(to_c, user.phys_dir()) / PI
-    };
-    let diag = space.diagonal();
-    for k in 0..RAYS {
-        o[3 + k] = rays[k] / diag;
-    }
-    o[63] = prev_action;
-    o
-}
-
-/// The 64-value observation: position, angle to the centre, 60 rays, previous action.
-pub fn observe(space: &Space, user: &User, prev_action: f32) -> [f32; OBS_SIZE] {
-    observe_with(space, user, &rays(space, user), prev_action)
-}
-
-/// The inputs of one step's reward.
-#[derive(Clone, Copy, Debug)]
-pub struct RewardInput<'a> {
-    pub curvature: f32,
-    pub last_curvature: f32,
-    pub translation: f32,
-    pub last_translation: f32,
-    /// Whether a reset happened (or became due) in this step.
-    pub reset: bool,
-    /// The rays after the step.
-    pub rays: &'a [f32; RAYS],
-    /// The weight of the gain-change term |delta g| (the paper's 0.1, [`DELTA_PENALTY`]).
-    pub delta_weight: f32,
-}
-
-/// The paper's weight of the gain-change penalty (SPEC section 6: -0.1 |delta g|, gains
-/// normalised to [-1, 1]). A trainer may raise it for smoother gains (issue "RL past the
-/// paper": the field's penalty on |delta g|).
-pub const DELTA_PENALTY: f32 = 0.1;
-
-/// The near-obstacle term: 0.2 (d_min / d_max - 1) over the 60 rays, in [-0.2, 0].
-pub fn near_obstacle_reward(rays: &[f32; RAYS]) -> f32 {
-    let (mn, mx) = rays
-        .iter()
-        .fold((f32::MAX, 0.0f32), |(a, b), &r| (a.min(r), b.max(r)));
-    if mx <= 0.0 {
-        -0.2
-    } else {
-        0.2 * (mn / mx - 1.0)
-    }
-}
-
-/// The per-step reward of SPEC section 6 for the part `component` controls.
-pub fn reward(component: Component, r: &RewardInput) -> f32 {
-    let mut total = near_obstacle_reward(r.rays);
-    if r.reset {
-        total += RESET_REWARD;
-    }
-    match component {
-        Component::Curvature => {
-            let g = r.curvature / MAX_CURVATURE;
-            let dg = (r.curvature - r.last_curvature) / MAX_CURVATURE;
-            total += -0.01 * g * g - r.delta_weight * dg.abs();
-        }
-        Component::Translation => {
-            let g = (r.translation - 1.0) / 0.26;
-            let dg = (r.translation - r.last_translation) / 0.26;
-            total += -0.01 * g * g - r.delta_weight * dg.abs();
-        }
-        Component::Reset => {}
-        // Both gains' terms: the joint policy sets both.
-        Component::Joint => {
-            for c in [Component::Curvature, Component::Translation] {
-                total +=
-                    reward(c, &RewardInput { reset: false, ..*r }) - near_obstacle_reward(r.rays);
-            }
-        }
-    }
-    total
 }
 
 /// One transition of `Env::step`.
@@ -486,8 +317,14 @@ impl Env {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::Space;
     use crate::geom::space::RoomShape;
+    use crate::rl::action::*;
+    use crate::rl::reward::*;
+    use crate::sim::{Context, User};
+    use crate::units::*;
     use glam::Vec2;
+    use std::f32::consts::PI;
 
     fn centre_user(heading: f32) -> (Space, User) {
         let s = Space::new(&RoomShape::Rect {
