@@ -2,7 +2,7 @@
 //! and the listed cells, parsed with serde (unknown keys rejected) and checked up front, so a
 //! bad file fails before any walk with one line naming the field.
 
-use rdw_core::scenario::{RoomSpec, VirtualSpec};
+use rdw_core::scenario::{RoomKind, RoomSpec, VirtualSpec};
 use rdw_core::{ControllerSpec, Error, Registry, Scenario};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -430,43 +430,36 @@ impl Suite {
                 ));
             }
             let mut s = Scenario::default();
-            match r.shape.as_str() {
-                "user-study" => {
+            match (r.shape.as_str(), RoomKind::from_name(&r.shape)) {
+                ("user-study", _) => {
                     s.set_room("user-study")?;
                 }
-                "rect" | "L" | "T" | "cross" | "polygon" => {
+                (_, Some(kind)) => {
                     s.room = RoomSpec {
-                        shape: r.shape.clone(),
+                        shape: kind,
                         width: r.width.unwrap_or(15.0),
                         depth: r.depth.unwrap_or(15.0),
                         size: r.size.unwrap_or(15.0),
                         polygon: r.polygon.clone(),
                     };
-                    let needs = match r.shape.as_str() {
-                        "rect" => r.width.is_some() && r.depth.is_some(),
-                        "polygon" => !r.polygon.is_empty(),
-                        _ => r.size.is_some(),
+                    let (needs, what) = match kind {
+                        RoomKind::Rect => {
+                            (r.width.is_some() && r.depth.is_some(), "width and depth")
+                        }
+                        RoomKind::Polygon => (!r.polygon.is_empty(), "polygon = [[x, z], ...]"),
+                        _ => (r.size.is_some(), "size"),
                     };
                     if !needs {
-                        return Err(inv(
-                            f("shape"),
-                            format!(
-                                "'{}' needs {}",
-                                r.shape,
-                                match r.shape.as_str() {
-                                    "rect" => "width and depth",
-                                    "polygon" => "polygon = [[x, z], ...]",
-                                    _ => "size",
-                                }
-                            ),
-                        ));
+                        return Err(inv(f("shape"), format!("'{}' needs {what}", r.shape)));
                     }
                 }
-                other => {
+                (other, None) => {
+                    let names: Vec<String> = RoomKind::ALL.map(RoomKind::name).into();
                     return Err(inv(
                         f("shape"),
                         format!(
-                            "unknown shape '{other}' (allowed: rect, L, T, cross, polygon, user-study)"
+                            "unknown shape '{other}' (allowed: {}, user-study)",
+                            names.join(", ")
                         ),
                     ));
                 }

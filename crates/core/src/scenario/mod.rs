@@ -47,6 +47,18 @@ impl RoomKind {
     pub fn name(self) -> String {
         serde_name(&self)
     }
+    /// The kind a name spells, older spellings (`square`, `l`, `t`) included.
+    pub fn from_name(name: &str) -> Option<Self> {
+        from_serde_name(name)
+    }
+}
+
+/// The unit variant a serde name spells (aliases included).
+pub(crate) fn from_serde_name<T: serde::de::DeserializeOwned>(name: &str) -> Option<T> {
+    use serde::de::IntoDeserializer;
+    let de: serde::de::value::StrDeserializer<'_, serde::de::value::Error> =
+        name.into_deserializer();
+    T::deserialize(de).ok()
 }
 
 /// The string a unit variant serialises to (its serde name).

@@ -121,10 +121,7 @@ impl VirtualPreset {
     }
     /// The preset of that name.
     pub fn from_name(name: &str) -> Option<Self> {
-        use serde::de::IntoDeserializer;
-        let de: serde::de::value::StrDeserializer<'_, serde::de::value::Error> =
-            name.into_deserializer();
-        VirtualPreset::deserialize(de).ok()
+        crate::scenario::from_serde_name(name)
     }
 }
 

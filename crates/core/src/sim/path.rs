@@ -66,10 +66,7 @@ impl PathModel {
 
     /// Parses a generated path's name (replays are built with `replay`).
     pub fn from_name(name: &str) -> Result<Self, Error> {
-        use serde::de::IntoDeserializer;
-        let de: serde::de::value::StrDeserializer<'_, serde::de::value::Error> =
-            name.into_deserializer();
-        PathModel::deserialize(de).map_err(|_| {
+        crate::scenario::from_serde_name(name).ok_or_else(|| {
             Error::invalid(
                 "path",
                 format!(
