@@ -1,6 +1,7 @@
 //! Project tasks, the README's commands:
-//! - `cargo xtask run [--port N] [--no-build]` (alias `serve`): builds the wasm module and the
-//!   page into `out/www/` and serves it on 127.0.0.1, printing the address.
+//! - `cargo xtask run [--port N] [--no-build]` (alias `serve`): builds the page and its wasm
+//!   module into `out/www/` and serves it on 127.0.0.1, printing the address; the training
+//!   worker's module is built after that, while the page is already served.
 //! - `cargo xtask web`: only builds `out/www/`.
 //! - `cargo xtask dist [--out DIR] [--overwrite]`: the page as a static folder (default
 //!   `out/dist`) for any static host.
