@@ -1,12 +1,13 @@
+// @ts-check
 // The playground page: starts the wasm module, builds the walk from the link, and runs the
 // frame loop. The concerns live in their own modules: state.js (the state and its edits),
 // controls.js, views.js, readout.js, models.js, bench.js, board.js (the leaderboard view),
 // rank.js ("rank for my room"), room-editor.js (the room editor), train.js ("train for
 // this room"), first-person.js (the first-person view), url.js, page-api.js.
 import init, * as rdw from './pkg/rdw_web.js';
-import { st, onChange, build } from './state.js';
+import { st, onChange, changed, applyRace } from './state.js';
 import { say, errText } from './messages.js';
-import { readUrl, writeUrl } from './url.js';
+import { readUrl, writeUrl, linkParts } from './url.js';
 import { loadBundled } from './models.js';
 import { SRL_FILES } from './assets.js';
 import { fillControllerSelects, syncControls, wireControls, setRaceLanes } from './controls.js';
@@ -21,8 +22,8 @@ import { wireUser, tickUser, holdsPage } from './user-controller.js';
 import { wireIntro } from './intro.js';
 import { wireFirstPerson, drawFirstPerson } from './first-person.js';
 import { installPageApi } from './page-api.js';
+import { $ } from './dom.js';
 
-const $ = (id) => document.getElementById(id);
 const t0 = performance.now();
 const WALK = 'openrdw-props-searching-user0-1';
 
@@ -109,18 +110,15 @@ async function main() {
   $('path').replaceChildren(...st.names.paths.map((p) => new Option(p, p)), new Option('recorded walk (OpenRDW)', `replay:${WALK}`));
   // The views first, so the first drawing does not wait for the models.
   await makeMainViews();
-  const { scenario, race } = readUrl();
   // The models, the recorded walk and the SRL nets load after the first frame (they are not
-  // part of the first paint), unless the link's scenario or race asks for one of them.
-  const early = /"(rl|replay):|"srl"/.test(JSON.stringify([scenario, race ?? null]));
+  // part of the first paint), unless the link names one of them: then before it is read.
+  const link = linkParts();
+  const early = /"(rl|replay):|"srl"/.test(`${link.s ?? ''}${link.race ?? ''}`);
   const assets = async () => { try { await loadWalk(); await loadBundled(); await loadSrl(); } finally { st.assetsReady = true; } };
   if (early) await assets();
   fillControllerSelects();
-  if (race) setRaceLanes(race);
-  if (!build(scenario)) {
-    st.race = false;
-    if (!build(rdw.defaultScenario())) throw new Error('the default scenario does not walk');
-  }
+  const race = readUrl();
+  if (race) { setRaceLanes(race); applyRace(); } else changed('build');
   wireControls();
   wireBench();
   wireBoard();

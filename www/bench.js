@@ -1,11 +1,12 @@
+// @ts-check
 // The benchmark: the walk's scenario (each race lane too) to `km` km in a worker; "your
 // controller", when it runs, in a worker of its own (user-controller.js).
 import { st } from './state.js';
 import { say, errText } from './messages.js';
 import { assets } from './assets.js';
 import { benchCode, stopBenchCode } from './user-controller.js';
+import { $ } from './dom.js';
 
-const $ = (id) => document.getElementById(id);
 
 /** Ends the benchmark's worker; `all`: "your controller"'s too (the stop button). */
 function stop(all = false) {

@@ -1,10 +1,11 @@
+// @ts-check
 // The leaderboard view: a results.json of the benchmark suite (the committed run, bundled as
 // leaderboard.json, or a "rank for my room" run) drawn as two sortable tables: the overall
 // ranking (or one room family's) and every row's figures with 95 % intervals in one cell.
 import { st } from './state.js';
 import { say, errText } from './messages.js';
+import { $ } from './dom.js';
 
-const $ = (id) => document.getElementById(id);
 
 const num = (x, d) => (Number.isFinite(x) ? x.toFixed(d) : '–');
 const ci = (m, d) => (m && Number.isFinite(m.mean) ? `${num(m.mean, d)} [${num(m.lo, d)}, ${num(m.hi, d)}]` : '–');
@@ -123,6 +124,6 @@ export async function showLeaderboard() {
 export function wireBoard() {
   $('show-board').onclick = () => showLeaderboard();
   $('board-close').onclick = () => { st.board = null; drawBoard(); };
-  $('board-family').onchange = (e) => { st.board.family = e.target.value; st.board.cell = null; drawBoard(); };
-  $('board-cell').onchange = (e) => { st.board.cell = e.target.value; drawBoard(); };
+  $('board-family').onchange = (e) => { st.board.family = /** @type {HTMLSelectElement} */ (e.target).value; st.board.cell = null; drawBoard(); };
+  $('board-cell').onchange = (e) => { st.board.cell = /** @type {HTMLSelectElement} */ (e.target).value; drawBoard(); };
 }

@@ -1,15 +1,16 @@
+// @ts-check
 // The controls: controller menu (whole redirectors), part selects and presets, room, virtual
 // world and path (world.js), run, race lanes, export, keys.
 // `syncControls` draws every control from the state (the walk's scenario and controllers);
 // the handlers only call the edits of state.js.
-import * as rdw from './pkg/rdw_web.js';
-import { st, scenario, controllers, build, editScenario, setController, setResetBuffer, setObstacles, restart, step } from './state.js';
+import { st, scenario, controllers, edit, applyRace, undoEdit, redoEdit, setController, setResetBuffer, setObstacles, restart, step } from './state.js';
 import { models, modelPresets, loadFile, modelsForRoom } from './models.js';
 import { say, errText, guard } from './messages.js';
 import { $, option, selectValue } from './dom.js';
 import { fillWorldSelects, syncWorldControls, wireWorldControls } from './world.js';
 import { download } from './download.js';
 import { importRoom } from './room-editor.js';
+/** @typedef {import('./state.js').Controller} Controller */
 export const PARTS = ['translation', 'reset', 'curvature'];
 // Heuristic combinations offered besides the registry's presets.
 const EXAMPLES = [
@@ -17,6 +18,7 @@ const EXAMPLES = [
   ['none', 't2f', 'none'], ['none', '2to1', 'none'], ['none', 'corner', 'none'], ['actg', 't2c', 's2o'],
 ];
 
+/** @type {(parts: string[]) => Controller} */
 const spec = ([translation, reset, curvature]) => ({ translation, reset, curvature });
 const same = (a, b) => a && b && PARTS.every((p) => a[p] === b[p]);
 const wholeName = (c) => (c.translation === c.reset && c.reset === c.curvature ? c.translation : null);
@@ -133,7 +135,7 @@ export function syncControls() {
   $('about').textContent = whole
     ? `controller: ${whole.toUpperCase()}: ${infoText(redirectorInfo(whole))}`
     : PARTS.map((p) => `${p}: ${partText(p, c[p])}`).join('\n');
-  const preset = guard('room', () => rdw.roomPreset(JSON.stringify(s)), null);
+  const preset = guard('room', () => st.pg.roomPreset(), null);
   if (preset) $('room-shape').value = preset;
   else selectValue($('room-shape'), '', `other (${s.room.shape})`);
   $('room-size').value = s.room.shape === 'rect' || s.room.shape === 'square' ? s.room.width : s.room.size;
@@ -166,7 +168,7 @@ function renderRaceLanes() {
       if (!p) return;
       if (p.note) say(noteMessage(p));
       st.raceLanes[i - 1] = p.controller;
-      build(scenario());
+      applyRace();
     });
     const l = document.createElement('label');
     l.append(`controller ${i + 1} `, sel);
@@ -212,16 +214,14 @@ function selectedController(changedPart) {
 function applyRoom() {
   let shape = $('room-shape').value;
   const size = Number($('room-size').value);
-  return editScenario((s) => {
-    // A size typed for the user study's (or another) room makes a square of that size.
-    if (shape === '' || (shape === 'user-study' && rdw.roomPreset(JSON.stringify(s)) === 'user-study' && size !== s.room.width)) shape = 'square';
-    return rdw.applyRoom(JSON.stringify(s), shape, size);
-  });
+  // A size typed for the user study's (or another) room makes a square of that size.
+  if (shape === '' || (shape === 'user-study' && st.pg.roomPreset() === 'user-study' && size !== scenario().room.width)) shape = 'square';
+  return edit((pg) => pg.setRoom(shape, size));
 }
 
 export function speedFromSlider() {
   st.speed = Math.round(10 ** Number($('speed').value));
-  $('speed-label').textContent = st.speed;
+  $('speed-label').textContent = String(st.speed);
 }
 
 export function togglePlay() {
@@ -253,9 +253,11 @@ export function wireControls() {
   };
   $('room-shape').onchange = applyRoom;
   $('room-size').onchange = applyRoom;
-  $('path').onchange = () => editScenario((s) => ({ ...s, path: $('path').value }));
+  $('path').onchange = () => edit((pg) => pg.setPath($('path').value));
   wireWorldControls();
-  $('seed').onchange = () => editScenario((s) => ({ ...s, seed: Math.max(0, Math.floor(Number($('seed').value) || 0)) }));
+  $('seed').onchange = () => edit((pg) => pg.setSeed(Math.max(0, Math.floor(Number($('seed').value) || 0))));
+  $('undo').onclick = () => undoEdit();
+  $('redo').onclick = () => redoEdit();
   $('buffer').onchange = () => setResetBuffer(Number($('buffer').value));
   $('restart').onclick = () => restart();
   $('play').onclick = togglePlay;
@@ -265,12 +267,12 @@ export function wireControls() {
   $('race').onchange = () => {
     st.race = $('race').checked;
     if (st.race) fillRaceLanes();
-    build(scenario());
+    applyRace();
   };
   $('race-n').onchange = () => {
     st.raceN = Number($('race-n').value);
     fillRaceLanes();
-    if (st.race) build(scenario());
+    if (st.race) applyRace();
   };
   $('random-obstacles').onclick = () => guard('random obstacles', () => {
     const n = Math.max(1, Math.min(30, Number($('random-n').value) || 3));
@@ -309,5 +311,9 @@ export function wireControls() {
       speedFromSlider();
     } else if ((e.code === 'Delete' || e.code === 'Backspace') && st.selected >= 0) removeObstacle(st.selected);
     else if (e.code === 'KeyR') restart();
+    // Ctrl+Z / Ctrl+Shift+Z (or Ctrl+Y): the scenario edits (the room editor, when open,
+    // takes these keys for its drawing first).
+    else if ((e.ctrlKey || e.metaKey) && e.code === 'KeyZ') { e.preventDefault(); if (e.shiftKey) redoEdit(); else undoEdit(); }
+    else if ((e.ctrlKey || e.metaKey) && e.code === 'KeyY') { e.preventDefault(); redoEdit(); }
   }));
 }

@@ -1,3 +1,4 @@
+// @ts-check
 // Saving a text as a file the browser downloads.
 
 /** Offers `text` as the file `name` (MIME `type`). */

@@ -1,3 +1,4 @@
+// @ts-check
 // The first-person view (issue 12, optional): what the user of lane 1 sees in the virtual
 // world while the physical view shows where they really walk. The wasm module casts the rays
 // in the virtual layout (`pg.firstPerson`: one per column, the target's bearing and distance);

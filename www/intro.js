@@ -1,3 +1,4 @@
+// @ts-check
 // "What is redirected walking": a short panel for a first visit (dismissed for good with
 // "got it", kept in localStorage; the header's "?" shows it again). Each point names the live
 // view that shows it and lights that view up while the pointer is on the point.
@@ -20,7 +21,7 @@ export function wireIntro() {
     try { localStorage.setItem(SEEN, '1'); } catch (_) { /* storage off: shown again next time */ }
   };
   $('intro-open').onclick = () => showIntro(true);
-  for (const li of document.querySelectorAll('#intro [data-lit]')) {
+  for (const li of /** @type {NodeListOf<HTMLElement>} */ (document.querySelectorAll('#intro [data-lit]'))) {
     const ids = li.dataset.lit.split(' ');
     const set = (on) => { for (const id of ids) $(id)?.classList.toggle('lit', on); };
     li.addEventListener('mouseenter', () => set(true));

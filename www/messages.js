@@ -1,3 +1,4 @@
+// @ts-check
 // Messages to the reader: every error the page catches ends here, none is thrown on.
 
 const box = () => document.getElementById('messages');

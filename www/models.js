@@ -1,3 +1,4 @@
+// @ts-check
 // ONNX policies: the bundled ones (`models/index.json`) and files given to the page. A file
 // is loaded in a throwaway worker first: one that crashes tract must not take the walk with it.
 import * as rdw from './pkg/rdw_web.js';

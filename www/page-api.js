@@ -1,6 +1,7 @@
+// @ts-check
 // The page's API for the end-to-end tests and tests/e2e/measure.mjs: what they may read and
 // do, so that they never reach into the page state.
-import { st, scenario, controllers, setObstacles, step } from './state.js';
+import { st, scenario, controllers, setObstacles, step, undoEdit, redoEdit } from './state.js';
 import { models, modelPresets } from './models.js';
 import { physicalPoint, virtualPoint, virtualPixel, physicalPixel } from './views.js';
 import { showLeaderboard } from './board.js';
@@ -67,6 +68,8 @@ import { FOV_DEG } from './first-person.js';
  * Actions
  * - `step(n)`: walks every lane `n` steps (also while paused).
  * - `setObstacles(list)`: replaces the fixed obstacles; true when accepted.
+ * - `undo()`, `redo()`: the scenario before the last edit, or after the last undo; true when
+ *   there was one. `history()`: `[undo, redo]`, the edits there are to undo and to redo.
  * - `runUserCode()`: runs the code in the editor as "your controller"; resolves to true once
  *   its lane walks, false when it was refused (the reason in `userController().failed`).
  * - `stopUserCode()`: stops it.
@@ -88,7 +91,66 @@ import { FOV_DEG } from './first-person.js';
  *   (`{name, steps}` kept in IndexedDB, or null), error, model (`{name, card}`, or null),
  *   kept (names of models trained earlier)}`.
  */
+/**
+ * The members above, typed (what tests/e2e and measure.mjs may call).
+ * @typedef {import('./state.js').LaneStats} LaneStats
+ * @typedef {object} PageApi
+ * @property {Promise<void>} ready
+ * @property {boolean} isReady
+ * @property {number | null} firstDrawMs
+ * @property {number | null} moduleMs
+ * @property {() => LaneStats[]} stats
+ * @property {LaneStats[] | null} lastStats
+ * @property {() => import('./state.js').Scenario} scenario
+ * @property {() => import('./state.js').Controller[]} controllers
+ * @property {() => [string, number, string | null][]} models
+ * @property {() => {name: string, controller: import('./state.js').Controller, note: string | null}[]} modelPresets
+ * @property {() => string[]} messages
+ * @property {boolean} race
+ * @property {boolean} playing
+ * @property {number} speed
+ * @property {number} fps
+ * @property {number | undefined} workMs
+ * @property {() => number[]} frameWork
+ * @property {() => number[][]} frameParts
+ * @property {string | null} backend
+ * @property {object | null} lastBench
+ * @property {object | null} lastUserBench
+ * @property {(x: number, z: number) => {x: number, y: number}} physicalPoint
+ * @property {() => object | null} virtualLayout
+ * @property {(x: number, z: number) => {x: number, y: number}} virtualPoint
+ * @property {(x: number, z: number) => number[]} virtualPixel
+ * @property {() => object} catalogue
+ * @property {() => object} roomEditor
+ * @property {(x: number, z: number) => number[]} physicalPixel
+ * @property {(lane: number) => object} heatMap
+ * @property {(columns: number) => Float32Array} firstPerson
+ * @property {(lane: number) => object[]} beyond
+ * @property {(x: number, z: number) => {x: number, y: number}} roomPoint
+ * @property {(n: number) => void} step
+ * @property {(list: import('./state.js').FixedObstacle[]) => boolean} setObstacles
+ * @property {() => boolean} undo
+ * @property {() => boolean} redo
+ * @property {() => number[]} history
+ * @property {() => {running: boolean, failed: string | null, stats: LaneStats | null}} userController
+ * @property {() => Promise<boolean>} runUserCode
+ * @property {() => void} stopUserCode
+ * @property {() => Promise<boolean>} openCodeEditor
+ * @property {(code: string, km: number) => Promise<object>} benchUserCode
+ * @property {() => void} clearBench
+ * @property {() => Promise<object | null>} leaderboard
+ * @property {(opts?: {rows?: string[] | null, paths?: string[] | 'all', workers?: number | null}) => Promise<object>} rankForRoom
+ * @property {object | null} lastRank
+ * @property {() => object} training
+ */
+
+/**
+ * Installs `window.rdwPage`.
+ * @param {Promise<void>} ready
+ * @returns {PageApi}
+ */
 export function installPageApi(ready) {
+  /** @type {PageApi} */
   const api = {
     ready,
     get isReady() { return st.firstDrawMs !== null && st.lastStats !== null && st.assetsReady; },
@@ -124,6 +186,9 @@ export function installPageApi(ready) {
     roomPoint: (x, z) => roomPoint(x, z),
     step: (n) => step(n),
     setObstacles: (list) => setObstacles(list),
+    undo: () => undoEdit(),
+    redo: () => redoEdit(),
+    history: () => [...st.pg.history()],
     userController: () => ({ running: st.user.running, failed: st.user.failed, stats: st.user.stats }),
     runUserCode: () => runCode(),
     stopUserCode: () => stopCode(),

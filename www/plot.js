@@ -1,3 +1,4 @@
+// @ts-check
 // Live gain plots: one line per lane over the last 100 m walked.
 
 /** The band's fill: the gains users could not tell from 1. */

@@ -1,3 +1,4 @@
+// @ts-check
 // "Rank for my room": walks the suite runs the page hands this worker, one at a time, and
 // computes the suite's statistics when asked (rdw-suite's code, as `rdw suite run` does).
 // "Your controller"'s runs are walked by the worker holding its code; this one names them
@@ -6,9 +7,23 @@ import init, * as rdw from './pkg/rdw_web.js';
 import { register } from './assets.js';
 
 const ready = init();
+/** @type {import('./pkg/rdw_web.js').Rank | null} */
 let rank = null;
 
-onmessage = async (e) => {
+/**
+ * What the page asks: `init` (the suite's text, the scenario on screen as JSON, the rows and
+ * paths, the models trained in the page, whether "your controller" ranks, and the models and
+ * walks to register), a `job` to walk, the record of a job "your controller" walked
+ * (`userRecord`), or the results of every record (`tabulate`, with the seconds taken).
+ * @typedef {{init?: {toml: string, scenario: string, rows: string[] | null, paths: string[], extra: object[] | null, user: boolean} & import('./assets.js').Assets, job?: number, userRecord?: {job: number, metrics: object}, tabulate?: object[], seconds?: number}} RankRequest
+ * What it answers: `ready` (the number of jobs) with "your controller"'s runs, a job's
+ * `record`, the `results`, or an error (with its job).
+ * @typedef {{ready?: number, user?: {job: number, scenario: string}[], job?: number, record?: object, results?: object, error?: string}} RankReply
+ */
+/** @type {(m: RankReply) => void} */
+const reply = (m) => postMessage(m);
+
+onmessage = async (/** @type {MessageEvent<RankRequest>} */ e) => {
   const m = e.data;
   try {
     await ready;
@@ -17,16 +32,16 @@ onmessage = async (e) => {
       register(rdw, m.init);
       rank = new rdw.Rank(toml, scenario, rows, paths, extra ?? null, Boolean(user));
       const runs = [...rank.userJobs()].map((job) => ({ job, scenario: rank.jobScenario(job) }));
-      postMessage({ ready: rank.jobs(), user: runs });
+      reply({ ready: rank.jobs(), user: runs });
     } else if (m.userRecord) {
       const { job, metrics } = m.userRecord;
-      postMessage({ job, record: rank.jobRecord(job, metrics) });
+      reply({ job, record: rank.jobRecord(job, metrics) });
     } else if (m.job !== undefined) {
-      postMessage({ job: m.job, record: rank.walk(m.job) });
+      reply({ job: m.job, record: rank.walk(m.job) });
     } else if (m.tabulate) {
-      postMessage({ results: rank.results(m.tabulate, m.seconds) });
+      reply({ results: rank.results(m.tabulate, m.seconds) });
     }
   } catch (err) {
-    postMessage({ error: err && err.message ? err.message : String(err), job: m.job });
+    reply({ error: err && err.message ? err.message : String(err), job: m.job });
   }
 };

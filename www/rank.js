@@ -1,3 +1,4 @@
+// @ts-check
 // "Rank for my room": the benchmark suite's rows over the room on screen (its obstacles, reset
 // buffer and virtual world) on the suite's generated paths, spread over one worker per core
 // (`navigator.hardwareConcurrency`). Each worker walks the run it is handed (rank-worker.js);
@@ -10,11 +11,11 @@ import { say, errText } from './messages.js';
 import { showBoard } from './board.js';
 import { assets } from './assets.js';
 import { rankCode, stopRankCode } from './user-controller.js';
+import { $ } from './dom.js';
 
 /** The row of "your controller" (the wasm module's `USER_ROW`). */
 const USER_ROW = 'your-controller';
 
-const $ = (id) => document.getElementById(id);
 
 async function suiteToml() {
   if (!st.suiteToml) {
@@ -74,6 +75,7 @@ function onMessage(run, w, m) {
  * `paths` (names, or 'all': every generated path of the suite) over the room on screen;
  * resolves to the results (results.json's format) and
  * shows them in the board. Rejects on an error or a cancel.
+ * @param {{rows?: string[] | null, paths?: string[] | 'all', workers?: number | null}} [opts]
  */
 export async function rankForRoom({ rows = null, paths = ['random'], workers = null } = {}) {
   if (st.rank) throw new Error('a ranking is running');

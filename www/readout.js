@@ -1,11 +1,12 @@
+// @ts-check
 // The readouts drawn each frame: one counter per lane, the label, the gain plots.
 import { st } from './state.js';
 import { say } from './messages.js';
 import { drawPlot } from './plot.js';
 import { band, showBeyond } from './thresholds.js';
 import * as rdw from './pkg/rdw_web.js';
+import { $ } from './dom.js';
 
-const $ = (id) => document.getElementById(id);
 // The lanes' colours come from the wasm module, which draws the trails in them too.
 let colours = null;
 const laneColours = () => (colours ??= rdw.laneColours());
@@ -34,7 +35,8 @@ export function showStats() {
   while (box.children.length < rows.length) box.append(document.createElement('div'));
   while (box.children.length > rows.length) box.lastChild.remove();
   rows.forEach((s, i) => {
-    const d = box.children[i];
+    // A counter's element keeps its text fields (`fields`) once made.
+    const d = /** @type {any} */ (box.children[i]);
     d.className = 'counter';
     d.id = i < stats.length ? `counter-${i}` : 'counter-user';
     d.style.setProperty('--c', colourOf(i));

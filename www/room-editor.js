@@ -1,13 +1,14 @@
+// @ts-check
 // The room editor (the tracked room, or the virtual layout the same way): the tracked space drawn as a polygon by clicking its corners (snapped to
 // 0.05 m), corners dragged, inserted (double-click an edge) and deleted (right-click, or
 // select + Delete), obstacles as rectangles (drag on the floor to draw one) or polygons
 // ("polygon obstacle", then click its corners), dragged to move, right-clicked to delete,
 // undo/redo, the sizes shown. Whether a shape is valid is the core's
-// rule (`rdw.scenarioProblem`): a refused edit leaves the previous shape and says why. The
-// room file it imports and exports is the core's (`rdw.roomFile`, `rdw.readRoomFile`), the
+// rule (`Playground.outlineProblem`): a refused edit leaves the previous shape and says why. The
+// room file it imports and exports is the core's (`outlineRoomFile`, `importRoomFile`), the
 // one `rdw eval --room-file` reads. Its state is `st.room`; the walk owns the scenario.
 import * as rdw from './pkg/rdw_web.js';
-import { st, scenario, build, onChange } from './state.js';
+import { st, edit, onChange } from './state.js';
 import { say, errText } from './messages.js';
 import { $ } from './dom.js';
 import { download } from './download.js';
@@ -41,11 +42,12 @@ function inside([x, z], poly) {
 const asFixed = (o) => (o.polygon ? { x: o.x, z: o.z, polygon: o.polygon.map((c) => [...c]) } : { x: o.x, z: o.z, width: o.width, depth: o.depth });
 
 /**
- * The draft a scenario makes of what is edited (its room, or its virtual layout): the
+ * The draft the walk's scenario makes of what is edited (its room, or its virtual layout): the
  * outline (closed) and obstacles; the open plane gives an empty outline to draw.
  */
-function draftOf(s) {
-  const o = virtualTarget() ? rdw.virtualOutline(JSON.stringify(s)) : rdw.roomOutline(JSON.stringify(s));
+function draftOf() {
+  const s = st.pg.scenarioJson();
+  const o = virtualTarget() ? rdw.virtualOutline(s) : rdw.roomOutline(s);
   if (!o) return { polygon: [], obstacles: [], closed: false };
   const obstacle = (r) => {
     const o = { x: r4(r.x), z: r4(r.z), width: r4(r.width), depth: r4(r.depth) };
@@ -55,22 +57,14 @@ function draftOf(s) {
   return { polygon: o.polygon.map(([x, z]) => [r4(x), r4(z)]), obstacles: o.obstacles.map(obstacle), closed: true };
 }
 
-/** A scenario whose tracked room is the draft (also how a virtual layout is exported). */
-function asRoom(s, d) {
-  return { ...s, room: { ...s.room, shape: 'polygon', polygon: d.polygon }, obstacles: { ...s.obstacles, fixed: d.obstacles.map(asFixed) } };
-}
-/** The walk's scenario with the draft as its room or, editing the virtual world, as its
- * layout (which walks its own roadmap: the random path). */
-function withDraft(d) {
-  const s = scenario();
-  if (!virtualTarget()) return asRoom(s, d);
-  return { ...s, path: 'random', virtual: { room: { shape: 'polygon', polygon: d.polygon }, obstacles: d.obstacles.map(asFixed) } };
-}
+/** The draft as the walk's room or, editing the virtual world, as its layout (which walks
+ * its own roadmap: the random path): the Playground's `setOutline` arguments. */
+const outline = (d) => [virtualTarget(), d.polygon, d.obstacles.map(asFixed)];
 
 /** Why the core refuses the draft, or null (an open outline is not checked yet). */
 function problemOf(d) {
   if (!d.closed) return null;
-  return rdw.scenarioProblem(JSON.stringify(withDraft(d)));
+  return st.pg.outlineProblem(...outline(d));
 }
 
 const R = () => st.room;
@@ -100,7 +94,7 @@ function commit(next, what) {
 /** Starts the walk again in the draft's room. */
 function apply(d) {
   R().applying = true;
-  try { build(withDraft(d)); } finally { R().applying = false; }
+  try { edit((pg) => pg.setOutline(...outline(d))); } finally { R().applying = false; }
 }
 
 function travel(from, to, what) {
@@ -452,7 +446,7 @@ export function draw() {
 export function openEditor() {
   const r = R();
   r.target = $('room-target').value === 'virtual' ? 'virtual' : 'room';
-  r.draft = draftOf(scenario());
+  r.draft = draftOf();
   r.undo = []; r.redo = []; r.selected = null; r.problem = null; r.drag = null; r.preview = null; r.poly = null;
   r.open = true;
   $('room-fig').hidden = false;
@@ -468,26 +462,19 @@ function exportRoom() {
   const d = R().draft;
   if (!d.closed) { say('room file: close the outline first'); return; }
   // A virtual layout is written as a room file too: `rdw eval --virtual FILE` reads it.
-  const [name, s] = virtualTarget() ? ['virtual.toml', asRoom(scenario(), d)] : ['room.toml', withDraft(d)];
-  download(name, rdw.roomFile(JSON.stringify(s)), 'application/toml');
+  download(virtualTarget() ? 'virtual.toml' : 'room.toml', st.pg.outlineRoomFile(d.polygon, d.obstacles.map(asFixed)), 'application/toml');
 }
 
 /** Reads a room file (`--room-file`'s schema); a refused file leaves the room as it was. */
 export async function importRoom(file) {
   try {
     const text = await file.text();
-    let s = rdw.readRoomFile(JSON.stringify(scenario()), text);
-    if (R().open && virtualTarget()) {
-      // Into the virtual layout: the file's room and obstacles, the rest of the walk kept.
-      const o = rdw.roomOutline(JSON.stringify(s));
-      s = { ...scenario(), path: 'random', virtual: { room: { shape: 'polygon', polygon: o.polygon }, obstacles: o.obstacles.map(asFixed) } };
-    }
-    const p = rdw.scenarioProblem(JSON.stringify(s));
-    if (p) { say(`${file.name} refused: ${p}`, 'error'); return false; }
+    // Into the virtual layout when the editor draws it: the file's room and obstacles.
+    const into = R().open && virtualTarget();
     const before = R().open ? R().draft : null;
     R().applying = true;
-    try { if (!build(s)) return false; } finally { R().applying = false; }
-    if (before) { R().undo.push(before); R().redo = []; R().draft = draftOf(scenario()); fit(); draw(); }
+    try { if (!edit((pg) => pg.importRoomFile(text, into), { what: `${file.name} refused` })) return false; } finally { R().applying = false; }
+    if (before) { R().undo.push(before); R().redo = []; R().draft = draftOf(); fit(); draw(); }
     say(`room from ${file.name}`, 'ok');
     return true;
   } catch (e) {
@@ -528,7 +515,7 @@ export function wireRoomEditor() {
   onChange((what) => {
     const r = R();
     if (!r.open || r.applying || !['build', 'scenario'].includes(what) || !r.draft.closed) return;
-    const d = draftOf(scenario());
+    const d = draftOf();
     if (same(d, r.draft)) return;
     r.undo.push(r.draft); r.redo = [];
     r.draft = d;

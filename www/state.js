@@ -1,10 +1,119 @@
+// @ts-check
 // The page state and its one owner. The scenario is not here: the Playground (`st.pg`) owns
-// it, and every reader asks `scenario()`. The edits below are the only writers of `st.pg`;
-// each one tells the listeners (`onChange`) so that the controls, the URL and the views are
-// drawn again from the state.
+// it, reads the link once (`readLink`) and makes every edit in place (`edit`, with undo);
+// every reader asks `scenario()`. The edits below are the only writers of `st.pg`; each one
+// tells the listeners (`onChange`) so that the controls, the URL and the views are drawn
+// again from the state.
 import * as rdw from './pkg/rdw_web.js';
 import { say, errText } from './messages.js';
 
+/** A controller: one registered name per part (`rdw_core::ControllerSpec`). @typedef {{translation: string, reset: string, curvature: string}} Controller */
+/**
+ * A fixed obstacle as the scenario holds it (`rdw_core::scenario::FixedObstacle`): its
+ * centre and a square's `size`, a rectangle's `width` and `depth`, or a polygon's corners
+ * relative to (x, z).
+ * @typedef {{x: number, z: number, size?: number | null, width?: number | null, depth?: number | null, polygon?: [number, number][]}} FixedObstacle
+ */
+/**
+ * The scenario as the Playground gives it back (`scenarioJson`, `rdw_core::Scenario`'s
+ * fields); the page reads it, never keeps it.
+ * @typedef {object} Scenario
+ * @property {number} format
+ * @property {{shape: string, width: number, depth: number, size: number, polygon: [number, number][]}} room
+ * @property {{random: number, size: number, replace_every: number, fixed: FixedObstacle[]}} obstacles
+ * @property {number} reset_buffer
+ * @property {string} path
+ * @property {number} steps
+ * @property {number | null} distance_km
+ * @property {number} seed
+ * @property {[number, number, number] | null} start
+ * @property {Controller} controller
+ * @property {string | {room: object, obstacles: FixedObstacle[]}} [virtual] the open plane when absent
+ * @property {number} [turn_speed] instant turns when absent
+ */
+/**
+ * A lane's counters (`Playground.stats`, `UserLane.stats`: `rdw_web::lane::LaneStats`).
+ * @typedef {object} LaneStats
+ * @property {string} label
+ * @property {Controller} [controller] a page lane's
+ * @property {number} steps
+ * @property {number} resets
+ * @property {number} physical_m
+ * @property {number} virtual_m
+ * @property {number} resets_per_100m
+ * @property {[number, number]} pos
+ * @property {number} heading_deg
+ * @property {[number, number]} virt_pos
+ * @property {[number, number]} target
+ * @property {[number, number]} gains
+ * @property {[number, number, number]} [clamped] "your controller"'s gains clamped: translation, curvature, rotation
+ * @property {number} progress
+ * @property {string | null} error
+ */
+/**
+ * "Your controller" (user-controller.js).
+ * @typedef {{code: string, worker: import('./user-controller.js').CodeWorker | null, running: boolean, busy: boolean, sentAt: number, stats: LaneStats | null, trail: {trail: number[], resets: number[]} | null, gains: Float32Array | null, beyond: object[] | null, room: object | null, failed: string | null, fromLink: boolean, inLink: boolean}} UserState
+ */
+/**
+ * "Train for this room" (train.js).
+ * @typedef {{worker: Worker | null, running: boolean, paused: boolean, held: boolean, finishing: boolean, rows: object[], steps: number, total: number, record: {name: string, budget: object, config: object} | null, saved: {name: string, steps: number} | null, savedSteps: number | null, error: string | null, model: {name: string, onnx: Uint8Array, card: object} | null, kept: string[]}} TrainState
+ */
+/**
+ * The room editor (room-editor.js): a draft is `{polygon, obstacles, closed}`.
+ * @typedef {{polygon: [number, number][], obstacles: {x: number, z: number, width: number, depth: number, polygon?: [number, number][]}[], closed: boolean}} Draft
+ * @typedef {{open: boolean, target: 'room' | 'virtual', draft: Draft | null, undo: Draft[], redo: Draft[], selected: any, drag: any, poly: [number, number][] | null, preview: Draft | null, previewProblem: string | null, problem: string | null, view: any, mouse: any, applying: boolean}} RoomState
+ */
+/**
+ * The page state (`st`), one object every module reads; the walk in it is `pg`.
+ * @typedef {object} State
+ * @property {import('./pkg/rdw_web.js').Playground | null} pg
+ * @property {boolean} race
+ * @property {number} raceN
+ * @property {Controller[]} raceLanes
+ * @property {boolean} playing
+ * @property {number} speed
+ * @property {boolean} dirty
+ * @property {number} selected
+ * @property {{i: number, dx: number, dz: number, moved: boolean} | null} drag
+ * @property {import('./pkg/rdw_web.js').View | null} phys
+ * @property {import('./pkg/rdw_web.js').View | null} virt
+ * @property {(import('./pkg/rdw_web.js').View | null)[]} raceViews
+ * @property {string} prefer
+ * @property {Set<string>} failedRenderers
+ * @property {any} names `partNames()`: parts, paths, worlds, turning speeds, rl
+ * @property {any} catalogue `catalogue()`: parts, presets, redirectors, prefixes
+ * @property {Map<string, Uint8Array>} modelBytes
+ * @property {Map<number, Uint8Array>} srlBytes
+ * @property {Map<string, any>} modelCards
+ * @property {Map<string, string>} walkTexts
+ * @property {{name: string, part: string}[]} trained
+ * @property {boolean} heat
+ * @property {boolean} firstPerson
+ * @property {string} thresholds
+ * @property {UserState} user
+ * @property {number} frames
+ * @property {number} fpsT
+ * @property {number} fps
+ * @property {number | undefined} workMs
+ * @property {number[][]} frameParts
+ * @property {number | null} firstDrawMs
+ * @property {boolean} assetsReady
+ * @property {number | null} moduleMs
+ * @property {LaneStats[] | null} lastStats
+ * @property {Worker | null} bench
+ * @property {{km: number, seconds: number, results: any} | null} lastBench
+ * @property {{km: number, seconds: number, summary: any, error: string | null} | null} lastUserBench
+ * @property {string | null} suiteToml
+ * @property {any} leaderboard
+ * @property {any} board
+ * @property {any} rank
+ * @property {any} lastRank
+ * @property {string | null} reportedError
+ * @property {TrainState} train
+ * @property {RoomState} room
+ */
+
+/** @type {State} */
 export const st = {
   /** The walk (`rdw.Playground`): the scenario and the lanes' controllers. */
   pg: null,
@@ -98,92 +207,95 @@ export function changed(what) {
 }
 
 /**
- * The scenario, read from the walk (the one copy). Read as JSON: `pg.scenario()` widens the
- * f32 fields to f64 (a buffer of 0.8 reads 0.800000011920929), the JSON keeps them short.
+ * The scenario, read from the walk (the one copy), fresh each call. Through JSON, which
+ * writes the f32 fields short (a buffer of 0.8, not 0.800000011920929).
+ * @type {() => Scenario}
  */
 export const scenario = () => JSON.parse(st.pg.scenarioJson());
-/** Each lane's controller `{translation, reset, curvature}`. */
+/** Each lane's controller `{translation, reset, curvature}`. @type {() => Controller[]} */
 export const controllers = () => st.pg.controllers();
 
-/** The controllers a walk of `s` gets: the scenario's own, then the race lanes'. */
-function laneControllers(s) {
-  if (!st.race) return null;
-  return [s.controller, ...st.raceLanes.slice(0, st.raceN - 1)];
+/**
+ * Reads the link's scenario (`text`, JSON; null: the default) into a new walk, once: each
+ * broken field is repaired and named in a message (`Playground.fromLink`).
+ */
+export function readLink(text) {
+  const pg = rdw.Playground.fromLink(text ?? undefined);
+  pg.setTrailLength(10000);
+  if (st.pg) st.pg.free();
+  st.pg = pg;
+  for (const p of pg.linkProblems()) say(`link: ${p}`, 'error');
 }
 
 /**
- * Starts the walk again from scenario `s` (an object). A broken part of it is named and
- * replaced by its default (`readScenario`); when the walk cannot start in race mode, race
- * mode goes off; when it cannot start at all, the walk that was running goes on.
+ * Makes an edit on the walk, `f(st.pg)` (the Playground changes its scenario in place, one
+ * edit to undo). A refused edit changes nothing: a message (unless `quiet`; `what` prefixes
+ * it). Then the listeners hear 'build' when the walks started again, else 'scenario'
+ * (`announce: false`: only the views are drawn again, as during a drag).
  */
-export function build(s) {
-  let r;
-  try { r = rdw.readScenario(JSON.stringify(s)); } catch (e) { say(errText(e), 'error'); return false; }
-  for (const p of r.problems) say(p, 'error');
-  for (let attempt = 0; attempt < 2; attempt++) {
-    try {
-      const pg = new rdw.Playground(JSON.stringify(r.scenario), laneControllers(r.scenario));
-      pg.setTrailLength(10000);
-      if (st.pg) st.pg.free();
-      st.pg = pg;
-      st.selected = -1;
-      st.drag = null;
-      if (st.race) st.raceLanes = pg.controllers().slice(1);
-      changed('build');
-      return true;
-    } catch (e) {
-      say(errText(e), 'error');
-      if (!st.race) break;
+export function edit(f, { quiet = false, announce = true, what = '' } = {}) {
+  const starts = st.pg.starts();
+  try {
+    f(st.pg);
+  } catch (e) {
+    if (!quiet) say(what ? `${what}: ${errText(e)}` : errText(e), 'error');
+    if (announce) changed('scenario'); else st.dirty = true; // the controls show the scenario that stays
+    return false;
+  }
+  const restarted = st.pg.starts() !== starts;
+  if (restarted) { st.selected = -1; st.drag = null; }
+  if (announce) changed(restarted ? 'build' : 'scenario'); else st.dirty = true;
+  return true;
+}
+
+/** The scenario before the last edit (`undoEdit`) or after the last undo (`redoEdit`). */
+export function undoEdit() { return travel((pg) => pg.undo(), 'undo'); }
+export function redoEdit() { return travel((pg) => pg.redo(), 'redo'); }
+function travel(f, what) {
+  let moved = false;
+  const ok = edit((pg) => { moved = f(pg); }, { what });
+  if (ok && !moved) say(`nothing to ${what}`);
+  return ok && moved;
+}
+
+/**
+ * Race mode as `st.race`, `st.raceN` and `st.raceLanes` say: every lane starts again. When
+ * the race cannot start, race mode goes off and the one walk goes on.
+ */
+export function applyRace() {
+  try {
+    st.pg.setRace(st.race ? st.raceLanes.slice(0, st.raceN - 1) : []);
+  } catch (e) {
+    say(errText(e), 'error');
+    if (st.race) {
       st.race = false;
+      try { st.pg.setRace([]); } catch (e2) { say(errText(e2), 'error'); }
       changed('race');
     }
   }
-  return false;
-}
-
-/** `f(scenario)` returns the edited scenario; the walk starts again from it. */
-export function editScenario(f) {
-  let s;
-  try {
-    s = f(scenario());
-  } catch (e) {
-    say(errText(e), 'error');
-    changed('scenario'); // the controls show the scenario that stays
-    return false;
-  }
-  const ok = build(s);
-  if (!ok) changed('scenario');
-  return ok;
+  if (st.race) st.raceLanes = st.pg.controllers().slice(1);
+  st.selected = -1;
+  st.drag = null;
+  changed('build');
 }
 
 /** Swaps lane `lane`'s controller; the walk goes on. */
 export function setController(lane, c) {
-  let ok = true;
-  try { st.pg.setController(lane, c); } catch (e) { say(errText(e), 'error'); ok = false; }
+  const ok = edit((pg) => pg.setController(lane, c), { announce: false });
   if (ok && lane > 0) st.raceLanes[lane - 1] = c;
   changed('controller');
   return ok;
 }
 
 /** The walk goes on with the new buffer; a buffer the user already stands within is refused. */
-export function setResetBuffer(b) {
-  let ok = true;
-  try { st.pg.setResetBuffer(b); } catch (e) { say(errText(e), 'error'); ok = false; }
-  changed('scenario');
-  return ok;
-}
+export const setResetBuffer = (b) => edit((pg) => pg.setResetBuffer(b));
 
-/** Replaces the fixed obstacles; `quiet`: a refused list is no message (a drag in progress). */
-export function setObstacles(list, { quiet = false, announce = true } = {}) {
-  try {
-    st.pg.setObstacles(list);
-  } catch (e) {
-    if (!quiet) say(errText(e), 'error');
-    st.dirty = true;
-    return false;
-  }
-  if (announce) changed('scenario'); else st.dirty = true;
-  return true;
+/**
+ * Replaces the fixed obstacles; `quiet`: a refused list is no message (a drag in progress);
+ * `amend`: part of the last edit (a drag's later moves: one edit to undo).
+ */
+export function setObstacles(list, { quiet = false, announce = true, amend = false } = {}) {
+  return edit((pg) => pg.setObstacles(list, amend), { quiet, announce });
 }
 
 /** Every walk from its start; `announce`: tell the listeners ('restart': "your controller"

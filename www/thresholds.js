@@ -1,3 +1,4 @@
+// @ts-check
 // The perceptual thresholds on the gain plots: the sets the core defines
 // (`rdw.thresholdSets()`, `rdw_core::thresholds`), the one chosen (`st.thresholds`), its bands
 // and each lane's share of steps beyond it (counted by the core's rule, `pg.beyond`).

@@ -1,3 +1,4 @@
+// @ts-check
 // The training's keeping in IndexedDB (the page and the training worker both use it): the run
 // in progress (its checkpoint text, the trainer's own, and the page's budget) so a reload
 // resumes it, and the policies trained in this browser (ONNX bytes and card) so they stay in

@@ -1,3 +1,4 @@
+// @ts-check
 // "Train for this room": the PPO trainer (crates/train through crates/train-web, its own wasm
 // module, loaded only here) in a dedicated worker, so the page never waits on it. One update
 // at a time; between updates the worker reads its messages (pause, go on, finish now). The
@@ -50,11 +51,21 @@ async function loop() {
   postMessage({ finishing: true });
   const m = trainer.finish((performance.now() - t0) / 1000);
   const onnx = m.onnx();
-  postMessage({ model: { name: record.name, onnx, card: m.card() } }, [onnx.buffer]);
+  postMessage({ model: { name: record.name, onnx, card: m.card() } }, { transfer: [onnx.buffer] });
   m.free();
 }
 
-onmessage = async (e) => {
+/**
+ * What the page asks: the paper's settings of a part (`defaults`), `pause`, go on (`go`),
+ * `stop` (finish now), a few timed updates (`bench`), a new training (`start`: the part, the
+ * settings, the scenario, the budget and the run's name) or `resume` the one saved.
+ * @typedef {{defaults?: string, pause?: boolean, go?: boolean, stop?: boolean, bench?: {config: object, updates: number}, start?: {part: string, settings: object, scenario: object, budget: object, name: string}, resume?: boolean}} TrainRequest
+ * What it answers: the `defaults`, the `bench` rows, the `history` so far (with the steps,
+ * the total and the run's record), each update's `row`, `saved` (a checkpoint's steps),
+ * `paused`, `finishing`, the `model` made, or an error.
+ * @typedef {{defaults?: object, bench?: object[], history?: object[], row?: object, steps?: number, total?: number, record?: object, saved?: number, paused?: boolean, finishing?: boolean, model?: {name: string, onnx: Uint8Array, card: string}, error?: string}} TrainReply
+ */
+onmessage = async (/** @type {MessageEvent<TrainRequest>} */ e) => {
   const m = e.data;
   try {
     await ready;

@@ -1,3 +1,4 @@
+// @ts-check
 // "Train for this room": PPO on the room, obstacles and path model on screen, for one part, in
 // a dedicated worker (train-worker.js, the trainer's own wasm module, loaded on the first
 // click, never at first paint). A live learning curve, pause / go on / cancel, the checkpoint
@@ -9,10 +10,12 @@ import { addTrained } from './models.js';
 import { download } from './download.js';
 import { get, del, put, entries, RUN, MODELS } from './train-store.js';
 
-const $ = (id) => document.getElementById(id);
+/** @type {(id: string) => import('./dom.js').Control} */
+const $ = (id) => /** @type {any} */ (document.getElementById(id));
 
 /** The settings the form offers beside the part and the steps: [key, integer?]. Their
  * ranges are the trainer's (`Config::check`); a field left empty keeps the paper's value. */
+/** @type {[string, boolean][]} */
 export const FIELDS = [
   ['seed', true], ['envs', true], ['episode_steps', true], ['buffer_size', true], ['batch_size', true],
   ['epochs', true], ['learning_rate', false], ['gamma', false], ['lambda', false], ['hidden', true],

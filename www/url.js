@@ -1,10 +1,10 @@
+// @ts-check
 // The shared link: `#s=<scenario JSON>` and, in race mode, `&race=<JSON list of controllers>`;
 // `&js=<base64 of the code>` once "your controller" ran (or came from a link).
 // The scenario carries the virtual world (`virtual`, absent for the open plane) and the
 // turning speed (`turn_speed`, absent for instant turns), so links made before either
 // existed load as the open plane with instant turns.
-import * as rdw from './pkg/rdw_web.js';
-import { st } from './state.js';
+import { st, readLink } from './state.js';
 import { say, errText } from './messages.js';
 import { linkCode, codeFromLink } from './user-controller.js';
 
@@ -40,28 +40,28 @@ export function writeUrl() {
   }
 }
 
+/** The address's parts as written: `{s, race, js}` (each a string, or null). */
+export function linkParts() {
+  const h = new URLSearchParams(location.hash.slice(1));
+  return { s: h.get('s'), race: h.get('race'), js: h.get('js') };
+}
+
 /**
- * Reads the address: `{scenario, race}` with `race` the lanes' controllers (2 to 4, the
- * first being the scenario's) or null. Broken parts are named and replaced by defaults.
+ * Reads the address once: the walk of its scenario (`readLink`; broken fields are named and
+ * replaced by defaults) and "your controller"'s code. Returns the race lanes' controllers (2
+ * to 4, the first being the scenario's) or null.
  */
 export function readUrl() {
-  const h = new URLSearchParams(location.hash.slice(1));
-  let scenario = rdw.defaultScenario();
-  if (h.has('s')) {
-    const r = rdw.readScenario(h.get('s'));
-    scenario = r.scenario;
-    for (const p of r.problems) say(`link: ${p}`, 'error');
+  const h = linkParts();
+  readLink(h.s);
+  if (h.js !== null) codeFromLink(h.js);
+  if (h.race === null) return null;
+  try {
+    const lanes = JSON.parse(h.race);
+    if (!Array.isArray(lanes) || lanes.length < 2 || lanes.length > 4) throw new Error('a list of 2 to 4 controllers expected');
+    return [st.pg.controllers()[0], ...lanes.slice(1).map(toController)];
+  } catch (e) {
+    say(`link: race: ${errText(e)}; race mode off`, 'error');
+    return null;
   }
-  if (h.has('js')) codeFromLink(h.get('js'));
-  let race = null;
-  if (h.has('race')) {
-    try {
-      const lanes = JSON.parse(h.get('race'));
-      if (!Array.isArray(lanes) || lanes.length < 2 || lanes.length > 4) throw new Error('a list of 2 to 4 controllers expected');
-      race = [scenario.controller, ...lanes.slice(1).map(toController)];
-    } catch (e) {
-      say(`link: race: ${errText(e)}; race mode off`, 'error');
-    }
-  }
-  return { scenario, race };
 }

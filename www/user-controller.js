@@ -1,3 +1,4 @@
+// @ts-check
 // "Your controller": a controller written in JavaScript in the page, run in a Web Worker
 // (user-worker.js) that walks its own lane of the scenario on screen. The page never runs
 // the code on its thread: it checks the syntax in a throw-away worker (for the line and
@@ -34,10 +35,17 @@ export function checkSyntax(code) {
   });
 }
 
-/** A worker of the user's code, with its watchdog: `ask(message, limitMs)` resolves to the answer. */
+/**
+ * A worker of the user's code, with its watchdog: `ask(message, limitMs)` resolves to the
+ * answer, `stop()` ends it.
+ * @typedef {import('./user-worker.js').UserRequest} UserRequest
+ * @typedef {import('./user-worker.js').UserReply} UserReply
+ * @typedef {{w: Worker, waiting: any, dead: boolean, ask: (msg: UserRequest, limit: number) => Promise<UserReply>, stop: () => void}} CodeWorker
+ */
+/** @returns {CodeWorker} */
 function codeWorker(onLate) {
   const w = new Worker('user-worker.js', { type: 'module' });
-  const me = { w, waiting: null, dead: false };
+  const me = /** @type {CodeWorker} */ ({ w, waiting: null, dead: false });
   me.ask = (msg, limit) => new Promise((ok, fail) => {
     if (me.dead) { fail(new Error('stopped')); return; }
     const late = () => {
@@ -78,7 +86,10 @@ function setCode(code) {
 export async function openCodeEditor() {
   if (editor) { editor.focus(); return true; }
   try {
-    const m = await import('./code-editor.js');
+    // Bundled beside the page by `cargo xtask web` (esbuild), not a file of www/: a name, so
+    // the type check does not read the bundle.
+    const bundle = './code-editor.js';
+    const m = await import(bundle);
     const box = $('js-code');
     const host = document.createElement('div');
     host.id = 'js-editor-view';

@@ -1,3 +1,4 @@
+// @ts-check
 // The limits of "your controller", one place for the page (user-controller.js) and the
 // worker that runs the code (user-worker.js).
 

@@ -1,3 +1,4 @@
+// @ts-check
 // Starter code for "your controller". Each function is optional and gets one context object:
 //   ctx.phys, ctx.virt   {x, z, heading}: positions (m) and headings (radians, counter-clockwise from +x)
 //   ctx.target           {x, z}: the virtual target; ctx.remaining: virtual metres left to it

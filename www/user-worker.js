@@ -1,3 +1,4 @@
+// @ts-check
 // The worker that runs a controller written in JavaScript: it compiles the user's code, walks
 // one lane with it (`rdw.UserLane`: the Rust simulation calls `decide` for each decision)
 // and reports after every batch of steps. The page terminates this worker when a batch does
@@ -90,6 +91,7 @@ function decider(code, fns) {
   return { decide, setContext: (c) => { ctx = c; } };
 }
 
+/** @param {UserRequest["start"]} s */
 function start({ scenario, code, trail, km, run }) {
   let fns;
   try {
@@ -105,9 +107,23 @@ function start({ scenario, code, trail, km, run }) {
   d.setContext(makeContext(lane.room()));
 }
 
-const report = (extra = {}) => postMessage({ stats: lane.stats(), ...extra });
+/**
+ * What the page asks: `start` a walk of the code (the scenario as JSON, the code, points
+ * kept per trail, or `km` and `run` for a benchmark or a rank run), walk `step` steps in
+ * chunks of `chunk` (with the trail when `trail`), or walk a benchmark to its stop rule
+ * (`bench`, in batches).
+ * @typedef {{start?: {scenario: string, code: string, trail: number, km?: number | null, run?: boolean}, step?: number, chunk?: number, trail?: boolean, bench?: {batch: number, run?: boolean}}} UserRequest
+ * What it answers: the lane's `stats` (`LaneStats`) with what was asked (`started` and the
+ * `room`; the `trail`, `gains` and `beyond`; `done` with the `summary`, the seconds and a
+ * rank run's `metrics`), a chunk's `progress`, or an error.
+ * @typedef {{stats?: import('./state.js').LaneStats, started?: boolean, room?: object, trail?: object, gains?: Float32Array, beyond?: object[], done?: boolean, summary?: object, seconds?: number, metrics?: object, progress?: number, error?: string}} UserReply
+ */
+/** @type {(m: UserReply) => void} */
+const reply = (m) => postMessage(m);
+/** @param {UserReply} [extra] */
+const report = (extra = {}) => reply({ stats: lane.stats(), ...extra });
 
-onmessage = async (e) => {
+onmessage = async (/** @type {MessageEvent<UserRequest>} */ e) => {
   const m = e.data;
   try {
     await ready;
@@ -120,7 +136,7 @@ onmessage = async (e) => {
       const chunk = m.chunk ?? m.step;
       for (let left = m.step; left > 0; left -= chunk) {
         lane.advance(Math.min(chunk, left));
-        if (left > chunk) postMessage({ progress: 1 - left / m.step });
+        if (left > chunk) reply({ progress: 1 - left / m.step });
       }
       report(m.trail ? { trail: lane.trail(), gains: lane.gains(), beyond: lane.beyond() } : {});
     } else if (m.bench) {
@@ -130,12 +146,12 @@ onmessage = async (e) => {
       let p = 0;
       while (p < 1) {
         p = lane.advanceToStop(m.bench.batch);
-        postMessage({ progress: p });
+        reply({ progress: p });
       }
       const ran = m.bench.run && !lane.stats().error ? { metrics: lane.runMetrics() } : {};
       report({ done: true, summary: lane.summary(), seconds: (performance.now() - t) / 1000, ...ran });
     }
   } catch (err) {
-    postMessage({ error: err && err.message ? err.message : String(err) });
+    reply({ error: err && err.message ? err.message : String(err) });
   }
 };

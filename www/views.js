@@ -1,3 +1,4 @@
+// @ts-check
 // The views: the renderer choice, the canvases (one physical view, or one per race lane, and
 // the virtual view) and the mouse editing of obstacles on the physical view.
 import * as rdw from './pkg/rdw_web.js';
@@ -5,8 +6,8 @@ import { st, scenario, setObstacles } from './state.js';
 import { say, errText } from './messages.js';
 import { removeObstacle } from './controls.js';
 import { writeUrl } from './url.js';
+import { $ } from './dom.js';
 
-const $ = (id) => document.getElementById(id);
 
 // Whether what the view draws reaches the canvas (read back in the same task). Headless
 // Chromium with SwiftShader offers WebGPU but does not present its canvases.
@@ -97,7 +98,7 @@ export function layoutViews() {
       st.raceViews.push(null);
       st.raceViews[i] = (await makeView(c, st.prefer)).view;
     }
-    [...box.children].forEach((c, i) => { c.hidden = i >= n; });
+    [...box.children].forEach((c, i) => { /** @type {HTMLElement} */ (c).hidden = i >= n; });
     st.dirty = true;
   }).catch((e) => say(`views: ${errText(e)}`, 'error'));
   return laying;
@@ -165,7 +166,7 @@ function wirePhysicalMouse(canvas) {
     if (i >= 0) {
       st.selected = i;
       const o = scenario().obstacles.fixed[i];
-      st.drag = { i, dx: o.x - w[0], dz: o.z - w[1] };
+      st.drag = { i, dx: o.x - w[0], dz: o.z - w[1], moved: false };
       st.dirty = true;
     } else {
       const size = Number($('obstacle-size').value) || 1.5;
@@ -181,8 +182,9 @@ function wirePhysicalMouse(canvas) {
     if (!o) { st.drag = null; return; }
     o.x = +(w[0] + st.drag.dx).toFixed(2);
     o.z = +(w[1] + st.drag.dz).toFixed(2);
-    // A refused place keeps the last good one; the link is written when the drag ends.
-    setObstacles(list, { quiet: true, announce: false });
+    // A refused place keeps the last good one; the link is written when the drag ends. The
+    // drag is one edit to undo: its first accepted move starts it, the others amend it.
+    if (setObstacles(list, { quiet: true, announce: false, amend: st.drag.moved })) st.drag.moved = true;
   }));
   window.addEventListener('mouseup', safe(() => { if (st.drag) { st.drag = null; writeUrl(); } }));
   canvas.addEventListener('contextmenu', safe((e) => {

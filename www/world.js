@@ -1,7 +1,8 @@
+// @ts-check
 // The virtual world controls: the layout the user walks (the core's presets,
 // `rdw_core::world::VIRTUAL_PRESETS`, offered by `partNames().worlds`) and the turning speed.
 // Drawn from the walk's scenario like every control; the handlers only edit the scenario.
-import { st, editScenario } from './state.js';
+import { st, edit } from './state.js';
 import { say } from './messages.js';
 import { $, option, selectValue } from './dom.js';
 
@@ -32,14 +33,11 @@ export function wireWorldControls() {
     const v = $('virtual').value;
     if (v === 'own') return;
     let moved = false;
-    const ok = editScenario((s) => {
-      moved = !isOpen(v) && s.path !== 'random';
-      return { ...s, virtual: v, path: moved ? 'random' : s.path };
-    });
+    const ok = edit((pg) => { moved = pg.setVirtual(v); });
     if (ok && moved) say(`path: the ${v} layout makes its own paths along its roadmap; the path is random now`);
   };
   $('turn-speed').onchange = () => {
     const t = $('turn-speed').value;
-    editScenario((s) => ({ ...s, turn_speed: t === '' ? null : Number(t) }));
+    edit((pg) => pg.setTurnSpeed(t === '' ? undefined : Number(t)));
   };
 }

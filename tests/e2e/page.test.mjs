@@ -170,6 +170,48 @@ test('a broken scenario in the URL names the part and keeps the rest', async () 
   await page.close();
 });
 
+test('a link with one bad field keeps every other setting; edits change the walk in place and undo restores them', async () => {
+  const errors = [];
+  const fixed = [{ x: -3, z: -3, size: 1 }, { x: 3, z: 3, width: -1, depth: 1 }, { x: 3, z: -3, size: 1 }];
+  const link = { seed: 6, path: 'office', reset_buffer: 0.3, controller: { translation: 'none', reset: 't2c', curvature: 's2o' }, obstacles: { fixed } };
+  const page = await open(ctx, `${server.url}#s=${encodeURIComponent(JSON.stringify(link))}`, errors);
+  const msgs = await page.evaluate(() => window.rdwPage.messages());
+  assert.equal(msgs.length, 1, `one message, the link read once: ${JSON.stringify(msgs)}`);
+  assert.match(msgs[0], /obstacles\.fixed\[1\]/);
+  const s = await scenario(page);
+  assert.deepEqual([s.seed, s.path, s.reset_buffer], [6, 'office', 0.3]);
+  assert.deepEqual(s.controller, link.controller);
+  assert.deepEqual(s.obstacles.fixed.map((o) => [o.x, o.z]), [[-3, -3], [3, -3]]);
+  assert.equal(await page.inputValue('#seed'), '6');
+  // The buffer and an obstacle change the walk as it goes; the path starts it again.
+  await walksOn(page, 100);
+  await page.fill('#buffer', '0.5');
+  await page.dispatchEvent('#buffer', 'change');
+  assert.ok(await page.evaluate(() => window.rdwPage.setObstacles([])));
+  assert.ok((await stats(page))[0].steps >= 100, 'not restarted');
+  await page.selectOption('#path', 'random');
+  assert.deepEqual(await page.evaluate(() => window.rdwPage.history()), [3, 0]);
+  const edited = await scenario(page);
+  assert.deepEqual([edited.path, edited.reset_buffer, edited.obstacles.fixed.length], ['random', 0.5, 0]);
+  // Undo, by the button and by the keys, back to the link's scenario; redo forward again.
+  await page.click('#undo');
+  assert.equal((await scenario(page)).path, 'office');
+  assert.equal(await page.inputValue('#path'), 'office');
+  await page.keyboard.press('Control+z');
+  assert.equal(await page.evaluate(() => window.rdwPage.undo()), true);
+  assert.deepEqual(await scenario(page), s);
+  assert.equal(await page.inputValue('#buffer'), '0.3');
+  assert.equal(await page.evaluate(() => window.rdwPage.undo()), false, 'nothing more to undo');
+  assert.match(new URLSearchParams((await page.evaluate(() => location.hash)).slice(1)).get('s'), /"path":"office"/);
+  assert.equal(await page.evaluate(() => window.rdwPage.redo()), true);
+  assert.equal((await scenario(page)).reset_buffer, 0.5);
+  assert.deepEqual(await page.evaluate(() => window.rdwPage.history()), [1, 2]);
+  await walksOn(page, (await stats(page))[0].steps + 20);
+  assert.equal((await stats(page))[0].error, null);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('the benchmark runs in a worker and fills the table', async () => {
   const errors = [];
   const page = await open(ctx, server.url, errors);

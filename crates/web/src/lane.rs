@@ -130,6 +130,32 @@ fn advance_keeping_error(
     }
 }
 
+/// What the page shows of a lane each frame: a page lane's and "your controller"'s alike
+/// (`clamped` and `controller` only where there are such).
+#[derive(serde::Serialize)]
+pub struct LaneStats {
+    pub label: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller: Option<rdw_core::ControllerSpec>,
+    pub steps: u64,
+    pub resets: u64,
+    pub physical_m: f64,
+    pub virtual_m: f64,
+    pub resets_per_100m: f64,
+    pub pos: [f32; 2],
+    pub heading_deg: f32,
+    pub virt_pos: [f32; 2],
+    pub target: [f32; 2],
+    /// The last step's translation and curvature gains.
+    pub gains: [f32; 2],
+    /// Gains clamped to the allowed range: translation, curvature, rotation.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub clamped: Option<[u64; 3]>,
+    /// How far the journey is toward its stop rule, in [0, 1].
+    pub progress: f64,
+    pub error: Option<String>,
+}
+
 pub struct Lane {
     pub journey: Journey,
     pub history: History,
@@ -204,6 +230,30 @@ impl Lane {
 
     pub fn label(&self) -> String {
         self.journey.label()
+    }
+
+    /// The lane's counters and poses.
+    pub fn stats(&self) -> LaneStats {
+        let m = self.sim().summary();
+        let u = self.sim().user();
+        let (gt, gc) = self.sim().last_gains();
+        LaneStats {
+            label: self.label(),
+            controller: None,
+            steps: m.steps,
+            resets: m.resets,
+            physical_m: m.physical_m,
+            virtual_m: m.virtual_m,
+            resets_per_100m: m.resets_per_100m,
+            pos: [u.phys_pos.x, u.phys_pos.y],
+            heading_deg: u.phys_heading.to_degrees(),
+            virt_pos: [u.virt_pos.x, u.virt_pos.y],
+            target: [u.target.x, u.target.y],
+            gains: [gt, gc],
+            clamped: None,
+            progress: self.journey.progress(),
+            error: self.error.clone(),
+        }
     }
 
     /// The share of the steps walked whose gains were beyond each threshold set.

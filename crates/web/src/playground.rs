@@ -1,41 +1,17 @@
-//! The `Playground` handle: one to four lanes walking the same scenario, which it owns.
+//! The `Playground` handle: one to four lanes walking the same scenario, which it owns. The
+//! walk itself is [`Walk`], native Rust the unit tests drive; the handle's methods forward to
+//! it one line each (as rapier's and egui's JS bindings wrap their Rust types).
 
 use crate::assets;
-use crate::lane::Lane;
+use crate::lane::{Lane, LaneStats};
 use crate::{from_js, js_err, to_js};
-use rdw_core::scenario::FixedObstacle;
+use rdw_core::scenario::{FixedObstacle, RoomSpec, VirtualLayoutSpec, VirtualSpec};
 use rdw_core::{ControllerSpec, Scenario, Summary};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
-/// What the page shows of one lane each frame.
-#[derive(Serialize)]
-struct LaneStats {
-    label: String,
-    controller: ControllerSpec,
-    steps: u64,
-    resets: u64,
-    physical_m: f64,
-    virtual_m: f64,
-    resets_per_100m: f64,
-    pos: [f32; 2],
-    heading_deg: f32,
-    virt_pos: [f32; 2],
-    target: [f32; 2],
-    gains: [f32; 2],
-    error: Option<String>,
-}
-
-/// One walk, or two to four walking the same virtual path (race mode). It owns the scenario:
-/// the page reads it back (`scenario()`) after every edit and keeps no copy.
-#[wasm_bindgen]
-pub struct Playground {
-    scenario: Scenario,
-    /// Each lane's controller; lane 0's is the scenario's.
-    controllers: Vec<ControllerSpec>,
-    lanes: Vec<Lane>,
-    trail: usize,
-}
+/// Scenario edits kept to undo.
+pub const UNDO_DEPTH: usize = 100;
 
 pub(crate) fn lane_controllers(
     lanes: JsValue,
@@ -46,20 +22,23 @@ pub(crate) fn lane_controllers(
     } else {
         from_js(lanes, "controllers")?
     };
-    if specs.is_empty() || specs.len() > 4 {
-        return Err(JsError::new(&format!(
-            "controllers: 1 to 4 expected, got {}",
-            specs.len()
-        )));
-    }
+    check_lane_count(specs.len()).map_err(|e| JsError::new(&e))?;
     Ok(specs)
 }
 
-pub(crate) fn build_lanes(
+fn check_lane_count(n: usize) -> Result<(), String> {
+    if n == 0 || n > 4 {
+        return Err(format!("controllers: 1 to 4 expected, got {n}"));
+    }
+    Ok(())
+}
+
+/// A lane for each controller, walking `s` with it.
+pub fn lanes_for(
     s: &Scenario,
     specs: &[ControllerSpec],
     trail: usize,
-) -> Result<Vec<Lane>, JsError> {
+) -> Result<Vec<Lane>, String> {
     let reg = assets::registry();
     specs
         .iter()
@@ -69,10 +48,21 @@ pub(crate) fn build_lanes(
                 controller: c.clone(),
                 ..s.clone()
             };
-            Lane::new(&reg, &s, trail)
-                .map_err(|e| JsError::new(&format!("controller {}: {e}", i + 1)))
+            // Lane 0's errors are the scenario's (or its own controller's): no lane number.
+            Lane::new(&reg, &s, trail).map_err(|e| match i {
+                0 => e.to_string(),
+                _ => format!("controller {}: {e}", i + 1),
+            })
         })
         .collect()
+}
+
+pub(crate) fn build_lanes(
+    s: &Scenario,
+    specs: &[ControllerSpec],
+    trail: usize,
+) -> Result<Vec<Lane>, JsError> {
+    lanes_for(s, specs, trail).map_err(|e| JsError::new(&e))
 }
 
 /// Applies a change to every lane's simulation; if one refuses it, the lanes already changed
@@ -81,16 +71,326 @@ fn on_every_lane(
     lanes: &mut [Lane],
     apply: impl Fn(&mut rdw_core::Sim) -> Result<(), rdw_core::Error>,
     undo: impl Fn(&mut rdw_core::Sim) -> Result<(), rdw_core::Error>,
-) -> Result<(), JsError> {
+) -> Result<(), String> {
     for i in 0..lanes.len() {
         if let Err(e) = apply(&mut lanes[i].journey.sim) {
             for l in &mut lanes[..i] {
                 let _ = undo(&mut l.journey.sim);
             }
-            return Err(js_err(e));
+            return Err(e.to_string());
         }
     }
     Ok(())
+}
+
+/// The page's walk: the scenario (the page's one copy), each lane's controller (lane 0's is
+/// the scenario's), the lanes, and the scenario as it was before each edit (undo) and after
+/// each undo (redo).
+pub struct Walk {
+    scenario: Scenario,
+    controllers: Vec<ControllerSpec>,
+    lanes: Vec<Lane>,
+    trail: usize,
+    undo: Vec<Scenario>,
+    redo: Vec<Scenario>,
+    /// What reading the link repaired, one line each.
+    link_problems: Vec<String>,
+    /// Times the lanes were built from the scenario's start.
+    starts: u32,
+}
+
+impl Walk {
+    /// A walk of `s` for each controller (the first replaces the scenario's).
+    pub fn new(mut s: Scenario, controllers: Vec<ControllerSpec>) -> Result<Walk, String> {
+        s.check_format().map_err(|e| e.to_string())?;
+        check_lane_count(controllers.len())?;
+        s.controller = controllers[0].clone();
+        let trail = 10_000;
+        let lanes = lanes_for(&s, &controllers, trail)?;
+        Ok(Walk {
+            scenario: s,
+            controllers,
+            lanes,
+            trail,
+            undo: Vec::new(),
+            redo: Vec::new(),
+            link_problems: Vec::new(),
+            starts: 1,
+        })
+    }
+
+    /// The walk a link's scenario (JSON) gives, each broken field repaired and named
+    /// (`scenario::lenient`); no link: the default scenario.
+    pub fn from_link(text: Option<&str>) -> Walk {
+        let (s, problems) = text.map_or_else(
+            || (Scenario::default(), Vec::new()),
+            crate::scenario::lenient,
+        );
+        let c = vec![s.controller.clone()];
+        let mut w = Walk::new(s, c)
+            .or_else(|_| Walk::new(Scenario::default(), vec![ControllerSpec::default()]))
+            .expect("the default scenario walks");
+        w.link_problems = problems;
+        w
+    }
+
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+    pub fn controllers(&self) -> &[ControllerSpec] {
+        &self.controllers
+    }
+    pub fn lanes(&self) -> &[Lane] {
+        &self.lanes
+    }
+    pub fn link_problems(&self) -> &[String] {
+        &self.link_problems
+    }
+    /// Edits that can be undone and redone.
+    pub fn history(&self) -> (usize, usize) {
+        (self.undo.len(), self.redo.len())
+    }
+
+    pub fn step(&mut self, n: u32) {
+        let trail = self.trail;
+        self.lanes.iter_mut().for_each(|l| l.advance(n, trail));
+    }
+
+    /// Every walk again from the scenario's start.
+    pub fn restart(&mut self) -> Result<(), String> {
+        self.lanes = lanes_for(&self.scenario, &self.controllers, self.trail)?;
+        self.starts += 1;
+        Ok(())
+    }
+
+    pub fn set_trail_length(&mut self, n: usize) {
+        self.trail = n.max(2);
+    }
+
+    /// Race mode: lanes 2 to 4 walk `others` (none: one lane); every lane starts again. On an
+    /// error nothing changes. Not a scenario edit (lane 0's controller is the scenario's).
+    pub fn set_race(&mut self, others: Vec<ControllerSpec>) -> Result<(), String> {
+        let mut controllers = vec![self.scenario.controller.clone()];
+        controllers.extend(others);
+        check_lane_count(controllers.len())?;
+        self.lanes = lanes_for(&self.scenario, &controllers, self.trail)?;
+        self.controllers = controllers;
+        self.starts += 1;
+        Ok(())
+    }
+
+    /// Swaps one lane's controller; the walk goes on. Lane 0's is the scenario's: an edit.
+    pub fn set_controller(&mut self, lane: usize, spec: ControllerSpec) -> Result<(), String> {
+        if lane == 0 {
+            return self.edit(|s| s.controller = spec);
+        }
+        let l = self
+            .lanes
+            .get_mut(lane)
+            .ok_or_else(|| format!("no lane {lane}"))?;
+        l.journey.controller = assets::registry()
+            .controller(&spec)
+            .map_err(|e| e.to_string())?;
+        self.controllers[lane] = spec;
+        Ok(())
+    }
+
+    /// Makes `f`'s change to the scenario, as one edit to undo: in place where the core can
+    /// change a walk that goes on (the fixed obstacles, the reset buffer, lane 0's controller),
+    /// otherwise every walk starts again. A change the core refuses changes nothing.
+    pub fn edit(&mut self, f: impl FnOnce(&mut Scenario)) -> Result<(), String> {
+        let mut next = self.scenario.clone();
+        f(&mut next);
+        if next == self.scenario {
+            return Ok(());
+        }
+        let before = self.scenario.clone();
+        self.apply(next)?;
+        self.undo.push(before);
+        if self.undo.len() > UNDO_DEPTH {
+            self.undo.remove(0);
+        }
+        self.redo.clear();
+        Ok(())
+    }
+
+    /// The same, merged into the last edit (a drag: one edit from its start to its end).
+    pub fn amend(&mut self, f: impl FnOnce(&mut Scenario)) -> Result<(), String> {
+        let mut next = self.scenario.clone();
+        f(&mut next);
+        self.apply(next)
+    }
+
+    /// Back to the scenario before the last edit (or forward again); false when there is none.
+    pub fn undo(&mut self) -> Result<bool, String> {
+        self.travel(false)
+    }
+    pub fn redo(&mut self) -> Result<bool, String> {
+        self.travel(true)
+    }
+
+    fn travel(&mut self, forward: bool) -> Result<bool, String> {
+        let popped = if forward {
+            self.redo.pop()
+        } else {
+            self.undo.pop()
+        };
+        let Some(next) = popped else {
+            return Ok(false);
+        };
+        let now = self.scenario.clone();
+        // What went on in place before may not now (the user stands where an obstacle was):
+        // then every walk starts again from it.
+        let r = self
+            .apply(next.clone())
+            .or_else(|_| self.rebuild(next.clone()));
+        let (back, kept) = match r {
+            Ok(()) => (now, Ok(true)),
+            Err(e) => (next, Err(e)),
+        };
+        match (forward, kept.is_ok()) {
+            (true, true) | (false, false) => self.undo.push(back),
+            (false, true) | (true, false) => self.redo.push(back),
+        }
+        kept
+    }
+
+    /// Makes `next` the scenario, in place when only what a walk can change on the way
+    /// differs; on an error nothing changes.
+    fn apply(&mut self, next: Scenario) -> Result<(), String> {
+        next.check_format().map_err(|e| e.to_string())?;
+        let same_but = Scenario {
+            obstacles: rdw_core::scenario::ObstacleSpec {
+                fixed: self.scenario.obstacles.fixed.clone(),
+                ..next.obstacles.clone()
+            },
+            reset_buffer: self.scenario.reset_buffer,
+            controller: self.scenario.controller.clone(),
+            ..next.clone()
+        };
+        if same_but != self.scenario {
+            return self.rebuild(next);
+        }
+        let controller = if next.controller != self.scenario.controller {
+            Some(
+                assets::registry()
+                    .controller(&next.controller)
+                    .map_err(|e| e.to_string())?,
+            )
+        } else {
+            None
+        };
+        let old = self.scenario.fixed_obstacles().map_err(|e| e.to_string())?;
+        let moved = next.obstacles.fixed != self.scenario.obstacles.fixed;
+        if moved {
+            let geometry = next.fixed_obstacles().map_err(|e| e.to_string())?;
+            on_every_lane(
+                &mut self.lanes,
+                |sim| sim.set_fixed_obstacles(geometry.clone()),
+                |sim| sim.set_fixed_obstacles(old.clone()),
+            )?;
+        }
+        let (b0, b1) = (self.scenario.reset_buffer, next.reset_buffer);
+        if b0 != b1
+            && let Err(e) = on_every_lane(
+                &mut self.lanes,
+                |sim| sim.set_reset_buffer(b1),
+                |sim| sim.set_reset_buffer(b0),
+            )
+        {
+            if moved {
+                for l in &mut self.lanes {
+                    let _ = l.journey.sim.set_fixed_obstacles(old.clone());
+                }
+            }
+            return Err(e);
+        }
+        if let (Some(c), Some(l)) = (controller, self.lanes.first_mut()) {
+            l.journey.controller = c;
+        }
+        self.controllers[0] = next.controller.clone();
+        self.scenario = next;
+        Ok(())
+    }
+
+    /// Every walk from the start of `next` (lane 0 with its controller); on an error nothing
+    /// changes.
+    fn rebuild(&mut self, next: Scenario) -> Result<(), String> {
+        next.check_format().map_err(|e| e.to_string())?;
+        let mut controllers = self.controllers.clone();
+        controllers[0] = next.controller.clone();
+        self.lanes = lanes_for(&next, &controllers, self.trail)?;
+        self.controllers = controllers;
+        self.scenario = next;
+        self.starts += 1;
+        Ok(())
+    }
+
+    /// The room from a preset name (`square`, `L`, `T`, `cross`, `user-study`, `WxH`) and,
+    /// but for the user study's, its side `size` (m).
+    pub fn set_room(&mut self, name: &str, size: f32) -> Result<(), String> {
+        let mut next = self.scenario.clone();
+        next.set_room(name).map_err(|e| e.to_string())?;
+        if name != "user-study" {
+            (next.room.size, next.room.width, next.room.depth) = (size, size, size);
+        }
+        self.edit(|s| *s = next)
+    }
+
+    /// The scenario with a drawn outline (`[[x, z], ...]`) and obstacles as its room or, for
+    /// `virtual_world`, as its virtual layout (which walks its own roadmap: the random path).
+    pub fn with_outline(
+        &self,
+        virtual_world: bool,
+        polygon: Vec<[f32; 2]>,
+        obstacles: Vec<FixedObstacle>,
+    ) -> Scenario {
+        let mut s = self.scenario.clone();
+        let room = |base: RoomSpec| RoomSpec {
+            shape: "polygon".into(),
+            polygon,
+            ..base
+        };
+        if virtual_world {
+            s.path = "random".into();
+            s.virtual_world = VirtualSpec::Layout(VirtualLayoutSpec {
+                room: room(RoomSpec::default()),
+                obstacles,
+            });
+        } else {
+            s.room = room(s.room.clone());
+            s.obstacles.fixed = obstacles;
+        }
+        s
+    }
+
+    /// A room file's keys into the scenario (`Scenario::with_room_file`); `virtual_world`: its
+    /// room and obstacles become the virtual layout instead.
+    pub fn with_room_file(&self, text: &str, virtual_world: bool) -> Result<Scenario, String> {
+        let s = self
+            .scenario
+            .with_room_file(text)
+            .map_err(|e| e.to_string())?;
+        if !virtual_world {
+            return Ok(s);
+        }
+        let polygon = s.room.shape().map_err(|e| e.to_string())?.vertices();
+        Ok(self.with_outline(
+            true,
+            polygon.iter().map(|p| [p.x, p.y]).collect(),
+            s.obstacles.fixed,
+        ))
+    }
+}
+
+/// One walk, or two to four walking the same virtual path (race mode). It owns the scenario:
+/// the page reads the link once (`fromLink`), makes every edit here, and reads the scenario
+/// back (`scenarioJson`) rather than keeping a copy.
+#[wasm_bindgen]
+pub struct Playground(Walk);
+
+fn js(e: String) -> JsError {
+    JsError::new(&e)
 }
 
 #[wasm_bindgen]
@@ -100,95 +400,93 @@ impl Playground {
     /// replaces the scenario's).
     #[wasm_bindgen(constructor)]
     pub fn new(scenario_json: &str, lanes: JsValue) -> Result<Playground, JsError> {
-        let mut scenario: Scenario = serde_json::from_str(scenario_json)
+        let scenario: Scenario = serde_json::from_str(scenario_json)
             .map_err(|e| JsError::new(&format!("scenario: {e}")))?;
-        scenario.check_format().map_err(js_err)?;
         let controllers = lane_controllers(lanes, &scenario)?;
-        scenario.controller = controllers[0].clone();
-        let trail = 10_000;
-        let lanes = build_lanes(&scenario, &controllers, trail)?;
-        Ok(Playground {
-            scenario,
-            controllers,
-            lanes,
-            trail,
-        })
+        Walk::new(scenario, controllers).map(Playground).map_err(js)
+    }
+
+    /// The walk of a link's scenario (JSON; absent: the default), each broken field replaced
+    /// and named (`linkProblems`). Never fails: the default scenario walks.
+    #[wasm_bindgen(js_name = fromLink)]
+    pub fn from_link(text: Option<String>) -> Playground {
+        Playground(Walk::from_link(text.as_deref()))
+    }
+
+    /// What reading the link repaired, one line per field.
+    #[wasm_bindgen(js_name = linkProblems)]
+    pub fn link_problems(&self) -> Vec<String> {
+        self.0.link_problems().to_vec()
     }
 
     /// Walks every lane `n` steps.
     pub fn step(&mut self, n: u32) {
-        let trail = self.trail;
-        self.lanes.iter_mut().for_each(|l| l.advance(n, trail));
+        self.0.step(n)
     }
 
     /// Starts every walk again from the scenario.
     pub fn restart(&mut self) -> Result<(), JsError> {
-        self.lanes = build_lanes(&self.scenario, &self.controllers, self.trail)?;
-        Ok(())
+        self.0.restart().map_err(js)
     }
 
     #[wasm_bindgen(js_name = laneCount)]
     pub fn lane_count(&self) -> usize {
-        self.lanes.len()
+        self.0.lanes.len()
     }
 
     /// Steps the first lane has walked since the walk started (every lane walks as many).
     pub fn steps(&self) -> u64 {
-        self.lanes.first().map_or(0, |l| l.sim().summary().steps)
+        self.0.lanes.first().map_or(0, |l| l.sim().summary().steps)
     }
 
     /// Points kept per trail.
     #[wasm_bindgen(js_name = setTrailLength)]
     pub fn set_trail_length(&mut self, n: usize) {
-        self.trail = n.max(2);
+        self.0.set_trail_length(n)
+    }
+
+    /// Race mode: lanes 2 to 4 walk these controllers (`[{translation, reset, curvature}]`;
+    /// empty: one lane); every lane starts again. On an error nothing changes.
+    #[wasm_bindgen(js_name = setRace)]
+    pub fn set_race(&mut self, others: JsValue) -> Result<(), JsError> {
+        self.0.set_race(from_js(others, "controllers")?).map_err(js)
     }
 
     /// Swaps one lane's controller (`{translation, reset, curvature}`); the walk goes on.
+    /// Lane 0's is the scenario's (an edit to undo).
     #[wasm_bindgen(js_name = setController)]
     pub fn set_controller(&mut self, lane: usize, controller: JsValue) -> Result<(), JsError> {
-        let spec: ControllerSpec = from_js(controller, "controller")?;
-        let l = self
-            .lanes
-            .get_mut(lane)
-            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        l.journey.controller = assets::registry().controller(&spec).map_err(js_err)?;
-        if lane == 0 {
-            self.scenario.controller = spec.clone();
-        }
-        self.controllers[lane] = spec;
-        Ok(())
+        let spec = from_js(controller, "controller")?;
+        self.0.set_controller(lane, spec).map_err(js)
     }
 
     /// Each lane's controller, `[{translation, reset, curvature}, ...]`.
     pub fn controllers(&self) -> Result<JsValue, JsError> {
-        to_js(&self.controllers)
+        to_js(&self.0.controllers)
     }
 
-    /// Replaces the fixed obstacles (`[{x, z, size | width, depth}, ...]`) in every lane; on
-    /// an error nothing changes.
+    /// Replaces the fixed obstacles (`[{x, z, size | width, depth | polygon}, ...]`) in every
+    /// lane; the walks go on. `amend`: part of the last edit (a drag after its first move).
+    /// On an error nothing changes.
     #[wasm_bindgen(js_name = setObstacles)]
-    pub fn set_obstacles(&mut self, fixed: JsValue) -> Result<(), JsError> {
+    pub fn set_obstacles(&mut self, fixed: JsValue, amend: Option<bool>) -> Result<(), JsError> {
         let fixed: Vec<FixedObstacle> = from_js(fixed, "obstacles")?;
-        let mut s = self.scenario.clone();
-        s.obstacles.fixed = fixed;
-        let geometry = s.fixed_obstacles().map_err(js_err)?;
-        let old = self.scenario.fixed_obstacles().map_err(js_err)?;
-        on_every_lane(
-            &mut self.lanes,
-            |sim| sim.set_fixed_obstacles(geometry.clone()),
-            |sim| sim.set_fixed_obstacles(old.clone()),
-        )?;
-        self.scenario = s;
-        Ok(())
+        let f = |s: &mut Scenario| s.obstacles.fixed = fixed;
+        let r = if amend == Some(true) {
+            self.0.amend(f)
+        } else {
+            self.0.edit(f)
+        };
+        r.map_err(js)
     }
 
     /// The index of the fixed obstacle at (x, z), or -1 (the page's mouse hit test, by the
     /// core's size rule).
     #[wasm_bindgen(js_name = obstacleAt)]
     pub fn obstacle_at(&self, x: f32, z: f32) -> i32 {
-        let size = self.scenario.obstacles.size;
-        self.scenario
-            .obstacles
+        let s = &self.0.scenario;
+        let size = s.obstacles.size;
+        s.obstacles
             .fixed
             .iter()
             .position(|o| {
@@ -202,14 +500,128 @@ impl Playground {
     /// that close to a wall, a room too small for it) nothing changes.
     #[wasm_bindgen(js_name = setResetBuffer)]
     pub fn set_reset_buffer(&mut self, buffer: f32) -> Result<(), JsError> {
-        let old = self.scenario.reset_buffer;
-        on_every_lane(
-            &mut self.lanes,
-            |sim| sim.set_reset_buffer(buffer),
-            |sim| sim.set_reset_buffer(old),
-        )?;
-        self.scenario.reset_buffer = buffer;
-        Ok(())
+        self.0.edit(|s| s.reset_buffer = buffer).map_err(js)
+    }
+
+    /// The room from a preset (`square`, `L`, `T`, `cross`, `user-study`, `WxH`) and, but for
+    /// the user study's, its side `size` (m); every walk starts again.
+    #[wasm_bindgen(js_name = setRoom)]
+    pub fn set_room(&mut self, name: &str, size: f32) -> Result<(), JsError> {
+        self.0.set_room(name, size).map_err(js)
+    }
+
+    /// The path (a name of `partNames().paths`, or `replay:NAME`).
+    #[wasm_bindgen(js_name = setPath)]
+    pub fn set_path(&mut self, name: &str) -> Result<(), JsError> {
+        self.0.edit(|s| s.path = name.into()).map_err(js)
+    }
+
+    /// The seed (a whole number from 0 to 2^53, JavaScript's exact integers).
+    #[wasm_bindgen(js_name = setSeed)]
+    pub fn set_seed(&mut self, seed: f64) -> Result<(), JsError> {
+        if !(seed >= 0.0 && seed <= 2f64.powi(53) && seed.fract() == 0.0) {
+            return Err(JsError::new(&format!(
+                "seed: a whole number from 0 is needed, got {seed}"
+            )));
+        }
+        self.0.edit(|s| s.seed = seed as u64).map_err(js)
+    }
+
+    /// The virtual world, a preset (`partNames().worlds`); a layout walks only the random
+    /// path, so the path becomes random (true when it was another).
+    #[wasm_bindgen(js_name = setVirtual)]
+    pub fn set_virtual(&mut self, name: &str) -> Result<bool, JsError> {
+        let world = VirtualSpec::Preset(name.into());
+        let moved = !world.is_open() && self.0.scenario.path != "random";
+        let f = |s: &mut Scenario| {
+            s.virtual_world = world;
+            if moved {
+                s.path = "random".into();
+            }
+        };
+        self.0.edit(f).map(|_| moved).map_err(js)
+    }
+
+    /// Degrees per second the user turns at (null: instantly).
+    #[wasm_bindgen(js_name = setTurnSpeed)]
+    pub fn set_turn_speed(&mut self, speed: Option<f32>) -> Result<(), JsError> {
+        self.0.edit(|s| s.turn_speed = speed).map_err(js)
+    }
+
+    /// A drawn outline `[[x, z], ...]` and obstacles (`[{x, z, width, depth | polygon}]`) as
+    /// the room or (`virtualWorld`) the virtual layout; every walk starts again.
+    #[wasm_bindgen(js_name = setOutline)]
+    pub fn set_outline(
+        &mut self,
+        virtual_world: bool,
+        polygon: JsValue,
+        obstacles: JsValue,
+    ) -> Result<(), JsError> {
+        let next = self.outline(virtual_world, polygon, obstacles)?;
+        self.0.edit(|s| *s = next).map_err(js)
+    }
+
+    /// Why `setOutline` with these would be refused (the core's check), or null.
+    #[wasm_bindgen(js_name = outlineProblem)]
+    pub fn outline_problem(
+        &self,
+        virtual_world: bool,
+        polygon: JsValue,
+        obstacles: JsValue,
+    ) -> Result<Option<String>, JsError> {
+        let next = self.outline(virtual_world, polygon, obstacles)?;
+        Ok(crate::scenario::check(&next).err().map(|e| e.to_string()))
+    }
+
+    /// A room file (`rdw eval --room-file`'s schema) into the scenario or (`virtualWorld`)
+    /// as the virtual layout; on an error (the file's or the core's check) nothing changes.
+    #[wasm_bindgen(js_name = importRoomFile)]
+    pub fn import_room_file(&mut self, text: &str, virtual_world: bool) -> Result<(), JsError> {
+        let next = self.0.with_room_file(text, virtual_world).map_err(js)?;
+        crate::scenario::check(&next).map_err(js_err)?;
+        self.0.edit(|s| *s = next).map_err(js)
+    }
+
+    /// The scenario before the last edit; false when there is none.
+    pub fn undo(&mut self) -> Result<bool, JsError> {
+        self.0.undo().map_err(js)
+    }
+
+    /// The scenario the last undo left; false when there is none.
+    pub fn redo(&mut self) -> Result<bool, JsError> {
+        self.0.redo().map_err(js)
+    }
+
+    /// The room file of a drawn outline and obstacles as the room (`rdw eval --room-file`
+    /// reads it; a virtual layout is written the same way, for `--virtual`).
+    #[wasm_bindgen(js_name = outlineRoomFile)]
+    pub fn outline_room_file(
+        &self,
+        polygon: JsValue,
+        obstacles: JsValue,
+    ) -> Result<String, JsError> {
+        self.outline(false, polygon, obstacles)?
+            .room_file()
+            .map_err(js_err)
+    }
+
+    /// The room preset the scenario's room is: `user-study`, `square`, `L`, `T`, `cross`, or
+    /// null.
+    #[wasm_bindgen(js_name = roomPreset)]
+    pub fn room_preset(&self) -> Option<String> {
+        self.0.scenario.room_preset().map(str::to_string)
+    }
+
+    /// How many times the walks started (an edit that restarts them counts one more; one
+    /// that changes them on the way does not).
+    pub fn starts(&self) -> u32 {
+        self.0.starts
+    }
+
+    /// Edits to undo and to redo: `[undo, redo]`.
+    pub fn history(&self) -> Vec<u32> {
+        let (u, r) = self.0.history();
+        vec![u as u32, r as u32]
     }
 
     /// The fixed obstacles with `n` squares of side `size` added by the core's random
@@ -217,14 +629,19 @@ impl Playground {
     #[wasm_bindgen(js_name = randomObstacles)]
     pub fn random_obstacles(&self, n: usize, size: f32, seed: u32) -> Result<JsValue, JsError> {
         use rand::SeedableRng;
-        let space = self.scenario.space().map_err(js_err)?;
+        let space = self.0.scenario.space().map_err(js_err)?;
         let start = self
+            .0
             .scenario
             .start
             .map(|p| rdw_core::Vec2::new(p[0], p[1]))
             .unwrap_or(space.centre());
-        let mut keep: Vec<rdw_core::Vec2> =
-            self.lanes.iter().map(|l| l.sim().user().phys_pos).collect();
+        let mut keep: Vec<rdw_core::Vec2> = self
+            .0
+            .lanes
+            .iter()
+            .map(|l| l.sim().user().phys_pos)
+            .collect();
         keep.push(start);
         let layout = rdw_core::layout::RandomLayout {
             count: n,
@@ -237,55 +654,33 @@ impl Playground {
                 &space,
                 space.obstacles(),
                 &keep,
-                self.scenario.reset_buffer,
+                self.0.scenario.reset_buffer,
                 &mut rng,
             )
             .map_err(js_err)?;
-        let mut out = self.scenario.obstacles.fixed.clone();
+        let mut out = self.0.scenario.obstacles.fixed.clone();
         for o in &placed.obstacles()[space.obstacles().len()..] {
             out.push(FixedObstacle::square(o.centre.x, o.centre.y, size));
         }
         to_js(&out)
     }
 
-    /// The scenario (the page's one copy of it), through JSON so f32 fields read back as
-    /// written (0.8, not 0.800000011920929).
-    pub fn scenario(&self) -> Result<JsValue, JsError> {
-        let text = serde_json::to_string(&self.scenario).map_err(js_err)?;
-        js_sys::JSON::parse(&text).map_err(|_| JsError::new("scenario: not JSON"))
-    }
-
     /// The scenario as JSON (for the URL and the results).
     #[wasm_bindgen(js_name = scenarioJson)]
     pub fn scenario_json(&self) -> Result<String, JsError> {
-        serde_json::to_string(&self.scenario).map_err(js_err)
+        serde_json::to_string(&self.0.scenario).map_err(js_err)
     }
 
     /// Counters and poses of every lane.
     pub fn stats(&self) -> Result<JsValue, JsError> {
         let v: Vec<LaneStats> = self
+            .0
             .lanes
             .iter()
-            .zip(&self.controllers)
-            .map(|(l, c)| {
-                let m = l.sim().summary();
-                let u = l.sim().user();
-                let (gt, gc) = l.sim().last_gains();
-                LaneStats {
-                    label: l.label(),
-                    controller: c.clone(),
-                    steps: m.steps,
-                    resets: m.resets,
-                    physical_m: m.physical_m,
-                    virtual_m: m.virtual_m,
-                    resets_per_100m: m.resets_per_100m,
-                    pos: [u.phys_pos.x, u.phys_pos.y],
-                    heading_deg: u.phys_heading.to_degrees(),
-                    virt_pos: [u.virt_pos.x, u.virt_pos.y],
-                    target: [u.target.x, u.target.y],
-                    gains: [gt, gc],
-                    error: l.error.clone(),
-                }
+            .zip(&self.0.controllers)
+            .map(|(l, c)| LaneStats {
+                controller: Some(c.clone()),
+                ..l.stats()
             })
             .collect();
         to_js(&v)
@@ -294,6 +689,7 @@ impl Playground {
     /// The gains of the last 100 m of a lane: `[metres, g_T, g_C, ...]`.
     pub fn gains(&self, lane: usize) -> Result<js_sys::Float32Array, JsError> {
         let l = self
+            .0
             .lanes
             .get(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
@@ -314,6 +710,7 @@ impl Playground {
             max: u32,
         }
         let l = self
+            .0
             .lanes
             .get(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
@@ -332,6 +729,7 @@ impl Playground {
     /// (`rdw_core::thresholds::SETS`): `[{name, steps, translation, curvature}]`.
     pub fn beyond(&self, lane: usize) -> Result<JsValue, JsError> {
         let l = self
+            .0
             .lanes
             .get(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
@@ -342,6 +740,7 @@ impl Playground {
     #[wasm_bindgen(js_name = traceCsv)]
     pub fn trace_csv(&self, lane: usize) -> Result<String, JsError> {
         let l = self
+            .0
             .lanes
             .get(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
@@ -374,6 +773,7 @@ impl Playground {
             return Err(JsError::new("fov_deg: between 1 and 179 degrees"));
         }
         let l = self
+            .0
             .lanes
             .get(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
@@ -410,7 +810,7 @@ impl Playground {
             start: [f32; 2],
             nodes: usize,
         }
-        let Some(w) = self.lanes.first().and_then(|l| l.sim().world()) else {
+        let Some(w) = self.0.lanes.first().and_then(|l| l.sim().world()) else {
             return Ok(JsValue::NULL);
         };
         let space = w.space();
@@ -438,12 +838,13 @@ impl Playground {
             lanes: Vec<(String, Summary, Option<String>)>,
         }
         let lanes = self
+            .0
             .lanes
             .iter()
             .map(|l| (l.label(), l.sim().summary(), l.error.clone()))
             .collect();
         serde_json::to_string_pretty(&R {
-            scenario: &self.scenario,
+            scenario: &self.0.scenario,
             lanes,
         })
         .map_err(js_err)
@@ -452,6 +853,96 @@ impl Playground {
 
 impl Playground {
     pub fn lane(&self, i: usize) -> Option<&Lane> {
-        self.lanes.get(i)
+        self.0.lanes.get(i)
+    }
+
+    fn outline(
+        &self,
+        virtual_world: bool,
+        polygon: JsValue,
+        obstacles: JsValue,
+    ) -> Result<Scenario, JsError> {
+        Ok(self.0.with_outline(
+            virtual_world,
+            from_js(polygon, "polygon")?,
+            from_js(obstacles, "obstacles")?,
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn steps(w: &Walk) -> u64 {
+        w.lanes()[0].sim().summary().steps
+    }
+
+    #[test]
+    fn edits_change_the_scenario_in_place_and_undo_restores_it() {
+        let mut w = Walk::from_link(Some(r#"{"seed": 4, "path": "office"}"#));
+        assert!(w.link_problems().is_empty());
+        let start = w.scenario().clone();
+        w.step(50);
+        // Obstacles and the buffer change the walk as it goes; the path starts it again.
+        w.edit(|s| s.obstacles.fixed = vec![FixedObstacle::square(5.0, 5.0, 1.0)])
+            .unwrap();
+        w.edit(|s| s.reset_buffer = 0.4).unwrap();
+        assert_eq!(steps(&w), 50, "in place");
+        w.edit(|s| s.path = "random".into()).unwrap();
+        assert_eq!(steps(&w), 0, "started again");
+        w.set_room("square", 14.0).unwrap();
+        assert_eq!(w.history(), (4, 0));
+        // A refused edit changes nothing and is no edit to undo.
+        assert!(w.edit(|s| s.reset_buffer = 50.0).is_err());
+        assert!(w.set_room("hexagon", 3.0).is_err());
+        assert_eq!(w.scenario().reset_buffer, 0.4);
+        assert_eq!(w.history(), (4, 0));
+        while w.undo().unwrap() {}
+        assert_eq!(w.scenario(), &start);
+        assert_eq!(w.history(), (0, 4));
+        w.redo().unwrap();
+        assert_eq!(w.scenario().obstacles.fixed.len(), 1);
+        // A new edit drops what was undone.
+        w.edit(|s| s.seed = 8).unwrap();
+        assert_eq!(w.history(), (2, 0));
+    }
+
+    #[test]
+    fn a_drag_is_one_edit_and_race_lanes_are_no_scenario_edit() {
+        let mut w = Walk::from_link(None);
+        let at = |x| vec![FixedObstacle::square(x, 4.0, 1.0)];
+        w.edit(|s| s.obstacles.fixed = at(3.0)).unwrap();
+        w.edit(|s| s.obstacles.fixed = at(3.5)).unwrap();
+        w.amend(|s| s.obstacles.fixed = at(4.0)).unwrap();
+        assert_eq!(w.history(), (2, 0));
+        w.undo().unwrap();
+        assert_eq!(w.scenario().obstacles.fixed, at(3.0));
+        w.set_race(vec![ControllerSpec::whole("arc")]).unwrap();
+        assert_eq!(w.lanes().len(), 2);
+        assert_eq!(w.history(), (1, 1));
+        assert!(w.set_race(vec![ControllerSpec::whole("nonesuch")]).is_err());
+        assert_eq!(w.lanes().len(), 2);
+        // Lane 0's controller is the scenario's: an edit, undone in place.
+        w.set_controller(0, ControllerSpec::parts("none", "t2f", "s2o"))
+            .unwrap();
+        assert_eq!(w.scenario().controller.curvature, "s2o");
+        w.undo().unwrap();
+        assert_eq!(w.scenario().controller, ControllerSpec::default());
+        assert_eq!(w.controllers()[1], ControllerSpec::whole("arc"));
+    }
+
+    #[test]
+    fn a_link_with_one_bad_field_walks_the_rest() {
+        let w = Walk::from_link(Some(
+            r#"{"seed": 6, "reset_buffer": 0.2, "obstacles": {"fixed": [{"x": 3, "z": 3, "width": -2, "depth": 1}, {"x": -3, "z": 3, "size": 1}]}}"#,
+        ));
+        assert_eq!((w.scenario().seed, w.scenario().reset_buffer), (6, 0.2));
+        assert_eq!(w.scenario().obstacles.fixed.len(), 1);
+        assert!(
+            w.link_problems()[0].contains("obstacles.fixed[0]"),
+            "{:?}",
+            w.link_problems()
+        );
     }
 }

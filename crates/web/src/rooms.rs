@@ -1,6 +1,6 @@
-//! Scenarios for the page: defaults, presets, the lenient reader of links, room outlines.
+//! Scenarios for the page: the default, room outlines as the editor draws them.
 
-use crate::{from_js, js_err, to_js};
+use crate::{js_err, to_js};
 use rdw_core::Scenario;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
@@ -52,64 +52,10 @@ struct Outline {
     obstacles: Vec<Rect>,
 }
 
-/// The room presets: `scenario` (JSON) with the room `name` (`square`, `L`, `T`, `cross`,
-/// `user-study`, or `WxH`) and, for square/L/T/cross, side `size` (m); the new scenario.
-#[wasm_bindgen(js_name = applyRoom)]
-pub fn apply_room(scenario_json: &str, name: &str, size: f32) -> Result<JsValue, JsError> {
-    let mut s: Scenario = serde_json::from_str(scenario_json).map_err(js_err)?;
-    s.set_room(name).map_err(js_err)?;
-    if name != "user-study" {
-        s.room.size = size;
-        s.room.width = size;
-        s.room.depth = size;
-    }
-    to_js(&s)
-}
-
-/// The room preset of a scenario (JSON): `user-study`, `square`, `L`, `T`, `cross` or null.
-#[wasm_bindgen(js_name = roomPreset)]
-pub fn room_preset(scenario_json: &str) -> Result<Option<String>, JsError> {
-    let s: Scenario = serde_json::from_str(scenario_json).map_err(js_err)?;
-    Ok(s.room_preset().map(str::to_string))
-}
-
-/// Reads a scenario from outside (JSON): `{scenario, problems}`, each broken part replaced by
-/// its default and named in `problems`.
-#[wasm_bindgen(js_name = readScenario)]
-pub fn read_scenario(json: &str) -> Result<JsValue, JsError> {
-    let (scenario, problems) = crate::scenario::lenient(json);
-    #[derive(Serialize)]
-    struct Read {
-        scenario: Scenario,
-        problems: Vec<String>,
-    }
-    to_js(&Read { scenario, problems })
-}
-
-/// The paper's user-study scenario.
-#[wasm_bindgen(js_name = userStudyScenario)]
-pub fn user_study_scenario() -> Result<JsValue, JsError> {
-    to_js(&Scenario::user_study())
-}
-
 /// The default scenario (the paper's 15 x 15 m room, random path).
 #[wasm_bindgen(js_name = defaultScenario)]
 pub fn default_scenario() -> Result<JsValue, JsError> {
     to_js(&Scenario::default())
-}
-
-/// The boundary of a room spec, `[[x, z], ...]`, or an error naming the broken field.
-#[wasm_bindgen(js_name = roomBoundary)]
-pub fn room_boundary(room: JsValue) -> Result<JsValue, JsError> {
-    let room: rdw_core::scenario::RoomSpec = from_js(room, "room")?;
-    let v: Vec<[f32; 2]> = room
-        .shape()
-        .map_err(js_err)?
-        .vertices()
-        .iter()
-        .map(|p| [p.x, p.y])
-        .collect();
-    to_js(&v)
 }
 
 /// Parses a scenario strictly (unknown keys and bad values are errors, as in files).
@@ -118,17 +64,6 @@ fn strict(scenario_json: &str) -> Result<Scenario, rdw_core::Error> {
         .map_err(|e| rdw_core::Error::invalid("scenario", e.to_string()))?;
     s.check_format()?;
     Ok(s)
-}
-
-/// Why a walk cannot start from the scenario (JSON), or null when it can: the core's rules
-/// (a self-intersecting room, an obstacle outside it, a room too small to walk, a start
-/// covered), which the room editor asks before it applies a shape.
-#[wasm_bindgen(js_name = scenarioProblem)]
-pub fn scenario_problem(scenario_json: &str) -> Option<String> {
-    strict(scenario_json)
-        .and_then(|s| crate::scenario::check(&s))
-        .err()
-        .map(|e| e.to_string())
 }
 
 /// The room of a scenario (JSON) as the editor draws it: `{polygon: [[x, z], ...],
@@ -147,22 +82,6 @@ pub fn room_outline(scenario_json: &str) -> Result<JsValue, JsError> {
             .map(|f| Rect::fixed(f, size))
             .collect(),
     })
-}
-
-/// The scenario's room as the room file `rdw eval --room-file` reads (`Scenario::room_file`).
-#[wasm_bindgen(js_name = roomFile)]
-pub fn room_file(scenario_json: &str) -> Result<String, JsError> {
-    strict(scenario_json)
-        .and_then(|s| s.room_file())
-        .map_err(js_err)
-}
-
-/// The scenario (JSON) with a room file's keys (`Scenario::with_room_file`); not checked
-/// further (ask `scenarioProblem`).
-#[wasm_bindgen(js_name = readRoomFile)]
-pub fn read_room_file(scenario_json: &str, text: &str) -> Result<JsValue, JsError> {
-    let s = strict(scenario_json).and_then(|s| s.with_room_file(text));
-    to_js(&s.map_err(js_err)?)
 }
 
 /// The virtual layout of a scenario (JSON) as the editor draws it, `{polygon, obstacles}` as

@@ -1,107 +1,237 @@
-//! Reading a scenario that came from outside (the page's URL): each broken part is named
-//! and replaced by its default, and the rest is kept.
+//! Reading a scenario that came from outside (the page's URL). Each broken field is found by
+//! its path (a value that does not parse, through serde_path_to_error; a value the core
+//! refuses, through its check) and repaired there: an array element is removed, any other
+//! field gets the default scenario's value at that path. Every other setting is kept, for
+//! whatever fields the scenario has: nothing here names one.
 
 use crate::assets;
 use rdw_core::{Error, Scenario};
 use serde_json::Value;
 
-/// The scenario with each broken part replaced, and one line per part replaced.
-pub fn lenient(text: &str) -> (Scenario, Vec<String>) {
-    let mut problems = Vec::new();
-    let mut s = Scenario::default();
-    let obj = match serde_json::from_str::<Value>(text) {
-        Ok(Value::Object(o)) => o,
-        Ok(_) => {
-            return (
-                s,
-                vec!["scenario: not a JSON object; using the defaults".into()],
-            );
-        }
-        Err(e) => {
-            return (
-                s,
-                vec![format!(
-                    "scenario: not readable JSON ({e}); using the defaults"
-                )],
-            );
-        }
-    };
-    for (key, value) in obj {
-        let Ok(Value::Object(mut base)) = serde_json::to_value(&s) else {
-            break;
+/// A problem of a scenario: the path of its field (`obstacles.fixed[2].width`) and what is
+/// wrong with it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    pub field: String,
+    pub message: String,
+}
+
+impl From<&Error> for Problem {
+    fn from(e: &Error) -> Self {
+        let (field, message) = match e {
+            Error::Invalid { field, message } => (field.clone(), message.clone()),
+            // Random obstacles that do not fit: their count is the field to repair.
+            Error::Placement { .. } => ("obstacles.random".into(), e.to_string()),
+            Error::Part { part, message, .. } => (part.clone(), message.clone()),
+            Error::Trapped { .. } => ("start".into(), e.to_string()),
         };
-        base.insert(key.clone(), value);
-        match serde_json::from_value::<Scenario>(Value::Object(base)) {
-            Ok(next) => s = next,
-            Err(e) => problems.push(format!("{key}: {e}; using the default")),
-        }
+        let message = message
+            .strip_prefix(&format!("{field}: "))
+            .map_or(message.clone(), str::to_string);
+        Problem { field, message }
     }
-    // Values that parse but do not make a walk: drop the part named in the error, try again.
-    for _ in 0..64 {
-        let Err(e) = check(&s) else {
-            return (s, problems);
-        };
-        let d = Scenario::default();
-        let field = match &e {
-            Error::Invalid { field, .. } => field.clone(),
-            Error::Placement { .. } => "obstacles".into(),
-            Error::Part { part, .. } => part.clone(),
-            Error::Trapped { .. } => "start".into(),
-        };
-        problems.push(format!("{e}; using the default"));
-        let idx = field
-            .strip_prefix("obstacles.fixed[")
-            .and_then(|r| r.split(']').next())
-            .and_then(|i| i.parse::<usize>().ok());
-        match (field.split('.').next().unwrap_or(""), idx) {
-            (_, Some(i)) if i < s.obstacles.fixed.len() => {
-                s.obstacles.fixed.remove(i);
-            }
-            ("room", _) => s.room = d.room,
-            ("obstacles", _) => s.obstacles = d.obstacles,
-            ("reset_buffer", _) => s.reset_buffer = d.reset_buffer,
-            ("start", _) if s.start.is_some() => s.start = None,
-            ("start", _) => {
-                // The room centre is covered: drop the fixed obstacles at it, or all of them.
-                let before = s.obstacles.fixed.len();
-                if let Ok(space) = (Scenario {
-                    obstacles: Default::default(),
-                    ..s.clone()
-                })
-                .space()
-                {
-                    let (c, m) = (space.centre(), s.reset_buffer + 0.2);
-                    let size = s.obstacles.size;
-                    s.obstacles.fixed.retain(|o| {
-                        let (w, d) = o.dims(size);
-                        (o.x - c.x).abs() > w / 2.0 + m || (o.z - c.y).abs() > d / 2.0 + m
-                    });
-                }
-                if s.obstacles.fixed.len() == before {
-                    s.obstacles = d.obstacles;
-                }
-            }
-            // A link from a newer build: read what this build understands of it.
-            ("format", _) => s.format = d.format,
-            ("path", _) => s.path = d.path,
-            ("translation", _) => s.controller.translation = d.controller.translation,
-            ("reset", _) => s.controller.reset = d.controller.reset,
-            ("curvature", _) => s.controller.curvature = d.controller.curvature,
-            ("virtual", _) => s.virtual_world = d.virtual_world,
-            ("turn_speed", _) => s.turn_speed = d.turn_speed,
-            _ => {
-                let _ = std::mem::replace(&mut s, d);
-                problems.push("scenario: using the defaults".into());
-                return (s, problems);
-            }
-        }
+}
+
+/// What is wrong with a scenario that parses, each at its field path; empty when a walk can
+/// start from it. The one place that asks the core (a `Scenario::problems()` list replaces
+/// this body).
+pub fn problems(s: &Scenario) -> Vec<Problem> {
+    match check(s) {
+        Ok(()) => Vec::new(),
+        Err(e) => vec![Problem::from(&e)],
     }
-    (Scenario::default(), problems)
 }
 
 /// Whether a walk can start from the scenario.
 pub fn check(s: &Scenario) -> Result<(), Error> {
     assets::registry().journey(s).map(|_| ())
+}
+
+/// One step of a field path.
+#[derive(Clone, Debug, PartialEq)]
+enum Seg {
+    Key(String),
+    Index(usize),
+}
+
+fn show(path: &[Seg]) -> String {
+    let mut out = String::new();
+    for s in path {
+        match s {
+            Seg::Key(k) if out.is_empty() => out.push_str(k),
+            Seg::Key(k) => {
+                out.push('.');
+                out.push_str(k);
+            }
+            Seg::Index(i) => out.push_str(&format!("[{i}]")),
+        }
+    }
+    if out.is_empty() {
+        "scenario".into()
+    } else {
+        out
+    }
+}
+
+/// serde_path_to_error's path (cut at an enum or an unknown step, which name no field).
+fn from_serde(p: &serde_path_to_error::Path) -> Vec<Seg> {
+    use serde_path_to_error::Segment;
+    p.iter()
+        .map_while(|s| match s {
+            Segment::Map { key } => Some(Seg::Key(key.clone())),
+            Segment::Seq { index } => Some(Seg::Index(*index)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// A check's field (`obstacles.fixed[2].width`) as a path. A bare name the default scenario
+/// holds one level down only (`reset`) is found there (`controller.reset`).
+fn parse(field: &str, default: &Value) -> Vec<Seg> {
+    let mut path = Vec::new();
+    for piece in field.split('.') {
+        let (name, rest) = piece.split_at(piece.find('[').unwrap_or(piece.len()));
+        if !name.is_empty() {
+            path.push(Seg::Key(name.to_string()));
+        }
+        for i in rest.split('[').filter_map(|r| r.strip_suffix(']')) {
+            match i.parse() {
+                Ok(i) => path.push(Seg::Index(i)),
+                Err(_) => path.push(Seg::Key(format!("[{i}]"))),
+            }
+        }
+    }
+    if let (Some(Seg::Key(first)), Value::Object(root)) = (path.first(), default)
+        && !root.contains_key(first)
+    {
+        let parents: Vec<&String> = root
+            .iter()
+            .filter(|(_, v)| v.as_object().is_some_and(|o| o.contains_key(first)))
+            .map(|(k, _)| k)
+            .collect();
+        if let [parent] = parents[..] {
+            path.insert(0, Seg::Key(parent.clone()));
+        }
+    }
+    path
+}
+
+fn get<'a>(v: &'a Value, path: &[Seg]) -> Option<&'a Value> {
+    path.iter().try_fold(v, |v, s| match s {
+        Seg::Key(k) => v.as_object()?.get(k),
+        Seg::Index(i) => v.as_array()?.get(*i),
+    })
+}
+
+fn get_mut<'a>(v: &'a mut Value, path: &[Seg]) -> Option<&'a mut Value> {
+    path.iter().try_fold(v, |v, s| match s {
+        Seg::Key(k) => v.as_object_mut()?.get_mut(k),
+        Seg::Index(i) => v.as_array_mut()?.get_mut(*i),
+    })
+}
+
+/// Repairs `v` at `path`: the innermost array element on it is removed; otherwise the field
+/// gets the default's value there, or the default's deepest parent of it that exists (a key
+/// the default leaves out is left out). What was repaired and how, or None when nothing
+/// changed.
+fn repair(v: &mut Value, default: &Value, path: &[Seg]) -> Option<(String, &'static str)> {
+    if let Some(k) = path.iter().rposition(|s| matches!(s, Seg::Index(_))) {
+        let Seg::Index(i) = path[k] else {
+            unreachable!("rposition found an index")
+        };
+        if let Some(Value::Array(a)) = get_mut(v, &path[..k])
+            && i < a.len()
+        {
+            a.remove(i);
+            return Some((show(&path[..=k]), "removed"));
+        }
+    }
+    for n in (1..=path.len()).rev() {
+        let (at, parent) = (&path[..n], &path[..n - 1]);
+        let Seg::Key(key) = &path[n - 1] else {
+            continue;
+        };
+        let Some(Value::Object(obj)) = get_mut(v, parent) else {
+            continue;
+        };
+        match get(default, at) {
+            // Already the default (an absent key reads as null): nothing to repair here.
+            Some(d) if obj.get(key).unwrap_or(&Value::Null) == d => return None,
+            Some(d) => {
+                obj.insert(key.clone(), d.clone());
+                return Some((show(at), "using the default"));
+            }
+            None if get(default, parent).is_some_and(Value::is_object) => {
+                return obj.remove(key).map(|_| (show(at), "left out"));
+            }
+            None => {}
+        }
+    }
+    None
+}
+
+/// The default start (the room's centre) is covered: the fixed obstacles over it go.
+fn clear_start(v: &mut Value, s: &Scenario) -> bool {
+    let Ok(space) = (Scenario {
+        obstacles: Default::default(),
+        ..s.clone()
+    })
+    .space() else {
+        return false;
+    };
+    let (c, m, size) = (space.centre(), s.reset_buffer + 0.2, s.obstacles.size);
+    let covers = |o: &rdw_core::scenario::FixedObstacle| {
+        let (w, d) = o.dims(size);
+        (o.x - c.x).abs() <= w / 2.0 + m && (o.z - c.y).abs() <= d / 2.0 + m
+    };
+    let Some(Value::Array(fixed)) = v.pointer_mut("/obstacles/fixed") else {
+        return false;
+    };
+    let before = fixed.len();
+    let mut keep = s.obstacles.fixed.iter().map(|o| !covers(o));
+    fixed.retain(|_| keep.next().unwrap_or(true));
+    fixed.len() < before
+}
+
+/// The scenario with each broken field repaired, and one line per repair, naming the field.
+pub fn lenient(text: &str) -> (Scenario, Vec<String>) {
+    let defaults = |why: String| (Scenario::default(), vec![why]);
+    let mut v = match serde_json::from_str::<Value>(text) {
+        Ok(v @ Value::Object(_)) => v,
+        Ok(_) => return defaults("scenario: not a JSON object; using the defaults".into()),
+        Err(e) => {
+            return defaults(format!(
+                "scenario: not readable JSON ({e}); using the defaults"
+            ));
+        }
+    };
+    let default = serde_json::to_value(Scenario::default()).unwrap_or_default();
+    let mut said = Vec::new();
+    // Each round repairs one field; a scenario has far fewer than this many.
+    for _ in 0..64 {
+        let (path, message, parsed) = match serde_path_to_error::deserialize::<_, Scenario>(&v) {
+            Err(e) => (from_serde(e.path()), e.inner().to_string(), None),
+            Ok(s) => match problems(&s).into_iter().next() {
+                None => return (s, said),
+                Some(p) => (parse(&p.field, &default), p.message, Some(s)),
+            },
+        };
+        let field = show(&path);
+        match repair(&mut v, &default, &path) {
+            Some((at, how)) if at == field => said.push(format!("{field}: {message}; {how}")),
+            Some((at, how)) => said.push(format!("{field}: {message}; {at} {how}")),
+            None if path == [Seg::Key("start".into())]
+                && parsed.as_ref().is_some_and(|s| clear_start(&mut v, s)) =>
+            {
+                said.push(format!(
+                    "start: {message}; the fixed obstacles over the room's centre removed"
+                ));
+            }
+            None => break,
+        }
+    }
+    said.push("scenario: using the defaults".into());
+    (Scenario::default(), said)
 }
 
 #[cfg(test)]
@@ -147,5 +277,77 @@ mod tests {
         assert!(s.virtual_world.is_open() && s.turn_speed.is_none() && s.seed == 3);
         assert!(p.iter().any(|m| m.contains("virtual")), "{p:?}");
         assert!(p.iter().any(|m| m.contains("turn_speed")), "{p:?}");
+    }
+
+    /// A link whose every setting differs from the default.
+    fn link(fixed: &str, extra: &str) -> String {
+        format!(
+            r#"{{"seed": 9, "path": "office", "reset_buffer": 0.3, "room": {{"shape": "rect", "width": 12, "depth": 10}},
+               "controller": {{"translation": "none", "reset": "t2c", "curvature": "s2o"}},
+               "obstacles": {{"fixed": [{fixed}]}}{extra}}}"#
+        )
+    }
+
+    fn kept(s: &Scenario) {
+        assert_eq!(
+            (s.seed, s.path.as_str(), s.reset_buffer),
+            (9, "office", 0.3)
+        );
+        assert_eq!((s.room.width, s.room.depth), (12.0, 10.0));
+        let c = &s.controller;
+        assert_eq!(
+            (
+                c.translation.as_str(),
+                c.reset.as_str(),
+                c.curvature.as_str()
+            ),
+            ("none", "t2c", "s2o")
+        );
+    }
+
+    #[test]
+    fn a_negative_obstacle_width_loses_that_obstacle_only() {
+        let good =
+            r#"{"x": -3, "z": -3, "size": 1}, {"x": 2.5, "z": -3, "width": 1, "depth": 0.5}"#;
+        let (s, p) = lenient(&link(good, ""));
+        assert!(p.is_empty(), "{p:?}");
+        kept(&s);
+        let bad = r#"{"x": -3, "z": -3, "size": 1}, {"x": -3, "z": 2, "width": -1, "depth": 1}, {"x": 2.5, "z": -3, "width": 1, "depth": 0.5}"#;
+        let (s, p) = lenient(&link(bad, ""));
+        kept(&s);
+        let xs: Vec<(f32, f32)> = s.obstacles.fixed.iter().map(|o| (o.x, o.z)).collect();
+        assert_eq!(xs, [(-3.0, -3.0), (2.5, -3.0)]);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert!(p[0].contains("obstacles.fixed[1]"), "{p:?}");
+        // One that does not parse at all (a width that is text) goes the same way.
+        let (s, p) = lenient(&link(&bad.replace("-1", "\"wide\""), ""));
+        kept(&s);
+        assert_eq!(s.obstacles.fixed.len(), 2);
+        assert!(p[0].starts_with("obstacles.fixed[1].width:"), "{p:?}");
+    }
+
+    #[test]
+    fn a_field_of_a_newer_build_is_left_out_and_the_rest_kept() {
+        let one = r#"{"x": -3, "z": -3, "size": 1}"#;
+        let (s, p) = lenient(&link(one, r#", "crowd": {"users": 3}"#));
+        kept(&s);
+        assert_eq!(s.obstacles.fixed.len(), 1);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert!(
+            p[0].starts_with("crowd:") && p[0].ends_with("left out"),
+            "{p:?}"
+        );
+        // Inside a table too, and a bad value beside it is repaired on its own.
+        let text = link(one, "").replace(r#""depth": 10"#, r#""depth": 10, "height": 3"#);
+        let (s, p) = lenient(&text.replace("0.3", "-2"));
+        assert_eq!(s.reset_buffer, 0.0);
+        assert_eq!((s.room.width, s.room.depth, s.seed), (12.0, 10.0, 9));
+        assert!(p.iter().any(|m| m.starts_with("room.height:")), "{p:?}");
+        assert!(p.iter().any(|m| m.starts_with("reset_buffer:")), "{p:?}");
+        // A part name the core reports bare is repaired in the controller.
+        let (s, p) = lenient(&link(one, "").replace("t2c", "nonesuch"));
+        assert_eq!(s.controller.reset, "t2f");
+        assert_eq!(s.controller.curvature, "s2o");
+        assert!(p.iter().any(|m| m.contains("nonesuch")), "{p:?}");
     }
 }

@@ -140,25 +140,6 @@ impl Redirector for JsRedirector {
     }
 }
 
-/// What the page shows of the user's lane.
-#[derive(Serialize)]
-struct UserStats {
-    label: String,
-    steps: u64,
-    resets: u64,
-    physical_m: f64,
-    virtual_m: f64,
-    resets_per_100m: f64,
-    pos: [f32; 2],
-    heading_deg: f32,
-    /// The last step's translation and curvature gains (the counter's line, as a page lane's).
-    gains: [f32; 2],
-    /// Gains clamped to the allowed range: translation, curvature, rotation.
-    clamped: [u64; 3],
-    progress: f64,
-    error: Option<String>,
-}
-
 /// One lane walked by the user's controller (in the worker that holds its code).
 #[wasm_bindgen]
 pub struct UserLane {
@@ -258,25 +239,12 @@ impl UserLane {
         }
     }
 
-    /// The lane's counters.
+    /// The lane's counters (a page lane's, with the gains clamped).
     pub fn stats(&self) -> Result<JsValue, JsError> {
-        let m = self.lane.sim().summary();
-        let u = self.lane.sim().user();
         let clamped = self.clamped.lock().map(|c| *c).unwrap_or([0; 3]);
-        let (gt, gc) = self.lane.sim().last_gains();
-        to_js(&UserStats {
-            label: self.lane.label(),
-            steps: m.steps,
-            resets: m.resets,
-            physical_m: m.physical_m,
-            virtual_m: m.virtual_m,
-            resets_per_100m: m.resets_per_100m,
-            pos: [u.phys_pos.x, u.phys_pos.y],
-            heading_deg: u.phys_heading.to_degrees(),
-            gains: [gt, gc],
-            clamped,
-            progress: self.lane.journey.progress(),
-            error: self.lane.error.clone(),
+        to_js(&crate::lane::LaneStats {
+            clamped: Some(clamped),
+            ..self.lane.stats()
         })
     }
 
