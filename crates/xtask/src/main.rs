@@ -19,6 +19,7 @@ mod python;
 mod serve;
 mod test;
 mod tools;
+mod typecheck;
 mod web;
 
 use std::path::PathBuf;

@@ -37,6 +37,7 @@ pub(crate) fn test(extra: &[String]) -> Result<(), String> {
         .arg("tests/golden/determinism.json"))?;
     browser_tests()?;
     e2e_tests()?;
+    crate::typecheck::typecheck()?;
     eprintln!("xtask: all tests passed");
     Ok(())
 }
