@@ -4,30 +4,9 @@
 use rdw_core::rl::{Component, Env};
 use rdw_core::{Journey, Registry, Scenario};
 
-/// FNV-1a over 32-bit words: a cheap, portable fingerprint of a trajectory.
-#[derive(Clone, Copy)]
-pub struct Fnv(u64);
-
-impl Default for Fnv {
-    fn default() -> Self {
-        Fnv(0xcbf2_9ce4_8422_2325)
-    }
-}
-
-impl Fnv {
-    pub fn word(&mut self, w: u32) {
-        for b in w.to_le_bytes() {
-            self.0 ^= b as u64;
-            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-    pub fn f32(&mut self, x: f32) {
-        self.word(x.to_bits());
-    }
-    pub fn hex(&self) -> String {
-        format!("{:016x}", self.0)
-    }
-}
+/// FNV-1a over 32-bit words (the core's one hasher): a cheap, portable fingerprint of a
+/// trajectory.
+pub use rdw_core::hash::Fnv;
 
 /// The journey of a scenario with the built-in registry.
 pub fn journey(s: &Scenario) -> Result<Journey, rdw_core::Error> {

@@ -13,6 +13,7 @@ pub mod apf;
 pub mod arc;
 pub mod controller;
 pub mod error;
+pub mod hash;
 pub mod layout;
 pub mod math;
 pub mod metrics;

@@ -10,31 +10,48 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
-use statrs::distribution::{ContinuousCDF, Normal};
+use rdw_core::hash::{self, Fnv};
+use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
 
 /// The mean of `x` (NaN when empty).
 pub fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
 }
 
-/// The sample standard deviation (n - 1); `None` below two values.
-pub fn sd(x: &[f64]) -> Option<f64> {
+/// The sample variance (n - 1); `None` below two values.
+pub fn variance(x: &[f64]) -> Option<f64> {
     if x.len() < 2 {
         return None;
     }
     let m = mean(x);
-    Some((x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt())
+    Some(x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64)
+}
+
+/// The sample standard deviation (n - 1); `None` below two values.
+pub fn sd(x: &[f64]) -> Option<f64> {
+    variance(x).map(f64::sqrt)
+}
+
+/// The mean of `x` and the half-width of its 95 % confidence interval by Student's t
+/// (`t(0.975, n - 1) * sqrt(variance / n)`); the half-width is NaN below two values.
+pub fn mean_ci95(x: &[f64]) -> (f64, f64) {
+    let m = mean(x);
+    let Some(var) = variance(x) else {
+        return (m, f64::NAN);
+    };
+    let n = x.len() as f64;
+    let t = StudentsT::new(0.0, 1.0, n - 1.0)
+        .expect("n > 1")
+        .inverse_cdf(0.975);
+    (m, t * (var / n).sqrt())
 }
 
 /// A seed for one statistic: FNV-1a of `key` mixed with the suite's seed, so every interval
 /// is reproducible on its own and independent of the order they are computed in.
 pub fn seed_for(base: u64, key: &str) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325 ^ base;
-    for b in key.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
+    let mut h = Fnv::with_basis(hash::OFFSET ^ base);
+    h.bytes(key.as_bytes());
+    h.finish()
 }
 
 /// The percentile bootstrap 95 % interval of the mean of `x`: `resamples` resamples with
@@ -307,6 +324,28 @@ mod tests {
         );
         // Deterministic for a seed.
         assert_eq!(bootstrap_mean_ci(&x, 500, 3), bootstrap_mean_ci(&x, 500, 3));
+    }
+
+    #[test]
+    fn t_interval_by_hand() {
+        // x = 1..5: mean 3, sample SD sqrt(2.5) = 1.5811, t(0.975, 4) = 2.7764:
+        // half-width 2.7764 x 1.5811 / sqrt(5) = 1.9632.
+        let (m, h) = mean_ci95(&[1.0, 2.0, 3.0, 4.0, 5.0]);
+        assert!((m - 3.0).abs() < 1e-12);
+        assert!((h - 1.9632).abs() < 1e-3, "{h}");
+        let (m, h) = mean_ci95(&[4.0]);
+        assert!(m == 4.0 && h.is_nan());
+        assert_eq!(variance(&[1.0, 2.0, 3.0, 4.0, 5.0]), Some(2.5));
+    }
+
+    #[test]
+    fn seed_for_is_fnv1a_from_the_mixed_basis() {
+        // By hand (FNV-1a 64 from 0xcbf29ce484222325 ^ 5 over the key's bytes).
+        assert_eq!(
+            seed_for(5, "a|sq10/random/b0.2|resets"),
+            0x7f25_0134_6a4f_af97
+        );
+        assert_eq!(seed_for(0, ""), 0xcbf2_9ce4_8422_2325);
     }
 
     #[test]
