@@ -112,7 +112,7 @@ fn last_dim(t: &pb::type_proto::Tensor) -> Option<i64> {
 }
 
 /// Checks the declared interface of an ONNX model (names, types, shapes) before tract sees it.
-fn check_proto(proto: &pb::ModelProto, k: usize) -> Result<(), Error> {
+fn check_proto<'a>(proto: &'a pb::ModelProto, k: usize) -> Result<(), Error> {
     use pb::tensor_shape_proto::dimension::Value;
     let g = proto
         .graph
@@ -131,16 +131,16 @@ fn check_proto(proto: &pb::ModelProto, k: usize) -> Result<(), Error> {
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let obs = inputs
-        .iter()
-        .find(|i| i.name == onnx::INPUT)
-        .ok_or_else(|| {
+    // The one of `v` named `name`, or an error listing what the model has.
+    let named = |v: &[&'a pb::ValueInfoProto], name: &str, what: &str| {
+        v.iter().copied().find(|i| i.name == name).ok_or_else(|| {
             Error::Shape(format!(
-                "model has no input {} (its inputs: {})",
-                onnx::INPUT,
-                names(&inputs)
+                "model has no {what} {name} (its {what}s: {})",
+                names(v)
             ))
-        })?;
+        })
+    };
+    let obs = named(&inputs, onnx::INPUT, "input")?;
     if inputs.len() != 1 {
         return Err(Error::Shape(format!(
             "model has inputs {}; only {} expected",
@@ -160,12 +160,15 @@ fn check_proto(proto: &pb::ModelProto, k: usize) -> Result<(), Error> {
         )));
     }
     let dims = t.shape.as_ref().map(|s| s.dim.as_slice()).unwrap_or(&[]);
-    if dims.len() != 2 {
-        return Err(Error::Shape(format!(
+    let wrong_shape = || {
+        Error::Shape(format!(
             "model input {} has shape {}, [batch, {OBS_SIZE}] expected",
             onnx::INPUT,
             describe_shape(t)
-        )));
+        ))
+    };
+    if dims.len() != 2 {
+        return Err(wrong_shape());
     }
     match dims[1].value {
         Some(Value::DimValue(v)) if v == OBS_SIZE as i64 => {}
@@ -175,13 +178,7 @@ fn check_proto(proto: &pb::ModelProto, k: usize) -> Result<(), Error> {
                 onnx::INPUT
             )));
         }
-        _ => {
-            return Err(Error::Shape(format!(
-                "model input {} has shape {}, [batch, {OBS_SIZE}] expected",
-                onnx::INPUT,
-                describe_shape(t)
-            )));
-        }
+        _ => return Err(wrong_shape()),
     }
     if let Some(Value::DimValue(b)) = dims[0].value
         && b != 1
@@ -192,16 +189,7 @@ fn check_proto(proto: &pb::ModelProto, k: usize) -> Result<(), Error> {
         )));
     }
     let outs: Vec<&pb::ValueInfoProto> = g.output.iter().collect();
-    let out = outs
-        .iter()
-        .find(|o| o.name == onnx::DETERMINISTIC)
-        .ok_or_else(|| {
-            Error::Shape(format!(
-                "model has no output {} (its outputs: {})",
-                onnx::DETERMINISTIC,
-                names(&outs)
-            ))
-        })?;
+    let out = named(&outs, onnx::DETERMINISTIC, "output")?;
     if let Some(c) = tensor_type(out).and_then(last_dim)
         && c != k as i64
     {

@@ -1,5 +1,6 @@
 //! The policies' own forward pass: a tanh MLP in plain f32 loops, the one definition the
-//! trainer's rollouts and the deployed policy share.
+//! trainer's rollouts and the deployed policy share, and the network it runs (`MlpPolicy`,
+//! whose ONNX reading and writing live in `onnx`, which builds on this module).
 //!
 //! Why by hand rather than tract: for a 64-128-128-k network at batch 1, tract's per-node
 //! overhead is most of its 7 µs natively and 23 µs in wasm32 (docs/RESULTS.md), where these
@@ -130,7 +131,81 @@ pub fn normalise(obs: &[f32], mean: &[f32], inv_std: &[f32], clip: f32) -> Vec<f
         .collect()
 }
 
-/// An [`crate::onnx::MlpPolicy`] ready to run: its layers' weights transposed to
+/// One dense layer: `y = x W^T + b`, `w` row-major `[outputs][inputs]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dense {
+    /// Input length.
+    pub inputs: usize,
+    /// Output length.
+    pub outputs: usize,
+    /// Weights, `outputs` rows of `inputs` values.
+    pub w: Vec<f32>,
+    /// Biases, one per output.
+    pub b: Vec<f32>,
+}
+
+/// The policy's mean network and its observation normalisation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MlpPolicy {
+    /// Observation length n.
+    pub obs_size: usize,
+    /// Running mean of the observations (n values).
+    pub obs_mean: Vec<f32>,
+    /// 1 / sqrt(var + eps) of the observations (n values).
+    pub obs_inv_std: Vec<f32>,
+    /// Normalised observations are clipped to +-this (ML-Agents: 5).
+    pub clip_obs: f32,
+    /// Hidden layers, each followed by tanh.
+    pub hidden: Vec<Dense>,
+    /// The action-mean head (k outputs), followed by clip(-1, 1).
+    pub head: Dense,
+}
+
+impl MlpPolicy {
+    /// The number of actions k.
+    pub fn actions(&self) -> usize {
+        self.head.outputs
+    }
+
+    /// Checks that the sizes fit together.
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.obs_size;
+        if self.obs_mean.len() != n || self.obs_inv_std.len() != n {
+            return Err(format!(
+                "normalisation has {} / {} values, {n} expected",
+                self.obs_mean.len(),
+                self.obs_inv_std.len()
+            ));
+        }
+        let mut prev = n;
+        for (i, l) in self
+            .hidden
+            .iter()
+            .chain(std::iter::once(&self.head))
+            .enumerate()
+        {
+            if l.inputs != prev || l.w.len() != l.inputs * l.outputs || l.b.len() != l.outputs {
+                return Err(format!(
+                    "layer {i}: {} inputs ({} expected), {} weights, {} biases for {} outputs",
+                    l.inputs,
+                    prev,
+                    l.w.len(),
+                    l.b.len(),
+                    l.outputs
+                ));
+            }
+            prev = l.outputs;
+        }
+        Ok(())
+    }
+
+    /// The forward pass on one observation, as `Policy` runs our exports ([`Mlp`]).
+    pub fn forward(&self, obs: &[f32]) -> Vec<f32> {
+        Mlp::new(self).act(obs)
+    }
+}
+
+/// An [`MlpPolicy`] ready to run: its layers' weights transposed to
 /// [inputs][outputs] once, so a decision is normalise, [`forward`], clip to [-1, 1].
 #[derive(Clone, Debug)]
 pub struct Mlp {
@@ -141,8 +216,9 @@ pub struct Mlp {
 }
 
 impl Mlp {
-    pub fn new(p: &crate::onnx::MlpPolicy) -> Mlp {
-        let t = |l: &crate::onnx::Dense| {
+    /// The runnable form of `p` (weights transposed).
+    pub fn new(p: &MlpPolicy) -> Mlp {
+        let t = |l: &Dense| {
             let mut w = vec![0.0; l.w.len()];
             for o in 0..l.outputs {
                 for i in 0..l.inputs {

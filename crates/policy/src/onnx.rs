@@ -25,75 +25,11 @@ pub const METADATA_COMPONENT: &str = "rdw.component";
 /// ML-Agents' clip of normalised observations.
 pub const CLIP_OBS: f32 = 5.0;
 
-/// One dense layer: `y = x W^T + b`, `w` row-major `[outputs][inputs]`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Dense {
-    pub inputs: usize,
-    pub outputs: usize,
-    pub w: Vec<f32>,
-    pub b: Vec<f32>,
-}
+pub use crate::mlp::{Dense, MlpPolicy};
 
-/// The policy's mean network and its observation normalisation.
-#[derive(Clone, Debug, PartialEq)]
-pub struct MlpPolicy {
-    /// Observation length n.
-    pub obs_size: usize,
-    /// Running mean of the observations (n values).
-    pub obs_mean: Vec<f32>,
-    /// 1 / sqrt(var + eps) of the observations (n values).
-    pub obs_inv_std: Vec<f32>,
-    /// Normalised observations are clipped to +-this (ML-Agents: 5).
-    pub clip_obs: f32,
-    /// Hidden layers, each followed by tanh.
-    pub hidden: Vec<Dense>,
-    /// The action-mean head (k outputs), followed by clip(-1, 1).
-    pub head: Dense,
-}
-
+/// Reading and writing the ONNX file of a policy (the network itself, its checks and its
+/// forward pass are in `mlp`, so this module uses that one and not the other way round).
 impl MlpPolicy {
-    /// The number of actions k.
-    pub fn actions(&self) -> usize {
-        self.head.outputs
-    }
-
-    /// Checks that the sizes fit together.
-    pub fn check(&self) -> Result<(), String> {
-        let n = self.obs_size;
-        if self.obs_mean.len() != n || self.obs_inv_std.len() != n {
-            return Err(format!(
-                "normalisation has {} / {} values, {n} expected",
-                self.obs_mean.len(),
-                self.obs_inv_std.len()
-            ));
-        }
-        let mut prev = n;
-        for (i, l) in self
-            .hidden
-            .iter()
-            .chain(std::iter::once(&self.head))
-            .enumerate()
-        {
-            if l.inputs != prev || l.w.len() != l.inputs * l.outputs || l.b.len() != l.outputs {
-                return Err(format!(
-                    "layer {i}: {} inputs ({} expected), {} weights, {} biases for {} outputs",
-                    l.inputs,
-                    prev,
-                    l.w.len(),
-                    l.b.len(),
-                    l.outputs
-                ));
-            }
-            prev = l.outputs;
-        }
-        Ok(())
-    }
-
-    /// The forward pass on one observation, as `Policy` runs our exports (`crate::mlp`).
-    pub fn forward(&self, obs: &[f32]) -> Vec<f32> {
-        crate::mlp::Mlp::new(self).act(obs)
-    }
-
     /// The policy a file holds if its graph is exactly the one [`MlpPolicy::to_onnx`] writes
     /// for some weights: the weights are read by name, the graph is rebuilt from them and
     /// compared whole (nodes, constants, shapes), so running [`crate::mlp::Mlp`] on them is
