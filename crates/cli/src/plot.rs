@@ -1,8 +1,25 @@
-//! Charts as SVG (plotters).
+//! Charts as SVG (plotters): the experiments' grouped bars, and the pieces the suite's
+//! charts share with them.
 
 use plotters::prelude::*;
 use rdw_core::Error;
 use std::path::Path;
+
+/// The error of drawing the chart `name` (a file name, for the message).
+pub fn draw_err(name: &str) -> impl Fn(String) -> Error + '_ {
+    move |e| Error::invalid("out", format!("cannot draw {name}: {e}"))
+}
+
+/// The x label at `x` of a chart with one group of bars per category (category i spans
+/// i..i + 1, ticks fall every half): the category's name at its middle, nothing elsewhere.
+pub fn category_label(categories: &[String], x: f64) -> String {
+    let i = x.floor() as usize;
+    if (x - i as f64 - 0.5).abs() < 0.26 {
+        categories.get(i).cloned().unwrap_or_default()
+    } else {
+        String::new()
+    }
+}
 
 /// A grouped bar chart as SVG text: one group per category, one bar per series. `path` is
 /// where it will go (for messages); the caller writes it with the other outputs.
@@ -13,7 +30,8 @@ pub fn grouped_bars(
     x_label: &str,
     series: &[(String, Vec<f64>)],
 ) -> Result<String, Error> {
-    let err = |e: String| Error::invalid("out", format!("cannot draw {}: {e}", path.display()));
+    let name = path.display().to_string();
+    let err = draw_err(&name);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 540)).into_drawing_area();
@@ -36,14 +54,7 @@ pub fn grouped_bars(
             .configure_mesh()
             .disable_x_mesh()
             .x_labels(categories.len() * 2 + 1)
-            .x_label_formatter(&|x| {
-                let i = x.floor() as usize;
-                if (x - i as f64 - 0.5).abs() < 0.26 {
-                    cats.get(i).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
+            .x_label_formatter(&|x| category_label(&cats, *x))
             .x_desc(x_label)
             .y_desc("resets")
             .y_label_formatter(&|y| format!("{y:.0}"))

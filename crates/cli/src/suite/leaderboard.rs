@@ -1,12 +1,42 @@
-//! The suite's reports: LEADERBOARD.md (the overall table, one per room family, every cell
-//! with intervals) and SVG charts (plotters): per-family bars of resets per 100 m with their
-//! intervals, and a heat table of mean rank, controllers x rooms.
+//! The suite's reports, which `run` and `report` write: LEADERBOARD.md (the overall table,
+//! one per room family, every cell with intervals) and SVG charts (plotters): per-family
+//! bars of resets per 100 m with their intervals, and a heat table of mean rank,
+//! controllers x rooms.
 
-use crate::suite::Suite;
-use crate::suite_run::{CellStat, Overall, Results};
+use super::files::short;
+use crate::plot::{category_label, draw_err};
 use plotters::prelude::*;
 use rdw_core::Error;
+use rdw_suite::{CellStat, METRICS, Overall, Results, Suite};
 use std::fmt::Write as _;
+use std::path::Path;
+
+/// The output files of a run, in the folder (with the charts). leaderboard.json is
+/// results.json without its runs: what the page's leaderboard view loads.
+pub const OUTPUTS: [&str; 3] = ["results.json", "LEADERBOARD.md", "leaderboard.json"];
+
+/// Stages LEADERBOARD.md, the charts and leaderboard.json of `results` in `out`.
+pub fn stage_report(
+    set: &mut rdw_io::OutputSet,
+    out: &Path,
+    suite: &Suite,
+    results: &Results,
+) -> Result<(), Error> {
+    let (md, charts) = render(suite, results)?;
+    for (name, svg) in charts {
+        set.stage(out.join(name), svg);
+    }
+    set.stage(out.join("LEADERBOARD.md"), md.as_bytes());
+    let compact = Results {
+        runs: Vec::new(),
+        ..results.clone()
+    };
+    set.stage(
+        out.join("leaderboard.json"),
+        serde_json::to_string(&compact).expect("serialises"),
+    );
+    Ok(())
+}
 
 fn slug(s: &str) -> String {
     s.chars()
@@ -83,9 +113,9 @@ pub fn render(suite: &Suite, r: &Results) -> Result<(String, Vec<(String, String
         p.command,
         p.wall_seconds,
         p.suite_file,
-        &p.suite_sha256[..16],
+        short(&p.suite_sha256, 16),
         p.rdw_version,
-        &p.binary_sha256[..16.min(p.binary_sha256.len())],
+        short(&p.binary_sha256, 16),
         r.controllers.len(),
         r.cells.len(),
         r.runs.len()
@@ -114,10 +144,7 @@ pub fn render(suite: &Suite, r: &Results) -> Result<(String, Vec<(String, String
     ];
     let _ = write!(md, "| controller |");
     for m in shown {
-        let label = crate::suite_run::METRICS
-            .iter()
-            .find(|x| x.0 == m)
-            .map_or(m, |x| x.1);
+        let label = METRICS.iter().find(|x| x.0 == m).map_or(m, |x| x.1);
         let _ = write!(md, " {label} |");
     }
     let _ = writeln!(md, "\n|---|{}", "---|".repeat(shown.len()));
@@ -191,10 +218,6 @@ pub fn render(suite: &Suite, r: &Results) -> Result<(String, Vec<(String, String
     Ok((md, charts))
 }
 
-fn draw_err(name: &str) -> impl Fn(String) -> Error + '_ {
-    move |e| Error::invalid("out", format!("cannot draw {name}: {e}"))
-}
-
 /// Per-cell bars of resets per 100 m with their intervals, one group per cell.
 fn bars(r: &Results, fam: &str, name: &str) -> Result<String, Error> {
     let err = draw_err(name);
@@ -235,14 +258,7 @@ fn bars(r: &Results, fam: &str, name: &str) -> Result<String, Error> {
             .configure_mesh()
             .disable_x_mesh()
             .x_labels(cells.len() * 2 + 1)
-            .x_label_formatter(&|x| {
-                let i = x.floor() as usize;
-                if (x - i as f64 - 0.5).abs() < 0.26 {
-                    labels.get(i).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
+            .x_label_formatter(&|x| category_label(&labels, *x))
             .x_label_style(
                 ("sans-serif", 11)
                     .into_font()

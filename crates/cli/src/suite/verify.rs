@@ -4,14 +4,15 @@
 //! comes in through the registry (a crate calling `rdw::run` with its registry) or as the
 //! `rl:FILE` it was run with.
 
-use crate::experiment::bar;
-use crate::suite::Suite;
-use crate::suite_run::{Results, walk};
+use super::files::{binary_sha256, read_results, short, suite_of};
+use crate::progress::bar;
 use clap::Args;
 use rayon::prelude::*;
 use rdw_core::{Error, Registry};
-use std::path::{Path, PathBuf};
+use rdw_suite::walk;
+use std::path::PathBuf;
 
+/// The flags of `rdw suite verify`.
 #[derive(Args)]
 pub struct VerifyArgs {
     /// The results.json to check.
@@ -26,14 +27,7 @@ pub struct VerifyArgs {
 
 /// Re-walks the runs; an error (exit 2) naming the first differing run if any differs.
 pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
-    let text = std::fs::read_to_string(&a.results).map_err(|e| {
-        Error::invalid(
-            "results",
-            format!("cannot read {}: {e}", a.results.display()),
-        )
-    })?;
-    let r: Results = serde_json::from_str(&text)
-        .map_err(|e| Error::invalid("results", format!("{}: {e}", a.results.display())))?;
+    let r = read_results(&a.results)?;
     let suite = suite_of(reg, &r, a.suite.as_deref())?;
     if a.sample == Some(0) {
         return Err(Error::invalid("sample", "must be at least 1"));
@@ -108,8 +102,8 @@ pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
             jobs.len(),
             r.runs.len(),
             r.provenance.suite_version,
-            &r.provenance.binary_sha256[..12.min(r.provenance.binary_sha256.len())],
-            &crate::suite_run::binary_sha256()[..12]
+            short(&r.provenance.binary_sha256, 12),
+            short(&binary_sha256(), 12)
         );
         Ok(())
     } else {
@@ -126,27 +120,4 @@ pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
             ),
         ))
     }
-}
-
-/// The suite file a result was run on (`over`, or the path it names), refused unless its
-/// SHA-256 is the one the result records.
-pub(crate) fn suite_of(reg: &Registry, r: &Results, over: Option<&Path>) -> Result<Suite, Error> {
-    let path = over.map_or_else(
-        || PathBuf::from(&r.provenance.suite_file),
-        Path::to_path_buf,
-    );
-    let suite = Suite::load(&path, reg)?;
-    if suite.sha256 != r.provenance.suite_sha256 {
-        return Err(Error::invalid(
-            "suite",
-            format!(
-                "{} (SHA-256 {}) is not the suite file the result was run on ({}, version {})",
-                path.display(),
-                &suite.sha256[..16],
-                &r.provenance.suite_sha256[..16.min(r.provenance.suite_sha256.len())],
-                r.provenance.suite_version
-            ),
-        ));
-    }
-    Ok(suite)
 }

@@ -3,10 +3,12 @@
 //! paths and obstacle draws, for both controllers of a claim), judged by the 95 % confidence
 //! interval of the mean paired difference of resets per 100 m (Student's t, `statrs`).
 
-use crate::experiment::{ExperimentArgs, Job, Run, run_jobs, runs_csv, save};
+use super::args::ExperimentArgs;
+use super::jobs::{Job, Run, run_jobs, runs_csv, save, table_head};
+use crate::plot;
 use rdw_core::scenario::VirtualSpec;
 use rdw_core::{ControllerSpec, Error, Registry, Scenario};
-use statrs::distribution::{ContinuousCDF, StudentsT};
+use rdw_suite::stats::mean_ci95;
 use std::fmt::Write as _;
 
 /// One claim: `better` has fewer resets than `worse` in each of `cells`.
@@ -81,20 +83,24 @@ fn claims(base: &Scenario) -> Result<Vec<Claim>, Error> {
         s.virtual_world = VirtualSpec::Preset(layout.into());
         cells.push((format!("15x15 + 2 obstacles, virtual {layout}"), s));
     }
-    v.push(Claim {
-        paper: "Williams et al. 2021 (ARC)",
-        text: "ARC fewer resets than APF (Thomas & Rosenberg's, with R2G) in complex virtual layouts",
-        better: ("ARC", w("arc")),
-        worse: ("APF + R2G", p("none", "r2g", "apf")),
-        cells: cells.clone(),
-    });
-    v.push(Claim {
-        paper: "Williams et al. 2021 (ARC)",
-        text: "ARC fewer resets than S2C in complex virtual layouts",
-        better: ("ARC", w("arc")),
-        worse: ("S2C + 2:1", p("none", "2to1", "s2c")),
-        cells,
-    });
+    for (text, worse) in [
+        (
+            "ARC fewer resets than APF (Thomas & Rosenberg's, with R2G) in complex virtual layouts",
+            ("APF + R2G", p("none", "r2g", "apf")),
+        ),
+        (
+            "ARC fewer resets than S2C in complex virtual layouts",
+            ("S2C + 2:1", p("none", "2to1", "s2c")),
+        ),
+    ] {
+        v.push(Claim {
+            paper: "Williams et al. 2021 (ARC)",
+            text,
+            better: ("ARC", w("arc")),
+            worse,
+            cells: cells.clone(),
+        });
+    }
     // Strauss et al. 2020: SRL against S2C in the square sizes it was trained for.
     let mut cells = Vec::new();
     for r in ["10x10", "20x20", "30x30"] {
@@ -108,20 +114,6 @@ fn claims(base: &Scenario) -> Result<Vec<Claim>, Error> {
         cells,
     });
     Ok(v)
-}
-
-/// Mean and the 95 % confidence half-width (Student's t) of `x`.
-pub fn mean_ci95(x: &[f64]) -> (f64, f64) {
-    let n = x.len() as f64;
-    let mean = x.iter().sum::<f64>() / n;
-    if x.len() < 2 {
-        return (mean, f64::NAN);
-    }
-    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    let t = StudentsT::new(0.0, 1.0, n - 1.0)
-        .expect("n > 1")
-        .inverse_cdf(0.975);
-    (mean, t * (var / n).sqrt())
 }
 
 /// Runs every claim's cells for both controllers over the seeds and writes field.md/.csv/.svg.
@@ -174,12 +166,9 @@ pub fn field(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     let _ = writeln!(md, "# The field's claims, posed in RDW Playground\n");
     let _ = writeln!(
         md,
-        "Command: `rdw experiment field --out {} --steps {} --seeds {} --seed {}` ({:.0} km per journey, {} paired seeds per cell, {secs:.1} s wall time). Resets per 100 m, mean +- 95 % CI (Student's t); the difference is paired by seed (same paths and obstacle draws).\n",
-        a.out().display(),
-        a.steps(),
-        a.seeds(),
-        a.first_seed(),
-        a.steps() as f64 / 10_000.0,
+        "Command: `{}` ({:.0} km per journey, {} paired seeds per cell, {secs:.1} s wall time). Resets per 100 m, mean +- 95 % CI (Student's t); the difference is paired by seed (same paths and obstacle draws).\n",
+        a.command(),
+        a.km(),
         a.seeds()
     );
     let mut cats: Vec<String> = Vec::new();
@@ -187,12 +176,10 @@ pub fn field(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     let mut worse_s: Vec<f64> = Vec::new();
     for (ci, c) in claims.iter().enumerate() {
         let _ = writeln!(md, "## {}: {}\n", c.paper, c.text);
-        let _ = writeln!(
-            md,
-            "| cell | {} | {} | difference | verdict |",
-            c.better.0, c.worse.0
+        table_head(
+            &mut md,
+            &["cell", c.better.0, c.worse.0, "difference", "verdict"],
         );
-        let _ = writeln!(md, "|---|---|---|---|---|");
         let mut held = 0;
         for (cell, _) in &c.cells {
             let (b, w) = (per100(ci, cell, 0), per100(ci, cell, 1));
@@ -223,7 +210,7 @@ pub fn field(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     }
     let csv = runs_csv(&runs);
     let cat_refs: Vec<&str> = cats.iter().map(String::as_str).collect();
-    let svg = crate::plot::grouped_bars(
+    let svg = plot::grouped_bars(
         &a.out().join("field.svg"),
         "Resets per 100 m: the claimed better method against the other",
         &cat_refs,
@@ -236,18 +223,4 @@ pub fn field(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     save(a, "field", &md, &csv, svg)?;
     print!("{md}");
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn t_interval_by_hand() {
-        // x = 1..5: mean 3, sample SD sqrt(2.5) = 1.5811, t(0.975, 4) = 2.7764:
-        // half-width 2.7764 x 1.5811 / sqrt(5) = 1.9632.
-        let (m, h) = mean_ci95(&[1.0, 2.0, 3.0, 4.0, 5.0]);
-        assert!((m - 3.0).abs() < 1e-12);
-        assert!((h - 1.9632).abs() < 1e-3, "{h}");
-    }
 }

@@ -1,7 +1,8 @@
 //! The paper's Simulations 1-3 (SPEC section 7): RL controllers against the heuristic, with
 //! the paper's numbers beside ours and the oscillation figure beside every reset count.
 
-use crate::experiment::{ExperimentArgs, Job, Run, cell, run_jobs, runs_csv, save};
+use super::args::ExperimentArgs;
+use super::jobs::{Job, Run, cell, finish, run_jobs, table_head};
 use crate::plot;
 use rdw_core::{Component, ControllerSpec, Error, Registry, Scenario};
 use std::fmt::Write as _;
@@ -81,32 +82,16 @@ fn per_100km(a: &ExperimentArgs, resets: f64) -> f64 {
     resets * 1_000_000.0 / a.steps() as f64
 }
 
-fn header(md: &mut String, title: &str, cmd: &str, a: &ExperimentArgs, secs: f64) {
+fn header(md: &mut String, title: &str, a: &ExperimentArgs, secs: f64) {
     let _ = writeln!(md, "# {title}\n");
     let _ = writeln!(
         md,
-        "Command: `rdw experiment {cmd} --out {} --steps {} --seeds {} --seed {} --models {}` ({:.0} km per journey, 15 x 15 m, obstacles (where any) re-placed every 100 m, {} seed(s) per cell, {secs:.1} s). Resets are scaled to 100 km.\n",
-        a.out().display(),
-        a.steps(),
-        a.seeds(),
-        a.first_seed(),
+        "Command: `{} --models {}` ({:.0} km per journey, 15 x 15 m, obstacles (where any) re-placed every 100 m, {} seed(s) per cell, {secs:.1} s). Resets are scaled to 100 km.\n",
+        a.command(),
         a.models.display(),
-        a.steps() as f64 / 10_000.0,
+        a.km(),
         a.seeds()
     );
-}
-
-fn finish(
-    a: &ExperimentArgs,
-    name: &str,
-    md: &str,
-    runs: &[Run],
-    svg: String,
-) -> Result<(), Error> {
-    save(a, name, md, &runs_csv(runs), svg)?;
-    print!("{md}");
-    eprintln!("wrote {}/{name}.{{md,csv,svg}}", a.out().display());
-    Ok(())
 }
 
 fn angle_stats(runs: &[Run], label: &str) -> (f64, f64) {
@@ -159,15 +144,22 @@ pub fn sim1(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     header(
         &mut md,
         "Simulation 1: one part replaced by RL, no obstacles",
-        "sim1",
         a,
         t0.elapsed().as_secs_f64(),
     );
-    let _ = writeln!(
-        md,
-        "| controller | parts (translation, reset, curvature) | resets / 100 km | paper | ours vs paper | reset angle mean +- SD (deg) | mean abs delta g_C | mean abs delta g_T |"
+    table_head(
+        &mut md,
+        &[
+            "controller",
+            "parts (translation, reset, curvature)",
+            "resets / 100 km",
+            "paper",
+            "ours vs paper",
+            "reset angle mean +- SD (deg)",
+            "mean abs delta g_C",
+            "mean abs delta g_T",
+        ],
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
     let mut series = Vec::new();
     for (ctl, paper) in ctls {
         let cl = cell(&runs, |x| x.controller == ctl.label);
@@ -197,7 +189,7 @@ pub fn sim1(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
         "",
         &series,
     )?;
-    finish(a, "sim1", &md, &runs, svg)
+    finish(a, &md, &runs, svg)
 }
 
 fn short(part: &str) -> String {
@@ -240,7 +232,6 @@ pub fn sim2(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     header(
         &mut md,
         "Simulation 2: obstacles",
-        "sim2",
         a,
         t0.elapsed().as_secs_f64(),
     );
@@ -250,11 +241,18 @@ pub fn sim2(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
         per_100km(a, r0),
         per_100km(a, h0)
     );
-    let _ = writeln!(
-        md,
-        "| obstacles | heuristic | paper | RL trained without obstacles | paper | RL retrained with n obstacles | paper |"
+    table_head(
+        &mut md,
+        &[
+            "obstacles",
+            "heuristic",
+            "paper",
+            "RL trained without obstacles",
+            "paper",
+            "RL retrained with n obstacles",
+            "paper",
+        ],
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
     let mut series = vec![
         ("heuristic".to_string(), vec![]),
         ("RL trained without obstacles".to_string(), vec![]),
@@ -282,11 +280,16 @@ pub fn sim2(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
         series[2].1.push(per_100km(a, rt.0));
     }
     let _ = writeln!(md, "\n## Gain oscillation, same runs\n");
-    let _ = writeln!(
-        md,
-        "| controller | obstacles | resets / 100 km | mean abs delta g_C | mean abs delta g_T |"
+    table_head(
+        &mut md,
+        &[
+            "controller",
+            "obstacles",
+            "resets / 100 km",
+            "mean abs delta g_C",
+            "mean abs delta g_T",
+        ],
     );
-    let _ = writeln!(md, "|---|---|---|---|---|");
     for label in [h.label, rl0.label, re[0].label, re[1].label, re[2].label] {
         for n in 0..=3 {
             let c = get(label, n);
@@ -312,7 +315,7 @@ pub fn sim2(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
         "obstacles",
         &series,
     )?;
-    finish(a, "sim2", &md, &runs, svg)
+    finish(a, &md, &runs, svg)
 }
 
 /// Simulation 3: path types, no obstacles.
@@ -340,15 +343,21 @@ pub fn sim3(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
     header(
         &mut md,
         "Simulation 3: path types, no obstacles",
-        "sim3",
         a,
         t0.elapsed().as_secs_f64(),
     );
-    let _ = writeln!(
-        md,
-        "| path | heuristic resets / 100 km | RL-curvature | RL vs heuristic | paper | heuristic mean abs delta g_C | RL mean abs delta g_C |"
+    table_head(
+        &mut md,
+        &[
+            "path",
+            "heuristic resets / 100 km",
+            "RL-curvature",
+            "RL vs heuristic",
+            "paper",
+            "heuristic mean abs delta g_C",
+            "RL mean abs delta g_C",
+        ],
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
     let mut series = vec![
         ("heuristic".to_string(), vec![]),
         ("RL-curvature".to_string(), vec![]),
@@ -375,5 +384,5 @@ pub fn sim3(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
         "path",
         &series,
     )?;
-    finish(a, "sim3", &md, &runs, svg)
+    finish(a, &md, &runs, svg)
 }

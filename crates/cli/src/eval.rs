@@ -1,0 +1,186 @@
+//! `rdw eval`: one journey, its summary as a table or JSON, and its trace as CSV; the
+//! controller flags and the JSON object are the ones the Python package's `evaluate` uses.
+
+use crate::scenario_args::ScenarioArgs;
+use crate::{output, progress};
+use clap::Args;
+use rdw_core::{Error, Registry, Scenario, Summary, TraceRecorder, TraceRow};
+use std::path::PathBuf;
+
+/// The flags of `rdw eval`.
+#[derive(Args)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// Controller: a preset (heuristic = (ACTG, T2F, S2C); none = no gains with 2:1 resets), a registered redirector, or rl:FILE (a joint model setting all three parts); see `rdw list`.
+    #[arg(long)]
+    controller: Option<String>,
+    /// Translation gain: a registered part (none, ctg, actg, apf; see `rdw list`), or rl:FILE (an ONNX policy).
+    #[arg(long)]
+    translation: Option<String>,
+    /// Reset policy: a registered part (2to1, t2c, corner, t2f, r2c, mr2c, r2g, sfr2g, apf, arc, freeze-turn; see `rdw list`), or rl:FILE.
+    #[arg(long)]
+    reset: Option<String>,
+    /// Curvature gain: a registered part (none, s2c, s2o, apf, apf-messinger, apf-bachmann; see `rdw list`), or rl:FILE.
+    #[arg(long)]
+    curvature: Option<String>,
+    /// Write a CSV trace (positions, gains, resets) to this file.
+    #[arg(long)]
+    trace: Option<PathBuf>,
+    /// Steps between trace rows (resets are always traced).
+    #[arg(long, default_value_t = 10)]
+    trace_stride: u64,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Replace an existing --trace file.
+    #[arg(long)]
+    overwrite: bool,
+}
+
+/// `rdw eval`: walks one journey, writes its trace if asked, prints its summary.
+pub fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
+    let mut s = a.scenario.resolve()?;
+    set_controller(
+        reg,
+        &mut s,
+        a.controller.as_deref(),
+        [&a.translation, &a.reset, &a.curvature].map(|v| v.as_deref()),
+    )?;
+    if let Some(p) = &a.trace {
+        // Checked before the walk: the trace must not replace an input or an existing file.
+        let inputs = [a.scenario.scenario.clone(), a.scenario.room_file.clone()];
+        let replay = s.path.strip_prefix("replay:").map(PathBuf::from);
+        if let Some(i) = inputs
+            .iter()
+            .flatten()
+            .chain(replay.iter())
+            .find(|i| rdw_io::same_path(i, p) || (i.is_dir() && p.starts_with(i)))
+        {
+            return Err(Error::invalid(
+                "trace",
+                format!("{} would overwrite the input {}", p.display(), i.display()),
+            ));
+        }
+        rdw_io::create_parent(p).map_err(output::io_err("trace"))?;
+        rdw_io::check_writable(p, a.overwrite).map_err(output::io_err("trace"))?;
+    }
+    let mut journey = reg.journey(&s)?;
+    let label = journey.label();
+    // Rows collected while walking; the file is written (atomically) when the journey ends.
+    let mut trace = a.trace.as_ref().map(|_| TraceRecorder::new(a.trace_stride));
+    let bar = progress::bar(1000, "walking");
+    let t0 = std::time::Instant::now();
+    while !journey.done() {
+        journey.advance(100_000, &mut trace)?;
+        bar.set_position((journey.progress() * 1000.0) as u64);
+    }
+    if let (Some(mut rec), Some(p)) = (trace, &a.trace) {
+        let mut csv = format!("{}\n", TraceRow::CSV_HEADER);
+        for row in rec.take() {
+            csv.push_str(&row.csv());
+            csv.push('\n');
+        }
+        rdw_io::write_atomic(p, csv.as_bytes()).map_err(output::io_err("trace"))?;
+    }
+    let seconds = t0.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let summary = journey.summary();
+    if a.json {
+        println!("{}", eval_json(&label, &s, &summary, seconds));
+    } else {
+        print_summary(&label, &s, &summary, seconds);
+    }
+    Ok(())
+}
+
+/// `--controller NAME` then `--translation`, `--reset`, `--curvature` (in that order) applied
+/// to `s`: the rule `rdw eval` and the Python package's `rdw.evaluate` share.
+pub fn set_controller(
+    reg: &Registry,
+    s: &mut Scenario,
+    controller: Option<&str>,
+    [translation, reset, curvature]: [Option<&str>; 3],
+) -> Result<(), Error> {
+    if let Some(name) = controller {
+        s.controller = reg.controller_spec(name)?;
+    }
+    for (slot, v) in [
+        (&mut s.controller.translation, translation),
+        (&mut s.controller.reset, reset),
+        (&mut s.controller.curvature, curvature),
+    ] {
+        if let Some(v) = v {
+            *slot = v.to_string();
+        }
+    }
+    Ok(())
+}
+
+/// The object `rdw eval --json` prints: the summary, the wall time, the controller's label,
+/// seed, path and random obstacle count.
+pub fn eval_json(label: &str, s: &Scenario, summary: &Summary, seconds: f64) -> serde_json::Value {
+    let mut v = serde_json::to_value(summary).expect("summary serialises");
+    v["seconds"] = seconds.into();
+    v["controller"] = label.into();
+    v["seed"] = s.seed.into();
+    v["path"] = s.path.clone().into();
+    v["obstacles"] = s.obstacles.random.into();
+    v
+}
+
+/// Walks `s` to its stop rule and returns what `rdw eval --json` prints (without a trace).
+pub fn evaluate(reg: &Registry, s: &Scenario) -> Result<serde_json::Value, Error> {
+    let mut journey = reg.journey(s)?;
+    let t0 = std::time::Instant::now();
+    journey.run_to_stop(&mut ())?;
+    let seconds = t0.elapsed().as_secs_f64();
+    Ok(eval_json(&journey.label(), s, &journey.summary(), seconds))
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".into(), |x| format!("{x:.digits$}"))
+}
+
+fn print_summary(label: &str, s: &Scenario, m: &Summary, seconds: f64) {
+    let world = match &s.virtual_world {
+        rdw_core::scenario::VirtualSpec::Preset(p) if p == "open" => String::new(),
+        rdw_core::scenario::VirtualSpec::Preset(p) => format!(", virtual {p}"),
+        rdw_core::scenario::VirtualSpec::Layout(_) => ", virtual layout from a file".into(),
+    };
+    let turn = s
+        .turn_speed
+        .map_or(String::new(), |w| format!(", turns at {w} deg/s"));
+    println!(
+        "controller {label}, path {}, {} random obstacle(s), seed {}{world}{turn}",
+        s.path, s.obstacles.random, s.seed
+    );
+    println!("  resets                          {}", m.resets);
+    println!("  resets per 100 m                {:.3}", m.resets_per_100m);
+    println!("  steps                           {}", m.steps);
+    println!("  physical distance (m)           {:.1}", m.physical_m);
+    println!("  virtual distance (m)            {:.1}", m.virtual_m);
+    println!(
+        "  virtual m between resets        mean {}  median {}",
+        opt(m.mean_virtual_m_between_resets, 2),
+        opt(m.median_virtual_m_between_resets, 2)
+    );
+    println!(
+        "  reset angle (deg)               mean {}  SD {}",
+        opt(m.reset_angle_mean_deg, 1),
+        opt(m.reset_angle_sd_deg, 1)
+    );
+    println!(
+        "  mean |delta g_C| per step       {:.6}",
+        m.mean_abs_delta_curvature
+    );
+    println!(
+        "  mean |delta g_T| per step       {:.6}",
+        m.mean_abs_delta_translation
+    );
+    println!("  fallback resets (heading blocked) {}", m.fallback_resets);
+    println!(
+        "  wall time                       {seconds:.3} s ({:.2} M steps/s)",
+        m.steps as f64 / seconds.max(1e-9) / 1e6
+    );
+}

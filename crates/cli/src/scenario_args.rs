@@ -1,0 +1,139 @@
+//! The scenario flags of `rdw eval` (and the Python package's `Scenario`), turned into a
+//! `Scenario` by one rule: a flag overrides the `--scenario` file, which overrides the
+//! paper's defaults.
+
+use crate::load;
+use clap::Args;
+use rdw_core::{Error, Scenario};
+use std::path::PathBuf;
+
+/// The scenario flags of `rdw eval` and the Python package's `Scenario`. Every flag
+/// overrides the `--scenario` file, which overrides the paper's defaults.
+#[derive(Args, Clone, Default)]
+pub struct ScenarioArgs {
+    /// A TOML scenario file (room, obstacles, path, steps, seed, start, controller).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Room: WxH in metres (e.g. 15x15), or a preset: square, L, T, cross, user-study.
+    #[arg(long)]
+    pub room: Option<String>,
+    /// A room file: TOML with a [room] table (shape/width/depth/size/polygon) and optional [[obstacles.fixed]].
+    #[arg(long, conflicts_with = "room")]
+    pub room_file: Option<PathBuf>,
+    /// Number of random square obstacles, re-placed every 1,000 steps.
+    #[arg(long, allow_negative_numbers = true)]
+    pub obstacles: Option<usize>,
+    /// Side of the random obstacles, metres.
+    #[arg(long, allow_negative_numbers = true)]
+    pub obstacle_size: Option<f32>,
+    /// Reset when the next step would come closer than this to a wall or obstacle, metres.
+    #[arg(long, allow_negative_numbers = true)]
+    pub reset_buffer: Option<f32>,
+    /// Virtual path: office, exploration-small, exploration-large, long-walk, random, straight, or replay:FILE_OR_DIR.
+    #[arg(long)]
+    pub path: Option<String>,
+    /// Steps of 0.1 m (1,000,000 = 99.25 km on the paper's preset, where the last bit of
+    /// each leg is shorter).
+    #[arg(long, allow_negative_numbers = true)]
+    pub steps: Option<u64>,
+    /// Stop after this many physical kilometres instead of a number of steps (the page's rule).
+    #[arg(long, conflicts_with = "steps", allow_negative_numbers = true)]
+    pub distance: Option<f64>,
+    /// Random seed (path and obstacles).
+    #[arg(long, allow_negative_numbers = true)]
+    pub seed: Option<u64>,
+    /// Start pose X,Z,HEADING_DEG (heading counter-clockwise from +x).
+    #[arg(long, allow_hyphen_values = true)]
+    pub start: Option<String>,
+    /// Virtual world: open (the paper's plane), furnished, offices, maze, or a room file
+    /// (the --room-file schema) drawn as the virtual layout. In a layout the path follows its
+    /// navigation graph.
+    #[arg(long = "virtual")]
+    pub virtual_world: Option<String>,
+    /// Turn in place toward each new target at this many degrees per second (OpenRDW's walker:
+    /// 90) instead of instantly, with the controller's rotation gain; resets take time too.
+    #[arg(long, allow_negative_numbers = true)]
+    pub turn_speed: Option<f32>,
+}
+
+impl ScenarioArgs {
+    /// The scenario these flags describe.
+    pub fn resolve(&self) -> Result<Scenario, Error> {
+        let mut s = match &self.scenario {
+            Some(p) => load::scenario_file(p)?,
+            None => Scenario::default(),
+        };
+        let from_file = self.scenario.is_some() || self.room_file.is_some();
+        if let Some(r) = &self.room {
+            let before = s.clone();
+            s.set_room(r)?;
+            if self.scenario.is_some() && s != before {
+                eprintln!(
+                    "note: --room {r} replaces the scenario file's room{}",
+                    if r == "user-study" {
+                        ", obstacles, reset buffer and steps"
+                    } else {
+                        ""
+                    }
+                );
+            }
+        }
+        if let Some(f) = &self.room_file {
+            s = load::room_file(f, s)?;
+        }
+        // A flag wins over a file; it says so when it changes the file's value.
+        fn set<T: PartialEq + std::fmt::Debug>(file: bool, flag: &str, slot: &mut T, v: T) {
+            if file && *slot != v {
+                eprintln!("note: --{flag} {v:?} overrides the file's {slot:?}");
+            }
+            *slot = v;
+        }
+        if let Some(n) = self.obstacles {
+            set(from_file, "obstacles", &mut s.obstacles.random, n);
+        }
+        if let Some(v) = self.obstacle_size {
+            set(from_file, "obstacle-size", &mut s.obstacles.size, v);
+        }
+        if let Some(v) = self.reset_buffer {
+            set(from_file, "reset-buffer", &mut s.reset_buffer, v);
+        }
+        if let Some(v) = &self.path {
+            set(from_file, "path", &mut s.path, v.clone());
+        }
+        if let Some(v) = self.steps {
+            set(from_file, "steps", &mut s.steps, v);
+            s.distance_km = None;
+        }
+        if let Some(v) = self.distance {
+            set(from_file, "distance", &mut s.distance_km, Some(v));
+        }
+        if let Some(v) = self.seed {
+            set(from_file, "seed", &mut s.seed, v);
+        }
+        if let Some(v) = &self.virtual_world {
+            let spec = if std::path::Path::new(v).is_file() {
+                load::virtual_file(std::path::Path::new(v))?
+            } else {
+                rdw_core::scenario::VirtualSpec::Preset(v.clone())
+            };
+            set(from_file, "virtual", &mut s.virtual_world, spec);
+        }
+        if let Some(v) = self.turn_speed {
+            set(from_file, "turn-speed", &mut s.turn_speed, Some(v));
+        }
+        if let Some(v) = &self.start {
+            let parts: Vec<Result<f32, _>> =
+                v.split(',').map(|x| x.trim().parse::<f32>()).collect();
+            match parts.as_slice() {
+                [Ok(x), Ok(z), Ok(h)] => set(from_file, "start", &mut s.start, Some([*x, *z, *h])),
+                _ => {
+                    return Err(Error::invalid(
+                        "start",
+                        format!("expected X,Z,HEADING_DEG (three numbers), got '{v}'"),
+                    ));
+                }
+            }
+        }
+        Ok(s)
+    }
+}

@@ -1,0 +1,109 @@
+//! `rdw suite compare A B`: which differences between two results are significant (paired
+//! by replicate, Wilcoxon signed-rank, Holm over every controller x cell pair).
+
+use super::files::{read_results, short};
+use clap::Args;
+use rdw_core::Error;
+use rdw_suite::{METRICS, Results, stats};
+use std::collections::{BTreeMap, HashMap};
+use std::path::PathBuf;
+
+/// The flags of `rdw suite compare`.
+#[derive(Args)]
+pub struct CompareArgs {
+    /// The results before.
+    a: PathBuf,
+    /// The results after.
+    b: PathBuf,
+    /// The metric compared (a field of a run's metrics; lower is better for resets).
+    #[arg(long, default_value = "resets_per_100m")]
+    metric: String,
+}
+
+/// `rdw suite compare`: the significant differences between two results.json, paired by
+/// replicate.
+pub fn compare(c: &CompareArgs) -> Result<(), Error> {
+    let (a, b) = (read_results(&c.a)?, read_results(&c.b)?);
+    if !METRICS.iter().any(|(m, _, _)| *m == c.metric) {
+        return Err(Error::invalid(
+            "metric",
+            format!(
+                "'{}' (allowed: {})",
+                c.metric,
+                METRICS.iter().map(|m| m.0).collect::<Vec<_>>().join(", ")
+            ),
+        ));
+    }
+    let pa = &a.provenance;
+    let pb = &b.provenance;
+    for (tag, path, p) in [("A", &c.a, pa), ("B", &c.b, pb)] {
+        println!(
+            "{tag}: {} (suite {} {}, binary {})",
+            path.display(),
+            p.suite_version,
+            short(&p.suite_sha256, 12),
+            short(&p.binary_sha256, 12)
+        );
+    }
+    if pa.suite_sha256 != pb.suite_sha256 {
+        println!(
+            "note: the suite files differ; only cells and replicates present in both are compared"
+        );
+    }
+    let index = |r: &Results| -> HashMap<(String, String, String), f64> {
+        r.runs
+            .iter()
+            .filter_map(|x| x.metrics.get(&c.metric).map(|v| (x.key(), v)))
+            .collect()
+    };
+    let (ia, ib) = (index(&a), index(&b));
+    // Pairs (controller, cell) with every replicate in both.
+    let mut groups: BTreeMap<(String, String), Vec<(f64, f64)>> = BTreeMap::new();
+    for (k, va) in &ia {
+        if let Some(vb) = ib.get(k) {
+            groups
+                .entry((k.0.clone(), k.1.clone()))
+                .or_default()
+                .push((*va, *vb));
+        }
+    }
+    let keys: Vec<_> = groups.keys().cloned().collect();
+    let tests: Vec<stats::Wilcoxon> = keys
+        .iter()
+        .map(|k| stats::wilcoxon(&groups[k].iter().map(|(x, y)| y - x).collect::<Vec<_>>()))
+        .collect();
+    let adj = stats::holm(&tests.iter().map(|t| t.p).collect::<Vec<_>>());
+    let alpha = pb.alpha;
+    let mut sig = 0;
+    println!(
+        "\n{} (B - A), paired by replicate, Wilcoxon signed-rank, Holm over all {} controller x cell pairs, alpha {alpha}:",
+        c.metric,
+        keys.len()
+    );
+    println!("| controller | cell | n | mean A | mean B | B - A | p (Holm) |");
+    println!("|---|---|---|---|---|---|---|");
+    for ((k, t), p) in keys.iter().zip(&tests).zip(&adj) {
+        let v = &groups[k];
+        let ma = v.iter().map(|x| x.0).sum::<f64>() / v.len() as f64;
+        let mb = v.iter().map(|x| x.1).sum::<f64>() / v.len() as f64;
+        if *p < alpha {
+            sig += 1;
+            println!(
+                "| {} | {} | {} | {ma:.3} | {mb:.3} | {:+.3} | {p:.2e} |",
+                k.0,
+                k.1,
+                t.n.max(v.len()),
+                mb - ma
+            );
+        }
+    }
+    let identical = keys
+        .iter()
+        .filter(|k| groups[*k].iter().all(|(x, y)| x == y))
+        .count();
+    println!(
+        "\n{sig} of {} differences significant; {identical} pairs identical in every replicate.",
+        keys.len()
+    );
+    Ok(())
+}

@@ -1,0 +1,50 @@
+//! The files the suite's commands share: a results.json, the suite file it names (checked
+//! by its SHA-256), this binary's hash.
+
+use rdw_core::{Error, Registry};
+use rdw_suite::{Results, Suite, sha256_hex};
+use std::path::{Path, PathBuf};
+
+/// Reads a results.json.
+pub fn read_results(p: &Path) -> Result<Results, Error> {
+    let text = std::fs::read_to_string(p)
+        .map_err(|e| Error::invalid("results", format!("cannot read {}: {e}", p.display())))?;
+    serde_json::from_str(&text)
+        .map_err(|e| Error::invalid("results", format!("{}: {e}", p.display())))
+}
+
+/// The suite file a result was run on (`over`, or the path it names), refused unless its
+/// SHA-256 is the one the result records.
+pub fn suite_of(reg: &Registry, r: &Results, over: Option<&Path>) -> Result<Suite, Error> {
+    let path = over.map_or_else(
+        || PathBuf::from(&r.provenance.suite_file),
+        Path::to_path_buf,
+    );
+    let suite = Suite::load(&path, reg)?;
+    if suite.sha256 != r.provenance.suite_sha256 {
+        return Err(Error::invalid(
+            "suite",
+            format!(
+                "{} (SHA-256 {}) is not the suite file the result was run on ({}, version {})",
+                path.display(),
+                short(&suite.sha256, 16),
+                short(&r.provenance.suite_sha256, 16),
+                r.provenance.suite_version
+            ),
+        ));
+    }
+    Ok(suite)
+}
+
+/// The running binary's SHA-256 (traced into results.json).
+pub fn binary_sha256() -> String {
+    std::env::current_exe()
+        .and_then(std::fs::read)
+        .map(|b| sha256_hex(&b))
+        .unwrap_or_else(|_| "unknown".into())
+}
+
+/// The first `n` characters of a hash (all of it when shorter), as messages quote it.
+pub fn short(hash: &str, n: usize) -> &str {
+    hash.get(..n).unwrap_or(hash)
+}

@@ -1,0 +1,203 @@
+//! `rdw suite run`: every row of a suite over every cell (rayon, one progress bar),
+//! resumable through a journal of completed runs in the output folder, the field's metrics
+//! per run through an observer, then the statistics and the outputs (results.json,
+//! LEADERBOARD.md, SVG charts) written as one set.
+
+use super::files::{binary_sha256, short};
+use super::leaderboard::{OUTPUTS, chart_names, stage_report};
+use crate::output::{self, io_err};
+use crate::progress;
+use clap::Args;
+use rayon::prelude::*;
+use rdw_core::{Error, Registry};
+use rdw_suite::{Plan, RunRecord, Suite};
+use serde::{Deserialize, Serialize};
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+/// The flags of `rdw suite run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// The suite file.
+    #[arg(long, default_value = "suites/rdw-2027.2.toml")]
+    suite: PathBuf,
+    /// Rows to run: names and @groups (@heuristic, @field, @learned), comma separated; the
+    /// baseline always runs. Default: every row.
+    #[arg(long)]
+    controllers: Option<String>,
+    /// Only the cells the file lists under [quick].
+    #[arg(long)]
+    quick: bool,
+    /// Only these cells (ids as in results.json, e.g. sq10/random/b0.2), comma separated.
+    #[arg(long)]
+    cells: Option<String>,
+    /// Output folder: journal.jsonl (completed runs; a rerun skips them), results.json,
+    /// LEADERBOARD.md, charts.
+    #[arg(long)]
+    out: PathBuf,
+    /// Replace results of an earlier run in --out (and start a journal of another suite or
+    /// binary afresh).
+    #[arg(long)]
+    overwrite: bool,
+}
+
+/// The journal's first line: the suite file and the binary its runs belong to.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct JournalHeader {
+    journal: String,
+    suite_version: String,
+    suite_sha256: String,
+    binary_sha256: String,
+}
+
+/// Reads the journal: its records, or none (absent). A journal of another suite file or
+/// binary is refused unless `overwrite` (then it starts afresh).
+fn read_journal(
+    path: &Path,
+    header: &JournalHeader,
+    overwrite: bool,
+) -> Result<Vec<RunRecord>, Error> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => {
+            return Err(Error::invalid(
+                "out",
+                format!("cannot read {}: {e}", path.display()),
+            ));
+        }
+    };
+    let mut lines = text.lines();
+    let bad = |what: &str| Error::invalid("out", format!("{}: {what}", path.display()));
+    let h: JournalHeader = lines
+        .next()
+        .and_then(|l| serde_json::from_str(l).ok())
+        .ok_or_else(|| bad("not a suite journal (first line)"))?;
+    if h != *header {
+        if overwrite {
+            return Ok(Vec::new());
+        }
+        let what = if h.suite_sha256 != header.suite_sha256 {
+            format!(
+                "another suite file ({} {})",
+                h.suite_version,
+                short(&h.suite_sha256, 12)
+            )
+        } else {
+            "another build of rdw".to_string()
+        };
+        return Err(bad(&format!(
+            "journal of {what}; pass --overwrite to start afresh or use another --out"
+        )));
+    }
+    lines
+        .enumerate()
+        .map(|(i, l)| serde_json::from_str(l).map_err(|e| bad(&format!("line {}: {e}", i + 2))))
+        .collect()
+}
+
+fn journal_text(header: &JournalHeader, records: &[RunRecord]) -> String {
+    let mut s = serde_json::to_string(header).expect("serialises");
+    s.push('\n');
+    for r in records {
+        s.push_str(&serde_json::to_string(r).expect("serialises"));
+        s.push('\n');
+    }
+    s
+}
+
+/// `rdw suite run`: the planned runs not yet in the journal, then the statistics and the
+/// outputs as one set.
+pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
+    let suite = Suite::load(&a.suite, reg)?;
+    let plan = Plan::new(
+        reg,
+        &suite,
+        a.controllers.as_deref(),
+        a.quick,
+        a.cells.as_deref(),
+    )?;
+    let cells = plan.cells.clone();
+    let out = &a.out;
+    output::create_dir("out", out)?;
+    let _lock = rdw_io::RunLock::acquire(&out.join("suite.lock")).map_err(io_err("out"))?;
+    let chart_names = chart_names(&suite, &cells);
+    for f in OUTPUTS
+        .iter()
+        .map(|s| s.to_string())
+        .chain(chart_names.iter().cloned())
+    {
+        rdw_io::check_writable(&out.join(f), a.overwrite).map_err(io_err("out"))?;
+    }
+    let header = JournalHeader {
+        journal: "rdw-suite".into(),
+        suite_version: suite.file.version.clone(),
+        suite_sha256: suite.sha256.clone(),
+        binary_sha256: binary_sha256(),
+    };
+    let jpath = out.join("journal.jsonl");
+    let mut done = read_journal(&jpath, &header, a.overwrite)?;
+    let have: HashSet<_> = done.iter().map(RunRecord::key).collect();
+    let jobs: Vec<_> = plan
+        .jobs
+        .iter()
+        .copied()
+        .filter(|&j| !have.contains(&Plan::key(&suite, j)))
+        .collect();
+    let total = jobs.len() + have.len();
+    eprintln!(
+        "suite {} ({}): {} rows x {} cells, {} runs ({} in the journal)",
+        suite.file.version,
+        a.suite.display(),
+        plan.rows.len(),
+        cells.len(),
+        total,
+        have.len()
+    );
+    let t0 = std::time::Instant::now();
+    let bar = progress::bar(jobs.len() as u64, "suite runs");
+    // Batches: the journal is rewritten (atomically, through rdw-io) after each; about 40
+    // batches in all so the rewrites stay a small part of the work.
+    let batch = (jobs.len() / 40).max(64);
+    for chunk in jobs.chunks(batch) {
+        let new: Result<Vec<RunRecord>, Error> = chunk
+            .par_iter()
+            .map(|&j| {
+                let rec = Plan::walk(reg, &suite, j);
+                bar.inc(1);
+                rec
+            })
+            .collect();
+        done.extend(new?);
+        rdw_io::write_atomic(&jpath, journal_text(&header, &done).as_bytes())
+            .map_err(io_err("out"))?;
+    }
+    bar.finish_and_clear();
+    let secs = t0.elapsed().as_secs_f64();
+    let command = format!(
+        "rdw suite run --suite {}{}{}{} --out {}",
+        a.suite.display(),
+        a.controllers
+            .as_ref()
+            .map_or(String::new(), |c| format!(" --controllers {c}")),
+        if a.quick { " --quick" } else { "" },
+        a.cells
+            .as_ref()
+            .map_or(String::new(), |c| format!(" --cells {c}")),
+        out.display()
+    );
+    let results = plan.results(&suite, done, header.binary_sha256.clone(), command, secs);
+    let mut set = rdw_io::OutputSet::new();
+    stage_report(&mut set, out, &suite, &results)?;
+    set.marker(
+        out.join("results.json"),
+        serde_json::to_string_pretty(&results).expect("serialises"),
+    );
+    set.commit().map_err(io_err("out"))?;
+    eprintln!(
+        "{} runs in {secs:.1} s; wrote {}",
+        results.runs.len(),
+        out.join("LEADERBOARD.md").display()
+    );
+    Ok(())
+}
