@@ -1,4 +1,4 @@
-"""Type stubs of the native module (crates/python/src/lib.rs)."""
+"""Type stubs of the native module `rdw._rdw` (crates/python/src)."""
 
 from os import PathLike
 from typing import Final

@@ -1,0 +1,363 @@
+//! `rdw.VecEnv`: N environments of one RL part stepped in one call, the GIL released,
+//! in parallel over the environments, results moved into numpy arrays.
+
+use crate::errors::{count, err, invalid};
+use crate::scenario::PyScenario;
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1};
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use rayon::prelude::*;
+use rdw_core::{Component, Env, Error, OBS_SIZE};
+use std::sync::Mutex;
+
+/// The most environments one `VecEnv` holds (a bound checked up front).
+const MAX_ENVS: i64 = 65_536;
+
+/// One sub-environment of a `VecEnv`.
+struct Slot {
+    env: Env,
+    /// The episode ended at the last step: the next `step` resets it (next-step autoreset).
+    ended: bool,
+    /// The last observation returned (a masked `reset` returns it for the others).
+    obs: [f32; OBS_SIZE],
+}
+
+/// What one `step` or `reset` returns, filled without the GIL.
+struct Batch {
+    obs: Vec<f32>,
+    reward: Vec<f32>,
+    done: Vec<bool>,
+    autoreset: Vec<bool>,
+    counts: Vec<u64>,
+    state: Vec<f64>,
+}
+
+/// `counts` columns: simulation steps the decision covered, resets in it, resets in the
+/// episode so far.
+const COUNTS: usize = 3;
+/// `state` columns: physical and virtual metres this episode, g_T and g_C of the last step,
+/// physical x, z, heading (rad), virtual x, z, heading (rad).
+const STATE: usize = 10;
+/// The names of the `counts` columns (the module's `COUNTS`).
+pub const COUNT_NAMES: [&str; COUNTS] = ["sim_steps", "resets", "episode_resets"];
+/// The names of the `state` columns (the module's `STATE`), in `fill_state`'s order.
+pub const STATE_NAMES: [&str; STATE] = [
+    "physical_m",
+    "virtual_m",
+    "translation_gain",
+    "curvature_gain",
+    "phys_x",
+    "phys_z",
+    "phys_heading",
+    "virt_x",
+    "virt_z",
+    "virt_heading",
+];
+
+impl Batch {
+    fn new(n: usize) -> Batch {
+        Batch {
+            obs: vec![0.0; n * OBS_SIZE],
+            reward: vec![0.0; n],
+            done: vec![false; n],
+            autoreset: vec![false; n],
+            counts: vec![0; n * COUNTS],
+            state: vec![0.0; n * STATE],
+        }
+    }
+
+    fn into_py<'py>(self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        // Vec -> numpy moves the buffer (no copy); reshape makes a view.
+        let obs = self.obs.into_pyarray(py).reshape([n, OBS_SIZE])?;
+        let counts = self.counts.into_pyarray(py).reshape([n, COUNTS])?;
+        let state = self.state.into_pyarray(py).reshape([n, STATE])?;
+        (
+            obs,
+            self.reward.into_pyarray(py),
+            self.done.into_pyarray(py),
+            self.autoreset.into_pyarray(py),
+            counts,
+            state,
+        )
+            .into_pyobject(py)
+    }
+}
+
+/// One row's outputs: the slices of the batch for environment `i`.
+struct Row<'a> {
+    obs: &'a mut [f32],
+    reward: &'a mut f32,
+    done: &'a mut bool,
+    autoreset: &'a mut bool,
+    counts: &'a mut [u64],
+    state: &'a mut [f64],
+}
+
+fn fill_state(env: &Env, counts: &mut [u64], state: &mut [f64]) {
+    let sim = env.sim();
+    let m = sim.metrics();
+    let u = sim.user();
+    let (gt, gc) = sim.last_gains();
+    counts[2] = m.resets;
+    state.copy_from_slice(&[
+        m.physical_m,
+        m.virtual_m,
+        gt as f64,
+        gc as f64,
+        u.phys_pos.x as f64,
+        u.phys_pos.y as f64,
+        u.phys_heading as f64,
+        u.virt_pos.x as f64,
+        u.virt_pos.y as f64,
+        u.virt_heading as f64,
+    ]);
+}
+
+impl Slot {
+    fn reset(&mut self, seed: u64, row: Row) -> Result<(), Error> {
+        self.obs = self.env.reset(seed)?;
+        self.ended = false;
+        row.obs.copy_from_slice(&self.obs);
+        *row.reward = 0.0;
+        *row.done = false;
+        row.counts[0] = 0;
+        row.counts[1] = 0;
+        fill_state(&self.env, row.counts, row.state);
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        action: &[f32],
+        next_seed: u64,
+        autoreset: bool,
+        row: Row,
+    ) -> Result<(), Error> {
+        if autoreset && self.ended {
+            *row.autoreset = true;
+            return self.reset(next_seed, row);
+        }
+        *row.autoreset = false;
+        let t = self.env.step_actions(action)?;
+        self.ended = t.done;
+        self.obs = t.obs;
+        row.obs.copy_from_slice(&t.obs);
+        *row.reward = t.reward;
+        *row.done = t.done;
+        row.counts[0] = t.sim_steps;
+        row.counts[1] = t.resets;
+        fill_state(&self.env, row.counts, row.state);
+        Ok(())
+    }
+}
+
+/// Below this many environments a call steps them on the calling thread: rayon's hand-off
+/// to its pool costs more than it saves.
+const PARALLEL_FROM: usize = 8;
+
+/// The rows in order.
+fn rows(b: &mut Batch) -> impl Iterator<Item = Row<'_>> {
+    b.obs
+        .chunks_mut(OBS_SIZE)
+        .zip(b.reward.iter_mut())
+        .zip(b.done.iter_mut())
+        .zip(b.autoreset.iter_mut())
+        .zip(b.counts.chunks_mut(COUNTS))
+        .zip(b.state.chunks_mut(STATE))
+        .map(
+            |(((((obs, reward), done), autoreset), counts), state)| Row {
+                obs,
+                reward,
+                done,
+                autoreset,
+                counts,
+                state,
+            },
+        )
+}
+
+/// Runs `f` for every (index, row, slot), in parallel from `PARALLEL_FROM` environments.
+fn each<F>(b: &mut Batch, slots: &mut [Slot], f: F) -> Result<(), Error>
+where
+    F: Fn(usize, Row, &mut Slot) -> Result<(), Error> + Sync,
+{
+    if slots.len() < PARALLEL_FROM {
+        rows(b)
+            .zip(slots.iter_mut())
+            .enumerate()
+            .try_for_each(|(i, (row, slot))| f(i, row, slot))
+    } else {
+        // The rows split once on this thread (a few slices each), then shared out.
+        rows(b)
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .zip(slots.par_iter_mut())
+            .enumerate()
+            .try_for_each(|(i, (row, slot))| f(i, row, slot))
+    }
+}
+
+/// N environments of one RL part (`rdw_core::Env`: the paper's observation and reward,
+/// Chang et al. 2021 SPEC section 6), stepped in one call with the GIL released, in parallel
+/// over the environments (rayon). Returns numpy arrays moved from Rust (no copy).
+#[pyclass(name = "VecEnv", module = "rdw")]
+pub struct PyVecEnv {
+    slots: Mutex<Vec<Slot>>,
+    n: usize,
+    component: Component,
+}
+
+#[pymethods]
+impl PyVecEnv {
+    #[new]
+    #[pyo3(signature = (scenario, component, episode_steps, num_envs, delta_penalty=rdw_core::rl::DELTA_PENALTY))]
+    fn new(
+        scenario: PyScenario,
+        component: &str,
+        episode_steps: i128,
+        num_envs: i64,
+        delta_penalty: f32,
+    ) -> PyResult<Self> {
+        let component = Component::from_name(component).map_err(err)?;
+        if !(1..=MAX_ENVS).contains(&num_envs) {
+            return Err(invalid(
+                "num_envs",
+                format!("must be in 1..={MAX_ENVS}, got {num_envs}"),
+            ));
+        }
+        let steps = count("episode_steps", Some(episode_steps))?.unwrap_or(0);
+        let slots = (0..num_envs)
+            .map(|_| {
+                // The CLI's registry: `rl:` files and `replay:` recorded walks resolve.
+                Env::with_registry(
+                    scenario.inner.clone(),
+                    component,
+                    steps,
+                    rdw::default_registry(),
+                )
+                .and_then(|env| env.with_delta_penalty(delta_penalty))
+                .map(|env| Slot {
+                    env,
+                    ended: false,
+                    obs: [0.0; OBS_SIZE],
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(err)?;
+        Ok(PyVecEnv {
+            slots: Mutex::new(slots),
+            n: num_envs as usize,
+            component,
+        })
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.n
+    }
+    #[getter]
+    fn component(&self) -> &'static str {
+        self.component.name()
+    }
+    /// Action values per environment: 1, or 3 for `joint` (curvature, translation, reset).
+    #[getter]
+    fn actions(&self) -> usize {
+        self.component.actions()
+    }
+
+    /// Resets the environments whose `mask` entry is true (all when `mask` is None) with their
+    /// `seeds`; returns (obs, reward, done, autoreset, counts, state) as `step` does.
+    #[pyo3(signature = (seeds, mask=None))]
+    fn reset<'py>(
+        &self,
+        py: Python<'py>,
+        seeds: PyReadonlyArray1<'py, u64>,
+        mask: Option<PyReadonlyArray1<'py, bool>>,
+    ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        let seeds = self.vector("seeds", &seeds, 1)?;
+        let mask = mask
+            .as_ref()
+            .map(|m| self.vector("mask", m, 1))
+            .transpose()?;
+        self.batch(py, |i, row, slot| {
+            if mask.as_ref().is_none_or(|m| m[i]) {
+                slot.reset(seeds[i], row)
+            } else {
+                // Not reset: its last observation and current state.
+                row.obs.copy_from_slice(&slot.obs);
+                fill_state(&slot.env, row.counts, row.state);
+                Ok(())
+            }
+        })
+    }
+
+    /// One decision for every environment. With `autoreset` (Gymnasium 1.x's next-step mode),
+    /// an environment whose episode ended at the previous call is reset with its `next_seeds`
+    /// entry instead (reward 0, not done, `autoreset` true) and its action is ignored.
+    #[pyo3(signature = (actions, next_seeds, autoreset=true))]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        actions: PyReadonlyArray1<'py, f32>,
+        next_seeds: PyReadonlyArray1<'py, u64>,
+        autoreset: bool,
+    ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        let k = self.component.actions();
+        let actions = self.vector("actions", &actions, k)?;
+        let seeds = self.vector("next_seeds", &next_seeds, 1)?;
+        if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
+            return Err(invalid("actions", format!("entry {i} is {}", actions[i])));
+        }
+        self.batch(py, |i, row, slot| {
+            slot.step(&actions[i * k..(i + 1) * k], seeds[i], autoreset, row)
+        })
+    }
+}
+
+impl PyVecEnv {
+    /// Runs `f` for every (index, row, slot) with the GIL released; the filled batch as
+    /// numpy arrays.
+    fn batch<'py, F>(&self, py: Python<'py>, f: F) -> PyResult<Bound<'py, pyo3::types::PyTuple>>
+    where
+        F: Fn(usize, Row, &mut Slot) -> Result<(), Error> + Sync + Send,
+    {
+        let n = self.n;
+        let mut guard = self.lock()?;
+        let slots: &mut Vec<Slot> = &mut guard;
+        let b = py
+            .detach(|| {
+                let mut b = Batch::new(n);
+                each(&mut b, slots, f).map(|_| b)
+            })
+            .map_err(err)?;
+        drop(guard);
+        b.into_py(py, n)
+    }
+
+    fn lock(&self) -> PyResult<std::sync::MutexGuard<'_, Vec<Slot>>> {
+        self.slots
+            .lock()
+            .map_err(|_| PyRuntimeError::new_err("VecEnv: an earlier call failed mid-step"))
+    }
+    /// `a` as a vector of `per` values per environment, its length checked.
+    fn vector<T: numpy::Element + Copy>(
+        &self,
+        field: &str,
+        a: &PyReadonlyArray1<T>,
+        per: usize,
+    ) -> PyResult<Vec<T>> {
+        let v = a.as_array();
+        if v.len() != self.n * per {
+            let each = if per == 1 {
+                String::new()
+            } else {
+                format!(" ({per} per environment)")
+            };
+            return Err(invalid(
+                field,
+                format!("expected {} values{each}, got {}", self.n * per, v.len()),
+            ));
+        }
+        Ok(v.iter().copied().collect())
+    }
+}
