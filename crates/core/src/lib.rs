@@ -12,6 +12,7 @@
 //! watches.
 
 pub mod error;
+pub mod hash;
 pub mod units;
 
 pub mod geom;
