@@ -74,11 +74,12 @@ pub struct Problem {
 
 impl From<Error> for Problem {
     /// An error as a problem: `Invalid` names its field; a failed placement concerns
-    /// `obstacles`, a trapped user its `start`, a failing part its name.
+    /// `obstacles.random` (their count is what to change), a trapped user its `start`, a
+    /// failing part its name.
     fn from(e: Error) -> Self {
         let field = match &e {
             Error::Invalid { field, .. } => field.clone(),
-            Error::Placement { .. } => "obstacles".into(),
+            Error::Placement { .. } => "obstacles.random".into(),
             Error::Part { part, .. } => part.clone(),
             Error::Trapped { .. } => "start".into(),
         };
