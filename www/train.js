@@ -26,10 +26,6 @@ const T = () => st.train;
 
 function status(t) { $('train-status').textContent = t; }
 
-function buttons() {
-  const t = T();
-  $('train-start').disabled = !!t.worker || !moduleReady;
-  $('train-resume').disabled = !moduleReady;
 // `cargo xtask run` serves the page as soon as its own module is built and builds the
 // trainer's module (pkg-train) after it: until that is there, training waits and says so.
 const BUILDING = 'the training module is still building (cargo xtask run builds it after the page); "train" works once it is here';
@@ -48,6 +44,10 @@ const moduleHere = (async () => {
   buttons();
 })();
 
+function buttons() {
+  const t = T();
+  $('train-start').disabled = !!t.worker || !moduleReady;
+  $('train-resume').disabled = !moduleReady;
   $('train-pause').disabled = !t.worker || t.finishing;
   $('train-pause').textContent = t.paused ? 'go on' : 'pause';
   $('train-cancel').disabled = !t.worker;
@@ -193,10 +193,10 @@ function modelName(part) {
 export async function start() {
   const t = T();
   if (t.worker) { say('train: a training runs already', 'warn'); return false; }
+  if (!moduleReady) { say(`train: ${BUILDING}`, 'warn'); return false; }
   try {
     const form = settingsFromForm();
     const budget = budgetFromForm();
-  if (!moduleReady) { say(`train: ${BUILDING}`, 'warn'); return false; }
     const name = modelName(form.part);
     t.rows = []; t.record = null;
     if (t.saved) { await del(RUN, 'current'); t.saved = null; }
