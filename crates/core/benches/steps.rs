@@ -80,7 +80,7 @@ fn bench(c: &mut Criterion) {
                 for _ in 0..N {
                     k += 1;
                     let a = ((k * 7919) % 2001) as f32 / 1000.0 - 1.0;
-                    if env.step(a).unwrap().done {
+                    if env.step(a).unwrap().truncated {
                         env.reset(k).unwrap();
                     }
                 }
@@ -91,7 +91,7 @@ fn bench(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("layout_build");
     for name in rdw_core::scenario::presets::virtual_presets() {
-        if let Some(space) = rdw_core::scenario::presets::preset(name).unwrap() {
+        if let Some(space) = rdw_core::scenario::presets::preset(&name).unwrap() {
             g.bench_function(name, |b| b.iter(|| World::new(space.clone()).unwrap()));
         }
     }

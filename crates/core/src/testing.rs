@@ -45,3 +45,13 @@ pub(crate) fn steps_per_second(s: &Scenario, warm_up: u64, n: u64) -> (f64, Jour
     j.run(n, &mut ()).unwrap();
     (n as f64 / t0.elapsed().as_secs_f64(), j)
 }
+
+/// A `w` x `d` rectangular room centred on the origin.
+pub(crate) fn rect_room(w: f32, d: f32) -> crate::geom::Space {
+    crate::geom::Space::new(&crate::geom::RoomShape::Rect { width: w, depth: d }).unwrap()
+}
+
+/// Two points within 1 mm.
+pub(crate) fn near(a: glam::Vec2, b: glam::Vec2) -> bool {
+    (a - b).length() < 1e-3
+}

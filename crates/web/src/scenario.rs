@@ -5,40 +5,23 @@
 //! whatever fields the scenario has: nothing here names one.
 
 use crate::assets;
+use rdw_core::scenario::{FieldPath, Problem, Segment as Seg};
 use rdw_core::{Error, Scenario};
 use serde_json::Value;
 
-/// A problem of a scenario: the path of its field (`obstacles.fixed[2].width`) and what is
-/// wrong with it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Problem {
-    pub field: String,
-    pub message: String,
-}
-
-impl From<&Error> for Problem {
-    fn from(e: &Error) -> Self {
-        let (field, message) = match e {
-            Error::Invalid { field, message } => (field.clone(), message.clone()),
-            // Random obstacles that do not fit: their count is the field to repair.
-            Error::Placement { .. } => ("obstacles.random".into(), e.to_string()),
-            Error::Part { part, message, .. } => (part.clone(), message.clone()),
-            Error::Trapped { .. } => ("start".into(), e.to_string()),
-        };
-        let message = message
-            .strip_prefix(&format!("{field}: "))
-            .map_or(message.clone(), str::to_string);
-        Problem { field, message }
-    }
-}
-
 /// What is wrong with a scenario that parses, each at its field path; empty when a walk can
-/// start from it. The one place that asks the core (a `Scenario::problems()` list replaces
-/// this body).
+/// start from it: the core's list (`Registry::problems`: the scenario's own, its path's and
+/// its controller's), then, when that is empty, what building the walk finds (random
+/// obstacles that do not fit).
 pub fn problems(s: &Scenario) -> Vec<Problem> {
-    match check(s) {
-        Ok(()) => Vec::new(),
-        Err(e) => vec![Problem::from(&e)],
+    let reg = assets::registry();
+    let found = reg.problems(s);
+    if !found.is_empty() {
+        return found;
+    }
+    match reg.journey(s) {
+        Ok(_) => Vec::new(),
+        Err(e) => vec![Problem::from(e)],
     }
 }
 
@@ -47,29 +30,12 @@ pub fn check(s: &Scenario) -> Result<(), Error> {
     assets::registry().journey(s).map(|_| ())
 }
 
-/// One step of a field path.
-#[derive(Clone, Debug, PartialEq)]
-enum Seg {
-    Key(String),
-    Index(usize),
-}
-
+/// A path as the messages write it (`scenario` for the whole).
 fn show(path: &[Seg]) -> String {
-    let mut out = String::new();
-    for s in path {
-        match s {
-            Seg::Key(k) if out.is_empty() => out.push_str(k),
-            Seg::Key(k) => {
-                out.push('.');
-                out.push_str(k);
-            }
-            Seg::Index(i) => out.push_str(&format!("[{i}]")),
-        }
-    }
-    if out.is_empty() {
+    if path.is_empty() {
         "scenario".into()
     } else {
-        out
+        FieldPath(path.to_vec()).to_string()
     }
 }
 
@@ -88,19 +54,7 @@ fn from_serde(p: &serde_path_to_error::Path) -> Vec<Seg> {
 /// A check's field (`obstacles.fixed[2].width`) as a path. A bare name the default scenario
 /// holds one level down only (`reset`) is found there (`controller.reset`).
 fn parse(field: &str, default: &Value) -> Vec<Seg> {
-    let mut path = Vec::new();
-    for piece in field.split('.') {
-        let (name, rest) = piece.split_at(piece.find('[').unwrap_or(piece.len()));
-        if !name.is_empty() {
-            path.push(Seg::Key(name.to_string()));
-        }
-        for i in rest.split('[').filter_map(|r| r.strip_suffix(']')) {
-            match i.parse() {
-                Ok(i) => path.push(Seg::Index(i)),
-                Err(_) => path.push(Seg::Key(format!("[{i}]"))),
-            }
-        }
-    }
+    let mut path = FieldPath::parse(field).0;
     if let (Some(Seg::Key(first)), Value::Object(root)) = (path.first(), default)
         && !root.contains_key(first)
     {

@@ -210,19 +210,11 @@ pub(crate) fn register(r: &mut Registry) {
 mod tests {
     use super::*;
 
-    use crate::geom::space::RoomShape;
-
-    use crate::geom::{Obstacle, Space};
+    use crate::geom::Obstacle;
     use crate::sim::{Pose, User};
     use std::collections::VecDeque;
 
-    fn room(w: f32, d: f32) -> Space {
-        Space::new(&RoomShape::Rect { width: w, depth: d }).unwrap()
-    }
-
-    fn near(a: Vec2, b: Vec2) -> bool {
-        (a - b).length() < 1e-3
-    }
+    use crate::testing::{near, rect_room as room};
 
     #[test]
     fn steers_toward_the_similar_slice() {

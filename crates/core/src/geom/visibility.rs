@@ -598,16 +598,10 @@ pub fn most_similar_slice(h: Vec2, area: f32, slices: &[Slice]) -> Option<usize>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geom::RoomShape;
+
     use crate::geom::math::dir;
 
-    fn room(w: f32, d: f32) -> Space {
-        Space::new(&RoomShape::Rect { width: w, depth: d }).unwrap()
-    }
-
-    fn near(a: Vec2, b: Vec2) -> bool {
-        (a - b).length() < 1e-3
-    }
+    use crate::testing::{near, rect_room as room};
 
     #[test]
     fn square_room_with_one_box() {
