@@ -2,7 +2,8 @@
 //! [`Playground`] (one walk, or two to four racing on the same path), a [`Bench`] (the
 //! "run 100 km" worker's runner), a [`Rank`] ("rank for my room": the benchmark suite's runs
 //! over the room on screen) and a [`View`] (a canvas drawn by a [`render::Renderer`]).
-//! State crosses to JS with serde-wasm-bindgen; every fallible call returns a JS error.
+//! Values go out to JS as JSON (`to_js`) and come in through serde-wasm-bindgen (`from_js`);
+//! every fallible call returns a JS error.
 
 pub mod assets;
 pub mod bench;
