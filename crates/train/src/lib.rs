@@ -107,10 +107,11 @@ pub fn make_env(cfg: &Config) -> Result<Box<dyn TrainEnv>, String> {
 /// fixed obstacles; the page lists a model first when the room on screen is its room.
 pub fn room_label(s: &rdw_core::Scenario) -> String {
     let r = &s.room;
-    let mut l = match r.shape.as_str() {
-        "rect" => format!("rect {} x {} m", r.width, r.depth),
-        "polygon" => format!("polygon {} corners", r.polygon.len()),
-        other => format!("{other} {} m", r.size),
+    use rdw_core::scenario::RoomKind;
+    let mut l = match r.shape {
+        RoomKind::Rect => format!("rect {} x {} m", r.width, r.depth),
+        RoomKind::Polygon => format!("polygon {} corners", r.polygon.len()),
+        other => format!("{} {} m", other.name(), r.size),
     };
     if !s.obstacles.fixed.is_empty() {
         l.push_str(&format!(", {} fixed obstacle(s)", s.obstacles.fixed.len()));
