@@ -28,7 +28,9 @@
 use crate::sim::{Context, CurvatureGain, ResetPolicy, TranslationGain};
 
 use crate::error::Error;
-use crate::geom::fastpow::{pow_pos, pow4_sse2_v};
+use crate::geom::fastpow::pow_pos;
+#[cfg(target_arch = "x86_64")]
+use crate::geom::fastpow::pow4_sse2_v;
 use crate::geom::math::angle_of;
 use crate::geom::nearest::{ON_SURFACE2, nearest_on_box, nearest_on_segment, nearest_surface};
 use crate::geom::space::{Obstacle, Space, outline};
