@@ -171,23 +171,6 @@ pub(crate) fn crate_modules(code: &str) -> BTreeSet<String> {
     found
 }
 
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut es: Vec<PathBuf> = std::fs::read_dir(dir)
-        .into_iter()
-        .flatten()
-        .flatten()
-        .map(|e| e.path())
-        .collect();
-    es.sort();
-    for e in es {
-        if e.is_dir() {
-            rust_files(&e, out);
-        } else if e.extension().is_some_and(|x| x == "rs") {
-            out.push(e);
-        }
-    }
-}
-
 /// A file's top-level module in its crate (`src/sim/step.rs` -> `sim`); `None` for the root.
 fn top_module(src: &Path, file: &Path) -> Option<String> {
     let rel = file.strip_prefix(src).ok()?;
@@ -205,7 +188,8 @@ fn top_module(src: &Path, file: &Path) -> Option<String> {
 /// between top-level modules.
 pub(crate) fn problems(src: &Path, layers: bool) -> Vec<String> {
     let mut files = Vec::new();
-    rust_files(src, &mut files);
+    crate::tools::tree_files(src, &mut files);
+    files.retain(|f| f.extension().is_some_and(|x| x == "rs"));
     let mut edges: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     let mut out = Vec::new();
     for f in &files {

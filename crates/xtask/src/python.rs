@@ -29,30 +29,11 @@ const SOURCES: [&str; 8] = [
     "Cargo.lock",
 ];
 
-fn files(p: &Path, out: &mut Vec<PathBuf>) {
-    if p.is_dir() {
-        let mut es: Vec<_> = std::fs::read_dir(p)
-            .into_iter()
-            .flatten()
-            .flatten()
-            .map(|e| e.path())
-            .collect();
-        es.sort();
-        for e in es {
-            if e.file_name().is_some_and(|n| n != "__pycache__") {
-                files(&e, out);
-            }
-        }
-    } else if p.is_file() {
-        out.push(p.to_path_buf());
-    }
-}
-
 /// A key of the sources' contents (paths and bytes).
 fn source_key() -> String {
     let mut all = Vec::new();
     for s in SOURCES {
-        files(&root().join(s), &mut all);
+        crate::tools::tree_files(&root().join(s), &mut all);
     }
     let mut h = std::hash::DefaultHasher::new();
     for f in &all {

@@ -100,3 +100,24 @@ pub(crate) fn which(tool: &str) -> Result<String, String> {
         Ok(p)
     }
 }
+
+/// Every file under `p` (or `p` itself), in sorted order, `__pycache__` folders left out: the
+/// one walk of the wheel's source key and the import check.
+pub(crate) fn tree_files(p: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    if p.is_dir() {
+        let mut es: Vec<_> = std::fs::read_dir(p)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .map(|e| e.path())
+            .collect();
+        es.sort();
+        for e in es {
+            if e.file_name().is_some_and(|n| n != "__pycache__") {
+                tree_files(&e, out);
+            }
+        }
+    } else if p.is_file() {
+        out.push(p.to_path_buf());
+    }
+}
