@@ -14,6 +14,7 @@ mod files;
 mod leaderboard;
 mod report;
 // Shadows `rdw_suite::run` (the run's rules) in this module: here `run` is the command.
+#[allow(hidden_glob_reexports)]
 mod run;
 mod verify;
 
