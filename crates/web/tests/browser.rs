@@ -254,7 +254,7 @@ mod browser {
         let outside =
             serde_wasm_bindgen::to_value(&serde_json::json!([{"x": 40.0, "z": 0.0, "size": 2.0}]))
                 .unwrap();
-        assert!(pg.set_obstacles(outside).is_err());
+        assert!(pg.set_obstacles(outside, None).is_err());
         pg.step(5);
         assert_eq!(stat(&pg, "steps"), 5.0);
     }
