@@ -59,6 +59,7 @@ function draftOf() {
 
 /** The draft as the walk's room or, editing the virtual world, as its layout (which walks
  * its own roadmap: the random path): the Playground's `setOutline` arguments. */
+/** @type {(d: any) => [boolean, any, any]} */
 const outline = (d) => [virtualTarget(), d.polygon, d.obstacles.map(asFixed)];
 
 /** Why the core refuses the draft, or null (an open outline is not checked yet). */

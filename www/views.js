@@ -146,6 +146,7 @@ export const virtualPixel = (x, z) => pixel(() => st.virt, 'virt', x, z);
 /** The colour the physical view shows at room point (x, z). */
 export const physicalPixel = (x, z) => pixel(() => st.phys, 'phys', x, z);
 
+/** @returns {[number, number]} */
 function canvasPoint(e) {
   const c = e.currentTarget;
   return [(e.offsetX * c.width) / c.clientWidth, (e.offsetY * c.height) / c.clientHeight];

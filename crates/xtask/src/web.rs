@@ -179,11 +179,11 @@ fn wasm_module(package: &str, pkg: &Path) -> Result<(), String> {
         .join(WASM_PROFILE)
         .join(file);
     run(Command::new("wasm-bindgen")
-        // The name section (function names for stack traces) is 0.8 MB of the gzipped page.
+        // The name section (function names for stack traces) is 0.8 MB of the gzipped page. The
+        // .d.ts files are for the type check (tools/typecheck); the page never loads them.
         .args([
             "--target",
             "web",
-            "--no-typescript",
             "--remove-name-section",
             "--out-dir",
         ])
