@@ -181,12 +181,7 @@ fn wasm_module(package: &str, pkg: &Path) -> Result<(), String> {
     run(Command::new("wasm-bindgen")
         // The name section (function names for stack traces) is 0.8 MB of the gzipped page. The
         // .d.ts files are for the type check (tools/typecheck); the page never loads them.
-        .args([
-            "--target",
-            "web",
-            "--remove-name-section",
-            "--out-dir",
-        ])
+        .args(["--target", "web", "--remove-name-section", "--out-dir"])
         .arg(pkg)
         .arg(&wasm))
 }
