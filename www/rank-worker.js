@@ -14,8 +14,9 @@ let rank = null;
  * What the page asks: `init` (the suite's text, the scenario on screen as JSON, the rows and
  * paths, the models trained in the page, whether "your controller" ranks, and the models and
  * walks to register), a `job` to walk, the record of a job "your controller" walked
- * (`userRecord`), or the results of every record (`tabulate`, with the seconds taken).
- * @typedef {{init?: {toml: string, scenario: string, rows: string[] | null, paths: string[], extra: object[] | null, user: boolean} & import('./assets.js').Assets, job?: number, userRecord?: {job: number, metrics: object}, tabulate?: object[], seconds?: number}} RankRequest
+ * (`userRecord`), or the results of every record (`tabulate`, with the seconds taken and "your controller"'s code, whose hash the
+ * provenance records).
+ * @typedef {{init?: {toml: string, scenario: string, rows: string[] | null, paths: string[], extra: object[] | null, user: boolean} & import('./assets.js').Assets, job?: number, userRecord?: {job: number, metrics: object}, tabulate?: object[], seconds?: number, userSource?: string}} RankRequest
  * What it answers: `ready` (the number of jobs) with "your controller"'s runs, a job's
  * `record`, the `results`, or an error (with its job).
  * @typedef {{ready?: number, user?: {job: number, scenario: string}[], job?: number, record?: object, results?: object, error?: string}} RankReply
@@ -39,7 +40,7 @@ onmessage = async (/** @type {MessageEvent<RankRequest>} */ e) => {
     } else if (m.job !== undefined) {
       reply({ job: m.job, record: rank.walk(m.job) });
     } else if (m.tabulate) {
-      reply({ results: rank.results(m.tabulate, m.seconds) });
+      reply({ results: rank.results(m.tabulate, m.seconds, m.userSource ?? null) });
     }
   } catch (err) {
     reply({ error: err && err.message ? err.message : String(err), job: m.job });

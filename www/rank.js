@@ -63,7 +63,7 @@ function onMessage(run, w, m) {
     run.done++;
     $('rank-progress').value = run.done / run.jobs;
     status(`${run.done} / ${run.jobs} runs, ${run.workers.length} workers`);
-    if (run.done === run.jobs) w.postMessage({ tabulate: run.records, seconds: (performance.now() - run.t0) / 1000 });
+    if (run.done === run.jobs) w.postMessage({ tabulate: run.records, seconds: (performance.now() - run.t0) / 1000, userSource: run.userStarted ? run.code : undefined });
     else give();
   } else if (m.results) {
     finish(run, null, m.results);

@@ -388,3 +388,269 @@ fn for_room_gives_the_suite_cells_scenarios() {
         assert!(e.contains(field), "{e}");
     }
 }
+
+/// Writes `v` as a results.json in `dir` under `name`.
+fn write_json(dir: &Path, name: &str, v: &serde_json::Value) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, serde_json::to_string(v).unwrap()).unwrap();
+    p
+}
+
+/// `verify`, `report` and `compare` recompute every statistic and check the runs against the
+/// suite's plan: an edited figure, an empty, halved or duplicated run list is refused with
+/// exit 2 and one line, before anything is printed or written (issue 29, group 1).
+#[test]
+fn verify_report_and_compare_refuse_a_result_not_true_to_its_runs() {
+    let d = tmp("trust");
+    let suite = tiny(&d);
+    let s = suite.to_str().unwrap();
+    let out = d.join("r");
+    let (code, _, err) = rdw(&["suite", "run", "--suite", s, "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let good = results(&out);
+    let good_path = out.join("results.json");
+    let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut v = good.clone();
+        f(&mut v);
+        v
+    };
+    let cases: Vec<(&str, serde_json::Value, &str)> = vec![
+        (
+            "no runs",
+            edit(&|v| v["runs"] = serde_json::json!([])),
+            "holds no runs",
+        ),
+        (
+            "half the runs",
+            edit(&|v| {
+                let r = v["runs"].as_array_mut().unwrap();
+                let n = r.len() / 2;
+                r.truncate(n);
+            }),
+            "is missing (48 of 96 runs present)",
+        ),
+        (
+            "a run twice",
+            edit(&|v| {
+                let r = v["runs"].as_array_mut().unwrap();
+                let first = r[0].clone();
+                r.push(first);
+            }),
+            "is given twice",
+        ),
+        (
+            "an overall figure",
+            edit(&|v| {
+                let x = v["overall"][0]["resets_per_100m"].as_f64().unwrap();
+                v["overall"][0]["resets_per_100m"] = (x * 0.5).into();
+            }),
+            "overall[0].resets_per_100m is",
+        ),
+        (
+            "a family's rank interval",
+            edit(&|v| v["families"]["square"][1]["rank_hi"] = 1.0.into()),
+            "families.square[1].rank_hi is",
+        ),
+        (
+            "a cell's mean",
+            edit(&|v| v["cell_stats"][4]["metrics"]["resets_per_100m"]["mean"] = 0.001.into()),
+            "cell_stats[4].metrics.resets_per_100m.mean is",
+        ),
+        (
+            "a significance mark",
+            edit(&|v| {
+                let x = v["cell_stats"][1]["vs_baseline"].as_i64().unwrap();
+                v["cell_stats"][1]["vs_baseline"] = (if x == 0 { -1 } else { 0 }).into()
+            }),
+            "cell_stats[1].vs_baseline is",
+        ),
+    ];
+    for (what, v, want) in &cases {
+        let p = write_json(&d, "edited.json", v);
+        let p = p.to_str().unwrap();
+        let report_out = d.join("report");
+        for args in [
+            vec!["suite", "verify", p, "--suite", s],
+            vec![
+                "suite",
+                "report",
+                p,
+                "--suite",
+                s,
+                "--out",
+                report_out.to_str().unwrap(),
+            ],
+            vec![
+                "suite",
+                "compare",
+                good_path.to_str().unwrap(),
+                p,
+                "--suite-a",
+                s,
+                "--suite-b",
+                s,
+            ],
+        ] {
+            let (code, stdout, err) = rdw(&args);
+            assert_eq!(code, 2, "{what}: {} {err}", args[1]);
+            assert_eq!(err.trim().lines().count(), 1, "{what}: {err}");
+            assert!(err.contains(want), "{what}: expected '{want}' in {err}");
+            assert!(stdout.is_empty(), "{what}: {stdout}");
+            assert!(!report_out.join("LEADERBOARD.md").exists(), "{what}");
+        }
+    }
+    // The untouched file passes all three.
+    let (code, _, err) = rdw(&[
+        "suite",
+        "verify",
+        good_path.to_str().unwrap(),
+        "--suite",
+        s,
+        "--sample",
+        "5",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The journal records each learned row's model hash: a model retrained while a run was
+/// interrupted is refused naming the row (no mixing of old and new runs); and a torn last
+/// line is dropped and walked again (issue 29, groups 2 and 6).
+#[test]
+fn the_journal_refuses_a_changed_model_and_drops_a_torn_line() {
+    let d = tmp("journal");
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    std::fs::copy(models.join("rl-curvature.onnx"), d.join("model.onnx")).unwrap();
+    let text = std::fs::read_to_string(tiny(&d)).unwrap().replacen(
+        "[[rooms]]",
+        "[[controllers]]\nname = \"rl\"\ngroup = \"learned\"\ntranslation = \"none\"\nreset = \"2to1\"\ncurvature = \"rl:model.onnx\"\n\n[[rooms]]",
+        1,
+    );
+    let suite = d.join("rl.toml");
+    std::fs::write(&suite, text).unwrap();
+    let s = suite.to_str().unwrap();
+    let out = d.join("r");
+    let o = out.to_str().unwrap();
+    let args = [
+        "suite",
+        "run",
+        "--suite",
+        s,
+        "--quick",
+        "--controllers",
+        "rl",
+        "--out",
+        o,
+    ];
+    let (code, _, err) = rdw(&args);
+    assert_eq!(code, 0, "{err}");
+    let first = results(&out);
+    assert_eq!(
+        first["provenance"]["inputs"]["controllers.rl"]
+            .as_str()
+            .unwrap()
+            .len(),
+        64
+    );
+    // An interrupted run: only the journal is left.
+    let interrupt = || {
+        for e in std::fs::read_dir(&out).unwrap().flatten() {
+            if e.file_name() != "journal.jsonl" {
+                std::fs::remove_file(e.path()).unwrap();
+            }
+        }
+    };
+    // A torn last line: dropped with a warning, that run walked again, the same result.
+    interrupt();
+    let j = out.join("journal.jsonl");
+    let text = std::fs::read_to_string(&j).unwrap();
+    let cut = text.trim_end().len() - 20;
+    std::fs::write(&j, &text[..cut]).unwrap();
+    let (code, _, err) = rdw(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("is cut off"), "{err}");
+    assert!(err.contains("30 runs (29 in the journal)"), "{err}");
+    assert_eq!(results(&out)["runs"], first["runs"]);
+    // The model retrained meanwhile: refused, naming the row.
+    interrupt();
+    std::fs::copy(models.join("rl-curvature-obs1.onnx"), d.join("model.onnx")).unwrap();
+    let (code, _, err) = rdw(&args);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("controllers.rl"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    // verify names it too.
+    std::fs::write(d.join("kept.json"), serde_json::to_string(&first).unwrap()).unwrap();
+    let (code, _, err) = rdw(&[
+        "suite",
+        "verify",
+        d.join("kept.json").to_str().unwrap(),
+        "--suite",
+        s,
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("controllers.rl: its files differ"), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The output folder holds one result: a --quick --overwrite after a full run removes the
+/// charts of the families it no longer has, and the banner counts only this plan's journal
+/// lines; empty selections are refused rather than run (issue 29, groups 8 and 10).
+#[test]
+fn the_folder_holds_one_result_and_empty_selections_are_refused() {
+    let d = tmp("folder");
+    let suite = tiny(&d);
+    let s = suite.to_str().unwrap();
+    let out = d.join("r");
+    let o = out.to_str().unwrap();
+    let (code, _, err) = rdw(&["suite", "run", "--suite", s, "--out", o]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.join("cells-shape.svg").is_file());
+    let (code, _, err) = rdw(&[
+        "suite",
+        "run",
+        "--suite",
+        s,
+        "--quick",
+        "--out",
+        o,
+        "--overwrite",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("45 runs (45 in the journal)"), "{err}");
+    assert!(
+        !out.join("cells-shape.svg").exists(),
+        "a chart of the full run is left"
+    );
+    assert!(out.join("cells-square.svg").is_file());
+    for (args, field) in [
+        (vec!["--controllers", ""], "controllers: '' names no row"),
+        (vec!["--cells", " , "], "cells: ' , ' names no cell"),
+    ] {
+        let mut a = vec!["suite", "run", "--suite", s, "--out", o, "--overwrite"];
+        a.extend(args);
+        let (code, _, err) = rdw(&a);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(field), "{err}");
+    }
+    let empty = d.join("empty-quick.toml");
+    std::fs::write(
+        &empty,
+        std::fs::read_to_string(&suite)
+            .unwrap()
+            .replace("cells = [\"sq10/random/b0.2\"]", "cells = []"),
+    )
+    .unwrap();
+    let (code, _, err) = rdw(&[
+        "suite",
+        "run",
+        "--suite",
+        empty.to_str().unwrap(),
+        "--quick",
+        "--out",
+        o,
+        "--overwrite",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("quick.cells: lists no cell"), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -375,10 +375,7 @@ fn inv(field: impl Into<String>, msg: impl Into<String>) -> Error {
 
 pub fn sha256_hex(bytes: &[u8]) -> String {
     use sha2::Digest;
-    sha2::Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+    hex(&sha2::Sha256::digest(bytes))
 }
 
 /// Buffer as written in a cell id: 0, 0.2, 0.4.
@@ -610,6 +607,12 @@ impl Suite {
                 format!("{}, allowed 1 to 80", file.quick.walks_every),
             ));
         }
+        if file.quick.cells.is_empty() {
+            return Err(inv(
+                "quick.cells",
+                "lists no cell (--quick would run nothing)",
+            ));
+        }
         for (i, q) in file.quick.cells.iter().enumerate() {
             if !cells.iter().any(|c| &c.id == q) {
                 return Err(inv(
@@ -691,7 +694,15 @@ impl Suite {
             return Ok((0..self.rows.len()).collect());
         };
         let mut keep = vec![false; self.rows.len()];
-        for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let items: Vec<&str> = list
+            .split(',')
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .collect();
+        if items.is_empty() {
+            return Err(inv("controllers", format!("'{list}' names no row")));
+        }
+        for item in items {
             if let Some(g) = item.strip_prefix('@') {
                 if !GROUPS.contains(&g) {
                     return Err(inv(
@@ -769,6 +780,66 @@ impl Suite {
         s.controller = self.rows[row].1.clone();
         s
     }
+}
+
+/// The prefixes whose argument is a model file (rdw-policy's `rl:` and `rl-tract:`).
+const MODEL_PREFIXES: [&str; 2] = ["rl:", "rl-tract:"];
+
+impl Suite {
+    /// The SHA-256 of every file the runs of `rows` x `cells` read besides the suite file:
+    /// each row's model files (`controllers.NAME`) and each recorded-walk path's walks
+    /// (`paths.NAME`, over every walk's id and bytes in order). Natively only; a file that
+    /// cannot be read is an error naming the row or path.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn input_hashes(
+        &self,
+        rows: &[usize],
+        cells: &[usize],
+    ) -> Result<std::collections::BTreeMap<String, String>, Error> {
+        use sha2::Digest;
+        let mut out = std::collections::BTreeMap::new();
+        for &r in rows {
+            let (row, spec) = &self.rows[r];
+            let mut files: Vec<&str> = spec
+                .names()
+                .into_iter()
+                .filter_map(|n| MODEL_PREFIXES.iter().find_map(|p| n.strip_prefix(p)))
+                .collect();
+            files.dedup();
+            if files.is_empty() {
+                continue;
+            }
+            let field = format!("controllers.{}", row.name);
+            let mut h = sha2::Sha256::new();
+            for f in files {
+                let bytes = std::fs::read(f)
+                    .map_err(|e| inv(field.clone(), format!("cannot read {f}: {e}")))?;
+                h.update(sha256_hex(&bytes));
+            }
+            out.insert(field, hex(&h.finalize()));
+        }
+        for &c in cells {
+            let cell = &self.cells[c];
+            let field = format!("paths.{}", cell.path);
+            if out.contains_key(&field) || cell.replicates.iter().all(|r| r.walk.is_none()) {
+                continue;
+            }
+            let mut h = sha2::Sha256::new();
+            for r in &cell.replicates {
+                let Some(w) = &r.walk else { continue };
+                let f = w.join("user_virtual_positions.csv");
+                let bytes = std::fs::read(&f)
+                    .map_err(|e| inv(field.clone(), format!("cannot read {}: {e}", f.display())))?;
+                h.update(format!("{}\n{}\n", r.id, sha256_hex(&bytes)));
+            }
+            out.insert(field, hex(&h.finalize()));
+        }
+        Ok(out)
+    }
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// `rl:FILE` with FILE relative to the suite file's folder.

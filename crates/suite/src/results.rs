@@ -7,6 +7,13 @@ use crate::{Suite, stats};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap};
 
+/// Reads a number that may be `null`: JSON has no NaN, so serde_json writes NaN (the mean of
+/// no values, e.g. "virtual m before the first reset" in a cell without resets) as `null`, and
+/// a results.json must read back what it wrote.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Provenance {
     pub suite_version: String,
@@ -21,14 +28,22 @@ pub struct Provenance {
     pub baseline: String,
     pub bootstrap_resamples: usize,
     pub alpha: f64,
+    /// SHA-256 of what each row's numbers depend on besides the suite file and the binary:
+    /// its model files (`rl:FILE`), or a user controller's source (row name -> hash; rows
+    /// without such inputs are absent). A journal or result whose hashes differ is refused.
+    #[serde(default)]
+    pub inputs: BTreeMap<String, String>,
 }
 
 /// One metric of one row in one cell: mean and 95 % bootstrap interval over replicates.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct MeanCi {
     pub n: usize,
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub lo: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub hi: f64,
 }
 
@@ -44,6 +59,7 @@ pub struct CellStat {
     /// -1 fewer resets than the baseline (significant after Holm), +1 more, 0 neither.
     pub vs_baseline: i8,
     /// Rank in the cell by mean resets per 100 m (1 = fewest; ties averaged).
+    #[serde(deserialize_with = "nan_if_null")]
     pub rank: f64,
 }
 
@@ -51,10 +67,14 @@ pub struct CellStat {
 pub struct Overall {
     pub controller: String,
     pub group: String,
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean_rank: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub rank_lo: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub rank_hi: f64,
     /// Mean over cells of the cell means of resets per 100 m.
+    #[serde(deserialize_with = "nan_if_null")]
     pub resets_per_100m: f64,
     pub better_cells: usize,
     pub worse_cells: usize,
@@ -85,6 +105,9 @@ pub struct Results {
 }
 
 impl Results {
+    /// The statistics of `runs` (this plan's, in its order) over `rows` x `cells`, with the
+    /// provenance: `inputs` are the rows' input hashes (`Plan::inputs`).
+    #[allow(clippy::too_many_arguments)]
     pub fn build(
         suite: &Suite,
         rows: &[usize],
@@ -93,6 +116,7 @@ impl Results {
         binary_sha256: String,
         command: String,
         secs: f64,
+        inputs: BTreeMap<String, String>,
     ) -> Results {
         let st = &suite.file.stats;
         let baseline = suite.file.baseline.clone();
@@ -268,6 +292,7 @@ impl Results {
                 baseline,
                 bootstrap_resamples: st.bootstrap,
                 alpha: st.alpha,
+                inputs,
             },
             controllers: rows
                 .iter()
@@ -302,5 +327,25 @@ impl Results {
             cell_stats,
             runs,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// JSON has no NaN: serde_json writes it as `null`, and a results.json must read back.
+    #[test]
+    fn a_nan_statistic_reads_back_from_null() {
+        let m = MeanCi {
+            n: 0,
+            mean: f64::NAN,
+            lo: f64::NAN,
+            hi: 1.5,
+        };
+        let text = serde_json::to_string(&m).unwrap();
+        assert_eq!(text, r#"{"n":0,"mean":null,"lo":null,"hi":1.5}"#);
+        let back: MeanCi = serde_json::from_str(&text).unwrap();
+        assert!(back.mean.is_nan() && back.lo.is_nan() && back.hi == 1.5);
     }
 }

@@ -248,9 +248,22 @@ impl Rank {
 
     /// The statistics over `runs` (every job's record, any order), as results.json holds
     /// them: `{provenance, controllers, cells, overall, families, cell_stats, runs}`.
-    pub fn results(&self, runs: JsValue, seconds: f64) -> Result<JsValue, JsError> {
+    /// `user_source`: "your controller"'s code, whose SHA-256 the provenance records.
+    pub fn results(
+        &self,
+        runs: JsValue,
+        seconds: f64,
+        user_source: Option<String>,
+    ) -> Result<JsValue, JsError> {
         let runs: Vec<RunRecord> = from_js(runs, "runs")?;
-        let r = self.plan.results(
+        let mut plan = self.plan.clone();
+        if let (Some(_), Some(code)) = (self.user, user_source) {
+            plan.inputs.insert(
+                format!("controllers.{USER_ROW}"),
+                sha256_hex(code.as_bytes()),
+            );
+        }
+        let r = plan.results(
             &self.suite,
             runs,
             "rdw-web (wasm32)".into(),

@@ -1,9 +1,9 @@
 //! `rdw suite compare A B`: which differences between two results are significant (paired
 //! by replicate, Wilcoxon signed-rank, Holm over every controller x cell pair).
 
-use super::files::{read_results, short};
+use super::files::{checked_results, short};
 use clap::Args;
-use rdw_core::Error;
+use rdw_core::{Error, Registry};
 use rdw_suite::{METRICS, Results, stats};
 use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
@@ -18,12 +18,19 @@ pub struct CompareArgs {
     /// The metric compared (a field of a run's metrics; lower is better for resets).
     #[arg(long, default_value = "resets_per_100m")]
     metric: String,
+    /// The suite file A was run on (default: the path A names).
+    #[arg(long)]
+    suite_a: Option<PathBuf>,
+    /// The suite file B was run on (default: the path B names).
+    #[arg(long)]
+    suite_b: Option<PathBuf>,
 }
 
 /// `rdw suite compare`: the significant differences between two results.json, paired by
-/// replicate.
-pub fn compare(c: &CompareArgs) -> Result<(), Error> {
-    let (a, b) = (read_results(&c.a)?, read_results(&c.b)?);
+/// replicate. Both must be whole and true to their runs (`files::checked_results`).
+pub fn compare(reg: &Registry, c: &CompareArgs) -> Result<(), Error> {
+    let (a, _, _) = checked_results(reg, &c.a, c.suite_a.as_deref())?;
+    let (b, _, _) = checked_results(reg, &c.b, c.suite_b.as_deref())?;
     if !METRICS.iter().any(|(m, _, _)| *m == c.metric) {
         return Err(Error::invalid(
             "metric",
@@ -68,6 +75,16 @@ pub fn compare(c: &CompareArgs) -> Result<(), Error> {
         }
     }
     let keys: Vec<_> = groups.keys().cloned().collect();
+    if keys.is_empty() {
+        return Err(Error::invalid(
+            "b",
+            format!(
+                "{} and {} share no run (controller, cell, replicate): nothing to compare",
+                c.a.display(),
+                c.b.display()
+            ),
+        ));
+    }
     let tests: Vec<stats::Wilcoxon> = keys
         .iter()
         .map(|k| stats::wilcoxon(&groups[k].iter().map(|(x, y)| y - x).collect::<Vec<_>>()))

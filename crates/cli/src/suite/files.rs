@@ -2,7 +2,7 @@
 //! by its SHA-256), this binary's hash.
 
 use rdw_core::{Error, Registry};
-use rdw_suite::{Results, Suite, sha256_hex};
+use rdw_suite::{Plan, Results, Suite, sha256_hex};
 use std::path::{Path, PathBuf};
 
 /// Reads a results.json.
@@ -34,6 +34,39 @@ pub fn suite_of(reg: &Registry, r: &Results, over: Option<&Path>) -> Result<Suit
         ));
     }
     Ok(suite)
+}
+
+/// A results.json that is whole and true to its runs: read, its suite file loaded (by the
+/// SHA-256 it records), its runs exactly its plan's (every row x cell x replicate, once, in
+/// order) and every statistic what its runs give, bit for bit. `verify`, `report` and
+/// `compare` read results through this, so an edited or incomplete file is refused (exit 2,
+/// one line) before anything is printed or written.
+pub fn checked_results(
+    reg: &Registry,
+    p: &Path,
+    over: Option<&Path>,
+) -> Result<(Results, Suite, Plan), Error> {
+    let r = read_results(p)?;
+    if r.runs.is_empty() {
+        return Err(Error::invalid(
+            "results",
+            format!(
+                "{} holds no runs (leaderboard.json is the report's summary; give the results.json)",
+                p.display()
+            ),
+        ));
+    }
+    let suite = suite_of(reg, &r, over)?;
+    let plan = Plan::of_results(&suite, &r)
+        .and_then(|plan| plan.check_results(&suite, &r).map(|()| plan))
+        .map_err(|e| {
+            let why = match e {
+                Error::Invalid { message, .. } => message,
+                other => other.to_string(),
+            };
+            Error::invalid("results", format!("{}: {why}", p.display()))
+        })?;
+    Ok((r, suite, plan))
 }
 
 /// The running binary's SHA-256 (traced into results.json).

@@ -71,6 +71,56 @@ pub fn chart_names(suite: &Suite, cells: &[usize]) -> Vec<String> {
     v
 }
 
+/// The charts in `out` that an earlier result left and this one does not write (a quick
+/// run after a full one has fewer families): `cells-*.svg` not in `keep`.
+pub fn stale_charts(out: &Path, keep: &[String]) -> Vec<std::path::PathBuf> {
+    let Ok(rd) = std::fs::read_dir(out) else {
+        return Vec::new();
+    };
+    let mut v: Vec<_> = rd
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+            name.starts_with("cells-")
+                && name.ends_with(".svg")
+                && !keep.iter().any(|k| k == name)
+                && p.is_file()
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+/// Refuses (without `overwrite`) or lists for removal the charts an earlier result left in
+/// `out`, so the folder holds one result: its charts and no other's.
+pub fn check_stale_charts(
+    out: &Path,
+    keep: &[String],
+    overwrite: bool,
+) -> Result<Vec<std::path::PathBuf>, Error> {
+    let stale = stale_charts(out, keep);
+    if let (false, Some(p)) = (overwrite, stale.first()) {
+        return Err(Error::invalid(
+            "out",
+            format!(
+                "{} is a chart of an earlier result; pass --overwrite to replace that result",
+                p.display()
+            ),
+        ));
+    }
+    Ok(stale)
+}
+
+/// Removes the stale charts after the new result is in place.
+pub fn remove_stale(stale: &[std::path::PathBuf]) -> Result<(), Error> {
+    for p in stale {
+        std::fs::remove_file(p)
+            .map_err(|e| Error::invalid("out", format!("cannot remove {}: {e}", p.display())))?;
+    }
+    Ok(())
+}
+
 fn overall_table(md: &mut String, rows: &[Overall], baseline: &str) {
     let _ = writeln!(
         md,

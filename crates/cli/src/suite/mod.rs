@@ -45,7 +45,7 @@ pub(crate) struct SuiteArgs {
 pub(crate) fn run(reg: &Registry, a: &SuiteArgs) -> Result<(), Error> {
     match &a.command {
         SuiteCommand::Run(r) => run::run(reg, r),
-        SuiteCommand::Compare(c) => compare::compare(c),
+        SuiteCommand::Compare(c) => compare::compare(reg, c),
         SuiteCommand::Verify(v) => verify::verify(reg, v),
         SuiteCommand::Report(r) => report::report(reg, r),
     }

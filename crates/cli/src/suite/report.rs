@@ -1,8 +1,9 @@
 //! `rdw suite report results.json`: LEADERBOARD.md, the charts and leaderboard.json again,
-//! without walking.
+//! without walking, from a result that is whole and true to its runs
+//! (`files::checked_results`).
 
-use super::files::{read_results, suite_of};
-use super::leaderboard::{OUTPUTS, chart_names, stage_report};
+use super::files::checked_results;
+use super::leaderboard::{OUTPUTS, chart_names, check_stale_charts, remove_stale, stage_report};
 use crate::output::{self, io_err};
 use clap::Args;
 use rdw_core::{Error, Registry};
@@ -26,32 +27,22 @@ pub struct ReportArgs {
 
 /// `rdw suite report`: the report files of a results.json, without walking.
 pub fn report(reg: &Registry, a: &ReportArgs) -> Result<(), Error> {
-    let r = read_results(&a.results)?;
-    let suite = suite_of(reg, &r, a.suite.as_deref())?;
-    let ids: Vec<usize> = r
-        .cells
-        .iter()
-        .map(|c| {
-            suite
-                .cells
-                .iter()
-                .position(|x| x.id == c.id)
-                .ok_or_else(|| {
-                    Error::invalid("results", format!("cell {} is not in the suite", c.id))
-                })
-        })
-        .collect::<Result<_, _>>()?;
+    let (r, suite, plan) = checked_results(reg, &a.results, a.suite.as_deref())?;
+    let ids = plan.cells;
     output::create_dir("out", &a.out)?;
+    let charts = chart_names(&suite, &ids);
     for f in OUTPUTS[1..]
         .iter()
         .map(|s| s.to_string())
-        .chain(chart_names(&suite, &ids))
+        .chain(charts.clone())
     {
         rdw_io::check_writable(&a.out.join(f), a.overwrite).map_err(io_err("out"))?;
     }
+    let stale = check_stale_charts(&a.out, &charts, a.overwrite)?;
     let mut set = rdw_io::OutputSet::new();
     stage_report(&mut set, &a.out, &suite, &r)?;
     set.commit().map_err(io_err("out"))?;
+    remove_stale(&stale)?;
     eprintln!("wrote {}", a.out.join("LEADERBOARD.md").display());
     Ok(())
 }

@@ -4,7 +4,7 @@
 //! LEADERBOARD.md, SVG charts) written as one set.
 
 use super::files::{binary_sha256, short};
-use super::leaderboard::{OUTPUTS, chart_names, stage_report};
+use super::leaderboard::{OUTPUTS, chart_names, check_stale_charts, remove_stale, stage_report};
 use crate::output::{self, io_err};
 use crate::progress;
 use clap::Args;
@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use rdw_core::{Error, Registry};
 use rdw_suite::{Plan, RunRecord, Suite};
 use serde::{Deserialize, Serialize};
-use std::collections::HashSet;
+use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
 
 /// The flags of `rdw suite run`.
@@ -41,25 +41,33 @@ pub struct RunArgs {
     overwrite: bool,
 }
 
-/// The journal's first line: the suite file and the binary its runs belong to.
+/// The journal's first line: the suite file, the binary and the other inputs (model files,
+/// recorded walks; `Plan::inputs`) its runs belong to.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct JournalHeader {
     journal: String,
     suite_version: String,
     suite_sha256: String,
     binary_sha256: String,
+    /// Every input hash of every run in the journal (a rerun with more rows adds theirs).
+    #[serde(default)]
+    inputs: BTreeMap<String, String>,
 }
 
-/// Reads the journal: its records, or none (absent). A journal of another suite file or
-/// binary is refused unless `overwrite` (then it starts afresh).
+/// Reads the journal: its header and records, or none (absent). A journal of another suite
+/// file, binary or model file is refused unless `overwrite` (then it starts afresh), naming
+/// the row whose model changed. A torn last line (a run cut off mid-write by a crash or a
+/// full disk) is dropped with a warning: that run is walked again.
 fn read_journal(
     path: &Path,
     header: &JournalHeader,
     overwrite: bool,
-) -> Result<Vec<RunRecord>, Error> {
+) -> Result<(JournalHeader, Vec<RunRecord>), Error> {
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Ok((header.clone(), Vec::new()));
+        }
         Err(e) => {
             return Err(Error::invalid(
                 "out",
@@ -73,9 +81,16 @@ fn read_journal(
         .next()
         .and_then(|l| serde_json::from_str(l).ok())
         .ok_or_else(|| bad("not a suite journal (first line)"))?;
-    if h != *header {
+    let changed = header
+        .inputs
+        .iter()
+        .find(|(k, v)| h.inputs.get(*k).is_some_and(|old| old != *v));
+    let same_build = h.journal == header.journal
+        && h.suite_sha256 == header.suite_sha256
+        && h.binary_sha256 == header.binary_sha256;
+    if !same_build || changed.is_some() {
         if overwrite {
-            return Ok(Vec::new());
+            return Ok((header.clone(), Vec::new()));
         }
         let what = if h.suite_sha256 != header.suite_sha256 {
             format!(
@@ -83,17 +98,42 @@ fn read_journal(
                 h.suite_version,
                 short(&h.suite_sha256, 12)
             )
-        } else {
+        } else if !same_build {
             "another build of rdw".to_string()
+        } else {
+            let (k, v) = changed.expect("one input changed");
+            format!(
+                "other files of {k} (SHA-256 {} then, {} now)",
+                short(&h.inputs[k], 12),
+                short(v, 12)
+            )
         };
         return Err(bad(&format!(
             "journal of {what}; pass --overwrite to start afresh or use another --out"
         )));
     }
-    lines
-        .enumerate()
-        .map(|(i, l)| serde_json::from_str(l).map_err(|e| bad(&format!("line {}: {e}", i + 2))))
-        .collect()
+    let mut merged = h.inputs.clone();
+    merged.extend(header.inputs.clone());
+    let lines: Vec<&str> = lines.collect();
+    let mut records = Vec::with_capacity(lines.len());
+    for (i, l) in lines.iter().enumerate() {
+        match serde_json::from_str(l) {
+            Ok(r) => records.push(r),
+            Err(_) if i + 1 == lines.len() => eprintln!(
+                "warning: {}: line {} is cut off (an interrupted write); that run is walked again",
+                path.display(),
+                i + 2
+            ),
+            Err(e) => return Err(bad(&format!("line {}: {e}", i + 2))),
+        }
+    }
+    Ok((
+        JournalHeader {
+            inputs: merged,
+            ..header.clone()
+        },
+        records,
+    ))
 }
 
 fn journal_text(header: &JournalHeader, records: &[RunRecord]) -> String {
@@ -129,14 +169,16 @@ pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     {
         rdw_io::check_writable(&out.join(f), a.overwrite).map_err(io_err("out"))?;
     }
+    let stale = check_stale_charts(out, &chart_names, a.overwrite)?;
     let header = JournalHeader {
         journal: "rdw-suite".into(),
         suite_version: suite.file.version.clone(),
         suite_sha256: suite.sha256.clone(),
         binary_sha256: binary_sha256(),
+        inputs: plan.inputs.clone(),
     };
     let jpath = out.join("journal.jsonl");
-    let mut done = read_journal(&jpath, &header, a.overwrite)?;
+    let (header, mut done) = read_journal(&jpath, &header, a.overwrite)?;
     let have: HashSet<_> = done.iter().map(RunRecord::key).collect();
     let jobs: Vec<_> = plan
         .jobs
@@ -144,15 +186,15 @@ pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
         .copied()
         .filter(|&j| !have.contains(&Plan::key(&suite, j)))
         .collect();
-    let total = jobs.len() + have.len();
+    // Journal lines of other rows, cells or the full suite are kept but not this plan's.
+    let journaled = plan.jobs.len() - jobs.len();
     eprintln!(
-        "suite {} ({}): {} rows x {} cells, {} runs ({} in the journal)",
+        "suite {} ({}): {} rows x {} cells, {} runs ({journaled} in the journal)",
         suite.file.version,
         a.suite.display(),
         plan.rows.len(),
         cells.len(),
-        total,
-        have.len()
+        plan.jobs.len(),
     );
     let t0 = std::time::Instant::now();
     let bar = progress::bar(jobs.len() as u64, "suite runs");
@@ -194,6 +236,7 @@ pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
         serde_json::to_string_pretty(&results).expect("serialises"),
     );
     set.commit().map_err(io_err("out"))?;
+    remove_stale(&stale)?;
     eprintln!(
         "{} runs in {secs:.1} s; wrote {}",
         results.runs.len(),

@@ -1,15 +1,17 @@
-//! `rdw suite verify results.json`: re-walks the runs of a submitted result with this build
-//! and says whether every number reproduces, so a leaderboard entry can be trusted. The suite
-//! file must be the one the result names (its SHA-256 is checked); a user's own controller
-//! comes in through the registry (a crate calling `rdw::run` with its registry) or as the
-//! `rl:FILE` it was run with.
+//! `rdw suite verify results.json`: checks a submitted result with this build, so a
+//! leaderboard entry can be trusted. The file must be whole and true to its runs
+//! (`files::checked_results`: its suite file by SHA-256, its runs exactly its plan's, every
+//! statistic recomputed bit for bit), its model files and recorded walks the ones it records
+//! (by SHA-256, naming the row or path), and every checked run must walk again to the same
+//! record. A user's own controller comes in through the registry (a crate calling `rdw::run`
+//! with its registry) or as the `rl:FILE` it was run with.
 
-use super::files::{binary_sha256, read_results, short, suite_of};
+use super::files::{binary_sha256, checked_results, short};
 use crate::progress::bar;
 use clap::Args;
 use rayon::prelude::*;
 use rdw_core::{Error, Registry};
-use rdw_suite::walk;
+use rdw_suite::{METRICS, RunRecord, walk};
 use std::path::PathBuf;
 
 /// The flags of `rdw suite verify`.
@@ -20,50 +22,52 @@ pub struct VerifyArgs {
     /// The suite file it was run on (default: the path the result names).
     #[arg(long)]
     suite: Option<PathBuf>,
-    /// Check only this many runs, spread evenly over the result (default: every run).
+    /// Walk again only this many runs, spread evenly over the result (default: every run);
+    /// the plan, the statistics and the input hashes are checked in full either way.
     #[arg(long)]
     sample: Option<usize>,
 }
 
-/// Re-walks the runs; an error (exit 2) naming the first differing run if any differs.
+/// The first field where two records of one run differ, with both values in full.
+fn difference(here: &RunRecord, there: &RunRecord) -> String {
+    let name = format!(
+        "{} / {} / {}",
+        there.controller, there.cell, there.replicate
+    );
+    if here.seed != there.seed {
+        return format!(
+            "{name}: seed {} here, {} in the result",
+            here.seed, there.seed
+        );
+    }
+    let fields = ["steps", "virtual_m", "resets"]
+        .into_iter()
+        .chain(METRICS.iter().map(|m| m.0));
+    for f in fields {
+        let (a, b) = (here.metrics.get(f), there.metrics.get(f));
+        // Compared by bits: the shortest text that reads back exactly.
+        if format!("{a:?}") != format!("{b:?}") {
+            let show = |v: Option<f64>| v.map_or_else(|| "none".to_string(), |x| format!("{x}"));
+            return format!("{name}: {f} {} here, {} in the result", show(a), show(b));
+        }
+    }
+    format!("{name}: the records differ")
+}
+
+/// Checks the result; an error (exit 2) naming the first thing that differs.
 pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
-    let r = read_results(&a.results)?;
-    let suite = suite_of(reg, &r, a.suite.as_deref())?;
     if a.sample == Some(0) {
         return Err(Error::invalid("sample", "must be at least 1"));
     }
-    // Each run's (row, cell, replicate) indices, found by name.
-    let mut jobs = Vec::new();
-    for (k, run) in r.runs.iter().enumerate() {
-        let row = suite
-            .rows
-            .iter()
-            .position(|(row, _)| row.name == run.controller);
-        let cell = suite.cells.iter().position(|c| c.id == run.cell);
-        let (Some(row), Some(cell)) = (row, cell) else {
-            return Err(Error::invalid(
-                "results",
-                format!(
-                    "run {k} ({}, {}) names a row or cell the suite file does not have",
-                    run.controller, run.cell
-                ),
-            ));
-        };
-        let Some(rep) = suite.cells[cell]
-            .replicates
-            .iter()
-            .position(|x| x.id == run.replicate)
-        else {
-            return Err(Error::invalid(
-                "results",
-                format!(
-                    "run {k}: replicate '{}' is not in cell {}",
-                    run.replicate, run.cell
-                ),
-            ));
-        };
-        jobs.push((k, row, cell, rep));
+    let (r, suite, plan) = checked_results(reg, &a.results, a.suite.as_deref())?;
+    // The inputs the numbers depend on besides the suite and the binary.
+    let now = suite.input_hashes(&plan.rows, &plan.cells)?;
+    if !plan.check_inputs(&r, &now)? {
+        eprintln!(
+            "note: the result records no hashes of its model files or walks (written before they were recorded); the re-walk checks them"
+        );
     }
+    let mut jobs: Vec<(usize, rdw_suite::Job)> = plan.jobs.iter().copied().enumerate().collect();
     if let Some(n) = a.sample
         && n < jobs.len()
     {
@@ -73,20 +77,13 @@ pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
     let b = bar(jobs.len() as u64, "verifying");
     let mismatches: Vec<String> = jobs
         .par_iter()
-        .map(|&(k, row, cell, rep)| {
+        .map(|&(k, (row, cell, rep))| {
             let got = walk(reg, &suite, row, cell, rep);
             b.inc(1);
             let want = &r.runs[k];
             match got {
                 Ok(g) if &g == want => None,
-                Ok(g) => Some(format!(
-                    "{} / {} / {}: resets {} here, {} in the result",
-                    want.controller,
-                    want.cell,
-                    want.replicate,
-                    g.metrics.resets,
-                    want.metrics.resets
-                )),
+                Ok(g) => Some(difference(&g, want)),
                 Err(e) => Some(format!(
                     "{} / {} / {}: {e}",
                     want.controller, want.cell, want.replicate
@@ -98,7 +95,7 @@ pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
     b.finish_and_clear();
     if mismatches.is_empty() {
         println!(
-            "all {} checked runs reproduce exactly ({} runs in the result; suite {}, binary {} there, {} here)",
+            "all {} checked runs reproduce exactly, and every statistic of the {} runs recomputes bit for bit (suite {}, binary {} there, {} here)",
             jobs.len(),
             r.runs.len(),
             r.provenance.suite_version,
