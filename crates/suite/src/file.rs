@@ -783,6 +783,7 @@ impl Suite {
 }
 
 /// The prefixes whose argument is a model file (rdw-policy's `rl:` and `rl-tract:`).
+#[cfg(not(target_arch = "wasm32"))]
 const MODEL_PREFIXES: [&str; 2] = ["rl:", "rl-tract:"];
 
 impl Suite {
