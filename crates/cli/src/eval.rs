@@ -5,6 +5,7 @@ use crate::scenario_args::ScenarioArgs;
 use crate::{output, progress};
 use clap::Args;
 use rdw_core::{Error, Registry, Scenario, Summary, TraceRecorder, TraceRow};
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// The flags of `rdw eval`.
@@ -49,21 +50,10 @@ pub fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
     )?;
     if let Some(p) = &a.trace {
         // Checked before the walk: the trace must not replace an input or an existing file.
-        let inputs = [a.scenario.scenario.clone(), a.scenario.room_file.clone()];
-        let replay = s.path.strip_prefix("replay:").map(PathBuf::from);
-        if let Some(i) = inputs
-            .iter()
-            .flatten()
-            .chain(replay.iter())
-            .find(|i| rdw_io::same_path(i, p) || (i.is_dir() && p.starts_with(i)))
-        {
-            return Err(Error::invalid(
-                "trace",
-                format!("{} would overwrite the input {}", p.display(), i.display()),
-            ));
-        }
+        let mut inputs = a.scenario.inputs();
+        output::scenario_inputs(reg, &s, &mut inputs);
         rdw_io::create_parent(p).map_err(output::io_err("trace"))?;
-        rdw_io::check_writable(p, a.overwrite).map_err(output::io_err("trace"))?;
+        rdw_io::check_output(p, a.overwrite, &inputs).map_err(output::io_err("trace"))?;
     }
     let mut journey = reg.journey(&s)?;
     let label = journey.label();
@@ -86,12 +76,12 @@ pub fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
     let seconds = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let summary = journey.summary();
-    if a.json {
-        println!("{}", eval_json(&label, &s, &summary, seconds));
+    let text = if a.json {
+        format!("{}\n", eval_json(&label, &s, &summary, seconds))
     } else {
-        print_summary(&label, &s, &summary, seconds);
-    }
-    Ok(())
+        summary_text(&label, &s, &summary, seconds)
+    };
+    Ok(rdw_io::console::out(&text)?)
 }
 
 /// `--controller NAME` then `--translation`, `--reset`, `--curvature` (in that order) applied
@@ -142,7 +132,8 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".into(), |x| format!("{x:.digits$}"))
 }
 
-fn print_summary(label: &str, s: &Scenario, m: &Summary, seconds: f64) {
+/// The table `rdw eval` prints.
+fn summary_text(label: &str, s: &Scenario, m: &Summary, seconds: f64) -> String {
     let world = match &s.virtual_world {
         rdw_core::scenario::VirtualSpec::Preset(p) if p == "open" => String::new(),
         rdw_core::scenario::VirtualSpec::Preset(p) => format!(", virtual {p}"),
@@ -151,36 +142,43 @@ fn print_summary(label: &str, s: &Scenario, m: &Summary, seconds: f64) {
     let turn = s
         .turn_speed
         .map_or(String::new(), |w| format!(", turns at {w} deg/s"));
-    println!(
+    let mut out = String::new();
+    macro_rules! w {
+        ($($arg:tt)*) => {
+            let _ = writeln!(out, $($arg)*);
+        };
+    }
+    w!(
         "controller {label}, path {}, {} random obstacle(s), seed {}{world}{turn}",
         s.path, s.obstacles.random, s.seed
     );
-    println!("  resets                          {}", m.resets);
-    println!("  resets per 100 m                {:.3}", m.resets_per_100m);
-    println!("  steps                           {}", m.steps);
-    println!("  physical distance (m)           {:.1}", m.physical_m);
-    println!("  virtual distance (m)            {:.1}", m.virtual_m);
-    println!(
+    w!("  resets                          {}", m.resets);
+    w!("  resets per 100 m                {:.3}", m.resets_per_100m);
+    w!("  steps                           {}", m.steps);
+    w!("  physical distance (m)           {:.1}", m.physical_m);
+    w!("  virtual distance (m)            {:.1}", m.virtual_m);
+    w!(
         "  virtual m between resets        mean {}  median {}",
         opt(m.mean_virtual_m_between_resets, 2),
         opt(m.median_virtual_m_between_resets, 2)
     );
-    println!(
+    w!(
         "  reset angle (deg)               mean {}  SD {}",
         opt(m.reset_angle_mean_deg, 1),
         opt(m.reset_angle_sd_deg, 1)
     );
-    println!(
+    w!(
         "  mean |delta g_C| per step       {:.6}",
         m.mean_abs_delta_curvature
     );
-    println!(
+    w!(
         "  mean |delta g_T| per step       {:.6}",
         m.mean_abs_delta_translation
     );
-    println!("  fallback resets (heading blocked) {}", m.fallback_resets);
-    println!(
+    w!("  fallback resets (heading blocked) {}", m.fallback_resets);
+    w!(
         "  wall time                       {seconds:.3} s ({:.2} M steps/s)",
         m.steps as f64 / seconds.max(1e-9) / 1e6
     );
+    out
 }

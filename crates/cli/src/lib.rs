@@ -54,28 +54,27 @@ enum Command {
 }
 
 /// The whole command line with `registry`: parses the arguments, runs, returns the exit code
-/// (2 for bad input, with a one-line message naming the field).
+/// (2 for bad input, with a one-line message naming the field; 0 when the reader of stdout
+/// went away, as `rdw list | head -1` does). Everything it prints goes through
+/// `rdw_io::console`, so a full or closed stdout is an error, never a panic.
 pub fn run(registry: Registry) -> ExitCode {
     let help = registry_help(&registry);
     let cmd = Cli::command().mut_subcommand("eval", |c| c.after_long_help(help.clone()));
-    let cli = match Cli::from_arg_matches(&cmd.get_matches()) {
+    let parsed = rdw_io::console::parse(cmd).and_then(|m| {
+        Cli::from_arg_matches(&m).map_err(rdw_io::console::clap_exit)
+    });
+    let cli = match parsed {
         Ok(c) => c,
-        Err(e) => e.exit(),
+        Err(code) => return ExitCode::from(code),
     };
     let r = match &cli.command {
         Command::Eval(a) => eval::eval(&registry, a),
         Command::Experiment(a) => experiment::run(&registry, a),
         Command::Suite(a) => suite::run(&registry, a),
-        Command::List => {
-            print!("{help}");
-            Ok(())
-        }
+        Command::List => rdw_io::console::out(&help).map_err(Into::into),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(2)
-        }
+        Err(e) => ExitCode::from(rdw_io::console::fail(&e, 2)),
     }
 }

@@ -11,6 +11,28 @@ pub fn scenario_file(path: &Path) -> Result<Scenario, Error> {
         .map_err(|e| Error::invalid(format!("scenario {}", path.display()), e.to_string()))
 }
 
+/// The keys a scenario or room file gives, dotted (`steps`, `obstacles.random`, `room.width`);
+/// none for a file that cannot be read (its reader reports that).
+pub fn file_keys(path: &Path) -> Vec<String> {
+    fn walk(t: &toml::Table, at: &str, out: &mut Vec<String>) {
+        for (k, v) in t {
+            let key = format!("{at}{k}");
+            if let toml::Value::Table(inner) = v {
+                walk(inner, &format!("{key}."), out);
+            }
+            out.push(key);
+        }
+    }
+    let mut out = Vec::new();
+    if let Some(t) = std::fs::read_to_string(path)
+        .ok()
+        .and_then(|text| text.parse::<toml::Table>().ok())
+    {
+        walk(&t, "", &mut out);
+    }
+    out
+}
+
 /// Reads a room file (`Scenario::with_room_file`: a scenario file, usually just `[room]` and
 /// `[[obstacles.fixed]]`; its keys replace those of `base`). Errors name the file.
 pub fn room_file(path: &Path, base: Scenario) -> Result<Scenario, Error> {

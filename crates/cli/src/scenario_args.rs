@@ -4,7 +4,10 @@
 
 use crate::load;
 use clap::Args;
+use rdw_core::scenario::VirtualSpec;
 use rdw_core::{Error, Scenario};
+use std::collections::HashSet;
+use std::fmt::Display;
 use std::path::PathBuf;
 
 /// The scenario flags of `rdw eval` and the Python package's `Scenario`. Every flag
@@ -57,75 +60,131 @@ pub struct ScenarioArgs {
 }
 
 impl ScenarioArgs {
-    /// The scenario these flags describe.
+    /// The files these flags name: `--scenario`, `--room-file` and a `--virtual` room file
+    /// (the scenario's own inputs come from `output::scenario_inputs`).
+    pub fn inputs(&self) -> rdw_io::Inputs {
+        let mut inputs = rdw_io::Inputs::new();
+        for (flag, p) in [("scenario", &self.scenario), ("room-file", &self.room_file)] {
+            if let Some(p) = p {
+                inputs.add(format!("--{flag} {}", p.display()), p);
+            }
+        }
+        if let Some(v) = &self.virtual_world
+            && std::path::Path::new(v).is_file()
+        {
+            inputs.add(format!("--virtual {v}"), v);
+        }
+        inputs
+    }
+
+    /// The scenario these flags describe. A flag that changes a value a file gave says so on
+    /// stderr, in the words the user and the file wrote.
     pub fn resolve(&self) -> Result<Scenario, Error> {
         let mut s = match &self.scenario {
             Some(p) => load::scenario_file(p)?,
             None => Scenario::default(),
         };
-        let from_file = self.scenario.is_some() || self.room_file.is_some();
         if let Some(r) = &self.room {
             let before = s.clone();
             s.set_room(r)?;
             if self.scenario.is_some() && s != before {
-                eprintln!(
+                rdw_io::errln!(
                     "note: --room {r} replaces the scenario file's room{}",
                     if r == "user-study" {
                         ", obstacles, reset buffer and steps"
                     } else {
                         ""
                     }
-                );
+                )?;
             }
         }
         if let Some(f) = &self.room_file {
             s = load::room_file(f, s)?;
         }
-        // A flag wins over a file; it says so when it changes the file's value.
-        fn set<T: PartialEq + std::fmt::Debug>(file: bool, flag: &str, slot: &mut T, v: T) {
-            if file && *slot != v {
-                eprintln!("note: --{flag} {v:?} overrides the file's {slot:?}");
+        // The keys the files give: a default the file left alone is not the file's value.
+        let keys: HashSet<String> = [&self.scenario, &self.room_file]
+            .into_iter()
+            .flatten()
+            .flat_map(|p| load::file_keys(p))
+            .collect();
+        let note = |flag: &str, given: &dyn Display, key: &str, file: &dyn Display| {
+            if keys.contains(key) {
+                rdw_io::errln!("note: --{flag} {given} overrides the file's {key} = {file}")?;
             }
-            *slot = v;
+            Ok::<(), Error>(())
+        };
+        // A flag wins over a file; the note only when it changes the file's value.
+        macro_rules! set {
+            ($flag:literal, $key:literal, $slot:expr, $v:expr) => {{
+                let v = $v;
+                if $slot != v {
+                    note($flag, &v, $key, &$slot)?;
+                }
+                $slot = v;
+            }};
         }
         if let Some(n) = self.obstacles {
-            set(from_file, "obstacles", &mut s.obstacles.random, n);
+            set!("obstacles", "obstacles.random", s.obstacles.random, n);
         }
         if let Some(v) = self.obstacle_size {
-            set(from_file, "obstacle-size", &mut s.obstacles.size, v);
+            set!("obstacle-size", "obstacles.size", s.obstacles.size, v);
         }
         if let Some(v) = self.reset_buffer {
-            set(from_file, "reset-buffer", &mut s.reset_buffer, v);
+            set!("reset-buffer", "reset_buffer", s.reset_buffer, v);
         }
         if let Some(v) = &self.path {
-            set(from_file, "path", &mut s.path, v.clone());
+            set!("path", "path", s.path, v.clone());
         }
         if let Some(v) = self.steps {
-            set(from_file, "steps", &mut s.steps, v);
+            set!("steps", "steps", s.steps, v);
             s.distance_km = None;
         }
         if let Some(v) = self.distance {
-            set(from_file, "distance", &mut s.distance_km, Some(v));
+            if s.distance_km != Some(v) {
+                let file = s.distance_km.map_or("none".into(), |d| d.to_string());
+                note("distance", &v, "distance_km", &file)?;
+            }
+            s.distance_km = Some(v);
         }
         if let Some(v) = self.seed {
-            set(from_file, "seed", &mut s.seed, v);
+            set!("seed", "seed", s.seed, v);
         }
         if let Some(v) = &self.virtual_world {
             let spec = if std::path::Path::new(v).is_file() {
                 load::virtual_file(std::path::Path::new(v))?
             } else {
-                rdw_core::scenario::VirtualSpec::Preset(v.clone())
+                VirtualSpec::Preset(v.clone())
             };
-            set(from_file, "virtual", &mut s.virtual_world, spec);
+            if s.virtual_world != spec {
+                let file = match &s.virtual_world {
+                    VirtualSpec::Preset(p) => p.clone(),
+                    VirtualSpec::Layout(_) => "(a layout)".into(),
+                };
+                note("virtual", v, "virtual", &file)?;
+            }
+            s.virtual_world = spec;
         }
         if let Some(v) = self.turn_speed {
-            set(from_file, "turn-speed", &mut s.turn_speed, Some(v));
+            if s.turn_speed != Some(v) {
+                let file = s.turn_speed.map_or("none".into(), |w| w.to_string());
+                note("turn-speed", &v, "turn_speed", &file)?;
+            }
+            s.turn_speed = Some(v);
         }
         if let Some(v) = &self.start {
             let parts: Vec<Result<f32, _>> =
                 v.split(',').map(|x| x.trim().parse::<f32>()).collect();
             match parts.as_slice() {
-                [Ok(x), Ok(z), Ok(h)] => set(from_file, "start", &mut s.start, Some([*x, *z, *h])),
+                [Ok(x), Ok(z), Ok(h)] => {
+                    let start = Some([*x, *z, *h]);
+                    if s.start != start {
+                        let file = s
+                            .start
+                            .map_or("none".into(), |[x, z, h]| format!("{x},{z},{h}"));
+                        note("start", v, "start", &file)?;
+                    }
+                    s.start = start;
+                }
                 _ => {
                     return Err(Error::invalid(
                         "start",

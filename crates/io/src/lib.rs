@@ -8,8 +8,12 @@
 //!   files first and renames them into place with a marker file last;
 //! - two runs never write the same outputs: [`RunLock`], an advisory OS lock that a crash
 //!   cannot leave behind;
-//! - every error is one line naming the path: [`IoError`].
+//! - no output is ever one of the command's inputs, `--overwrite` or not: [`Inputs`] and
+//!   [`check_output`];
+//! - every error is one line naming the path: [`IoError`];
+//! - a full or closed stdout or stderr is an error, not a panic: [`console`].
 
+pub mod console;
 pub mod walks;
 
 use std::collections::HashSet;
@@ -163,6 +167,62 @@ fn path_key(path: &Path) -> PathBuf {
 /// output given twice would be written twice and the first one lost.
 pub fn same_path(a: &Path, b: &Path) -> bool {
     a == b || path_key(a) == path_key(b)
+}
+
+/// The files (and folders) a command reads, each with what named it (`--scenario s.toml`,
+/// `the curvature part rl:m.onnx`). Why: `--overwrite` replaces earlier outputs, never an
+/// input; a command checks every output against all of them ([`check_output`]) before
+/// anything runs.
+#[derive(Debug, Default, Clone)]
+pub struct Inputs {
+    /// What named it, the path as given, its [`path_key`], the path resolved (when it
+    /// exists); resolved once, here: a suite reads thousands of walks.
+    files: Vec<(String, PathBuf, PathBuf, Option<PathBuf>)>,
+}
+
+impl Inputs {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds an input: `what` names it in messages (the flag and the path as given). A path
+    /// given again is kept once.
+    pub fn add(&mut self, what: impl Into<String>, path: impl Into<PathBuf>) -> &mut Self {
+        let path = path.into();
+        if !self.files.iter().any(|(_, p, _, _)| *p == path) {
+            let (key, real) = (path_key(&path), std::fs::canonicalize(&path).ok());
+            self.files.push((what.into(), path, key, real));
+        }
+        self
+    }
+
+    /// Refuses `output` if it is one of the inputs (the same file however spelled, through
+    /// symbolic links too) or lies inside an input folder.
+    pub fn check(&self, output: &Path) -> Result<(), IoError> {
+        let out_key = path_key(output);
+        let out_real = std::fs::canonicalize(output).ok();
+        for (what, _, key, real) in &self.files {
+            let same = out_key == *key
+                || (out_real.is_some() && out_real == *real)
+                || real
+                    .as_ref()
+                    .is_some_and(|r| out_key.starts_with(r) && r.is_dir());
+            if same {
+                return Err(IoError::new(
+                    output,
+                    format!("would overwrite the input {what}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The check every output of a command passes before anything runs: it is none of the
+/// command's `inputs` (whatever `overwrite` says), then [`check_writable`].
+pub fn check_output(path: &Path, overwrite: bool, inputs: &Inputs) -> Result<(), IoError> {
+    inputs.check(path)?;
+    check_writable(path, overwrite)
 }
 
 /// Files that belong together (a model, its card, its curve): [`OutputSet::stage`] them,
@@ -419,6 +479,32 @@ mod tests {
         std::fs::create_dir_all(d.join("x")).unwrap();
         assert!(same_path(&d.join("m.json"), &d.join("x/../m.json")));
         assert!(!same_path(&d.join("m.json"), &d.join("m.csv")));
+    }
+
+    #[test]
+    fn an_output_that_is_an_input_is_refused_however_spelled_and_with_overwrite() {
+        let d = dir("inputs");
+        let cfg = d.join("run.json");
+        std::fs::write(&cfg, b"input").unwrap();
+        std::fs::create_dir_all(d.join("walks/a")).unwrap();
+        #[cfg(unix)]
+        std::os::unix::fs::symlink(&cfg, d.join("link.json")).unwrap();
+        let mut inputs = Inputs::new();
+        inputs
+            .add(format!("--config {}", cfg.display()), &cfg)
+            .add("--path replay:walks", d.join("walks"));
+        for out in [cfg.clone(), d.join("./run.json"), d.join("walks/../run.json")] {
+            let e = check_output(&out, true, &inputs).unwrap_err();
+            let m = e.to_string();
+            assert!(m.contains("would overwrite the input --config"), "{m}");
+            assert!(!m.contains('\n'));
+        }
+        #[cfg(unix)]
+        check_output(&d.join("link.json"), true, &inputs).unwrap_err();
+        let e = check_output(&d.join("walks/a/t.csv"), true, &inputs).unwrap_err();
+        assert!(e.to_string().contains("--path replay:walks"), "{e}");
+        check_output(&d.join("run.csv"), false, &inputs).unwrap();
+        assert_eq!(std::fs::read(&cfg).unwrap(), b"input");
     }
 
     #[test]

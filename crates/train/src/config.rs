@@ -104,9 +104,10 @@ impl Default for Config {
     }
 }
 
-/// The range `init_log_std` may take: actions live in [-1, 1], so a standard deviation above
-/// e^2 = 7.4 is noise only, and one below e^-10 never explores.
-pub const INIT_LOG_STD: (f64, f64) = (-10.0, 2.0);
+/// The range `init_log_std` may take, and the policy's log-std keeps in training (Adam's step
+/// is clipped to it; a checkpoint outside it is refused): actions live in [-1, 1], so a
+/// standard deviation above e^2 = 7.4 is noise only, and one below e^-10 never explores.
+pub const LOG_STD: (f64, f64) = (-10.0, 2.0);
 
 impl Config {
     /// RL Baselines3 Zoo's tuned PPO for Pendulum-v1 (hyperparams/ppo.yml): 4 envs, 1e5 steps,
@@ -205,13 +206,13 @@ impl Config {
                 return Err(format!("{k} must be a finite number, got {v}"));
             }
         }
-        if !(INIT_LOG_STD.0..=INIT_LOG_STD.1).contains(&self.init_log_std) {
+        if !(LOG_STD.0..=LOG_STD.1).contains(&self.init_log_std) {
             return Err(format!(
                 "init_log_std must be in [{}, {}] (a standard deviation of {:.0e} to {:.1}), got {}",
-                INIT_LOG_STD.0,
-                INIT_LOG_STD.1,
-                INIT_LOG_STD.0.exp(),
-                INIT_LOG_STD.1.exp(),
+                LOG_STD.0,
+                LOG_STD.1,
+                LOG_STD.0.exp(),
+                LOG_STD.1.exp(),
                 self.init_log_std
             ));
         }

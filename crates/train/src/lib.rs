@@ -38,6 +38,14 @@ impl std::fmt::Display for Fail {
     }
 }
 
+/// A stdout or stderr that cannot be written is an input error (exit 2), as in `rdw`.
+#[cfg(feature = "native")]
+impl From<rdw_io::console::ConsoleError> for Fail {
+    fn from(e: rdw_io::console::ConsoleError) -> Self {
+        Fail::Input(e.to_string())
+    }
+}
+
 impl Fail {
     pub fn exit_code(&self) -> i32 {
         match self {
@@ -201,6 +209,96 @@ pub fn check_state(s: &State, obs: usize, actions: usize) -> Result<(), String> 
         return Err(format!(
             "state.update: {} updates in {} steps",
             s.update, s.steps
+        ));
+    }
+    check_counts(s)?;
+    let (lo, hi) = config::LOG_STD;
+    if let Some((i, l)) = s
+        .nets
+        .log_std()
+        .iter()
+        .enumerate()
+        .find(|(_, l)| !(lo..=hi).contains(&(**l as f64)))
+    {
+        let k = 2 * (s.nets.layers + 1);
+        return Err(format!(
+            "state.nets.params[{k}].data[{i}] (actor.log_std): {l} is outside [{lo}, {hi}], the range training keeps it in"
+        ));
+    }
+    Ok(())
+}
+
+/// The counters of a state against its configuration and its own learning curve, as a run
+/// writes them: `buffer_size` experiences and `epochs` x `buffer_size / batch_size` Adam
+/// steps per update, one curve row per update, and no update after the one that reached
+/// `steps` (each update walks at most `buffer_size` x `episode_steps` steps). Why: a
+/// checkpoint claiming more is not one this trainer wrote, and would export at once a model
+/// whose card says it trained that long.
+fn check_counts(s: &State) -> Result<(), String> {
+    let c = &s.config;
+    let per_update = c.buffer_size as u64;
+    let batches = c.buffer_size.checked_div(c.batch_size).unwrap_or(0) as u64;
+    let adam = (c.epochs as u64).saturating_mul(batches);
+    let claim = |field: &str, got: u64, want: Option<u64>| match want {
+        Some(w) if w == got => Ok(()),
+        Some(w) => Err(format!(
+            "state.{field}: {got}, {w} for {} updates of this configuration",
+            s.update
+        )),
+        None => Err(format!("state.{field}: {got} is out of range")),
+    };
+    claim("experiences", s.experiences, s.update.checked_mul(per_update))?;
+    claim("nets.t", s.nets.t, s.update.checked_mul(adam))?;
+    if s.history.len() as u64 != s.update {
+        return Err(format!(
+            "state.history: {} rows for {} updates",
+            s.history.len(),
+            s.update
+        ));
+    }
+    if s.recent_episodes.len() > ppo::RECENT_EPISODES {
+        return Err(format!(
+            "state.recent_episodes: {} returns, at most {}",
+            s.recent_episodes.len(),
+            ppo::RECENT_EPISODES
+        ));
+    }
+    let most = per_update.saturating_mul(c.episode_steps);
+    let mut before = 0u64;
+    for (i, r) in s.history.iter().enumerate() {
+        let at = |k: &str| format!("state.history[{i}].{k}");
+        let n = i as u64 + 1;
+        if r.update != n {
+            return Err(format!("{}: {}, {n} expected", at("update"), r.update));
+        }
+        if Some(r.experiences) != n.checked_mul(per_update) {
+            return Err(format!(
+                "{}: {}, {} expected",
+                at("experiences"),
+                r.experiences,
+                n * per_update
+            ));
+        }
+        if before >= c.steps {
+            return Err(format!(
+                "{}: update {n} after {before} steps, but a run of steps = {} ends at the update that reaches them",
+                at("steps"),
+                c.steps
+            ));
+        }
+        if r.steps < before || r.steps - before > most {
+            return Err(format!(
+                "{}: {} after {before}, an update walks 0 to {most} steps",
+                at("steps"),
+                r.steps
+            ));
+        }
+        before = r.steps;
+    }
+    if s.steps != before {
+        return Err(format!(
+            "state.steps: {}, the learning curve ends at {before}",
+            s.steps
         ));
     }
     Ok(())

@@ -1,7 +1,7 @@
 //! `train`: PPO for one RL part of the redirection controller (or Pendulum-v1), exported as
 //! an ML-Agents-style ONNX policy with a JSON card, a CSV learning curve and its SVG plot.
 
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches, Parser};
 use std::path::PathBuf;
 use train::config::Config;
 use train::{Fail, Job};
@@ -156,7 +156,18 @@ fn job(cli: Cli) -> Result<Job, Fail> {
     let checkpoint = cli
         .checkpoint
         .unwrap_or_else(|| cli.out.with_extension("ckpt.json"));
+    let mut inputs = rdw_io::Inputs::new();
+    for (flag, p) in [
+        ("config", &cli.config),
+        ("scenario", &cli.scenario),
+        ("room-file", &cli.room_file),
+    ] {
+        if let Some(p) = p {
+            inputs.add(format!("--{flag} {}", p.display()), p);
+        }
+    }
     Ok(Job {
+        inputs,
         config: cfg,
         out: cli.out,
         checkpoint,
@@ -174,21 +185,32 @@ fn main() {
         // SAFETY: first thing in main, before any thread exists.
         unsafe { std::env::set_var("CANDLE_NUM_THREADS", "1") };
     }
-    let cli = Cli::parse();
-    let result = job(cli).and_then(|j| train::run(&j).map(|card| (j, card)));
+    let code = match rdw_io::console::parse(Cli::command()) {
+        Ok(m) => match Cli::from_arg_matches(&m) {
+            Ok(cli) => train_and_report(cli),
+            Err(e) => rdw_io::console::clap_exit(e),
+        },
+        Err(code) => code,
+    };
+    std::process::exit(code.into());
+}
+
+/// Trains and says where the files went; the exit code (0, 1 for a failed run, 2 for bad
+/// input or a stdout that cannot be written: the files written are kept).
+fn train_and_report(cli: Cli) -> u8 {
+    let result = job(cli).and_then(|j| {
+        let card = train::run(&j)?;
+        rdw_io::outln!("wrote {} and its card, curve and plot", j.out.display())?;
+        if let Some(e) = card.get("evaluation") {
+            rdw_io::outln!(
+                "evaluation: {}",
+                serde_json::to_string(e).unwrap_or_default()
+            )?;
+        }
+        Ok(())
+    });
     match result {
-        Ok((j, card)) => {
-            println!("wrote {} and its card, curve and plot", j.out.display());
-            if let Some(e) = card.get("evaluation") {
-                println!(
-                    "evaluation: {}",
-                    serde_json::to_string(e).unwrap_or_default()
-                );
-            }
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            std::process::exit(e.exit_code());
-        }
+        Ok(()) => 0,
+        Err(e) => rdw_io::console::fail(&e, e.exit_code() as u8),
     }
 }

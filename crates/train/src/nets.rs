@@ -291,6 +291,10 @@ impl Nets {
     pub fn log_std(&self) -> &[f32] {
         &self.params[2 * self.depth()].data
     }
+    pub fn log_std_mut(&mut self) -> &mut [f32] {
+        let i = 2 * self.depth();
+        &mut self.params[i].data
+    }
     fn critic_layers(&self) -> &[Param] {
         &self.params[2 * self.depth() + 1..]
     }

@@ -293,6 +293,9 @@ impl State {
     }
 }
 
+/// The finished episodes' returns a state keeps for the curve's mean.
+pub const RECENT_EPISODES: usize = 32;
+
 /// One PPO iteration: a rollout of `buffer_size` experiences, GAE, `epochs` passes of
 /// minibatch updates, then the observation statistics. Returns the learning-curve row.
 /// Stops with [`Stop::Diverged`] at the first non-finite action, loss or weight, before the
@@ -359,7 +362,7 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, Stop> {
         row.t_act += c.t_act;
         state.recent_episodes.extend(&c.finished);
     }
-    let keep = state.recent_episodes.len().saturating_sub(32);
+    let keep = state.recent_episodes.len().saturating_sub(RECENT_EPISODES);
     state.recent_episodes.drain(..keep);
 
     // The update.
@@ -555,6 +558,12 @@ fn adam(nets: &mut Nets, grads: &[Vec<f32>], lr: f64, max_norm: f32) {
             *v = b2 * *v + (1.0 - b2) * gi * gi;
             *w -= lr * (*m / c1) / ((*v / c2).sqrt() + eps);
         }
+    }
+    // The log-std stays in the range a configuration may start it at (projected gradient
+    // step), so every state training writes is one a resume accepts.
+    let (lo, hi) = crate::config::LOG_STD;
+    for l in nets.log_std_mut() {
+        *l = l.clamp(lo as f32, hi as f32);
     }
 }
 

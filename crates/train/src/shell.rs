@@ -12,6 +12,10 @@ use std::time::Instant;
 /// What the command line asked for, after merging the config file.
 #[derive(Clone, Debug)]
 pub struct Job {
+    /// The files the command line read (`--config`, `--scenario`, `--room-file`): no output
+    /// may be one of them, `--overwrite` or not (`rdw_io::Inputs`). The scenario's own
+    /// recorded walks are added by [`run`].
+    pub inputs: rdw_io::Inputs,
     pub config: Config,
     pub out: PathBuf,
     pub checkpoint: PathBuf,
@@ -91,9 +95,22 @@ fn outputs(job: &Job) -> Vec<(&'static str, PathBuf)> {
     ]
 }
 
-/// The checks before any training: no two outputs (or their locks) are one file, every
-/// output's folder exists (it is created) and accepts a new file, no output is a folder or a
-/// device. Existing files are looked at later, under the lock.
+/// The files the run reads: the command line's ([`Job::inputs`]) and the training
+/// scenario's recorded walks (`replay:DIR`).
+fn inputs(job: &Job) -> rdw_io::Inputs {
+    let mut inputs = job.inputs.clone();
+    let path = crate::envs::scenario(&job.config).path;
+    if let Some(dir) = path.strip_prefix("replay:")
+        && Path::new(dir).exists()
+    {
+        inputs.add(format!("(the path {path})"), dir);
+    }
+    inputs
+}
+
+/// The checks before any training: no output (or lock) is an input, no two outputs (or their
+/// locks) are one file, every output's folder exists (it is created) and accepts a new file,
+/// no output is a folder or a device. Existing files are looked at later, under the lock.
 fn check_outputs(job: &Job) -> Result<(), Fail> {
     let files = outputs(job);
     // The checkpoint and its curve first, then the model's files and the locks.
@@ -127,6 +144,13 @@ fn check_outputs(job: &Job) -> Result<(), Fail> {
                 pb.display()
             )));
         }
+    }
+    // No output (nor lock) replaces an input, whatever --overwrite says.
+    let inputs = inputs(job);
+    for (what, p) in &all {
+        inputs
+            .check(p)
+            .map_err(|e| Fail::Input(format!("{what} {e}")))?;
     }
     for (what, p) in &files {
         rdw_io::create_parent(p)
@@ -217,7 +241,7 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
         bar.set_position(state.steps.min(cfg.steps));
         bar.set_message(msg.clone());
         if plain {
-            eprintln!(
+            rdw_io::errln!(
                 "update {} steps {} {msg} | rollout {:.2}s (env {:.2}s act {:.2}s cpu) forward {:.2}s backward {:.2}s adam {:.2}s",
                 row.update,
                 row.steps,
@@ -227,7 +251,8 @@ pub fn run(job: &Job) -> Result<serde_json::Value, Fail> {
                 row.t_forward,
                 row.t_backward,
                 row.t_optimizer
-            );
+            )
+            .inspect_err(|_| bar.finish_and_clear())?;
         }
         if state.update % cfg.checkpoint_every == 0 || state.steps >= cfg.steps {
             save_checkpoint(&job.checkpoint, &progress_csv, state)

@@ -127,8 +127,9 @@ fn diverging_run_stops_and_keeps_the_last_good_checkpoint() {
     let d = dir("diverge");
     let out = d.join("m.onnx");
     run(&job(tiny("curvature"), out.clone())).unwrap();
-    // A checkpoint after update 1 of 2 whose policy is on the brink: finite, so it loads, but
-    // the next rollout's actions overflow f32.
+    // A checkpoint after update 1 of 2 whose policy is on the brink: finite and in range, so
+    // it loads, but the next rollout's action means overflow f32 (the last hidden layer's
+    // outputs are all tanh(100) = 1, each weighted by 3.4e38 in the head).
     let e = dir("diverge-resume");
     let ckpt = e.join("e.ckpt.json");
     edit_json(&out.with_extension("ckpt.json"), &ckpt, |v| {
@@ -136,18 +137,19 @@ fn diverging_run_stops_and_keeps_the_last_good_checkpoint() {
         s["update"] = 1.into();
         s["steps"] = 512.into();
         s["experiences"] = 512.into();
+        // Adam steps of one update: 2 epochs of 512 / 256 minibatches.
+        s["nets"]["t"] = 4.into();
         s["history"].as_array_mut().unwrap().pop();
         let params = s["nets"]["params"].as_array_mut().unwrap();
-        let log_std = params
-            .iter_mut()
-            .find(|p| p["name"] == "actor.log_std")
-            .unwrap();
-        log_std["data"] = serde_json::json!([88.0]);
-        let head_bias = params
-            .iter_mut()
-            .find(|p| p["name"] == "actor.2.bias")
-            .unwrap();
-        head_bias["data"] = serde_json::json!([3.4e38]);
+        let mut set = |name: &str, x: f64| {
+            let p = params.iter_mut().find(|p| p["name"] == name).unwrap();
+            let n = p["data"].as_array().unwrap().len();
+            p["data"] = serde_json::json!(vec![x; n]);
+        };
+        set("actor.1.weight", 0.0);
+        set("actor.1.bias", 100.0);
+        set("actor.2.weight", 3.4e38);
+        set("actor.2.bias", 3.4e38);
     });
     let before = std::fs::read(&ckpt).unwrap();
     let mut j = job(tiny("curvature"), e.join("e.onnx"));

@@ -221,6 +221,5 @@ pub fn field(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
         ],
     )?;
     save(a, "field", &md, &csv, svg)?;
-    print!("{md}");
-    Ok(())
+    Ok(rdw_io::console::out(&md)?)
 }

@@ -62,8 +62,8 @@ pub fn save(a: &ExperimentArgs, name: &str, md: &str, csv: &str, svg: String) ->
 pub fn finish(a: &ExperimentArgs, md: &str, runs: &[Run], svg: String) -> Result<(), Error> {
     let name = a.which().name();
     save(a, name, md, &runs_csv(runs), svg)?;
-    print!("{md}");
-    eprintln!("wrote {}/{name}.{{md,csv,svg}}", a.out().display());
+    rdw_io::console::out(md)?;
+    rdw_io::errln!("wrote {}/{name}.{{md,csv,svg}}", a.out().display())?;
     Ok(())
 }
 

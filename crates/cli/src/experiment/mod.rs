@@ -45,11 +45,19 @@ pub fn run(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
             ),
         ));
     }
-    // Every output checked before the journeys run, so a long run never ends unwritten.
+    // Every output checked before the journeys run, so a long run never ends unwritten, and
+    // none is a model it reads.
     let name = a.which().name();
     output::create_dir("out", a.out())?;
+    let mut inputs = rdw_io::Inputs::new();
+    if !matches!(a.which(), Which::Preliminary | Which::Field) {
+        for m in sims::MODELS {
+            let p = a.models.join(m);
+            inputs.add(format!("--models {}", p.display()), p);
+        }
+    }
     for ext in ["md", "csv", "svg"] {
-        rdw_io::check_writable(&a.out().join(format!("{name}.{ext}")), a.overwrite())
+        rdw_io::check_output(&a.out().join(format!("{name}.{ext}")), a.overwrite(), &inputs)
             .map_err(output::io_err("out"))?;
     }
     match a.which() {

@@ -8,6 +8,16 @@ use rdw_core::{Component, ControllerSpec, Error, Registry, Scenario};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+/// The model files Simulations 1-3 read from `--models`.
+pub const MODELS: [&str; 6] = [
+    "rl-curvature.onnx",
+    "rl-reset.onnx",
+    "rl-translation.onnx",
+    "rl-curvature-obs1.onnx",
+    "rl-curvature-obs2.onnx",
+    "rl-curvature-obs3.onnx",
+];
+
 /// A controller of the paper's Table "Algorithm used", as part names.
 struct Ctl {
     label: &'static str,

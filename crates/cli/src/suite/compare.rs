@@ -37,18 +37,18 @@ pub fn compare(c: &CompareArgs) -> Result<(), Error> {
     let pa = &a.provenance;
     let pb = &b.provenance;
     for (tag, path, p) in [("A", &c.a, pa), ("B", &c.b, pb)] {
-        println!(
+        rdw_io::outln!(
             "{tag}: {} (suite {} {}, binary {})",
             path.display(),
             p.suite_version,
             short(&p.suite_sha256, 12),
             short(&p.binary_sha256, 12)
-        );
+        )?;
     }
     if pa.suite_sha256 != pb.suite_sha256 {
-        println!(
+        rdw_io::outln!(
             "note: the suite files differ; only cells and replicates present in both are compared"
-        );
+        )?;
     }
     let index = |r: &Results| -> HashMap<(String, String, String), f64> {
         r.runs
@@ -75,35 +75,35 @@ pub fn compare(c: &CompareArgs) -> Result<(), Error> {
     let adj = stats::holm(&tests.iter().map(|t| t.p).collect::<Vec<_>>());
     let alpha = pb.alpha;
     let mut sig = 0;
-    println!(
+    rdw_io::outln!(
         "\n{} (B - A), paired by replicate, Wilcoxon signed-rank, Holm over all {} controller x cell pairs, alpha {alpha}:",
         c.metric,
         keys.len()
-    );
-    println!("| controller | cell | n | mean A | mean B | B - A | p (Holm) |");
-    println!("|---|---|---|---|---|---|---|");
+    )?;
+    rdw_io::outln!("| controller | cell | n | mean A | mean B | B - A | p (Holm) |")?;
+    rdw_io::outln!("|---|---|---|---|---|---|---|")?;
     for ((k, t), p) in keys.iter().zip(&tests).zip(&adj) {
         let v = &groups[k];
         let ma = v.iter().map(|x| x.0).sum::<f64>() / v.len() as f64;
         let mb = v.iter().map(|x| x.1).sum::<f64>() / v.len() as f64;
         if *p < alpha {
             sig += 1;
-            println!(
+            rdw_io::outln!(
                 "| {} | {} | {} | {ma:.3} | {mb:.3} | {:+.3} | {p:.2e} |",
                 k.0,
                 k.1,
                 t.n.max(v.len()),
                 mb - ma
-            );
+            )?;
         }
     }
     let identical = keys
         .iter()
         .filter(|k| groups[*k].iter().all(|(x, y)| x == y))
         .count();
-    println!(
+    rdw_io::outln!(
         "\n{sig} of {} differences significant; {identical} pairs identical in every replicate.",
         keys.len()
-    );
+    )?;
     Ok(())
 }

@@ -52,6 +52,6 @@ pub fn report(reg: &Registry, a: &ReportArgs) -> Result<(), Error> {
     let mut set = rdw_io::OutputSet::new();
     stage_report(&mut set, &a.out, &suite, &r)?;
     set.commit().map_err(io_err("out"))?;
-    eprintln!("wrote {}", a.out.join("LEADERBOARD.md").display());
+    rdw_io::errln!("wrote {}", a.out.join("LEADERBOARD.md").display())?;
     Ok(())
 }

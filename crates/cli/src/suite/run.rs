@@ -106,6 +106,25 @@ fn journal_text(header: &JournalHeader, records: &[RunRecord]) -> String {
     s
 }
 
+/// The files a suite run reads: the suite file, every row's controller files (`rl:FILE`, a
+/// user's own prefix), every cell's and replicate's files (recorded walks).
+fn inputs(reg: &Registry, a: &RunArgs, suite: &Suite) -> rdw_io::Inputs {
+    let mut inputs = rdw_io::Inputs::new();
+    inputs.add(format!("--suite {}", a.suite.display()), &a.suite);
+    let mut s = rdw_core::Scenario::default();
+    for (_, spec) in &suite.rows {
+        s.controller = spec.clone();
+        output::scenario_inputs(reg, &s, &mut inputs);
+    }
+    for c in &suite.cells {
+        output::scenario_inputs(reg, &c.scenario, &mut inputs);
+        for w in c.replicates.iter().filter_map(|r| r.walk.as_ref()) {
+            inputs.add(format!("(the walk {})", w.display()), w);
+        }
+    }
+    inputs
+}
+
 /// `rdw suite run`: the planned runs not yet in the journal, then the statistics and the
 /// outputs as one set.
 pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
@@ -120,14 +139,22 @@ pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     let cells = plan.cells.clone();
     let out = &a.out;
     output::create_dir("out", out)?;
-    let _lock = rdw_io::RunLock::acquire(&out.join("suite.lock")).map_err(io_err("out"))?;
+    let inputs = inputs(reg, a, &suite);
+    let jpath = out.join("journal.jsonl");
+    let lock = out.join("suite.lock");
+    // The journal and the lock are this run's own (rewritten, not replaced by --overwrite),
+    // but no input either.
+    for p in [&lock, &jpath] {
+        inputs.check(p).map_err(io_err("out"))?;
+    }
+    let _lock = rdw_io::RunLock::acquire(&lock).map_err(io_err("out"))?;
     let chart_names = chart_names(&suite, &cells);
     for f in OUTPUTS
         .iter()
         .map(|s| s.to_string())
         .chain(chart_names.iter().cloned())
     {
-        rdw_io::check_writable(&out.join(f), a.overwrite).map_err(io_err("out"))?;
+        rdw_io::check_output(&out.join(f), a.overwrite, &inputs).map_err(io_err("out"))?;
     }
     let header = JournalHeader {
         journal: "rdw-suite".into(),
@@ -135,7 +162,6 @@ pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
         suite_sha256: suite.sha256.clone(),
         binary_sha256: binary_sha256(),
     };
-    let jpath = out.join("journal.jsonl");
     let mut done = read_journal(&jpath, &header, a.overwrite)?;
     let have: HashSet<_> = done.iter().map(RunRecord::key).collect();
     let jobs: Vec<_> = plan
@@ -145,7 +171,7 @@ pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
         .filter(|&j| !have.contains(&Plan::key(&suite, j)))
         .collect();
     let total = jobs.len() + have.len();
-    eprintln!(
+    rdw_io::errln!(
         "suite {} ({}): {} rows x {} cells, {} runs ({} in the journal)",
         suite.file.version,
         a.suite.display(),
@@ -153,7 +179,7 @@ pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
         cells.len(),
         total,
         have.len()
-    );
+    )?;
     let t0 = std::time::Instant::now();
     let bar = progress::bar(jobs.len() as u64, "suite runs");
     // Batches: the journal is rewritten (atomically, through rdw-io) after each; about 40
@@ -194,10 +220,10 @@ pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
         serde_json::to_string_pretty(&results).expect("serialises"),
     );
     set.commit().map_err(io_err("out"))?;
-    eprintln!(
+    rdw_io::errln!(
         "{} runs in {secs:.1} s; wrote {}",
         results.runs.len(),
         out.join("LEADERBOARD.md").display()
-    );
+    )?;
     Ok(())
 }

@@ -80,12 +80,11 @@ pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
             match got {
                 Ok(g) if &g == want => None,
                 Ok(g) => Some(format!(
-                    "{} / {} / {}: resets {} here, {} in the result",
+                    "{} / {} / {}: {}",
                     want.controller,
                     want.cell,
                     want.replicate,
-                    g.metrics.resets,
-                    want.metrics.resets
+                    first_difference(&g, want)
                 )),
                 Err(e) => Some(format!(
                     "{} / {} / {}: {e}",
@@ -97,18 +96,18 @@ pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
         .collect();
     b.finish_and_clear();
     if mismatches.is_empty() {
-        println!(
+        rdw_io::outln!(
             "all {} checked runs reproduce exactly ({} runs in the result; suite {}, binary {} there, {} here)",
             jobs.len(),
             r.runs.len(),
             r.provenance.suite_version,
             short(&r.provenance.binary_sha256, 12),
             short(&binary_sha256(), 12)
-        );
+        )?;
         Ok(())
     } else {
         for m in &mismatches {
-            eprintln!("differs: {m}");
+            rdw_io::errln!("differs: {m}")?;
         }
         Err(Error::invalid(
             "results",
@@ -120,4 +119,24 @@ pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
             ),
         ))
     }
+}
+
+/// The first field where two records of one run differ, as `FIELD HERE here, THERE in the
+/// result`, each number as JSON writes it (the shortest text that reads back to the same
+/// f64), so two values that print alike in a table still show their difference.
+fn first_difference(here: &rdw_suite::RunRecord, there: &rdw_suite::RunRecord) -> String {
+    let flat = |r: &rdw_suite::RunRecord| {
+        let v = serde_json::to_value(r).unwrap_or_default();
+        let mut fields = vec![("seed".to_string(), v["seed"].clone())];
+        if let Some(m) = v["metrics"].as_object() {
+            fields.extend(m.iter().map(|(k, x)| (k.clone(), x.clone())));
+        }
+        fields
+    };
+    let (a, b) = (flat(here), flat(there));
+    a.iter()
+        .zip(&b)
+        .find(|(x, y)| x != y)
+        .map(|((k, x), (_, y))| format!("{k} {x} here, {y} in the result"))
+        .unwrap_or_else(|| "the records differ".into())
 }

@@ -334,8 +334,22 @@ impl Scenario {
             out.push(
                 match e {
                     Error::Invalid { field, message } => Error::Invalid {
+                        // A polygon obstacle is named by the x, z its file gives, not by
+                        // the centre and size of its bounding box.
+                        message: match field
+                            .strip_prefix("obstacles[")
+                            .and_then(|i| i.strip_suffix(']')?.parse::<usize>().ok())
+                            .and_then(|i| self.obstacles.fixed.get(i))
+                        {
+                            Some(f) if f.polygon.is_some() && message.ends_with("inside the room") => {
+                                format!(
+                                    "the polygon at x = {}, z = {} is not fully inside the room",
+                                    f.x, f.z
+                                )
+                            }
+                            _ => message,
+                        },
                         field: field.replace("obstacles[", "obstacles.fixed["),
-                        message,
                     },
                     e => e,
                 }

@@ -33,6 +33,7 @@ pub fn tiny(component: &str) -> Config {
 /// A quiet job writing `out` with the checkpoint beside it.
 pub fn job(cfg: Config, out: PathBuf) -> Job {
     Job {
+        inputs: Default::default(),
         checkpoint: out.with_extension("ckpt.json"),
         config: cfg,
         out,
