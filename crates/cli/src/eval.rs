@@ -150,7 +150,9 @@ fn summary_text(label: &str, s: &Scenario, m: &Summary, seconds: f64) -> String 
     }
     w!(
         "controller {label}, path {}, {} random obstacle(s), seed {}{world}{turn}",
-        s.path, s.obstacles.random, s.seed
+        s.path,
+        s.obstacles.random,
+        s.seed
     );
     w!("  resets                          {}", m.resets);
     w!("  resets per 100 m                {:.3}", m.resets_per_100m);

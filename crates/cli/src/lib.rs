@@ -60,9 +60,8 @@ enum Command {
 pub fn run(registry: Registry) -> ExitCode {
     let help = registry_help(&registry);
     let cmd = Cli::command().mut_subcommand("eval", |c| c.after_long_help(help.clone()));
-    let parsed = rdw_io::console::parse(cmd).and_then(|m| {
-        Cli::from_arg_matches(&m).map_err(rdw_io::console::clap_exit)
-    });
+    let parsed = rdw_io::console::parse(cmd)
+        .and_then(|m| Cli::from_arg_matches(&m).map_err(rdw_io::console::clap_exit));
     let cli = match parsed {
         Ok(c) => c,
         Err(code) => return ExitCode::from(code),

@@ -21,7 +21,9 @@ fn s(p: &Path) -> &str {
 }
 
 fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
 }
 
 /// Exit 2, one line on stderr, naming every one of `needles`.
@@ -66,7 +68,7 @@ fn to_closed_pipe(args: &[&str]) -> (i32, String) {
     )
 }
 
-/// A suite of one row and one cell of two seeds (a second of walking).
+/// A suite of one row and one cell of 15 short seeds (the fewest a suite allows).
 fn small_suite(dir: &Path) -> PathBuf {
     let p = dir.join("small.toml");
     std::fs::write(
@@ -77,7 +79,7 @@ baseline = "s2c-2to1"
 walking_speed_mps = 1.0
 
 [stats]
-bootstrap = 50
+bootstrap = 100
 seed = 1
 alpha = 0.05
 
@@ -98,8 +100,8 @@ depth = 10.0
 [[paths]]
 name = "random"
 model = "random"
-seeds = 2
-distance_km = 0.05
+seeds = 15
+distance_km = 0.02
 
 [[cells]]
 rooms = ["sq10"]
@@ -136,12 +138,21 @@ fn eval_trace_never_replaces_its_model_or_virtual_layout_even_with_overwrite() {
         "[room]\nshape = \"rect\"\nwidth = 20.0\ndepth = 20.0\n",
     )
     .unwrap();
-    let before = (std::fs::read(&model).unwrap(), std::fs::read(&layout).unwrap());
+    let before = (
+        std::fs::read(&model).unwrap(),
+        std::fs::read(&layout).unwrap(),
+    );
     let curvature = format!("rl:{}", s(&model));
     for trace in [model.clone(), d.join("./m.onnx")] {
         refused(
             rdw(&[
-                "eval", "--steps", "100", "--curvature", &curvature, "--trace", s(&trace),
+                "eval",
+                "--steps",
+                "100",
+                "--curvature",
+                &curvature,
+                "--trace",
+                s(&trace),
                 "--overwrite",
             ]),
             &["trace", "would overwrite the input", "curvature"],
@@ -149,20 +160,35 @@ fn eval_trace_never_replaces_its_model_or_virtual_layout_even_with_overwrite() {
     }
     refused(
         rdw(&[
-            "eval", "--steps", "100", "--virtual", s(&layout), "--trace", s(&layout),
+            "eval",
+            "--steps",
+            "100",
+            "--virtual",
+            s(&layout),
+            "--trace",
+            s(&layout),
             "--overwrite",
         ]),
         &["trace", "would overwrite the input --virtual"],
     );
     refused(
         rdw(&[
-            "eval", "--steps", "100", "--controller", &curvature, "--trace", s(&model),
+            "eval",
+            "--steps",
+            "100",
+            "--controller",
+            &curvature,
+            "--trace",
+            s(&model),
             "--overwrite",
         ]),
         &["would overwrite the input"],
     );
     assert_eq!(
-        (std::fs::read(&model).unwrap(), std::fs::read(&layout).unwrap()),
+        (
+            std::fs::read(&model).unwrap(),
+            std::fs::read(&layout).unwrap()
+        ),
         before
     );
 }
@@ -186,12 +212,22 @@ fn experiment_outputs_never_replace_its_models() {
     std::os::unix::fs::symlink(models.join("rl-curvature.onnx"), out.join("sim3.md")).unwrap();
     refused(
         rdw(&[
-            "experiment", "sim3", "--steps", "100", "--out", s(&out), "--models", s(&models),
+            "experiment",
+            "sim3",
+            "--steps",
+            "100",
+            "--out",
+            s(&out),
+            "--models",
+            s(&models),
             "--overwrite",
         ]),
         &["out", "would overwrite the input --models"],
     );
-    assert_eq!(std::fs::read(models.join("rl-curvature.onnx")).unwrap(), before);
+    assert_eq!(
+        std::fs::read(models.join("rl-curvature.onnx")).unwrap(),
+        before
+    );
 }
 
 #[test]
@@ -206,7 +242,13 @@ fn suite_run_never_replaces_its_suite_file_even_with_overwrite() {
         let before = std::fs::read(&suite).unwrap();
         refused(
             rdw(&[
-                "suite", "run", "--suite", s(&suite), "--out", s(&out), "--overwrite",
+                "suite",
+                "run",
+                "--suite",
+                s(&suite),
+                "--out",
+                s(&out),
+                "--overwrite",
             ]),
             &["out", "would overwrite the input --suite"],
         );
@@ -237,7 +279,14 @@ fn a_full_stdout_is_exit_2_with_one_line_naming_it_and_the_files_kept() {
     // The experiment prints its table after writing it: the files stay.
     let out = d.join("exp");
     let (code, err) = to_full(
-        &["experiment", "preliminary", "--steps", "200", "--out", s(&out)],
+        &[
+            "experiment",
+            "preliminary",
+            "--steps",
+            "200",
+            "--out",
+            s(&out),
+        ],
         false,
     );
     assert_eq!(code, 2, "{err}");
@@ -264,7 +313,15 @@ fn a_full_stderr_too_is_exit_2_not_a_panic() {
     for args in [
         vec!["eval", "--steps", "100", "--json"],
         // A note on stderr first.
-        vec!["eval", "--scenario", s(&scenario), "--seed", "4", "--steps", "100"],
+        vec![
+            "eval",
+            "--scenario",
+            s(&scenario),
+            "--seed",
+            "4",
+            "--steps",
+            "100",
+        ],
         // An error message.
         vec!["eval", "--steps", "100", "--room", "nowhere"],
         // A usage error.
@@ -296,10 +353,23 @@ fn a_closed_stdout_ends_quietly_with_exit_0() {
 fn notes_show_values_as_written_and_only_for_keys_the_file_gives() {
     let d = scratch("notes");
     let scenario = d.join("s.toml");
-    std::fs::write(&scenario, "turn_speed = 90.0\nvirtual = \"maze\"\nseed = 3\n").unwrap();
+    std::fs::write(
+        &scenario,
+        "turn_speed = 90.0\nvirtual = \"maze\"\nseed = 3\n",
+    )
+    .unwrap();
     let (code, _, err) = rdw(&[
-        "eval", "--scenario", s(&scenario), "--turn-speed", "45", "--virtual", "furnished",
-        "--steps", "200", "--seed", "3",
+        "eval",
+        "--scenario",
+        s(&scenario),
+        "--turn-speed",
+        "45",
+        "--virtual",
+        "furnished",
+        "--steps",
+        "200",
+        "--seed",
+        "3",
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(

@@ -202,13 +202,23 @@ mod tests {
     #[test]
     fn every_argument_with_a_value_takes_negative_numbers() {
         let cmd = clap::Command::new("t")
-            .arg(clap::Arg::new("n").long("n").value_parser(clap::value_parser!(u64)))
+            .arg(
+                clap::Arg::new("n")
+                    .long("n")
+                    .value_parser(clap::value_parser!(u64)),
+            )
             .subcommand(
-                clap::Command::new("s")
-                    .arg(clap::Arg::new("x").long("x").value_parser(clap::value_parser!(f64))),
+                clap::Command::new("s").arg(
+                    clap::Arg::new("x")
+                        .long("x")
+                        .value_parser(clap::value_parser!(f64)),
+                ),
             );
         let cmd = negative_numbers(cmd);
-        let e = cmd.clone().try_get_matches_from(["t", "--n", "-1"]).unwrap_err();
+        let e = cmd
+            .clone()
+            .try_get_matches_from(["t", "--n", "-1"])
+            .unwrap_err();
         assert_eq!(e.kind(), clap::error::ErrorKind::ValueValidation, "{e}");
         let m = cmd.try_get_matches_from(["t", "s", "--x", "-1.5"]).unwrap();
         let s = m.subcommand_matches("s").unwrap();

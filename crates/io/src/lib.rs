@@ -493,7 +493,11 @@ mod tests {
         inputs
             .add(format!("--config {}", cfg.display()), &cfg)
             .add("--path replay:walks", d.join("walks"));
-        for out in [cfg.clone(), d.join("./run.json"), d.join("walks/../run.json")] {
+        for out in [
+            cfg.clone(),
+            d.join("./run.json"),
+            d.join("walks/../run.json"),
+        ] {
             let e = check_output(&out, true, &inputs).unwrap_err();
             let m = e.to_string();
             assert!(m.contains("would overwrite the input --config"), "{m}");

@@ -247,7 +247,11 @@ fn check_counts(s: &State) -> Result<(), String> {
         )),
         None => Err(format!("state.{field}: {got} is out of range")),
     };
-    claim("experiences", s.experiences, s.update.checked_mul(per_update))?;
+    claim(
+        "experiences",
+        s.experiences,
+        s.update.checked_mul(per_update),
+    )?;
     claim("nets.t", s.nets.t, s.update.checked_mul(adam))?;
     if s.history.len() as u64 != s.update {
         return Err(format!(

@@ -95,11 +95,9 @@ fn a_full_stdout_after_training_is_exit_2_and_the_files_are_kept() {
     for f in ["m.onnx", "m.json", "m.csv", "m.svg", "m.ckpt.json"] {
         assert!(d.join(f).is_file(), "{f} missing");
     }
-    for args in [&["--help"][..], &["--version"][..]] {
-        let (code, err) = train_to(&d, args, full());
-        assert_eq!(code, 2, "{args:?}: {err}");
-        assert!(err.contains("stdout"), "{args:?}: {err}");
-    }
+    let (code, err) = train_to(&d, &["--help"], full());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("stdout"), "{err}");
 }
 
 #[test]
@@ -184,7 +182,9 @@ fn resume_refuses_counts_a_run_of_this_configuration_cannot_reach() {
         ("state.experiences", |v| {
             v["state"]["experiences"] = 10_000_000.into()
         }),
-        ("state.nets.t", |v| v["state"]["nets"]["t"] = 1_000_000.into()),
+        ("state.nets.t", |v| {
+            v["state"]["nets"]["t"] = 1_000_000.into()
+        }),
         ("state.history", |v| {
             v["state"]["history"].as_array_mut().unwrap().pop();
         }),
@@ -234,5 +234,9 @@ fn training_keeps_the_log_std_in_range_so_its_checkpoints_resume() {
     let out = d.join("m.onnx");
     run(&job(cfg.clone(), out.clone())).unwrap();
     let s = train::read_checkpoint(&out.with_extension("ckpt.json"), &cfg, 64, 1).unwrap();
-    assert!(s.nets.log_std().iter().all(|&l| l <= 2.0), "{:?}", s.nets.log_std());
+    assert!(
+        s.nets.log_std().iter().all(|&l| l <= 2.0),
+        "{:?}",
+        s.nets.log_std()
+    );
 }

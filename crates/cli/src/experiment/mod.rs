@@ -57,8 +57,12 @@ pub fn run(reg: &Registry, a: &ExperimentArgs) -> Result<(), Error> {
         }
     }
     for ext in ["md", "csv", "svg"] {
-        rdw_io::check_output(&a.out().join(format!("{name}.{ext}")), a.overwrite(), &inputs)
-            .map_err(output::io_err("out"))?;
+        rdw_io::check_output(
+            &a.out().join(format!("{name}.{ext}")),
+            a.overwrite(),
+            &inputs,
+        )
+        .map_err(output::io_err("out"))?;
     }
     match a.which() {
         Which::Preliminary => preliminary::preliminary(reg, a),

@@ -341,7 +341,9 @@ impl Scenario {
                             .and_then(|i| i.strip_suffix(']')?.parse::<usize>().ok())
                             .and_then(|i| self.obstacles.fixed.get(i))
                         {
-                            Some(f) if f.polygon.is_some() && message.ends_with("inside the room") => {
+                            Some(f)
+                                if f.polygon.is_some() && message.ends_with("inside the room") =>
+                            {
                                 format!(
                                     "the polygon at x = {}, z = {} is not fully inside the room",
                                     f.x, f.z
