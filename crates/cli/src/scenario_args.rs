@@ -84,29 +84,37 @@ impl ScenarioArgs {
             Some(p) => load::scenario_file(p)?,
             None => Scenario::default(),
         };
-        if let Some(r) = &self.room {
-            let before = s.clone();
-            s.set_room(r)?;
-            if self.scenario.is_some() && s != before {
-                rdw_io::errln!(
-                    "note: --room {r} replaces the scenario file's room{}",
-                    if r == "user-study" {
-                        ", obstacles, reset buffer and steps"
-                    } else {
-                        ""
-                    }
-                )?;
-            }
-        }
-        if let Some(f) = &self.room_file {
-            s = load::room_file(f, s)?;
-        }
         // The keys the files give: a default the file left alone is not the file's value.
         let keys: HashSet<String> = [&self.scenario, &self.room_file]
             .into_iter()
             .flatten()
             .flat_map(|p| load::file_keys(p))
             .collect();
+        if let Some(r) = &self.room {
+            let before = s.clone();
+            s.set_room(r)?;
+            // What the preset replaces (the user study's: its obstacles, buffer and steps too)
+            // that the file gave.
+            let replaced: Vec<&str> = [
+                ("room", "room"),
+                ("obstacles", "obstacles"),
+                ("reset_buffer", "reset buffer"),
+                ("steps", "steps"),
+            ]
+            .into_iter()
+            .filter(|(k, _)| (*k == "room" || r == "user-study") && keys.contains(*k))
+            .map(|(_, words)| words)
+            .collect();
+            if s != before && !replaced.is_empty() {
+                rdw_io::errln!(
+                    "note: --room {r} replaces the scenario file's {}",
+                    replaced.join(", ")
+                )?;
+            }
+        }
+        if let Some(f) = &self.room_file {
+            s = load::room_file(f, s)?;
+        }
         let note = |flag: &str, given: &dyn Display, key: &str, file: &dyn Display| {
             if keys.contains(key) {
                 rdw_io::errln!("note: --{flag} {given} overrides the file's {key} = {file}")?;

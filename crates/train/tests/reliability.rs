@@ -171,7 +171,9 @@ fn diverging_run_stops_and_keeps_the_last_good_checkpoint() {
 #[test]
 fn huge_learning_rate_stops_at_the_diverging_update_and_writes_no_nan() {
     let d = dir("lr");
-    tiny_toml(&d, "learning_rate = 1e6\nsteps = 4096");
+    // The log-std is kept in its range (config::LOG_STD), so a learning rate that only blew
+    // up the standard deviation (1e6) trains; this one overflows the critic's weights.
+    tiny_toml(&d, "learning_rate = 1e12\nsteps = 4096");
     let (code, err) = train_bin(&d, &["--config", "run.toml", "--out", "m.onnx"]);
     assert_eq!(code, 1, "{err}");
     let update: u64 = err
@@ -188,7 +190,7 @@ fn huge_learning_rate_stops_at_the_diverging_update_and_writes_no_nan() {
         let text = std::fs::read_to_string(&ckpt).unwrap();
         assert!(!text.contains("null"), "NaN written as null");
         let cfg = Config {
-            learning_rate: 1e6,
+            learning_rate: 1e12,
             steps: 4096,
             ..tiny("curvature")
         };
