@@ -385,18 +385,34 @@ fn notes_show_values_as_written_and_only_for_keys_the_file_gives() {
     assert!(!err.contains("--steps") && !err.contains("--seed"), "{err}");
     // Nor a room: --room replaces none of the file's.
     let (code, _, err) = rdw(&[
-        "eval", "--scenario", s(&scenario), "--room", "10x10", "--steps", "200",
+        "eval",
+        "--scenario",
+        s(&scenario),
+        "--room",
+        "10x10",
+        "--steps",
+        "200",
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("--room"), "{err}");
     let with_room = d.join("room.toml");
-    std::fs::write(&with_room, "steps = 300
+    std::fs::write(
+        &with_room,
+        "steps = 300
 [room]
 shape = \"L\"
 size = 15.0
-").unwrap();
+",
+    )
+    .unwrap();
     let (code, _, err) = rdw(&[
-        "eval", "--scenario", s(&with_room), "--room", "user-study", "--steps", "200",
+        "eval",
+        "--scenario",
+        s(&with_room),
+        "--room",
+        "user-study",
+        "--steps",
+        "200",
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(

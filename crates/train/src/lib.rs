@@ -229,8 +229,8 @@ pub fn check_state(s: &State, obs: usize, actions: usize) -> Result<(), String> 
 }
 
 /// The counters of a state against its configuration and its own learning curve, as a run
-/// writes them: `buffer_size` experiences and `epochs` x `buffer_size / batch_size` Adam
-/// steps per update, one curve row per update, and no update after the one that reached
+/// writes them: `buffer_size` experiences (and as many observations in the statistics) and
+/// `epochs` x `buffer_size / batch_size` Adam steps per update, one curve row per update, and no update after the one that reached
 /// `steps` (each update walks at most `buffer_size` x `episode_steps` steps). Why: a
 /// checkpoint claiming more is not one this trainer wrote, and would export at once a model
 /// whose card says it trained that long.
@@ -253,6 +253,14 @@ fn check_counts(s: &State) -> Result<(), String> {
         s.update.checked_mul(per_update),
     )?;
     claim("nets.t", s.nets.t, s.update.checked_mul(adam))?;
+    // Each update folds its experiences' observations into the statistics (when enabled).
+    let folded = if s.norm.enabled { s.experiences } else { 0 };
+    if s.norm.count != folded as f64 {
+        return Err(format!(
+            "state.norm.count: {}, {folded} observations in {} updates",
+            s.norm.count, s.update
+        ));
+    }
     if s.history.len() as u64 != s.update {
         return Err(format!(
             "state.history: {} rows for {} updates",

@@ -157,7 +157,7 @@ fn resume_refuses_counts_a_run_of_this_configuration_cannot_reach() {
     let d = dir("counts");
     let ckpt = finished(&d);
     type Edit = fn(&mut serde_json::Value);
-    let cases: [(&str, Edit); 6] = [
+    let cases: [(&str, Edit); 7] = [
         // The reported case: 10^12 steps, the curve and all.
         ("state.history[1].steps", |v| {
             v["state"]["steps"] = 1_000_000_000_000u64.into();
@@ -178,12 +178,16 @@ fn resume_refuses_counts_a_run_of_this_configuration_cannot_reach() {
             s["steps"] = 1536.into();
             s["experiences"] = 1536.into();
             s["nets"]["t"] = 12.into();
+            s["norm"]["count"] = 1536.0.into();
         }),
         ("state.experiences", |v| {
             v["state"]["experiences"] = 10_000_000.into()
         }),
         ("state.nets.t", |v| {
             v["state"]["nets"]["t"] = 1_000_000.into()
+        }),
+        ("state.norm.count", |v| {
+            v["state"]["norm"]["count"] = 1e15.into()
         }),
         ("state.history", |v| {
             v["state"]["history"].as_array_mut().unwrap().pop();

@@ -137,8 +137,9 @@ fn diverging_run_stops_and_keeps_the_last_good_checkpoint() {
         s["update"] = 1.into();
         s["steps"] = 512.into();
         s["experiences"] = 512.into();
-        // Adam steps of one update: 2 epochs of 512 / 256 minibatches.
+        // Adam steps of one update: 2 epochs of 512 / 256 minibatches; its observations.
         s["nets"]["t"] = 4.into();
+        s["norm"]["count"] = 512.0.into();
         s["history"].as_array_mut().unwrap().pop();
         let params = s["nets"]["params"].as_array_mut().unwrap();
         let mut set = |name: &str, x: f64| {
