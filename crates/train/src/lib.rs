@@ -230,10 +230,10 @@ pub fn check_state(s: &State, obs: usize, actions: usize) -> Result<(), String> 
 
 /// The counters of a state against its configuration and its own learning curve, as a run
 /// writes them: `buffer_size` experiences (and as many observations in the statistics) and
-/// `epochs` x `buffer_size / batch_size` Adam steps per update, one curve row per update, and no update after the one that reached
-/// `steps` (each update walks at most `buffer_size` x `episode_steps` steps). Why: a
-/// checkpoint claiming more is not one this trainer wrote, and would export at once a model
-/// whose card says it trained that long.
+/// `epochs` x `buffer_size / batch_size` Adam steps per update, one curve row per update,
+/// and no update after the one that reached `steps` (each update walks at most
+/// `buffer_size` x `episode_steps` steps). Why: a checkpoint claiming more is not one this
+/// trainer wrote, and would export at once a model whose card says it trained that long.
 fn check_counts(s: &State) -> Result<(), String> {
     let c = &s.config;
     let per_update = c.buffer_size as u64;
@@ -283,12 +283,12 @@ fn check_counts(s: &State) -> Result<(), String> {
         if r.update != n {
             return Err(format!("{}: {}, {n} expected", at("update"), r.update));
         }
-        if Some(r.experiences) != n.checked_mul(per_update) {
+        let want = n.saturating_mul(per_update);
+        if r.experiences != want {
             return Err(format!(
-                "{}: {}, {} expected",
+                "{}: {}, {want} expected",
                 at("experiences"),
-                r.experiences,
-                n * per_update
+                r.experiences
             ));
         }
         if before >= c.steps {
