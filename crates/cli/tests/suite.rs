@@ -622,6 +622,23 @@ fn the_folder_holds_one_result_and_empty_selections_are_refused() {
         "a chart of the full run is left"
     );
     assert!(out.join("cells-square.svg").is_file());
+    // report never replaces its own input, even with --overwrite.
+    let input = out.join("leaderboard.json");
+    std::fs::copy(out.join("results.json"), &input).unwrap();
+    let before = std::fs::read(&input).unwrap();
+    let (code, _, err) = rdw(&[
+        "suite",
+        "report",
+        input.to_str().unwrap(),
+        "--suite",
+        s,
+        "--out",
+        o,
+        "--overwrite",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("would overwrite the input"), "{err}");
+    assert_eq!(std::fs::read(&input).unwrap(), before);
     for (args, field) in [
         (vec!["--controllers", ""], "controllers: '' names no row"),
         (vec!["--cells", " , "], "cells: ' , ' names no cell"),

@@ -127,8 +127,9 @@ fn diverging_run_stops_and_keeps_the_last_good_checkpoint() {
     let d = dir("diverge");
     let out = d.join("m.onnx");
     run(&job(tiny("curvature"), out.clone())).unwrap();
-    // A checkpoint after update 1 of 2 whose policy is on the brink: finite, so it loads, but
-    // the next rollout's actions overflow f32.
+    // A checkpoint after update 1 of 2 whose policy is on the brink: finite and in range, so
+    // it loads, but the next rollout's action means overflow f32 (the last hidden layer's
+    // outputs are all tanh(100) = 1, each weighted by 3.4e38 in the head).
     let e = dir("diverge-resume");
     let ckpt = e.join("e.ckpt.json");
     edit_json(&out.with_extension("ckpt.json"), &ckpt, |v| {
@@ -136,18 +137,20 @@ fn diverging_run_stops_and_keeps_the_last_good_checkpoint() {
         s["update"] = 1.into();
         s["steps"] = 512.into();
         s["experiences"] = 512.into();
+        // Adam steps of one update: 2 epochs of 512 / 256 minibatches; its observations.
+        s["nets"]["t"] = 4.into();
+        s["norm"]["count"] = 512.0.into();
         s["history"].as_array_mut().unwrap().pop();
         let params = s["nets"]["params"].as_array_mut().unwrap();
-        let log_std = params
-            .iter_mut()
-            .find(|p| p["name"] == "actor.log_std")
-            .unwrap();
-        log_std["data"] = serde_json::json!([88.0]);
-        let head_bias = params
-            .iter_mut()
-            .find(|p| p["name"] == "actor.2.bias")
-            .unwrap();
-        head_bias["data"] = serde_json::json!([3.4e38]);
+        let mut set = |name: &str, x: f64| {
+            let p = params.iter_mut().find(|p| p["name"] == name).unwrap();
+            let n = p["data"].as_array().unwrap().len();
+            p["data"] = serde_json::json!(vec![x; n]);
+        };
+        set("actor.1.weight", 0.0);
+        set("actor.1.bias", 100.0);
+        set("actor.2.weight", 3.4e38);
+        set("actor.2.bias", 3.4e38);
     });
     let before = std::fs::read(&ckpt).unwrap();
     let mut j = job(tiny("curvature"), e.join("e.onnx"));
@@ -169,7 +172,9 @@ fn diverging_run_stops_and_keeps_the_last_good_checkpoint() {
 #[test]
 fn huge_learning_rate_stops_at_the_diverging_update_and_writes_no_nan() {
     let d = dir("lr");
-    tiny_toml(&d, "learning_rate = 1e6\nsteps = 4096");
+    // The log-std is kept in its range (config::LOG_STD), so a learning rate that only blew
+    // up the standard deviation (1e6) trains; this one overflows the critic's weights.
+    tiny_toml(&d, "learning_rate = 1e12\nsteps = 4096");
     let (code, err) = train_bin(&d, &["--config", "run.toml", "--out", "m.onnx"]);
     assert_eq!(code, 1, "{err}");
     let update: u64 = err
@@ -186,7 +191,7 @@ fn huge_learning_rate_stops_at_the_diverging_update_and_writes_no_nan() {
         let text = std::fs::read_to_string(&ckpt).unwrap();
         assert!(!text.contains("null"), "NaN written as null");
         let cfg = Config {
-            learning_rate: 1e6,
+            learning_rate: 1e12,
             steps: 4096,
             ..tiny("curvature")
         };

@@ -31,18 +31,22 @@ pub fn report(reg: &Registry, a: &ReportArgs) -> Result<(), Error> {
     let ids = plan.cells;
     output::create_dir("out", &a.out)?;
     let charts = chart_names(&suite, &ids);
+    // The result and its suite file are never replaced, --overwrite or not.
+    let mut inputs = rdw_io::Inputs::new();
+    inputs.add("(the results file)", &a.results);
+    inputs.add("(the suite file)", &suite.path);
     for f in OUTPUTS[1..]
         .iter()
         .map(|s| s.to_string())
         .chain(charts.clone())
     {
-        rdw_io::check_writable(&a.out.join(f), a.overwrite).map_err(io_err("out"))?;
+        rdw_io::check_output(&a.out.join(f), a.overwrite, &inputs).map_err(io_err("out"))?;
     }
     let stale = check_stale_charts(&a.out, &charts, a.overwrite)?;
     let mut set = rdw_io::OutputSet::new();
     stage_report(&mut set, &a.out, &suite, &r)?;
     set.commit().map_err(io_err("out"))?;
     remove_stale(&stale)?;
-    eprintln!("wrote {}", a.out.join("LEADERBOARD.md").display());
+    rdw_io::errln!("wrote {}", a.out.join("LEADERBOARD.md").display())?;
     Ok(())
 }

@@ -119,11 +119,11 @@ fn read_journal(
     for (i, l) in lines.iter().enumerate() {
         match serde_json::from_str(l) {
             Ok(r) => records.push(r),
-            Err(_) if i + 1 == lines.len() => eprintln!(
+            Err(_) if i + 1 == lines.len() => rdw_io::errln!(
                 "warning: {}: line {} is cut off (an interrupted write); that run is walked again",
                 path.display(),
                 i + 2
-            ),
+            )?,
             Err(e) => return Err(bad(&format!("line {}: {e}", i + 2))),
         }
     }
@@ -146,6 +146,25 @@ fn journal_text(header: &JournalHeader, records: &[RunRecord]) -> String {
     s
 }
 
+/// The files a suite run reads: the suite file, every row's controller files (`rl:FILE`, a
+/// user's own prefix), every cell's and replicate's files (recorded walks).
+fn inputs(reg: &Registry, a: &RunArgs, suite: &Suite) -> rdw_io::Inputs {
+    let mut inputs = rdw_io::Inputs::new();
+    inputs.add(format!("--suite {}", a.suite.display()), &a.suite);
+    let mut s = rdw_core::Scenario::default();
+    for (_, spec) in &suite.rows {
+        s.controller = spec.clone();
+        output::scenario_inputs(reg, &s, &mut inputs);
+    }
+    for c in &suite.cells {
+        output::scenario_inputs(reg, &c.scenario, &mut inputs);
+        for w in c.replicates.iter().filter_map(|r| r.walk.as_ref()) {
+            inputs.add(format!("(the walk {})", w.display()), w);
+        }
+    }
+    inputs
+}
+
 /// `rdw suite run`: the planned runs not yet in the journal, then the statistics and the
 /// outputs as one set.
 pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
@@ -160,14 +179,22 @@ pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     let cells = plan.cells.clone();
     let out = &a.out;
     output::create_dir("out", out)?;
-    let _lock = rdw_io::RunLock::acquire(&out.join("suite.lock")).map_err(io_err("out"))?;
+    let inputs = inputs(reg, a, &suite);
+    let jpath = out.join("journal.jsonl");
+    let lock = out.join("suite.lock");
+    // The journal and the lock are this run's own (rewritten, not replaced by --overwrite),
+    // but no input either.
+    for p in [&lock, &jpath] {
+        inputs.check(p).map_err(io_err("out"))?;
+    }
+    let _lock = rdw_io::RunLock::acquire(&lock).map_err(io_err("out"))?;
     let chart_names = chart_names(&suite, &cells);
     for f in OUTPUTS
         .iter()
         .map(|s| s.to_string())
         .chain(chart_names.iter().cloned())
     {
-        rdw_io::check_writable(&out.join(f), a.overwrite).map_err(io_err("out"))?;
+        rdw_io::check_output(&out.join(f), a.overwrite, &inputs).map_err(io_err("out"))?;
     }
     let stale = check_stale_charts(out, &chart_names, a.overwrite)?;
     let header = JournalHeader {
@@ -177,7 +204,6 @@ pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
         binary_sha256: binary_sha256(),
         inputs: plan.inputs.clone(),
     };
-    let jpath = out.join("journal.jsonl");
     let (header, mut done) = read_journal(&jpath, &header, a.overwrite)?;
     let have: HashSet<_> = done.iter().map(RunRecord::key).collect();
     let jobs: Vec<_> = plan
@@ -188,14 +214,14 @@ pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
         .collect();
     // Journal lines of other rows, cells or the full suite are kept but not this plan's.
     let journaled = plan.jobs.len() - jobs.len();
-    eprintln!(
+    rdw_io::errln!(
         "suite {} ({}): {} rows x {} cells, {} runs ({journaled} in the journal)",
         suite.file.version,
         a.suite.display(),
         plan.rows.len(),
         cells.len(),
         plan.jobs.len(),
-    );
+    )?;
     let t0 = std::time::Instant::now();
     let bar = progress::bar(jobs.len() as u64, "suite runs");
     // Batches: the journal is rewritten (atomically, through rdw-io) after each; about 40
@@ -237,10 +263,10 @@ pub fn run(reg: &Registry, a: &RunArgs) -> Result<(), Error> {
     );
     set.commit().map_err(io_err("out"))?;
     remove_stale(&stale)?;
-    eprintln!(
+    rdw_io::errln!(
         "{} runs in {secs:.1} s; wrote {}",
         results.runs.len(),
         out.join("LEADERBOARD.md").display()
-    );
+    )?;
     Ok(())
 }

@@ -63,9 +63,9 @@ pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
     // The inputs the numbers depend on besides the suite and the binary.
     let now = suite.input_hashes(&plan.rows, &plan.cells)?;
     if !plan.check_inputs(&r, &now)? {
-        eprintln!(
+        rdw_io::errln!(
             "note: the result records no hashes of its model files or walks (written before they were recorded); the re-walk checks them"
-        );
+        )?;
     }
     let mut jobs: Vec<(usize, rdw_suite::Job)> = plan.jobs.iter().copied().enumerate().collect();
     if let Some(n) = a.sample
@@ -94,18 +94,18 @@ pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
         .collect();
     b.finish_and_clear();
     if mismatches.is_empty() {
-        println!(
+        rdw_io::outln!(
             "all {} checked runs reproduce exactly, and every statistic of the {} runs recomputes bit for bit (suite {}, binary {} there, {} here)",
             jobs.len(),
             r.runs.len(),
             r.provenance.suite_version,
             short(&r.provenance.binary_sha256, 12),
             short(&binary_sha256(), 12)
-        );
+        )?;
         Ok(())
     } else {
         for m in &mismatches {
-            eprintln!("differs: {m}");
+            rdw_io::errln!("differs: {m}")?;
         }
         Err(Error::invalid(
             "results",
