@@ -298,23 +298,59 @@ fn on_outline(p: Vec2, poly: &[Vec2]) -> bool {
     outline(poly).any(|(a, b)| Segment::new(a, b).distance_to_local_point(p, true) <= 1e-4)
 }
 
-/// The first two non-adjacent edges of a closed polygon that cross, if any.
+/// The first two non-adjacent edges of a closed polygon that cross or touch, if any. Exact
+/// orientation signs (`orient`), so no length or size enters: parry2d's test with an absolute
+/// 1e-6 m^2 tolerance took the short edges of a fine circle (2,000 corners, radius 0.1 m) for
+/// parallel ones lying on each other.
 fn crossing_edges(p: &[Vec2]) -> Option<(usize, usize)> {
     let n = p.len();
+    let boxes: Vec<(Vec2, Vec2)> = outline(p).map(|(a, b)| (a.min(b), a.max(b))).collect();
     for i in 0..n {
         for j in i + 1..n {
             let adjacent = j == i + 1 || (i == 0 && j == n - 1);
-            if adjacent {
+            let (bi, bj) = (boxes[i], boxes[j]);
+            // Boxes apart: the edges cannot meet (most pairs end here).
+            if adjacent || bi.1.cmplt(bj.0).any() || bj.1.cmplt(bi.0).any() {
                 continue;
             }
-            let (a, b) = (p[i], p[(i + 1) % n]);
-            let (c, d) = (p[j], p[(j + 1) % n]);
-            if parry2d::utils::segments_intersection2d(a, b, c, d, 1e-6).is_some() {
+            if segments_meet(p[i], p[(i + 1) % n], p[j], p[(j + 1) % n]) {
                 return Some((i, j));
             }
         }
     }
     None
+}
+
+/// The sign of the turn a -> b -> c (1 counter-clockwise, -1 clockwise, 0 in line), from
+/// the f32 corners as they are: the f64 determinant's sign where it exceeds its rounding
+/// bound (Shewchuk's orient2d filter, with room to spare), else 0. So a turn is never given
+/// the wrong sign, and only corners in line to 1e-15 of the edges' size count as in line.
+fn orient(a: Vec2, b: Vec2, c: Vec2) -> i8 {
+    let (ax, ay) = (a.x as f64, a.y as f64);
+    let l = (b.x as f64 - ax) * (c.y as f64 - ay);
+    let r = (b.y as f64 - ay) * (c.x as f64 - ax);
+    let det = l - r;
+    let bound = 4.0 * f64::EPSILON * (l.abs() + r.abs());
+    if det > bound {
+        1
+    } else if det < -bound {
+        -1
+    } else {
+        0
+    }
+}
+
+/// Whether the closed segments ab and cd share a point: they cross, or an end of one lies
+/// on the other (in line by `orient` and within its box).
+fn segments_meet(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
+    let within = |p: Vec2, q: Vec2, x: Vec2| x.cmpge(p.min(q)).all() && x.cmple(p.max(q)).all();
+    let (o1, o2) = (orient(a, b, c), orient(a, b, d));
+    let (o3, o4) = (orient(c, d, a), orient(c, d, b));
+    (o1 * o2 < 0 && o3 * o4 < 0)
+        || (o1 == 0 && within(a, b, c))
+        || (o2 == 0 && within(a, b, d))
+        || (o3 == 0 && within(c, d, a))
+        || (o4 == 0 && within(c, d, b))
 }
 
 /// Named room shapes. Sizes are in metres; the shapes other than `Rect` are drawn on a

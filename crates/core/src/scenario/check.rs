@@ -618,6 +618,58 @@ mod tests {
         assert_eq!(fields, ["start", "path"]);
     }
 
+    /// A 2,000-corner circle, radius `r` m, as a scenario's room.
+    fn circle_room(r: f64) -> Scenario {
+        let polygon = (0..2000)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 2000.0;
+                [(r * a.cos()) as f32, (r * a.sin()) as f32]
+            })
+            .collect();
+        let room = RoomSpec {
+            shape: RoomKind::Polygon,
+            polygon,
+            ..RoomSpec::default()
+        };
+        Scenario {
+            room,
+            ..Scenario::default()
+        }
+    }
+
+    /// A 2,000-corner circle is a simple convex room at the largest radius the bounds allow
+    /// (`MAX_COORD`) and at the smallest (a step beyond the buffer): the crossing test's
+    /// absolute 1e-6 tolerance refused its short edges as self-intersecting. Bow-ties, large
+    /// and small, are still refused.
+    #[test]
+    fn fine_circles_are_rooms_and_bow_ties_are_not() {
+        use crate::geom::space::MAX_COORD;
+        circle_room(MAX_COORD as f64).checked().unwrap();
+        // The smallest radius to the millimetre: each smaller one leaves no room to walk.
+        let ok = |mm: u32| circle_room(mm as f64 / 1000.0).checked();
+        let smallest = (100..200).find(|&mm| ok(mm).is_ok());
+        let smallest = smallest.unwrap_or_else(|| panic!("{}", ok(150).err().unwrap()));
+        assert!(smallest <= 105, "{smallest} mm");
+        for mm in 100..smallest {
+            let e = ok(mm).err().unwrap().to_string();
+            assert!(e.contains("no room to walk"), "{mm} mm: {e}");
+        }
+        for size in [0.2f32, 4.0, MAX_COORD] {
+            let mut s = Scenario::default();
+            s.room.shape = RoomKind::Polygon;
+            s.room.polygon = vec![[0.0, 0.0], [size, size], [size, 0.0], [0.0, size]];
+            let e = s.checked().err().unwrap().to_string();
+            assert!(
+                e.contains("room.polygon: is self-intersecting"),
+                "{size}: {e}"
+            );
+            // A corner on a far edge (touching, not crossing) is not simple either.
+            s.room.polygon = vec![[0.0, 0.0], [size, 0.0], [size, size], [size / 2.0, 0.0]];
+            let e = s.checked().err().unwrap().to_string();
+            assert!(e.contains("is self-intersecting"), "{size}: {e}");
+        }
+    }
+
     #[test]
     fn field_paths_read_back() {
         for f in [

@@ -160,12 +160,20 @@ pub const REPLAY_SPACING: f32 = 0.5;
 /// overflow f32 lengths (found by the fuzzer: 1e38 gave an infinite leg).
 pub const MAX_REPLAY_COORD: f32 = 1.0e6;
 
+/// Walks reaching farther than this (m) from the origin are recentred as they are read: f32
+/// positions there are too coarse for a walk (a millimetre's grain beyond 8 km, 6 cm at
+/// 1,000 km), and the walks near the origin (all the recordings) stay as they always read.
+pub const RECENTRE_BEYOND: f64 = 1000.0;
+
 /// Parses one `user_virtual_positions.csv` (lines `x, z`, no header; blank lines ignored).
-/// `name` appears in errors, with the 1-based line number.
+/// `name` appears in errors, with the 1-based line number. A walk reaching beyond
+/// `RECENTRE_BEYOND` is moved by whole kilometres to lie around the origin, exactly (the
+/// numbers are shifted as written, then read), so it gives the legs of the same walk recorded
+/// at the origin; the legs are all a walk is used for.
 pub fn parse_positions_csv(name: &str, text: &str) -> Result<Vec<Vec2>, Error> {
     // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first number.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut out = Vec::new();
+    let mut read = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() {
@@ -181,27 +189,100 @@ pub fn parse_positions_csv(name: &str, text: &str) -> Result<Vec<Vec2>, Error> {
         let (Some(x), Some(z), None) = (it.next(), it.next(), it.next()) else {
             return Err(bad());
         };
-        let (Ok(x), Ok(z)) = (x.parse::<f32>(), z.parse::<f32>()) else {
+        let (Ok(xf), Ok(zf)) = (x.parse::<f32>(), z.parse::<f32>()) else {
             return Err(bad());
         };
-        if !x.is_finite() || !z.is_finite() {
+        if !xf.is_finite() || !zf.is_finite() {
             return Err(bad());
         }
-        if x.abs() > MAX_REPLAY_COORD || z.abs() > MAX_REPLAY_COORD {
+        if xf.abs() > MAX_REPLAY_COORD || zf.abs() > MAX_REPLAY_COORD {
             return Err(Error::invalid(
                 format!("{name} line {}", i + 1),
                 format!("({x}, {z}) is more than {MAX_REPLAY_COORD} m from the origin"),
             ));
         }
-        out.push(Vec2::new(x, z));
+        read.push(([x, z], Vec2::new(xf, zf)));
     }
-    if out.len() < 2 {
+    if read.len() < 2 {
         return Err(Error::invalid(
             name,
             "a recorded walk needs at least two positions",
         ));
     }
-    Ok(out)
+    let (lo, hi) = crate::geom::space::bounds(read.iter().map(|(_, p)| *p));
+    if lo.abs().max(hi.abs()).max_element() as f64 <= RECENTRE_BEYOND {
+        return Ok(read.into_iter().map(|(_, p)| p).collect());
+    }
+    // The box's centre to whole kilometres: a walk shifted by whole kilometres comes back
+    // to the very numbers it has at the origin.
+    let km = |lo: f32, hi: f32| ((lo as f64 + hi as f64) / 2000.0).round() as i64 * 1000;
+    let (ox, oz) = (km(lo.x, hi.x), km(lo.y, hi.y));
+    Ok(read
+        .into_iter()
+        .map(|([x, z], _)| Vec2::new(minus_whole(x, ox), minus_whole(z, oz)))
+        .collect())
+}
+
+/// `number` (a decimal `f32::from_str` reads, finite) minus the whole number `off`, read as
+/// an f32 from the difference written out in decimal: exactly what reading that difference
+/// from a file gives, where an f64 subtraction would round it differently now and then.
+fn minus_whole(number: &str, off: i64) -> f32 {
+    let value = || {
+        number
+            .parse::<f64>()
+            .map_or(f32::NAN, |v| (v - off as f64) as f32)
+    };
+    let t = number.trim_start_matches('+');
+    let (neg, t) = t.strip_prefix('-').map_or((false, t), |t| (true, t));
+    let (mantissa, exp) = match t.find(['e', 'E']) {
+        Some(k) => (&t[..k], t[k + 1..].parse::<i64>().ok()),
+        None => (t, Some(0)),
+    };
+    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    let digits: Vec<u8> = int.bytes().chain(frac.bytes()).map(|b| b - b'0').collect();
+    let lead = digits.iter().take_while(|&&d| d == 0).count();
+    let (Some(exp), false) = (exp, lead == digits.len()) else {
+        // Zero (or an exponent past i64, which only zeros and the words `inf`, `nan` have).
+        return value();
+    };
+    // The decimal point's place in `digits`; the value is at most 1e6 (checked), so this is
+    // at most 7 past the first non-zero digit.
+    let point = int.len() as i64 + exp;
+    if point < lead as i64 - 60 {
+        // Below 1e-60: nothing next to a whole kilometre in f32.
+        return -(off as f32);
+    }
+    let at = |k: i64| {
+        (0..digits.len() as i64)
+            .contains(&k)
+            .then(|| digits[k as usize])
+            .unwrap_or(0)
+    };
+    let whole: i64 = (lead as i64..point).fold(0, |w, k| w * 10 + at(k) as i64);
+    let mut frac: Vec<u8> = (point..digits.len() as i64).map(at).collect();
+    while frac.last() == Some(&0) {
+        frac.pop();
+    }
+    let whole = if neg { -whole } else { whole };
+    let n = whole - off;
+    // n + (+-0.frac): when the signs differ, borrow one: n - 0.f = (n - 1) + (1 - 0.f).
+    let (int, frac) = if frac.is_empty() || n == 0 || (n < 0) == neg {
+        (n.unsigned_abs(), frac)
+    } else {
+        // 1 - 0.f, digit by digit: the last non-zero digit from ten, the others from nine.
+        let last = frac.len() - 1;
+        let c = frac
+            .iter()
+            .enumerate()
+            .map(|(k, &d)| if k == last { 10 - d } else { 9 - d });
+        (n.unsigned_abs() - 1, c.collect())
+    };
+    let neg = if n == 0 { neg } else { n < 0 };
+    let frac: String = frac.iter().map(|d| char::from(b'0' + d)).collect();
+    let sign = if neg { "-" } else { "" };
+    format!("{sign}{int}.{frac}0")
+        .parse()
+        .unwrap_or_else(|_| value())
 }
 
 /// Turns recorded positions into legs: waypoints every `REPLAY_SPACING` metres, the first
@@ -265,6 +346,34 @@ mod tests {
         );
     }
 
+    /// Recentring shifts the numbers as written: every form `f32::from_str` reads, either
+    /// sign, borrowing across the point.
+    #[test]
+    fn minus_whole_is_the_difference_written_out() {
+        for (text, off, want) in [
+            ("1000000.067135", 1_000_000, "0.067135"),
+            ("999987.5", 1_000_000, "-12.5"),
+            ("-999987.25", -1_000_000, "12.75"),
+            ("-1000000.125", -1_000_000, "-0.125"),
+            ("1.0000005e6", 1_000_000, "0.5"),
+            ("+2.5E+3", 2000, "500"),
+            ("5e-3", 1000, "-999.995"),
+            ("1500", 1000, "500"),
+            (".25", 1000, "-999.75"),
+            ("7.", 0, "7"),
+            ("0.000e9", 1000, "-1000"),
+            ("1e-70", 1000, "-1000"),
+            ("1e-99999999999999999999", 1000, "-1000"),
+        ] {
+            let got = minus_whole(text, off);
+            assert_eq!(
+                got.to_bits(),
+                want.parse::<f32>().unwrap().to_bits(),
+                "{text} - {off}"
+            );
+        }
+    }
+
     /// A fuzzer's find: 1e38 parsed, and the leg between it and 1.8e19 was infinite.
     #[test]
     fn csv_coordinates_are_bounded() {
@@ -281,6 +390,57 @@ mod tests {
                 .iter()
                 .all(|l| l.distance.is_finite())
         );
+    }
+
+    /// A walk recorded 1,000 km from the origin is the walk at the origin: the same resets
+    /// and the same legs bit for bit. Read into f32 there, its positions were rounded to
+    /// 6 cm (f32's grain at 1e6), which bent every leg.
+    #[test]
+    fn a_walk_far_from_the_origin_is_the_walk_at_the_origin() {
+        use crate::registry::{Info, Registry};
+        use crate::scenario::Scenario;
+        // A wandering walk of 3 cm samples in whole millimetres, x <= 0 so that shifted by
+        // +1,000 km it stays within the bounds.
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+        let (mut x, mut z, mut h) = (0i64, 0i64, 0.0f64);
+        let mut pts = vec![(0i64, 0i64)];
+        for _ in 0..20_000 {
+            h += (rng.random::<f64>() - 0.5) * 0.3;
+            x = (x + (30.0 * h.cos()).round() as i64).min(0);
+            z += (30.0 * h.sin()).round() as i64;
+            pts.push((x, z));
+        }
+        let mm = |v: i64| {
+            format!(
+                "{}{}.{:03}",
+                if v < 0 { "-" } else { "" },
+                v.abs() / 1000,
+                v.abs() % 1000
+            )
+        };
+        let csv = |dx: i64| -> String {
+            pts.iter()
+                .map(|&(x, z)| format!("{}, {}\n", mm(x + dx), mm(z)))
+                .collect()
+        };
+        let legs =
+            |text: &str| legs_from_positions(&parse_positions_csv("walk.csv", text).unwrap());
+        let (here, far) = (legs(&csv(0)), legs(&csv(1_000_000_000)));
+        let resets = |legs: &[Leg]| {
+            let model = PathModel::replay(legs.to_vec()).unwrap();
+            let mut reg = Registry::builtin();
+            reg.register_path_prefix(Info::new("replay:", "", ""), move |_| Ok(model.clone()));
+            let s = Scenario {
+                path: "replay:walk".into(),
+                steps: 20_000,
+                ..Scenario::default()
+            };
+            let mut j = reg.journey(&s).unwrap();
+            j.run_to_stop(&mut ()).unwrap();
+            j.summary().resets
+        };
+        assert_eq!(resets(&here), resets(&far));
+        assert_eq!(here, far);
     }
 
     #[test]

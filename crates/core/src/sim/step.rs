@@ -297,26 +297,39 @@ impl Sim {
                 self.injected += (self.turn_left - phys).abs();
             }
             Some(w) => {
-                let tick = w * STEP_SECONDS as f32;
-                while self.turn_left != 0.0 {
-                    let g = self.rotation_gain(r)?;
-                    let need = self.turn_left.abs() / g;
+                // Each tick's headings come from the turn's start and what it has turned so
+                // far, summed in f64 (exact for these ticks), not from the last tick's f32
+                // heading: so without gains the turn lands on the instant turn's heading bit
+                // for bit, however many ticks it takes (1,800 at 1 deg/s).
+                let tick = (w * STEP_SECONDS as f32) as f64;
+                let (phys_from, virt_from) = (self.user.phys_heading, self.user.virt_heading);
+                let sign = self.turn_left.signum() as f64;
+                let total = self.turn_left.abs() as f64;
+                let (mut virt_done, mut phys_done) = (0.0f64, 0.0f64);
+                loop {
+                    let g = self.rotation_gain(r)? as f64;
+                    let need = (total - virt_done) / g;
                     let phys = need.min(tick);
+                    let last = phys >= need;
+                    let v = if last { total - virt_done } else { g * phys };
+                    phys_done += phys;
+                    virt_done += v;
                     let before = Pose::of(&self.user, self.step);
                     let u = &mut self.user;
-                    u.set_phys_heading(u.phys_heading + phys.copysign(self.turn_left));
-                    if phys >= need {
-                        u.virt_heading = self.turn_to;
-                        self.injected += (self.turn_left.abs() - phys).abs();
-                        self.turn_left = 0.0;
+                    u.set_phys_heading(phys_from + (sign * phys_done) as f32);
+                    u.virt_heading = if last {
+                        self.turn_to
                     } else {
-                        let v = (g * phys).copysign(self.turn_left);
-                        u.virt_heading = wrap_angle(u.virt_heading + v);
-                        self.injected += (v.abs() - phys).abs();
-                        self.turn_left -= v;
-                    }
-                    self.turn_s += (phys / w) as f64;
+                        wrap_angle(virt_from + (sign * virt_done) as f32)
+                    };
+                    self.injected += (v - phys).abs() as f32;
+                    self.turn_s += phys / w as f64;
                     self.remember(before);
+                    if last {
+                        break;
+                    }
+                    // What the next tick's gain is asked with (`Context::turn`).
+                    self.turn_left = (sign * (total - virt_done)) as f32;
                 }
             }
         }
@@ -544,5 +557,36 @@ impl Sim {
         )?;
         self.forget_checks();
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::registry::Registry;
+    use crate::scenario::Scenario;
+
+    /// Without gains a timed turn ends where the instant turn does, at any speed, so the walk
+    /// and its resets are the instant turns' (only the time differs). At 1 deg/s the 0.1 s
+    /// ticks of a turn added up their f32 rounding and moved the resets.
+    #[test]
+    fn timed_turns_without_gains_land_on_the_instant_turn() {
+        let reg = Registry::builtin();
+        let run = |turn_speed: Option<f32>| {
+            let s = Scenario {
+                controller: reg.controller_spec("none").unwrap(),
+                turn_speed,
+                steps: 20_000,
+                ..Scenario::default()
+            };
+            let mut j = reg.journey(&s).unwrap();
+            j.run_to_stop(&mut ()).unwrap();
+            let u = j.sim.user();
+            let pose = [u.phys_pos.x, u.phys_pos.y, u.phys_heading, u.virt_heading];
+            (j.summary().resets, pose.map(f32::to_bits))
+        };
+        let instant = run(None);
+        for w in [1.0, 7.0, 90.0, 3600.0] {
+            assert_eq!(run(Some(w)), instant, "{w} deg/s");
+        }
     }
 }
