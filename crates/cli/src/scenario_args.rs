@@ -111,11 +111,22 @@ impl ScenarioArgs {
             set(from_file, "seed", &mut s.seed, v);
         }
         if let Some(v) = &self.virtual_world {
-            let spec = if std::path::Path::new(v).is_file() {
-                load::virtual_file(std::path::Path::new(v))?
-            } else {
-                rdw_core::scenario::VirtualSpec::Preset(v.clone())
-            };
+            let path = std::path::Path::new(v);
+            let spec =
+                if path.is_file() {
+                    // The core's layout file reader: keys a layout cannot hold are refused.
+                    let named =
+                        |m: String| Error::invalid("virtual", format!("{}: {m}", path.display()));
+                    let text = std::fs::read_to_string(path).map_err(|e| named(e.to_string()))?;
+                    let layout = rdw_core::scenario::VirtualLayoutSpec::from_room_file(&text)
+                        .map_err(|e| match e {
+                            Error::Invalid { message, .. } => named(message),
+                            e => e,
+                        })?;
+                    rdw_core::scenario::VirtualSpec::Layout(layout)
+                } else {
+                    rdw_core::scenario::VirtualSpec::Preset(v.clone())
+                };
             set(from_file, "virtual", &mut s.virtual_world, spec);
         }
         if let Some(v) = self.turn_speed {

@@ -164,6 +164,19 @@ impl Scenario {
                 );
                 None
             }
+            Some([_, _, h]) if h.abs() > MAX_START_HEADING => {
+                out.push(
+                    Error::invalid(
+                        "start",
+                        format!(
+                            "heading must be in [-{MAX_START_HEADING}, {MAX_START_HEADING}] degrees, got {}",
+                            written(h)
+                        ),
+                    )
+                    .into(),
+                );
+                None
+            }
             Some([x, z, h]) => Some((Vec2::new(x, z), h.to_radians())),
             None => space
                 .as_ref()
@@ -530,6 +543,19 @@ impl Stop {
     }
 }
 
+/// The largest start heading (degrees, either sign): past a turn or two a heading is a typo,
+/// and f32 loses the degree itself beyond 1e7 (`--start 0,0,1e30` was walked).
+pub const MAX_START_HEADING: f32 = 360.0;
+
+/// A number as a user would write it: 1e30, not thirty-one digits.
+fn written(v: f32) -> String {
+    if v != 0.0 && !(1e-4..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// A reset buffer is a finite number of metres, 0 or more (scenarios and the page's control).
 pub(crate) fn check_reset_buffer(buffer: f32) -> Result<(), Error> {
     if buffer.is_finite() && buffer >= 0.0 {
@@ -667,6 +693,28 @@ mod tests {
             s.room.polygon = vec![[0.0, 0.0], [size, 0.0], [size, size], [size / 2.0, 0.0]];
             let e = s.checked().err().unwrap().to_string();
             assert!(e.contains("is self-intersecting"), "{size}: {e}");
+        }
+    }
+
+    /// `--start 0,0,1e30`: a heading f32 cannot turn (1e30 degrees is no direction) is
+    /// refused, naming `start` and the number as written.
+    #[test]
+    fn a_start_heading_out_of_range_is_refused() {
+        let mut s = Scenario::default();
+        for h in [1e30f32, -1e30, 360.5, f32::MAX] {
+            s.start = Some([0.0, 0.0, h]);
+            let e = s.checked().err().unwrap().to_string();
+            assert!(
+                e.starts_with("start: ") && e.contains("heading"),
+                "{h}: {e}"
+            );
+            assert!(!e.contains("000000000"), "{e}");
+        }
+        s.start = Some([0.0, 0.0, 1e30]);
+        assert!(s.checked().err().unwrap().to_string().contains("1e30"));
+        for h in [-360.0f32, -90.0, 0.0, 45.0, 360.0] {
+            s.start = Some([0.0, 0.0, h]);
+            s.checked().unwrap();
         }
     }
 

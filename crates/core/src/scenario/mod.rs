@@ -81,6 +81,7 @@ pub struct RoomSpec {
     /// Side of the square an L, T or cross is drawn in.
     pub size: f32,
     /// The vertices of a polygon room, [x, z] each.
+    #[serde(deserialize_with = "corners")]
     pub polygon: Vec<[f32; 2]>,
 }
 
@@ -110,8 +111,48 @@ pub struct FixedObstacle {
     #[serde(default)]
     pub depth: Option<f32>,
     /// A polygon obstacle's corners relative to (x, z), metres; it takes no size.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "some_corners"
+    )]
     pub polygon: Option<Vec<[f32; 2]>>,
+}
+
+/// Polygon corners, each exactly `[x, z]`: serde's `[f32; 2]` reads the first two numbers of
+/// a longer array and drops the rest without a word (a height, a typo).
+fn corners<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f32; 2]>, D::Error> {
+    Ok(some_corners(d)?.unwrap_or_default())
+}
+
+/// `corners` for an optional polygon (a fixed obstacle's; `null` in JSON is none).
+fn some_corners<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Vec<[f32; 2]>>, D::Error> {
+    let Some(all) = Option::<Vec<Vec<f32>>>::deserialize(d)? else {
+        return Ok(None);
+    };
+    let corners = all.into_iter().enumerate().map(|(i, c)| match c[..] {
+        [x, z] => Ok([x, z]),
+        _ => Err(serde::de::Error::custom(format!(
+            "corner {i} has {} numbers: a corner is [x, z], two numbers",
+            c.len()
+        ))),
+    });
+    corners.collect::<Result<_, _>>().map(Some)
+}
+
+/// A start pose, exactly `[x, z, heading]` (`[f32; 3]` would drop a fourth number; `null` in
+/// JSON is none).
+fn start_pose<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<[f32; 3]>, D::Error> {
+    let Some(v) = Option::<Vec<f32>>::deserialize(d)? else {
+        return Ok(None);
+    };
+    match v[..] {
+        [x, z, h] => Ok(Some([x, z, h])),
+        _ => Err(serde::de::Error::custom(format!(
+            "{} numbers: the start is [x, z, heading in degrees], three numbers",
+            v.len()
+        ))),
+    }
 }
 
 impl FixedObstacle {
@@ -345,6 +386,7 @@ pub struct Scenario {
     pub seed: u64,
     /// Start pose [x, z, heading in degrees counter-clockwise from +x]; default: the room
     /// centre, facing +z.
+    #[serde(deserialize_with = "start_pose")]
     pub start: Option<[f32; 3]>,
     pub controller: ControllerSpec,
     /// The virtual world (`virtual = "maze"`); the open plane by default.
@@ -576,6 +618,64 @@ mod tests {
             let j = crate::testing::walk_in_free_space(&s);
             assert!(j.sim.summary().physical_m > 100.0, "{c}");
         }
+    }
+
+    /// A polygon corner is `[x, z]`: a third number (a height, a typo) was dropped without a
+    /// word, in scenario files and room files alike. Now refused, naming the key.
+    #[test]
+    fn a_corner_takes_two_numbers() {
+        let room = "[room]\nshape = \"polygon\"\npolygon = [[0, 0], [4, 0, 1], [4, 4]]\n";
+        let obstacle =
+            "[[obstacles.fixed]]\nx = 2.0\nz = 1.0\npolygon = [[0, 0], [1, 0], [0, 1, 2]]\n";
+        for text in [room, obstacle] {
+            let e = Scenario::from_toml(text).unwrap_err().to_string();
+            assert!(
+                e.contains("polygon") && e.contains("two numbers") && !e.contains('\n'),
+                "{e}"
+            );
+            let e = Scenario::default()
+                .with_room_file(text)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.starts_with("room file") && e.contains("two numbers"),
+                "{e}"
+            );
+        }
+        let one = "[room]\nshape = \"polygon\"\npolygon = [[0, 0], [4], [4, 4]]\n";
+        assert!(Scenario::from_toml(one).is_err());
+        let good = Scenario::from_toml(&room.replace("0, 1]", "0]")).unwrap();
+        assert_eq!(good.room.polygon, [[0.0, 0.0], [4.0, 0.0], [4.0, 4.0]]);
+        let s = Scenario::from_toml(&obstacle.replace("1, 2]", "1]")).unwrap();
+        assert_eq!(
+            s.obstacles.fixed[0].polygon.as_ref().unwrap()[2],
+            [0.0, 1.0]
+        );
+    }
+
+    /// The start is `[x, z, heading]`: a fourth number was dropped the same way.
+    #[test]
+    fn a_start_takes_three_numbers() {
+        let e = Scenario::from_toml("start = [1.0, 2.0, 90.0, 5.0]")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("start") && e.contains("three numbers") && !e.contains('\n'),
+            "{e}"
+        );
+        assert!(Scenario::from_toml("start = [1.0, 2.0]").is_err());
+        let s = Scenario::from_toml("start = [1.0, 2.0, 90.0]").unwrap();
+        assert_eq!(s.start, Some([1.0, 2.0, 90.0]));
+        assert_eq!(Scenario::from_toml("seed = 2").unwrap().start, None);
+        // JSON (the page, Python) writes none as null, and reads it back.
+        let mut s = Scenario::default();
+        s.obstacles.fixed = vec![FixedObstacle::square(1.0, 1.0, 1.0)];
+        let json = serde_json::to_string(&s).unwrap();
+        assert!(json.contains("\"start\":null"), "{json}");
+        assert_eq!(serde_json::from_str::<Scenario>(&json).unwrap(), s);
+        let json = r#"{"obstacles": {"fixed": [{"x": 1, "z": 1, "polygon": null}]}}"#;
+        let read: Scenario = serde_json::from_str(json).unwrap();
+        assert_eq!(read.obstacles.fixed[0].polygon, None);
     }
 
     #[test]

@@ -1,8 +1,53 @@
 //! Room files (the CLI's `--room-file`, the page's room import and export): a scenario file,
 //! usually just `reset_buffer`, `[room]` and `[[obstacles.fixed]]`, merged key by key.
 
-use super::{RoomKind, Scenario};
+use super::{RoomKind, Scenario, VirtualLayoutSpec};
 use crate::error::Error;
+
+/// The keys of a room file that a virtual layout reads or may ignore: its room and fixed
+/// obstacles (and their default size), the format, and the tracked room's reset buffer
+/// (every room file written by `room_file` holds one; a layout has no buffer).
+const LAYOUT_KEYS: [&str; 4] = ["format", "reset_buffer", "room", "obstacles"];
+/// The keys of a room file's `[obstacles]` a layout reads.
+const LAYOUT_OBSTACLE_KEYS: [&str; 2] = ["fixed", "size"];
+
+impl VirtualLayoutSpec {
+    /// A room file read as a virtual layout (the CLI's `--virtual FILE`): its room and its
+    /// fixed obstacles, each with its size written out (`FixedObstacle::sized`, under the
+    /// file's `obstacles.size`). Any key a layout cannot hold (`steps`, `seed`, `path`,
+    /// `obstacles.random`, ...) is refused, naming it: it was dropped, so the file did not do
+    /// what it said. Errors name the field `virtual`.
+    pub fn from_room_file(text: &str) -> Result<Self, Error> {
+        let field = "virtual";
+        let s = Scenario::from_toml(text).map_err(|e| Error::invalid(field, e.to_string()))?;
+        let file: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            Error::invalid(field, e.to_string().replace('\n', " "))
+        })?;
+        let obstacles = match file.get("obstacles") {
+            Some(toml::Value::Table(t)) => t.keys().map(|k| format!("obstacles.{k}")).collect(),
+            _ => Vec::new(),
+        };
+        let keys = file.keys().filter(|k| *k != "obstacles").cloned();
+        let stray = keys.chain(obstacles).find(|k| {
+            !(LAYOUT_KEYS.contains(&k.as_str())
+                || k.strip_prefix("obstacles.")
+                    .is_some_and(|k| LAYOUT_OBSTACLE_KEYS.contains(&k)))
+        });
+        if let Some(k) = stray {
+            return Err(Error::invalid(
+                field,
+                format!(
+                    "`{k}` is not part of a virtual layout (a layout file holds a room and fixed obstacles): remove it"
+                ),
+            ));
+        }
+        let size = s.obstacles.size;
+        Ok(VirtualLayoutSpec {
+            room: s.room,
+            obstacles: s.obstacles.fixed.iter().map(|f| f.sized(size)).collect(),
+        })
+    }
+}
 
 impl Scenario {
     /// Reads a room file (the CLI's `--room-file`, the page's room import): a scenario file,
@@ -75,5 +120,40 @@ fn merge_tables(base: &mut toml::Table, over: toml::Table) {
                 base.insert(k, v);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A room file read as a virtual layout dropped every key but the room and obstacles:
+    /// `steps = 500` in a layout file walked the scenario's own length. Refused, naming it.
+    #[test]
+    fn a_layout_file_refuses_what_a_layout_cannot_hold() {
+        let room = "[room]\nwidth = 12.0\ndepth = 9.0\n\n[[obstacles.fixed]]\nx = 1.0\nz = 1.0\n";
+        for (extra, key) in [
+            ("steps = 500\n", "`steps`"),
+            ("seed = 3\n", "`seed`"),
+            ("path = \"office\"\n", "`path`"),
+            ("[obstacles]\nrandom = 2\n", "`obstacles.random`"),
+            ("[controller]\nreset = \"t2c\"\n", "`controller`"),
+        ] {
+            let e = VirtualLayoutSpec::from_room_file(&format!("{extra}{room}"))
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with("virtual: ") && e.contains(key), "{e}");
+        }
+        // The repository's room files are layouts; the buffer of the room they were written
+        // for is no error, and an obstacle without a size keeps the file's default size.
+        let text = format!("format = 1\nreset_buffer = 0.5\n{room}");
+        let l = VirtualLayoutSpec::from_room_file(&text).unwrap();
+        assert_eq!((l.room.width, l.room.depth), (12.0, 9.0));
+        assert_eq!(l.obstacles[0].dims(1.0), (2.5, 2.5));
+        let sized = "[obstacles]\nsize = 0.5\n";
+        let l = VirtualLayoutSpec::from_room_file(&format!("{sized}{room}")).unwrap();
+        assert_eq!(l.obstacles[0].dims(1.0), (0.5, 0.5));
+        let e = VirtualLayoutSpec::from_room_file("[room]\ncolour = 1").unwrap_err();
+        assert!(e.to_string().starts_with("virtual: ") && e.to_string().contains("colour"));
     }
 }

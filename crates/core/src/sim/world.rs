@@ -47,7 +47,8 @@ pub struct World {
 
 impl World {
     /// Builds the roadmap of a layout; an error naming `virtual` if no point of it is at least
-    /// `MARGIN` from the walls or the graph is too large.
+    /// `MARGIN` from the walls, no route from the start can be `MIN_ROUTE` long, or the graph
+    /// is too large.
     pub fn new(space: Space) -> Result<Self, Error> {
         let (lo, hi) = space.bounds();
         let nx = ((hi.x - lo.x) / GRID).floor() as usize + 1;
@@ -176,6 +177,21 @@ impl World {
                     .total_cmp(&nodes[b as usize].distance_squared(centre))
             })
             .expect("the largest part has a node");
+        // A floor too small for a route is refused rather than walked back and forth on the
+        // spot (a 1.5 m square layout "walked" 2 km inside the 0.5 m square of its roadmap).
+        let from = nodes[start as usize];
+        let reach = reachable
+            .iter()
+            .map(|&n| nodes[n as usize].distance(from))
+            .fold(0.0, f32::max);
+        if reach < MIN_ROUTE {
+            return Err(Error::invalid(
+                "virtual",
+                format!(
+                    "the layout's walkable floor (points {MARGIN} m from its walls and obstacles) reaches only {reach:.2} m from the start; a walk needs routes of {MIN_ROUTE} m"
+                ),
+            ));
+        }
         Ok(World {
             space,
             nodes,
@@ -229,7 +245,7 @@ impl World {
                 return self.shorten(from, &nodes);
             }
         }
-        // A tiny layout: any other node will do.
+        // No far goal drawn (a small or narrow floor): the farthest node will do.
         let goal = *self
             .reachable
             .iter()
@@ -343,7 +359,8 @@ impl WorldWalk {
             if self.queue.is_empty() {
                 self.queue.extend(self.world.route(pos, rng));
                 if self.queue.is_empty() {
-                    // No route at all (a one-node layout): stand still, turning around.
+                    // No route at all (`World::new` refuses such layouts): stand still,
+                    // turning around, rather than fail mid-walk.
                     return Leg {
                         turn: std::f32::consts::PI,
                         distance: 0.0,
@@ -461,6 +478,38 @@ mod tests {
                 .to_string()
                 .contains("virtual")
         );
+    }
+
+    /// A 1.5 m square layout leaves a 0.5 m square of roadmap (four nodes 0.4 m from the
+    /// walls): it was walked, 2 km back and forth inside it. Refused, naming `virtual`; a
+    /// 4 m square, whose routes can reach 2 m, still walks.
+    #[test]
+    fn a_layout_too_small_for_a_route_is_refused() {
+        use crate::scenario::{RoomSpec, Scenario, VirtualLayoutSpec, VirtualSpec};
+        let layout = |side: f32| Scenario {
+            virtual_world: VirtualSpec::Layout(VirtualLayoutSpec {
+                room: RoomSpec {
+                    width: side,
+                    depth: side,
+                    ..RoomSpec::default()
+                },
+                obstacles: Vec::new(),
+            }),
+            steps: 20_000,
+            ..Scenario::default()
+        };
+        let reg = crate::Registry::builtin();
+        for side in [1.0, 1.5, 2.5, 3.0] {
+            let e = reg.journey(&layout(side)).err().map(|e| e.to_string());
+            let e = e.unwrap_or_else(|| panic!("a {side} m layout walks"));
+            assert!(
+                e.starts_with("virtual: ") && e.contains("2 m"),
+                "{side}: {e}"
+            );
+        }
+        let mut j = reg.journey(&layout(4.0)).unwrap();
+        j.run_to_stop(&mut ()).unwrap();
+        assert!(j.summary().virtual_m > 1000.0);
     }
 
     /// Records the virtual positions of a journey, one per step.
