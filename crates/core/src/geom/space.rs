@@ -12,7 +12,7 @@ use crate::geom::math::{angle_of, dir};
 use glam::Vec2;
 use parry2d::bounding_volume::Aabb;
 use parry2d::query::{PointQuery, Ray, RayCast};
-use parry2d::shape::{Capsule, Segment, SegmentPointLocation};
+use parry2d::shape::{Capsule, Segment};
 use serde::{Deserialize, Serialize};
 
 /// Edges are lengthened by this much (m) at both ends so a ray through a shared vertex
@@ -153,6 +153,10 @@ fn lanes_towards<const N: usize>(
 /// exactly on a surface, where casts are ill-defined.
 pub const SURFACE_EPS: f32 = 1e-3;
 
+/// The least area (m^2) of an obstacle, polygon or rectangle: 1 cm^2 (a 5 mm x 2 cm post
+/// passes); anything smaller is an input error, not an obstacle.
+pub const MIN_OBSTACLE_AREA: f32 = 1e-4;
+
 /// The most corners one polygon obstacle may have (a round pillar is well drawn with 32).
 pub const MAX_OBSTACLE_CORNERS: usize = 256;
 
@@ -212,7 +216,7 @@ impl Obstacle {
             return Err(format!("is self-intersecting: edge {i} crosses edge {j}"));
         }
         let area = signed_area(&p);
-        if area.abs() < 1e-4 {
+        if area.abs() < MIN_OBSTACLE_AREA {
             return Err("has (nearly) zero area".into());
         }
         if area < 0.0 {
@@ -584,14 +588,10 @@ impl Space {
             && (o.polygon.is_none()
                 || !outline(&corners).any(|(a, b)| {
                     outline(&self.boundary).any(|(c, d)| {
-                        // A proper crossing; touching a wall at a corner is allowed.
-                        matches!(
-                            parry2d::utils::segments_intersection2d(a, b, c, d, 1e-6),
-                            Some(parry2d::utils::SegmentsIntersection::Point {
-                                loc1: SegmentPointLocation::OnEdge(_),
-                                loc2: SegmentPointLocation::OnEdge(_),
-                            })
-                        )
+                        // A proper crossing (exact signs, as for the outlines themselves);
+                        // touching or lying along a wall is allowed.
+                        orient(a, b, c) * orient(a, b, d) < 0
+                            && orient(c, d, a) * orient(c, d, b) < 0
                     })
                 }))
     }
@@ -1007,6 +1007,43 @@ mod tests {
             let r = s.ray(Vec2::new(0.5, 0.2), 0.3 + 2.0 * PI / 60.0 * k as f32, 20.0);
             assert_eq!(f.to_bits(), r.to_bits(), "ray {k}");
         }
+    }
+
+    /// A 0.2 mm thick bar obstacle across a 0.2 mm wall spike: every corner of the bar is in
+    /// the room and no wall corner is in the bar, only their short edges (0.5 and 0.6 mm)
+    /// cross, which parry2d's absolute 1e-6 tolerance took for parallel: the bar "fitted".
+    #[test]
+    fn short_edges_crossing_a_wall_do_not_fit() {
+        let w = 1e-4;
+        let room = RoomShape::Polygon(
+            [
+                (-5.0, -5.0),
+                (-w, -5.0),
+                (-w, -3e-4),
+                (-w, 3e-4),
+                (-w, 3.0),
+                (w, 3.0),
+                (w, 3e-4),
+                (w, -3e-4),
+                (w, -5.0),
+                (5.0, -5.0),
+                (5.0, 5.0),
+                (-5.0, 5.0),
+            ]
+            .map(|(x, z)| Vec2::new(x, z))
+            .to_vec(),
+        );
+        let s = Space::new(&room).unwrap();
+        let bar = |dx: f32| {
+            let xs = [-1.0, -2.5e-4, 2.5e-4, 1.0];
+            let low = xs.map(|x| Vec2::new(x + dx, -1e-4));
+            let high = xs.map(|x| Vec2::new(x + dx, 1e-4));
+            let corners = low.into_iter().chain(high.into_iter().rev()).collect();
+            Obstacle::polygon(corners).unwrap()
+        };
+        assert!(!s.obstacle_fits(&bar(0.0)));
+        // Beside the spike it fits.
+        assert!(s.obstacle_fits(&bar(-2.0)));
     }
 
     #[test]

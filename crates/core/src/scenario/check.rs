@@ -10,7 +10,7 @@ use super::{
     presets,
 };
 use crate::error::Error;
-use crate::geom::space::{MAX_VERTICES, SURFACE_EPS};
+use crate::geom::space::{MAX_VERTICES, MIN_OBSTACLE_AREA, SURFACE_EPS};
 use crate::geom::{Obstacle, RoomShape, Space};
 use glam::Vec2;
 use serde::Serialize;
@@ -278,6 +278,17 @@ impl Scenario {
                 ),
             )));
         }
+        let size = self.obstacles.size;
+        if self.obstacles.random > 0 && size.is_finite() && size * size < MIN_OBSTACLE_AREA {
+            push(Err(Error::invalid(
+                "obstacles.size",
+                format!(
+                    "{} m squares have (nearly) zero area: at least {} m",
+                    written(size),
+                    MIN_OBSTACLE_AREA.sqrt()
+                ),
+            )));
+        }
         if let Some(w) = self.turn_speed
             && !(w.is_finite() && (MIN_TURN_SPEED..=MAX_TURN_SPEED).contains(&w))
         {
@@ -453,6 +464,23 @@ impl FixedObstacle {
             .find(|(_, v)| !ok(*v))
             .map(|(k, _)| k);
             return Err((leaf, "needs finite x, z and a positive size".into()));
+        }
+        if w * d < MIN_OBSTACLE_AREA {
+            // The key that makes it small: the shorter side's own, else the size.
+            let own = if w <= d { self.width } else { self.depth };
+            let leaf = match (own, self.size) {
+                (Some(_), _) => Some(if w <= d { "width" } else { "depth" }),
+                (None, Some(_)) => Some("size"),
+                (None, None) => None,
+            };
+            return Err((
+                leaf,
+                format!(
+                    "{} x {} m has (nearly) zero area: at least {MIN_OBSTACLE_AREA} m^2",
+                    written(w),
+                    written(d)
+                ),
+            ));
         }
         Ok(Obstacle::rect(
             Vec2::new(self.x, self.z),
@@ -716,6 +744,42 @@ mod tests {
             s.start = Some([0.0, 0.0, h]);
             s.checked().unwrap();
         }
+    }
+
+    /// An obstacle of 1e-30 m was walked as if it were there (a polygon obstacle already
+    /// needed 1 cm^2): rectangles, random squares and a layout's obstacles need it too.
+    #[test]
+    fn obstacles_without_area_are_refused() {
+        let mut s = Scenario::default();
+        s.obstacles.fixed = vec![FixedObstacle::square(3.0, 3.0, 1e-30)];
+        let e = s.checked().err().unwrap().to_string();
+        assert!(
+            e.starts_with("obstacles.fixed[0].size: ") && e.contains("1e-30"),
+            "{e}"
+        );
+        s.obstacles.fixed = vec![FixedObstacle::rect(3.0, 3.0, 2.0, 1e-5)];
+        let e = s.checked().err().unwrap().to_string();
+        assert!(e.starts_with("obstacles.fixed[0].depth: "), "{e}");
+        // 1 cm^2 is enough, as for a polygon (a 5 mm x 2 cm post).
+        s.obstacles.fixed = vec![FixedObstacle::rect(3.0, 3.0, 0.005, 0.02)];
+        s.checked().unwrap();
+        s.obstacles.fixed.clear();
+        s.obstacles.random = 3;
+        s.obstacles.size = 1e-30;
+        let e = s.checked().err().unwrap().to_string();
+        assert!(
+            e.starts_with("obstacles.size: ") && e.contains("1e-30"),
+            "{e}"
+        );
+        s.obstacles.size = 0.01;
+        s.checked().unwrap();
+        s.obstacles.random = 0;
+        s.virtual_world = VirtualSpec::Layout(crate::scenario::VirtualLayoutSpec {
+            room: RoomSpec::default(),
+            obstacles: vec![FixedObstacle::rect(1.0, 1.0, 1e-6, 1.0)],
+        });
+        let e = s.checked().err().unwrap().to_string();
+        assert!(e.starts_with("virtual.obstacles[0].width: "), "{e}");
     }
 
     #[test]
