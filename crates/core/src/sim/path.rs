@@ -242,21 +242,22 @@ fn minus_whole(number: &str, off: i64) -> f32 {
     let digits: Vec<u8> = int.bytes().chain(frac.bytes()).map(|b| b - b'0').collect();
     let lead = digits.iter().take_while(|&&d| d == 0).count();
     let (Some(exp), false) = (exp, lead == digits.len()) else {
-        // Zero (or an exponent past i64, which only zeros and the words `inf`, `nan` have).
+        // Zero, or an exponent beyond i64 (then the number is 0: larger ones were refused).
         return value();
     };
     // The decimal point's place in `digits`; the value is at most 1e6 (checked), so this is
     // at most 7 past the first non-zero digit.
-    let point = int.len() as i64 + exp;
+    let point = (int.len() as i64).saturating_add(exp);
     if point < lead as i64 - 60 {
         // Below 1e-60: nothing next to a whole kilometre in f32.
         return -(off as f32);
     }
     let at = |k: i64| {
-        (0..digits.len() as i64)
-            .contains(&k)
-            .then(|| digits[k as usize])
-            .unwrap_or(0)
+        if (0..digits.len() as i64).contains(&k) {
+            digits[k as usize]
+        } else {
+            0
+        }
     };
     let whole: i64 = (lead as i64..point).fold(0, |w, k| w * 10 + at(k) as i64);
     let mut frac: Vec<u8> = (point..digits.len() as i64).map(at).collect();
