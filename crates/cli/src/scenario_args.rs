@@ -112,21 +112,11 @@ impl ScenarioArgs {
         }
         if let Some(v) = &self.virtual_world {
             let path = std::path::Path::new(v);
-            let spec =
-                if path.is_file() {
-                    // The core's layout file reader: keys a layout cannot hold are refused.
-                    let named =
-                        |m: String| Error::invalid("virtual", format!("{}: {m}", path.display()));
-                    let text = std::fs::read_to_string(path).map_err(|e| named(e.to_string()))?;
-                    let layout = rdw_core::scenario::VirtualLayoutSpec::from_room_file(&text)
-                        .map_err(|e| match e {
-                            Error::Invalid { message, .. } => named(message),
-                            e => e,
-                        })?;
-                    rdw_core::scenario::VirtualSpec::Layout(layout)
-                } else {
-                    rdw_core::scenario::VirtualSpec::Preset(v.clone())
-                };
+            let spec = if path.is_file() {
+                layout_file(path)?
+            } else {
+                rdw_core::scenario::VirtualSpec::Preset(v.clone())
+            };
             set(from_file, "virtual", &mut s.virtual_world, spec);
         }
         if let Some(v) = self.turn_speed {
@@ -146,5 +136,51 @@ impl ScenarioArgs {
             }
         }
         Ok(s)
+    }
+}
+
+/// A layout file (`--virtual FILE`, the room-file schema) read by the core's reader
+/// (`VirtualLayoutSpec::from_room_file`), which refuses the keys a layout cannot hold; errors
+/// name `virtual` and the file.
+fn layout_file(path: &std::path::Path) -> Result<rdw_core::scenario::VirtualSpec, Error> {
+    let named = |m: String| Error::invalid("virtual", format!("{}: {m}", path.display()));
+    let text = std::fs::read_to_string(path).map_err(|e| named(e.to_string()))?;
+    let layout =
+        rdw_core::scenario::VirtualLayoutSpec::from_room_file(&text).map_err(|e| match e {
+            Error::Invalid { message, .. } => named(message),
+            e => e,
+        })?;
+    Ok(rdw_core::scenario::VirtualSpec::Layout(layout))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--virtual FILE` dropped every key of the file but the room and obstacles: a layout
+    /// file's `steps = 500` walked the default million steps. Refused now, naming the key;
+    /// the repository's room files still read as layouts.
+    #[test]
+    fn a_layout_file_with_steps_is_refused() {
+        let dir = std::env::temp_dir().join(format!("rdw-layout-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("layout.toml");
+        std::fs::write(&file, "steps = 500\n[room]\nwidth = 12.0\ndepth = 9.0\n").unwrap();
+        let args = |v: &std::path::Path| ScenarioArgs {
+            virtual_world: Some(v.display().to_string()),
+            ..ScenarioArgs::default()
+        };
+        let e = args(&file).resolve().err().map(|e| e.to_string());
+        std::fs::remove_dir_all(&dir).unwrap();
+        let e = e.expect("the layout file's steps were dropped");
+        assert!(e.starts_with("virtual: ") && e.contains("`steps`"), "{e}");
+        let room =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../rooms/user-study.toml");
+        let s = args(&room).resolve().unwrap();
+        assert!(matches!(
+            s.virtual_world,
+            rdw_core::scenario::VirtualSpec::Layout(_)
+        ));
+        assert_eq!(s.steps, Scenario::default().steps);
     }
 }

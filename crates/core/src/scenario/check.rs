@@ -279,7 +279,7 @@ impl Scenario {
             )));
         }
         let size = self.obstacles.size;
-        if self.obstacles.random > 0 && size.is_finite() && size * size < MIN_OBSTACLE_AREA {
+        if self.obstacles.random > 0 && size > 0.0 && size * size < MIN_OBSTACLE_AREA {
             push(Err(Error::invalid(
                 "obstacles.size",
                 format!(
@@ -768,9 +768,12 @@ mod tests {
         s.obstacles.size = 1e-30;
         let e = s.checked().err().unwrap().to_string();
         assert!(
-            e.starts_with("obstacles.size: ") && e.contains("1e-30"),
+            e.starts_with("obstacles.size: 1e-30 m squares") && e.ends_with("at least 0.01 m"),
             "{e}"
         );
+        // A negative size is one problem, not two.
+        s.obstacles.size = -1e-30;
+        assert_eq!(s.problems().len(), 1);
         s.obstacles.size = 0.01;
         s.checked().unwrap();
         s.obstacles.random = 0;
