@@ -12,7 +12,7 @@ use crate::geom::math::{angle_of, dir};
 use glam::Vec2;
 use parry2d::bounding_volume::Aabb;
 use parry2d::query::{PointQuery, Ray, RayCast};
-use parry2d::shape::{Capsule, Segment, SegmentPointLocation};
+use parry2d::shape::{Capsule, Segment};
 use serde::{Deserialize, Serialize};
 
 /// Edges are lengthened by this much (m) at both ends so a ray through a shared vertex
@@ -153,6 +153,10 @@ fn lanes_towards<const N: usize>(
 /// exactly on a surface, where casts are ill-defined.
 pub const SURFACE_EPS: f32 = 1e-3;
 
+/// The least area (m^2) of an obstacle, polygon or rectangle: 1 cm^2 (a 5 mm x 2 cm post
+/// passes); anything smaller is an input error, not an obstacle.
+pub const MIN_OBSTACLE_AREA: f32 = 1e-4;
+
 /// The most corners one polygon obstacle may have (a round pillar is well drawn with 32).
 pub const MAX_OBSTACLE_CORNERS: usize = 256;
 
@@ -212,7 +216,7 @@ impl Obstacle {
             return Err(format!("is self-intersecting: edge {i} crosses edge {j}"));
         }
         let area = signed_area(&p);
-        if area.abs() < 1e-4 {
+        if area.abs() < MIN_OBSTACLE_AREA {
             return Err("has (nearly) zero area".into());
         }
         if area < 0.0 {
@@ -298,23 +302,59 @@ fn on_outline(p: Vec2, poly: &[Vec2]) -> bool {
     outline(poly).any(|(a, b)| Segment::new(a, b).distance_to_local_point(p, true) <= 1e-4)
 }
 
-/// The first two non-adjacent edges of a closed polygon that cross, if any.
+/// The first two non-adjacent edges of a closed polygon that cross or touch, if any. Exact
+/// orientation signs (`orient`), so no length or size enters: parry2d's test with an absolute
+/// 1e-6 m^2 tolerance took the short edges of a fine circle (2,000 corners, radius 0.1 m) for
+/// parallel ones lying on each other.
 fn crossing_edges(p: &[Vec2]) -> Option<(usize, usize)> {
     let n = p.len();
+    let boxes: Vec<(Vec2, Vec2)> = outline(p).map(|(a, b)| (a.min(b), a.max(b))).collect();
     for i in 0..n {
         for j in i + 1..n {
             let adjacent = j == i + 1 || (i == 0 && j == n - 1);
-            if adjacent {
+            let (bi, bj) = (boxes[i], boxes[j]);
+            // Boxes apart: the edges cannot meet (most pairs end here).
+            if adjacent || bi.1.cmplt(bj.0).any() || bj.1.cmplt(bi.0).any() {
                 continue;
             }
-            let (a, b) = (p[i], p[(i + 1) % n]);
-            let (c, d) = (p[j], p[(j + 1) % n]);
-            if parry2d::utils::segments_intersection2d(a, b, c, d, 1e-6).is_some() {
+            if segments_meet(p[i], p[(i + 1) % n], p[j], p[(j + 1) % n]) {
                 return Some((i, j));
             }
         }
     }
     None
+}
+
+/// The sign of the turn a -> b -> c (1 counter-clockwise, -1 clockwise, 0 in line), from
+/// the f32 corners as they are: the f64 determinant's sign where it exceeds its rounding
+/// bound (Shewchuk's orient2d filter, with room to spare), else 0. So a turn is never given
+/// the wrong sign, and only corners in line to 1e-15 of the edges' size count as in line.
+fn orient(a: Vec2, b: Vec2, c: Vec2) -> i8 {
+    let (ax, ay) = (a.x as f64, a.y as f64);
+    let l = (b.x as f64 - ax) * (c.y as f64 - ay);
+    let r = (b.y as f64 - ay) * (c.x as f64 - ax);
+    let det = l - r;
+    let bound = 4.0 * f64::EPSILON * (l.abs() + r.abs());
+    if det > bound {
+        1
+    } else if det < -bound {
+        -1
+    } else {
+        0
+    }
+}
+
+/// Whether the closed segments ab and cd share a point: they cross, or an end of one lies
+/// on the other (in line by `orient` and within its box).
+fn segments_meet(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
+    let within = |p: Vec2, q: Vec2, x: Vec2| x.cmpge(p.min(q)).all() && x.cmple(p.max(q)).all();
+    let (o1, o2) = (orient(a, b, c), orient(a, b, d));
+    let (o3, o4) = (orient(c, d, a), orient(c, d, b));
+    (o1 * o2 < 0 && o3 * o4 < 0)
+        || (o1 == 0 && within(a, b, c))
+        || (o2 == 0 && within(a, b, d))
+        || (o3 == 0 && within(c, d, a))
+        || (o4 == 0 && within(c, d, b))
 }
 
 /// Named room shapes. Sizes are in metres; the shapes other than `Rect` are drawn on a
@@ -548,14 +588,10 @@ impl Space {
             && (o.polygon.is_none()
                 || !outline(&corners).any(|(a, b)| {
                     outline(&self.boundary).any(|(c, d)| {
-                        // A proper crossing; touching a wall at a corner is allowed.
-                        matches!(
-                            parry2d::utils::segments_intersection2d(a, b, c, d, 1e-6),
-                            Some(parry2d::utils::SegmentsIntersection::Point {
-                                loc1: SegmentPointLocation::OnEdge(_),
-                                loc2: SegmentPointLocation::OnEdge(_),
-                            })
-                        )
+                        // A proper crossing (exact signs, as for the outlines themselves);
+                        // touching or lying along a wall is allowed.
+                        orient(a, b, c) * orient(a, b, d) < 0
+                            && orient(c, d, a) * orient(c, d, b) < 0
                     })
                 }))
     }
@@ -971,6 +1007,43 @@ mod tests {
             let r = s.ray(Vec2::new(0.5, 0.2), 0.3 + 2.0 * PI / 60.0 * k as f32, 20.0);
             assert_eq!(f.to_bits(), r.to_bits(), "ray {k}");
         }
+    }
+
+    /// A 0.2 mm thick bar obstacle across a 0.2 mm wall spike: every corner of the bar is in
+    /// the room and no wall corner is in the bar, only their short edges (0.5 and 0.6 mm)
+    /// cross, which parry2d's absolute 1e-6 tolerance took for parallel: the bar "fitted".
+    #[test]
+    fn short_edges_crossing_a_wall_do_not_fit() {
+        let w = 1e-4;
+        let room = RoomShape::Polygon(
+            [
+                (-5.0, -5.0),
+                (-w, -5.0),
+                (-w, -3e-4),
+                (-w, 3e-4),
+                (-w, 3.0),
+                (w, 3.0),
+                (w, 3e-4),
+                (w, -3e-4),
+                (w, -5.0),
+                (5.0, -5.0),
+                (5.0, 5.0),
+                (-5.0, 5.0),
+            ]
+            .map(|(x, z)| Vec2::new(x, z))
+            .to_vec(),
+        );
+        let s = Space::new(&room).unwrap();
+        let bar = |dx: f32| {
+            let xs = [-1.0, -2.5e-4, 2.5e-4, 1.0];
+            let low = xs.map(|x| Vec2::new(x + dx, -1e-4));
+            let high = xs.map(|x| Vec2::new(x + dx, 1e-4));
+            let corners = low.into_iter().chain(high.into_iter().rev()).collect();
+            Obstacle::polygon(corners).unwrap()
+        };
+        assert!(!s.obstacle_fits(&bar(0.0)));
+        // Beside the spike it fits.
+        assert!(s.obstacle_fits(&bar(-2.0)));
     }
 
     #[test]

@@ -10,7 +10,7 @@ use super::{
     presets,
 };
 use crate::error::Error;
-use crate::geom::space::{MAX_VERTICES, SURFACE_EPS};
+use crate::geom::space::{MAX_VERTICES, MIN_OBSTACLE_AREA, SURFACE_EPS};
 use crate::geom::{Obstacle, RoomShape, Space};
 use glam::Vec2;
 use serde::Serialize;
@@ -164,6 +164,19 @@ impl Scenario {
                 );
                 None
             }
+            Some([_, _, h]) if h.abs() > MAX_START_HEADING => {
+                out.push(
+                    Error::invalid(
+                        "start",
+                        format!(
+                            "heading must be in [-{MAX_START_HEADING}, {MAX_START_HEADING}] degrees, got {}",
+                            written(h)
+                        ),
+                    )
+                    .into(),
+                );
+                None
+            }
             Some([x, z, h]) => Some((Vec2::new(x, z), h.to_radians())),
             None => space
                 .as_ref()
@@ -262,6 +275,17 @@ impl Scenario {
                 format!(
                     "must be a positive number of metres, got {}",
                     self.obstacles.size
+                ),
+            )));
+        }
+        let size = self.obstacles.size;
+        if self.obstacles.random > 0 && size > 0.0 && size * size < MIN_OBSTACLE_AREA {
+            push(Err(Error::invalid(
+                "obstacles.size",
+                format!(
+                    "{} m squares have (nearly) zero area: at least {} m",
+                    written(size),
+                    MIN_OBSTACLE_AREA.sqrt()
                 ),
             )));
         }
@@ -457,6 +481,23 @@ impl FixedObstacle {
             .map(|(k, _)| k);
             return Err((leaf, "needs finite x, z and a positive size".into()));
         }
+        if w * d < MIN_OBSTACLE_AREA {
+            // The key that makes it small: the shorter side's own, else the size.
+            let own = if w <= d { self.width } else { self.depth };
+            let leaf = match (own, self.size) {
+                (Some(_), _) => Some(if w <= d { "width" } else { "depth" }),
+                (None, Some(_)) => Some("size"),
+                (None, None) => None,
+            };
+            return Err((
+                leaf,
+                format!(
+                    "{} x {} m has (nearly) zero area: at least {MIN_OBSTACLE_AREA} m^2",
+                    written(w),
+                    written(d)
+                ),
+            ));
+        }
         Ok(Obstacle::rect(
             Vec2::new(self.x, self.z),
             Vec2::new(w / 2.0, d / 2.0),
@@ -546,6 +587,19 @@ impl Stop {
     }
 }
 
+/// The largest start heading (degrees, either sign): past a turn or two a heading is a typo,
+/// and f32 loses the degree itself beyond 1e7 (`--start 0,0,1e30` was walked).
+pub const MAX_START_HEADING: f32 = 360.0;
+
+/// A number as a user would write it: 1e30, not thirty-one digits.
+fn written(v: f32) -> String {
+    if v != 0.0 && !(1e-4..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// A reset buffer is a finite number of metres, 0 or more (scenarios and the page's control).
 pub(crate) fn check_reset_buffer(buffer: f32) -> Result<(), Error> {
     if buffer.is_finite() && buffer >= 0.0 {
@@ -632,6 +686,119 @@ mod tests {
         s.path = "office".into();
         let fields: Vec<String> = s.problems().into_iter().map(|p| p.field).collect();
         assert_eq!(fields, ["start", "path"]);
+    }
+
+    /// A 2,000-corner circle, radius `r` m, as a scenario's room.
+    fn circle_room(r: f64) -> Scenario {
+        let polygon = (0..2000)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 2000.0;
+                [(r * a.cos()) as f32, (r * a.sin()) as f32]
+            })
+            .collect();
+        let room = RoomSpec {
+            shape: RoomKind::Polygon,
+            polygon,
+            ..RoomSpec::default()
+        };
+        Scenario {
+            room,
+            ..Scenario::default()
+        }
+    }
+
+    /// A 2,000-corner circle is a simple convex room at the largest radius the bounds allow
+    /// (`MAX_COORD`) and at the smallest (a step beyond the buffer): the crossing test's
+    /// absolute 1e-6 tolerance refused its short edges as self-intersecting. Bow-ties, large
+    /// and small, are still refused.
+    #[test]
+    fn fine_circles_are_rooms_and_bow_ties_are_not() {
+        use crate::geom::space::MAX_COORD;
+        circle_room(MAX_COORD as f64).checked().unwrap();
+        // The smallest radius to the millimetre: each smaller one leaves no room to walk.
+        let ok = |mm: u32| circle_room(mm as f64 / 1000.0).checked();
+        let smallest = (100..200).find(|&mm| ok(mm).is_ok());
+        let smallest = smallest.unwrap_or_else(|| panic!("{}", ok(150).err().unwrap()));
+        assert!(smallest <= 105, "{smallest} mm");
+        for mm in 100..smallest {
+            let e = ok(mm).err().unwrap().to_string();
+            assert!(e.contains("no room to walk"), "{mm} mm: {e}");
+        }
+        for size in [0.2f32, 4.0, MAX_COORD] {
+            let mut s = Scenario::default();
+            s.room.shape = RoomKind::Polygon;
+            s.room.polygon = vec![[0.0, 0.0], [size, size], [size, 0.0], [0.0, size]];
+            let e = s.checked().err().unwrap().to_string();
+            assert!(
+                e.contains("room.polygon: is self-intersecting"),
+                "{size}: {e}"
+            );
+            // A corner on a far edge (touching, not crossing) is not simple either.
+            s.room.polygon = vec![[0.0, 0.0], [size, 0.0], [size, size], [size / 2.0, 0.0]];
+            let e = s.checked().err().unwrap().to_string();
+            assert!(e.contains("is self-intersecting"), "{size}: {e}");
+        }
+    }
+
+    /// `--start 0,0,1e30`: a heading f32 cannot turn (1e30 degrees is no direction) is
+    /// refused, naming `start` and the number as written.
+    #[test]
+    fn a_start_heading_out_of_range_is_refused() {
+        let mut s = Scenario::default();
+        for h in [1e30f32, -1e30, 360.5, f32::MAX] {
+            s.start = Some([0.0, 0.0, h]);
+            let e = s.checked().err().unwrap().to_string();
+            assert!(
+                e.starts_with("start: ") && e.contains("heading"),
+                "{h}: {e}"
+            );
+            assert!(!e.contains("000000000"), "{e}");
+        }
+        s.start = Some([0.0, 0.0, 1e30]);
+        assert!(s.checked().err().unwrap().to_string().contains("1e30"));
+        for h in [-360.0f32, -90.0, 0.0, 45.0, 360.0] {
+            s.start = Some([0.0, 0.0, h]);
+            s.checked().unwrap();
+        }
+    }
+
+    /// An obstacle of 1e-30 m was walked as if it were there (a polygon obstacle already
+    /// needed 1 cm^2): rectangles, random squares and a layout's obstacles need it too.
+    #[test]
+    fn obstacles_without_area_are_refused() {
+        let mut s = Scenario::default();
+        s.obstacles.fixed = vec![FixedObstacle::square(3.0, 3.0, 1e-30)];
+        let e = s.checked().err().unwrap().to_string();
+        assert!(
+            e.starts_with("obstacles.fixed[0].size: ") && e.contains("1e-30"),
+            "{e}"
+        );
+        s.obstacles.fixed = vec![FixedObstacle::rect(3.0, 3.0, 2.0, 1e-5)];
+        let e = s.checked().err().unwrap().to_string();
+        assert!(e.starts_with("obstacles.fixed[0].depth: "), "{e}");
+        // 1 cm^2 is enough, as for a polygon (a 5 mm x 2 cm post).
+        s.obstacles.fixed = vec![FixedObstacle::rect(3.0, 3.0, 0.005, 0.02)];
+        s.checked().unwrap();
+        s.obstacles.fixed.clear();
+        s.obstacles.random = 3;
+        s.obstacles.size = 1e-30;
+        let e = s.checked().err().unwrap().to_string();
+        assert!(
+            e.starts_with("obstacles.size: 1e-30 m squares") && e.ends_with("at least 0.01 m"),
+            "{e}"
+        );
+        // A negative size is one problem, not two.
+        s.obstacles.size = -1e-30;
+        assert_eq!(s.problems().len(), 1);
+        s.obstacles.size = 0.01;
+        s.checked().unwrap();
+        s.obstacles.random = 0;
+        s.virtual_world = VirtualSpec::Layout(crate::scenario::VirtualLayoutSpec {
+            room: RoomSpec::default(),
+            obstacles: vec![FixedObstacle::rect(1.0, 1.0, 1e-6, 1.0)],
+        });
+        let e = s.checked().err().unwrap().to_string();
+        assert!(e.starts_with("virtual.obstacles[0].width: "), "{e}");
     }
 
     #[test]
