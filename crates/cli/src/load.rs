@@ -46,19 +46,6 @@ pub fn room_file(path: &Path, base: Scenario) -> Result<Scenario, Error> {
     })
 }
 
-/// A room file (the `--room-file` schema) read as a virtual layout, each obstacle's size
-/// written out.
-pub fn virtual_file(path: &Path) -> Result<rdw_core::scenario::VirtualSpec, Error> {
-    use rdw_core::scenario::{VirtualLayoutSpec, VirtualSpec};
-    let s = room_file(path, Scenario::default())
-        .map_err(|e| Error::invalid("virtual", e.to_string()))?;
-    let size = s.obstacles.size;
-    Ok(VirtualSpec::Layout(VirtualLayoutSpec {
-        room: s.room,
-        obstacles: s.obstacles.fixed.iter().map(|f| f.sized(size)).collect(),
-    }))
-}
-
 /// Registers `replay:FILE_OR_DIR` (files on this machine; `rdw_io::walks`).
 pub fn register_replay(reg: &mut Registry) {
     rdw_io::walks::register_replay(reg);

@@ -366,19 +366,22 @@ impl Walk {
 
     /// A room file's keys into the scenario (`Scenario::with_room_file`); `virtual_world`: its
     /// room and obstacles become the virtual layout instead.
+    /// A layout file is read as the CLI's `--virtual FILE` is (`VirtualLayoutSpec::from_room_file`:
+    /// a key a layout cannot hold is refused, not dropped).
     pub fn with_room_file(&self, text: &str, virtual_world: bool) -> Result<Scenario, String> {
-        let s = self
-            .scenario
-            .with_room_file(text)
-            .map_err(|e| e.to_string())?;
         if !virtual_world {
-            return Ok(s);
+            return self
+                .scenario
+                .with_room_file(text)
+                .map_err(|e| e.to_string());
         }
-        let polygon = s.room.shape().map_err(|e| e.to_string())?.vertices();
+        let layout = rdw_core::scenario::VirtualLayoutSpec::from_room_file(text)
+            .map_err(|e| e.to_string())?;
+        let polygon = layout.room.shape().map_err(|e| e.to_string())?.vertices();
         Ok(self.with_outline(
             true,
             polygon.iter().map(|p| [p.x, p.y]).collect(),
-            s.obstacles.fixed,
+            layout.obstacles,
         ))
     }
 }
