@@ -3,6 +3,7 @@
 //! polygons; angle helpers and a fast power. It knows no user, step or controller.
 
 pub mod fastpow;
+pub(crate) mod index;
 pub mod math;
 pub mod nearest;
 pub mod space;

@@ -80,16 +80,52 @@ fn nearest_on_outline(p: Vec2, pts: &[Vec2], side: f32, fallback: Vec2) -> (Vec2
 /// (`Utilities.GetNearestDistAndPosToObstacleAndTrackingSpace`).
 pub(crate) fn nearest_surface(space: &Space, p: Vec2) -> (Vec2, f32, Vec2) {
     // The boundary is counter-clockwise: the left normal points into the room.
-    let mut best = nearest_on_outline(p, space.boundary(), 1.0, Vec2::Y);
-    for o in space.obstacles() {
+    let b = space.boundary();
+    let mut best = match space.wall_index() {
+        None => nearest_on_outline(p, b, 1.0, Vec2::Y),
+        // The scan's answer: the first edge of the least squared distance (`first_nearest`).
+        Some(index) => {
+            let edge = |i: usize| (b[i], b[(i + 1) % b.len()]);
+            let d2 = |i: usize| {
+                let (a, c) = edge(i);
+                (p - nearest_on_segment(p, a, c)).length_squared()
+            };
+            match index.first_nearest(p, d2) {
+                None => (p, f32::MAX, Vec2::Y),
+                Some((i, d2)) => {
+                    let (a, c) = edge(i);
+                    let n = (c - a).perp().normalize_or(Vec2::Y);
+                    (nearest_on_segment(p, a, c), d2, n)
+                }
+            }
+        }
+    };
+    let obstacle = |o: &Obstacle| {
         let (q, out) = nearest_on_box(p, o);
         let d2 = if o.contains(p) {
             0.0
         } else {
             (p - q).length_squared()
         };
-        if d2 < best.1 {
-            best = (q, d2, out);
+        (q, d2, out)
+    };
+    let obstacles = space.obstacles();
+    match space.obstacle_index() {
+        None => {
+            for o in obstacles {
+                let (q, d2, out) = obstacle(o);
+                if d2 < best.1 {
+                    best = (q, d2, out);
+                }
+            }
+        }
+        // The first obstacle of the least distance replaces the walls' if nearer, as in the scan.
+        Some(index) => {
+            if let Some((i, d2)) = index.first_nearest(p, |i| obstacle(&obstacles[i]).1)
+                && d2 < best.1
+            {
+                best = obstacle(&obstacles[i]);
+            }
         }
     }
     let (q, d2, surface_normal) = best;

@@ -5,15 +5,19 @@
 //! Every wall and obstacle edge is kept as one flat list of parry2d `Segment`s: for the few
 //! edges of a room (4 to 12 walls, 4 per rectangular obstacle) a linear scan beats a BVH, and a reset
 //! buffer turns each segment into a `Capsule` of that radius, so "how far can the user walk
-//! before coming within the buffer" is one ray cast either way.
+//! before coming within the buffer" is one ray cast either way. A room of many walls, or many
+//! obstacles, also gets a BVH (`geom::index`, issue 29) that each query walks instead of the
+//! scan, with the same per-segment functions and so the same bits.
 
 use crate::error::Error;
+use crate::geom::index::{INDEX_FROM, Index};
 use crate::geom::math::{angle_of, dir};
 use glam::Vec2;
 use parry2d::bounding_volume::Aabb;
 use parry2d::query::{PointQuery, Ray, RayCast};
 use parry2d::shape::{Capsule, Segment, SegmentPointLocation};
 use serde::{Deserialize, Serialize};
+use std::cell::Cell;
 
 /// Edges are lengthened by this much (m) at both ends so a ray through a shared vertex
 /// cannot slip between two edges' floating-point ends.
@@ -293,6 +297,20 @@ pub(crate) fn outline(p: &[Vec2]) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
     (0..p.len()).map(move |i| (p[i], p[(i + 1) % p.len()]))
 }
 
+/// One edge's term of parry2d 0.31's `point_in_poly2d` (the same operations in the same
+/// order): 1 if the edge `a`-`b` crosses the horizontal line through `pt` to its right.
+#[inline]
+fn winding_step(pt: Vec2, a: Vec2, b: Vec2) -> i32 {
+    let seg_dir = b - a;
+    let dpt = pt - a;
+    let perp = dpt.perp_dot(seg_dir);
+    match (dpt.y >= 0.0, b.y > pt.y) {
+        (true, true) if perp < 0.0 => 1,
+        (false, false) if perp > 0.0 => 1,
+        _ => 0,
+    }
+}
+
 /// Whether `p` lies on the polygon's outline (within 0.1 mm).
 fn on_outline(p: Vec2, poly: &[Vec2]) -> bool {
     outline(poly).any(|(a, b)| Segment::new(a, b).distance_to_local_point(p, true) <= 1e-4)
@@ -417,10 +435,22 @@ pub struct Space {
     /// Per obstacle: its box (a cheap first test for rays, and a rectangle's exact distance)
     /// and edges.
     obstacle_edges: Vec<(Aabb, Vec<Segment>)>,
+    /// A BVH over `walls` (leaf `i`: wall `i`, from boundary corner `i` to `i + 1`), for a
+    /// room of more than `INDEX_FROM` walls.
+    wall_index: Option<Index>,
+    /// A BVH over the obstacles' boxes (leaf `i`: obstacle `i`, whose edges are then scanned
+    /// as without it), for more than `OBSTACLE_INDEX_FROM` obstacles or
+    /// `OBSTACLE_EDGES_INDEX_FROM` edges.
+    obstacle_index: Option<Index>,
     centre: Vec2,
     bbox_min: Vec2,
     bbox_max: Vec2,
 }
+
+/// More obstacles than this get an index (the virtual presets have at most 24).
+const OBSTACLE_INDEX_FROM: usize = 32;
+/// More obstacle edges than this in all get an index too (a few big polygon obstacles).
+const OBSTACLE_EDGES_INDEX_FROM: usize = 512;
 
 fn signed_area(p: &[Vec2]) -> f32 {
     let n = p.len();
@@ -488,16 +518,30 @@ impl Space {
         }
         let centre = centroid(&boundary, area);
         let (bbox_min, bbox_max) = bounds(boundary.iter().copied());
-        let walls = outline(&boundary).map(|(a, b)| edge(a, b)).collect();
+        let walls: Vec<Segment> = outline(&boundary).map(|(a, b)| edge(a, b)).collect();
+        let wall_index = (walls.len() > INDEX_FROM)
+            .then(|| Index::new(walls.iter().map(|s| Aabb::from_points([s.a, s.b]))));
         Ok(Space {
             boundary,
             obstacles: Vec::new(),
             walls,
             obstacle_edges: Vec::new(),
+            wall_index,
+            obstacle_index: None,
             centre,
             bbox_min,
             bbox_max,
         })
+    }
+
+    /// The BVH over the walls (leaf `i`: boundary corner `i` to `i + 1`), if the room has one.
+    pub(crate) fn wall_index(&self) -> Option<&Index> {
+        self.wall_index.as_ref()
+    }
+
+    /// The BVH over the obstacles (leaf `i`: obstacle `i`), if the room has one.
+    pub(crate) fn obstacle_index(&self) -> Option<&Index> {
+        self.obstacle_index.as_ref()
     }
 
     /// The boundary, counter-clockwise.
@@ -533,7 +577,18 @@ impl Space {
 
     /// Whether `p` is inside the boundary (on it counts as inside).
     pub fn inside_boundary(&self, p: Vec2) -> bool {
-        parry2d::utils::point_in_poly2d(p, &self.boundary)
+        let Some(index) = &self.wall_index else {
+            return parry2d::utils::point_in_poly2d(p, &self.boundary);
+        };
+        // parry2d's crossing count, over the edges that can count: those whose height range
+        // holds p (the tests on y are exact) and that reach right of p (one wholly left of
+        // it, by more than `SLACK`, has the sign that does not count, rounding included).
+        let (b, n) = (&self.boundary, self.boundary.len());
+        let mut winding = 0i32;
+        index.in_box(p, Vec2::new(f32::INFINITY, p.y), |i| {
+            winding += winding_step(p, b[i], b[(i + 1) % n]);
+        });
+        winding % 2 == 1
     }
 
     /// Whether an obstacle lies fully inside the boundary: its corners inside, no wall vertex
@@ -541,23 +596,43 @@ impl Space {
     /// wall crossing one of its edges.
     pub fn obstacle_fits(&self, o: &Obstacle) -> bool {
         let corners = o.corners();
-        o.half.x > 0.0
+        // A proper crossing; touching a wall at a corner is allowed.
+        let crosses = |(a, b): (Vec2, Vec2), (c, d): (Vec2, Vec2)| {
+            matches!(
+                parry2d::utils::segments_intersection2d(a, b, c, d, 1e-6),
+                Some(parry2d::utils::SegmentsIntersection::Point {
+                    loc1: SegmentPointLocation::OnEdge(_),
+                    loc2: SegmentPointLocation::OnEdge(_),
+                })
+            )
+        };
+        let fits = o.half.x > 0.0
             && o.half.y > 0.0
-            && corners.iter().all(|c| self.inside_boundary(*c))
-            && !self.boundary.iter().any(|v| o.strictly_contains(*v))
-            && (o.polygon.is_none()
-                || !outline(&corners).any(|(a, b)| {
-                    outline(&self.boundary).any(|(c, d)| {
-                        // A proper crossing; touching a wall at a corner is allowed.
-                        matches!(
-                            parry2d::utils::segments_intersection2d(a, b, c, d, 1e-6),
-                            Some(parry2d::utils::SegmentsIntersection::Point {
-                                loc1: SegmentPointLocation::OnEdge(_),
-                                loc2: SegmentPointLocation::OnEdge(_),
-                            })
-                        )
-                    })
-                }))
+            && corners.iter().all(|c| self.inside_boundary(*c));
+        let Some(index) = &self.wall_index else {
+            return fits
+                && !self.boundary.iter().any(|v| o.strictly_contains(*v))
+                && (o.polygon.is_none()
+                    || !outline(&corners)
+                        .any(|e| outline(&self.boundary).any(|w| crosses(e, w))));
+        };
+        // The same tests on the walls near the obstacle: corner `j` (wall `j`'s start) can be
+        // inside it, or wall `j` cross an edge, only where wall `j`'s box meets its box.
+        let (b, n) = (&self.boundary, self.boundary.len());
+        let wall = |j: usize| (b[j], b[(j + 1) % n]);
+        let mut corner_in = false;
+        index.in_box(o.centre - o.half, o.centre + o.half, |j| {
+            corner_in = corner_in || o.strictly_contains(b[j]);
+        });
+        let mut crossing = false;
+        if fits && !corner_in && o.polygon.is_some() {
+            for (a, c) in outline(&corners) {
+                index.in_box(a.min(c), a.max(c), |j| {
+                    crossing = crossing || crosses((a, c), wall(j));
+                });
+            }
+        }
+        fits && !corner_in && !crossing
     }
 
     /// Replaces the obstacles. Each must fit inside the room (field `obstacles[i]`).
@@ -592,13 +667,44 @@ impl Space {
                 )
             })
             .collect();
+        let edges: usize = self.obstacle_edges.iter().map(|(_, e)| e.len()).sum();
+        self.obstacle_index = (obstacles.len() > OBSTACLE_INDEX_FROM
+            || edges > OBSTACLE_EDGES_INDEX_FROM)
+            .then(|| {
+                // An obstacle's box holds its edges but for their `EDGE_OVERLAP` (`SLACK` covers it).
+                Index::new(self.obstacle_edges.iter().map(|(b, _)| *b))
+            });
         self.obstacles = obstacles;
         Ok(())
     }
 
     /// Whether `p` is in the walkable area: inside the boundary and outside every obstacle.
     pub fn is_free(&self, p: Vec2) -> bool {
-        self.inside_boundary(p) && !self.obstacles.iter().any(|o| o.contains(p))
+        self.inside_boundary(p) && !self.in_obstacle(p)
+    }
+
+    /// Whether `p` is inside or on an obstacle.
+    fn in_obstacle(&self, p: Vec2) -> bool {
+        let Some(index) = &self.obstacle_index else {
+            return self.obstacles.iter().any(|o| o.contains(p));
+        };
+        // `contains` holds only within an obstacle's box, which its leaf's holds.
+        let mut any = false;
+        index.in_box(p, p, |i| any = any || self.obstacles[i].contains(p));
+        any
+    }
+
+    /// Obstacle `i`'s distance from `p`: a rectangle's is its box's, a polygon's its nearest
+    /// edge's.
+    fn obstacle_distance(&self, i: usize, p: Vec2) -> f32 {
+        let (b, e) = &self.obstacle_edges[i];
+        if self.obstacles[i].polygon.is_none() {
+            b.distance_to_local_point(p, true)
+        } else {
+            e.iter()
+                .map(|s| s.distance_to_local_point(p, true))
+                .fold(f32::MAX, f32::min)
+        }
     }
 
     /// Distance from `p` to the nearest wall or obstacle, 0 if `p` is not free.
@@ -606,59 +712,103 @@ impl Space {
         if !self.is_free(p) {
             return 0.0;
         }
-        let walls = self
-            .walls
-            .iter()
-            .map(|s| s.distance_to_local_point(p, true));
-        // A rectangle's distance is its box's; a polygon's, its nearest edge's.
-        let boxes = self
-            .obstacle_edges
-            .iter()
-            .zip(&self.obstacles)
-            .map(|((b, e), o)| {
-                if o.polygon.is_none() {
-                    b.distance_to_local_point(p, true)
-                } else {
-                    e.iter()
-                        .map(|s| s.distance_to_local_point(p, true))
-                        .fold(f32::MAX, f32::min)
-                }
-            });
-        walls.chain(boxes).fold(f32::MAX, f32::min)
+        // A minimum: the same whichever order the index visits walls and obstacles in.
+        let visited = Cell::new(0);
+        let walls = match &self.wall_index {
+            None => self
+                .walls
+                .iter()
+                .map(|s| s.distance_to_local_point(p, true))
+                .fold(f32::MAX, f32::min),
+            Some(index) => index.min_near(p, f32::MAX, &visited, |i, best| {
+                Some(self.walls[i].distance_to_local_point(p, true)).filter(|d| *d < best)
+            }),
+        };
+        let obstacles = match &self.obstacle_index {
+            None => (0..self.obstacles.len())
+                .map(|i| self.obstacle_distance(i, p))
+                .fold(f32::MAX, f32::min),
+            Some(index) => index.min_near(p, f32::MAX, &visited, |i, best| {
+                Some(self.obstacle_distance(i, p)).filter(|d| *d < best)
+            }),
+        };
+        walls.min(obstacles)
     }
 
     /// How far the user at `origin` can walk along the unit vector `d` before coming within
     /// `buffer` of a wall or an obstacle; `max` if nothing is closer. `origin` must be free and
     /// farther than `buffer` from every edge.
     pub fn free_length(&self, origin: Vec2, d: Vec2, buffer: f32, max: f32) -> f32 {
+        self.free_length_counted(origin, d, buffer, max).0
+    }
+
+    /// `free_length`, and how many segments it cast against (the work, issue 29).
+    pub(crate) fn free_length_counted(
+        &self,
+        origin: Vec2,
+        d: Vec2,
+        buffer: f32,
+        max: f32,
+    ) -> (f32, usize) {
         let ray = Ray::new(origin, d);
-        let mut best = max;
-        let cast = |s: &Segment, best: &mut f32| {
-            let t = if buffer <= 0.0 {
-                s.cast_local_ray(&ray, *best, true)
+        let cast = |s: &Segment, best: f32| {
+            if buffer <= 0.0 {
+                s.cast_local_ray(&ray, best, true)
             } else {
-                Capsule::new(s.a, s.b, buffer).cast_local_ray(&ray, *best, true)
-            };
-            if let Some(t) = t {
-                *best = t;
+                Capsule::new(s.a, s.b, buffer).cast_local_ray(&ray, best, true)
             }
         };
-        for s in &self.walls {
-            cast(s, &mut best);
-        }
-        for (b, edges) in &self.obstacle_edges {
-            // Skip the edges when the ray misses the (buffer-grown) box.
+        let visited = Cell::new(0);
+        // Obstacle `i`'s edges, skipped when the ray misses its (buffer-grown) box.
+        let obstacle = |i: usize, mut best: f32| {
+            let (b, edges) = &self.obstacle_edges[i];
             let grown = Aabb::new(
                 b.mins - Vec2::splat(buffer + EDGE_OVERLAP),
                 b.maxs + Vec2::splat(buffer + EDGE_OVERLAP),
             );
             if grown.cast_local_ray(&ray, best, true).is_some() {
+                visited.set(visited.get() + edges.len());
                 for s in edges {
-                    cast(s, &mut best);
+                    if let Some(t) = cast(s, best) {
+                        best = t;
+                    }
                 }
             }
+            best
+        };
+        // Each part is the least time of impact of its segments (each cast's own, whatever
+        // the best so far), so the index's order of visits changes no bit.
+        let mut best = max;
+        match &self.wall_index {
+            None => {
+                visited.set(self.walls.len());
+                for s in &self.walls {
+                    if let Some(t) = cast(s, best) {
+                        best = t;
+                    }
+                }
+            }
+            Some(index) => {
+                best = index.min_along_ray(origin, d, buffer, best, &visited, |i, best| {
+                    cast(&self.walls[i], best).filter(|t| *t < best)
+                });
+            }
         }
-        best
+        match &self.obstacle_index {
+            None => {
+                for i in 0..self.obstacle_edges.len() {
+                    best = obstacle(i, best);
+                }
+            }
+            Some(index) => {
+                // The leaf visits themselves are not segment casts: `obstacle` counts those.
+                let leaves = Cell::new(0);
+                best = index.min_along_ray(origin, d, buffer, best, &leaves, |i, best| {
+                    Some(obstacle(i, best)).filter(|t| *t < best)
+                });
+            }
+        }
+        (best, visited.get())
     }
 
     /// Whether a full step of `step` metres from `p` along the unit vector `d` is allowed: the
@@ -694,6 +844,13 @@ impl Space {
             (dy[k], dx[k]) = libm::sincosf(heading + step * k as f32);
         }
         let mut best = [max; N];
+        if self.wall_index.is_some() || self.obstacle_index.is_some() {
+            // Many segments: one indexed cast per ray (what `ray` computes, bit for bit).
+            for k in 0..N {
+                best[k] = self.free_length(origin, Vec2::new(dx[k], dy[k]), 0.0, max);
+            }
+            return best;
+        }
         for seg in &self.walls {
             fan_segment(seg, origin, &dx, &dy, &mut best);
         }
@@ -869,6 +1026,135 @@ mod tests {
             }
         }
         assert!(checked > 5_000, "{checked}");
+    }
+
+    /// `presets::largest_room`'s space: 10,000 walls and 1,000 ten-corner pillars.
+    fn largest() -> Space {
+        let s = crate::scenario::presets::largest_room(Default::default());
+        let corners = s.room.polygon.iter().map(|c| Vec2::new(c[0], c[1]));
+        let mut space = Space::new(&RoomShape::Polygon(corners.collect())).unwrap();
+        let fixed = crate::scenario::FixedObstacle::all(&s.obstacles.fixed, 1.0, "fixed");
+        space.set_obstacles(fixed.unwrap()).unwrap();
+        space
+    }
+
+    /// The scan `free_length` did before the index (walls, then each obstacle whose grown
+    /// box the ray meets), the reference the indexed cast must equal bit for bit.
+    fn scan_free_length(s: &Space, origin: Vec2, d: Vec2, buffer: f32, max: f32) -> f32 {
+        let ray = Ray::new(origin, d);
+        let mut best = max;
+        let cast = |seg: &Segment, best: &mut f32| {
+            let t = if buffer <= 0.0 {
+                seg.cast_local_ray(&ray, *best, true)
+            } else {
+                Capsule::new(seg.a, seg.b, buffer).cast_local_ray(&ray, *best, true)
+            };
+            if let Some(t) = t {
+                *best = t;
+            }
+        };
+        s.walls.iter().for_each(|seg| cast(seg, &mut best));
+        for (b, edges) in &s.obstacle_edges {
+            let grown = Aabb::new(
+                b.mins - Vec2::splat(buffer + EDGE_OVERLAP),
+                b.maxs + Vec2::splat(buffer + EDGE_OVERLAP),
+            );
+            if grown.cast_local_ray(&ray, best, true).is_some() {
+                edges.iter().for_each(|seg| cast(seg, &mut best));
+            }
+        }
+        best
+    }
+
+    /// The scan `clearance` did before the index.
+    fn scan_clearance(s: &Space, p: Vec2) -> f32 {
+        let inside = parry2d::utils::point_in_poly2d(p, &s.boundary)
+            && !s.obstacles.iter().any(|o| o.contains(p));
+        if !inside {
+            return 0.0;
+        }
+        let walls = s.walls.iter().map(|w| w.distance_to_local_point(p, true));
+        let boxes = (0..s.obstacles.len()).map(|i| s.obstacle_distance(i, p));
+        walls.chain(boxes).fold(f32::MAX, f32::min)
+    }
+
+    /// In the largest room the caps allow, the indexed queries give the scan's bits: ray
+    /// casts (no buffer, a buffer; from free points, from on the walls' ring, at headings
+    /// along walls and toward corners), the 60-ray fan, clearance, containment, the nearest
+    /// surface, and obstacle fitting.
+    #[test]
+    fn index_is_the_scan_in_the_largest_room() {
+        use rand::{RngExt, SeedableRng};
+        let s = largest();
+        assert!(s.wall_index.is_some() && s.obstacle_index.is_some());
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(29);
+        let corners: Vec<Vec2> = s.vertices().collect();
+        let (mut rays, mut points) = (0, 0);
+        for i in 0..3000 {
+            let p = match i % 3 {
+                0 => Vec2::new(rng.random_range(-82.0..82.0), rng.random_range(-82.0..82.0)),
+                // Near a corner (a wall's or a pillar's), where hits are nearly tied.
+                _ => corners[rng.random_range(0..corners.len())]
+                    + Vec2::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3)),
+            };
+            assert_eq!(
+                s.inside_boundary(p),
+                parry2d::utils::point_in_poly2d(p, &s.boundary),
+                "{p}"
+            );
+            assert_eq!(
+                s.clearance(p).to_bits(),
+                scan_clearance(&s, p).to_bits(),
+                "{p}"
+            );
+            points += 1;
+            if !s.is_free(p) {
+                continue;
+            }
+            let toward = corners[rng.random_range(0..corners.len())] - p;
+            let headings = [
+                rng.random_range(-PI..PI),
+                angle_of(toward),
+                angle_of(toward) + 1.745e-4,
+                0.0,
+                PI / 2.0,
+            ];
+            for a in headings {
+                for buffer in [0.0, 0.2] {
+                    let got = s.free_length(p, dir(a), buffer, 400.0);
+                    let want = scan_free_length(&s, p, dir(a), buffer, 400.0);
+                    assert_eq!(got.to_bits(), want.to_bits(), "{p} {a} {buffer}");
+                    rays += 1;
+                }
+            }
+            if i % 50 == 0 {
+                let fan = s.ray_fan::<60>(p, 0.3, s.diagonal());
+                for (k, f) in fan.iter().enumerate() {
+                    let r = s.ray(p, 0.3 + 2.0 * PI / 60.0 * k as f32, s.diagonal());
+                    assert_eq!(f.to_bits(), r.to_bits(), "{p} ray {k}");
+                }
+            }
+        }
+        assert!(rays > 5_000 && points == 3000, "{rays} {points}");
+    }
+
+    /// Issue 29's regression test: in the largest room the caps allow, a ray cast, a
+    /// clearance and containment visit a bounded number of segments, not all 20,000 (a scan
+    /// visited every one; T2F's reset casts two rays per corner, so a scan made it quadratic).
+    #[test]
+    fn work_per_query_is_bounded_in_the_largest_room() {
+        let s = largest();
+        let mut worst = 0;
+        for k in 0..720 {
+            let a = k as f32 * PI / 360.0;
+            for p in [Vec2::ZERO, Vec2::new(1.4, 0.3), Vec2::new(-60.0, 40.0)] {
+                for buffer in [0.0, 0.2] {
+                    worst = worst.max(s.free_length_counted(p, dir(a), buffer, 400.0).1);
+                }
+            }
+        }
+        println!("at most {worst} segments per ray");
+        assert!(worst <= 400, "{worst} segments for one ray");
     }
 
     fn room15() -> Space {

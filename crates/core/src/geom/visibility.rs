@@ -9,14 +9,19 @@
 //! after it to learn which edge is seen on either side, then intersect the exact ray with those
 //! edges' lines. No crate fits: `geo` has no visibility polygon, the CGAL wrappers need C++,
 //! and the `visibility` crates found are unmaintained or for grids; the rooms here have tens of
-//! edges, where an O(corners x edges) sweep costs a few microseconds.
+//! edges, where an O(corners x edges) sweep costs a few microseconds. A scene of more than
+//! `INDEX_EDGES_FROM` edges also gets a BVH (`geom::index`, issue 29), so each ray visits
+//! the few edges near it: O(corners log edges), the same hits bit for bit.
 //!
 //! A scene (edges and corners) is built once per layout and kept until the layout changes (the
 //! paper room's random obstacles move every 1,000 steps).
 
+use crate::geom::index::Index;
 use crate::geom::math::{angle_of, dir};
 use crate::geom::space::{Obstacle, Space, outline};
 use glam::Vec2;
+use parry2d::bounding_volume::Aabb;
+use std::cell::Cell;
 
 /// Half the side (m) of the square that stands for the open plane when a scenario has no
 /// virtual layout: far larger than any room, so every decision is as with no walls at all.
@@ -29,6 +34,9 @@ const SWEEP_EPS: f32 = 1e-4;
 const LANES: usize = 8;
 /// Two polygon vertices closer than this (m) are one.
 const SAME_POINT: f32 = 1e-4;
+/// Scenes of more edges than this get an index: below it the chunked scan of `ray_fast`
+/// is quicker (the virtual presets have at most 100 edges).
+const INDEX_EDGES_FROM: usize = 256;
 
 /// The edges of a layout and the angles the sweep must stop at: its corners and the points
 /// where two edges cross (overlapping obstacles). Built once per layout.
@@ -41,6 +49,8 @@ pub struct Scene {
     points: Vec<Vec2>,
     key_boundary: Vec<Vec2>,
     key_obstacles: Vec<Obstacle>,
+    /// A BVH over `edges` (leaf `k`: edge `k`), for more than `INDEX_EDGES_FROM` edges.
+    index: Option<Index>,
 }
 
 /// Where a ray first meets the scene: distance along the ray and the edge's index.
@@ -92,22 +102,40 @@ impl Scene {
     fn from_edges(edges: Vec<(Vec2, Vec2)>) -> Scene {
         let mut points: Vec<Vec2> = edges.iter().map(|e| e.0).collect();
         points.extend(edges.iter().map(|e| e.1));
+        let index = (edges.len() > INDEX_EDGES_FROM)
+            .then(|| Index::new(edges.iter().map(|&(a, b)| Aabb::from_points([a, b]))));
         // Proper crossings (both edges' interiors), as the paper's library breaks them.
-        for i in 0..edges.len() {
-            for j in i + 1..edges.len() {
-                let (a, b) = edges[i];
-                let (c, d) = edges[j];
-                let len = (b - a).length();
-                if len < 1e-9 {
-                    continue;
+        let crossing = |i: usize, j: usize| {
+            let (a, b) = edges[i];
+            let (c, d) = edges[j];
+            let len = (b - a).length();
+            if len < 1e-9 {
+                return None;
+            }
+            match ray_line(a, (b - a) / len, c, d) {
+                Some((t, s)) if t > 1e-6 && t < len - 1e-6 && s > 1e-6 && s < 1.0 - 1e-6 => {
+                    Some(a + (b - a) / len * t)
                 }
-                if let Some((t, s)) = ray_line(a, (b - a) / len, c, d)
-                    && t > 1e-6
-                    && t < len - 1e-6
-                    && s > 1e-6
-                    && s < 1.0 - 1e-6
-                {
-                    points.push(a + (b - a) / len * t);
+                _ => None,
+            }
+        };
+        match &index {
+            None => {
+                for i in 0..edges.len() {
+                    for j in i + 1..edges.len() {
+                        points.extend(crossing(i, j));
+                    }
+                }
+            }
+            Some(ix) => {
+                // Two edges cross only where their boxes meet; the points are sorted below,
+                // so the order they are found in changes nothing.
+                let mut near = Vec::new();
+                for (i, &(a, b)) in edges.iter().enumerate() {
+                    near.clear();
+                    ix.in_box(a.min(b), a.max(b), |j| near.push(j));
+                    near.sort_unstable();
+                    points.extend(near.iter().filter(|&&j| j > i).filter_map(|&j| crossing(i, j)));
                 }
             }
         }
@@ -133,6 +161,7 @@ impl Scene {
             points,
             key_boundary: Vec::new(),
             key_obstacles: Vec::new(),
+            index,
         }
     }
 
@@ -156,16 +185,53 @@ impl Scene {
     /// The first edge the ray from `p` along the unit vector `d` meets.
     pub fn ray(&self, p: Vec2, d: Vec2) -> Option<Hit> {
         let mut best: Option<Hit> = None;
-        for (k, &(a, b)) in self.edges.iter().enumerate() {
-            if let Some((t, s)) = ray_line(p, d, a, b)
-                && t > 1e-7
-                && (-1e-6..=1.0 + 1e-6).contains(&s)
+        for k in 0..self.edges.len() {
+            if let Some(t) = self.edge_hit(p, d, k)
                 && best.is_none_or(|h| t < h.t)
             {
                 best = Some(Hit { t, edge: k });
             }
         }
         best
+    }
+
+    /// Where the ray from `p` along `d` meets edge `k`, as `ray` counts a meeting.
+    #[inline]
+    fn edge_hit(&self, p: Vec2, d: Vec2, k: usize) -> Option<f32> {
+        let (a, b) = self.edges[k];
+        match ray_line(p, d, a, b) {
+            Some((t, s)) if t > 1e-7 && (-1e-6..=1.0 + 1e-6).contains(&s) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// `ray` through the index: the least `t` of the edges near the ray, then the first edge
+    /// (in index order) of that `t`, as `ray` keeps it. Also returns the number of edges
+    /// tested.
+    fn ray_indexed(&self, index: &Index, p: Vec2, d: Vec2) -> (Option<Hit>, usize) {
+        let visited = Cell::new(0);
+        let inf = f32::INFINITY;
+        let t = index.min_along_ray(p, d, 0.0, inf, &visited, |k, best| {
+            self.edge_hit(p, d, k).filter(|t| *t < best)
+        });
+        if t == inf {
+            return (None, visited.get());
+        }
+        let mut edge = usize::MAX;
+        let ties = index.each_along_ray(p, d, 0.0, t, |k| {
+            if k < edge && self.edge_hit(p, d, k) == Some(t) {
+                edge = k;
+            }
+        });
+        (Some(Hit { t, edge }), visited.get() + ties)
+    }
+
+    /// How many edges a ray from `p` along `d` tests (`ray_fast`'s work, issue 29).
+    pub(crate) fn ray_work(&self, p: Vec2, d: Vec2) -> usize {
+        match &self.index {
+            Some(index) => self.ray_indexed(index, p, d).1,
+            None => self.edges.len(),
+        }
     }
 
     /// The visibility polygon of `p`, counter-clockwise from the angle -pi, into `out`
@@ -232,6 +298,9 @@ impl Scene {
     /// pass is skipped; the lanes that pass are divided and tested as `ray` does.
     #[inline]
     fn ray_fast(&self, p: Vec2, d: Vec2, hint: Option<usize>) -> Option<Hit> {
+        if let Some(index) = &self.index {
+            return self.ray_indexed(index, p, d).0;
+        }
         let mut best: Option<Hit> = None;
         let mut best_t = f32::INFINITY;
         let mut best_k = usize::MAX;
@@ -336,8 +405,8 @@ impl Scene {
 
     /// Distance from `p` to the nearest edge.
     pub(crate) fn clearance(&self, p: Vec2) -> f32 {
-        let mut best = f32::INFINITY;
-        for &(a, b) in &self.edges {
+        let d2 = |k: usize| {
+            let (a, b) = self.edges[k];
             let e = b - a;
             let l2 = e.length_squared();
             let s = if l2 > 0.0 {
@@ -345,9 +414,18 @@ impl Scene {
             } else {
                 0.0
             };
-            best = best.min((a + s * e - p).length_squared());
+            (a + s * e - p).length_squared()
+        };
+        match &self.index {
+            None => (0..self.edges.len())
+                .map(d2)
+                .fold(f32::INFINITY, f32::min)
+                .sqrt(),
+            // sqrt is monotone (and correctly rounded): the least root is the root of the least.
+            Some(index) => index.min_near(p, f32::INFINITY, &Cell::new(0), |k, best| {
+                Some(d2(k).sqrt()).filter(|d| *d < best)
+            }),
         }
-        best.sqrt()
     }
 
     /// The active slice of `p`'s visibility polygon for the unit heading `h`, exactly as

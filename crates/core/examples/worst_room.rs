@@ -1,0 +1,52 @@
+//! Time per step in the largest room the input caps allow (`presets::largest_room`: 10,000
+//! wall corners, 1,000 ten-corner pillars), with T2F resets (the heuristic: ACTG, T2F, S2C)
+//! and with Vis-Poly (issue 29; goal: at most 1 ms a step):
+//! `cargo run --release -p rdw-core --example worst_room [STEPS] [CONTROLLER...]`.
+//! Prints the journey's build time, then per controller the mean and the slowest step, and
+//! the mean of the steps with a reset and of those without.
+use rdw_core::scenario::presets::largest_room;
+use rdw_core::*;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let steps: u64 = args.get(1).map(|s| s.parse().unwrap()).unwrap_or(2000);
+    let named: Vec<&str> = args.iter().skip(2).map(String::as_str).collect();
+    let all = [
+        ("t2f", ControllerSpec::parts("actg", "t2f", "s2c")),
+        ("vis-poly", ControllerSpec::whole("vis-poly")),
+    ];
+    for (name, spec) in all {
+        if !named.is_empty() && !named.contains(&name) {
+            continue;
+        }
+        let t0 = Instant::now();
+        let mut j = Registry::builtin().journey(&largest_room(spec)).unwrap();
+        let build = t0.elapsed().as_secs_f64();
+        let (mut reset, mut plain) = ((0u64, 0.0f64), (0u64, 0.0f64));
+        let mut slowest = 0.0f64;
+        for _ in 0..steps {
+            let t = Instant::now();
+            let info = j.step(&mut ()).unwrap();
+            let dt = t.elapsed().as_secs_f64();
+            slowest = slowest.max(dt);
+            let bucket = if info.reset_angle_deg.is_some() {
+                &mut reset
+            } else {
+                &mut plain
+            };
+            bucket.0 += 1;
+            bucket.1 += dt;
+        }
+        let ms = |(n, s): (u64, f64)| if n == 0 { 0.0 } else { s / n as f64 * 1e3 };
+        println!(
+            "{name}: build {build:.2} s; {steps} steps: mean {:.4} ms, slowest {:.3} ms; \
+             {} resets {:.3} ms each, other steps {:.4} ms",
+            (reset.1 + plain.1) / steps as f64 * 1e3,
+            slowest * 1e3,
+            reset.0,
+            ms(reset),
+            ms(plain),
+        );
+    }
+}
