@@ -1,10 +1,11 @@
 //! Time per step in the largest room the input caps allow (`presets::largest_room`: 10,000
 //! wall corners, 1,000 ten-corner pillars), with T2F resets (the heuristic: ACTG, T2F, S2C)
 //! and with Vis-Poly (issue 29; goal: at most 1 ms a step):
-//! `cargo run --release -p rdw-core --example worst_room [STEPS] [CONTROLLER...]`.
+//! `cargo run --release -p rdw-core --example worst_room [STEPS] [CONTROLLER...]`
+//! (`CORNERS=n PILLARS=m` in the environment: a smaller `presets::star_room`).
 //! Prints the journey's build time, then per controller the mean and the slowest step, and
 //! the mean of the steps with a reset and of those without.
-use rdw_core::scenario::presets::largest_room;
+use rdw_core::scenario::presets::{largest_room, star_room};
 use rdw_core::*;
 use std::time::Instant;
 
@@ -12,16 +13,25 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let steps: u64 = args.get(1).map(|s| s.parse().unwrap()).unwrap_or(2000);
     let named: Vec<&str> = args.iter().skip(2).map(String::as_str).collect();
+    // The first two run by default; the others when named.
     let all = [
         ("t2f", ControllerSpec::parts("actg", "t2f", "s2c")),
         ("vis-poly", ControllerSpec::whole("vis-poly")),
+        ("apf", ControllerSpec::parts("none", "apf", "apf-messinger")),
+        ("arc", ControllerSpec::whole("arc")),
+        ("r2g", ControllerSpec::parts("none", "r2g", "s2c")),
     ];
-    for (name, spec) in all {
-        if !named.is_empty() && !named.contains(&name) {
+    for (k, (name, spec)) in all.into_iter().enumerate() {
+        if (named.is_empty() && k >= 2) || (!named.is_empty() && !named.contains(&name)) {
             continue;
         }
         let t0 = Instant::now();
-        let mut j = Registry::builtin().journey(&largest_room(spec)).unwrap();
+        let env = |k: &str| std::env::var(k).ok().map(|v| v.parse::<usize>().unwrap());
+        let room = match (env("CORNERS"), env("PILLARS")) {
+            (None, None) => largest_room(spec),
+            (c, p) => star_room(c.unwrap_or(10_000), p.unwrap_or(1_000), spec),
+        };
+        let mut j = Registry::builtin().journey(&room).unwrap();
         let build = t0.elapsed().as_secs_f64();
         let (mut reset, mut plain) = ((0u64, 0.0f64), (0u64, 0.0f64));
         let mut slowest = 0.0f64;

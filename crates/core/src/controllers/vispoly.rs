@@ -7,7 +7,7 @@ use crate::sim::Context;
 use crate::error::Error;
 use crate::geom::math::{dir, signed_angle};
 use crate::geom::visibility::{
-    OPEN_HALF_SIDE, Scene, Slice, active_slice, most_similar_slice, slices,
+    MAX_SWEEP_POINTS, OPEN_HALF_SIDE, Scene, Slice, active_slice, most_similar_slice, slices,
 };
 use crate::registry::{Info, Registry};
 use crate::sim::redirector::{Gains, Redirector};
@@ -59,10 +59,26 @@ fn bits(p: Vec2) -> [u32; 2] {
 }
 
 impl VisPoly {
-    fn scenes(&mut self, ctx: &Context) {
+    /// Builds the scenes the context's spaces need, refusing one whose sweep would make a
+    /// step slower than 1 ms (`MAX_SWEEP_POINTS`).
+    fn scenes(&mut self, ctx: &Context) -> Result<(), Error> {
+        let too_many = |field: &str, scene: &Scene| {
+            let n = scene.sweep_points();
+            (n > MAX_SWEEP_POINTS).then(|| {
+                Error::invalid(
+                    field,
+                    format!(
+                        "has {n} corners and edge crossings; vis-poly sweeps them all at each step, at most {MAX_SWEEP_POINTS}"
+                    ),
+                )
+            })
+        };
         if !self.phys.matches(ctx.space()) {
             self.phys = Scene::of(ctx.space());
             self.phys_at = None;
+        }
+        if let Some(e) = too_many("room", &self.phys) {
+            return Err(e);
         }
         let at = bits(ctx.user().virt_pos);
         match ctx.virtual_layout() {
@@ -70,6 +86,9 @@ impl VisPoly {
                 if !self.virt.matches(v) {
                     self.virt = Scene::of(v);
                     self.virt_at = None;
+                }
+                if let Some(e) = too_many("virtual", &self.virt) {
+                    return Err(e);
                 }
             }
             None => {
@@ -80,6 +99,7 @@ impl VisPoly {
                 }
             }
         }
+        Ok(())
     }
 
     /// The virtual active slice at the context's pose, as `active_slice` picks it among the
@@ -109,9 +129,10 @@ impl VisPoly {
         active_slice(p, h, &self.virt_slices).map(|i| self.virt_slices[i])
     }
 
-    /// The decision at the context's pose (gains before the step's clamping, finite).
-    pub fn decide(&mut self, ctx: &Context) -> VisPolyDecision {
-        self.scenes(ctx);
+    /// The decision at the context's pose (gains before the step's clamping, finite); an
+    /// error for a room or layout of more than `MAX_SWEEP_POINTS` corners.
+    pub fn decide(&mut self, ctx: &Context) -> Result<VisPolyDecision, Error> {
+        self.scenes(ctx)?;
         let u = ctx.user();
         let neutral = VisPolyDecision {
             gains: Gains {
@@ -130,10 +151,10 @@ impl VisPoly {
         }
         let pdir = u.phys_dir();
         let (Some(va), Some(pa)) = (va, active_slice(u.phys_pos, pdir, &self.phys_slices)) else {
-            return neutral;
+            return Ok(neutral);
         };
         let Some(best) = most_similar_slice(pdir, va.area, &self.phys_slices) else {
-            return neutral;
+            return Ok(neutral);
         };
         let bis = self.phys_slices[best].bisector;
         let turn = signed_angle(pdir, bis);
@@ -152,31 +173,31 @@ impl VisPoly {
         } else {
             1.0
         };
-        VisPolyDecision {
+        Ok(VisPolyDecision {
             gains: Gains {
                 translation,
                 curvature,
             },
             target: u.phys_pos + bis,
-        }
+        })
     }
 }
 
 impl Redirector for VisPoly {
     fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        Ok(self.decide(ctx).gains.translation)
+        Ok(self.decide(ctx)?.gains.translation)
     }
     fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        Ok(self.decide(ctx).gains.curvature)
+        Ok(self.decide(ctx)?.gains.curvature)
     }
     fn gains(&mut self, ctx: &Context) -> Result<Gains, Error> {
-        Ok(self.decide(ctx).gains)
+        Ok(self.decide(ctx)?.gains)
     }
     fn rotation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
         let Some(turn) = ctx.turning().filter(|t| t.abs() > 1e-6) else {
             return Ok(1.0);
         };
-        let d = self.decide(ctx);
+        let d = self.decide(ctx)?;
         let u = ctx.user();
         let to_target = signed_angle(u.phys_dir(), d.target - u.phys_pos);
         // Toward the target: turn more physically (g_R < 1); away: less.
@@ -237,7 +258,7 @@ mod tests {
         let h: VecDeque<Pose> = VecDeque::new();
         let ctx = Context::new(&u, &s, 0.0, 0, (1.0, 0.0), &h).with_virtual(Some(&v));
         let mut vp = VisPoly::default();
-        let d = vp.decide(&ctx);
+        let d = vp.decide(&ctx).unwrap();
         assert!(near(d.target, Vec2::new(0.0, -1.0)), "{}", d.target);
         assert_eq!(d.gains.curvature, MAX_CURVATURE);
         assert!((d.gains.translation - MAX_TRANSLATION).abs() < 1e-6);
@@ -248,6 +269,28 @@ mod tests {
             .with_virtual(Some(&v))
             .with_turn(Some(-0.5));
         assert_eq!(vp.rotation_gain(&ctx2).unwrap(), MIN_ROTATION);
+    }
+
+    /// Issue 29: a room whose sweep would take over 1 ms a step is refused at the first
+    /// step, naming the room; the largest shipped layouts are not.
+    #[test]
+    fn refuses_a_room_too_large_to_sweep() {
+        let spec = crate::scenario::ControllerSpec::whole(NAME);
+        let mut j = Registry::builtin()
+            .journey(&crate::scenario::presets::largest_room(spec.clone()))
+            .unwrap();
+        let e = j.step(&mut ()).unwrap_err().to_string();
+        assert!(e.contains("room") && e.contains("at most 512"), "{e}");
+        for world in crate::scenario::presets::virtual_presets() {
+            let mut s = crate::testing::paper_room(&spec, 20);
+            s.virtual_world = crate::scenario::VirtualSpec::Preset(world.clone());
+            let scene = match crate::scenario::presets::preset(&world).unwrap() {
+                Some(v) => Scene::of(&v),
+                None => continue,
+            };
+            assert!(scene.sweep_points() <= MAX_SWEEP_POINTS / 2, "{world}");
+            Registry::builtin().journey(&s).unwrap().run(20, &mut ()).unwrap();
+        }
     }
 
     const NAME: &str = "vis-poly";

@@ -49,7 +49,8 @@ impl Index {
     /// least so far), over the pieces whose grown box, grown again by `reach`, the ray
     /// `origin + t d` can meet for `t` in `[0, best]`: a ray cast's time of impact when
     /// `leaf` casts against piece `i`. Nearer boxes are walked first (parry2d's best-first
-    /// `find_best`). Adds the number of pieces visited to `visited`.
+    /// `find_best`). Also returns the piece of that least value, if one is below `max`. Adds
+    /// the number of pieces visited to `visited`.
     pub(crate) fn min_along_ray(
         &self,
         origin: Vec2,
@@ -58,7 +59,7 @@ impl Index {
         max: f32,
         visited: &Cell<usize>,
         leaf: impl Fn(usize, f32) -> Option<f32>,
-    ) -> f32 {
+    ) -> (f32, Option<usize>) {
         let inv = Vec2::ONE / d;
         self.bvh
             .find_best(
@@ -69,7 +70,8 @@ impl Index {
                     leaf(i as usize, best)
                 },
             )
-            .map_or(max, |(_, v)| v.min(max))
+            .filter(|(_, v)| *v < max)
+            .map_or((max, None), |(i, v)| (v, Some(i as usize)))
     }
 
     /// The least of `max` and every `leaf(i, best)` (a piece's value if below `best`) over
@@ -94,26 +96,27 @@ impl Index {
             .map_or(max, |(_, v)| v.min(max))
     }
 
-    /// Calls `leaf(i)` for every piece `i` whose grown box, grown again by `reach`, the ray
-    /// `origin + t d` meets for `t` in `[0, max]` (all the pieces that can give a time of
-    /// impact of `max` or less), and returns how many.
+    /// Calls `bound = leaf(i)` for every piece `i` whose grown box, grown again by `reach`,
+    /// the ray `origin + t d` meets for `t` in `[0, bound]` (all the pieces that can give a
+    /// time of impact of `bound` or less; `leaf` returns the bound anew, never larger), depth
+    /// first, and returns how many.
     pub(crate) fn each_along_ray(
         &self,
         origin: Vec2,
         d: Vec2,
         reach: f32,
-        max: f32,
-        mut leaf: impl FnMut(usize),
+        mut bound: f32,
+        mut leaf: impl FnMut(usize) -> f32,
     ) -> usize {
         let inv = Vec2::ONE / d;
         let mut visited = 0;
         self.bvh.traverse(|node: &BvhNode| {
-            if ray_entry(node, origin, d, inv, reach, max) == f32::MAX {
+            if ray_entry(node, origin, d, inv, reach, bound) == f32::MAX {
                 return TraversalAction::Prune;
             }
             if let Some(i) = node.leaf_data() {
                 visited += 1;
-                leaf(i as usize);
+                bound = leaf(i as usize).min(bound);
             }
             TraversalAction::Continue
         });

@@ -447,6 +447,13 @@ pub struct Space {
     bbox_max: Vec2,
 }
 
+/// The wall and the obstacle a nearby ray hit first (`Space::free_length_hinted`).
+#[derive(Clone, Copy, Debug, Default)]
+struct Hint {
+    wall: Option<usize>,
+    obstacle: Option<usize>,
+}
+
 /// More obstacles than this get an index (the virtual presets have at most 24).
 const OBSTACLE_INDEX_FROM: usize = 32;
 /// More obstacle edges than this in all get an index too (a few big polygon obstacles).
@@ -750,6 +757,22 @@ impl Space {
         buffer: f32,
         max: f32,
     ) -> (f32, usize) {
+        let (t, visited) = self.free_length_hinted(origin, d, buffer, max, &mut Hint::default());
+        (t, visited)
+    }
+
+    /// `free_length`, casting first against the wall and the obstacle in `hint` (a nearby
+    /// ray's, which often bound this one's hit closely, so the index skips more) and leaving
+    /// there this ray's; with how many segments it cast against. A least value over the
+    /// same segments, so the hint changes no bit.
+    fn free_length_hinted(
+        &self,
+        origin: Vec2,
+        d: Vec2,
+        buffer: f32,
+        max: f32,
+        hint: &mut Hint,
+    ) -> (f32, usize) {
         let ray = Ray::new(origin, d);
         let cast = |s: &Segment, best: f32| {
             if buffer <= 0.0 {
@@ -779,9 +802,16 @@ impl Space {
         // Each part is the least time of impact of its segments (each cast's own, whatever
         // the best so far), so the index's order of visits changes no bit.
         let mut best = max;
+        if let Some(i) = hint.obstacle.filter(|i| *i < self.obstacle_edges.len()) {
+            best = obstacle(i, best);
+        }
+        if let Some(t) = hint.wall.and_then(|i| cast(self.walls.get(i)?, best)) {
+            visited.set(visited.get() + 1);
+            best = t;
+        }
         match &self.wall_index {
             None => {
-                visited.set(self.walls.len());
+                visited.set(visited.get() + self.walls.len());
                 for s in &self.walls {
                     if let Some(t) = cast(s, best) {
                         best = t;
@@ -789,9 +819,11 @@ impl Space {
                 }
             }
             Some(index) => {
-                best = index.min_along_ray(origin, d, buffer, best, &visited, |i, best| {
+                let (t, i) = index.min_along_ray(origin, d, buffer, best, &visited, |i, best| {
                     cast(&self.walls[i], best).filter(|t| *t < best)
                 });
+                best = t;
+                hint.wall = i.or(hint.wall);
             }
         }
         match &self.obstacle_index {
@@ -803,9 +835,11 @@ impl Space {
             Some(index) => {
                 // The leaf visits themselves are not segment casts: `obstacle` counts those.
                 let leaves = Cell::new(0);
-                best = index.min_along_ray(origin, d, buffer, best, &leaves, |i, best| {
+                let (t, i) = index.min_along_ray(origin, d, buffer, best, &leaves, |i, best| {
                     Some(obstacle(i, best)).filter(|t| *t < best)
                 });
+                best = t;
+                hint.obstacle = i.or(hint.obstacle);
             }
         }
         (best, visited.get())
@@ -887,6 +921,9 @@ impl Space {
     pub fn furthest_free(&self, p: Vec2, buffer: f32) -> (f32, f32) {
         const GRAZE: f32 = 1.745e-4; // 0.01 degree
         let max = self.diagonal() * 2.0;
+        if self.wall_index.is_some() || self.obstacle_index.is_some() {
+            return self.furthest_free_indexed(p, buffer, max, GRAZE);
+        }
         let mut best = (0.0f32, -1.0f32);
         let mut consider = |a: f32| {
             let len = self.free_length(p, dir(a), buffer, max);
@@ -906,6 +943,41 @@ impl Space {
         if buffer > 0.0 {
             for k in 0..360 {
                 consider((k as f32).to_radians());
+            }
+        }
+        (crate::geom::math::wrap_angle(best.0), best.1.max(0.0))
+    }
+
+    /// `furthest_free` in a room with an index: the same candidate headings, each cast in
+    /// the order of their angles so that each ray's hit hints the next (neighbours mostly
+    /// hit the same wall or obstacle), then the first longest in the scan's order (`>`
+    /// keeps the first of equal lengths), so the same heading and length bit for bit.
+    fn furthest_free_indexed(&self, p: Vec2, buffer: f32, max: f32, graze: f32) -> (f32, f32) {
+        let mut headings = Vec::new();
+        for v in self.vertices() {
+            let off = v - p;
+            if off.length_squared() < 1e-12 {
+                continue;
+            }
+            let a = angle_of(off);
+            headings.extend([a - graze, a + graze]);
+        }
+        if buffer > 0.0 {
+            headings.extend((0..360).map(|k| (k as f32).to_radians()));
+        }
+        let mut order: Vec<usize> = (0..headings.len()).collect();
+        order.sort_unstable_by(|&i, &j| headings[i].total_cmp(&headings[j]));
+        let mut lengths = vec![0.0f32; headings.len()];
+        let mut hint = Hint::default();
+        for i in order {
+            lengths[i] = self
+                .free_length_hinted(p, dir(headings[i]), buffer, max, &mut hint)
+                .0;
+        }
+        let mut best = (0.0f32, -1.0f32);
+        for (a, len) in headings.into_iter().zip(lengths) {
+            if len > best.1 {
+                best = (a, len);
             }
         }
         (crate::geom::math::wrap_angle(best.0), best.1.max(0.0))

@@ -34,6 +34,12 @@ const SWEEP_EPS: f32 = 1e-4;
 const LANES: usize = 8;
 /// Two polygon vertices closer than this (m) are one.
 const SAME_POINT: f32 = 1e-4;
+/// The most sweep points (corners and crossings) a scene may have for Vis-Poly, which
+/// sweeps every one at each step (issue 29): a step stays under 1 ms (`examples/worst_room`:
+/// 0.85 ms at 512 corners all in view, 1.7 ms at 1,024). The shipped rooms and virtual
+/// layouts have at most 200.
+pub const MAX_SWEEP_POINTS: usize = 512;
+
 /// Scenes of more edges than this get an index: below it the chunked scan of `ray_fast`
 /// is quicker (the virtual presets have at most 100 edges).
 const INDEX_EDGES_FROM: usize = 256;
@@ -177,6 +183,11 @@ impl Scene {
             && self.key_boundary.as_slice() == space.boundary()
     }
 
+    /// How many points the sweep stops at: the corners and the crossings of edges.
+    pub fn sweep_points(&self) -> usize {
+        self.points.len()
+    }
+
     /// The edges.
     pub fn edges(&self) -> &[(Vec2, Vec2)] {
         &self.edges
@@ -208,28 +219,51 @@ impl Scene {
     /// `ray` through the index: the least `t` of the edges near the ray, then the first edge
     /// (in index order) of that `t`, as `ray` keeps it. Also returns the number of edges
     /// tested.
-    fn ray_indexed(&self, index: &Index, p: Vec2, d: Vec2) -> (Option<Hit>, usize) {
+    fn ray_indexed(
+        &self,
+        index: &Index,
+        p: Vec2,
+        d: Vec2,
+        hint: Option<usize>,
+    ) -> (Option<Hit>, usize) {
+        // The least (t, edge) among the edges visited depth first, each node skipped when
+        // the ray enters it beyond the best t (ties are visited).
+        let first = |bound: f32, best: Option<Hit>| {
+            let mut best = best;
+            let visited = index.each_along_ray(p, d, 0.0, bound, |k| {
+                if let Some(t) = self.edge_hit(p, d, k)
+                    && best.is_none_or(|h| t < h.t || (t == h.t && k < h.edge))
+                {
+                    best = Some(Hit { t, edge: k });
+                }
+                best.map_or(f32::INFINITY, |h| h.t)
+            });
+            (best, visited)
+        };
+        // The hint's hit, when there is one, bounds the walk from the start.
+        if let Some(k) = hint.filter(|&k| k < self.edges.len())
+            && let Some(t) = self.edge_hit(p, d, k)
+        {
+            let (best, visited) = first(t, Some(Hit { t, edge: k }));
+            return (best, visited + 1);
+        }
+        // No bound: the least t best first (parry2d's walk), then the first edge of that t.
         let visited = Cell::new(0);
         let inf = f32::INFINITY;
-        let t = index.min_along_ray(p, d, 0.0, inf, &visited, |k, best| {
+        let (t, _) = index.min_along_ray(p, d, 0.0, inf, &visited, |k, best| {
             self.edge_hit(p, d, k).filter(|t| *t < best)
         });
         if t == inf {
             return (None, visited.get());
         }
-        let mut edge = usize::MAX;
-        let ties = index.each_along_ray(p, d, 0.0, t, |k| {
-            if k < edge && self.edge_hit(p, d, k) == Some(t) {
-                edge = k;
-            }
-        });
-        (Some(Hit { t, edge }), visited.get() + ties)
+        let (best, ties) = first(t, None);
+        (best, visited.get() + ties)
     }
 
     /// How many edges a ray from `p` along `d` tests (`ray_fast`'s work, issue 29).
     pub(crate) fn ray_work(&self, p: Vec2, d: Vec2) -> usize {
         match &self.index {
-            Some(index) => self.ray_indexed(index, p, d).1,
+            Some(index) => self.ray_indexed(index, p, d, None).1,
             None => self.edges.len(),
         }
     }
@@ -299,7 +333,7 @@ impl Scene {
     #[inline]
     fn ray_fast(&self, p: Vec2, d: Vec2, hint: Option<usize>) -> Option<Hit> {
         if let Some(index) = &self.index {
-            return self.ray_indexed(index, p, d).0;
+            return self.ray_indexed(index, p, d, hint).0;
         }
         let mut best: Option<Hit> = None;
         let mut best_t = f32::INFINITY;

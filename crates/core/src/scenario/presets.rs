@@ -125,29 +125,38 @@ impl VirtualPreset {
     }
 }
 
-/// The largest room the input caps allow (issue 29's worst case): a star of
-/// `MAX_VERTICES` (10,000) corners, 80 m and 79.5 m from the centre by turns, so that every
-/// corner is seen from the middle, and `MAX_FIXED_OBSTACLES` (1,000) ten-corner pillars of
-/// 0.4 m radius on a 3 m grid (10,000 polygon corners, the cap on them too); the user starts
-/// in the middle, between four pillars. For the work tests and `examples/worst_room.rs`.
+/// The largest room the input caps allow (issue 29's worst case): `star_room` with
+/// `MAX_VERTICES` (10,000) wall corners and `MAX_FIXED_OBSTACLES` (1,000) pillars of ten
+/// corners (10,000 polygon corners, the cap on them too). For the work tests and
+/// `examples/worst_room.rs`.
 pub fn largest_room(controller: crate::scenario::ControllerSpec) -> Scenario {
     use crate::geom::space::MAX_VERTICES;
     use crate::scenario::MAX_FIXED_OBSTACLES;
+    star_room(MAX_VERTICES, MAX_FIXED_OBSTACLES, controller)
+}
+
+/// A star of `corners` corners (even), 80 m and 79.5 m from the centre by turns, so that
+/// every corner is seen from the middle, with `pillars` (at most 1,024) ten-corner pillars
+/// of 0.4 m radius on a 3 m grid; the user starts in the middle, between four pillars.
+pub fn star_room(
+    corners: usize,
+    pillars: usize,
+    controller: crate::scenario::ControllerSpec,
+) -> Scenario {
     use std::f32::consts::TAU;
-    let polygon = (0..MAX_VERTICES)
+    let polygon = (0..corners)
         .map(|k| {
-            let a = TAU * k as f32 / MAX_VERTICES as f32;
+            let a = TAU * k as f32 / corners as f32;
             let r = if k % 2 == 0 { 80.0 } else { 79.5 };
             [r * a.cos(), r * a.sin()]
         })
         .collect();
-    let corners = MAX_VERTICES / MAX_FIXED_OBSTACLES;
-    let fixed = (0..MAX_FIXED_OBSTACLES)
+    let fixed = (0..pillars.min(1024))
         .map(|i| {
             let (x, z) = (3.0 * ((i % 32) as f32 - 15.5), 3.0 * ((i / 32) as f32 - 15.5));
-            let pillar = (0..corners)
+            let pillar = (0..10)
                 .map(|k| {
-                    let a = TAU * k as f32 / corners as f32;
+                    let a = TAU * k as f32 / 10.0;
                     [0.4 * a.cos(), 0.4 * a.sin()]
                 })
                 .collect();
