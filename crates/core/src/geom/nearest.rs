@@ -137,3 +137,48 @@ pub(crate) fn nearest_surface(space: &Space, p: Vec2) -> (Vec2, f32, Vec2) {
     };
     (q, d2.sqrt(), away)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With the index (issue 29), `nearest_surface` gives the scan's point, distance and
+    /// normal bit for bit in the largest room the caps allow, near walls and pillars.
+    #[test]
+    fn indexed_nearest_surface_is_the_scan() {
+        use rand::{RngExt, SeedableRng};
+        let s = crate::scenario::presets::largest_room(Default::default());
+        let corners = s.room.polygon.iter().map(|c| Vec2::new(c[0], c[1]));
+        let mut space = Space::new(&crate::geom::RoomShape::Polygon(corners.collect())).unwrap();
+        let fixed = crate::scenario::FixedObstacle::all(&s.obstacles.fixed, 1.0, "fixed");
+        space.set_obstacles(fixed.unwrap()).unwrap();
+        assert!(space.wall_index().is_some() && space.obstacle_index().is_some());
+        let scan = |p: Vec2| {
+            let mut best = nearest_on_outline(p, space.boundary(), 1.0, Vec2::Y);
+            for o in space.obstacles() {
+                let (q, out) = nearest_on_box(p, o);
+                let d2 = if o.contains(p) { 0.0 } else { (p - q).length_squared() };
+                if d2 < best.1 {
+                    best = (q, d2, out);
+                }
+            }
+            let (q, d2, n) = best;
+            let away = if d2 >= ON_SURFACE2 { (p - q) / d2.sqrt() } else { n };
+            (q, d2.sqrt(), away)
+        };
+        let bits = |(q, d, n): (Vec2, f32, Vec2)| {
+            [q.x, q.y, d, n.x, n.y].map(f32::to_bits)
+        };
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(29);
+        let pts: Vec<Vec2> = space.vertices().collect();
+        for i in 0..4000 {
+            let p = if i % 2 == 0 {
+                Vec2::new(rng.random_range(-82.0..82.0), rng.random_range(-82.0..82.0))
+            } else {
+                pts[rng.random_range(0..pts.len())]
+                    + Vec2::new(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5))
+            };
+            assert_eq!(bits(nearest_surface(&space, p)), bits(scan(p)), "{p}");
+        }
+    }
+}

@@ -864,6 +864,124 @@ mod tests {
         assert!(local * 10 > total * 8, "{local} of {total}");
     }
 
+    /// The scene of `presets::largest_room`: 20,000 edges, indexed.
+    fn largest_scene() -> (Space, Scene) {
+        let s = crate::scenario::presets::largest_room(Default::default());
+        let corners = s.room.polygon.iter().map(|c| Vec2::new(c[0], c[1]));
+        let mut space = Space::new(&crate::geom::RoomShape::Polygon(corners.collect())).unwrap();
+        let fixed = crate::scenario::FixedObstacle::all(&s.obstacles.fixed, 1.0, "fixed");
+        space.set_obstacles(fixed.unwrap()).unwrap();
+        let scene = Scene::of(&space);
+        (space, scene)
+    }
+
+    /// With the index (issue 29), `ray_fast` (any hint) is `ray` and `clearance` the scan,
+    /// bit for bit, in the largest room the caps allow; and a ray tests a bounded number of
+    /// edges, not all 20,000.
+    #[test]
+    fn indexed_scene_is_the_scan() {
+        let (space, scene) = largest_scene();
+        assert!(scene.index.is_some());
+        let ne = scene.edges().len();
+        let mut x: u32 = 0x2929_2929;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x as f32 / u32::MAX as f32
+        };
+        let (mut tested, mut worst) = (0, 0);
+        let mut angles = Vec::new();
+        for k in 0..300 {
+            let p = if k % 2 == 0 {
+                Vec2::new(rnd() * 164.0 - 82.0, rnd() * 164.0 - 82.0)
+            } else {
+                scene.points[(rnd() * scene.points.len() as f32) as usize % scene.points.len()]
+                    + Vec2::new(rnd() - 0.5, rnd() - 0.5) * 0.2
+            };
+            let scan = scene
+                .edges()
+                .iter()
+                .map(|&(a, b)| {
+                    let e = b - a;
+                    let l2 = e.length_squared();
+                    let s = if l2 > 0.0 { ((p - a).dot(e) / l2).clamp(0.0, 1.0) } else { 0.0 };
+                    (a + s * e - p).length_squared()
+                })
+                .fold(f32::INFINITY, f32::min)
+                .sqrt();
+            assert_eq!(scene.clearance(p).to_bits(), scan.to_bits(), "{p}");
+            scene.angles(p, &mut angles);
+            let mut rays: Vec<Vec2> = (0..8).map(|_| dir(rnd() * 6.4 - 3.2)).collect();
+            rays.extend([Vec2::X, Vec2::Y]);
+            for &a in angles.iter().step_by(1 + angles.len() / 8) {
+                rays.extend([dir(a - SWEEP_EPS), dir(a), dir(a + SWEEP_EPS)]);
+            }
+            for d in rays {
+                let want = scene.ray(p, d);
+                for hint in [None, want.map(|h| h.edge), Some((rnd() * ne as f32) as usize % ne)] {
+                    let got = scene.ray_fast(p, d, hint);
+                    assert_eq!(
+                        got.map(|h| (h.t.to_bits(), h.edge)),
+                        want.map(|h| (h.t.to_bits(), h.edge)),
+                        "{p} {d} {hint:?}"
+                    );
+                    tested += 1;
+                }
+                if space.is_free(p) {
+                    worst = worst.max(scene.ray_work(p, d));
+                }
+            }
+        }
+        println!("{tested} rays, at most {worst} edges tested by one from free space");
+        assert!(tested > 5_000, "{tested}");
+        assert!(worst <= 400, "{worst} edges for one ray");
+    }
+
+    /// The crossings of overlapping obstacles found through the index are the pairwise
+    /// scan's, in a scene of 300 overlapping squares' edges.
+    #[test]
+    fn indexed_crossings_are_the_scan() {
+        let mut x: u32 = 0x1357_9bdf;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x as f32 / u32::MAX as f32
+        };
+        let mut edges = Scene::square(Vec2::ZERO, 10.0).edges().to_vec();
+        for _ in 0..75 {
+            let (c, h) = (Vec2::new(rnd() * 16.0 - 8.0, rnd() * 16.0 - 8.0), 0.3 + rnd());
+            let o = Obstacle::rect(c, Vec2::new(h, h * (0.5 + rnd())));
+            edges.extend(outline(&o.corners()));
+        }
+        let scene = Scene::from_edges(edges.clone());
+        assert!(scene.index.is_some());
+        // The scan before the index.
+        let mut points: Vec<Vec2> = edges.iter().map(|e| e.0).collect();
+        points.extend(edges.iter().map(|e| e.1));
+        for i in 0..edges.len() {
+            for j in i + 1..edges.len() {
+                let (a, b) = edges[i];
+                let (c, d) = edges[j];
+                let len = (b - a).length();
+                if let Some((t, s)) = ray_line(a, (b - a) / len, c, d)
+                    && t > 1e-6
+                    && t < len - 1e-6
+                    && s > 1e-6
+                    && s < 1.0 - 1e-6
+                {
+                    points.push(a + (b - a) / len * t);
+                }
+            }
+        }
+        points.sort_by(|p, q| p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y)));
+        points.dedup_by(|p, q| (*p - *q).length_squared() < 1e-12);
+        assert!(points.len() > edges.len() + 100, "{}", points.len());
+        let bits = |v: &[Vec2]| v.iter().map(|p| (p.x.to_bits(), p.y.to_bits())).collect::<Vec<_>>();
+        assert_eq!(bits(&scene.points), bits(&points));
+    }
+
     /// `ray_fast` (its necessary condition before dividing, any hint)
     /// finds bit for bit what `ray` does: every virtual preset, the paper room with obstacles,
     /// a rotated box (many directions) and the open square, at random positions (free or not)
