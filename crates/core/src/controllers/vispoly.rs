@@ -293,6 +293,32 @@ mod tests {
         }
     }
 
+    /// No room file or golden scenario the repository ships is refused by the cap: each
+    /// walks 50 steps with Vis-Poly.
+    #[test]
+    fn shipped_rooms_are_within_the_cap() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let mut walked = 0;
+        for dir in ["rooms", "tests/scenarios"] {
+            for entry in std::fs::read_dir(root.join(dir)).unwrap() {
+                let path = entry.unwrap().path();
+                if path.extension().is_none_or(|e| e != "toml") {
+                    continue;
+                }
+                let text = std::fs::read_to_string(&path).unwrap();
+                let mut s = crate::scenario::Scenario::default()
+                    .with_room_file(&text)
+                    .unwrap();
+                s.controller = crate::scenario::ControllerSpec::whole(NAME);
+                let mut j = Registry::builtin().journey(&s).unwrap();
+                j.run(50, &mut ())
+                    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                walked += 1;
+            }
+        }
+        assert!(walked >= 9, "{walked}");
+    }
+
     const NAME: &str = "vis-poly";
 
     /// Steps per second in every virtual preset, release build: `cargo test --release -p

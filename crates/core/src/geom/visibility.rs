@@ -261,6 +261,7 @@ impl Scene {
     }
 
     /// How many edges a ray from `p` along `d` tests (`ray_fast`'s work, issue 29).
+    #[cfg(test)]
     pub(crate) fn ray_work(&self, p: Vec2, d: Vec2) -> usize {
         match &self.index {
             Some(index) => self.ray_indexed(index, p, d, None).1,
