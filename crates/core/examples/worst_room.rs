@@ -37,7 +37,13 @@ fn main() {
         let mut slowest = 0.0f64;
         for _ in 0..steps {
             let t = Instant::now();
-            let info = j.step(&mut ()).unwrap();
+            let info = match j.step(&mut ()) {
+                Ok(info) => info,
+                Err(e) => {
+                    println!("{name}: refused: {e}");
+                    break;
+                }
+            };
             let dt = t.elapsed().as_secs_f64();
             slowest = slowest.max(dt);
             let bucket = if info.reset_angle_deg.is_some() {
@@ -47,6 +53,9 @@ fn main() {
             };
             bucket.0 += 1;
             bucket.1 += dt;
+        }
+        if reset.0 + plain.0 < steps {
+            continue;
         }
         let ms = |(n, s): (u64, f64)| if n == 0 { 0.0 } else { s / n as f64 * 1e3 };
         println!(

@@ -3,7 +3,8 @@
 //! query instead of all of them (issue 29: a room of 10,000 corners made T2F's reset and
 //! Vis-Poly's step quadratic).
 //!
-//! The tree is parry2d 0.31's `partitioning::Bvh` (binned SAH build); only its shape is used:
+//! The tree is parry2d 0.31's `partitioning::Bvh` (its PLOC build, the one it recommends
+//! for ray casts); only its shape is used:
 //! the traversal and the node tests are ours, because every query here must return bit for
 //! bit what a scan over all pieces returns. That holds because each query is a minimum (or a
 //! sum of integers, or an "any") of per-piece values computed by the very function the scan
@@ -41,7 +42,7 @@ impl Index {
             .map(|b| Aabb::new(b.mins - Vec2::splat(SLACK), b.maxs + Vec2::splat(SLACK)))
             .collect();
         Index {
-            bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &grown),
+            bvh: Bvh::from_leaves(BvhBuildStrategy::Ploc, &grown),
         }
     }
 
@@ -197,29 +198,30 @@ fn box_distance(node: &BvhNode, p: Vec2) -> f32 {
 /// When the ray `origin + t d` enters the node's box grown by `reach` (0 if it starts
 /// inside), or `f32::MAX` if it misses the box for `t` in `[0, max]` (a slab test; `inv` is
 /// `1 / d`, infinite along an axis the ray does not move on). `find_best` skips a node whose
-/// entry is not below the best so far; what is not a clear miss (a NaN) enters at 0.
-#[inline]
+/// entry is not below the best so far; what is not a clear miss (a NaN) enters.
+#[inline(always)]
 fn ray_entry(node: &BvhNode, origin: Vec2, d: Vec2, inv: Vec2, reach: f32, max: f32) -> f32 {
     let lo = node.mins() - Vec2::splat(reach);
     let hi = node.maxs() + Vec2::splat(reach);
     let (mut t0, mut t1) = (0.0f32, max);
-    for k in 0..2 {
-        let (o, dk, ik) = (origin[k], d[k], inv[k]);
+    // One slab: a ray parallel to it is inside it or never meets the box.
+    let mut slab = |o: f32, dk: f32, ik: f32, lo: f32, hi: f32| {
         if dk == 0.0 {
-            // Parallel to this slab: inside it or never.
-            if o < lo[k] || o > hi[k] {
-                return f32::MAX;
-            }
-            continue;
+            return o >= lo && o <= hi;
         }
-        let (a, b) = ((lo[k] - o) * ik, (hi[k] - o) * ik);
+        let (a, b) = ((lo - o) * ik, (hi - o) * ik);
         let (near, far) = if a <= b { (a, b) } else { (b, a) };
+        // Comparisons, not min/max: a NaN leaves the bounds as they were.
         if near > t0 {
             t0 = near;
         }
         if far < t1 {
             t1 = far;
         }
+        true
+    };
+    if !slab(origin.x, d.x, inv.x, lo.x, hi.x) || !slab(origin.y, d.y, inv.y, lo.y, hi.y) {
+        return f32::MAX;
     }
     if t0 > t1 { f32::MAX } else { t0 }
 }
