@@ -289,7 +289,11 @@ mod tests {
                 None => continue,
             };
             assert!(scene.sweep_points() <= MAX_SWEEP_POINTS / 2, "{world}");
-            Registry::builtin().journey(&s).unwrap().run(20, &mut ()).unwrap();
+            Registry::builtin()
+                .journey(&s)
+                .unwrap()
+                .run(20, &mut ())
+                .unwrap();
         }
     }
 

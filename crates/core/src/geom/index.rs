@@ -15,9 +15,9 @@
 //! the grown box whatever the rounding.
 
 use glam::Vec2;
-use std::cell::Cell;
 use parry2d::bounding_volume::Aabb;
 use parry2d::partitioning::{Bvh, BvhBuildStrategy, BvhNode, TraversalAction};
+use std::cell::Cell;
 
 /// How far (m) each leaf's box is grown beyond its piece's own box: 25 units in the last
 /// place of the largest coordinate a room may have (`space::MAX_COORD`, 8,192 m, where one
@@ -129,11 +129,7 @@ impl Index {
     /// in order keeping strictly smaller values finds. First the least distance `r` (sqrt is
     /// monotone, so the root of the least `d2` is the least root), then every piece within
     /// `r` for the first of that `d2`.
-    pub(crate) fn first_nearest(
-        &self,
-        p: Vec2,
-        d2: impl Fn(usize) -> f32,
-    ) -> Option<(usize, f32)> {
+    pub(crate) fn first_nearest(&self, p: Vec2, d2: impl Fn(usize) -> f32) -> Option<(usize, f32)> {
         let r = self.min_near(p, f32::INFINITY, &Cell::new(0), |i, best| {
             Some(d2(i).sqrt()).filter(|d| *d < best)
         });

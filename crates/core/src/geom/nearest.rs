@@ -157,18 +157,24 @@ mod tests {
             let mut best = nearest_on_outline(p, space.boundary(), 1.0, Vec2::Y);
             for o in space.obstacles() {
                 let (q, out) = nearest_on_box(p, o);
-                let d2 = if o.contains(p) { 0.0 } else { (p - q).length_squared() };
+                let d2 = if o.contains(p) {
+                    0.0
+                } else {
+                    (p - q).length_squared()
+                };
                 if d2 < best.1 {
                     best = (q, d2, out);
                 }
             }
             let (q, d2, n) = best;
-            let away = if d2 >= ON_SURFACE2 { (p - q) / d2.sqrt() } else { n };
+            let away = if d2 >= ON_SURFACE2 {
+                (p - q) / d2.sqrt()
+            } else {
+                n
+            };
             (q, d2.sqrt(), away)
         };
-        let bits = |(q, d, n): (Vec2, f32, Vec2)| {
-            [q.x, q.y, d, n.x, n.y].map(f32::to_bits)
-        };
+        let bits = |(q, d, n): (Vec2, f32, Vec2)| [q.x, q.y, d, n.x, n.y].map(f32::to_bits);
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(29);
         let pts: Vec<Vec2> = space.vertices().collect();
         for i in 0..4000 {

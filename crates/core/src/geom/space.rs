@@ -613,15 +613,13 @@ impl Space {
                 })
             )
         };
-        let fits = o.half.x > 0.0
-            && o.half.y > 0.0
-            && corners.iter().all(|c| self.inside_boundary(*c));
+        let fits =
+            o.half.x > 0.0 && o.half.y > 0.0 && corners.iter().all(|c| self.inside_boundary(*c));
         let Some(index) = &self.wall_index else {
             return fits
                 && !self.boundary.iter().any(|v| o.strictly_contains(*v))
                 && (o.polygon.is_none()
-                    || !outline(&corners)
-                        .any(|e| outline(&self.boundary).any(|w| crosses(e, w))));
+                    || !outline(&corners).any(|e| outline(&self.boundary).any(|w| crosses(e, w))));
         };
         // The same tests on the walls near the obstacle: corner `j` (wall `j`'s start) can be
         // inside it, or wall `j` cross an edge, only where wall `j`'s box meets its box.
@@ -1166,8 +1164,10 @@ mod tests {
             let p = match i % 3 {
                 0 => Vec2::new(rng.random_range(-82.0..82.0), rng.random_range(-82.0..82.0)),
                 // Near a corner (a wall's or a pillar's), where hits are nearly tied.
-                _ => corners[rng.random_range(0..corners.len())]
-                    + Vec2::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3)),
+                _ => {
+                    corners[rng.random_range(0..corners.len())]
+                        + Vec2::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3))
+                }
             };
             assert_eq!(
                 s.inside_boundary(p),

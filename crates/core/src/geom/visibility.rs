@@ -141,7 +141,11 @@ impl Scene {
                     near.clear();
                     ix.in_box(a.min(b), a.max(b), |j| near.push(j));
                     near.sort_unstable();
-                    points.extend(near.iter().filter(|&&j| j > i).filter_map(|&j| crossing(i, j)));
+                    points.extend(
+                        near.iter()
+                            .filter(|&&j| j > i)
+                            .filter_map(|&j| crossing(i, j)),
+                    );
                 }
             }
         }
@@ -906,7 +910,11 @@ mod tests {
                 .map(|&(a, b)| {
                     let e = b - a;
                     let l2 = e.length_squared();
-                    let s = if l2 > 0.0 { ((p - a).dot(e) / l2).clamp(0.0, 1.0) } else { 0.0 };
+                    let s = if l2 > 0.0 {
+                        ((p - a).dot(e) / l2).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
                     (a + s * e - p).length_squared()
                 })
                 .fold(f32::INFINITY, f32::min)
@@ -920,7 +928,11 @@ mod tests {
             }
             for d in rays {
                 let want = scene.ray(p, d);
-                for hint in [None, want.map(|h| h.edge), Some((rnd() * ne as f32) as usize % ne)] {
+                for hint in [
+                    None,
+                    want.map(|h| h.edge),
+                    Some((rnd() * ne as f32) as usize % ne),
+                ] {
                     let got = scene.ray_fast(p, d, hint);
                     assert_eq!(
                         got.map(|h| (h.t.to_bits(), h.edge)),
@@ -952,7 +964,10 @@ mod tests {
         };
         let mut edges = Scene::square(Vec2::ZERO, 10.0).edges().to_vec();
         for _ in 0..75 {
-            let (c, h) = (Vec2::new(rnd() * 16.0 - 8.0, rnd() * 16.0 - 8.0), 0.3 + rnd());
+            let (c, h) = (
+                Vec2::new(rnd() * 16.0 - 8.0, rnd() * 16.0 - 8.0),
+                0.3 + rnd(),
+            );
             let o = Obstacle::rect(c, Vec2::new(h, h * (0.5 + rnd())));
             edges.extend(outline(&o.corners()));
         }
@@ -979,7 +994,11 @@ mod tests {
         points.sort_by(|p, q| p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y)));
         points.dedup_by(|p, q| (*p - *q).length_squared() < 1e-12);
         assert!(points.len() > edges.len() + 100, "{}", points.len());
-        let bits = |v: &[Vec2]| v.iter().map(|p| (p.x.to_bits(), p.y.to_bits())).collect::<Vec<_>>();
+        let bits = |v: &[Vec2]| {
+            v.iter()
+                .map(|p| (p.x.to_bits(), p.y.to_bits()))
+                .collect::<Vec<_>>()
+        };
         assert_eq!(bits(&scene.points), bits(&points));
     }
 

@@ -153,7 +153,10 @@ pub fn star_room(
         .collect();
     let fixed = (0..pillars.min(1024))
         .map(|i| {
-            let (x, z) = (3.0 * ((i % 32) as f32 - 15.5), 3.0 * ((i / 32) as f32 - 15.5));
+            let (x, z) = (
+                3.0 * ((i % 32) as f32 - 15.5),
+                3.0 * ((i / 32) as f32 - 15.5),
+            );
             let pillar = (0..10)
                 .map(|k| {
                     let a = TAU * k as f32 / 10.0;
