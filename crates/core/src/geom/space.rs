@@ -583,6 +583,7 @@ impl Space {
     }
 
     /// Whether `p` is inside the boundary (on it counts as inside).
+    #[inline]
     pub fn inside_boundary(&self, p: Vec2) -> bool {
         let Some(index) = &self.wall_index else {
             return parry2d::utils::point_in_poly2d(p, &self.boundary);
@@ -684,11 +685,13 @@ impl Space {
     }
 
     /// Whether `p` is in the walkable area: inside the boundary and outside every obstacle.
+    #[inline]
     pub fn is_free(&self, p: Vec2) -> bool {
         self.inside_boundary(p) && !self.in_obstacle(p)
     }
 
     /// Whether `p` is inside or on an obstacle.
+    #[inline]
     fn in_obstacle(&self, p: Vec2) -> bool {
         let Some(index) = &self.obstacle_index else {
             return self.obstacles.iter().any(|o| o.contains(p));
@@ -701,6 +704,7 @@ impl Space {
 
     /// Obstacle `i`'s distance from `p`: a rectangle's is its box's, a polygon's its nearest
     /// edge's.
+    #[inline]
     fn obstacle_distance(&self, i: usize, p: Vec2) -> f32 {
         let (b, e) = &self.obstacle_edges[i];
         if self.obstacles[i].polygon.is_none() {
@@ -716,6 +720,15 @@ impl Space {
     pub fn clearance(&self, p: Vec2) -> f32 {
         if !self.is_free(p) {
             return 0.0;
+        }
+        if self.wall_index.is_none() && self.obstacle_index.is_none() {
+            // The scan, as it always was (the common small room: no extra work per call).
+            let walls = self
+                .walls
+                .iter()
+                .map(|s| s.distance_to_local_point(p, true));
+            let boxes = (0..self.obstacles.len()).map(|i| self.obstacle_distance(i, p));
+            return walls.chain(boxes).fold(f32::MAX, f32::min);
         }
         // A minimum: the same whichever order the index visits walls and obstacles in.
         let visited = Cell::new(0);
@@ -743,8 +756,44 @@ impl Space {
     /// How far the user at `origin` can walk along the unit vector `d` before coming within
     /// `buffer` of a wall or an obstacle; `max` if nothing is closer. `origin` must be free and
     /// farther than `buffer` from every edge.
+    #[inline]
     pub fn free_length(&self, origin: Vec2, d: Vec2, buffer: f32, max: f32) -> f32 {
+        if self.wall_index.is_none() && self.obstacle_index.is_none() {
+            return self.free_length_scan(origin, d, buffer, max);
+        }
         self.free_length_counted(origin, d, buffer, max).0
+    }
+
+    /// `free_length` by a scan of every segment, as it always was (the common small room).
+    fn free_length_scan(&self, origin: Vec2, d: Vec2, buffer: f32, max: f32) -> f32 {
+        let ray = Ray::new(origin, d);
+        let mut best = max;
+        let cast = |s: &Segment, best: &mut f32| {
+            let t = if buffer <= 0.0 {
+                s.cast_local_ray(&ray, *best, true)
+            } else {
+                Capsule::new(s.a, s.b, buffer).cast_local_ray(&ray, *best, true)
+            };
+            if let Some(t) = t {
+                *best = t;
+            }
+        };
+        for s in &self.walls {
+            cast(s, &mut best);
+        }
+        for (b, edges) in &self.obstacle_edges {
+            // Skip the edges when the ray misses the (buffer-grown) box.
+            let grown = Aabb::new(
+                b.mins - Vec2::splat(buffer + EDGE_OVERLAP),
+                b.maxs + Vec2::splat(buffer + EDGE_OVERLAP),
+            );
+            if grown.cast_local_ray(&ray, best, true).is_some() {
+                for s in edges {
+                    cast(s, &mut best);
+                }
+            }
+        }
+        best
     }
 
     /// `free_length`, and how many segments it cast against (the work, issue 29).
