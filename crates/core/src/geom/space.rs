@@ -1259,6 +1259,100 @@ mod tests {
         assert!(rays > 5_000 && points == 3000, "{rays} {points}");
     }
 
+    /// Random star-shaped rooms of 60 to 3,000 corners (long and short walls in every
+    /// direction, deep occlusion) with 40 squares and 4 polygon obstacles: the indexed casts,
+    /// clearance, containment and T2F's heading give the scans' bits.
+    #[test]
+    fn index_is_the_scan_in_random_rooms() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(2929);
+        let mut checked = 0;
+        for n in [60, 300, 3000] {
+            let mut angles: Vec<f32> = (0..n).map(|_| rng.random_range(-PI..PI)).collect();
+            angles.sort_by(f32::total_cmp);
+            angles.dedup();
+            let corners = angles
+                .iter()
+                .map(|&a| rng.random_range(20.0..80.0f32) * dir(a))
+                .collect();
+            let mut s = Space::new(&RoomShape::Polygon(corners)).unwrap();
+            let mut obstacles: Vec<Obstacle> = (0..40)
+                .map(|_| {
+                    let c = Vec2::new(rng.random_range(-14.0..14.0), rng.random_range(-14.0..14.0));
+                    Obstacle::square(c, rng.random_range(0.3..2.5))
+                })
+                .collect();
+            for k in 0..4 {
+                let c = Vec2::new(rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0));
+                let m = 3 + 40 * k;
+                let pts = (0..m)
+                    .map(|j| {
+                        let r = if j % 2 == 0 { 1.5 } else { 0.6 };
+                        c + r * dir(j as f32 * 2.0 * PI / m as f32)
+                    })
+                    .collect();
+                obstacles.push(Obstacle::polygon(pts).unwrap());
+            }
+            s.set_obstacles(obstacles).unwrap();
+            assert!(s.wall_index.is_some() && s.obstacle_index.is_some());
+            for i in 0..400 {
+                let p = Vec2::new(rng.random_range(-40.0..40.0), rng.random_range(-40.0..40.0));
+                assert_eq!(
+                    s.clearance(p).to_bits(),
+                    scan_clearance(&s, p).to_bits(),
+                    "{p}"
+                );
+                assert_eq!(
+                    s.inside_boundary(p),
+                    parry2d::utils::point_in_poly2d(p, &s.boundary),
+                    "{p}"
+                );
+                if !s.is_free(p) {
+                    continue;
+                }
+                for buffer in [0.0, 0.3] {
+                    for _ in 0..6 {
+                        let a = rng.random_range(-PI..PI);
+                        let got = s.free_length(p, dir(a), buffer, 500.0);
+                        let want = scan_free_length(&s, p, dir(a), buffer, 500.0);
+                        assert_eq!(got.to_bits(), want.to_bits(), "{p} {a} {buffer}");
+                    }
+                    if i % 20 == 0 && s.clearance(p) > buffer + 0.01 {
+                        // T2F's heading and length, against the scan's candidate loop.
+                        let max = s.diagonal() * 2.0;
+                        let mut best = (0.0f32, -1.0f32);
+                        let mut consider = |a: f32| {
+                            let len = scan_free_length(&s, p, dir(a), buffer, max);
+                            if len > best.1 {
+                                best = (a, len);
+                            }
+                        };
+                        for v in s.vertices() {
+                            if (v - p).length_squared() < 1e-12 {
+                                continue;
+                            }
+                            let a = angle_of(v - p);
+                            consider(a - 1.745e-4);
+                            consider(a + 1.745e-4);
+                        }
+                        if buffer > 0.0 {
+                            (0..360).for_each(|k| consider((k as f32).to_radians()));
+                        }
+                        let want = (crate::geom::math::wrap_angle(best.0), best.1.max(0.0));
+                        let got = s.furthest_free(p, buffer);
+                        assert_eq!(
+                            (got.0.to_bits(), got.1.to_bits()),
+                            (want.0.to_bits(), want.1.to_bits()),
+                            "{p} {buffer}"
+                        );
+                    }
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 300, "{checked}");
+    }
+
     /// Issue 29's regression test: in the largest room the caps allow, a ray cast, a
     /// clearance and containment visit a bounded number of segments, not all 20,000 (a scan
     /// visited every one; T2F's reset casts two rays per corner, so a scan made it quadratic).

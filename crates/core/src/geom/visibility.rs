@@ -35,9 +35,9 @@ const LANES: usize = 8;
 /// Two polygon vertices closer than this (m) are one.
 const SAME_POINT: f32 = 1e-4;
 /// The most sweep points (corners and crossings) a scene may have for Vis-Poly, which
-/// sweeps every one at each step (issue 29): a step stays under 1 ms (`examples/worst_room`:
-/// 0.85 ms at 512 corners all in view, 1.7 ms at 1,024). The shipped rooms and virtual
-/// layouts have at most 200.
+/// sweeps every one at each step (issue 29): a step stays under 1 ms (`examples/worst_room`
+/// on a loaded 2-core machine: 0.5-0.6 ms at 512 corners all in view, 1.1 ms at 768, 1.5 ms
+/// at 1,024). The shipped rooms and virtual layouts have at most 200.
 pub const MAX_SWEEP_POINTS: usize = 512;
 
 /// Scenes of more edges than this get an index: below it the chunked scan of `ray_fast`
