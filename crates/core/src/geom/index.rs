@@ -4,9 +4,8 @@
 //! Vis-Poly's step quadratic).
 //!
 //! The tree is parry2d 0.31's `partitioning::Bvh` (its PLOC build, the one it recommends
-//! for ray casts); only its shape is used:
-//! the traversal and the node tests are ours, because every query here must return bit for
-//! bit what a scan over all pieces returns. That holds because each query is a minimum (or a
+//! for ray casts), walked by its `find_best` and `traverse`; the node tests are ours,
+//! because every query here must return bit for bit what a scan over all pieces returns. That holds because each query is a minimum (or a
 //! sum of integers, or an "any") of per-piece values computed by the very function the scan
 //! calls, which does not depend on the order the pieces are visited in, and because a node
 //! is skipped only when no piece in it can take part: each leaf's box is its piece's box

@@ -847,7 +847,9 @@ impl Space {
             best
         };
         // Each part is the least time of impact of its segments (each cast's own, whatever
-        // the best so far), so the index's order of visits changes no bit.
+        // the best so far), so the index's order of visits changes no bit; but for the box
+        // pre-test kept from the scan, which could skip an obstacle another order casts
+        // only where two surfaces lie within a few ulps along the ray.
         let mut best = max;
         if let Some(i) = hint.obstacle.filter(|i| *i < self.obstacle_edges.len()) {
             best = obstacle(i, best);
