@@ -9,14 +9,19 @@
 //! after it to learn which edge is seen on either side, then intersect the exact ray with those
 //! edges' lines. No crate fits: `geo` has no visibility polygon, the CGAL wrappers need C++,
 //! and the `visibility` crates found are unmaintained or for grids; the rooms here have tens of
-//! edges, where an O(corners x edges) sweep costs a few microseconds.
+//! edges, where an O(corners x edges) sweep costs a few microseconds. A scene of more than
+//! `INDEX_EDGES_FROM` edges also gets a BVH (`geom::index`, issue 29), so each ray visits
+//! the few edges near it: O(corners log edges), the same hits bit for bit.
 //!
 //! A scene (edges and corners) is built once per layout and kept until the layout changes (the
 //! paper room's random obstacles move every 1,000 steps).
 
+use crate::geom::index::Index;
 use crate::geom::math::{angle_of, dir};
 use crate::geom::space::{Obstacle, Space, outline};
 use glam::Vec2;
+use parry2d::bounding_volume::Aabb;
+use std::cell::Cell;
 
 /// Half the side (m) of the square that stands for the open plane when a scenario has no
 /// virtual layout: far larger than any room, so every decision is as with no walls at all.
@@ -29,6 +34,15 @@ const SWEEP_EPS: f32 = 1e-4;
 const LANES: usize = 8;
 /// Two polygon vertices closer than this (m) are one.
 const SAME_POINT: f32 = 1e-4;
+/// The most sweep points (corners and crossings) a scene may have for Vis-Poly, which
+/// sweeps every one at each step (issue 29): a step stays under 1 ms (`examples/worst_room`
+/// on a loaded 2-core machine: 0.5-0.6 ms at 512 corners all in view, 1.1 ms at 768, 1.5 ms
+/// at 1,024). The shipped rooms and virtual layouts have at most 200.
+pub const MAX_SWEEP_POINTS: usize = 512;
+
+/// Scenes of more edges than this get an index: below it the chunked scan of `ray_fast`
+/// is quicker (the virtual presets have at most 100 edges).
+const INDEX_EDGES_FROM: usize = 256;
 
 /// The edges of a layout and the angles the sweep must stop at: its corners and the points
 /// where two edges cross (overlapping obstacles). Built once per layout.
@@ -41,6 +55,8 @@ pub struct Scene {
     points: Vec<Vec2>,
     key_boundary: Vec<Vec2>,
     key_obstacles: Vec<Obstacle>,
+    /// A BVH over `edges` (leaf `k`: edge `k`), for more than `INDEX_EDGES_FROM` edges.
+    index: Option<Index>,
 }
 
 /// Where a ray first meets the scene: distance along the ray and the edge's index.
@@ -92,22 +108,44 @@ impl Scene {
     fn from_edges(edges: Vec<(Vec2, Vec2)>) -> Scene {
         let mut points: Vec<Vec2> = edges.iter().map(|e| e.0).collect();
         points.extend(edges.iter().map(|e| e.1));
+        let index = (edges.len() > INDEX_EDGES_FROM)
+            .then(|| Index::new(edges.iter().map(|&(a, b)| Aabb::from_points([a, b]))));
         // Proper crossings (both edges' interiors), as the paper's library breaks them.
-        for i in 0..edges.len() {
-            for j in i + 1..edges.len() {
-                let (a, b) = edges[i];
-                let (c, d) = edges[j];
-                let len = (b - a).length();
-                if len < 1e-9 {
-                    continue;
+        let crossing = |i: usize, j: usize| {
+            let (a, b) = edges[i];
+            let (c, d) = edges[j];
+            let len = (b - a).length();
+            if len < 1e-9 {
+                return None;
+            }
+            match ray_line(a, (b - a) / len, c, d) {
+                Some((t, s)) if t > 1e-6 && t < len - 1e-6 && s > 1e-6 && s < 1.0 - 1e-6 => {
+                    Some(a + (b - a) / len * t)
                 }
-                if let Some((t, s)) = ray_line(a, (b - a) / len, c, d)
-                    && t > 1e-6
-                    && t < len - 1e-6
-                    && s > 1e-6
-                    && s < 1.0 - 1e-6
-                {
-                    points.push(a + (b - a) / len * t);
+                _ => None,
+            }
+        };
+        match &index {
+            None => {
+                for i in 0..edges.len() {
+                    for j in i + 1..edges.len() {
+                        points.extend(crossing(i, j));
+                    }
+                }
+            }
+            Some(ix) => {
+                // Two edges cross only where their boxes meet; the points are sorted below,
+                // so the order they are found in changes nothing.
+                let mut near = Vec::new();
+                for (i, &(a, b)) in edges.iter().enumerate() {
+                    near.clear();
+                    ix.in_box(a.min(b), a.max(b), |j| near.push(j));
+                    near.sort_unstable();
+                    points.extend(
+                        near.iter()
+                            .filter(|&&j| j > i)
+                            .filter_map(|&j| crossing(i, j)),
+                    );
                 }
             }
         }
@@ -133,6 +171,7 @@ impl Scene {
             points,
             key_boundary: Vec::new(),
             key_obstacles: Vec::new(),
+            index,
         }
     }
 
@@ -148,6 +187,11 @@ impl Scene {
             && self.key_boundary.as_slice() == space.boundary()
     }
 
+    /// How many points the sweep stops at: the corners and the crossings of edges.
+    pub fn sweep_points(&self) -> usize {
+        self.points.len()
+    }
+
     /// The edges.
     pub fn edges(&self) -> &[(Vec2, Vec2)] {
         &self.edges
@@ -156,16 +200,77 @@ impl Scene {
     /// The first edge the ray from `p` along the unit vector `d` meets.
     pub fn ray(&self, p: Vec2, d: Vec2) -> Option<Hit> {
         let mut best: Option<Hit> = None;
-        for (k, &(a, b)) in self.edges.iter().enumerate() {
-            if let Some((t, s)) = ray_line(p, d, a, b)
-                && t > 1e-7
-                && (-1e-6..=1.0 + 1e-6).contains(&s)
+        for k in 0..self.edges.len() {
+            if let Some(t) = self.edge_hit(p, d, k)
                 && best.is_none_or(|h| t < h.t)
             {
                 best = Some(Hit { t, edge: k });
             }
         }
         best
+    }
+
+    /// Where the ray from `p` along `d` meets edge `k`, as `ray` counts a meeting.
+    #[inline]
+    fn edge_hit(&self, p: Vec2, d: Vec2, k: usize) -> Option<f32> {
+        let (a, b) = self.edges[k];
+        match ray_line(p, d, a, b) {
+            Some((t, s)) if t > 1e-7 && (-1e-6..=1.0 + 1e-6).contains(&s) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// `ray` through the index: the least `t` of the edges near the ray, then the first edge
+    /// (in index order) of that `t`, as `ray` keeps it. Also returns the number of edges
+    /// tested.
+    fn ray_indexed(
+        &self,
+        index: &Index,
+        p: Vec2,
+        d: Vec2,
+        hint: Option<usize>,
+    ) -> (Option<Hit>, usize) {
+        // The least (t, edge) among the edges visited depth first, each node skipped when
+        // the ray enters it beyond the best t (ties are visited).
+        let first = |bound: f32, best: Option<Hit>| {
+            let mut best = best;
+            let visited = index.each_along_ray(p, d, 0.0, bound, |k| {
+                if let Some(t) = self.edge_hit(p, d, k)
+                    && best.is_none_or(|h| t < h.t || (t == h.t && k < h.edge))
+                {
+                    best = Some(Hit { t, edge: k });
+                }
+                best.map_or(f32::INFINITY, |h| h.t)
+            });
+            (best, visited)
+        };
+        // The hint's hit, when there is one, bounds the walk from the start.
+        if let Some(k) = hint.filter(|&k| k < self.edges.len())
+            && let Some(t) = self.edge_hit(p, d, k)
+        {
+            let (best, visited) = first(t, Some(Hit { t, edge: k }));
+            return (best, visited + 1);
+        }
+        // No bound: the least t best first (parry2d's walk), then the first edge of that t.
+        let visited = Cell::new(0);
+        let inf = f32::INFINITY;
+        let (t, _) = index.min_along_ray(p, d, 0.0, inf, &visited, |k, best| {
+            self.edge_hit(p, d, k).filter(|t| *t < best)
+        });
+        if t == inf {
+            return (None, visited.get());
+        }
+        let (best, ties) = first(t, None);
+        (best, visited.get() + ties)
+    }
+
+    /// How many edges a ray from `p` along `d` tests (`ray_fast`'s work, issue 29).
+    #[cfg(test)]
+    pub(crate) fn ray_work(&self, p: Vec2, d: Vec2) -> usize {
+        match &self.index {
+            Some(index) => self.ray_indexed(index, p, d, None).1,
+            None => self.edges.len(),
+        }
     }
 
     /// The visibility polygon of `p`, counter-clockwise from the angle -pi, into `out`
@@ -232,6 +337,9 @@ impl Scene {
     /// pass is skipped; the lanes that pass are divided and tested as `ray` does.
     #[inline]
     fn ray_fast(&self, p: Vec2, d: Vec2, hint: Option<usize>) -> Option<Hit> {
+        if let Some(index) = &self.index {
+            return self.ray_indexed(index, p, d, hint).0;
+        }
         let mut best: Option<Hit> = None;
         let mut best_t = f32::INFINITY;
         let mut best_k = usize::MAX;
@@ -336,8 +444,8 @@ impl Scene {
 
     /// Distance from `p` to the nearest edge.
     pub(crate) fn clearance(&self, p: Vec2) -> f32 {
-        let mut best = f32::INFINITY;
-        for &(a, b) in &self.edges {
+        let d2 = |k: usize| {
+            let (a, b) = self.edges[k];
             let e = b - a;
             let l2 = e.length_squared();
             let s = if l2 > 0.0 {
@@ -345,9 +453,18 @@ impl Scene {
             } else {
                 0.0
             };
-            best = best.min((a + s * e - p).length_squared());
+            (a + s * e - p).length_squared()
+        };
+        match &self.index {
+            None => (0..self.edges.len())
+                .map(d2)
+                .fold(f32::INFINITY, f32::min)
+                .sqrt(),
+            // sqrt is monotone (and correctly rounded): the least root is the root of the least.
+            Some(index) => index.min_near(p, f32::INFINITY, &Cell::new(0), |k, best| {
+                Some(d2(k).sqrt()).filter(|d| *d < best)
+            }),
         }
-        best.sqrt()
     }
 
     /// The active slice of `p`'s visibility polygon for the unit heading `h`, exactly as
@@ -750,6 +867,139 @@ mod tests {
         // Nearly all in free space by the local sweep.
         println!("local {local} of {total}");
         assert!(local * 10 > total * 8, "{local} of {total}");
+    }
+
+    /// The scene of `presets::largest_room`: 20,000 edges, indexed.
+    fn largest_scene() -> (Space, Scene) {
+        let s = crate::scenario::presets::largest_room(Default::default());
+        let corners = s.room.polygon.iter().map(|c| Vec2::new(c[0], c[1]));
+        let mut space = Space::new(&crate::geom::RoomShape::Polygon(corners.collect())).unwrap();
+        let fixed = crate::scenario::FixedObstacle::all(&s.obstacles.fixed, 1.0, "fixed");
+        space.set_obstacles(fixed.unwrap()).unwrap();
+        let scene = Scene::of(&space);
+        (space, scene)
+    }
+
+    /// With the index (issue 29), `ray_fast` (any hint) is `ray` and `clearance` the scan,
+    /// bit for bit, in the largest room the caps allow; and a ray tests a bounded number of
+    /// edges, not all 20,000.
+    #[test]
+    fn indexed_scene_is_the_scan() {
+        let (space, scene) = largest_scene();
+        assert!(scene.index.is_some());
+        let ne = scene.edges().len();
+        let mut x: u32 = 0x2929_2929;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x as f32 / u32::MAX as f32
+        };
+        let (mut tested, mut worst) = (0, 0);
+        let mut angles = Vec::new();
+        for k in 0..300 {
+            let p = if k % 2 == 0 {
+                Vec2::new(rnd() * 164.0 - 82.0, rnd() * 164.0 - 82.0)
+            } else {
+                scene.points[(rnd() * scene.points.len() as f32) as usize % scene.points.len()]
+                    + Vec2::new(rnd() - 0.5, rnd() - 0.5) * 0.2
+            };
+            let scan = scene
+                .edges()
+                .iter()
+                .map(|&(a, b)| {
+                    let e = b - a;
+                    let l2 = e.length_squared();
+                    let s = if l2 > 0.0 {
+                        ((p - a).dot(e) / l2).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    (a + s * e - p).length_squared()
+                })
+                .fold(f32::INFINITY, f32::min)
+                .sqrt();
+            assert_eq!(scene.clearance(p).to_bits(), scan.to_bits(), "{p}");
+            scene.angles(p, &mut angles);
+            let mut rays: Vec<Vec2> = (0..8).map(|_| dir(rnd() * 6.4 - 3.2)).collect();
+            rays.extend([Vec2::X, Vec2::Y]);
+            for &a in angles.iter().step_by(1 + angles.len() / 8) {
+                rays.extend([dir(a - SWEEP_EPS), dir(a), dir(a + SWEEP_EPS)]);
+            }
+            for d in rays {
+                let want = scene.ray(p, d);
+                for hint in [
+                    None,
+                    want.map(|h| h.edge),
+                    Some((rnd() * ne as f32) as usize % ne),
+                ] {
+                    let got = scene.ray_fast(p, d, hint);
+                    assert_eq!(
+                        got.map(|h| (h.t.to_bits(), h.edge)),
+                        want.map(|h| (h.t.to_bits(), h.edge)),
+                        "{p} {d} {hint:?}"
+                    );
+                    tested += 1;
+                }
+                if space.is_free(p) {
+                    worst = worst.max(scene.ray_work(p, d));
+                }
+            }
+        }
+        println!("{tested} rays, at most {worst} edges tested by one from free space");
+        assert!(tested > 5_000, "{tested}");
+        assert!(worst <= 400, "{worst} edges for one ray");
+    }
+
+    /// The crossings of overlapping obstacles found through the index are the pairwise
+    /// scan's, in a scene of 300 overlapping squares' edges.
+    #[test]
+    fn indexed_crossings_are_the_scan() {
+        let mut x: u32 = 0x1357_9bdf;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x as f32 / u32::MAX as f32
+        };
+        let mut edges = Scene::square(Vec2::ZERO, 10.0).edges().to_vec();
+        for _ in 0..75 {
+            let (c, h) = (
+                Vec2::new(rnd() * 16.0 - 8.0, rnd() * 16.0 - 8.0),
+                0.3 + rnd(),
+            );
+            let o = Obstacle::rect(c, Vec2::new(h, h * (0.5 + rnd())));
+            edges.extend(outline(&o.corners()));
+        }
+        let scene = Scene::from_edges(edges.clone());
+        assert!(scene.index.is_some());
+        // The scan before the index.
+        let mut points: Vec<Vec2> = edges.iter().map(|e| e.0).collect();
+        points.extend(edges.iter().map(|e| e.1));
+        for i in 0..edges.len() {
+            for j in i + 1..edges.len() {
+                let (a, b) = edges[i];
+                let (c, d) = edges[j];
+                let len = (b - a).length();
+                if let Some((t, s)) = ray_line(a, (b - a) / len, c, d)
+                    && t > 1e-6
+                    && t < len - 1e-6
+                    && s > 1e-6
+                    && s < 1.0 - 1e-6
+                {
+                    points.push(a + (b - a) / len * t);
+                }
+            }
+        }
+        points.sort_by(|p, q| p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y)));
+        points.dedup_by(|p, q| (*p - *q).length_squared() < 1e-12);
+        assert!(points.len() > edges.len() + 100, "{}", points.len());
+        let bits = |v: &[Vec2]| {
+            v.iter()
+                .map(|p| (p.x.to_bits(), p.y.to_bits()))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&scene.points), bits(&points));
     }
 
     /// `ray_fast` (its necessary condition before dividing, any hint)
