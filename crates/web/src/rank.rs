@@ -174,7 +174,15 @@ impl Rank {
             &reg,
         )
         .map_err(js_err)?;
-        let wanted = wanted.map(|w| w.join(","));
+        // Only "your controller" asked for: the baseline alone beside it (an empty list is
+        // refused by `Plan::new`, which runs nothing for it).
+        let wanted = wanted.map(|w| {
+            if w.is_empty() {
+                suite.file.baseline.clone()
+            } else {
+                w.join(",")
+            }
+        });
         let mut plan = Plan::new(&reg, &suite, wanted.as_deref(), false, None).map_err(js_err)?;
         if let Some(u) = user {
             // The same cells and replicates as every other row (the pairing of the statistics).
