@@ -2,7 +2,8 @@
 //! wall corners, 1,000 ten-corner pillars), with T2F resets (the heuristic: ACTG, T2F, S2C)
 //! and with Vis-Poly (issue 29; goal: at most 1 ms a step):
 //! `cargo run --release -p rdw-core --example worst_room [STEPS] [CONTROLLER...]`
-//! (`CORNERS=n PILLARS=m` in the environment: a smaller `presets::star_room`).
+//! (`CORNERS=n PILLARS=m` in the environment: a smaller `presets::star_room`; `SQUARE=w`: a
+//! w x w m square room, for APF, whose work grows with the walls' length).
 //! Prints the journey's build time, then per controller the mean and the slowest step, and
 //! the mean of the steps with a reset and of those without.
 use rdw_core::scenario::presets::{largest_room, star_room};
@@ -27,9 +28,18 @@ fn main() {
         }
         let t0 = Instant::now();
         let env = |k: &str| std::env::var(k).ok().map(|v| v.parse::<usize>().unwrap());
-        let room = match (env("CORNERS"), env("PILLARS")) {
-            (None, None) => largest_room(spec),
-            (c, p) => star_room(c.unwrap_or(10_000), p.unwrap_or(1_000), spec),
+        let room = match (env("CORNERS"), env("PILLARS"), env("SQUARE")) {
+            // A square room of SQUARE m (APF's pieces grow with the walls' length).
+            (_, _, Some(w)) => {
+                let mut s = Scenario {
+                    controller: spec,
+                    ..Scenario::default()
+                };
+                s.set_room(&format!("{w}x{w}")).unwrap();
+                s
+            }
+            (None, None, None) => largest_room(spec),
+            (c, p, None) => star_room(c.unwrap_or(10_000), p.unwrap_or(1_000), spec),
         };
         let mut j = Registry::builtin().journey(&room).unwrap();
         let build = t0.elapsed().as_secs_f64();

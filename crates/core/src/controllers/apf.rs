@@ -47,6 +47,12 @@ pub const BACHMANN_LAMBDA: f32 = 2.656;
 /// Longest piece (m) an edge is cut into (OpenRDW `MessingerAPF_Redirector.cs`,
 /// `targetSegLength = 1`).
 pub const PIECE_LENGTH: f32 = 1.0;
+/// The most pieces a field may sum at each step: about 1 ms a step on this project's 2-core
+/// machine (20,000 pieces took 0.17-0.34 ms in the largest room the caps allow; docs/RESULTS.md
+/// "Bounded work per step"). A room with more than 50 km of walls and obstacle edges is
+/// refused by Bachmann's and Messinger's fields rather than walked at seconds a step (the
+/// caps allow 10,000 walls of up to 23 km each); every shipped room has under 1 km.
+pub const MAX_PIECES: usize = 50_000;
 /// Steering rate (degrees per second) near a wall in Messinger/Bachmann's "proximity-based
 /// steering rate scaling" (OpenRDW `MessingerAPF_Redirector.cs`, `M = 15`).
 pub const PROXIMITY_RATE_DEG_S: f32 = 15.0;
@@ -232,6 +238,42 @@ impl Pieces {
             && self.boundary.as_slice() == space.boundary()
     }
 
+    /// How many pieces `cut` makes of `space`, without making them.
+    fn count_for(space: &Space) -> f64 {
+        let edges = |c: &[Vec2]| -> f64 {
+            outline(c)
+                .map(|(a, b)| {
+                    let len = (b - a).length();
+                    if len <= 0.0 || !len.is_finite() {
+                        0.0
+                    } else {
+                        f64::from((len / PIECE_LENGTH).ceil().max(1.0))
+                    }
+                })
+                .sum()
+        };
+        edges(space.boundary())
+            + space
+                .obstacles()
+                .iter()
+                .map(|o| edges(&o.corners()))
+                .sum::<f64>()
+    }
+
+    /// The pieces of `space`, refused (field `room`) beyond `MAX_PIECES`.
+    fn checked_cut(space: &Space) -> Result<Self, Error> {
+        let n = Self::count_for(space);
+        if n > MAX_PIECES as f64 {
+            return Err(Error::invalid(
+                "room",
+                format!(
+                    "has {n} m of walls and obstacle edges; this APF field sums a force from every 1 m piece at each step, at most {MAX_PIECES}"
+                ),
+            ));
+        }
+        Ok(Self::cut(space))
+    }
+
     fn cut(space: &Space) -> Self {
         let mut pieces = Vec::new();
         // Cuts a -> b into ceil(len / PIECE_LENGTH) equal pieces (OpenRDW's GetW_Force).
@@ -309,28 +351,29 @@ impl ApfField {
         self.kind
     }
 
-    /// The raw (unnormalised) force of Bachmann's / Messinger's field at `p`.
-    fn piece_force(&mut self, space: &Space, p: Vec2) -> Vec2 {
+    /// The raw (unnormalised) force of Bachmann's / Messinger's field at `p`; an error for a
+    /// room of more than `MAX_PIECES` pieces.
+    fn piece_force(&mut self, space: &Space, p: Vec2) -> Result<Vec2, Error> {
         if !self.pieces.fits(space) {
-            self.pieces = Pieces::cut(space);
+            self.pieces = Pieces::checked_cut(space)?;
         }
         let facing_only = self.kind == ApfKind::Messinger;
         // |d|^-(lambda + 1) = (|d|^2)^(-(lambda + 1) / 2).
         const EXP: f32 = -(BACHMANN_LAMBDA + 1.0) / 2.0;
-        lanes_force(&self.pieces.lanes, p, facing_only, EXP)
+        Ok(lanes_force(&self.pieces.lanes, p, facing_only, EXP))
     }
 
     /// The unnormalised force at `p` (Thomas's: the normalised gradient).
-    pub fn force(&mut self, space: &Space, p: Vec2) -> Vec2 {
+    pub fn force(&mut self, space: &Space, p: Vec2) -> Result<Vec2, Error> {
         match self.kind {
-            ApfKind::Thomas => thomas_gradient(space, p, Falloff::Paper),
+            ApfKind::Thomas => Ok(thomas_gradient(space, p, Falloff::Paper)),
             ApfKind::Bachmann | ApfKind::Messinger => self.piece_force(space, p),
         }
     }
 
     /// The unit direction the field pushes `p` toward; zero where it cancels.
-    pub fn direction(&mut self, space: &Space, p: Vec2) -> Vec2 {
-        self.force(space, p).normalize_or_zero()
+    pub fn direction(&mut self, space: &Space, p: Vec2) -> Result<Vec2, Error> {
+        Ok(self.force(space, p)?.normalize_or_zero())
     }
 }
 
@@ -392,7 +435,7 @@ fn turn_sign(heading: Vec2, want: Vec2) -> f32 {
 impl CurvatureGain for ApfSteering {
     fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
         let u = ctx.user();
-        let want = self.field.direction(ctx.space(), u.phys_pos);
+        let want = self.field.direction(ctx.space(), u.phys_pos)?;
         let side = turn_sign(u.phys_dir(), want);
         if side == 0.0 {
             return Ok(0.0);
@@ -419,7 +462,7 @@ impl CurvatureGain for ApfSteering {
             return Ok(1.0);
         };
         let u = ctx.user();
-        let want = self.field.direction(ctx.space(), u.phys_pos);
+        let want = self.field.direction(ctx.space(), u.phys_pos)?;
         let side = turn_sign(u.phys_dir(), want);
         if side == 0.0 || turn == 0.0 || !turn.is_finite() {
             return Ok(1.0);
@@ -475,7 +518,7 @@ impl Default for ApfReset {
 impl ResetPolicy for ApfReset {
     fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
         let p = ctx.user().phys_pos;
-        let f = self.field.direction(ctx.space(), p);
+        let f = self.field.direction(ctx.space(), p)?;
         if f == Vec2::ZERO {
             return Ok(ctx.space().furthest_free(p, ctx.reset_buffer()).0);
         }
@@ -572,6 +615,36 @@ mod tests {
         s
     }
 
+    /// Work per step is bounded (issue 29): a room of more than `MAX_PIECES` metres of wall
+    /// is refused by the piece fields with one line, not summed at seconds a step; the count
+    /// is the one `cut` makes, and a room under the bound is cut as before.
+    #[test]
+    fn a_field_of_too_many_pieces_is_refused() {
+        let s = room10();
+        assert_eq!(Pieces::count_for(&s), Pieces::cut(&s).count() as f64);
+        assert!(Pieces::checked_cut(&s).is_ok());
+        let big = Space::new(&RoomShape::Rect {
+            width: 13_000.0,
+            depth: 13_000.0,
+        })
+        .unwrap();
+        assert_eq!(Pieces::count_for(&big), 52_000.0);
+        for kind in [ApfKind::Messinger, ApfKind::Bachmann] {
+            let e = ApfField::new(kind)
+                .force(&big, Vec2::ZERO)
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with("room: has 52000 m of walls"), "{e}");
+            assert!(!e.contains('\n'));
+        }
+        // Thomas's gradient has no pieces: it sums over the walls themselves.
+        assert!(
+            ApfField::new(ApfKind::Thomas)
+                .force(&big, Vec2::ZERO)
+                .is_ok()
+        );
+    }
+
     fn ctx<'a>(u: &'a User, s: &'a Space) -> Context<'a> {
         Context::new(u, s, 0.0, 0, (1.0, 0.0), NO_HISTORY)
     }
@@ -615,7 +688,7 @@ mod tests {
         // counts only that side (the others face away from the user).
         let s = room10();
         let mut m = ApfField::new(ApfKind::Messinger);
-        let f = m.force(&s, Vec2::ZERO);
+        let f = m.force(&s, Vec2::ZERO).unwrap();
         assert!(close(f, Vec2::new(-0.0119308, 0.0), 1e-6), "{f}");
         assert_eq!(m.pieces.count(), 40 + 8);
         // Bachmann adds the far sides: pieces at (1.5, +-1), (2.5, +-1), (3, +-0.5):
@@ -623,7 +696,7 @@ mod tests {
         // x = 2 C (-1.5 x 0.115956 - 2.5 x 0.026752 - 3 x 0.017136) = -0.0052422;
         // total -0.0119308 - 0.0052422 = -0.0171730.
         let mut b = ApfField::new(ApfKind::Bachmann);
-        let f = b.force(&s, Vec2::ZERO);
+        let f = b.force(&s, Vec2::ZERO).unwrap();
         assert!(close(f, Vec2::new(-0.0171730, 0.0), 1e-6), "{f}");
     }
 
@@ -681,17 +754,17 @@ mod tests {
     fn pieces_follow_moved_obstacles() {
         let mut s = room10();
         let mut m = ApfField::new(ApfKind::Messinger);
-        let before = m.force(&s, Vec2::ZERO);
+        let before = m.force(&s, Vec2::ZERO).unwrap();
         s.set_obstacles(vec![Obstacle::square(Vec2::new(-2.0, 0.0), 2.0)])
             .unwrap();
-        let after = m.force(&s, Vec2::ZERO);
+        let after = m.force(&s, Vec2::ZERO).unwrap();
         // Mirrored obstacle: mirrored force.
         assert!(
             close(after, Vec2::new(-before.x, before.y), 1e-7),
             "{after}"
         );
         s.set_obstacles(vec![]).unwrap();
-        assert!(m.force(&s, Vec2::ZERO).length() < 1e-7);
+        assert!(m.force(&s, Vec2::ZERO).unwrap().length() < 1e-7);
         assert_eq!(m.pieces.count(), 40);
     }
 
