@@ -27,19 +27,15 @@ pub fn scenario_inputs(reg: &Registry, s: &Scenario, inputs: &mut rdw_io::Inputs
         ("curvature", &c.curvature),
     ];
     for (slot, name) in parts {
-        for p in reg.prefixes() {
-            if let Some(f) = name.strip_prefix(p.name.as_str())
-                && Path::new(f).exists()
-            {
-                inputs.add(format!("(the {slot} part {name})"), f);
-            }
-        }
-    }
-    for p in reg.path_prefixes() {
-        if let Some(f) = s.path.strip_prefix(p.name.as_str())
+        if let Some(f) = reg.prefix_arg(name)
             && Path::new(f).exists()
         {
-            inputs.add(format!("(the path {})", s.path), f);
+            inputs.add(format!("(the {slot} part {name})"), f);
         }
+    }
+    if let Some(f) = reg.path_prefix_arg(&s.path)
+        && Path::new(f).exists()
+    {
+        inputs.add(format!("(the path {})", s.path), f);
     }
 }

@@ -179,6 +179,18 @@ impl Registry {
         self.paths.iter().map(|(i, _)| i)
     }
 
+    /// What follows the registered part prefix `name` starts with (`rl:m.onnx` -> `m.onnx`):
+    /// the file a prefixed part reads, for callers that check or hash inputs.
+    pub fn prefix_arg<'a>(&self, name: &'a str) -> Option<&'a str> {
+        self.prefixes()
+            .find_map(|p| name.strip_prefix(p.name.as_str()))
+    }
+    /// The same for a path name (`replay:walks` -> `walks`).
+    pub fn path_prefix_arg<'a>(&self, path: &'a str) -> Option<&'a str> {
+        self.path_prefixes()
+            .find_map(|p| path.strip_prefix(p.name.as_str()))
+    }
+
     fn allowed(&self, slot: Slot) -> String {
         let mut v: Vec<String> = self.parts(slot).map(|i| i.name.clone()).collect();
         v.extend(self.prefixes().map(|i| format!("{}FILE", i.name)));

@@ -782,18 +782,16 @@ impl Suite {
     }
 }
 
-/// The prefixes whose argument is a model file (rdw-policy's `rl:` and `rl-tract:`).
-#[cfg(not(target_arch = "wasm32"))]
-const MODEL_PREFIXES: [&str; 2] = ["rl:", "rl-tract:"];
-
 impl Suite {
     /// The SHA-256 of every file the runs of `rows` x `cells` read besides the suite file:
-    /// each row's model files (`controllers.NAME`) and each recorded-walk path's walks
-    /// (`paths.NAME`, over every walk's id and bytes in order). Natively only; a file that
-    /// cannot be read is an error naming the row or path.
+    /// each row's files (`controllers.NAME`: what its parts' registered prefixes read, e.g.
+    /// `rl:FILE`, `Registry::prefix_arg`) and each recorded-walk path's walks (`paths.NAME`,
+    /// over every walk's id and bytes in order). Natively only; a file that cannot be read is
+    /// an error naming the row or path.
     #[cfg(not(target_arch = "wasm32"))]
     pub fn input_hashes(
         &self,
+        reg: &Registry,
         rows: &[usize],
         cells: &[usize],
     ) -> Result<std::collections::BTreeMap<String, String>, Error> {
@@ -804,7 +802,9 @@ impl Suite {
             let mut files: Vec<&str> = spec
                 .names()
                 .into_iter()
-                .filter_map(|n| MODEL_PREFIXES.iter().find_map(|p| n.strip_prefix(p)))
+                .filter_map(|n| reg.prefix_arg(n))
+                // A prefix whose argument is no file (a user's own) reads nothing to hash.
+                .filter(|f| Path::new(f).is_file())
                 .collect();
             files.dedup();
             if files.is_empty() {

@@ -85,7 +85,7 @@ impl Plan {
         }
         #[cfg(not(target_arch = "wasm32"))]
         {
-            plan.inputs = suite.input_hashes(&plan.rows, &plan.cells)?;
+            plan.inputs = suite.input_hashes(reg, &plan.rows, &plan.cells)?;
         }
         Ok(plan)
     }

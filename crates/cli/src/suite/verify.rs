@@ -61,7 +61,7 @@ pub fn verify(reg: &Registry, a: &VerifyArgs) -> Result<(), Error> {
     }
     let (r, suite, plan) = checked_results(reg, &a.results, a.suite.as_deref())?;
     // The inputs the numbers depend on besides the suite and the binary.
-    let now = suite.input_hashes(&plan.rows, &plan.cells)?;
+    let now = suite.input_hashes(reg, &plan.rows, &plan.cells)?;
     if !plan.check_inputs(&r, &now)? {
         rdw_io::errln!(
             "note: the result records no hashes of its model files or walks (written before they were recorded); the re-walk checks them"
