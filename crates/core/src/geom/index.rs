@@ -148,29 +148,29 @@ impl Index {
 
     /// Calls `leaf(i)` for every piece `i` whose grown box is within `r` of `p` (all the
     /// pieces a distance of `r` or less can come from), and returns how many.
-    pub(crate) fn within(&self, p: Vec2, r: f32, mut leaf: impl FnMut(usize)) -> usize {
-        let mut visited = 0;
-        self.bvh.traverse(|node: &BvhNode| {
-            // NaN compares false: visited, as a scan would.
-            if box_distance(node, p) > r {
-                return TraversalAction::Prune;
-            }
-            if let Some(i) = node.leaf_data() {
-                visited += 1;
-                leaf(i as usize);
-            }
-            TraversalAction::Continue
-        });
-        visited
+    pub(crate) fn within(&self, p: Vec2, r: f32, leaf: impl FnMut(usize)) -> usize {
+        // NaN compares false: visited, as a scan would.
+        self.visit(|node| box_distance(node, p) > r, leaf)
     }
 
     /// Calls `leaf(i)` for every piece `i` whose grown box meets the box `lo`-`hi`, and
     /// returns the number of pieces visited.
-    pub(crate) fn in_box(&self, lo: Vec2, hi: Vec2, mut leaf: impl FnMut(usize)) -> usize {
+    pub(crate) fn in_box(&self, lo: Vec2, hi: Vec2, leaf: impl FnMut(usize)) -> usize {
+        self.visit(
+            |node| {
+                let (nlo, nhi) = (node.mins(), node.maxs());
+                nlo.x > hi.x || nlo.y > hi.y || nhi.x < lo.x || nhi.y < lo.y
+            },
+            leaf,
+        )
+    }
+
+    /// Calls `leaf(i)` for every piece `i` in no node that `prune` rules out, depth first,
+    /// and returns how many.
+    fn visit(&self, prune: impl Fn(&BvhNode) -> bool, mut leaf: impl FnMut(usize)) -> usize {
         let mut visited = 0;
         self.bvh.traverse(|node: &BvhNode| {
-            let (nlo, nhi) = (node.mins(), node.maxs());
-            if nlo.x > hi.x || nlo.y > hi.y || nhi.x < lo.x || nhi.y < lo.y {
+            if prune(node) {
                 return TraversalAction::Prune;
             }
             if let Some(i) = node.leaf_data() {
