@@ -798,11 +798,8 @@ mod tests {
         assert!(poly.is_empty());
     }
 
-    /// The local active slice (when it is sure) is bit for bit the one `active_slice` picks
-    /// in the whole polygon, and `ray_fast` finds what `ray` does: every virtual preset and
-    /// the paper room with obstacles, at many positions (free or not) and headings.
-    #[test]
-    fn local_slice_is_the_whole_polygons() {
+    /// Every virtual preset, then the paper's 15 x 15 m room with three obstacles.
+    fn presets_and_paper_room() -> Vec<Space> {
         let mut layouts: Vec<Space> = crate::scenario::presets::virtual_presets()
             .iter()
             .filter_map(|n| crate::scenario::presets::preset(n).unwrap())
@@ -815,6 +812,15 @@ mod tests {
         ])
         .unwrap();
         layouts.push(r);
+        layouts
+    }
+
+    /// The local active slice (when it is sure) is bit for bit the one `active_slice` picks
+    /// in the whole polygon, and `ray_fast` finds what `ray` does: every virtual preset and
+    /// the paper room with obstacles, at many positions (free or not) and headings.
+    #[test]
+    fn local_slice_is_the_whole_polygons() {
+        let layouts = presets_and_paper_room();
         let mut x: u32 = 0x1234_5678;
         let mut rnd = || {
             x ^= x << 13;
@@ -1009,18 +1015,7 @@ mod tests {
     /// along the axes.
     #[test]
     fn ray_fast_is_ray() {
-        let mut layouts: Vec<Space> = crate::scenario::presets::virtual_presets()
-            .iter()
-            .filter_map(|n| crate::scenario::presets::preset(n).unwrap())
-            .collect();
-        let mut r = room(15.0, 15.0);
-        r.set_obstacles(vec![
-            Obstacle::square(Vec2::new(2.0, 1.0), 2.5),
-            Obstacle::square(Vec2::new(3.0, 2.0), 2.5),
-            Obstacle::square(Vec2::new(-4.0, -3.0), 2.5),
-        ])
-        .unwrap();
-        layouts.push(r);
+        let layouts = presets_and_paper_room();
         let mut scenes: Vec<Scene> = layouts.iter().map(Scene::of).collect();
         scenes.push(Scene::square(Vec2::new(3.0, -2.0), OPEN_HALF_SIDE));
         // A star of 40 edges in 40 directions and one of 6 inside a square room.
