@@ -60,6 +60,20 @@ const HOSTILE: [&str; 14] = [
     "0.5",
 ];
 
+/// `text` with one byte replaced by a printable one.
+fn flip_byte(text: &str, rng: &mut Pcg64Mcg) -> String {
+    let mut b = text.as_bytes().to_vec();
+    let i = rng.random_range(0..b.len());
+    b[i] = rng.random_range(0x20..0x7f);
+    String::from_utf8_lossy(&b).into_owned()
+}
+
+/// `text` cut at a random byte (where that is a character boundary; whole otherwise).
+fn cut(text: &str, rng: &mut Pcg64Mcg) -> String {
+    let at = rng.random_range(0..text.len());
+    text.get(..at).unwrap_or(text).to_string()
+}
+
 /// One text mutation: drop, repeat or swap lines, replace a value, flip a byte, truncate.
 fn mutate_text(text: &str, rng: &mut Pcg64Mcg) -> String {
     let mut lines: Vec<String> = text.lines().map(String::from).collect();
@@ -90,16 +104,8 @@ fn mutate_text(text: &str, rng: &mut Pcg64Mcg) -> String {
                 lines[i] = format!("{key} = {}", HOSTILE[rng.random_range(0..HOSTILE.len())]);
             }
         }
-        4 => {
-            let mut b = text.as_bytes().to_vec();
-            let i = rng.random_range(0..b.len());
-            b[i] = rng.random_range(0x20..0x7f);
-            return String::from_utf8_lossy(&b).into_owned();
-        }
-        _ => {
-            let cut = rng.random_range(0..text.len());
-            return text.get(..cut).unwrap_or(text).to_string();
-        }
+        4 => return flip_byte(text, rng),
+        _ => return cut(text, rng),
     }
     lines.join("\n")
 }
@@ -283,16 +289,8 @@ fn mutate_results(good: &serde_json::Value, text: &str, rng: &mut Pcg64Mcg) -> S
                 }
             }
         }
-        6 => {
-            let mut b = text.as_bytes().to_vec();
-            let i = rng.random_range(0..b.len());
-            b[i] = rng.random_range(0x20..0x7f);
-            return String::from_utf8_lossy(&b).into_owned();
-        }
-        _ => {
-            let cut = rng.random_range(0..text.len());
-            return text.get(..cut).unwrap_or(text).to_string();
-        }
+        6 => return flip_byte(text, rng),
+        _ => return cut(text, rng),
     }
     serde_json::to_string(&v).unwrap()
 }
@@ -349,7 +347,7 @@ fn fuzz_verify_over_mutated_results() {
         .map(|&j| (j, Plan::walk(&reg, &suite, j).unwrap()))
         .collect();
     let runs: Vec<RunRecord> = plan.jobs.iter().map(|j| walked[j].clone()).collect();
-    let now = suite.input_hashes(&plan.rows, &plan.cells).unwrap();
+    let now = suite.input_hashes(&reg, &plan.rows, &plan.cells).unwrap();
     let original = plan.results(&suite, runs, "b".into(), "c".into(), 1.0);
     let text = serde_json::to_string(&original).unwrap();
     let good: serde_json::Value = serde_json::from_str(&text).unwrap();
