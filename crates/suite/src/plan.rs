@@ -97,7 +97,10 @@ impl Plan {
     pub fn of_results(suite: &Suite, r: &Results) -> Result<Plan, Error> {
         let bad = |m: String| Error::invalid("results", m);
         if r.runs.is_empty() {
-            return Err(bad("the result holds no runs".into()));
+            return Err(bad(
+                "holds no runs (leaderboard.json is the report's summary; give the results.json)"
+                    .into(),
+            ));
         }
         if r.provenance.suite_sha256 != suite.sha256 {
             return Err(bad(format!(

@@ -47,15 +47,6 @@ pub fn checked_results(
     over: Option<&Path>,
 ) -> Result<(Results, Suite, Plan), Error> {
     let r = read_results(p)?;
-    if r.runs.is_empty() {
-        return Err(Error::invalid(
-            "results",
-            format!(
-                "{} holds no runs (leaderboard.json is the report's summary; give the results.json)",
-                p.display()
-            ),
-        ));
-    }
     let suite = suite_of(reg, &r, over)?;
     let plan = Plan::of_results(&suite, &r)
         .and_then(|plan| plan.check_results(&suite, &r).map(|()| plan))
