@@ -7,7 +7,12 @@
 use crate::error::Error;
 pub use crate::scenario::Slot;
 use crate::scenario::{ControllerSpec, Problem, Scenario};
-use crate::sim::path::PathModel;
+use crate::sim::driven::{Driven, Targets};
+use crate::sim::path::{PathGen, PathModel};
+use crate::sim::session::Session;
+use crate::sim::step::path_rng;
+use crate::sim::walker::Walker;
+use crate::sim::world::WorldWalk;
 use crate::sim::{
     Controller, CurvatureGain, Journey, Parts, Redirector, ResetPolicy, Sim, TranslationGain,
 };
@@ -349,5 +354,51 @@ impl Registry {
             controller: self.controller(&s.controller)?,
             stop: s.stop(),
         })
+    }
+
+    /// A driven session of the scenario (the page's VR mode, the C ABI, Python's
+    /// `rdw.Session`): its room with the obstacles the simulation places at the start, its
+    /// reset buffer and controller; the virtual targets are its path's legs (or its virtual
+    /// layout's roadmap), from the path's seed. The start pose is the first update's.
+    pub fn session(&self, s: &Scenario) -> Result<Session, Error> {
+        let sim = self.sim(s)?;
+        let world = sim.world().cloned();
+        let virt_start = world.as_ref().map_or(glam::Vec2::ZERO, |w| w.start());
+        let targets = Targets::Path {
+            path: PathGen::new(self.path(&s.path)?),
+            world: world.map(|w| WorldWalk::new(std::sync::Arc::new(w))),
+            rng: path_rng(s.seed),
+            current: None,
+        };
+        let driven = Driven::new(
+            sim.space().clone(),
+            s.reset_buffer,
+            virt_start,
+            std::f32::consts::FRAC_PI_2,
+            targets,
+        );
+        Ok(Session::new(
+            driven,
+            self.controller(&s.controller)?,
+            s.clone(),
+        ))
+    }
+
+    /// A session and the simulated walker that drives it: the scenario's start, path and
+    /// seed, so it walks what `journey` walks.
+    pub fn walked_session(&self, s: &Scenario) -> Result<(Session, Walker), Error> {
+        let session = self.session(s)?;
+        let checked = s.checked()?;
+        let sim = self.sim(s)?;
+        let world = sim.world().cloned();
+        let virt_start = world.as_ref().map_or(glam::Vec2::ZERO, |w| w.start());
+        let walker = Walker::new(
+            checked.start,
+            virt_start,
+            PathGen::new(self.path(&s.path)?),
+            world.map(|w| WorldWalk::new(std::sync::Arc::new(w))),
+            path_rng(s.seed),
+        );
+        Ok((session, walker))
     }
 }

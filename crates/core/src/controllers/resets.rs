@@ -142,6 +142,9 @@ impl ResetPolicy for FreezeTurn {
     fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
         Ok(ctx.user().phys_heading + PI)
     }
+    fn style(&self) -> crate::sim::ResetStyle {
+        crate::sim::ResetStyle::Freeze
+    }
 }
 
 pub(crate) fn register(r: &mut Registry) {

@@ -68,6 +68,12 @@ impl Scenario {
         Scenario::from_toml(&text).map_err(|e| Error::invalid(field, e.to_string()))
     }
 
+    /// The whole scenario as a scenario file that reads back to it bit for bit (f32s are
+    /// written as their f64 values; the driven session's log keeps its scenario so).
+    pub fn to_toml(&self) -> Result<String, Error> {
+        toml::to_string(self).map_err(|e| Error::invalid("scenario", e.to_string()))
+    }
+
     /// This scenario's room as a room file (what `with_room_file` and `--room-file` read):
     /// `format`, `reset_buffer`, `[room]` and `[[obstacles.fixed]]`, each number written as
     /// its shortest f32 decimal (2.35, not 2.3499999046), so the file reads back bit for bit.

@@ -34,7 +34,27 @@ pub trait CurvatureGain: Send {
 /// Chooses the new physical heading (absolute, radians) at a reset.
 pub trait ResetPolicy: Send {
     fn heading(&mut self, ctx: &Context) -> Result<f32, Error>;
+    /// What the user sees during the turn (the driven core turns the world so); the
+    /// simulation's resets are instant and never ask.
+    fn style(&self) -> ResetStyle {
+        ResetStyle::FullTurn
+    }
     fn restart(&mut self) {}
+}
+
+/// How the virtual view moves while a person turns on the spot at a reset. Either way it
+/// ends where it began: a reset changes the physical heading only (SPEC section 2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ResetStyle {
+    /// The user turns the long way round to the new heading (360 degrees less the short
+    /// angle) while the virtual view turns one full circle with them, as OpenRDW2's resetters
+    /// inject it (`Resetter.InjectRotation`); the 2:1 turn of Williams et al. 2007 is the
+    /// case of 180 degrees (the view turns 360 while the user turns 180).
+    FullTurn,
+    /// The virtual view holds still while the user turns the short way (Williams et al.
+    /// 2007's freeze-turn; OpenRDW2 `FreezeTurnResetter.cs`).
+    Freeze,
 }
 
 /// The gains of one step: translation `g_T` (virtual over physical distance) and curvature
@@ -84,6 +104,11 @@ pub trait Redirector: Send {
     fn max_curvature(&self) -> f32 {
         crate::units::MAX_CURVATURE
     }
+    /// What the user sees while turning at a reset (the driven core only); default the
+    /// full turn of OpenRDW2's resetters.
+    fn reset_style(&self) -> ResetStyle {
+        ResetStyle::FullTurn
+    }
     /// Forgets any state (a new journey).
     fn restart(&mut self) {}
 }
@@ -110,6 +135,9 @@ impl Redirector for Parts {
     }
     fn max_curvature(&self) -> f32 {
         self.curvature.max_curvature()
+    }
+    fn reset_style(&self) -> ResetStyle {
+        self.reset.style()
     }
     fn restart(&mut self) {
         self.translation.restart();

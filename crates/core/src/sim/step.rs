@@ -2,6 +2,7 @@
 //! per step toward virtual targets, redirected by a [`Redirector`] the step is given and
 //! reset at walls and obstacles. Observers see each step and reset; the metrics are one.
 
+use crate::sim::user::REACHED;
 use crate::sim::{Context, Pose, User};
 
 use crate::error::Error;
@@ -23,9 +24,6 @@ use glam::Vec2;
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use std::collections::VecDeque;
-
-/// Distance (m) at which the user counts as having reached the virtual target.
-const REACHED: f32 = 1e-5;
 
 /// What happened in one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -98,6 +96,64 @@ fn finite(v: f32, part: &str, what: &str, step: u64) -> Result<f32, Error> {
     }
 }
 
+/// The virtual path's random stream of a run with `seed` (apart from the obstacles' stream,
+/// so obstacle draws never shift the path); the simulated walker of the driven core draws
+/// the same legs from it.
+pub(crate) fn path_rng(seed: u64) -> Pcg64Mcg {
+    Pcg64Mcg::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15)
+}
+
+/// A step's gains as the step applies them: each a number, `g_T` within [0.86, 1.26], `g_C`
+/// within the redirector's own bound (`max_curvature`: Messinger's rate near walls), never
+/// past `MAX_CURVATURE_ANY`. One rule for the simulation and the driven core.
+pub(crate) fn clamped_gains(
+    asked: Gains,
+    max_curvature: f32,
+    step: u64,
+) -> Result<(f32, f32), Error> {
+    let gt = finite(asked.translation, "translation", "gain", step)?
+        .clamp(MIN_TRANSLATION, MAX_TRANSLATION);
+    let most = if max_curvature.is_finite() {
+        max_curvature.clamp(0.0, crate::units::MAX_CURVATURE_ANY)
+    } else {
+        crate::units::MAX_CURVATURE
+    };
+    let gc = finite(asked.curvature, "curvature", "gain", step)?.clamp(-most, most);
+    Ok((gt, gc))
+}
+
+/// A turn tick's rotation gain as applied: a number, within [0.67, 1.24].
+pub(crate) fn clamped_rotation(g: f32, step: u64) -> Result<f32, Error> {
+    Ok(finite(g, "rotation", "gain", step)?.clamp(MIN_ROTATION, MAX_ROTATION))
+}
+
+/// The heading a reset ends at, from the one the redirector chose: that one if a step along it
+/// is allowed, else T2F's (`fallback` true), else the longest allowed direction of a 1-degree
+/// scan when T2F's line grazes a wall right beside the user; `None` if no direction is
+/// allowed. One rule for the simulation and the driven core.
+pub(crate) fn allowed_heading(
+    space: &Space,
+    p: Vec2,
+    buffer: f32,
+    chosen: f32,
+) -> Option<(f32, bool)> {
+    let ok = |a: f32| space.step_ok(p, dir(a), STEP, buffer);
+    let new = wrap_angle(chosen);
+    if ok(new) {
+        return Some((new, false));
+    }
+    let t2f = space.furthest_free(p, buffer).0;
+    if ok(t2f) {
+        return Some((t2f, true));
+    }
+    (0..360)
+        .map(|k| (k as f32).to_radians())
+        .filter(|a| ok(*a))
+        .map(|a| (a, space.free_length(p, dir(a), buffer, f32::MAX)))
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+        .map(|(a, _)| (wrap_angle(a), true))
+}
+
 impl Sim {
     /// The context a decision reads, at this step.
     #[inline]
@@ -143,7 +199,7 @@ impl Sim {
             buffer,
             path: PathGen::new(path),
             // Separate streams: obstacle draws never shift the virtual path.
-            path_rng: Pcg64Mcg::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15),
+            path_rng: path_rng(seed),
             layout_rng: Pcg64Mcg::seed_from_u64(
                 seed.wrapping_mul(0xd1b5_4a32_d192_ed03) ^ 0x5851_f42d,
             ),
@@ -274,7 +330,7 @@ impl Sim {
     /// The rotation gain for a turn tick, checked and clamped.
     fn rotation_gain<R: Redirector + ?Sized>(&mut self, r: &mut R) -> Result<f32, Error> {
         let g = r.rotation_gain(&self.context().with_turn(Some(self.turn_left)))?;
-        let g = finite(g, "rotation", "gain", self.step)?.clamp(MIN_ROTATION, MAX_ROTATION);
+        let g = clamped_rotation(g, self.step)?;
         self.last_rotation = g;
         Ok(g)
     }
@@ -398,31 +454,12 @@ impl Sim {
             self.step,
         )?;
         let p = self.user.phys_pos;
-        let mut new = wrap_angle(chosen);
-        let mut fallback = false;
-        if !self.step_ok(p, dir(new)) {
-            fallback = true;
-            new = self.space.furthest_free(p, self.buffer).0;
-            if !self.step_ok(p, dir(new)) {
-                // T2F's line grazes a wall right beside the user: take the longest allowed
-                // step direction of a 1-degree scan instead.
-                let best = (0..360)
-                    .map(|k| (k as f32).to_radians())
-                    .filter(|a| self.step_ok(p, dir(*a)))
-                    .map(|a| (a, self.space.free_length(p, dir(a), self.buffer, f32::MAX)))
-                    .max_by(|x, y| x.1.total_cmp(&y.1));
-                match best {
-                    Some((a, _)) => new = wrap_angle(a),
-                    None => {
-                        return Err(Error::Trapped {
-                            step: self.step,
-                            x: p.x,
-                            z: p.y,
-                        });
-                    }
-                }
-            }
-        }
+        let (new, fallback) =
+            allowed_heading(&self.space, p, self.buffer, chosen).ok_or(Error::Trapped {
+                step: self.step,
+                x: p.x,
+                z: p.y,
+            })?;
         self.user.set_phys_heading(new);
         if let Some(w) = self.turn_speed {
             self.turn_s += (wrap_angle(new - old).abs() / w) as f64;
@@ -461,36 +498,11 @@ impl Sim {
         obs: &mut O,
     ) -> Result<StepInfo, Error> {
         let reset = self.settle(r, obs)?;
-        let Gains {
-            translation: gt,
-            curvature: gc,
-        } = r.gains(&self.context())?;
-        let gt =
-            finite(gt, "translation", "gain", self.step)?.clamp(MIN_TRANSLATION, MAX_TRANSLATION);
-        // The part's own bound (Messinger's rate near walls), never past MAX_CURVATURE_ANY.
-        let most = r.max_curvature();
-        let most = if most.is_finite() {
-            most.clamp(0.0, crate::units::MAX_CURVATURE_ANY)
-        } else {
-            crate::units::MAX_CURVATURE
-        };
-        let gc = finite(gc, "curvature", "gain", self.step)?.clamp(-most, most);
+        let asked = r.gains(&self.context())?;
+        let (gt, gc) = clamped_gains(asked, r.max_curvature(), self.step)?;
 
         let before = Pose::of(&self.user, self.step);
-        let u = &mut self.user;
-        let vd = (gt * STEP).min(u.remaining);
-        let pd = vd / gt;
-        u.phys_pos += pd * u.phys_dir;
-        let frac = vd / u.remaining;
-        u.remaining -= vd;
-        if u.remaining <= REACHED {
-            u.virt_pos = u.target;
-            u.remaining = 0.0;
-        } else {
-            u.virt_pos += (u.target - u.virt_pos) * frac;
-        }
-        // Positive curvature turns clockwise, i.e. decreases the heading.
-        u.set_phys_heading(u.phys_heading - gc * pd);
+        let (pd, vd) = self.user.walk(gt, gc);
         self.due = None;
         self.remember(before);
 

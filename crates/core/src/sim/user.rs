@@ -48,7 +48,33 @@ impl User {
         self.phys_heading = crate::geom::math::wrap_angle(a);
         self.phys_dir = dir(self.phys_heading);
     }
+
+    /// The move of one step (SPEC section 2, step 3) with gains `gt` (clamped, nonzero) and
+    /// `gc`: 0.1 m virtual toward the target (less if it is nearer), `virtual / gt` physical
+    /// along the heading, then the heading bent by `gc` per physical metre (positive
+    /// clockwise). Returns (physical, virtual) metres. The simulation's step and the driven
+    /// core's simulated walker both move by it.
+    #[inline]
+    pub fn walk(&mut self, gt: f32, gc: f32) -> (f32, f32) {
+        let vd = (gt * crate::units::STEP).min(self.remaining);
+        let pd = vd / gt;
+        self.phys_pos += pd * self.phys_dir;
+        let frac = vd / self.remaining;
+        self.remaining -= vd;
+        if self.remaining <= REACHED {
+            self.virt_pos = self.target;
+            self.remaining = 0.0;
+        } else {
+            self.virt_pos += (self.target - self.virt_pos) * frac;
+        }
+        // Positive curvature turns clockwise, i.e. decreases the heading.
+        self.set_phys_heading(self.phys_heading - gc * pd);
+        (pd, vd)
+    }
 }
+
+/// Distance (m) at which the user counts as having reached the virtual target.
+pub(crate) const REACHED: f32 = 1e-5;
 
 /// One remembered pose of the user (the context's history).
 #[derive(Clone, Copy, Debug, PartialEq)]
