@@ -3,7 +3,8 @@
 //! experiments and `rdw list` with its own controllers registered (`default_registry()`
 //! first, then `register_*`).
 //!
-//! This file is the dispatcher only: the commands are `eval`, `experiment/` and `suite/`;
+//! This file is the dispatcher only: the commands are `eval`, `experiment/`, `suite/`,
+//! `rooms` and `session` (`rdw session`, `rdw replay-session`);
 //! what they share (`scenario_args`, `load`, `output`, `plot`, `progress`, `registry`) sits below
 //! them and imports no command.
 
@@ -16,6 +17,7 @@ mod progress;
 mod registry;
 mod rooms;
 mod scenario_args;
+mod session;
 /// `rdw suite`, and the suite's rules from `rdw-suite` (shared with the page and Python),
 /// re-exported here.
 pub mod suite;
@@ -52,6 +54,10 @@ enum Command {
     Suite(suite::SuiteArgs),
     /// Rooms drawn from a seed (the suite's held-out family), written as room files.
     Rooms(rooms::RoomsArgs),
+    /// A head track (or the simulated person) through a driven session, written as its log.
+    Session(session::SessionArgs),
+    /// A session log's track through a new session: exit 2 naming the first frame that differs.
+    ReplaySession(session::ReplayArgs),
     /// List the registered controllers, parts, presets and paths, with their citations.
     List,
 }
@@ -74,6 +80,8 @@ pub fn run(registry: Registry) -> ExitCode {
         Command::Experiment(a) => experiment::run(&registry, a),
         Command::Suite(a) => suite::run(&registry, a),
         Command::Rooms(a) => rooms::run(a),
+        Command::Session(a) => session::session(&registry, a),
+        Command::ReplaySession(a) => session::replay_session(&registry, a),
         Command::List => rdw_io::console::out(&help).map_err(Into::into),
     };
     match r {

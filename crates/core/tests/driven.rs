@@ -231,3 +231,65 @@ fn hostile_updates_are_refused_by_field() {
     assert_eq!(f.reset, ResetPhase::Due);
     assert!(f.reset_target.unwrap().abs() > 3.0, "{:?}", f.reset_target);
 }
+
+/// The simulated person at 90 Hz in a 5 x 5 m room: every reset it meets is turned and ends
+/// at the virtual heading it began at; the head track file reads back bit for bit and drives
+/// a new session to the same frames.
+#[test]
+fn the_simulated_person_turns_every_reset_and_its_track_replays() {
+    use rdw_core::sim::walker::{Person, head_track_csv, parse_head_track};
+    let reg = Registry::builtin();
+    let s = Scenario::default()
+        .with_room_file("[room]\nshape = \"rect\"\nwidth = 5.0\ndepth = 5.0")
+        .unwrap();
+    let mut session = reg.session(&s).unwrap();
+    let (pos, yaw) = s.checked().unwrap().start;
+    let mut person = Person::new(pos, yaw, 90.0);
+    let mut poses = Vec::new();
+    let mut began = None;
+    let mut done = 0;
+    while person.pose().t < 120.0 {
+        poses.push(person.pose());
+        let f = person.step(&mut session).unwrap();
+        match f.reset {
+            ResetPhase::Due => {
+                assert!(began.is_none(), "a reset began while one was turning");
+                began = Some(f.virt_heading);
+            }
+            ResetPhase::Done => {
+                assert_eq!(Some(f.virt_heading.to_bits()), began.map(f32::to_bits));
+                began = None;
+                done += 1;
+            }
+            _ => {}
+        }
+    }
+    let c = *session.driven.counts();
+    assert!(done >= 5, "{done} resets done in 120 s");
+    assert!(c.resets as i64 - done as i64 <= 1);
+    assert!(c.turn_ticks > 0, "turns on the spot give turn ticks");
+    assert!(c.physical_m > 60.0, "{} m", c.physical_m);
+    let text = head_track_csv(&poses);
+    let back = parse_head_track("track", &text).unwrap();
+    assert_eq!(back.len(), poses.len());
+    assert!(
+        back.iter()
+            .zip(&poses)
+            .all(|(a, b)| a.t.to_bits() == b.t.to_bits()
+                && a.x.to_bits() == b.x.to_bits()
+                && a.z.to_bits() == b.z.to_bits()
+                && a.yaw.to_bits() == b.yaw.to_bits())
+    );
+    let mut again = reg.session(&s).unwrap();
+    let mut frames = session.log().iter().filter_map(|r| r.frame);
+    for p in &back {
+        let f = again.update(*p).unwrap();
+        assert_eq!(Some(f), frames.next());
+    }
+    assert!(
+        parse_head_track("t", "t,x,z,yaw\n0,1,2\n")
+            .unwrap_err()
+            .to_string()
+            .starts_with("t line 2")
+    );
+}
