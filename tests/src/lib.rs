@@ -156,6 +156,30 @@ pub fn rooms_fingerprint() -> Result<serde_json::Value, rdw_core::Error> {
     Ok(serde_json::json!({ "room_files_fnv": h.hex() }))
 }
 
+/// A driven session walked by the simulated person at 90 Hz for `seconds` in the user-study
+/// room with `controller`: the log's hash and the counters (the driven core's numbers are the
+/// same natively and on wasm32, as the simulation's are).
+pub fn driven_fingerprint(
+    controller: &str,
+    seconds: f64,
+) -> Result<serde_json::Value, rdw_core::Error> {
+    let reg = Registry::builtin();
+    let s = Scenario {
+        controller: reg.controller_spec(controller)?,
+        ..Scenario::default()
+    }
+    .with_room_file(include_str!("../../rooms/user-study.toml"))?;
+    let mut session = reg.session(&s)?;
+    let (pos, yaw) = s.checked()?.start;
+    let mut person = rdw_core::sim::walker::Person::new(pos, yaw, 90.0);
+    while person.pose().t < seconds {
+        person.step(&mut session)?;
+    }
+    let mut h = Fnv::default();
+    h.bytes(session.log_text(true)?.as_bytes());
+    Ok(serde_json::json!({ "log_fnv": h.hex(), "counts": session.driven.counts() }))
+}
+
 /// The whole determinism report, one JSON object; native and wasm32 must print the same.
 pub fn determinism_report() -> Result<String, rdw_core::Error> {
     let mut out = serde_json::Map::new();
@@ -169,5 +193,13 @@ pub fn determinism_report() -> Result<String, rdw_core::Error> {
     );
     out.insert("env-reset".into(), env_fingerprint(Component::Reset, 60)?);
     out.insert("rooms-held-out".into(), rooms_fingerprint()?);
+    out.insert(
+        "driven-heuristic".into(),
+        driven_fingerprint("heuristic", 120.0)?,
+    );
+    out.insert(
+        "driven-messinger-apf".into(),
+        driven_fingerprint("messinger-apf", 60.0)?,
+    );
     Ok(serde_json::to_string_pretty(&serde_json::Value::Object(out)).expect("json"))
 }

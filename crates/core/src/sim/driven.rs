@@ -231,8 +231,9 @@ pub struct Counts {
     pub resets_inside: u64,
     /// Resets whose chosen heading was blocked, so T2F's (or the scan's) was used.
     pub fallbacks: u64,
-    /// Decisions made: walking, turn ticks, resets.
+    /// Decisions that asked the gains (walking steps and turn ticks): the context's `step`.
     pub walks: u64,
+    /// Decisions after less than `WALKING_M` of head motion, which also asked `rotation_gain`.
     pub turn_ticks: u64,
     pub physical_m: f64,
     pub virtual_m: f64,
