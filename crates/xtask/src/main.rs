@@ -10,11 +10,14 @@
 //!   determinism check, the web crate's browser tests (`wasm-pack test --headless --chrome`)
 //!   and the page's end-to-end tests (playwright-core driving Debian's chromium).
 //! - `cargo xtask test-web`: only the browser and end-to-end tests.
+//! - `cargo xtask test-ffi`: only the C ABI's C example and C# test (Mono installed when missing).
+//! - `cargo xtask unity`: the Unity package's native library for this platform (linux-x86_64).
 //! - `cargo xtask test-python`: only the Python package's tests (venv and wheel cached in ~/.cache).
 //!
 //! Each installs what a fresh machine lacks (the wasm32 target) first.
 
 mod dist;
+mod ffi;
 mod layers;
 mod python;
 mod serve;
@@ -62,7 +65,9 @@ fn main() -> ExitCode {
         Some("eval") => eval(&args[1..]),
         Some("dist") => dist::dist(&args[1..]),
         Some("layers") => layers::check(),
-        _ => Err("usage: cargo xtask run|serve [--port N] [--no-build] [--wasm-opt] | cargo xtask web | cargo xtask dist [--out DIR] [--overwrite] | cargo xtask eval [rdw eval flags] | cargo xtask test [cargo test flags] | cargo xtask test-web | cargo xtask test-python | cargo xtask layers".into()),
+        Some("test-ffi") => ffi::ffi_tests().map(|_| ()),
+        Some("unity") => ffi::unity(),
+        _ => Err("usage: cargo xtask run|serve [--port N] [--no-build] [--wasm-opt] | cargo xtask web | cargo xtask dist [--out DIR] [--overwrite] | cargo xtask eval [rdw eval flags] | cargo xtask test [cargo test flags] | cargo xtask test-web | cargo xtask test-python | cargo xtask test-ffi | cargo xtask unity | cargo xtask layers".into()),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -18,7 +18,7 @@ fn cache() -> PathBuf {
 }
 
 /// What the wheel is built from: the package and the crates it links, the lock file.
-const SOURCES: [&str; 8] = [
+const SOURCES: [&str; 9] = [
     "crates/python/src",
     "crates/python/python",
     "crates/python/Cargo.toml",
@@ -26,6 +26,7 @@ const SOURCES: [&str; 8] = [
     "crates/core",
     "crates/cli",
     "crates/policy",
+    "crates/ffi",
     "Cargo.lock",
 ];
 

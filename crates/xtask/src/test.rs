@@ -21,6 +21,13 @@ pub(crate) fn test(extra: &[String]) -> Result<(), String> {
         "--example",
         "own_controller",
     ]))?;
+    // The C ABI: the C example and the Unity package's C# under Mono, their logs replayed.
+    let (ffi_lib, track) = crate::ffi::ffi_tests()?;
+    // SAFETY of the environment: xtask is single-threaded here; the Python test reads these.
+    unsafe {
+        std::env::set_var("RDW_FFI_LIB", &ffi_lib);
+        std::env::set_var("RDW_HEAD_TRACK", &track);
+    }
     // The Python package: the envs, the vector env, evaluate/suite against the CLI, Ray.
     crate::python::python_tests()?;
     run(cargo().args([
