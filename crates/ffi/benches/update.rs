@@ -62,7 +62,9 @@ impl Walk {
     }
 }
 
-const CASES: [(&str, &str, Option<&str>); 3] = [
+/// (label, controller spec, ONNX bytes' file): the heuristic, a curvature model in its slot
+/// and a joint model given as bytes (our MLP loops), and the curvature model in tract.
+const CASES: [(&str, &str, Option<&str>); 4] = [
     ("heuristic", "heuristic", None),
     (
         "rl-curvature (MLP, in the heuristic)",
@@ -70,6 +72,11 @@ const CASES: [(&str, &str, Option<&str>); 3] = [
         Some("models/rl-curvature.onnx"),
     ),
     ("rl-joint (MLP)", "", Some("models/rl-joint.onnx")),
+    (
+        "rl-curvature (tract)",
+        "actg,t2f,rl-tract:../../models/rl-curvature.onnx",
+        None,
+    ),
 ];
 
 /// Median, 95th percentile and max of single calls over 10 minutes of walking (54,000 frames).

@@ -6,13 +6,14 @@
 //!
 //! The files: `scenario` (`Scenario`), `env` (one environment: `evaluate_json`, the
 //! fingerprint walk), `vec_env` (`VecEnv`), `suite` (the suite's jobs, walks and results),
-//! `policy` (`Policy`), and `errors` (conversions they all use). This file only registers
+//! `policy` (`Policy`), `session` (`Session`, the driven core), and `errors` (conversions they all use). This file only registers
 //! them as the module `rdw._rdw`.
 
 mod env;
 mod errors;
 mod policy;
 mod scenario;
+mod session;
 mod suite;
 mod vec_env;
 
@@ -24,6 +25,7 @@ fn _rdw(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<vec_env::PyVecEnv>()?;
     m.add_class::<policy::PyPolicy>()?;
+    m.add_class::<session::PySession>()?;
     m.add_function(wrap_pyfunction!(env::evaluate_json, m)?)?;
     m.add_function(wrap_pyfunction!(env::env_fingerprint, m)?)?;
     m.add_function(wrap_pyfunction!(env::fingerprint_action, m)?)?;

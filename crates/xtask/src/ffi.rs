@@ -38,17 +38,16 @@ fn build() -> Result<PathBuf, String> {
     Ok(target_dir().join("release"))
 }
 
-/// The head track: the committed one, else the development track (made once).
+/// The head track: the committed one, else the development track (made anew each run: it
+/// takes 0.1 s, and a changed person model is never read stale).
 pub(crate) fn head_track() -> Result<PathBuf, String> {
     let committed = root().join(HEAD_TRACK);
     if committed.is_file() {
         return Ok(committed);
     }
     let dev = out_dir()?.join("dev-track.csv");
-    if !dev.is_file() {
-        let bin = target_dir().join("release/examples/make_track");
-        run(Command::new(bin).arg(&dev))?;
-    }
+    let bin = target_dir().join("release/examples/make_track");
+    run(Command::new(bin).arg(&dev))?;
     Ok(dev)
 }
 
@@ -86,7 +85,14 @@ pub(crate) fn ffi_tests() -> Result<(PathBuf, PathBuf), String> {
     let c_log = out.join("walk-c.json");
     run(Command::new(&walk).arg(&track).arg(&c_log))?;
     replay(&release, &c_log)?;
-    // The same in C with an RL model given as bytes, in its slot of the heuristic.
+    // The same in C with APF, and with an RL model given as bytes (in its slot of the
+    // heuristic, its forward pass our MLP loops).
+    let apf_log = out.join("walk-c-apf.json");
+    run(Command::new(&walk)
+        .arg(&track)
+        .arg(&apf_log)
+        .arg("messinger-apf"))?;
+    replay(&release, &apf_log)?;
     let rl_log = out.join("walk-c-rl.json");
     run(Command::new(&walk)
         .arg(&track)

@@ -25,11 +25,14 @@ namespace RdwPlayground.Redirection
         [Tooltip("Shown while a reset asks the person to turn; its text says which way.")]
         public GameObject resetPrompt;
         public UnityEngine.UI.Text resetText;
+        [Tooltip("After the delta, set the tracking space from the core's absolute transform: summed in floats, the deltas drift (more than 1e-4 rad in a minute in the crate's test).")]
+        public bool correctDrift = true;
 
         RdwSession session;
         // The tracking space's own yaw in the world at the start: the core's virtual frame
         // is the world turned by it (and shifted, which a pivot at the head absorbs).
         Quaternion origin;
+        Vector3 originPosition;
         public RdwFrame LastFrame { get; private set; }
 
         void Start()
@@ -42,6 +45,7 @@ namespace RdwPlayground.Redirection
             session = new RdwSession(roomFile != null ? roomFile.text : "", controller,
                 policy != null ? policy.bytes : null, options);
             origin = Quaternion.Euler(0f, trackingSpace.eulerAngles.y, 0f);
+            originPosition = trackingSpace.position;
             if (resetPrompt != null) resetPrompt.SetActive(false);
         }
 
@@ -68,6 +72,13 @@ namespace RdwPlayground.Redirection
             // radians counter-clockwise = negative degrees about Unity's +y).
             trackingSpace.RotateAround(head.position, Vector3.up, RoomFrame.UnityDegrees(f.DeltaRotation));
             trackingSpace.Translate(origin * new Vector3(f.DeltaX, 0f, f.DeltaZ), Space.World);
+            if (correctDrift)
+            {
+                // The same pose from the absolute transform: virtual = R(rotation) p + (x, z).
+                trackingSpace.SetPositionAndRotation(
+                    originPosition + origin * new Vector3(f.World.X, 0f, f.World.Z),
+                    origin * Quaternion.Euler(0f, RoomFrame.UnityDegrees(f.World.Rotation), 0f));
+            }
             ShowPrompt(f);
         }
 

@@ -17,11 +17,12 @@ from pathlib import Path
 from typing import Any, Mapping, Union
 
 from . import _rdw
-from ._rdw import OBS_SIZE, Policy, Scenario, VecEnv as _NativeVecEnv
+from ._rdw import OBS_SIZE, Policy, Scenario, Session, VecEnv as _NativeVecEnv
 
 __all__ = [
     "Scenario",
     "Policy",
+    "Session",
     "scenario",
     "evaluate",
     "suite",

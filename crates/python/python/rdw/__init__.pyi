@@ -3,7 +3,7 @@
 import os
 from typing import Any, Mapping, Union
 
-from ._rdw import OBS_SIZE as OBS_SIZE, Policy as Policy, Scenario as Scenario
+from ._rdw import OBS_SIZE as OBS_SIZE, Policy as Policy, Scenario as Scenario, Session as Session
 from .envs import ENV_IDS as ENV_IDS, RdwEnv as RdwEnv, RdwVectorEnv as RdwVectorEnv
 
 ScenarioLike = Union[Scenario, Mapping[str, Any], str, os.PathLike[str], None]

@@ -1,7 +1,7 @@
 """Type stubs of the native module `rdw._rdw` (crates/python/src)."""
 
 from os import PathLike
-from typing import Final
+from typing import Any, Final
 
 import numpy as np
 import numpy.typing as npt
@@ -68,6 +68,26 @@ class Policy:
     @property
     def actions(self) -> int: ...
     def act(self, obs: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]: ...
+
+class Session:
+    """The driven core fed head poses (the C ABI's session): a room file's text, a controller
+    name or ``translation,reset,curvature`` parts, optional ONNX bytes named ``rl:`` + ``policy_name``."""
+
+    def __init__(
+        self,
+        room: str = "",
+        controller: str = "heuristic",
+        policy: bytes | None = None,
+        policy_name: str = "policy.onnx",
+        reset_buffer: float | None = None,
+        thresholds: str | None = None,
+        seed: int | None = None,
+    ) -> None: ...
+    def update(self, t: float, x: float, z: float, yaw: float) -> dict[str, Any]: ...
+    def resync(self, t: float, x: float, z: float, yaw: float) -> None: ...
+    def set_target(self, target: tuple[float, float] | None = None) -> None: ...
+    def counts(self) -> dict[str, float]: ...
+    def log(self, json: bool = True) -> str: ...
 
 def evaluate_json(
     scenario: Scenario,
