@@ -49,6 +49,10 @@ impl Walk {
     }
     /// One call, timed.
     fn frame(&mut self) -> Duration {
+        self.timed().0
+    }
+    /// One call, timed, and whether it made a decision.
+    fn timed(&mut self) -> (Duration, bool) {
         let (t, x, z, yaw) = self.p.pose();
         let mut f = RdwFrame::default();
         let t0 = Instant::now();
@@ -58,7 +62,7 @@ impl Walk {
         assert_eq!(rc, RDW_OK);
         let resetting = f.reset == RDW_RESET_DUE || f.reset == RDW_RESET_TURNING;
         self.p.react(resetting, f.reset_turn, f.world.rotation);
-        d
+        (d, f.decision != RDW_DECISION_NONE)
     }
 }
 
@@ -86,20 +90,30 @@ fn percentiles() {
         for _ in 0..900 {
             w.frame();
         }
-        let mut d: Vec<f64> = (0..54_000).map(|_| w.frame().as_secs_f64() * 1e6).collect();
+        let calls: Vec<(f64, bool)> = (0..54_000)
+            .map(|_| {
+                let (d, decided) = w.timed();
+                (d.as_secs_f64() * 1e6, decided)
+            })
+            .collect();
+        let mut d: Vec<f64> = calls.iter().map(|c| c.0).collect();
         d.sort_by(f64::total_cmp);
         let q = |p: f64| d[((d.len() - 1) as f64 * p) as usize];
+        let mut dd: Vec<f64> = calls.iter().filter(|c| c.1).map(|c| c.0).collect();
+        dd.sort_by(f64::total_cmp);
+        let decision_median = dd[dd.len() / 2];
         let mut c = RdwCounts::default();
         // SAFETY: a valid out pointer.
         unsafe { rdw_counts(w.h, &mut c) };
         println!(
-            "rdw_update {name}: median {:.2} us, p95 {:.2} us, p99 {:.2} us, max {:.1} us over {} calls ({} decisions, {} resets)",
+            "rdw_update {name}: median {:.2} us, p95 {:.2} us, p99 {:.2} us, max {:.1} us over {} calls ({} decisions, median {:.2} us; {} resets)",
             q(0.5),
             q(0.95),
             q(0.99),
             d[d.len() - 1],
             d.len(),
             c.walks,
+            decision_median,
             c.resets
         );
     }
