@@ -429,3 +429,36 @@ fn a_policy_from_bytes_runs_as_its_part_and_replays_from_its_file() {
     drive(h, 5.0);
     rdw_session_free(h);
 }
+
+#[test]
+fn a_panic_is_a_code_and_a_panicked_session_refuses_calls() {
+    let rc = guard(|| panic!("on purpose"));
+    assert_eq!(rc, RDW_ERR_PANIC);
+    assert!(last().contains("on purpose"), "{}", last());
+    let (_, h) = new("", "heuristic", None, None);
+    let s = lookup(h).unwrap();
+    // Poison the session's lock as a panic inside a call would.
+    let _ = std::thread::spawn(move || {
+        let _g = s.lock().unwrap();
+        panic!("inside a call");
+    })
+    .join();
+    assert_eq!(update(h, 0.0, 0.0, 0.0, 0.0).0, RDW_ERR_PANIC);
+    assert!(last().contains("free it"), "{}", last());
+    assert_eq!(rdw_session_free(h), RDW_OK);
+}
+
+#[test]
+fn a_virtual_layout_in_the_room_file_is_walked_and_replays() {
+    let room = format!("virtual = \"furnished\"\n{SMALL_ROOM}");
+    let (rc, h) = new(&room, "arc", None, None);
+    assert_eq!(rc, RDW_OK, "{}", last());
+    let (_, frames) = drive(h, 20.0);
+    let text = log(h, true);
+    assert!(
+        text.contains("furnished"),
+        "the log's scenario keeps the layout"
+    );
+    assert_eq!(replays(&text), frames.len());
+    assert_eq!(rdw_session_free(h), RDW_OK);
+}
