@@ -146,6 +146,12 @@ pub(crate) fn unity() -> Result<(), String> {
     std::fs::create_dir_all(&to).map_err(|e| format!("{}: {e}", to.display()))?;
     let from = target_dir().join("release").join(file);
     std::fs::copy(&from, to.join(file)).map_err(|e| format!("{}: {e}", from.display()))?;
+    // The symbol table is a fifth of the file (33 MB -> 26 MB); the exported rdw_* stay.
+    if on_path("strip") || std::path::Path::new("/usr/bin/strip").exists() {
+        run(Command::new("strip")
+            .arg("--strip-unneeded")
+            .arg(to.join(file)))?;
+    }
     eprintln!("xtask: {} -> {}", from.display(), to.join(file).display());
     Ok(())
 }
