@@ -152,6 +152,14 @@ int main(int argc, char **argv) {
         fprintf(stderr, "walk.c: the transform read back differs from the last frame's\n");
         failures++;
     }
+    RdwLogRow row;
+    EXPECT(rdw_session_log_row(s, c.log_rows - 1, &row), RDW_OK);
+    if (!row.has_frame || row.t != f.t || row.curvature_gain != f.curvature_gain ||
+        row.world.x != f.world.x) {
+        fprintf(stderr, "walk.c: the last log row differs from the last frame\n");
+        failures++;
+    }
+    EXPECT(rdw_session_log_row(s, c.log_rows, &row), RDW_ERR_INVALID);
     size_t needed = 0;
     EXPECT(rdw_session_log(s, 1, NULL, 0, &needed), RDW_ERR_BUFFER);
     char *log = malloc(needed);

@@ -108,6 +108,21 @@
 #define RDW_DECISION_RESET 3
 
 /*
+ A pose update.
+ */
+#define RDW_LOG_UPDATE 0
+
+/*
+ A re-anchor (`rdw_resync`).
+ */
+#define RDW_LOG_RESYNC 1
+
+/*
+ A waypoint set or cleared (`rdw_set_target`).
+ */
+#define RDW_LOG_TARGET 2
+
+/*
  Poses a second.
  */
 #define HZ 90.0
@@ -232,6 +247,38 @@ typedef struct RdwCounts {
   uint64_t log_rows;
 } RdwCounts;
 
+/*
+ A row of the session log: the input, and what an update did.
+ */
+typedef struct RdwLogRow {
+  /*
+   `RDW_LOG_UPDATE`, `RDW_LOG_RESYNC` or `RDW_LOG_TARGET`.
+   */
+  int32_t event;
+  /*
+   Nonzero for an update: `decision` .. `virt_heading` hold what it did.
+   */
+  int32_t has_frame;
+  /*
+   The input: the head pose (a target's x, z; NaN when it was cleared).
+   */
+  double t;
+  float x;
+  float z;
+  float yaw;
+  int32_t decision;
+  int32_t reset;
+  float translation_gain;
+  float curvature_gain;
+  float rotation_gain;
+  float reset_target;
+  float reset_turn;
+  struct RdwTransform world;
+  float virt_x;
+  float virt_z;
+  float virt_heading;
+} RdwLogRow;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -316,6 +363,14 @@ int32_t rdw_world_transform(RdwSession session, struct RdwTransform *out);
  `out` points to an `RdwCounts`.
  */
 int32_t rdw_counts(RdwSession session, struct RdwCounts *out);
+
+/*
+ Row `index` (0-based; `RdwCounts::log_rows` rows are kept) of the session log.
+
+ # Safety
+ `out` points to an `RdwLogRow`.
+ */
+int32_t rdw_session_log_row(RdwSession session, uint64_t index, struct RdwLogRow *out);
 
 /*
  Stops (`on` = 0) or resumes keeping log rows (a long session that needs no replay).

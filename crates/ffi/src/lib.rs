@@ -136,6 +136,39 @@ pub struct RdwCounts {
     pub log_rows: u64,
 }
 
+/// A row of the session log: the input, and what an update did.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RdwLogRow {
+    /// `RDW_LOG_UPDATE`, `RDW_LOG_RESYNC` or `RDW_LOG_TARGET`.
+    pub event: i32,
+    /// Nonzero for an update: `decision` .. `virt_heading` hold what it did.
+    pub has_frame: i32,
+    /// The input: the head pose (a target's x, z; NaN when it was cleared).
+    pub t: f64,
+    pub x: f32,
+    pub z: f32,
+    pub yaw: f32,
+    pub decision: i32,
+    pub reset: i32,
+    pub translation_gain: f32,
+    pub curvature_gain: f32,
+    pub rotation_gain: f32,
+    pub reset_target: f32,
+    pub reset_turn: f32,
+    pub world: RdwTransform,
+    pub virt_x: f32,
+    pub virt_z: f32,
+    pub virt_heading: f32,
+}
+
+/// A pose update.
+pub const RDW_LOG_UPDATE: i32 = 0;
+/// A re-anchor (`rdw_resync`).
+pub const RDW_LOG_RESYNC: i32 = 1;
+/// A waypoint set or cleared (`rdw_set_target`).
+pub const RDW_LOG_TARGET: i32 = 2;
+
 /// Options of a new session; `rdw_options_default` fills the defaults.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
@@ -626,6 +659,68 @@ pub unsafe extern "C" fn rdw_counts(session: RdwSession, out: *mut RdwCounts) ->
         })?;
         // SAFETY: non-null, the caller's struct.
         unsafe { *out = c };
+        Ok(())
+    })
+}
+
+/// Row `index` (0-based; `RdwCounts::log_rows` rows are kept) of the session log.
+///
+/// # Safety
+/// `out` points to an `RdwLogRow`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rdw_session_log_row(
+    session: RdwSession,
+    index: u64,
+    out: *mut RdwLogRow,
+) -> i32 {
+    guard(|| {
+        if out.is_null() {
+            return Err((RDW_ERR_NULL, "out: null".into()));
+        }
+        let row = with_session(session, |s| {
+            let n = s.log().len();
+            let r = usize::try_from(index)
+                .ok()
+                .and_then(|i| s.log().get(i))
+                .ok_or_else(|| {
+                    (
+                        RDW_ERR_INVALID,
+                        format!("index: {index}, the log has {n} rows"),
+                    )
+                })?;
+            use rdw_core::sim::session::LogEvent;
+            let mut out = RdwLogRow {
+                event: match r.event {
+                    LogEvent::Update => RDW_LOG_UPDATE,
+                    LogEvent::Resync => RDW_LOG_RESYNC,
+                    LogEvent::Target => RDW_LOG_TARGET,
+                },
+                t: r.t,
+                x: r.x,
+                z: r.z,
+                yaw: r.yaw,
+                ..RdwLogRow::default()
+            };
+            if let Some(f) = &r.frame {
+                // The deltas are not kept in the log: the frame's other fields are.
+                let c = c_frame(f, f.transform, glam::Vec2::new(r.x, r.z));
+                out.has_frame = 1;
+                out.decision = c.decision;
+                out.reset = c.reset;
+                out.translation_gain = c.translation_gain;
+                out.curvature_gain = c.curvature_gain;
+                out.rotation_gain = c.rotation_gain;
+                out.reset_target = c.reset_target;
+                out.reset_turn = c.reset_turn;
+                out.world = c.world;
+                out.virt_x = c.virt_x;
+                out.virt_z = c.virt_z;
+                out.virt_heading = c.virt_heading;
+            }
+            Ok(out)
+        })?;
+        // SAFETY: non-null, the caller's struct.
+        unsafe { *out = row };
         Ok(())
     })
 }

@@ -135,6 +135,31 @@ fn a_walked_session_replays_bit_for_bit_and_its_deltas_compose() {
     for json in [true, false] {
         assert_eq!(replays(&log(h, json)), frames.len());
     }
+    // Rows read back one by one are the frames.
+    for (i, f) in frames.iter().enumerate().step_by(97) {
+        let mut r = RdwLogRow::default();
+        // SAFETY: a valid out pointer.
+        assert_eq!(unsafe { rdw_session_log_row(h, i as u64, &mut r) }, RDW_OK);
+        assert_eq!((r.event, r.has_frame, r.t), (RDW_LOG_UPDATE, 1, f.t));
+        assert_eq!(
+            (r.translation_gain, r.curvature_gain, r.reset),
+            (f.translation_gain, f.curvature_gain, f.reset)
+        );
+        assert_eq!(r.world, f.world);
+    }
+    let mut r = RdwLogRow::default();
+    // SAFETY: a valid out pointer; then a null one.
+    unsafe {
+        assert_eq!(
+            rdw_session_log_row(h, frames.len() as u64, &mut r),
+            RDW_ERR_INVALID
+        );
+        assert!(last().starts_with("index: "), "{}", last());
+        assert_eq!(
+            rdw_session_log_row(h, 0, std::ptr::null_mut()),
+            RDW_ERR_NULL
+        );
+    }
     // A changed gain in the log is found.
     let text = log(h, true);
     let mut l = SessionLog::parse(&text).unwrap();

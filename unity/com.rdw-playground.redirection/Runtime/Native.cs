@@ -55,6 +55,29 @@ namespace RdwPlayground.Redirection
         public ulong LogRows;
     }
 
+    /// <summary>The layout of rdw.h's RdwLogRow: a log row's input and what the update did.</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct RdwLogRow
+    {
+        public int Event; // Native.LogUpdate ..
+        public int HasFrame;
+        public double T;
+        public float X;
+        public float Z;
+        public float Yaw;
+        public int Decision;
+        public int Reset;
+        public float TranslationGain;
+        public float CurvatureGain;
+        public float RotationGain;
+        public float ResetTarget;
+        public float ResetTurn;
+        public RdwTransform World;
+        public float VirtX;
+        public float VirtZ;
+        public float VirtHeading;
+    }
+
     /// <summary>The layout of rdw.h's RdwOptions (the pointers are UTF-8 strings or zero).</summary>
     [StructLayout(LayoutKind.Sequential)]
     public struct RdwOptions
@@ -93,6 +116,10 @@ namespace RdwPlayground.Redirection
         public const int ResetTurning = 2;
         public const int ResetDone = 3;
 
+        public const int LogUpdate = 0;
+        public const int LogResync = 1;
+        public const int LogTarget = 2;
+
         public const int DecisionNone = 0;
         public const int DecisionWalk = 1;
         public const int DecisionTurn = 2;
@@ -108,6 +135,7 @@ namespace RdwPlayground.Redirection
         [DllImport(Lib)] public static extern int rdw_set_target(ulong session, int hasTarget, float x, float z);
         [DllImport(Lib)] public static extern int rdw_world_transform(ulong session, out RdwTransform transform);
         [DllImport(Lib)] public static extern int rdw_counts(ulong session, out RdwCounts counts);
+        [DllImport(Lib)] public static extern int rdw_session_log_row(ulong session, ulong index, out RdwLogRow row);
         [DllImport(Lib)] public static extern int rdw_set_logging(ulong session, int on);
         [DllImport(Lib)] public static extern int rdw_session_log(ulong session, int json, [In, Out] byte[] buf, UIntPtr cap, out UIntPtr needed);
 

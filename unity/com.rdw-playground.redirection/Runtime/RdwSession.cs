@@ -132,6 +132,14 @@ namespace RdwPlayground.Redirection
             get { RdwCounts c; Check(Native.rdw_counts(handle, out c)); return c; }
         }
 
+        /// <summary>Row index (0-based) of the session log.</summary>
+        public RdwLogRow LogRow(ulong index)
+        {
+            RdwLogRow r;
+            Check(Native.rdw_session_log_row(handle, index, out r));
+            return r;
+        }
+
         public void SetLogging(bool on)
         {
             Check(Native.rdw_set_logging(handle, on ? 1 : 0));

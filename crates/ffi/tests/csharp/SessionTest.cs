@@ -70,6 +70,13 @@ static class SessionTest
                 Console.Error.WriteLine("SessionTest: the transform read back differs from the last frame's");
                 failures++;
             }
+            var row = s.LogRow(counts.LogRows - 1);
+            if (row.HasFrame != 1 || row.T != f.T || row.CurvatureGain != f.CurvatureGain || row.World.X != f.World.X)
+            {
+                Console.Error.WriteLine("SessionTest: the last log row differs from the last frame");
+                failures++;
+            }
+            Expect(Native.ErrInvalid, () => s.LogRow(counts.LogRows), "a log row past the end");
             File.WriteAllText(args[1], s.Log(true));
             Console.WriteLine("SessionTest: " + (lines.Length - 1) + " poses, " + counts.Resets + " resets, "
                 + counts.PhysicalM.ToString("F2", inv) + " m physical, " + counts.VirtualM.ToString("F2", inv) + " m virtual; log " + args[1]);
