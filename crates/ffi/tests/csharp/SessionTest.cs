@@ -4,7 +4,7 @@
 // hostile calls a C# caller can make, each an RdwException with its code.
 //
 //   mcs -out:SessionTest.exe Native.cs RdwSession.cs SessionTest.cs
-//   LD_LIBRARY_PATH=$TARGET/release mono SessionTest.exe TRACK.csv LOG.json
+//   LD_LIBRARY_PATH=$TARGET/release mono SessionTest.exe TRACK.csv LOG.json [ROOM.toml]
 using System;
 using System.Globalization;
 using System.IO;
@@ -36,7 +36,7 @@ static class SessionTest
     {
         if (args.Length < 2)
         {
-            Console.Error.WriteLine("usage: SessionTest.exe TRACK.csv LOG.json");
+            Console.Error.WriteLine("usage: SessionTest.exe TRACK.csv LOG.json [ROOM.toml]");
             return 2;
         }
         var lines = File.ReadAllLines(args[0]);
@@ -46,7 +46,9 @@ static class SessionTest
             return 2;
         }
         long resets = 0;
-        using (var s = new RdwSession("", "heuristic"))
+        // The room the track was walked in (walk.c takes the same file); none: the paper's room.
+        string room = args.Length > 2 ? File.ReadAllText(args[2]) : "";
+        using (var s = new RdwSession(room, "heuristic"))
         {
             RdwFrame f = default(RdwFrame);
             var inv = CultureInfo.InvariantCulture;
