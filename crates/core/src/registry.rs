@@ -11,12 +11,30 @@ use crate::sim::driven::{Driven, Targets};
 use crate::sim::path::{PathGen, PathModel};
 use crate::sim::session::Session;
 use crate::sim::step::path_rng;
+use crate::sim::thresholds::{Clamped, Thresholds};
 use crate::sim::walker::Walker;
 use crate::sim::world::WorldWalk;
 use crate::sim::{
     Controller, CurvatureGain, Journey, Parts, Redirector, ResetPolicy, Sim, TranslationGain,
 };
 use serde::{Deserialize, Serialize};
+
+/// The threshold set a scenario names, or the error naming `thresholds` and the sets.
+fn thresholds_of(s: &Scenario) -> Result<Option<Thresholds>, Error> {
+    let Some(name) = &s.thresholds else {
+        return Ok(None);
+    };
+    Thresholds::named(name).map(Some).ok_or_else(|| {
+        let names: Vec<&str> = crate::sim::thresholds::SETS
+            .iter()
+            .map(|t| t.name)
+            .collect();
+        Error::invalid(
+            "thresholds",
+            format!("unknown set '{name}' (allowed: {})", names.join(", ")),
+        )
+    })
+}
 
 /// A built part, for one slot.
 pub enum Part {
@@ -343,6 +361,9 @@ impl Registry {
                 .into(),
             );
         }
+        if let Err(e) = thresholds_of(s) {
+            out.push(e.into());
+        }
         out
     }
 
@@ -351,8 +372,17 @@ impl Registry {
         let sim = self.sim(s)?;
         Ok(Journey {
             sim,
-            controller: self.controller(&s.controller)?,
+            controller: self.scenario_controller(s)?,
             stop: s.stop(),
+        })
+    }
+
+    /// A scenario's controller: its spec, clamped into its `thresholds` set if it names one.
+    pub fn scenario_controller(&self, s: &Scenario) -> Result<Controller, Error> {
+        let c = self.controller(&s.controller)?;
+        Ok(match thresholds_of(s)? {
+            None => c,
+            Some(t) => c.map(|r| Box::new(Clamped::new(r, t))),
         })
     }
 
@@ -379,7 +409,7 @@ impl Registry {
         );
         Ok(Session::new(
             driven,
-            self.controller(&s.controller)?,
+            self.scenario_controller(s)?,
             s.clone(),
         ))
     }

@@ -1,10 +1,8 @@
 //! Building a session from what the C caller gives (a room file's text, a controller spec or
-//! ONNX bytes, options), and the threshold clamp. No `extern` here: the ABI is in `lib.rs`.
+//! ONNX bytes, options). No `extern` here: the ABI is in `lib.rs`.
 
-use rdw_core::sim::redirector::{Controller, ResetStyle};
 use rdw_core::sim::session::Session;
-use rdw_core::sim::thresholds::{self, Thresholds};
-use rdw_core::{Context, ControllerSpec, Error, Gains, Redirector, Registry, Scenario, Slot};
+use rdw_core::{ControllerSpec, Error, Registry, Scenario, Slot};
 use std::sync::Arc;
 
 /// What went wrong building a session, for its error code.
@@ -116,27 +114,22 @@ pub fn build(b: &Build) -> Result<Session, BuildError> {
         }
         s.reset_buffer = buffer;
     }
-    let clamp = match b.thresholds {
-        None => None,
-        Some(name) => Some(Thresholds::named(name).ok_or_else(|| {
-            let names: Vec<&str> = thresholds::SETS.iter().map(|t| t.name).collect();
-            BuildError::Invalid(Error::invalid(
-                "thresholds",
-                format!("unknown set '{name}' (allowed: {})", names.join(", ")),
-            ))
-        })?),
-    };
+    // The clamp is the scenario's (`thresholds`), so the log's scenario replays with it.
+    if let Some(t) = b.thresholds {
+        s.thresholds = Some(t.to_string());
+    }
     // The scenario's own problems first (room, obstacles), then the controller's.
     if let Err(e) = s.checked() {
         return Err(BuildError::Room(e));
     }
     // The `rl:` resolver's errors begin with the model's name (`rl:FILE: ...`).
-    let mut session = reg.session(&s).map_err(|e| match &e {
+    let session = reg.session(&s).map_err(|e| match &e {
         Error::Invalid { message, .. }
             if message.starts_with("rl:") || message.starts_with("rl-tract:") =>
         {
             BuildError::Policy(e)
         }
+        Error::Invalid { field, .. } if field == "thresholds" => BuildError::Invalid(e),
         Error::Invalid { field, .. }
             if field.starts_with("controller") || Slot::ALL.iter().any(|s| s.name() == field) =>
         {
@@ -144,83 +137,5 @@ pub fn build(b: &Build) -> Result<Session, BuildError> {
         }
         _ => BuildError::Room(e),
     })?;
-    if let Some(t) = clamp {
-        let spec = session.controller.spec().clone();
-        let inner = std::mem::replace(
-            &mut session.controller,
-            Controller::new(Box::new(Unused), spec.clone()),
-        );
-        session.controller = Controller::new(Box::new(Clamped::new(inner, t)), spec);
-    }
     Ok(session)
-}
-
-/// A placeholder while the controller is moved into its clamp.
-struct Unused;
-impl Redirector for Unused {}
-
-/// A controller whose gains are clamped into a perceptual threshold set (`Thresholds`:
-/// Steinicke et al. 2010's ranges, or Grechkin et al. 2016's curvature radius); a range the
-/// set does not give is left as the controller asked.
-pub struct Clamped {
-    inner: Controller,
-    t: Thresholds,
-    // Constants of the method, read once (`Controller::redirector` needs `&mut`).
-    style: ResetStyle,
-    max_curvature: f32,
-}
-
-impl Clamped {
-    pub fn new(mut inner: Controller, t: Thresholds) -> Self {
-        let r = inner.redirector();
-        let (style, max_curvature) = (r.reset_style(), r.max_curvature());
-        Clamped {
-            inner,
-            t,
-            style,
-            max_curvature,
-        }
-    }
-    fn translation(&self, g: f32) -> f32 {
-        self.t.translation.map_or(g, |(lo, hi)| g.clamp(lo, hi))
-    }
-    fn curvature(&self, g: f32) -> f32 {
-        let m = self.t.curvature();
-        g.clamp(-m, m)
-    }
-}
-
-impl Redirector for Clamped {
-    fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        let g = self.inner.redirector().translation_gain(ctx)?;
-        Ok(self.translation(g))
-    }
-    fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        let g = self.inner.redirector().curvature_gain(ctx)?;
-        Ok(self.curvature(g))
-    }
-    fn gains(&mut self, ctx: &Context) -> Result<Gains, Error> {
-        let g = self.inner.redirector().gains(ctx)?;
-        Ok(Gains {
-            translation: self.translation(g.translation),
-            curvature: self.curvature(g.curvature),
-        })
-    }
-    fn rotation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
-        let g = self.inner.redirector().rotation_gain(ctx)?;
-        Ok(self.t.rotation.map_or(g, |(lo, hi)| g.clamp(lo, hi)))
-    }
-    fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
-        self.inner.redirector().reset_heading(ctx)
-    }
-    fn max_curvature(&self) -> f32 {
-        // The step's own clamp (`clamped_gains`) reads this.
-        self.t.curvature().min(self.max_curvature)
-    }
-    fn reset_style(&self) -> ResetStyle {
-        self.style
-    }
-    fn restart(&mut self) {
-        self.inner.redirector().restart()
-    }
 }

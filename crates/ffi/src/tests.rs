@@ -422,22 +422,19 @@ fn a_threshold_set_clamps_the_gains() {
             .iter()
             .all(|f| !t.translation_beyond(f.translation_gain))
     );
-    // The log replays with the clamp; the log's scenario does not name it, so a replay from
-    // the scenario alone (what `rdw replay-session` does) differs.
+    // The clamp is the log's scenario's (`thresholds`): a replay from the log alone (what
+    // `rdw replay-session` does) gives the same frames; without the clamp they differ.
     let log = SessionLog::parse(&log(h, true)).unwrap();
-    let mut again = session::build(&session::Build {
-        room: SMALL_ROOM,
-        controller: "heuristic",
-        policy: None,
-        policy_name: "policy.onnx",
-        reset_buffer: Some(0.3),
-        thresholds: Some("steinicke-2010"),
-        seed: None,
-    })
-    .ok()
-    .unwrap();
+    assert_eq!(log.scenario.thresholds.as_deref(), Some("steinicke-2010"));
+    let mut again = session::registry(None).session(&log.scenario).unwrap();
     assert_eq!(replay(&mut again, &log).unwrap(), Ok(clamped.len()));
-    let mut plain = session::registry(None).session(&log.scenario).unwrap();
+    let unclamped_scenario = rdw_core::Scenario {
+        thresholds: None,
+        ..log.scenario.clone()
+    };
+    let mut plain = session::registry(None)
+        .session(&unclamped_scenario)
+        .unwrap();
     assert!(replay(&mut plain, &log).unwrap().is_err());
     rdw_session_free(h);
     rdw_session_free(free);

@@ -1,6 +1,6 @@
 """`rdw.Session`: the driven core fed a head track from Python gives the gains and resets of
 the C ABI (`librdw_ffi`, through ctypes) bit for bit, its log holds what `update` returned,
-and `rdw replay-session` (when the CLI has it) replays the log exactly."""
+and `rdw replay-session` replays the log exactly."""
 
 from __future__ import annotations
 
@@ -15,21 +15,18 @@ import pytest
 
 import rdw
 
-# The paper's room, where the head track was walked.
-ROOM = ""
+# The user-study room, where the committed head track was walked (tests/data/README.md).
+ROOM = (Path(__file__).resolve().parents[3] / "rooms" / "user-study.toml").read_text()
 
 
 def track(root: Path) -> list[tuple[float, float, float, float]]:
-    """The committed head track (`$RDW_HEAD_TRACK`, else tests/data/head-track.csv), or
-    the development track `cargo xtask test` makes, cut to 2 minutes to keep the test fast."""
+    """The committed head track (`$RDW_HEAD_TRACK`, else tests/data/head-track.csv)."""
     p = Path(os.environ.get("RDW_HEAD_TRACK", root / "tests" / "data" / "head-track.csv"))
-    if not p.is_file():
-        pytest.skip(f"no head track at {p}")
     rows = []
     for line in p.read_text().splitlines()[1:]:
         t, x, z, yaw = line.split(",")
         rows.append((float(t), float(x), float(z), float(yaw)))
-    return rows[: 120 * 90]
+    return rows
 
 
 class _Frame(ctypes.Structure):
@@ -110,9 +107,6 @@ def test_session_refuses_bad_input_naming_the_field():
 
 
 def test_the_cli_replays_the_sessions_log(root, rdw_bin, tmp_path):
-    help_ = subprocess.run([rdw_bin, "replay-session", "--help"], capture_output=True, text=True)
-    if help_.returncode != 0:
-        pytest.skip("this rdw has no replay-session yet")
     s = rdw.Session(ROOM, "heuristic")
     for p in track(root)[: 10 * 90]:
         s.update(*p)

@@ -9,9 +9,9 @@ use crate::{root, target_dir};
 use std::path::PathBuf;
 use std::process::Command;
 
-/// The committed 90 Hz head track (issue 27); until it is there, a development track made by
-/// `crates/ffi/examples/make_track.rs` in the build folder stands in.
+/// The committed 90 Hz head track (tests/data/README.md) and the room it was walked in.
 pub(crate) const HEAD_TRACK: &str = "tests/data/head-track.csv";
+pub(crate) const HEAD_TRACK_ROOM: &str = "rooms/user-study.toml";
 
 /// The Unity package and where `cargo xtask unity` puts this platform's library.
 const UNITY_PACKAGE: &str = "unity/com.rdw-playground.redirection";
@@ -22,7 +22,7 @@ fn out_dir() -> Result<PathBuf, String> {
     Ok(d)
 }
 
-/// The cdylib and the examples the checks run.
+/// The cdylib and the `rdw` command that replays the logs.
 fn build() -> Result<PathBuf, String> {
     run(cargo().args([
         "build",
@@ -30,29 +30,20 @@ fn build() -> Result<PathBuf, String> {
         "-p",
         "rdw-ffi",
         "--lib",
-        "--example",
-        "make_track",
-        "--example",
-        "replay_log",
+        "-p",
+        "rdw",
+        "--bin",
+        "rdw",
     ]))?;
     Ok(target_dir().join("release"))
 }
 
-/// The head track: the committed one, else the development track (made anew each run: it
-/// takes 0.1 s, and a changed person model is never read stale).
-pub(crate) fn head_track() -> Result<PathBuf, String> {
-    let committed = root().join(HEAD_TRACK);
-    if committed.is_file() {
-        return Ok(committed);
-    }
-    let dev = out_dir()?.join("dev-track.csv");
-    let bin = target_dir().join("release/examples/make_track");
-    run(Command::new(bin).arg(&dev))?;
-    Ok(dev)
-}
-
+/// `rdw replay-session LOG`: every frame of a log the C or C# caller wrote, replayed by the
+/// native core, bit for bit.
 fn replay(release: &std::path::Path, log: &std::path::Path) -> Result<(), String> {
-    run(Command::new(release.join("examples/replay_log")).arg(log))
+    run(Command::new(release.join("rdw"))
+        .arg("replay-session")
+        .arg(log))
 }
 
 fn ensure_mono() -> Result<(), String> {
@@ -68,7 +59,8 @@ fn ensure_mono() -> Result<(), String> {
 pub(crate) fn ffi_tests() -> Result<(PathBuf, PathBuf), String> {
     let release = build()?;
     let lib = release.join("librdw_ffi.so");
-    let track = head_track()?;
+    let track = root().join(HEAD_TRACK);
+    let room = root().join(HEAD_TRACK_ROOM);
     let out = out_dir()?;
     let include = root().join("crates/ffi/include");
     // C: built against the committed header, linked to the cdylib found beside it at run time.
@@ -83,7 +75,12 @@ pub(crate) fn ffi_tests() -> Result<(PathBuf, PathBuf), String> {
         .args(["-lrdw_ffi", "-lm", "-o"])
         .arg(&walk))?;
     let c_log = out.join("walk-c.json");
-    run(Command::new(&walk).arg(&track).arg(&c_log))?;
+    run(Command::new(&walk)
+        .arg(&track)
+        .arg(&c_log)
+        .arg("heuristic")
+        .arg("")
+        .arg(&room))?;
     replay(&release, &c_log)?;
     // The same in C with APF, and with an RL model given as bytes (in its slot of the
     // heuristic, its forward pass our MLP loops).
@@ -91,14 +88,17 @@ pub(crate) fn ffi_tests() -> Result<(PathBuf, PathBuf), String> {
     run(Command::new(&walk)
         .arg(&track)
         .arg(&apf_log)
-        .arg("messinger-apf"))?;
+        .arg("messinger-apf")
+        .arg("")
+        .arg(&room))?;
     replay(&release, &apf_log)?;
     let rl_log = out.join("walk-c-rl.json");
     run(Command::new(&walk)
         .arg(&track)
         .arg(&rl_log)
         .arg("")
-        .arg("models/rl-curvature.onnx"))?;
+        .arg("models/rl-curvature.onnx")
+        .arg(&room))?;
     replay(&release, &rl_log)?;
     // C#: the package's Native.cs and RdwSession.cs under Mono.
     ensure_mono()?;
@@ -114,6 +114,7 @@ pub(crate) fn ffi_tests() -> Result<(PathBuf, PathBuf), String> {
         .arg(&exe)
         .arg(&track)
         .arg(&cs_log)
+        .arg(&room)
         .env("LD_LIBRARY_PATH", &release))?;
     let (a, b) = (
         std::fs::read(&c_log).map_err(|e| e.to_string())?,

@@ -397,6 +397,11 @@ pub struct Scenario {
     /// walker: 90); absent = the paper's instant turn. Resets then take the time of their turn.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub turn_speed: Option<f32>,
+    /// A perceptual threshold set the controller's gains are clamped into
+    /// (`sim::thresholds::SETS`: `steinicke-2010`, `grechkin-2016`); absent: the step's own
+    /// clamps only. A study app that must stay unnoticed sets it (the C ABI's option).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thresholds: Option<String>,
 }
 
 impl Default for Scenario {
@@ -414,6 +419,7 @@ impl Default for Scenario {
             controller: ControllerSpec::default(),
             virtual_world: VirtualSpec::default(),
             turn_speed: None,
+            thresholds: None,
         }
     }
 }

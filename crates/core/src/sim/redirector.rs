@@ -169,4 +169,11 @@ impl Controller {
     pub fn redirector(&mut self) -> &mut dyn Redirector {
         self.redirector.as_mut()
     }
+    /// The same names around another redirector made from this one (a threshold clamp).
+    pub fn map(self, f: impl FnOnce(Box<dyn Redirector>) -> Box<dyn Redirector>) -> Self {
+        Controller {
+            redirector: f(self.redirector),
+            spec: self.spec,
+        }
+    }
 }

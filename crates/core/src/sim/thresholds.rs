@@ -2,7 +2,9 @@
 //! field's papers measured them. One place for the suite's "beyond thresholds" metric and the
 //! page's threshold bands.
 
-use crate::sim::redirector::Gains;
+use crate::error::Error;
+use crate::sim::Context;
+use crate::sim::redirector::{Gains, Redirector, ResetStyle};
 use serde::Serialize;
 
 /// One paper's thresholds. A range the paper did not measure is `None`.
@@ -66,6 +68,61 @@ impl Thresholds {
     /// share of steps beyond; rotation gains are clamped to Steinicke's range by the step).
     pub fn beyond(&self, g: &Gains) -> bool {
         self.curvature_beyond(g.curvature) || self.translation_beyond(g.translation)
+    }
+}
+
+/// A redirector whose gains are clamped into a threshold set (a scenario's `thresholds`); a
+/// range the set does not give is left as the redirector asked. The step's own clamps apply
+/// after it, as to any redirector.
+pub struct Clamped {
+    inner: Box<dyn Redirector>,
+    t: Thresholds,
+}
+
+impl Clamped {
+    pub fn new(inner: Box<dyn Redirector>, t: Thresholds) -> Self {
+        Clamped { inner, t }
+    }
+    fn translation(&self, g: f32) -> f32 {
+        self.t.translation.map_or(g, |(lo, hi)| g.clamp(lo, hi))
+    }
+    fn curvature(&self, g: f32) -> f32 {
+        let m = self.t.curvature();
+        g.clamp(-m, m)
+    }
+}
+
+impl Redirector for Clamped {
+    fn translation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        let g = self.inner.translation_gain(ctx)?;
+        Ok(self.translation(g))
+    }
+    fn curvature_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        let g = self.inner.curvature_gain(ctx)?;
+        Ok(self.curvature(g))
+    }
+    fn gains(&mut self, ctx: &Context) -> Result<Gains, Error> {
+        let g = self.inner.gains(ctx)?;
+        Ok(Gains {
+            translation: self.translation(g.translation),
+            curvature: self.curvature(g.curvature),
+        })
+    }
+    fn rotation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        let g = self.inner.rotation_gain(ctx)?;
+        Ok(self.t.rotation.map_or(g, |(lo, hi)| g.clamp(lo, hi)))
+    }
+    fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
+        self.inner.reset_heading(ctx)
+    }
+    fn max_curvature(&self) -> f32 {
+        self.t.curvature().min(self.inner.max_curvature())
+    }
+    fn reset_style(&self) -> ResetStyle {
+        self.inner.reset_style()
+    }
+    fn restart(&mut self) {
+        self.inner.restart()
     }
 }
 
