@@ -14,6 +14,7 @@ pub mod rank;
 pub mod render;
 pub mod rooms;
 pub mod scenario;
+pub mod session;
 pub mod user;
 
 use serde::Serialize;

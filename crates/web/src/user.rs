@@ -34,6 +34,42 @@ thread_local! {
     static DECIDE: RefCell<Option<js_sys::Function>> = const { RefCell::new(None) };
 }
 
+/// A decision's context as `decide`'s `state` (see `STATE_LEN`), the rays after it when `rays`.
+pub(crate) fn context_state(ctx: &Context, rays: bool) -> js_sys::Float64Array {
+    let u = ctx.user();
+    let mut s = [0f64; STATE_LEN + RAYS];
+    let head = [
+        u.phys_pos.x,
+        u.phys_pos.y,
+        u.phys_heading,
+        u.virt_pos.x,
+        u.virt_pos.y,
+        u.virt_heading,
+        u.target.x,
+        u.target.y,
+        u.remaining,
+    ];
+    for (d, v) in s.iter_mut().zip(head) {
+        *d = v as f64;
+    }
+    s[9] = ctx.step() as f64;
+    s[10] = ctx.time_s();
+    s[11] = ctx.last_translation() as f64;
+    s[12] = ctx.last_curvature() as f64;
+    s[13] = ctx.last_rotation() as f64;
+    s[14] = ctx.turning().map_or(f64::NAN, |t| t as f64);
+    s[15] = ctx.reset_buffer() as f64;
+    let n = if rays {
+        for (d, r) in s[STATE_LEN..].iter_mut().zip(ctx.rays()) {
+            *d = *r as f64;
+        }
+        STATE_LEN + RAYS
+    } else {
+        STATE_LEN
+    };
+    js_sys::Float64Array::from(&s[..n])
+}
+
 /// The user's controller: each decision the code defines calls `decide`; the others are the
 /// `Redirector` defaults (g_T 1, g_C 0, g_R 1, T2F).
 pub struct JsRedirector {
@@ -46,38 +82,7 @@ pub struct JsRedirector {
 
 impl JsRedirector {
     fn call(&self, kind: u32, ctx: &Context) -> Result<f64, Error> {
-        let u = ctx.user();
-        let mut s = [0f64; STATE_LEN + RAYS];
-        let head = [
-            u.phys_pos.x,
-            u.phys_pos.y,
-            u.phys_heading,
-            u.virt_pos.x,
-            u.virt_pos.y,
-            u.virt_heading,
-            u.target.x,
-            u.target.y,
-            u.remaining,
-        ];
-        for (d, v) in s.iter_mut().zip(head) {
-            *d = v as f64;
-        }
-        s[9] = ctx.step() as f64;
-        s[10] = ctx.time_s();
-        s[11] = ctx.last_translation() as f64;
-        s[12] = ctx.last_curvature() as f64;
-        s[13] = ctx.last_rotation() as f64;
-        s[14] = ctx.turning().map_or(f64::NAN, |t| t as f64);
-        s[15] = ctx.reset_buffer() as f64;
-        let n = if self.rays {
-            for (d, r) in s[STATE_LEN..].iter_mut().zip(ctx.rays()) {
-                *d = *r as f64;
-            }
-            STATE_LEN + RAYS
-        } else {
-            STATE_LEN
-        };
-        let state = js_sys::Float64Array::from(&s[..n]);
+        let state = context_state(ctx, self.rays);
         let part = |message: String| Error::Part {
             part: "your controller".into(),
             step: ctx.step(),
