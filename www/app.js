@@ -22,6 +22,7 @@ import { wireUser, tickUser, holdsPage } from './user-controller.js';
 import { wireIntro } from './intro.js';
 import { wireFirstPerson, drawFirstPerson } from './first-person.js';
 import { installPageApi } from './page-api.js';
+import { wireXr } from './xr-button.js';
 import { $ } from './dom.js';
 
 const t0 = performance.now();
@@ -128,6 +129,7 @@ async function main() {
   wireUser();
   wireIntro();
   wireFirstPerson();
+  wireXr().catch((e) => say(`VR: ${errText(e)}`, 'error'));
   $('heat').onchange = () => { st.heat = $('heat').checked; st.dirty = true; };
   requestAnimationFrame(frame);
   if (!early) { await ready.catch(() => {}); await assets(); }

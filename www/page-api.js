@@ -92,6 +92,12 @@ import { FOV_DEG } from './first-person.js';
  *   kept (names of models trained earlier)}`.
  */
 /**
+ * VR (xr.js)
+ * - `xr()`: the VR session's state (`st.xr`: `{session, core (rdw.XrSession), base, room,
+ *   spaceType, alignedBy, frames, last, error, stepMs, drawMs, ended}`), or null before
+ *   "enter VR". A test sets `window.rdwXrHook = {time(frame) -> s, after(last)}` to give
+ *   the frames' clock and to move the emulated head between frames.
+ *
  * The members above, typed (what tests/e2e and measure.mjs may call).
  * @typedef {import('./state.js').LaneStats} LaneStats
  * @typedef {object} PageApi
@@ -142,6 +148,7 @@ import { FOV_DEG } from './first-person.js';
  * @property {(opts?: {rows?: string[] | null, paths?: string[] | 'all', workers?: number | null}) => Promise<object>} rankForRoom
  * @property {object | null} lastRank
  * @property {() => object} training
+ * @property {() => any} xr
  */
 
 /**
@@ -198,6 +205,7 @@ export function installPageApi(ready) {
     leaderboard: () => showLeaderboard(),
     rankForRoom: (opts) => rankForRoom(opts),
     get lastRank() { return st.lastRank; },
+    xr: () => st.xr,
     training: () => {
       const t = st.train;
       return { worker: !!t.worker, running: t.running, paused: t.paused, held: t.held, finishing: t.finishing, updates: t.rows.length,

@@ -111,6 +111,7 @@ import { say, errText } from './messages.js';
  * @property {string | null} reportedError
  * @property {TrainState} train
  * @property {RoomState} room
+ * @property {any} xr the VR session (xr.js `XrState`), or null
  */
 
 /** @type {State} */
@@ -192,6 +193,8 @@ export const st = {
    * IndexedDB (`{name, steps}` or null), the last error, the model made
    * (`{name, onnx, card}`) and the models kept from earlier visits (names). */
   train: { worker: null, running: false, paused: false, held: false, finishing: false, rows: [], steps: 0, total: 0, record: null, saved: null, savedSteps: null, error: null, model: null, kept: [] },
+  /** The VR session (xr.js), once "enter VR" was pressed. */
+  xr: null,
   room: { open: false, target: 'room', draft: null, undo: [], redo: [], selected: null, drag: null, poly: null, preview: null, previewProblem: null, problem: null, view: null, mouse: null, applying: false },
 };
 

@@ -91,8 +91,8 @@ function decider(code, fns) {
   return { decide, setContext: (c) => { ctx = c; } };
 }
 
-/** @param {UserRequest["start"]} s */
-function start({ scenario, code, trail, km, run }) {
+/** The user's functions, a syntax error or none of them defined said with its place. */
+function compileChecked(code) {
   let fns;
   try {
     fns = compile(code);
@@ -101,6 +101,15 @@ function start({ scenario, code, trail, km, run }) {
     throw new Error(`${e && e.name ? `${e.name}: ` : ''}${e && e.message ? e.message : String(e)}${at ? ` (${at})` : ''}`);
   }
   if (!fns.some(Boolean)) throw new Error(`the code defines none of ${NAMES.join(', ')}`);
+  return fns;
+}
+
+/** The decider of a VR session (`vr`), or null. */
+let vr = null;
+
+/** @param {UserRequest["start"]} s */
+function start({ scenario, code, trail, km, run }) {
+  const fns = compileChecked(code);
   const d = decider(code, fns);
   lane?.free();
   lane = new rdw.UserLane(scenario, d.decide, new Uint8Array(fns.map((f) => (f ? 1 : 0))), /\brays\b/.test(code), trail, km ?? undefined, Boolean(run));
@@ -112,11 +121,14 @@ function start({ scenario, code, trail, km, run }) {
  * kept per trail, or `km` and `run` for a benchmark or a rank run), walk `step` steps in
  * chunks of `chunk` (with the trail when `trail`), or walk a benchmark to its stop rule
  * (`bench`, in batches).
- * @typedef {{start?: {scenario: string, code: string, trail: number, km?: number | null, run?: boolean}, step?: number, chunk?: number, trail?: boolean, bench?: {batch: number, run?: boolean}}} UserRequest
+ * In VR (xr.js) it answers decisions instead of walking: `vr` compiles the code for the room
+ * (answered with `has`, which functions it defines), and each `decide: [kind, state]` is
+ * answered with `answer: [kind, value]` (the headset's session applies it one decision late).
+ * @typedef {{start?: {scenario: string, code: string, trail: number, km?: number | null, run?: boolean}, step?: number, chunk?: number, trail?: boolean, bench?: {batch: number, run?: boolean}, vr?: {code: string, room: object}, decide?: [number, Float64Array]}} UserRequest
  * What it answers: the lane's `stats` (`LaneStats`) with what was asked (`started` and the
  * `room`; the `trail`, `gains` and `beyond`; `done` with the `summary`, the seconds and a
  * rank run's `metrics`), a chunk's `progress`, or an error.
- * @typedef {{stats?: import('./state.js').LaneStats, started?: boolean, room?: object, trail?: object, gains?: Float32Array, beyond?: object[], done?: boolean, summary?: object, seconds?: number, metrics?: object, progress?: number, error?: string}} UserReply
+ * @typedef {{has?: boolean[], answer?: [number, number], stats?: import('./state.js').LaneStats, started?: boolean, room?: object, trail?: object, gains?: Float32Array, beyond?: object[], done?: boolean, summary?: object, seconds?: number, metrics?: object, progress?: number, error?: string}} UserReply
  */
 /** @type {(m: UserReply) => void} */
 const reply = (m) => postMessage(m);
@@ -127,7 +139,15 @@ onmessage = async (/** @type {MessageEvent<UserRequest>} */ e) => {
   const m = e.data;
   try {
     await ready;
-    if (m.start) {
+    if (m.decide) {
+      const [kind, state] = m.decide;
+      reply({ answer: [kind, vr.decide(kind, state)] });
+    } else if (m.vr) {
+      const fns = compileChecked(m.vr.code);
+      vr = decider(m.vr.code, fns);
+      vr.setContext(makeContext(m.vr.room));
+      reply({ has: fns.map(Boolean) });
+    } else if (m.start) {
       start(m.start);
       report({ started: true, room: lane.room() });
     } else if (m.step !== undefined) {
