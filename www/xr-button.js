@@ -3,6 +3,8 @@
 // supports immersive-vr; pressing it asks for the session at once (a browser grants it only
 // within the press) and imports the VR mode (xr.js, its renderer and views) only then. A
 // tab that is not in VR follows a session of another tab through a BroadcastChannel.
+import * as rdw from './pkg/rdw_web.js';
+import { st, onChange } from './state.js';
 import { say, errText } from './messages.js';
 import { $ } from './dom.js';
 
@@ -39,13 +41,27 @@ async function enter() {
   }
 }
 
+/** The alignment step for the room on screen: where to stand and which way to face. */
+function showStart() {
+  if (!st.pg || st.xr) return;
+  try {
+    const s = new rdw.XrSession(st.pg.scenarioJson(), undefined, undefined, undefined);
+    const [x, z, h] = s.start();
+    s.free();
+    $('xr-status').textContent = `Stand at x ${x.toFixed(2)} m, z ${z.toFixed(2)} m of the room (the room editor's frame), facing ${(h * 180 / Math.PI).toFixed(0)}° (counter-clockwise from +x), then press "enter VR". A headset that reports its bounds gives the room itself.`;
+  } catch (e) {
+    $('xr-status').textContent = `VR: ${errText(e)}`;
+  }
+}
+
 /** Shows "enter VR" where it works, and follows another tab's session. */
 export async function wireXr() {
   const button = $('xr-enter');
   button.onclick = () => { enter(); };
   if (await supported()) {
     button.hidden = false;
-    $('xr-status').textContent = 'Stand on the start mark (the physical view\'s user), facing its arrow, then press "enter VR".';
+    showStart();
+    onChange((what) => { if (what === 'build' || what === 'scenario') showStart(); });
   }
   if (typeof BroadcastChannel !== 'function') return;
   const ch = new BroadcastChannel(CHANNEL);

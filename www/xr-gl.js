@@ -197,6 +197,8 @@ export class XrRenderer {
     gl.bindVertexArray(null);
     /** What the last frame drew of the boundary: the largest alpha shown. */
     this.boundaryShown = 0;
+    /** Wait for the GPU at the end of `draw` (tests/e2e/measure-xr.mjs times the whole render). */
+    this.finish = false;
   }
 
   /** @param {Panel} p */
@@ -272,5 +274,6 @@ export class XrRenderer {
       gl.enable(gl.DEPTH_TEST);
     }
     gl.bindVertexArray(null);
+    if (this.finish) gl.finish();
   }
 }

@@ -161,6 +161,8 @@ export async function run(session) {
         ? { warn: true, text: resetLines(f) }
         : { warn: false, text: [`${counts.virtual_m.toFixed(1)} m walked`, `resets ${counts.resets}`] });
       const d0 = performance.now();
+      // A measurement may ask for the GPU's work to be inside the render's time.
+      renderer.finish = Boolean(hook?.finish);
       renderer.draw(frame.session.renderState.baseLayer, pose, {
         rotation: tr.rotation, tx: tr.translation[0], tz: tr.translation[1], head: [hp.x, -hp.z], virt: f.virt_pos, target: core.target(),
       });
