@@ -217,8 +217,14 @@ test('a headset\'s bounds become the room, and its recenter re-anchors without a
       after(last) { this.rec.push({ t: last.t, head: last.head, virt: last.frame.virt_pos, heading: last.frame.virt_heading }); dev.position.set(dev.position.x + 0.5 / 90, 1.6, dev.position.z); },
     };
   });
+  // A second tab of the page follows the session through its BroadcastChannel.
+  const follower = await open(ctx, server.url, errors);
+  await page.bringToFront(); // the emulator's frames follow the visible tab's animation frames
   await page.click('#xr-enter');
   await page.waitForFunction(() => (window.rdwPage.xr()?.frames ?? 0) > 60);
+  await follower.waitForFunction(() => !document.getElementById('xr-live').hidden, null, { timeout: 20000 });
+  assert.match(await follower.textContent('#xr-live'), /headset: resets \d+ · .* walked [\d.]+ m physical/);
+  await follower.close();
   const room = await page.evaluate(() => ({ polygon: window.rdwPage.scenario().room.polygon, alignedBy: window.rdwPage.xr().alignedBy }));
   assert.equal(room.alignedBy, 'bounds');
   // The room's frame is WebXR's (x, -z), counter-clockwise.
