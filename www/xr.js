@@ -87,16 +87,17 @@ export async function run(session) {
   let base;
   try { base = await session.requestReferenceSpace('bounded-floor'); } catch (_) { spaceType = 'local-floor'; base = await session.requestReferenceSpace('local-floor'); }
   const bounds = spaceType === 'bounded-floor' ? boundsRoom(base) : null;
+  let fromBounds = false;
   if (bounds) {
     // The browser's own room replaces the page's (its obstacles stay if they fit).
-    const ok = edit((pg) => pg.setOutline(false, bounds, JSON.parse(pg.scenarioJson()).obstacles.fixed), { what: 'the headset\'s room' });
-    if (!ok) say('VR: the headset\'s room does not walk; using the page\'s room, aligned by the start mark', 'error');
+    fromBounds = edit((pg) => pg.setOutline(false, bounds, JSON.parse(pg.scenarioJson()).obstacles.fixed), { what: 'the headset\'s room' });
+    if (!fromBounds) say('VR: the headset\'s room does not walk; using the page\'s room, aligned by the start mark', 'error');
   }
   st.playing = false; // the page's simulated lanes wait; the views show the person
   const core = st.user.running && st.user.code ? await userSession(st.user.code) : new rdw.XrSession(st.pg.scenarioJson(), undefined, undefined, undefined);
   /** @type {XrState} */
   const xr = {
-    session, core, base, room: null, spaceType, alignedBy: bounds ? 'bounds' : 'start-mark', frames: 0, t0: null, last: null,
+    session, core, base, room: null, spaceType, alignedBy: fromBounds ? 'bounds' : 'start-mark', frames: 0, t0: null, last: null,
     resync: false, error: null, stepMs: [], drawMs: [], ended: false,
   };
   st.xr = xr;
