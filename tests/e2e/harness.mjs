@@ -4,12 +4,15 @@ import { createServer } from 'node:http';
 import { readFile, mkdir, mkdtemp } from 'node:fs/promises';
 import { existsSync } from 'node:fs';
 import { join, extname, resolve, dirname } from 'node:path';
-import { tmpdir } from 'node:os';
+import { tmpdir, homedir } from 'node:os';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
 const here = dirname(fileURLToPath(import.meta.url));
 export const WWW = resolve(process.env.RDW_WWW || join(here, '../../out/www'));
+/** The native `rdw` the page's numbers are compared with: `$RDW_BIN` (`cargo xtask test` sets
+ * it), else the release build in the build folder. */
+export const rdwBin = () => process.env.RDW_BIN || join(process.env.CARGO_TARGET_DIR || join(homedir(), '.cache/rdw-target'), 'release/rdw');
 export const SHOTS = resolve(process.env.RDW_SCREENSHOTS || join(here, '../../artifacts/screenshots'));
 export const FIXTURE_ONNX = join(here, '../../crates/web/tests/fixtures/tiny-curvature.onnx');
 export const CHROMIUM = process.env.RDW_CHROMIUM || '/usr/bin/chromium';

@@ -10,15 +10,14 @@
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, renameSync, writeFileSync } from 'node:fs';
 import { join, dirname, resolve } from 'node:path';
-import { homedir } from 'node:os';
 import { fileURLToPath } from 'node:url';
-import { serve, browser, open } from './harness.mjs';
+import { serve, browser, open, rdwBin } from './harness.mjs';
 
 const arg = (k, d) => (process.argv.includes(k) ? process.argv[process.argv.indexOf(k) + 1] : d);
 const MINUTES = Number(arg('--minutes', 10)), STEPS = Number(arg('--steps', 4000000)), SEEDS = Number(arg('--seeds', 3));
 const OUT = resolve(arg('--out', '/tmp/rdw-train-room'));
 const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
-const RDW = process.env.RDW_BIN || join(process.env.CARGO_TARGET_DIR || join(homedir(), '.cache/rdw-target'), 'release/rdw');
+const RDW = rdwBin();
 const ONNX = join(OUT, 'trained.onnx'), CARD = join(OUT, 'trained.json');
 for (const f of [ONNX, CARD]) {
   if (existsSync(f) && !process.argv.includes('--overwrite')) {

@@ -7,10 +7,10 @@ import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { tmpdir, homedir } from 'node:os';
-import { serve, browser, open, shot, stats, scenario, walksOn } from './harness.mjs';
+import { tmpdir } from 'node:os';
+import { serve, browser, open, shot, stats, scenario, walksOn, rdwBin } from './harness.mjs';
 
-const RDW = process.env.RDW_BIN || join(process.env.CARGO_TARGET_DIR || join(homedir(), '.cache/rdw-target'), 'release/rdw');
+const RDW = rdwBin();
 const L = [[-5, -5], [5, -5], [5, 0], [0, 0], [0, 5], [-5, 5]];
 const PILLAR = { x: 2.5, z: -2.5, width: 1, depth: 1 };
 

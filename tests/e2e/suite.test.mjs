@@ -5,12 +5,12 @@ import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync } from 'node:fs';
 import { join, resolve, dirname } from 'node:path';
-import { tmpdir, homedir } from 'node:os';
+import { tmpdir } from 'node:os';
 import { fileURLToPath } from 'node:url';
-import { serve, browser, open, shot, scenario, sleep, walksOn, stats } from './harness.mjs';
+import { serve, browser, open, shot, scenario, sleep, walksOn, stats, rdwBin } from './harness.mjs';
 
 const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
-const RDW = process.env.RDW_BIN || join(process.env.CARGO_TARGET_DIR || join(homedir(), '.cache/rdw-target'), 'release/rdw');
+const RDW = rdwBin();
 
 let server, ctx;
 before(async () => { server = await serve(); ctx = await browser(); });

@@ -8,10 +8,10 @@ import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { tmpdir, homedir } from 'node:os';
-import { serve, browser, open, shot, stats, walksOn } from './harness.mjs';
+import { tmpdir } from 'node:os';
+import { serve, browser, open, shot, stats, walksOn, rdwBin } from './harness.mjs';
 
-const RDW = process.env.RDW_BIN || join(process.env.CARGO_TARGET_DIR || join(homedir(), '.cache/rdw-target'), 'release/rdw');
+const RDW = rdwBin();
 
 let server, ctx;
 before(async () => { server = await serve(); ctx = await browser(); });

@@ -7,10 +7,9 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
-import { homedir } from 'node:os';
-import { serve, browser, open, shot, stats, scenario, walksOn } from './harness.mjs';
+import { serve, browser, open, shot, stats, scenario, walksOn, rdwBin } from './harness.mjs';
 
-const RDW = process.env.RDW_BIN || join(process.env.CARGO_TARGET_DIR || join(homedir(), '.cache/rdw-target'), 'release/rdw');
+const RDW = rdwBin();
 
 let server, ctx;
 before(async () => { server = await serve(); ctx = await browser(); });

@@ -9,10 +9,9 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
-import { existsSync } from 'node:fs';
 import { spawnSync } from 'node:child_process';
 import { join } from 'node:path';
-import { serve, browser, open, shot } from './harness.mjs';
+import { serve, browser, open, shot, rdwBin } from './harness.mjs';
 import { person, openXr, pageErrors } from './xr-harness.mjs';
 
 let server, ctx;
@@ -162,13 +161,10 @@ test('an emulated headset walks 20 m: the rendered pose is the core\'s, curvatur
   assert.ok(replay.frames >= rec.length && replay.frames === end.frames, `${replay.frames} replayed, ${rec.length} walked, ${end.frames} in all`);
   assert.equal(replay.resets, end.resets);
   assert.equal(replay.resets, dues.length);
-  // The native core too, where this build of `rdw` has `replay-session` (the lead's).
-  const rdwBin = join(process.env.CARGO_TARGET_DIR || join(import.meta.dirname, '../../target'), 'release/rdw');
-  if (existsSync(rdwBin)) {
-    const r = spawnSync(rdwBin, ['replay-session', json.path], { encoding: 'utf8' });
-    if (r.status !== 0 && /unrecognized|unknown|invalid|usage/i.test(r.stderr)) t.diagnostic(`native replay: this rdw has no replay-session (${r.stderr.split('\n')[0]})`);
-    else { t.diagnostic(`native replay: exit ${r.status} ${r.stdout.trim()}`); assert.equal(r.status, 0, r.stderr); }
-  }
+  // The native core too: `rdw replay-session` (RDW_BIN, which `cargo xtask test` builds).
+  const r = spawnSync(rdwBin(), ['replay-session', json.path], { encoding: 'utf8' });
+  t.diagnostic(`native replay: exit ${r.status} ${r.stdout.trim()}`);
+  assert.equal(r.status, 0, r.stderr);
   assert.deepEqual(pageErrors(errors), []);
   await page.close();
 });
