@@ -107,8 +107,13 @@ pub(crate) fn e2e_tests() -> Result<(), String> {
     need("node", "apt-get install -y nodejs npm")?;
     let www = build_web(false)?;
     let e2e = root().join("tests/e2e");
-    if !e2e.join("node_modules/playwright-core").exists() {
-        let lock = e2e.join("package-lock.json").exists();
+    // Installed again when the lock file changed since the last install (a new test
+    // dependency, as iwer was), not only when node_modules is missing.
+    let lock_text = std::fs::read(e2e.join("package-lock.json")).ok();
+    let stamp = e2e.join("node_modules/.rdw-installed-lock");
+    let stale = lock_text.is_some() && std::fs::read(&stamp).ok() != lock_text;
+    if stale || !e2e.join("node_modules/playwright-core").exists() {
+        let lock = lock_text.is_some();
         run(Command::new("npm")
             .args([
                 if lock { "ci" } else { "install" },
@@ -117,6 +122,9 @@ pub(crate) fn e2e_tests() -> Result<(), String> {
                 "--prefix",
             ])
             .arg(&e2e))?;
+        if let Some(text) = &lock_text {
+            std::fs::write(&stamp, text).map_err(|e| format!("{}: {e}", stamp.display()))?;
+        }
     }
     let profile = fresh_profile("e2e")?;
     let mut cmd = Command::new("node");
