@@ -2,7 +2,8 @@
 // driven session (`XrSession`, the VR mode's core) in the room it was walked in, imported as
 // a room file: with the heuristic and with Messinger's APF the page's log replays bit for bit
 // in the native core (`rdw replay-session`); with an RL model (our MLP loops compiled to
-// wasm32) every frame equals the native `rdw session` log of the same track and model.
+// wasm32) every frame equals the native `rdw session` log of the same track and model, and
+// the page's log replays natively too.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile, writeFile, mkdtemp } from 'node:fs/promises';
@@ -64,6 +65,13 @@ test('the head track through the page gives the native core\'s gains and resets'
   const first = a.findIndex((f, i) => f !== b[i]);
   t.diagnostic(`rl-curvature in wasm32 against native: ${first < 0 ? 'every frame the same' : `frame ${first} differs`}`);
   assert.equal(first, -1, `frame ${first}: page ${a[first]} native ${b[first]}`);
+  // The page's own log names the model as the page does (rl:rl-curvature): the native core
+  // reads it as models/rl-curvature.onnx and replays it.
+  const pageRl = join(dir, 'page-rl.json');
+  await writeFile(pageRl, text);
+  const rr = spawnSync(rdwBin(), ['replay-session', pageRl], { encoding: 'utf8', cwd: ROOT });
+  t.diagnostic(`rl-curvature: ${rr.stdout.trim()}`);
+  assert.equal(rr.status, 0, rr.stderr);
   assert.deepEqual(errors, []);
   await page.close();
 });

@@ -46,7 +46,21 @@ pub fn registry_help(reg: &Registry) -> String {
 /// walks: a CSV file or a folder of them): what `rdw` itself runs with.
 pub fn default_registry() -> Registry {
     let mut reg = Registry::builtin();
-    rdw_policy::register(&mut reg, |f| rdw_policy::read_file(std::path::Path::new(f)));
+    rdw_policy::register(&mut reg, |f| rdw_policy::read_file(&model_path(f)));
     load::register_replay(&mut reg);
     reg
+}
+
+/// The file an `rl:` name reads: the path as given, or, for a bare name that is no file,
+/// `models/NAME.onnx`: the page names the committed models so (`rl:rl-curvature`), and a
+/// session log the page wrote then replays from the repository's root.
+fn model_path(name: &str) -> std::path::PathBuf {
+    let given = std::path::Path::new(name);
+    let bare = !name.contains(['/', '\\']) && given.extension().is_none();
+    let committed = std::path::Path::new("models").join(format!("{name}.onnx"));
+    if bare && !given.exists() && committed.is_file() {
+        committed
+    } else {
+        given.to_path_buf()
+    }
 }
