@@ -392,11 +392,21 @@ impl Registry {
     /// layout's roadmap), from the path's seed. The start pose is the first update's.
     pub fn session(&self, s: &Scenario) -> Result<Session, Error> {
         let sim = self.sim(s)?;
-        let world = sim.world().cloned();
+        let world = sim.world().cloned().map(std::sync::Arc::new);
+        self.session_in(s, &sim, world)
+    }
+
+    /// The session of `s` in the room `sim` placed and the virtual layout `world`.
+    fn session_in(
+        &self,
+        s: &Scenario,
+        sim: &Sim,
+        world: Option<std::sync::Arc<crate::sim::World>>,
+    ) -> Result<Session, Error> {
         let virt_start = world.as_ref().map_or(glam::Vec2::ZERO, |w| w.start());
         let targets = Targets::Path {
             path: PathGen::new(self.path(&s.path)?),
-            world: world.map(|w| WorldWalk::new(std::sync::Arc::new(w))),
+            world: world.map(WorldWalk::new),
             rng: path_rng(s.seed),
             current: None,
         };
@@ -415,18 +425,18 @@ impl Registry {
     }
 
     /// A session and the simulated walker that drives it: the scenario's start, path and
-    /// seed, so it walks what `journey` walks.
+    /// seed, so it walks what `journey` walks. One simulation is built for both: its room,
+    /// its start and its virtual layout (whose roadmap both walk, each with its own queue).
     pub fn walked_session(&self, s: &Scenario) -> Result<(Session, Walker), Error> {
-        let session = self.session(s)?;
-        let checked = s.checked()?;
         let sim = self.sim(s)?;
-        let world = sim.world().cloned();
-        let virt_start = world.as_ref().map_or(glam::Vec2::ZERO, |w| w.start());
+        let world = sim.world().cloned().map(std::sync::Arc::new);
+        let session = self.session_in(s, &sim, world.clone())?;
+        let u = sim.user();
         let walker = Walker::new(
-            checked.start,
-            virt_start,
+            (u.phys_pos, u.phys_heading),
+            world.as_ref().map_or(glam::Vec2::ZERO, |w| w.start()),
             PathGen::new(self.path(&s.path)?),
-            world.map(|w| WorldWalk::new(std::sync::Arc::new(w))),
+            world.map(WorldWalk::new),
             path_rng(s.seed),
         );
         Ok((session, walker))

@@ -405,71 +405,81 @@ impl std::fmt::Display for Mismatch {
     }
 }
 
-/// The first field in which two frames differ (bits of every number), if any.
+/// The first field in which two frames differ (bits of every number), if any. The values are
+/// written out only for that field: a replay compares every frame.
 pub fn frame_difference(logged: &Frame, replayed: &Frame) -> Option<String> {
+    let (l, r) = (logged, replayed);
     let bits = |v: f32| v.to_bits();
     let obits = |v: Option<f32>| v.map(f32::to_bits);
-    let checks: [(&str, bool, String, String); 9] = [
-        (
-            "decision",
-            logged.decision == replayed.decision,
-            format!("{:?}", logged.decision),
-            format!("{:?}", replayed.decision),
-        ),
+    let shown = |a: String, b: String| (a, b);
+    let checks: [(&str, bool, &dyn Fn() -> (String, String)); 9] = [
+        ("decision", l.decision == r.decision, &|| {
+            shown(format!("{:?}", l.decision), format!("{:?}", r.decision))
+        }),
         (
             "translation",
-            bits(logged.gains.translation) == bits(replayed.gains.translation),
-            logged.gains.translation.to_string(),
-            replayed.gains.translation.to_string(),
+            bits(l.gains.translation) == bits(r.gains.translation),
+            &|| {
+                shown(
+                    l.gains.translation.to_string(),
+                    r.gains.translation.to_string(),
+                )
+            },
         ),
         (
             "curvature",
-            bits(logged.gains.curvature) == bits(replayed.gains.curvature),
-            logged.gains.curvature.to_string(),
-            replayed.gains.curvature.to_string(),
+            bits(l.gains.curvature) == bits(r.gains.curvature),
+            &|| shown(l.gains.curvature.to_string(), r.gains.curvature.to_string()),
         ),
         (
             "rotation",
-            bits(logged.gains.rotation) == bits(replayed.gains.rotation),
-            logged.gains.rotation.to_string(),
-            replayed.gains.rotation.to_string(),
+            bits(l.gains.rotation) == bits(r.gains.rotation),
+            &|| shown(l.gains.rotation.to_string(), r.gains.rotation.to_string()),
         ),
-        (
-            "reset",
-            logged.reset == replayed.reset,
-            format!("{:?}", logged.reset),
-            format!("{:?}", replayed.reset),
-        ),
+        ("reset", l.reset == r.reset, &|| {
+            shown(format!("{:?}", l.reset), format!("{:?}", r.reset))
+        }),
         (
             "reset_target",
-            obits(logged.reset_target) == obits(replayed.reset_target),
-            format!("{:?}", logged.reset_target),
-            format!("{:?}", replayed.reset_target),
+            obits(l.reset_target) == obits(r.reset_target),
+            &|| {
+                shown(
+                    format!("{:?}", l.reset_target),
+                    format!("{:?}", r.reset_target),
+                )
+            },
         ),
         (
             "world_rotation",
-            bits(logged.transform.rotation) == bits(replayed.transform.rotation),
-            logged.transform.rotation.to_string(),
-            replayed.transform.rotation.to_string(),
+            bits(l.transform.rotation) == bits(r.transform.rotation),
+            &|| {
+                shown(
+                    l.transform.rotation.to_string(),
+                    r.transform.rotation.to_string(),
+                )
+            },
         ),
         (
             "world_translation",
-            logged.transform.translation.to_array().map(bits)
-                == replayed.transform.translation.to_array().map(bits),
-            format!("{:?}", logged.transform.translation),
-            format!("{:?}", replayed.transform.translation),
+            l.transform.translation.to_array().map(bits)
+                == r.transform.translation.to_array().map(bits),
+            &|| {
+                shown(
+                    format!("{:?}", l.transform.translation),
+                    format!("{:?}", r.transform.translation),
+                )
+            },
         ),
         (
             "virt_heading",
-            bits(logged.virt_heading) == bits(replayed.virt_heading),
-            logged.virt_heading.to_string(),
-            replayed.virt_heading.to_string(),
+            bits(l.virt_heading) == bits(r.virt_heading),
+            &|| shown(l.virt_heading.to_string(), r.virt_heading.to_string()),
         ),
     ];
-    checks
-        .into_iter()
-        .find(|c| !c.1)
-        .map(|(name, _, a, b)| format!("{name} {a} logged, {b} replayed"))
+    checks.into_iter().find(|c| !c.1).map(|(name, _, values)| {
+        let (a, b) = values();
+        format!("{name} {a} logged, {b} replayed")
+    })
 }
 
 /// Feeds a log's inputs to `session` (new, built from the log's scenario) and compares every
