@@ -180,6 +180,28 @@ pub fn driven_fingerprint(
     Ok(serde_json::json!({ "log_fnv": h.hex(), "counts": session.driven.counts() }))
 }
 
+/// A crowd walked for `cycles` (issue 25): every user's trajectory hashed, the crowd's
+/// figures by cause.
+pub fn crowd_fingerprint(toml: &str, cycles: u64) -> Result<serde_json::Value, rdw_core::Error> {
+    struct Hash(Fnv);
+    impl rdw_core::sim::crowd::CrowdObserver for Hash {
+        fn on_step(&mut self, user: usize, e: &rdw_core::sim::StepEvent) {
+            self.0.word(user as u32);
+            for v in [e.user.phys_pos.x, e.user.phys_pos.y, e.user.phys_heading] {
+                self.0.f32(v);
+            }
+        }
+    }
+    let reg = Registry::builtin();
+    let s = Scenario::from_toml(toml)?;
+    let mut c = reg.crowd(&s)?;
+    let mut h = Hash(Fnv::default());
+    for _ in 0..cycles {
+        c.step(&mut h)?;
+    }
+    Ok(serde_json::json!({ "trajectory_fnv": h.0.hex(), "summary": c.crowd.summary() }))
+}
+
 /// The whole determinism report, one JSON object; native and wasm32 must print the same.
 pub fn determinism_report() -> Result<String, rdw_core::Error> {
     let mut out = serde_json::Map::new();
@@ -200,6 +222,20 @@ pub fn determinism_report() -> Result<String, rdw_core::Error> {
     out.insert(
         "driven-messinger-apf".into(),
         driven_fingerprint("messinger-apf", 60.0)?,
+    );
+    out.insert(
+        "crowd-4-users".into(),
+        crowd_fingerprint(
+            "[room]\nwidth = 10.0\ndepth = 10.0\n[crowd]\ncount = 4\n[controller]\ntranslation = \"actg\"\nreset = \"t2f\"\ncurvature = \"s2c\"\n",
+            20_000,
+        )?,
+    );
+    out.insert(
+        "crowd-moving-obstacles".into(),
+        crowd_fingerprint(
+            "reset_buffer = 0.2\n[room]\nwidth = 10.0\ndepth = 10.0\n[crowd]\ncount = 2\nrule = \"osp\"\n[[obstacles.moving]]\npath = [[-3.0, 3.0], [3.0, 3.0], [3.0, -3.0]]\nradius = 0.4\n[[obstacles.moving]]\npath = [[-3.0, -3.0], [-3.0, 2.0]]\npolygon = [[-0.5, -0.3], [0.5, -0.3], [0.0, 0.4]]\nspeed = 0.5\nat_end = \"stop\"\n",
+            20_000,
+        )?,
     );
     Ok(serde_json::to_string_pretty(&serde_json::Value::Object(out)).expect("json"))
 }

@@ -7,6 +7,7 @@
 use crate::error::Error;
 pub use crate::scenario::Slot;
 use crate::scenario::{ControllerSpec, Problem, Scenario};
+use crate::sim::crowd::{Crowd, CrowdJourney};
 use crate::sim::driven::{Driven, Targets};
 use crate::sim::path::{PathGen, PathModel};
 use crate::sim::session::Session;
@@ -338,8 +339,58 @@ impl Registry {
     /// The simulation of a scenario: its room, obstacles, start and path (the controller is
     /// given at each step).
     pub fn sim(&self, s: &Scenario) -> Result<Sim, Error> {
-        let checked = s.checked()?;
+        let mut checked = s.checked()?;
+        if s.is_crowd() {
+            return Err(Error::invalid(
+                if s.obstacles.moving.is_empty() {
+                    "users"
+                } else {
+                    "obstacles.moving"
+                },
+                "several users, rooms or moving obstacles walk as a crowd (Registry::crowd, `rdw eval --users`)",
+            ));
+        }
+        if !s.users.is_empty() {
+            // One user listed in [[users]]: its start, checked as the crowd's.
+            let layout = s.crowd(&checked.space)?;
+            checked.start = (layout.users[0].1, layout.users[0].2);
+        }
         Sim::new(s, checked, self.path(&s.path)?)
+    }
+
+    /// A crowd: the scenario's users, each a simulation of its own with its own seed
+    /// (`crowd::user_seed`; user 0 keeps the scenario's) and its own controller, in their
+    /// rooms, with the moving obstacles. One user is exactly `journey`'s walk.
+    pub fn crowd(&self, s: &Scenario) -> Result<CrowdJourney, Error> {
+        let checked = s.checked()?;
+        let layout = s.crowd(&checked.space)?;
+        let mut sims = Vec::with_capacity(layout.users.len());
+        let mut controllers = Vec::with_capacity(layout.users.len());
+        for (i, &(room, pos, heading)) in layout.users.iter().enumerate() {
+            let one = Scenario {
+                seed: crate::sim::crowd::user_seed(s.seed, i),
+                ..s.clone()
+            };
+            let c = crate::scenario::Checked {
+                space: layout.spaces[room].clone(),
+                start: (pos, heading),
+                virtual_space: checked.virtual_space.clone(),
+            };
+            sims.push(Sim::new(&one, c, self.path(&s.path)?)?);
+            controllers.push(self.scenario_controller(s)?);
+        }
+        let crowd = Crowd::new(
+            sims,
+            &layout,
+            s.crowd.rule,
+            s.crowd.user_buffer,
+            s.reset_buffer,
+        )?;
+        Ok(CrowdJourney {
+            crowd,
+            controllers,
+            stop: s.stop(),
+        })
     }
 
     /// Every problem of a scenario: its own (`Scenario::problems`), then its path's and its

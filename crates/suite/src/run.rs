@@ -310,6 +310,7 @@ mod tests {
             pos: rdw_core::Vec2::ZERO,
             angle_deg: 90.0,
             fallback: false,
+            cause: rdw_core::sim::observe::ResetCause::Wall,
         });
         o.virt_since_reset = 5.0;
         o.virtual_m = 8.0;
@@ -319,6 +320,7 @@ mod tests {
             pos: rdw_core::Vec2::ZERO,
             angle_deg: 90.0,
             fallback: false,
+            cause: rdw_core::sim::observe::ResetCause::Wall,
         });
         o.physical_m = 10.0;
         o.steps = 100;

@@ -117,7 +117,12 @@ impl Scenario {
     /// hides the checks that need it.
     pub fn problems(&self) -> Vec<Problem> {
         let mut out = Vec::new();
-        self.walk_checks(&mut out);
+        if let Some(c) = self.walk_checks(&mut out)
+            && out.is_empty()
+            && let Err(e) = self.crowd(&c.space)
+        {
+            out.push(e.into());
+        }
         out
     }
 

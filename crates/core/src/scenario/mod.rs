@@ -3,11 +3,15 @@
 //! errors so a typo never silently falls back to a default.
 
 pub mod check;
+pub mod crowd;
 pub mod generate;
 pub mod presets;
 pub mod room_file;
 
 pub use check::{Checked, FieldPath, Problem, Segment};
+pub use crowd::{
+    AtEnd, CrowdLayout, CrowdSpec, MovingSpec, Placement, SpaceSpec, UserRule, UserStart,
+};
 
 use crate::error::Error;
 use glam::Vec2;
@@ -214,6 +218,9 @@ pub struct ObstacleSpec {
     /// Steps between re-placements; 0 keeps the first layout.
     pub replace_every: u64,
     pub fixed: Vec<FixedObstacle>,
+    /// Obstacles moving along paths (`[[obstacles.moving]]`, issue 25).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub moving: Vec<MovingSpec>,
 }
 
 impl Default for ObstacleSpec {
@@ -223,6 +230,7 @@ impl Default for ObstacleSpec {
             size: 2.5,
             replace_every: 1000,
             fixed: Vec::new(),
+            moving: Vec::new(),
         }
     }
 }
@@ -402,6 +410,16 @@ pub struct Scenario {
     /// clamps only. A study app that must stay unnoticed sets it (the C ABI's option).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub thresholds: Option<String>,
+    /// Where each user starts (`[[users]]`); none: one user at `start`, or `crowd.count`
+    /// placed by `crowd.placement`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub users: Vec<UserStart>,
+    /// How many users and how they meet (`[crowd]`).
+    #[serde(skip_serializing_if = "CrowdSpec::is_default")]
+    pub crowd: CrowdSpec,
+    /// More physical rooms, one or more users in each (OpenRDW2's separate spaces).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub spaces: Vec<SpaceSpec>,
 }
 
 impl Default for Scenario {
@@ -420,6 +438,9 @@ impl Default for Scenario {
             virtual_world: VirtualSpec::default(),
             turn_speed: None,
             thresholds: None,
+            users: Vec::new(),
+            crowd: CrowdSpec::default(),
+            spaces: Vec::new(),
         }
     }
 }

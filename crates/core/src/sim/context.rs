@@ -1,6 +1,7 @@
 //! What a decision may read: the `Context` the simulation builds per decision.
 
 use crate::geom::Space;
+use crate::sim::others::OtherUser;
 use crate::sim::{Pose, User};
 use crate::units::{RAYS, STEP_SECONDS};
 use glam::Vec2;
@@ -21,6 +22,7 @@ pub struct Context<'a> {
     last_curvature: f32,
     last_rotation: f32,
     history: &'a VecDeque<Pose>,
+    others: &'a [OtherUser],
     rays: OnceCell<[f32; RAYS]>,
 }
 
@@ -46,8 +48,19 @@ impl<'a> Context<'a> {
             last_curvature: last_gains.1,
             last_rotation: 1.0,
             history,
+            others: &[],
             rays: OnceCell::new(),
         }
+    }
+    /// The same context with the other users in the room (the crowd simulation's).
+    pub fn with_others(mut self, others: &'a [OtherUser]) -> Self {
+        self.others = others;
+        self
+    }
+    /// The other users in the same physical room (none when the user walks alone, and in
+    /// separate rooms). A single-user method ignores them; resets keep the users apart.
+    pub fn others(&self) -> &'a [OtherUser] {
+        self.others
     }
     /// The same context in a virtual world with walls (`virtual_layout`).
     pub fn with_virtual(mut self, layout: Option<&'a Space>) -> Self {
@@ -121,11 +134,53 @@ impl<'a> Context<'a> {
     }
     /// The 60 range-finder distances of the RL observation (`rl::rays`), computed once.
     pub fn rays(&self) -> &[f32; RAYS] {
-        self.rays.get_or_init(|| rays(self.space, self.user))
+        self.rays.get_or_init(|| {
+            let mut r = rays(self.space, self.user);
+            cut_at_users(&mut r, self.user, self.others);
+            r
+        })
     }
     /// Vector from the user to the room centre.
     pub fn to_centre(&self) -> Vec2 {
         self.space.centre() - self.user.phys_pos
+    }
+}
+
+/// The radius (m) of the circle another user is to the range finder (issue 25: the rays see
+/// other users as circles); about a person's half shoulder width.
+pub const USER_BODY_RADIUS: f32 = 0.3;
+
+/// Shortens each ray that meets another user's circle (`USER_BODY_RADIUS`) to that hit; a
+/// user inside a circle sees it at distance 0. Nothing changes without other users.
+pub fn cut_at_users(rays: &mut [f32; RAYS], user: &User, others: &[OtherUser]) {
+    let r2 = USER_BODY_RADIUS * USER_BODY_RADIUS;
+    for o in others {
+        let c = o.pos - user.phys_pos;
+        let far = c.length() - USER_BODY_RADIUS;
+        if rays.iter().all(|d| *d <= far) {
+            continue;
+        }
+        for (k, d) in rays.iter_mut().enumerate() {
+            let a = user.phys_heading + (k as f32) * std::f32::consts::TAU / RAYS as f32;
+            let u = crate::geom::math::dir(a);
+            // |t u - c|^2 = r^2: t = u.c -+ sqrt((u.c)^2 - |c|^2 + r^2).
+            let b = u.dot(c);
+            let disc = b * b - c.length_squared() + r2;
+            if disc < 0.0 {
+                continue;
+            }
+            let s = disc.sqrt();
+            let t = if b - s >= 0.0 {
+                b - s
+            } else if b + s >= 0.0 {
+                0.0
+            } else {
+                continue;
+            };
+            if t < *d {
+                *d = t;
+            }
+        }
     }
 }
 

@@ -35,7 +35,7 @@ use crate::geom::nearest::nearest_surface;
 use crate::sim::observe::{Observer, ResetEvent};
 use crate::sim::path::PathGen;
 use crate::sim::redirector::{Gains, Redirector, ResetStyle};
-use crate::sim::step::{allowed_heading, clamped_gains, clamped_rotation};
+use crate::sim::step::{allowed_heading, clamped_gains, clamped_rotation, surface_cause};
 use crate::sim::world::WorldWalk;
 use crate::sim::{Context, Pose, User};
 use crate::units::{HISTORY, STEP_SECONDS};
@@ -182,17 +182,7 @@ pub enum ResetPhase {
     Done,
 }
 
-/// Why a reset was called for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ResetCause {
-    /// A step ahead would enter the buffer of a wall.
-    Wall,
-    /// ... of an obstacle.
-    Obstacle,
-    /// The head was already within the buffer (or outside the room).
-    Inside,
-}
+pub use crate::sim::observe::ResetCause;
 
 /// The gains that hold until the next decision.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -656,12 +646,7 @@ impl Driven {
         {
             return Ok(None);
         }
-        let (q, _, _) = nearest_surface(&self.space, p);
-        let cause = if self.space.obstacles().iter().any(|o| on_obstacle(o, q)) {
-            ResetCause::Obstacle
-        } else {
-            ResetCause::Wall
-        };
+        let cause = surface_cause(&self.space, p);
         let chosen = r.reset_heading(&self.context(t))?;
         if !chosen.is_finite() {
             return Err(Error::Part {
@@ -706,6 +691,8 @@ impl Driven {
             ResetCause::Wall => c.resets_wall += 1,
             ResetCause::Obstacle => c.resets_obstacle += 1,
             ResetCause::Inside => c.resets_inside += 1,
+            // The driven core walks one person alone.
+            ResetCause::User | ResetCause::Sync => {}
         }
         c.fallbacks += fallback as u64;
         obs.on_reset(&ResetEvent {
@@ -713,14 +700,9 @@ impl Driven {
             pos: self.user.phys_pos,
             angle_deg: crate::geom::math::wrap_deg_360(short.to_degrees()),
             fallback,
+            cause,
         });
     }
-}
-
-/// Whether point `q` (the nearest surface point) lies on obstacle `o`.
-fn on_obstacle(o: &crate::geom::space::Obstacle, q: Vec2) -> bool {
-    let (n, _) = crate::geom::nearest::nearest_on_box(q, o);
-    o.contains(q) || (n - q).length() <= 1e-4
 }
 
 /// The way a person is asked to turn at a reset: the long way round under a full turn (the

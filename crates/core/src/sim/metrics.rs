@@ -1,7 +1,7 @@
 //! What a journey is judged by: resets (the paper's headline metric), distances, reset
 //! angles, and the step-to-step change of the gains (the paper's "oscillation").
 
-use crate::sim::observe::{Observer, ResetEvent, StepEvent};
+use crate::sim::observe::{Observer, ResetCause, ResetEvent, StepEvent};
 use serde::{Deserialize, Serialize};
 
 /// `count` per 100 m of `metres` (0 before any walking): resets per 100 m, physical or virtual.
@@ -29,6 +29,37 @@ pub struct Metrics {
     abs_dgt_sum: f64,
     pub fallbacks: u64,
     pub storms: Storms,
+    /// Resets by what called for them.
+    pub by_cause: ByCause,
+}
+
+/// Resets split by cause (issue 25; OSP's `ResultData`: total = wall + shutter + user).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ByCause {
+    pub wall: u64,
+    pub obstacle: u64,
+    pub user: u64,
+    /// The driven core's resets with the head already inside the buffer.
+    pub inside: u64,
+    /// Separate spaces' resets with another room's user.
+    pub sync: u64,
+}
+
+impl ByCause {
+    /// Counts one reset of `cause`.
+    pub fn add(&mut self, cause: ResetCause) {
+        *match cause {
+            ResetCause::Wall => &mut self.wall,
+            ResetCause::Obstacle => &mut self.obstacle,
+            ResetCause::User => &mut self.user,
+            ResetCause::Inside => &mut self.inside,
+            ResetCause::Sync => &mut self.sync,
+        } += 1;
+    }
+    /// All of them.
+    pub fn total(&self) -> u64 {
+        self.wall + self.obstacle + self.user + self.inside + self.sync
+    }
 }
 
 /// Reset storms (issue 24): a storm is a maximal run of three or more resets, each within
@@ -125,6 +156,10 @@ impl Metrics {
             fallback_resets: self.fallbacks,
             resets_per_100m_virtual: per_100m(self.resets, self.virtual_m),
             reset_storms: self.storms.count,
+            resets_wall: self.by_cause.wall,
+            resets_obstacle: self.by_cause.obstacle,
+            resets_user: self.by_cause.user,
+            resets_sync: self.by_cause.sync,
         }
     }
 }
@@ -133,6 +168,7 @@ impl Metrics {
 impl Observer for Metrics {
     fn on_reset(&mut self, e: &ResetEvent) {
         self.record_reset(e.angle_deg, e.fallback);
+        self.by_cause.add(e.cause);
     }
     fn on_step(&mut self, e: &StepEvent) {
         self.record_step(
@@ -169,6 +205,16 @@ pub struct Summary {
     /// Reset storms (`Storms`).
     #[serde(default)]
     pub reset_storms: u64,
+    /// Resets by cause (`ByCause`): walls, obstacles (fixed and moving), other users, and
+    /// another room's user in separate spaces; they sum to `resets`.
+    #[serde(default)]
+    pub resets_wall: u64,
+    #[serde(default)]
+    pub resets_obstacle: u64,
+    #[serde(default)]
+    pub resets_user: u64,
+    #[serde(default)]
+    pub resets_sync: u64,
 }
 
 #[cfg(test)]

@@ -3,11 +3,13 @@
 //! the placement of random obstacles. It reads the scenario and the geometry below it.
 
 pub mod context;
+pub mod crowd;
 pub mod driven;
 pub mod journey;
 pub mod layout;
 pub mod metrics;
 pub mod observe;
+pub mod others;
 pub mod path;
 pub mod redirector;
 pub mod session;
@@ -27,7 +29,7 @@ pub use redirector::{
     Controller, CurvatureGain, Gains, Parts, Redirector, ResetPolicy, ResetStyle, TranslationGain,
 };
 pub use session::{Session, SessionLog};
-pub use step::{Decision, Sim, StepInfo};
+pub use step::{Decided, Decision, Sim, StepInfo};
 pub use user::{Pose, User};
 pub use walker::Walker;
 pub use world::World;

@@ -16,6 +16,26 @@ pub struct ResetEvent {
     pub angle_deg: f32,
     /// Whether the chosen heading was blocked, so T2F's was used.
     pub fallback: bool,
+    /// What called for it.
+    pub cause: ResetCause,
+}
+
+/// Why a reset was called for: the split OSP's `ResultData` keeps (total = wall + shutter +
+/// user; Jeon et al. 2022), with the driven core's and separate spaces' own causes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ResetCause {
+    /// A step ahead would enter the buffer of a wall.
+    Wall,
+    /// ... of an obstacle, fixed or moving (a moving one also by touch, whatever the heading).
+    Obstacle,
+    /// Another user in the same room (`sim::crowd::UserRule`).
+    User,
+    /// The head was already within the buffer (or outside the room): the driven core only.
+    Inside,
+    /// Another user in another room reset, and all reset with them (OpenRDW2's separate
+    /// spaces, Xu et al. 2023).
+    Sync,
 }
 
 /// One step, after its move.

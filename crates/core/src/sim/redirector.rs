@@ -28,6 +28,10 @@ pub trait CurvatureGain: Send {
     fn max_curvature(&self) -> f32 {
         crate::units::MAX_CURVATURE
     }
+    /// The user's place in a crowd's decision order (`Redirector::priority`); default none.
+    fn priority(&mut self, _ctx: &Context) -> Result<Option<f32>, Error> {
+        Ok(None)
+    }
     fn restart(&mut self) {}
 }
 
@@ -109,6 +113,11 @@ pub trait Redirector: Send {
     fn reset_style(&self) -> ResetStyle {
         ResetStyle::FullTurn
     }
+    /// In a crowd, where this user's decisions come in each cycle: higher first (OpenRDW's
+    /// `priority`; Dynamic APF's is -(|F| + 0.02 angle)). Default none: the user's index.
+    fn priority(&mut self, _ctx: &Context) -> Result<Option<f32>, Error> {
+        Ok(None)
+    }
     /// Forgets any state (a new journey).
     fn restart(&mut self) {}
 }
@@ -138,6 +147,9 @@ impl Redirector for Parts {
     }
     fn reset_style(&self) -> ResetStyle {
         self.reset.style()
+    }
+    fn priority(&mut self, ctx: &Context) -> Result<Option<f32>, Error> {
+        self.curvature.priority(ctx)
     }
     fn restart(&mut self) {
         self.translation.restart();

@@ -9,10 +9,12 @@ use crate::error::Error;
 use crate::geom::math::{dir, wrap_angle, wrap_deg_360};
 use crate::geom::space::{Obstacle, SURFACE_EPS, Space};
 use crate::scenario::Scenario;
+use crate::scenario::UserRule;
 use crate::scenario::check::{Checked, check_reset_buffer, check_room_fits_buffer};
 use crate::sim::layout::RandomLayout;
 use crate::sim::metrics::{Metrics, Summary};
-use crate::sim::observe::{Observer, ResetEvent, StepEvent};
+use crate::sim::observe::{Observer, ResetCause, ResetEvent, StepEvent};
+use crate::sim::others::{OtherUser, any_triggers};
 use crate::sim::path::{PathGen, PathModel};
 use crate::sim::redirector::{Gains, Redirector};
 use crate::sim::world::{World, WorldWalk};
@@ -80,6 +82,25 @@ pub struct Sim {
     last_rotation: f32,
     /// Rotation injected by turns in place since the last step (for its `StepEvent`).
     injected: f32,
+    /// The other users in this room, as the crowd last told (none: the user walks alone).
+    others: Vec<OtherUser>,
+    /// The rule by which the others make this user reset, and OpenRDW's distance for it.
+    user_rule: UserRule,
+    user_buffer: f32,
+    /// A reset the crowd calls for before the next move, and why (another user, a moving
+    /// obstacle touching, a reset in another room).
+    forced: Option<ResetCause>,
+    /// Physical metres of the last step.
+    last_pd: f32,
+}
+
+/// A step's decisions, made and not yet walked (`Sim::decide`, then `Sim::apply`): the crowd
+/// asks every user before any moves, as OpenRDW's `MakeOneStepCycle` does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Decided {
+    pub reset: Option<ResetEvent>,
+    pub translation: f32,
+    pub curvature: f32,
 }
 
 /// A decision's value if it is a number; else the error naming the part, its step and what
@@ -122,6 +143,21 @@ pub(crate) fn clamped_gains(
     Ok((gt, gc))
 }
 
+/// What a reset at `p` met, when the step ahead is blocked: an obstacle if the nearest
+/// surface lies on one, else a wall. One rule for the simulation and the driven core.
+pub(crate) fn surface_cause(space: &Space, p: Vec2) -> ResetCause {
+    let (q, _, _) = crate::geom::nearest::nearest_surface(space, p);
+    let on = |o: &Obstacle| {
+        let (n, _) = crate::geom::nearest::nearest_on_box(q, o);
+        o.contains(q) || (n - q).length() <= 1e-4
+    };
+    if space.obstacles().iter().any(on) {
+        ResetCause::Obstacle
+    } else {
+        ResetCause::Wall
+    }
+}
+
 /// A turn tick's rotation gain as applied: a number, within [0.67, 1.24].
 pub(crate) fn clamped_rotation(g: f32, step: u64) -> Result<f32, Error> {
     Ok(finite(g, "rotation", "gain", step)?.clamp(MIN_ROTATION, MAX_ROTATION))
@@ -137,7 +173,19 @@ pub(crate) fn allowed_heading(
     buffer: f32,
     chosen: f32,
 ) -> Option<(f32, bool)> {
-    let ok = |a: f32| space.step_ok(p, dir(a), STEP, buffer);
+    allowed_heading_if(space, p, buffer, chosen, |_| true)
+}
+
+/// `allowed_heading` where a direction must also pass `also` (the crowd's: no other user
+/// ahead within the rule's reach).
+fn allowed_heading_if(
+    space: &Space,
+    p: Vec2,
+    buffer: f32,
+    chosen: f32,
+    also: impl Fn(f32) -> bool,
+) -> Option<(f32, bool)> {
+    let ok = |a: f32| space.step_ok(p, dir(a), STEP, buffer) && also(a);
     let new = wrap_angle(chosen);
     if ok(new) {
         return Some((new, false));
@@ -169,6 +217,7 @@ impl Sim {
         .with_virtual(self.world.as_ref().map(|w| w.world().space()))
         .with_time(self.time_s())
         .with_last_rotation(self.last_rotation)
+        .with_others(&self.others)
     }
 
     /// Builds a journey's simulation from a scenario, what its checks built (`Scenario::checked`)
@@ -226,6 +275,11 @@ impl Sim {
             turn_s: 0.0,
             last_rotation: 1.0,
             injected: 0.0,
+            others: Vec::new(),
+            user_rule: UserRule::Openrdw,
+            user_buffer: 0.0,
+            forced: None,
+            last_pd: 0.0,
         };
         if sim.layout.is_some() {
             sim.place_obstacles()?;
@@ -299,6 +353,42 @@ impl Sim {
             ));
         }
         self.buffer = buffer;
+        self.forget_checks();
+        Ok(())
+    }
+
+    /// The other users in this room and the rule they reset this user by (the crowd sets
+    /// them before each decision).
+    pub(crate) fn set_others(&mut self, others: &[OtherUser], rule: UserRule, user_buffer: f32) {
+        self.others.clear();
+        self.others.extend_from_slice(others);
+        self.user_rule = rule;
+        self.user_buffer = user_buffer;
+    }
+
+    /// Physical metres of the last step.
+    pub fn last_physical_m(&self) -> f32 {
+        self.last_pd
+    }
+
+    /// The redirector's place for this user in a crowd's decision order.
+    pub(crate) fn priority<R: Redirector + ?Sized>(&self, r: &mut R) -> Result<Option<f32>, Error> {
+        r.priority(&self.context())
+    }
+
+    /// Calls for a reset before the next move, for `cause` (the crowd's: another user, a
+    /// moving obstacle touching, a reset in another room).
+    pub(crate) fn force_reset(&mut self, cause: ResetCause) {
+        self.forced.get_or_insert(cause);
+    }
+
+    /// Replaces the room's obstacles (the moving ones moved); no check: the crowd moves them
+    /// only where they fit and clear of the users.
+    pub(crate) fn set_obstacles_unchecked(
+        &mut self,
+        obstacles: Vec<Obstacle>,
+    ) -> Result<(), Error> {
+        self.space.set_obstacles(obstacles)?;
         self.forget_checks();
         Ok(())
     }
@@ -437,7 +527,7 @@ impl Sim {
     ) -> Result<Option<Decision>, Error> {
         self.ensure_target();
         self.turn(r)?;
-        Ok(self.blocked().then_some(Decision::Reset))
+        Ok((self.blocked() || self.forced.is_some()).then_some(Decision::Reset))
     }
 
     /// A reset: the redirector picks the heading; if that heading is blocked, T2F's is used.
@@ -454,12 +544,25 @@ impl Sim {
             self.step,
         )?;
         let p = self.user.phys_pos;
-        let (new, fallback) =
-            allowed_heading(&self.space, p, self.buffer, chosen).ok_or(Error::Trapped {
-                step: self.step,
-                x: p.x,
-                z: p.y,
-            })?;
+        let cause = match self.forced.take() {
+            Some(c) if !self.blocked() => c,
+            _ => surface_cause(&self.space, p),
+        };
+        let found = if self.others.is_empty() {
+            allowed_heading(&self.space, p, self.buffer, chosen)
+        } else {
+            // Away from the other users too if any way is; else as if alone.
+            let (rule, ub, others) = (self.user_rule, self.user_buffer, &self.others);
+            allowed_heading_if(&self.space, p, self.buffer, chosen, |a| {
+                !any_triggers(rule, p, dir(a), others, ub)
+            })
+            .or_else(|| allowed_heading(&self.space, p, self.buffer, chosen))
+        };
+        let (new, fallback) = found.ok_or(Error::Trapped {
+            step: self.step,
+            x: p.x,
+            z: p.y,
+        })?;
         self.user.set_phys_heading(new);
         if let Some(w) = self.turn_speed {
             self.turn_s += (wrap_angle(new - old).abs() / w) as f64;
@@ -472,6 +575,7 @@ impl Sim {
             pos: p,
             angle_deg: wrap_deg_360(wrap_angle(new - old).to_degrees()),
             fallback,
+            cause,
         };
         self.metrics.on_reset(&event);
         obs.on_reset(&event);
@@ -497,12 +601,41 @@ impl Sim {
         r: &mut R,
         obs: &mut O,
     ) -> Result<StepInfo, Error> {
+        let d = self.decide(r, obs)?;
+        self.apply(d, obs)
+    }
+
+    /// A step's decisions (steps 1 and 2 and the gains), without its move: `apply` walks it.
+    pub fn decide<R: Redirector + ?Sized, O: Observer + ?Sized>(
+        &mut self,
+        r: &mut R,
+        obs: &mut O,
+    ) -> Result<Decided, Error> {
         let reset = self.settle(r, obs)?;
         let asked = r.gains(&self.context())?;
         let (gt, gc) = clamped_gains(asked, r.max_curvature(), self.step)?;
+        Ok(Decided {
+            reset,
+            translation: gt,
+            curvature: gc,
+        })
+    }
+
+    /// The move of a step decided by `decide` (step 3), and its events.
+    pub fn apply<O: Observer + ?Sized>(
+        &mut self,
+        d: Decided,
+        obs: &mut O,
+    ) -> Result<StepInfo, Error> {
+        let Decided {
+            reset,
+            translation: gt,
+            curvature: gc,
+        } = d;
 
         let before = Pose::of(&self.user, self.step);
         let (pd, vd) = self.user.walk(gt, gc);
+        self.last_pd = pd;
         self.due = None;
         self.remember(before);
 

@@ -121,6 +121,9 @@ impl Redirector for Clamped {
     fn reset_style(&self) -> ResetStyle {
         self.inner.reset_style()
     }
+    fn priority(&mut self, ctx: &Context) -> Result<Option<f32>, Error> {
+        self.inner.priority(ctx)
+    }
     fn restart(&mut self) {
         self.inner.restart()
     }
