@@ -61,24 +61,28 @@ pub struct Mover {
     pub pos: Vec2,
     /// Cycles it waited for a user in its way.
     pub waited: u64,
+    /// Its outline where it is (kept: every user's touch check reads it every cycle).
+    shape: Obstacle,
 }
 
 impl Mover {
-    pub fn new(spec: MovingSpec) -> Self {
+    /// A moving obstacle at its first waypoint (its spec checked by `Scenario::crowd`).
+    pub fn new(spec: MovingSpec) -> Result<Self, Error> {
         let points: Vec<Vec2> = spec.path.iter().map(|c| Vec2::new(c[0], c[1])).collect();
-        Mover {
+        Ok(Mover {
             pos: points[0],
+            shape: spec.at(points[0])?,
             points,
             spec,
             seg: 0,
             along: 0.0,
             forward: true,
             waited: 0,
-        }
+        })
     }
     /// The obstacle where it is.
-    pub fn obstacle(&self) -> Result<Obstacle, Error> {
-        self.spec.at(self.pos)
+    pub fn obstacle(&self) -> &Obstacle {
+        &self.shape
     }
     /// Where it would be after `d` more metres, and the state that goes with it (segment,
     /// distance along it, direction). At a path's end it reverses or stops (`AtEnd`).
@@ -144,6 +148,8 @@ pub struct Crowd {
     order: Vec<usize>,
     decided: Vec<Option<Decided>>,
     others: Vec<OtherUser>,
+    prio: Vec<Option<f32>>,
+    reset_rooms: Vec<bool>,
 }
 
 /// The per-user seed: user 0 keeps the scenario's (one user is the paper's run), the others
@@ -181,13 +187,20 @@ impl Crowd {
                 .iter()
                 .map(|s| s.obstacles().to_vec())
                 .collect(),
-            movers: layout.moving.iter().cloned().map(Mover::new).collect(),
+            movers: layout
+                .moving
+                .iter()
+                .cloned()
+                .map(Mover::new)
+                .collect::<Result<_, _>>()?,
             touch_cooldown: vec![0; n],
             cycles: 0,
             poses: Vec::with_capacity(n),
             order: (0..n).collect(),
             decided: vec![None; n],
             others: Vec::with_capacity(n),
+            prio: Vec::with_capacity(n),
+            reset_rooms: vec![false; layout.spaces.len()],
             sims,
         };
         if !c.movers.is_empty() {
@@ -230,7 +243,7 @@ impl Crowd {
         for room in 0..self.fixed.len() {
             let mut all = self.fixed[room].clone();
             for m in self.movers.iter().filter(|m| m.spec.space == room) {
-                all.push(m.obstacle()?);
+                all.push(m.shape.clone());
             }
             for (i, s) in self.sims.iter_mut().enumerate() {
                 if self.rooms[i] == room {
@@ -282,7 +295,9 @@ impl Crowd {
             (u.phys_pos, u.phys_dir, u.phys_heading)
         }));
         // Priority order (OpenRDW: highest first), ties and absent by index.
-        let mut prio: Vec<Option<f32>> = Vec::with_capacity(n);
+        let mut prio = std::mem::take(&mut self.prio);
+        prio.clear();
+        // (Put back below; after an error the crowd is not walked on.)
         for i in 0..n {
             self.fill_others(i);
             let others = std::mem::take(&mut self.others);
@@ -298,6 +313,7 @@ impl Crowd {
                 pb.total_cmp(&pa).then(a.cmp(&b))
             });
         }
+        self.prio = prio;
         // Resets called for by others: users (same room) and touching moving obstacles.
         for i in 0..n {
             let (p, d, _) = self.poses[i];
@@ -314,14 +330,9 @@ impl Crowd {
             self.touch_cooldown[i] = self.touch_cooldown[i].saturating_sub(1);
             if self.touch_cooldown[i] == 0 {
                 let room = self.rooms[i];
-                let near = self
-                    .movers
-                    .iter()
-                    .filter(|m| m.spec.space == room)
-                    .any(|m| {
-                        m.obstacle()
-                            .is_ok_and(|o| distance_to(p, &o) <= self.buffer + STEP)
-                    });
+                let near = self.movers.iter().any(|m| {
+                    m.spec.space == room && distance_to(p, &m.shape) <= self.buffer + STEP
+                });
                 if near {
                     self.sims[i].force_reset(ResetCause::Obstacle);
                     self.touch_cooldown[i] = TOUCH_COOLDOWN;
@@ -340,7 +351,7 @@ impl Crowd {
                 }
             }
         }
-        let mut reset_rooms = vec![false; self.fixed.len()];
+        self.reset_rooms.fill(false);
         for k in 0..n {
             let i = self.order[k];
             self.fill_others(i);
@@ -353,7 +364,7 @@ impl Crowd {
             };
             let d = self.sims[i].decide(&mut *rs[i], &mut tag)?;
             if d.reset.is_some() {
-                reset_rooms[self.rooms[i]] = true;
+                self.reset_rooms[self.rooms[i]] = true;
             }
             self.decided[i] = Some(d);
         }
@@ -366,20 +377,21 @@ impl Crowd {
             self.sims[i].apply(d, &mut tag)?;
         }
         self.cycles += 1;
-        if !self.movers.is_empty() {
-            self.move_obstacles(&reset_rooms)?;
+        if self.movers.is_empty() {
+            Ok(())
+        } else {
+            self.move_obstacles()
         }
-        Ok(())
     }
 
     /// Moves each obstacle its cycle's distance, unless a user of its room reset this cycle
     /// (pasumi's `broadcast_pause`: they wait out the reset) or its next place would come
     /// within the reset buffer of a user (it waits: it never runs over a standing user).
-    fn move_obstacles(&mut self, reset_rooms: &[bool]) -> Result<(), Error> {
+    fn move_obstacles(&mut self) -> Result<(), Error> {
         let mut moved = false;
         for m in 0..self.movers.len() {
             let room = self.movers[m].spec.space;
-            if reset_rooms[room] {
+            if self.reset_rooms[room] {
                 continue;
             }
             let step = self.movers[m].spec.speed * STEP_SECONDS as f32;
@@ -398,6 +410,7 @@ impl Crowd {
                 continue;
             }
             (mv.seg, mv.along, mv.forward, mv.pos) = (seg, along, fwd, pos);
+            mv.shape = next;
             moved = true;
         }
         if moved {
