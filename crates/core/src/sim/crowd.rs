@@ -143,8 +143,7 @@ pub struct Crowd {
     movers: Vec<Mover>,
     touch_cooldown: Vec<u32>,
     cycles: u64,
-    /// Scratch: the cycle's poses, order and decisions.
-    poses: Vec<(Vec2, Vec2, f32)>,
+    /// Scratch: the cycle's order and decisions.
     order: Vec<usize>,
     decided: Vec<Option<Decided>>,
     others: Vec<OtherUser>,
@@ -195,7 +194,6 @@ impl Crowd {
                 .collect::<Result<_, _>>()?,
             touch_cooldown: vec![0; n],
             cycles: 0,
-            poses: Vec::with_capacity(n),
             order: (0..n).collect(),
             decided: vec![None; n],
             others: Vec::with_capacity(n),
@@ -288,45 +286,22 @@ impl Crowd {
                 format!("{} for {n} users", rs.len()),
             ));
         }
-        // The cycle's start: every user-user rule reads the same poses.
-        self.poses.clear();
-        self.poses.extend(self.sims.iter().map(|s| {
-            let u = s.user();
-            (u.phys_pos, u.phys_dir, u.phys_heading)
-        }));
-        // Priority order (OpenRDW: highest first), ties and absent by index.
+        // The cycle's start: every user's view of the others, its priority, and the resets
+        // others call for (users of its room, a moving obstacle touching). Every decision of
+        // the cycle reads the others as they stood at its start, so no rule depends on who
+        // decides first.
         let mut prio = std::mem::take(&mut self.prio);
         prio.clear();
-        // (Put back below; after an error the crowd is not walked on.)
         for i in 0..n {
             self.fill_others(i);
             let others = std::mem::take(&mut self.others);
-            self.sims[i].set_others(&others, self.rule, self.user_buffer);
-            self.others = others;
-            prio.push(self.sims[i].priority(&mut *rs[i])?);
-        }
-        self.order.clear();
-        self.order.extend(0..n);
-        if prio.iter().any(Option::is_some) {
-            self.order.sort_by(|&a, &b| {
-                let (pa, pb) = (prio[a].unwrap_or(f32::MIN), prio[b].unwrap_or(f32::MIN));
-                pb.total_cmp(&pa).then(a.cmp(&b))
-            });
-        }
-        self.prio = prio;
-        // Resets called for by others: users (same room) and touching moving obstacles.
-        for i in 0..n {
-            let (p, d, _) = self.poses[i];
-            if !self.separate && n > 1 {
-                self.fill_others(i);
-                for o in self.others.iter_mut() {
-                    let (q, e, h) = self.poses[o.id];
-                    (o.pos, o.dir, o.heading) = (q, e, h);
-                }
-                if any_triggers(self.rule, p, d, &self.others, self.user_buffer) {
-                    self.sims[i].force_reset(ResetCause::User);
-                }
+            let sim = &mut self.sims[i];
+            sim.set_others(&others, self.rule, self.user_buffer);
+            let (p, d) = (sim.user().phys_pos, sim.user().phys_dir);
+            if any_triggers(self.rule, p, d, &others, self.user_buffer) {
+                sim.force_reset(ResetCause::User);
             }
+            self.others = others;
             self.touch_cooldown[i] = self.touch_cooldown[i].saturating_sub(1);
             if self.touch_cooldown[i] == 0 {
                 let room = self.rooms[i];
@@ -338,7 +313,24 @@ impl Crowd {
                     self.touch_cooldown[i] = TOUCH_COOLDOWN;
                 }
             }
+            match self.sims[i].priority(&mut *rs[i]) {
+                Ok(v) => prio.push(v),
+                Err(e) => {
+                    self.prio = prio;
+                    return Err(e);
+                }
+            }
         }
+        // Priority order (OpenRDW: highest first), ties and absent by index.
+        self.order.clear();
+        self.order.extend(0..n);
+        if prio.iter().any(Option::is_some) {
+            self.order.sort_by(|&a, &b| {
+                let (pa, pb) = (prio[a].unwrap_or(f32::MIN), prio[b].unwrap_or(f32::MIN));
+                pb.total_cmp(&pa).then(a.cmp(&b))
+            });
+        }
+        self.prio = prio;
         // Separate rooms: one reset is everyone's.
         if self.separate {
             let mut any = false;
@@ -354,10 +346,6 @@ impl Crowd {
         self.reset_rooms.fill(false);
         for k in 0..n {
             let i = self.order[k];
-            self.fill_others(i);
-            let others = std::mem::take(&mut self.others);
-            self.sims[i].set_others(&others, self.rule, self.user_buffer);
-            self.others = others;
             let mut tag = Tagged {
                 user: i,
                 inner: &mut *obs,

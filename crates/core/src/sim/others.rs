@@ -33,6 +33,11 @@ impl UserRule {
     /// answering yes.
     pub fn triggers(self, p: Vec2, d: Vec2, other: &OtherUser, user_buffer: f32) -> bool {
         let to = other.pos - p;
+        let reach = self.reach(user_buffer);
+        if to.length_squared() > reach * reach * 1.0001 {
+            // Far: no rule looks (the margin keeps the exact test below for the edge).
+            return false;
+        }
         let dist = to.length();
         // Ahead: within 89 degrees of the heading (OpenRDW's `IfCollideWithPoint`).
         let ahead = to.dot(d) > AHEAD_COS * dist;

@@ -551,12 +551,7 @@ impl Sim {
         let found = if self.others.is_empty() {
             allowed_heading(&self.space, p, self.buffer, chosen)
         } else {
-            // Away from the other users too if any way is; else as if alone.
-            let (rule, ub, others) = (self.user_rule, self.user_buffer, &self.others);
-            allowed_heading_if(&self.space, p, self.buffer, chosen, |a| {
-                !any_triggers(rule, p, dir(a), others, ub)
-            })
-            .or_else(|| allowed_heading(&self.space, p, self.buffer, chosen))
+            self.heading_among_others(p, chosen)
         };
         let (new, fallback) = found.ok_or(Error::Trapped {
             step: self.step,
@@ -580,6 +575,37 @@ impl Sim {
         self.metrics.on_reset(&event);
         obs.on_reset(&event);
         Ok(event)
+    }
+
+    /// A reset's heading with other users in the room: the chosen one if the walls allow it
+    /// and it faces no other user the rule would reset at; else T2F's under the same two
+    /// conditions; else the allowed direction of a 5-degree scan with the longest free line;
+    /// else `allowed_heading`'s 1-degree scan under both conditions; else the walls' rule
+    /// alone.
+    fn heading_among_others(&self, p: Vec2, chosen: f32) -> Option<(f32, bool)> {
+        let (rule, ub, others) = (self.user_rule, self.user_buffer, &self.others);
+        let clear = |a: f32| !any_triggers(rule, p, dir(a), others, ub);
+        let ok = |a: f32| self.space.step_ok(p, dir(a), STEP, self.buffer) && clear(a);
+        let chosen = wrap_angle(chosen);
+        if ok(chosen) {
+            return Some((chosen, false));
+        }
+        let t2f = self.space.furthest_free(p, self.buffer).0;
+        if ok(t2f) {
+            return Some((t2f, true));
+        }
+        // A 5-degree scan for the longest free line (the walls' rule scans 1 degree; with
+        // other users about one reset in three comes here).
+        let best = (0..72)
+            .map(|k| wrap_angle((5.0 * k as f32).to_radians()))
+            .filter(|a| ok(*a))
+            .map(|a| (a, self.space.free_length(p, dir(a), self.buffer, f32::MAX)))
+            .max_by(|x, y| x.1.total_cmp(&y.1));
+        if let Some((a, _)) = best {
+            return Some((a, true));
+        }
+        allowed_heading_if(&self.space, p, self.buffer, chosen, clear)
+            .or_else(|| allowed_heading(&self.space, p, self.buffer, chosen))
     }
 
     /// Steps 1 and 2 before a move: the next target if the last was reached, then a reset
