@@ -79,6 +79,11 @@ pub enum Falloff {
 /// the segment's room side (OpenRDW2's test for non-convex rooms), and one per obstacle, from
 /// the nearest point of its outline.
 pub fn thomas_gradient(space: &Space, p: Vec2, falloff: Falloff) -> Vec2 {
+    thomas_sum(space, p, falloff).normalize_or_zero()
+}
+
+/// [`thomas_gradient`] before it is normalised (the crowd's fields add other users' terms).
+pub(crate) fn thomas_sum(space: &Space, p: Vec2, falloff: Falloff) -> Vec2 {
     let term = |d: Vec2, r2: f32| match falloff {
         Falloff::Paper => d / (r2 * r2.sqrt()),
         Falloff::OpenRdw2 => d / r2,
@@ -103,7 +108,7 @@ pub fn thomas_gradient(space: &Space, p: Vec2, falloff: Falloff) -> Vec2 {
         }
         g += term(d, r2);
     }
-    g.normalize_or_zero()
+    g
 }
 
 /// The sum over the pieces of `w d pow(|d|^2, exp)` (`d = p - centre`; weight 0 for a piece
@@ -451,13 +456,14 @@ fn turn_sign(heading: Vec2, want: Vec2) -> f32 {
     }
 }
 
-impl CurvatureGain for ApfSteering {
-    fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+impl ApfSteering {
+    /// The curvature gain that turns the user toward `want` (a unit vector or zero): this
+    /// part's steering for any force (the crowd's fields hand theirs).
+    pub(crate) fn gain_toward(&self, ctx: &Context, want: Vec2) -> f32 {
         let u = ctx.user();
-        let want = self.field.direction(ctx.space(), u.phys_pos)?;
         let side = turn_sign(u.phys_dir(), want);
         if side == 0.0 {
-            return Ok(0.0);
+            return 0.0;
         }
         let mut magnitude = match self.field.kind() {
             ApfKind::Thomas => MAX_CURVATURE,
@@ -468,7 +474,7 @@ impl CurvatureGain for ApfSteering {
                     // Within one step's turn at this rate, turn just onto the direction.
                     let h = u.phys_dir();
                     let angle = libm::atan2f(h.perp_dot(want).abs(), h.dot(want));
-                    return Ok(-side * rate.min(angle / STEP));
+                    return -side * rate.min(angle / STEP);
                 }
                 rate.min(MAX_CURVATURE)
             }
@@ -480,24 +486,35 @@ impl CurvatureGain for ApfSteering {
             magnitude = magnitude.min(angle / STEP);
         }
         // Counter-clockwise turns are negative g_C.
-        Ok(-side * magnitude)
+        -side * magnitude
+    }
+
+    /// The rotation gain while turning in place by `turn` with the force along `want`.
+    pub(crate) fn rotation_toward(ctx: &Context, turn: f32, want: Vec2) -> f32 {
+        let side = turn_sign(ctx.user().phys_dir(), want);
+        if side == 0.0 || turn == 0.0 || !turn.is_finite() {
+            return 1.0;
+        }
+        if turn.signum() == side {
+            MIN_ROTATION
+        } else {
+            MAX_ROTATION
+        }
+    }
+}
+
+impl CurvatureGain for ApfSteering {
+    fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        let want = self.field.direction(ctx.space(), ctx.user().phys_pos)?;
+        Ok(self.gain_toward(ctx, want))
     }
 
     fn rotation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
         let Some(turn) = ctx.turning() else {
             return Ok(1.0);
         };
-        let u = ctx.user();
-        let want = self.field.direction(ctx.space(), u.phys_pos)?;
-        let side = turn_sign(u.phys_dir(), want);
-        if side == 0.0 || turn == 0.0 || !turn.is_finite() {
-            return Ok(1.0);
-        }
-        Ok(if turn.signum() == side {
-            MIN_ROTATION
-        } else {
-            MAX_ROTATION
-        })
+        let want = self.field.direction(ctx.space(), ctx.user().phys_pos)?;
+        Ok(Self::rotation_toward(ctx, turn, want))
     }
 
     fn max_curvature(&self) -> f32 {

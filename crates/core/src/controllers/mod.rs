@@ -5,6 +5,7 @@
 pub mod apf;
 pub mod arc;
 pub mod constant;
+pub mod crowd_apf;
 #[cfg(test)]
 mod paper_tests;
 #[cfg(test)]
@@ -40,6 +41,7 @@ pub fn register(r: &mut Registry) {
     arc::register(r);
     vispoly::register(r);
     constant::register(r);
+    crowd_apf::register(r);
 }
 
 impl Registry {
