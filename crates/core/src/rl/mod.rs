@@ -3,6 +3,7 @@
 //! These are the only definitions: the trainer, the RL parts and the page use them.
 
 pub mod action;
+pub mod crowd_env;
 pub mod env;
 pub mod observation;
 pub mod reward;
