@@ -1,9 +1,12 @@
 //! `rdw eval`: one journey, its summary as a table or JSON, and its trace as CSV; the
 //! controller flags and the JSON object are the ones the Python package's `evaluate` uses.
+//! A crowd scenario (`Scenario::is_crowd`: several users, rooms or moving obstacles, issue
+//! 25) walks through `Registry::crowd` and prints a row per user and the crowd's figures.
 
 use crate::scenario_args::ScenarioArgs;
 use crate::{output, progress};
 use clap::Args;
+use rdw_core::sim::crowd::{CrowdJourney, CrowdSummary};
 use rdw_core::{Error, Registry, Scenario, Summary, TraceRecorder, TraceRow};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -37,6 +40,11 @@ pub struct EvalArgs {
     /// Replace an existing --trace file.
     #[arg(long)]
     overwrite: bool,
+    /// Users walking the room at once (1-8; sets `[crowd] count`): started evenly on a circle
+    /// of half the room's inradius facing the centre, unless `[crowd] placement` or
+    /// `[[users]]` says otherwise.
+    #[arg(long, allow_negative_numbers = true)]
+    users: Option<usize>,
 }
 
 /// `rdw eval`: walks one journey, writes its trace if asked, prints its summary.
@@ -48,6 +56,18 @@ pub fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
         a.controller.as_deref(),
         [&a.translation, &a.reset, &a.curvature].map(|v| v.as_deref()),
     )?;
+    if let Some(n) = a.users {
+        set_users(&mut s, n)?;
+    }
+    if s.is_crowd() {
+        if a.trace.is_some() {
+            return Err(Error::invalid(
+                "trace",
+                "a crowd (several users, rooms or moving obstacles) writes no trace yet",
+            ));
+        }
+        return eval_crowd(reg, &s, a.json);
+    }
     if let Some(p) = &a.trace {
         // Checked before the walk: the trace must not replace an input or an existing file.
         let mut inputs = a.scenario.inputs();
@@ -82,6 +102,133 @@ pub fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
         summary_text(&label, &s, &summary, seconds)
     };
     Ok(rdw_io::console::out(&text)?)
+}
+
+/// `--users N`: `[crowd] count = N`; a scenario that lists its `[[users]]` must list N.
+pub fn set_users(s: &mut Scenario, n: usize) -> Result<(), Error> {
+    if !s.users.is_empty() && s.users.len() != n {
+        return Err(Error::invalid(
+            "users",
+            format!(
+                "--users {n}, but the file lists {} [[users]]",
+                s.users.len()
+            ),
+        ));
+    }
+    if !(1..=rdw_core::scenario::crowd::MAX_USERS).contains(&n) {
+        return Err(Error::invalid(
+            "users",
+            format!("--users {n}: 1 to {}", rdw_core::scenario::crowd::MAX_USERS),
+        ));
+    }
+    s.crowd.count = n;
+    Ok(())
+}
+
+/// Walks a crowd scenario to its stop rule with the progress bar; prints the table or JSON.
+fn eval_crowd(reg: &Registry, s: &Scenario, json: bool) -> Result<(), Error> {
+    let mut journey = reg.crowd(s)?;
+    let bar = progress::bar(1000, "walking");
+    let t0 = std::time::Instant::now();
+    while !journey.done() {
+        journey.advance(10_000, &mut ())?;
+        bar.set_position((journey.progress() * 1000.0) as u64);
+    }
+    let seconds = t0.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let text = if json {
+        format!("{}\n", crowd_json(&journey))
+    } else {
+        crowd_text(&journey, s, seconds)
+    };
+    Ok(rdw_io::console::out(&text)?)
+}
+
+/// The object `rdw eval --json` prints for a crowd: `{"crowd": CrowdSummary, "users":
+/// [Summary, ...]}` (the page's e2e test compares its counters with it).
+pub fn crowd_json(journey: &CrowdJourney) -> serde_json::Value {
+    serde_json::json!({
+        "crowd": journey.crowd.summary(),
+        "users": journey.crowd.summaries(),
+    })
+}
+
+/// The table `rdw eval` prints for a crowd: a row per user, then the crowd's resets by
+/// cause, per user per 100 virtual m, and fairness.
+fn crowd_text(journey: &CrowdJourney, s: &Scenario, seconds: f64) -> String {
+    let crowd = &journey.crowd;
+    let users = crowd.summaries();
+    let c: CrowdSummary = crowd.summary();
+    let mut out = String::new();
+    macro_rules! w {
+        ($($arg:tt)*) => {
+            let _ = writeln!(out, $($arg)*);
+        };
+    }
+    let rooms = if crowd.separate() {
+        format!(
+            "{} separate rooms (resets synchronised)",
+            s.spaces.len() + 1
+        )
+    } else {
+        "one room".into()
+    };
+    w!(
+        "controller {}, path {}, seed {}, {} user(s) in {rooms}, rule {}, user buffer {} m, {} moving obstacle(s)",
+        journey.label(),
+        s.path,
+        s.seed,
+        c.users,
+        serde_json::to_value(s.crowd.rule)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default(),
+        s.crowd.user_buffer,
+        s.obstacles.moving.len()
+    );
+    w!("  user  room  resets  wall  obstacle  user  sync  per 100 m  physical m  virtual m");
+    for (i, u) in users.iter().enumerate() {
+        w!(
+            "  {i:<4}  {:<4}  {:<6}  {:<4}  {:<8}  {:<4}  {:<4}  {:<9.3}  {:<10.1}  {:.1}",
+            crowd.room_of(i),
+            u.resets,
+            u.resets_wall,
+            u.resets_obstacle,
+            u.resets_user,
+            u.resets_sync,
+            u.resets_per_100m,
+            u.physical_m,
+            u.virtual_m
+        );
+    }
+    let b = &c.by_cause;
+    w!(
+        "  crowd: {} resets (wall {}, obstacle {}, user {}, sync {})",
+        c.resets,
+        b.wall,
+        b.obstacle,
+        b.user,
+        b.sync
+    );
+    w!(
+        "  resets per user per 100 virtual m   {:.3} (wall {:.3}, obstacle {:.3}, user {:.3}, sync {:.3})",
+        c.resets_per_100m_virtual,
+        c.wall_per_100m_virtual,
+        c.obstacle_per_100m_virtual,
+        c.user_per_100m_virtual,
+        c.sync_per_100m_virtual
+    );
+    w!(
+        "  fairness                            CV {:.3}, max/min {}",
+        c.resets_cv,
+        opt(c.resets_max_over_min, 2)
+    );
+    let steps: u64 = users.iter().map(|u| u.steps).sum();
+    w!(
+        "  wall time                           {seconds:.3} s ({:.2} M user-steps/s)",
+        steps as f64 / seconds.max(1e-9) / 1e6
+    );
+    out
 }
 
 /// `--controller NAME` then `--translation`, `--reset`, `--curvature` (in that order) applied
@@ -119,8 +266,14 @@ pub fn eval_json(label: &str, s: &Scenario, summary: &Summary, seconds: f64) -> 
     v
 }
 
-/// Walks `s` to its stop rule and returns what `rdw eval --json` prints (without a trace).
+/// Walks `s` to its stop rule and returns what `rdw eval --json` prints (without a trace);
+/// a crowd scenario gives `crowd_json`'s object.
 pub fn evaluate(reg: &Registry, s: &Scenario) -> Result<serde_json::Value, Error> {
+    if s.is_crowd() {
+        let mut journey = reg.crowd(s)?;
+        journey.run_to_stop(&mut ())?;
+        return Ok(crowd_json(&journey));
+    }
     let mut journey = reg.journey(s)?;
     let t0 = std::time::Instant::now();
     journey.run_to_stop(&mut ())?;
