@@ -23,7 +23,7 @@ mod session;
 pub mod suite;
 pub use rdw_suite::stats;
 
-pub use eval::{eval_json, evaluate, set_controller};
+pub use eval::{crowd_json, eval_json, evaluate, set_controller, set_users};
 pub use registry::{default_registry, registry_help};
 pub use scenario_args::ScenarioArgs;
 

@@ -6,9 +6,10 @@
 //!
 //! The files: `scenario` (`Scenario`), `env` (one environment: `evaluate_json`, the
 //! fingerprint walk), `vec_env` (`VecEnv`), `suite` (the suite's jobs, walks and results),
-//! `policy` (`Policy`), `session` (`Session`, the driven core), and `errors` (conversions they all use). This file only registers
+//! `crowd_env` (`CrowdEnv`, under `rdw.parallel_env`), `policy` (`Policy`), `session` (`Session`, the driven core), and `errors` (conversions they all use). This file only registers
 //! them as the module `rdw._rdw`.
 
+mod crowd_env;
 mod env;
 mod errors;
 mod policy;
@@ -26,6 +27,7 @@ fn _rdw(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vec_env::PyVecEnv>()?;
     m.add_class::<policy::PyPolicy>()?;
     m.add_class::<session::PySession>()?;
+    m.add_class::<crowd_env::PyCrowdEnv>()?;
     m.add_function(wrap_pyfunction!(env::evaluate_json, m)?)?;
     m.add_function(wrap_pyfunction!(env::env_fingerprint, m)?)?;
     m.add_function(wrap_pyfunction!(env::fingerprint_action, m)?)?;
@@ -35,5 +37,6 @@ fn _rdw(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OBS_SIZE", OBS_SIZE)?;
     m.add("COUNTS", vec_env::COUNT_NAMES)?;
     m.add("STATE", vec_env::STATE_NAMES)?;
+    m.add("CROWD_STATE", crowd_env::CROWD_STATE_NAMES)?;
     Ok(())
 }

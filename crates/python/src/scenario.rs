@@ -20,7 +20,7 @@ impl PyScenario {
     #[new]
     #[pyo3(signature = (scenario_file=None, *, room=None, room_file=None, obstacles=None,
         obstacle_size=None, reset_buffer=None, path=None, steps=None, distance=None, seed=None,
-        start=None, r#virtual=None, turn_speed=None))]
+        start=None, r#virtual=None, turn_speed=None, users=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         scenario_file: Option<PathBuf>,
@@ -36,6 +36,7 @@ impl PyScenario {
         start: Option<(f32, f32, f32)>,
         r#virtual: Option<String>,
         turn_speed: Option<f32>,
+        users: Option<i128>,
     ) -> PyResult<Self> {
         if room.is_some() && room_file.is_some() {
             return Err(invalid("room_file", "give room or room_file, not both"));
@@ -56,9 +57,19 @@ impl PyScenario {
             virtual_world: r#virtual,
             turn_speed,
         };
-        let inner = args.resolve().map_err(err)?;
-        // Checked now (room, obstacles, path, buffer), not at the first step.
-        rdw::default_registry().sim(&inner).map_err(err)?;
+        let mut inner = args.resolve().map_err(err)?;
+        if let Some(n) = count("users", users)? {
+            // `rdw eval --users N`'s rule.
+            rdw::set_users(&mut inner, usize::try_from(n).unwrap_or(usize::MAX)).map_err(err)?;
+        }
+        // Checked now (room, obstacles, path, buffer; a crowd's users, rooms and moving
+        // obstacles), not at the first step.
+        let reg = rdw::default_registry();
+        if inner.is_crowd() {
+            reg.crowd(&inner).map(|_| ()).map_err(err)?;
+        } else {
+            reg.sim(&inner).map(|_| ()).map_err(err)?;
+        }
         Ok(PyScenario { inner })
     }
 
@@ -69,6 +80,11 @@ impl PyScenario {
     #[getter]
     fn steps(&self) -> u64 {
         self.inner.steps
+    }
+    /// The number of users (1 unless a crowd: `users`, `[crowd] count` or `[[users]]`).
+    #[getter]
+    fn users(&self) -> usize {
+        self.inner.user_count()
     }
     #[getter]
     fn path(&self) -> String {

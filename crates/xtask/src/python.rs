@@ -1,5 +1,5 @@
 //! The Python package's tests (`crates/python`): a venv in ~/.cache (maturin, gymnasium,
-//! numpy, pytest and ray installed only when missing), the wheel built once per source state
+//! numpy, pytest, pettingzoo and ray installed only when missing), the wheel built once per source state
 //! into ~/.cache/rdw-wheels (outside the clone) and installed when it changed, then pytest.
 //! Skipped, saying so, only when python3 is absent.
 
@@ -83,6 +83,9 @@ pub(crate) fn python_tests() -> Result<(), String> {
         ("gymnasium", "gymnasium>=1.0"),
         ("numpy", "numpy"),
         ("pytest", "pytest"),
+        // `rdw.parallel_env`'s test runs `pettingzoo.test.parallel_api_test` (issue 25);
+        // pettingzoo needs only numpy and gymnasium (no torch).
+        ("pettingzoo", "pettingzoo>=1.24"),
     ]
     .into_iter()
     .filter(|(m, _)| !python_has(&py, m))

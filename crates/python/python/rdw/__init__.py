@@ -3,6 +3,9 @@
 Gymnasium environments, a vectorised environment stepped in Rust, evaluation equal to
 ``rdw eval --json`` and the benchmark suite.
 
+``rdw.parallel_env(users=N, ...)`` is a PettingZoo ``ParallelEnv`` of N users sharing one
+policy (issue 25; needs ``pettingzoo``).
+
 Importing ``rdw`` registers ``rdw/Curvature-v0``, ``rdw/Translation-v0``, ``rdw/Reset-v0`` and ``rdw/Joint-v0``
 with Gymnasium. Every rule (gains, observation, reward, metrics, statistics) is the core's;
 this package converts arguments and results only.
@@ -29,6 +32,7 @@ __all__ = [
     "suite_results",
     "RdwEnv",
     "RdwVectorEnv",
+    "parallel_env",
     "ENV_IDS",
     "OBS_SIZE",
     "build_id",
@@ -49,6 +53,7 @@ _SCENARIO_KEYS = (
     "start",
     "virtual",
     "turn_speed",
+    "users",
 )
 
 
@@ -177,3 +182,14 @@ def suite_results(
 from .envs import ENV_IDS, RdwEnv, RdwVectorEnv, register_envs  # noqa: E402
 
 register_envs()
+
+
+def parallel_env(users: int | None = None, **kw: Any):
+    """A PettingZoo ``ParallelEnv`` (``rdw.parallel.RdwParallelEnv``) of ``users`` users in
+    one crowd, agents ``user_0``.., one shared policy: each agent's action is its curvature
+    gain and it is observed and rewarded as :class:`RdwEnv` ``("curvature")``. Scenario
+    keywords as :class:`RdwEnv` (a room file may list ``[[users]]``, ``[[spaces]]``,
+    ``[[obstacles.moving]]``). Needs ``pettingzoo``."""
+    from .parallel import parallel_env as make
+
+    return make(users, **kw)

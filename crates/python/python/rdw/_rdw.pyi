@@ -9,6 +9,7 @@ import numpy.typing as npt
 OBS_SIZE: Final[int]
 COUNTS: Final[list[str]]
 STATE: Final[list[str]]
+CROWD_STATE: Final[list[str]]
 
 class Scenario:
     """A scenario resolved by the CLI's rules: keywords override the file, which overrides
@@ -30,11 +31,14 @@ class Scenario:
         start: tuple[float, float, float] | None = None,
         virtual: str | None = None,
         turn_speed: float | None = None,
+        users: int | None = None,
     ) -> None: ...
     @property
     def seed(self) -> int: ...
     @property
     def steps(self) -> int: ...
+    @property
+    def users(self) -> int: ...
     @property
     def path(self) -> str: ...
     def to_json(self) -> str: ...
@@ -58,6 +62,23 @@ class VecEnv:
     def actions(self) -> int: ...
     def reset(self, seeds: npt.NDArray[np.uint64], mask: npt.NDArray[np.bool_] | None = None) -> _Batch: ...
     def step(self, actions: npt.NDArray[np.float32], next_seeds: npt.NDArray[np.uint64], autoreset: bool = True) -> _Batch: ...
+
+class CrowdEnv:
+    """Several users of one crowd, one curvature action each per step (under ``rdw.parallel_env``)."""
+
+    def __init__(self, scenario: Scenario, episode_steps: int, delta_penalty: float = 0.1) -> None: ...
+    @property
+    def users(self) -> int: ...
+    def reset(self, seed: int) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float64]]: ...
+    def step(self, actions: npt.NDArray[np.float32]) -> tuple[
+        npt.NDArray[np.float32],  # obs (users, 64)
+        npt.NDArray[np.float32],  # reward (users,)
+        npt.NDArray[np.bool_],  # terminated (users,)
+        npt.NDArray[np.bool_],  # truncated (users,)
+        npt.NDArray[np.uint64],  # resets this step (users,)
+        npt.NDArray[np.float64],  # state (users, 11): CROWD_STATE
+    ]: ...
+    def summary_json(self) -> str: ...
 
 class Policy:
     """A trained ONNX policy (the ML-Agents layout `rl:FILE` loads), run by tract."""
