@@ -5,6 +5,7 @@
 pub mod check;
 pub mod crowd;
 pub mod generate;
+pub mod openrdw2;
 pub mod presets;
 pub mod room_file;
 
