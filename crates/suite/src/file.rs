@@ -172,6 +172,14 @@ pub struct RoomDef {
     /// Random 2.5 m squares re-placed every 1,000 steps (the paper's).
     #[serde(default)]
     pub obstacles: usize,
+    /// The room is this many separate rooms of its shape (OpenRDW2's separate spaces, Xu et
+    /// al. 2023), one user each at its centre, every reset everyone's (rdw-2027.4 on).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub separate: Option<usize>,
+    /// Moving obstacles (`[[rooms.moving]]`, the scenario's `[[obstacles.moving]]`; with
+    /// `separate`, every room gets them; rdw-2027.4 on).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub moving: Vec<rdw_core::scenario::MovingSpec>,
 }
 
 /// A path: a generated model over seeds, or a folder of recorded walks (one replicate each).
@@ -217,6 +225,125 @@ pub struct CellGroup {
     /// seeds elsewhere. At least what the paired test needs (`min_seeds_for`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seeds: Option<u64>,
+    /// Users walking each room at once, one cell per count (rdw-2027.4 on): placed evenly on
+    /// a circle of half the room's inradius facing its centre (`crowd.placement = circle`),
+    /// reset at each other by OpenRDW's rule. A `separate` room takes one user per room (its
+    /// count, the default); a room with `moving` obstacles and no count walks one user. The
+    /// cells are `ROOM/PATH/bBUFFER/uN`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub users: Vec<usize>,
+}
+
+/// A suite file that extends another (`extends = "rdw-2027.3.toml"`, rdw-2027.4): the base's
+/// rows, statistics, baseline and settings, its rooms, paths, cells and quick cells, then
+/// this file's rooms, paths, cells and quick cells after them; its own version, description
+/// and rules. The base stays as it is (a frozen version), and its cells are this version's
+/// too, walked the same way (same ids, scenarios and seeds). The base sits in the same
+/// folder (its relative paths, models, walks and room files, stay right) and extends none.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Extension {
+    extends: String,
+    version: String,
+    #[serde(default)]
+    description: String,
+    rules: Option<String>,
+    #[serde(default)]
+    rooms: Vec<RoomDef>,
+    #[serde(default)]
+    paths: Vec<PathDef>,
+    #[serde(default)]
+    cells: Vec<CellGroup>,
+    #[serde(default)]
+    quick: Option<ExtensionQuick>,
+}
+
+/// The quick cells an extension adds to its base's.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExtensionQuick {
+    cells: Vec<String>,
+}
+
+impl Extension {
+    /// The extension a file's text is, or None when it has no `extends` key.
+    fn parse(text: &str, origin: &str) -> Result<Option<Extension>, Error> {
+        let has = match toml::from_str::<toml::Table>(text) {
+            Ok(t) => t.contains_key("extends"),
+            // Not TOML: SuiteFile::parse names the line.
+            Err(_) => false,
+        };
+        if !has {
+            return Ok(None);
+        }
+        toml::from_str(text).map(Some).map_err(|e| {
+            let msg = e.message().replace('\n', " ");
+            let at = e
+                .span()
+                .map(|s| format!(" (line {})", text[..s.start].lines().count().max(1)))
+                .unwrap_or_default();
+            inv(format!("suite {origin}"), format!("{msg}{at}"))
+        })
+    }
+
+    /// The whole suite file (the base with this file's additions) and the base's SHA-256.
+    fn merged(self, folder: &Path) -> Result<(SuiteFile, String), Error> {
+        if self.extends.is_empty() || self.extends.contains(['/', '\\']) {
+            return Err(inv(
+                "extends",
+                format!(
+                    "'{}' must name a suite file in the same folder",
+                    self.extends
+                ),
+            ));
+        }
+        let path = folder.join(&self.extends);
+        let bytes = std::fs::read(&path)
+            .map_err(|e| inv("extends", format!("cannot read {}: {e}", path.display())))?;
+        let text = String::from_utf8(bytes.clone())
+            .map_err(|_| inv("extends", format!("{} is not UTF-8", path.display())))?;
+        let origin = path.display().to_string();
+        if Extension::parse(&text, &origin)?.is_some() {
+            return Err(inv(
+                "extends",
+                format!(
+                    "{} extends another file: extend a whole suite",
+                    self.extends
+                ),
+            ));
+        }
+        let mut file = SuiteFile::parse(&text, &origin)?;
+        if self.version == file.version {
+            return Err(inv(
+                "version",
+                format!("'{}' is the base's version: give a new one", self.version),
+            ));
+        }
+        let (mine, theirs) = (
+            crate::Rules::of(self.rules.as_deref())?,
+            crate::Rules::of(file.rules.as_deref())?,
+        );
+        // The base's cells must walk as the base walks them: the same rules, or rdw-2027.4
+        // over rdw-2027.3 (which measures one user as rdw-2027.3 does).
+        let same =
+            mine == theirs || (theirs == crate::Rules::V2027_3 && mine == crate::Rules::V2027_4);
+        if !same {
+            return Err(inv(
+                "rules",
+                "an extension keeps its base's rules (or rdw-2027.4 over rdw-2027.3)",
+            ));
+        }
+        file.version = self.version;
+        file.description = self.description;
+        file.rules = self.rules;
+        file.rooms.extend(self.rooms);
+        file.paths.extend(self.paths);
+        file.cells.extend(self.cells);
+        if let Some(q) = self.quick {
+            file.quick.cells.extend(q.cells);
+        }
+        Ok((file, sha256_hex(&bytes)))
+    }
 }
 
 /// The prefix of a `virtual` that names a layout file.
@@ -264,6 +391,16 @@ pub struct Cell {
     /// The files the cell's scenario was read from besides the suite file: (the input's
     /// name, `rooms.NAME` or `virtual.PATH`, and the file), hashed by `Suite::input_hashes`.
     pub files: Vec<(String, PathBuf)>,
+    /// Users walking at once: 1, or a crowd cell's count (rdw-2027.4; its scenario
+    /// `is_crowd`, walked by `Registry::crowd`).
+    pub users: usize,
+}
+
+impl Cell {
+    /// Whether the cell walks a crowd (several users, separate rooms or moving obstacles).
+    pub fn is_crowd(&self) -> bool {
+        self.scenario.is_crowd()
+    }
 }
 
 /// A suite, checked: rows with their specs, cells expanded, the file's hash.
@@ -493,12 +630,124 @@ fn cell_scenario(room: &Scenario, p: &PathDef, model: &str) -> Scenario {
     Scenario {
         room: room.room.clone(),
         obstacles: room.obstacles.clone(),
+        spaces: room.spaces.clone(),
+        crowd: room.crowd.clone(),
         reset_buffer: room.reset_buffer,
         virtual_world: room.virtual_world.clone(),
         distance_km: Some(p.distance_km),
         path: model.to_string(),
         ..Scenario::default()
     }
+}
+
+/// A room's crowd settings (rdw-2027.4): `separate` copies of its room and fixed obstacles
+/// as `[[spaces]]` (one user each, the count `user_count` gives), and its `moving` obstacles
+/// (in every copy). Refused under earlier rules, naming the field.
+fn crowd_room(
+    s: &mut Scenario,
+    r: &RoomDef,
+    rules: crate::Rules,
+    f: &dyn Fn(&str) -> String,
+) -> Result<(), Error> {
+    if !rules.crowd_cells() {
+        if r.separate.is_some() {
+            return Err(inv(
+                f("separate"),
+                "separate rooms need rules = \"rdw-2027.4\"",
+            ));
+        }
+        if !r.moving.is_empty() {
+            return Err(inv(
+                f("moving"),
+                "moving obstacles need rules = \"rdw-2027.4\"",
+            ));
+        }
+        return Ok(());
+    }
+    let copies = r.separate.unwrap_or(1);
+    if r.separate.is_some() && !(2..=rdw_core::scenario::crowd::MAX_SPACES + 1).contains(&copies) {
+        return Err(inv(
+            f("separate"),
+            format!(
+                "{copies} rooms, allowed 2 to {}",
+                rdw_core::scenario::crowd::MAX_SPACES + 1
+            ),
+        ));
+    }
+    if copies > 1 && r.obstacles > 0 {
+        return Err(inv(
+            f("separate"),
+            "separate rooms take fixed obstacles (a room file), not random ones",
+        ));
+    }
+    s.spaces = (1..copies)
+        .map(|_| rdw_core::scenario::SpaceSpec {
+            room: s.room.clone(),
+            obstacles: s.obstacles.fixed.clone(),
+        })
+        .collect();
+    if let Some(i) = r.moving.iter().position(|m| m.space != 0) {
+        return Err(inv(
+            format!("{}[{i}].space", f("moving")),
+            "a suite room's moving obstacles give no space (with separate, every room gets them)",
+        ));
+    }
+    s.obstacles.moving = (0..copies)
+        .flat_map(|k| {
+            r.moving
+                .iter()
+                .map(move |m| rdw_core::scenario::MovingSpec {
+                    space: k,
+                    ..m.clone()
+                })
+        })
+        .collect();
+    Ok(())
+}
+
+/// The users of each cell an entry makes in room `rs` (`CellGroup::users`): `None`, the
+/// one-user cell; `Some(n)`, a crowd cell of n users.
+fn user_counts(
+    g: &CellGroup,
+    rs: &Scenario,
+    rules: crate::Rules,
+    f: &dyn Fn(&str) -> String,
+) -> Result<Vec<Option<usize>>, Error> {
+    if !g.users.is_empty() && !rules.crowd_cells() {
+        return Err(inv(f("users"), "several users need rules = \"rdw-2027.4\""));
+    }
+    let separate = rs.spaces.len() + 1;
+    if separate > 1 {
+        if let Some(n) = g.users.iter().find(|&&n| n != separate) {
+            return Err(inv(
+                f("users"),
+                format!("{n} users in {separate} separate rooms: one user each, {separate}"),
+            ));
+        }
+        return Ok(vec![Some(separate)]);
+    }
+    let moving = !rs.obstacles.moving.is_empty();
+    if g.users.is_empty() {
+        return Ok(vec![moving.then_some(1)]);
+    }
+    g.users
+        .iter()
+        .map(|&n| {
+            if !(1..=rdw_core::scenario::crowd::MAX_USERS).contains(&n) {
+                Err(inv(
+                    f("users"),
+                    format!("{n} users, allowed 1 to {}", rdw_core::scenario::crowd::MAX_USERS),
+                ))
+            } else if n == 1 && !moving {
+                Err(inv(
+                    f("users"),
+                    "1 user in a room without moving obstacles is the one-user cell: leave users out",
+                ))
+            } else {
+                Ok(Some(n))
+            }
+        })
+        .collect()
 }
 
 /// The room family of rooms no committed model was trained in (rdw-2027.3): the reports give
@@ -529,9 +778,16 @@ impl Suite {
             .map_err(|e| inv("suite", format!("cannot read {}: {e}", path.display())))?;
         let text = String::from_utf8(bytes.clone())
             .map_err(|_| inv("suite", format!("{} is not UTF-8", path.display())))?;
-        let file = SuiteFile::parse(&text, &path.display().to_string())?;
+        let origin = path.display().to_string();
         let base = path.parent().unwrap_or(Path::new("."));
-        Self::check(file, path, base, sha256_hex(&bytes), reg)
+        let Some(ext) = Extension::parse(&text, &origin)? else {
+            let file = SuiteFile::parse(&text, &origin)?;
+            return Self::check(file, path, base, sha256_hex(&bytes), reg);
+        };
+        let (file, base_sha) = ext.merged(base)?;
+        // Both files fix the runs: the hash of this file's hash and the base file's.
+        let sha = sha256_hex(format!("{}\n{base_sha}\n", sha256_hex(&bytes)).as_bytes());
+        Self::check(file, path, base, sha, reg)
     }
 
     fn check(
@@ -590,6 +846,7 @@ impl Suite {
                     s.obstacles.random = r.obstacles;
                     s.space()
                         .map_err(|e| inv(f("room_file"), format!("{rf}: {e}")))?;
+                    crowd_room(&mut s, r, rules, &f)?;
                     rooms.push((r.name.clone(), s));
                     room_files.push(Some(path));
                     continue;
@@ -637,6 +894,7 @@ impl Suite {
             }
             s.obstacles.random = r.obstacles;
             s.space().map_err(|e| inv(f("shape"), e.to_string()))?;
+            crowd_room(&mut s, r, rules, &f)?;
             rooms.push((r.name.clone(), s));
             room_files.push(None);
         }
@@ -799,35 +1057,51 @@ impl Suite {
                             reps[..n as usize].to_vec()
                         }
                     };
+                    let counts = user_counts(g, rs, rules, &f)?;
                     for &b in &g.buffers {
-                        let mut id = format!("{room}/{path}/b{}", buffer_label(b));
-                        if !vs.is_open() {
-                            id.push_str(&format!("/{vlabel}"));
+                        for &n in &counts {
+                            let mut id = format!("{room}/{path}/b{}", buffer_label(b));
+                            if !vs.is_open() {
+                                id.push_str(&format!("/{vlabel}"));
+                            }
+                            if let Some(n) = n {
+                                id.push_str(&format!("/u{n}"));
+                            }
+                            if cells.iter().any(|c| c.id == id) {
+                                return Err(inv(f("rooms"), format!("cell {id} is listed twice")));
+                            }
+                            let mut here = rs.clone();
+                            here.reset_buffer = b;
+                            here.virtual_world = vs.clone();
+                            if let Some(n) = n
+                                && here.spaces.is_empty()
+                            {
+                                here.crowd.count = n;
+                            }
+                            let s = cell_scenario(&here, pdef, model);
+                            // The room must leave room for the buffer, and the scenario must build.
+                            let mut probe = s.clone();
+                            if let Some(w) = reps.first().and_then(|r| r.walk.as_ref()) {
+                                probe.path = format!("replay:{}", w.display());
+                            }
+                            let built = if probe.is_crowd() {
+                                reg.crowd(&probe).map(|_| ())
+                            } else {
+                                reg.sim(&probe).map(|_| ())
+                            };
+                            built.map_err(|e| inv(f("buffers"), format!("cell {id}: {e}")))?;
+                            cells.push(Cell {
+                                id,
+                                room: room.clone(),
+                                family: rdef.family.clone(),
+                                path: path.clone(),
+                                buffer: b,
+                                users: s.user_count(),
+                                scenario: s,
+                                replicates: reps.clone(),
+                                files: files.clone(),
+                            });
                         }
-                        if cells.iter().any(|c| c.id == id) {
-                            return Err(inv(f("rooms"), format!("cell {id} is listed twice")));
-                        }
-                        let mut here = rs.clone();
-                        here.reset_buffer = b;
-                        here.virtual_world = vs.clone();
-                        let s = cell_scenario(&here, pdef, model);
-                        // The room must leave room for the buffer, and the scenario must build.
-                        let mut probe = s.clone();
-                        if let Some(w) = reps.first().and_then(|r| r.walk.as_ref()) {
-                            probe.path = format!("replay:{}", w.display());
-                        }
-                        reg.sim(&probe)
-                            .map_err(|e| inv(f("buffers"), format!("cell {id}: {e}")))?;
-                        cells.push(Cell {
-                            id,
-                            room: room.clone(),
-                            family: rdef.family.clone(),
-                            path: path.clone(),
-                            buffer: b,
-                            scenario: s,
-                            replicates: reps.clone(),
-                            files: files.clone(),
-                        });
                     }
                 }
             }
@@ -914,6 +1188,7 @@ impl Suite {
                 scenario: s,
                 replicates,
                 files: Vec::new(),
+                users: 1,
             });
         }
         Ok(Suite {

@@ -18,5 +18,6 @@ pub use plan::{Job, Plan};
 pub use results::{CellInfo, CellStat, MeanCi, Overall, Provenance, Results};
 pub use rules::Rules;
 pub use run::{
-    BEYOND_THRESHOLDS, METRICS, METRICS_V3, Metric, RunMetrics, RunRecord, SuiteObserver, walk,
+    BEYOND_THRESHOLDS, CrowdMetrics, CrowdSuiteObserver, METRICS, METRICS_CROWD, METRICS_V3,
+    METRICS_V4_CROWD, Metric, RunMetrics, RunRecord, SuiteObserver, walk, walk_crowd,
 };

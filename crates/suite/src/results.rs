@@ -119,6 +119,9 @@ pub struct CellInfo {
     pub buffer: f32,
     pub replicates: usize,
     pub distance_km: f64,
+    /// Users walking at once in a crowd cell (rdw-2027.4; absent in a one-user cell).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub users: Option<usize>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -171,7 +174,7 @@ impl Results {
                 .iter()
                 .map(|name| {
                     let mut metrics = BTreeMap::new();
-                    for (m, _, _) in rules.metrics() {
+                    for (m, _, _) in rules.cell_metrics(cell.is_crowd()) {
                         let x: Vec<f64> = value(name, m).into_iter().flatten().collect();
                         let (lo, hi) = stats::bootstrap_mean_ci(
                             &x,
@@ -365,6 +368,7 @@ impl Results {
                             .filter(|r| r.cell == cell.id && r.controller == suite.file.baseline)
                             .count(),
                         distance_km: cell.scenario.distance_km.unwrap_or_default(),
+                        users: cell.is_crowd().then_some(cell.users),
                     }
                 })
                 .collect(),

@@ -16,6 +16,11 @@ pub enum Rules {
     /// Williams et al. 2021), Wilcoxon exact up to 50 pairs (scipy's and R's switch), the rank
     /// interval a cluster bootstrap over rooms, storm-free `2to1`.
     V2027_3,
+    /// rdw-2027.4 (issue 25): rdw-2027.3's rules, and cells of several users, separate rooms
+    /// and moving obstacles, walked as a crowd (`Registry::crowd`), whose runs also carry
+    /// the resets by cause per 100 virtual m and the fairness of the users' resets
+    /// (`run::METRICS_CROWD`). A single-user cell is measured exactly as under rdw-2027.3.
+    V2027_4,
 }
 
 /// The renames a legacy suite applies to the names it gives: the behaviour those names had
@@ -59,9 +64,12 @@ impl Rules {
         match key {
             None => Ok(Rules::Legacy),
             Some("rdw-2027.3") => Ok(Rules::V2027_3),
+            Some("rdw-2027.4") => Ok(Rules::V2027_4),
             Some(k) => Err(Error::invalid(
                 "rules",
-                format!("unknown '{k}' (allowed: rdw-2027.3, or no key for rdw-2027.1/2)"),
+                format!(
+                    "unknown '{k}' (allowed: rdw-2027.3, rdw-2027.4, or no key for rdw-2027.1/2)"
+                ),
             )),
         }
     }
@@ -74,7 +82,7 @@ impl Rules {
                 .iter()
                 .find(|(s, old, _)| *old == name && (s.is_none() || *s == slot))
                 .map_or(name, |(_, _, new)| new),
-            Rules::V2027_3 => name,
+            Rules::V2027_3 | Rules::V2027_4 => name,
         }
     }
 
@@ -87,7 +95,7 @@ impl Rules {
                 .iter()
                 .find(|(s, _, new)| *new == name && (s.is_none() || *s == slot))
                 .map_or(name, |(_, old, _)| old),
-            Rules::V2027_3 => name,
+            Rules::V2027_3 | Rules::V2027_4 => name,
         }
     }
 
@@ -105,7 +113,7 @@ impl Rules {
     pub fn rank_metric(self) -> &'static str {
         match self {
             Rules::Legacy => "resets_per_100m",
-            Rules::V2027_3 => "resets_per_100m_virtual",
+            Rules::V2027_3 | Rules::V2027_4 => "resets_per_100m_virtual",
         }
     }
 
@@ -115,7 +123,7 @@ impl Rules {
     pub fn wilcoxon_exact_max(self) -> usize {
         match self {
             Rules::Legacy => crate::stats::EXACT_MAX,
-            Rules::V2027_3 => crate::stats::EXACT_MAX_V3,
+            Rules::V2027_3 | Rules::V2027_4 => crate::stats::EXACT_MAX_V3,
         }
     }
 
@@ -126,7 +134,7 @@ impl Rules {
     pub fn rank_clusters(self) -> Option<usize> {
         match self {
             Rules::Legacy => None,
-            Rules::V2027_3 => Some(crate::stats::MIN_CLUSTERS),
+            Rules::V2027_3 | Rules::V2027_4 => Some(crate::stats::MIN_CLUSTERS),
         }
     }
 
@@ -134,6 +142,12 @@ impl Rules {
     /// `reset_storms`); a legacy suite's runs and statistics stay as they were written.
     pub fn v3_metrics(self) -> bool {
         self >= Rules::V2027_3
+    }
+
+    /// Whether cells may hold several users, separate rooms or moving obstacles (rdw-2027.4
+    /// on): rooms' `separate` and `moving`, cells' `users`.
+    pub fn crowd_cells(self) -> bool {
+        self >= Rules::V2027_4
     }
 }
 
@@ -177,5 +191,13 @@ mod tests {
         assert_eq!(Rules::V2027_3.wilcoxon_exact_max(), 50);
         assert_eq!(Rules::Legacy.rank_clusters(), None);
         assert_eq!(Rules::V2027_3.rank_clusters(), Some(5));
+        // rdw-2027.4 measures as rdw-2027.3 does, and adds crowd cells.
+        let v4 = Rules::of(Some("rdw-2027.4")).unwrap();
+        assert_eq!(v4, Rules::V2027_4);
+        assert_eq!(v4.rank_metric(), Rules::V2027_3.rank_metric());
+        assert_eq!(v4.wilcoxon_exact_max(), 50);
+        assert_eq!(v4.rank_clusters(), Some(5));
+        assert_eq!(v4.resolve(Some(Slot::Reset), "2to1"), "2to1");
+        assert!(v4.v3_metrics() && v4.crowd_cells() && !Rules::V2027_3.crowd_cells());
     }
 }

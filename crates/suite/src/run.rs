@@ -90,6 +90,32 @@ pub struct RunMetrics {
     /// Reset storms (`rdw_core::sim::metrics::Storms`; rdw-2027.3 on).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reset_storms: Option<u64>,
+    /// A crowd run's figures (rdw-2027.4's cells of several users, separate rooms or moving
+    /// obstacles; absent in a one-user run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crowd: Option<CrowdMetrics>,
+}
+
+/// What a crowd run adds (issue 25, `rdw_core::sim::crowd::CrowdSummary`): every figure of
+/// `RunMetrics` is then over all users at once (all resets over all users' metres, so
+/// `resets_per_100m_virtual` is the resets per user per 100 virtual m), and these give the
+/// causes and how evenly the resets fall on the users.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CrowdMetrics {
+    pub users: usize,
+    /// Resets per user per 100 virtual m by cause: a wall or fixed obstacle, a moving obstacle,
+    /// another user in the room, another room's reset (separate rooms, synchronised).
+    pub wall_per_100m_virtual: f64,
+    pub obstacle_per_100m_virtual: f64,
+    pub user_per_100m_virtual: f64,
+    pub sync_per_100m_virtual: f64,
+    /// Fairness: the coefficient of variation (population SD over mean) of the users'
+    /// resets; 0 when all reset equally often or none resets.
+    pub resets_cv: f64,
+    /// Fairness: the most resets of a user over the fewest (absent when one user has none and
+    /// another some; 1 when none has any).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resets_max_over_min: Option<f64>,
 }
 
 /// One metric a report shows: (field, label, lower is better).
@@ -178,14 +204,71 @@ pub const METRICS_V3: [Metric; 12] = [
     ("physical_m", "physical m", false),
 ];
 
+/// What a crowd cell's runs add (rdw-2027.4): resets per user per 100 virtual m by cause and
+/// the fairness of the users' resets.
+pub const METRICS_CROWD: [Metric; 6] = [
+    (
+        "wall_per_100m_virtual",
+        "wall resets per user per 100 m virtual",
+        true,
+    ),
+    (
+        "obstacle_per_100m_virtual",
+        "moving-obstacle resets per user per 100 m virtual",
+        true,
+    ),
+    (
+        "user_per_100m_virtual",
+        "user-user resets per user per 100 m virtual",
+        true,
+    ),
+    (
+        "sync_per_100m_virtual",
+        "synchronised resets per user per 100 m virtual",
+        true,
+    ),
+    ("resets_cv", "fairness: CV of the users' resets", true),
+    (
+        "resets_max_over_min",
+        "fairness: most over fewest resets of a user",
+        true,
+    ),
+];
+
+/// The metrics of an rdw-2027.4 crowd cell: `METRICS_V3` (over all users), then
+/// `METRICS_CROWD`.
+pub const METRICS_V4_CROWD: [Metric; 18] = {
+    let mut out = [METRICS_V3[0]; 18];
+    let mut i = 0;
+    while i < 12 {
+        out[i] = METRICS_V3[i];
+        i += 1;
+    }
+    while i < 18 {
+        out[i] = METRICS_CROWD[i - 12];
+        i += 1;
+    }
+    out
+};
+
 impl crate::Rules {
     /// The metrics results.json gives per cell and row under these rules (their runs carry
-    /// exactly these; `METRICS_V3` is also every metric any suite's runs can hold).
+    /// exactly these; `METRICS_V3` is also every metric any suite's one-user runs can hold).
     pub fn metrics(self) -> &'static [Metric] {
         if self.v3_metrics() {
             &METRICS_V3
         } else {
             &METRICS
+        }
+    }
+
+    /// The metrics of one cell: `metrics()`, and for a crowd cell under rdw-2027.4
+    /// `METRICS_V4_CROWD`.
+    pub fn cell_metrics(self, crowd: bool) -> &'static [Metric] {
+        if crowd && self.crowd_cells() {
+            &METRICS_V4_CROWD
+        } else {
+            self.metrics()
         }
     }
 }
@@ -214,7 +297,47 @@ impl RunMetrics {
             share_beyond_thresholds: per_step(o.beyond as f64),
             resets_per_100m_virtual: Some(per_100m(o.resets, o.virtual_m)),
             reset_storms: Some(o.storms.count),
+            crowd: None,
         }
+    }
+
+    /// A crowd run's metrics from each user's observer (`users[i]` watched user i) and the
+    /// crowd's summary: every `RunMetrics` figure over all users pooled (sums of steps,
+    /// metres, resets, turns and gain changes; the gaps between resets of every user; the
+    /// storms of every user; the virtual metres before the first reset the fewest of any
+    /// user's), and the causes and fairness from the summary.
+    pub fn of_crowd(users: &[SuiteObserver], summary: &rdw_core::sim::crowd::CrowdSummary) -> Self {
+        let mut all = SuiteObserver::default();
+        let mut storms = 0;
+        for o in users {
+            all.steps += o.steps;
+            all.physical_m += o.physical_m;
+            all.virtual_m += o.virtual_m;
+            all.resets += o.resets;
+            all.between_v.extend_from_slice(&o.between_v);
+            all.between_t.extend_from_slice(&o.between_t);
+            all.first_reset_virtual_m = match (all.first_reset_virtual_m, o.first_reset_virtual_m) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            };
+            all.injected_rad += o.injected_rad;
+            all.abs_dgc += o.abs_dgc;
+            all.abs_dgt += o.abs_dgt;
+            all.beyond += o.beyond;
+            storms += o.storms.count;
+        }
+        let mut m = RunMetrics::of(&all);
+        m.reset_storms = Some(storms);
+        m.crowd = Some(CrowdMetrics {
+            users: summary.users,
+            wall_per_100m_virtual: summary.wall_per_100m_virtual,
+            obstacle_per_100m_virtual: summary.obstacle_per_100m_virtual,
+            user_per_100m_virtual: summary.user_per_100m_virtual,
+            sync_per_100m_virtual: summary.sync_per_100m_virtual,
+            resets_cv: summary.resets_cv,
+            resets_max_over_min: summary.resets_max_over_min,
+        });
+        m
     }
 
     /// The metrics as a suite under `rules` records them: a legacy suite's runs keep the
@@ -245,7 +368,19 @@ impl RunMetrics {
             "share_beyond_thresholds" => Some(self.share_beyond_thresholds),
             "resets_per_100m_virtual" => self.resets_per_100m_virtual,
             "reset_storms" => self.reset_storms.map(|n| n as f64),
-            _ => None,
+            _ => {
+                let c = self.crowd.as_ref()?;
+                match name {
+                    "users" => Some(c.users as f64),
+                    "wall_per_100m_virtual" => Some(c.wall_per_100m_virtual),
+                    "obstacle_per_100m_virtual" => Some(c.obstacle_per_100m_virtual),
+                    "user_per_100m_virtual" => Some(c.user_per_100m_virtual),
+                    "sync_per_100m_virtual" => Some(c.sync_per_100m_virtual),
+                    "resets_cv" => Some(c.resets_cv),
+                    "resets_max_over_min" => c.resets_max_over_min,
+                    _ => None,
+                }
+            }
         }
     }
 }
@@ -270,7 +405,41 @@ impl RunRecord {
     }
 }
 
-/// Walks one run of the suite.
+/// Watches a crowd: one `SuiteObserver` per user.
+pub struct CrowdSuiteObserver(pub Vec<SuiteObserver>);
+
+impl CrowdSuiteObserver {
+    pub fn new(users: usize) -> Self {
+        CrowdSuiteObserver((0..users).map(|_| SuiteObserver::default()).collect())
+    }
+}
+
+impl rdw_core::sim::crowd::CrowdObserver for CrowdSuiteObserver {
+    fn on_reset(&mut self, user: usize, e: &ResetEvent) {
+        if let Some(o) = self.0.get_mut(user) {
+            o.on_reset(e);
+        }
+    }
+    fn on_step(&mut self, user: usize, e: &StepEvent) {
+        if let Some(o) = self.0.get_mut(user) {
+            o.on_step(e);
+        }
+    }
+}
+
+/// Walks a crowd scenario to its stop (`Registry::crowd`) and measures it
+/// (`RunMetrics::of_crowd`).
+pub fn walk_crowd(reg: &Registry, s: &rdw_core::Scenario) -> Result<RunMetrics, Error> {
+    let mut j = reg.crowd(s)?;
+    let mut obs = CrowdSuiteObserver::new(j.crowd.len());
+    j.run_to_stop(&mut obs)?;
+    let m = RunMetrics::of_crowd(&obs.0, &j.crowd.summary());
+    debug_assert_eq!(m.resets, j.crowd.summary().resets);
+    Ok(m)
+}
+
+/// Walks one run of the suite: a one-user cell's journey (`Registry::journey`), or a crowd
+/// cell's users at once (`walk_crowd`).
 pub fn walk(
     reg: &Registry,
     suite: &Suite,
@@ -279,11 +448,16 @@ pub fn walk(
     rep: usize,
 ) -> Result<RunRecord, Error> {
     let s = suite.scenario(row, cell, rep);
-    let mut journey = reg.journey(&s)?;
-    let mut obs = SuiteObserver::default();
-    journey.run_to_stop(&mut obs)?;
-    let m = RunMetrics::of(&obs).under(suite.rules);
-    debug_assert_eq!(m.resets, journey.summary().resets);
+    let m = if s.is_crowd() {
+        walk_crowd(reg, &s)?
+    } else {
+        let mut journey = reg.journey(&s)?;
+        let mut obs = SuiteObserver::default();
+        journey.run_to_stop(&mut obs)?;
+        let m = RunMetrics::of(&obs).under(suite.rules);
+        debug_assert_eq!(m.resets, journey.summary().resets);
+        m
+    };
     Ok(RunRecord {
         controller: suite.rows[row].0.name.clone(),
         cell: suite.cells[cell].id.clone(),

@@ -142,6 +142,7 @@ fn metrics(row: usize, cell: usize, rep: usize) -> RunMetrics {
         share_beyond_thresholds: u() * 0.1,
         resets_per_100m_virtual: Some(virt),
         reset_storms: Some(storms),
+        crowd: None,
     }
 }
 
