@@ -2,8 +2,8 @@
 // The playground page: starts the wasm module, builds the walk from the link, and runs the
 // frame loop. The concerns live in their own modules: state.js (the state and its edits),
 // controls.js, views.js, readout.js, models.js, bench.js, board.js (the leaderboard view),
-// rank.js ("rank for my room"), room-editor.js (the room editor), train.js ("train for
-// this room"), first-person.js (the first-person view), url.js, page-api.js.
+// rank.js ("rank for my room"), room-editor.js (the room editor), crowd.js (several users
+// and moving obstacles), train.js ("train for this room"), first-person.js (the first-person view), url.js, page-api.js.
 import init, * as rdw from './pkg/rdw_web.js';
 import { st, onChange, changed, applyRace } from './state.js';
 import { say, errText } from './messages.js';
@@ -132,7 +132,10 @@ async function main() {
   wireXr().catch((e) => say(`VR: ${errText(e)}`, 'error'));
   $('heat').onchange = () => { st.heat = $('heat').checked; st.dirty = true; };
   requestAnimationFrame(frame);
-  if (!early) { await ready.catch(() => {}); await assets(); }
+  await ready.catch(() => {});
+  // Crowds' controls and editor tools after the first frame: not part of the first paint.
+  try { (await import('./crowd.js')).wireCrowd(); } catch (e) { say(`crowd: ${errText(e)}`, 'error'); st.crowdReady = true; }
+  if (!early) await assets();
   // "Train for this room" after the first frame: its modules are not part of the first paint
   // (its wasm loads only in its worker, when a training starts).
   await ready.catch(() => {});

@@ -7,7 +7,8 @@ import { physicalPoint, virtualPoint, virtualPixel, physicalPixel } from './view
 import { showLeaderboard } from './board.js';
 import { rankForRoom } from './rank.js';
 import { runCode, stopCode, benchCode, openCodeEditor } from './user-controller.js';
-import { roomPoint, editorState, undo as roomUndo, redo as roomRedo } from './room-editor.js';
+import { roomPoint, editorState, extra as editorExtra, undo as roomUndo, redo as roomRedo } from './room-editor.js';
+import * as rdw from './pkg/rdw_web.js';
 import { FOV_DEG } from './first-person.js';
 
 /**
@@ -17,7 +18,7 @@ import { FOV_DEG } from './first-person.js';
  * Start
  * - `ready` (Promise<void>): settles when the page has drawn its first frame and counters;
  *   rejects with the start error.
- * - `isReady` (boolean): the first frame is drawn and the bundled models and the recorded walk
+ * - `isReady` (boolean): the first frame is drawn, crowd.js is wired and the bundled models and the recorded walk
  *   (fetched after it) are loaded (for `waitForFunction`).
  * - `firstDrawMs` (number | null): `performance.now()` at the first drawing.
  * - `moduleMs` (number | null): the same, from the start of app.js.
@@ -62,6 +63,15 @@ import { FOV_DEG } from './first-person.js';
  * - `userController()`: "your controller", `{running, failed, stats}` (`stats`: the lane's
  *   `{label, steps, resets, physical_m, virtual_m, resets_per_100m, pos, heading_deg,
  *   clamped: [g_T, g_C, g_R], error}`; `failed`: why it stopped, or null).
+ * - `crowd()`: a crowd's figures (`Playground.crowd`: `{cycles, separate, rooms, summary:
+ *   {users, resets, by_cause: {wall, obstacle, user, sync, inside}, virtual_m, ...,
+ *   resets_cv, resets_max_over_min}, movers: [{pos, outline, space}], error}`), or null for
+ *   one user.
+ * - `crowdCauses()`: the counts by cause the page shows under the counters (read from the
+ *   readout), `{cycles, resets, wall, obstacle, user, sync}`, or null when hidden.
+ * - `crowdTool()`: the room editor's crowd tool in progress, `{kind: 'users' | 'moving',
+ *   points}` (starts placed or waypoints clicked), or null.
+ * - `laneColours()`: each lane's and crowd user's colour (`#rrggbb`), as the views draw them.
  * - `catalogue()`: the registry's entries with descriptions and citations, `{parts,
  *   presets, redirectors, prefixes}` (what the menus offer).
  *
@@ -126,6 +136,10 @@ import { FOV_DEG } from './first-person.js';
  * @property {() => object | null} virtualLayout
  * @property {(x: number, z: number) => {x: number, y: number}} virtualPoint
  * @property {(x: number, z: number) => number[]} virtualPixel
+ * @property {() => any} crowd
+ * @property {() => Record<string, number> | null} crowdCauses
+ * @property {() => object | null} crowdTool
+ * @property {() => string[]} laneColours
  * @property {() => object} catalogue
  * @property {() => object} roomEditor
  * @property {(x: number, z: number) => number[]} physicalPixel
@@ -160,7 +174,7 @@ export function installPageApi(ready) {
   /** @type {PageApi} */
   const api = {
     ready,
-    get isReady() { return st.firstDrawMs !== null && st.lastStats !== null && st.assetsReady; },
+    get isReady() { return st.firstDrawMs !== null && st.lastStats !== null && st.assetsReady && st.crowdReady; },
     get firstDrawMs() { return st.firstDrawMs; },
     get moduleMs() { return st.moduleMs; },
     stats: () => st.pg.stats(),
@@ -185,6 +199,15 @@ export function installPageApi(ready) {
     virtualPoint: (x, z) => virtualPoint(x, z),
     virtualPixel: (x, z) => virtualPixel(x, z),
     catalogue: () => structuredClone(st.catalogue),
+    crowd: () => st.pg.crowd(),
+    crowdTool: () => editorExtra.toolState?.() ?? null,
+    laneColours: () => rdw.laneColours(),
+    crowdCauses: () => {
+      const el = document.getElementById('crowd-box');
+      if (!el || el.hidden) return null;
+      const d = document.getElementById('crowd-causes').dataset;
+      return Object.fromEntries(['cycles', 'resets', 'wall', 'obstacle', 'user', 'sync'].map((k) => [k, Number(d[k])]));
+    },
     roomEditor: () => editorState(),
     physicalPixel: (x, z) => physicalPixel(x, z),
     heatMap: (lane) => st.pg.heatMap(lane),

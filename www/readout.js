@@ -30,7 +30,7 @@ export function showStats() {
   st.lastStats = stats;
   const mine = userLane();
   const rows = mine ? [...stats, mine.stats] : stats;
-  const colourOf = (i) => (i < stats.length ? laneColours()[i % 4] : USER_COLOUR);
+  const colourOf = (i) => (i < stats.length ? laneColours()[i % laneColours().length] : USER_COLOUR);
   const box = $('counters');
   while (box.children.length < rows.length) box.append(document.createElement('div'));
   while (box.children.length > rows.length) box.lastChild.remove();
@@ -61,4 +61,29 @@ export function showStats() {
   drawPlot($('plot-curvature'), series, 2, -0.14, 0.14, colours, band('curvature'));
   drawPlot($('plot-translation'), series, 1, 0.84, 1.28, colours, band('translation'));
   showBeyond(colours, mine?.beyond ?? null);
+  showCrowd();
+}
+
+/**
+ * A crowd's figures under the counters (`Playground.crowd`): resets by cause, per user per
+ * 100 virtual m, and fairness; hidden for one user. Each count is also the element's
+ * `data-*` (the tests read them).
+ */
+function showCrowd() {
+  const c = st.pg.crowd();
+  const box = $('crowd-box');
+  box.hidden = !c;
+  if (!c) return;
+  const s = c.summary, b = s.by_cause;
+  const el = $('crowd-causes');
+  Object.assign(el.dataset, { cycles: c.cycles, resets: s.resets, wall: b.wall, obstacle: b.obstacle, user: b.user, sync: b.sync });
+  const fair = s.resets_max_over_min === null ? 'max/min ∞' : `max/min ${s.resets_max_over_min.toFixed(2)}`;
+  const text = `${s.users} users${c.separate ? ' in separate rooms' : ''}, ${c.movers.length} moving obstacle(s) · resets by cause: wall ${b.wall} · obstacle ${b.obstacle} · user ${b.user} · sync ${b.sync} · ${s.resets_per_100m_virtual.toFixed(2)} per user per 100 virtual m · fairness: CV ${s.resets_cv.toFixed(2)}, ${fair}${c.error ? ` · stopped: ${c.error}` : ''}`;
+  if (el.textContent !== text) el.textContent = text;
+  const pick = $('crowd-user');
+  if (pick.options.length !== s.users) {
+    pick.replaceChildren(...Array.from({ length: s.users }, (_, i) => new Option(`user ${i + 1}`, String(i))));
+    st.crowdUser = Math.min(st.crowdUser, s.users - 1);
+    pick.value = String(st.crowdUser);
+  }
 }

@@ -69,6 +69,20 @@ function problemOf(d) {
 }
 
 const R = () => st.room;
+
+/**
+ * What another module (crowd.js: users' starts, moving obstacles' paths) adds to the editor:
+ * `tool`, while one is active, takes the mouse and keys (`down(w)`, `move(w)`, `up(w)`,
+ * `key(e)` true when it used the key, `context(w)`), and `overlay(g, px)` draws over the draft.
+ * @typedef {{down: (w: number[]) => void, move?: (w: number[]) => void, up?: (w: number[]) => void, key?: (e: KeyboardEvent) => boolean, context?: (w: number[]) => void}} Tool
+ * `toolState()` tells the tests what the tool holds.
+ * @type {{tool: Tool | null, overlay: ((g: CanvasRenderingContext2D, px: (x: number, z: number) => number[]) => void) | null, toolState: (() => object | null) | null}}
+ */
+export const extra = { tool: null, overlay: null, toolState: null };
+/** The snap of the editor's grid, for a tool's points. @type {(w: number[]) => [number, number]} */
+export const snapped = (w) => [snap(w[0]), snap(w[1])];
+/** Says why an edit was refused in the editor's problem line (null: clears it). */
+export function setProblem(text) { R().problem = text; draw(); }
 const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
 
 /** Makes `next` the draft, if the core accepts it; a closed draft becomes the walk's room. */
@@ -252,6 +266,7 @@ function onDown(e) {
   if (e.button !== 0) return;
   const r = R(), d = r.draft, w = world(e);
   r.mouse = w;
+  if (extra.tool) { extra.tool.down(w); draw(); return; }
   if (r.poly) {
     if (r.poly.length >= 3 && cornerAt({ polygon: [r.poly[0]] }, w) === 0) { closePolygonObstacle(); return; }
     r.poly.push([snap(w[0]), snap(w[1])]);
@@ -281,6 +296,7 @@ function onDown(e) {
 function onMove(e) {
   const r = R();
   r.mouse = world(e);
+  if (extra.tool) { extra.tool.move?.(r.mouse); draw(); return; }
   if (r.drag && !(e.buttons & 1)) { r.drag = null; r.preview = null; }
   if (r.drag) {
     r.preview = dragged(r.mouse);
@@ -288,8 +304,9 @@ function onMove(e) {
   }
   draw();
 }
-function onUp() {
+function onUp(e) {
   const r = R();
+  if (extra.tool && r.open && e.target === canvas()) { extra.tool.up?.(world(e)); draw(); return; }
   if (!r.drag) return;
   const g = r.drag, next = r.preview;
   r.drag = null; r.preview = null; r.previewProblem = null;
@@ -313,6 +330,7 @@ function onDouble(e) {
 function onContext(e) {
   e.preventDefault();
   const r = R(), d = r.draft, w = world(e);
+  if (extra.tool) { extra.tool.context?.(w); draw(); return; }
   if (r.poly) { r.poly.pop(); draw(); return; }
   if (!d.closed) {
     // Right-click while drawing: takes the last corner back.
@@ -328,7 +346,8 @@ function onKey(e) {
   if (!R().open || ['INPUT', 'SELECT', 'TEXTAREA'].includes(e.target.tagName)) return;
   const ctrl = e.ctrlKey || e.metaKey;
   let done = true;
-  if (ctrl && e.code === 'KeyZ' && e.shiftKey) redo();
+  if (extra.tool?.key?.(e)) draw();
+  else if (ctrl && e.code === 'KeyZ' && e.shiftKey) redo();
   else if (ctrl && e.code === 'KeyZ') undo();
   else if (ctrl && e.code === 'KeyY') redo();
   else if ((e.code === 'Delete' || e.code === 'Backspace') && R().selected) deleteSelected();
@@ -422,8 +441,10 @@ export function draw() {
     g.strokeStyle = '#444'; g.lineWidth = 2; g.stroke(); g.lineWidth = 1;
     r.poly.forEach((p, j) => { const [a, b] = px(...p); g.fillStyle = j === 0 ? '#2a2' : '#444'; g.fillRect(a - 3, b - 3, 6, 6); });
   }
-  // The user where the walk is now, when the draft is the walk's room.
-  if (d.closed && !r.preview && st.lastStats) {
+  if (extra.overlay && !virtualTarget()) extra.overlay(g, px);
+  // The user where the walk is now, when the draft is the walk's room (a crowd's users: the
+  // overlay).
+  if (d.closed && !r.preview && st.lastStats && !(extra.overlay && st.lastStats.length > 1)) {
     const [a, b] = px(...(virtualTarget() ? st.lastStats[0].virt_pos : st.lastStats[0].pos));
     g.fillStyle = '#2266dd'; g.beginPath(); g.arc(a, b, 4, 0, 2 * Math.PI); g.fill();
   }

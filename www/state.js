@@ -15,18 +15,25 @@ import { say, errText } from './messages.js';
  * @typedef {{x: number, z: number, size?: number | null, width?: number | null, depth?: number | null, polygon?: [number, number][]}} FixedObstacle
  */
 /**
+ * A moving obstacle (`rdw_core::scenario::MovingSpec`, `[[obstacles.moving]]`): waypoints, m/s,
+ * a circle's radius or a polygon, what it does at the path's end.
+ * @typedef {{path: [number, number][], speed?: number, radius?: number, polygon?: [number, number][], at_end?: string, space?: number}} MovingObstacle
+ */
+/**
  * The scenario as the Playground gives it back (`scenarioJson`, `rdw_core::Scenario`'s
  * fields); the page reads it, never keeps it.
  * @typedef {object} Scenario
  * @property {number} format
  * @property {{shape: string, width: number, depth: number, size: number, polygon: [number, number][]}} room
- * @property {{random: number, size: number, replace_every: number, fixed: FixedObstacle[]}} obstacles
+ * @property {{random: number, size: number, replace_every: number, fixed: FixedObstacle[], moving?: MovingObstacle[]}} obstacles
  * @property {number} reset_buffer
  * @property {string} path
  * @property {number} steps
  * @property {number | null} distance_km
  * @property {number} seed
  * @property {[number, number, number] | null} start
+ * @property {{x: number, z: number, heading?: number, space?: number}[]} [users] each user's start (`[[users]]`; absent: `crowd.count` placed)
+ * @property {{count: number, placement: string, rule: string, user_buffer: number}} [crowd] absent: one user
  * @property {Controller} controller
  * @property {string | {room: object, obstacles: FixedObstacle[]}} [virtual] the open plane when absent
  * @property {number} [turn_speed] instant turns when absent
@@ -112,6 +119,8 @@ import { say, errText } from './messages.js';
  * @property {TrainState} train
  * @property {RoomState} room
  * @property {any} xr the VR session (xr.js `XrState`), or null
+ * @property {number} crowdUser the crowd's user the views follow (0: the first; one user alone: 0)
+ * @property {boolean} crowdReady crowd.js (the crowd's editor tools and controls) is wired
  */
 
 /** @type {State} */
@@ -195,6 +204,9 @@ export const st = {
   train: { worker: null, running: false, paused: false, held: false, finishing: false, rows: [], steps: 0, total: 0, record: null, saved: null, savedSteps: null, error: null, model: null, kept: [] },
   /** The VR session (xr.js), once "enter VR" was pressed. */
   xr: null,
+  /** A crowd (several users, moving obstacles): the user the views follow; crowd.js wired. */
+  crowdUser: 0,
+  crowdReady: false,
   room: { open: false, target: 'room', draft: null, undo: [], redo: [], selected: null, drag: null, poly: null, preview: null, previewProblem: null, problem: null, view: null, mouse: null, applying: false },
 };
 

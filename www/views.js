@@ -104,6 +104,9 @@ export function layoutViews() {
   return laying;
 }
 
+/** The crowd's user the views follow (`st.crowdUser`, within the users there are; 0 alone). */
+export const chosenUser = () => Math.max(0, Math.min(st.crowdUser, st.pg.laneCount() - 1));
+
 /** Draws every view of the walk. */
 export function draw() {
   const pg = st.pg;
@@ -111,9 +114,9 @@ export function draw() {
     st.raceViews.forEach((v, i) => { if (v && i < pg.laneCount()) { v.setHeatMap(st.heat); v.drawPhysical(pg, i, -1); } });
   } else if (st.phys) {
     st.phys.setHeatMap(st.heat);
-    st.phys.drawPhysical(pg, 0, st.selected);
+    st.phys.drawPhysical(pg, chosenUser(), st.selected);
   }
-  if (st.virt) st.virt.drawVirtual(pg, 0);
+  if (st.virt) st.virt.drawVirtual(pg, st.race ? 0 : chosenUser());
 }
 
 /** The CSS pixel of point (x, z) in a view's canvas, by the view's last drawing. */

@@ -83,6 +83,106 @@ pub struct History {
     trail: usize,
 }
 
+impl History {
+    /// A history of `sim`'s walk from where it stands; `trail` points kept per trail.
+    pub(crate) fn new(sim: &Sim, trail: usize) -> History {
+        let (p, v) = (sim.user().phys_pos, sim.user().virt_pos);
+        let (lo, hi) = sim.space().bounds();
+        History {
+            phys: [p].into(),
+            virt: [v].into(),
+            reset_marks: VecDeque::new(),
+            gains: VecDeque::new(),
+            trace: VecDeque::new(),
+            recorder: TraceRecorder::new(TRACE_STRIDE),
+            heat: Heat::new(lo, hi),
+            steps: 0,
+            beyond: [[0; 2]; SETS.len()],
+            trail,
+        }
+    }
+
+    /// Before a walk of `trail` points per trail: the length to keep.
+    pub(crate) fn set_trail(&mut self, trail: usize) {
+        self.trail = trail.max(2);
+    }
+
+    /// After a walk: the trails cut to their length, the trace rows moved in (capped).
+    pub(crate) fn trim(&mut self) {
+        while self.phys.len() > self.trail {
+            self.phys.pop_front();
+        }
+        while self.virt.len() > self.trail {
+            self.virt.pop_front();
+        }
+        self.trace.extend(self.recorder.take());
+        while self.trace.len() > MAX_TRACE {
+            self.trace.pop_front();
+        }
+    }
+
+    /// The share of the steps walked whose gains were beyond each threshold set.
+    pub fn beyond(&self) -> Vec<Beyond> {
+        let share = |n: u64| {
+            if self.steps == 0 {
+                0.0
+            } else {
+                n as f64 / self.steps as f64
+            }
+        };
+        SETS.iter()
+            .zip(&self.beyond)
+            .map(|(t, b)| Beyond {
+                name: t.name,
+                steps: self.steps,
+                translation: share(b[0]),
+                curvature: share(b[1]),
+            })
+            .collect()
+    }
+
+    /// The gains of the last 100 m, flat: `[metres, g_T, g_C, ...]` (the gain plots' series).
+    pub fn gains_flat(&self) -> Vec<f32> {
+        self.gains.iter().flatten().copied().collect()
+    }
+}
+
+/// What the page reads of one walker, a lane's or a crowd's user's alike: its simulation,
+/// its history, why it stopped, its label and how far it is toward the stop rule.
+pub struct LaneView<'a> {
+    pub sim: &'a Sim,
+    pub history: &'a History,
+    pub error: Option<&'a String>,
+    pub label: String,
+    pub progress: f64,
+}
+
+impl LaneView<'_> {
+    /// The walker's counters and poses.
+    pub fn stats(&self) -> LaneStats {
+        let m = self.sim.summary();
+        let u = self.sim.user();
+        let (gt, gc) = self.sim.last_gains();
+        LaneStats {
+            label: self.label.clone(),
+            controller: None,
+            steps: m.steps,
+            resets: m.resets,
+            physical_m: m.physical_m,
+            virtual_m: m.virtual_m,
+            resets_per_100m: m.resets_per_100m,
+            pos: [u.phys_pos.x, u.phys_pos.y],
+            heading_deg: u.phys_heading.to_degrees(),
+            virt_pos: [u.virt_pos.x, u.virt_pos.y],
+            target: [u.target.x, u.target.y],
+            gains: [gt, gc],
+            clamped: None,
+            progress: self.progress,
+            error: self.error.cloned(),
+        }
+    }
+}
+
 impl Observer for History {
     fn on_reset(&mut self, e: &ResetEvent) {
         if self.trail == 0 {
@@ -167,23 +267,10 @@ impl Lane {
     /// A walk of `s` (its controller included) built by `reg`; `trail` points kept per trail.
     pub fn new(reg: &Registry, s: &Scenario, trail: usize) -> Result<Lane, rdw_core::Error> {
         let journey = reg.journey(s)?;
-        let p = journey.sim.user().phys_pos;
-        let v = journey.sim.user().virt_pos;
-        let (lo, hi) = journey.sim.space().bounds();
+        let history = History::new(&journey.sim, trail);
         Ok(Lane {
             journey,
-            history: History {
-                phys: [p].into(),
-                virt: [v].into(),
-                reset_marks: VecDeque::new(),
-                gains: VecDeque::new(),
-                trace: VecDeque::new(),
-                recorder: TraceRecorder::new(TRACE_STRIDE),
-                heat: Heat::new(lo, hi),
-                steps: 0,
-                beyond: [[0; 2]; SETS.len()],
-                trail,
-            },
+            history,
             error: None,
         })
     }
@@ -194,23 +281,13 @@ impl Lane {
 
     /// Walks `n` steps (whatever the stop rule: the page walks on); stops at the first error.
     pub fn advance(&mut self, n: u32, trail: usize) {
-        self.history.trail = trail.max(2);
+        self.history.set_trail(trail);
         if self.error.is_none()
             && let Err(e) = self.journey.run(n as u64, &mut self.history)
         {
             self.error = Some(e.to_string());
         }
-        let h = &mut self.history;
-        while h.phys.len() > h.trail {
-            h.phys.pop_front();
-        }
-        while h.virt.len() > h.trail {
-            h.virt.pop_front();
-        }
-        h.trace.extend(h.recorder.take());
-        while h.trace.len() > MAX_TRACE {
-            h.trace.pop_front();
-        }
+        self.history.trim();
     }
 
     /// Walks up to `n` steps toward the journey's stop rule (the benchmark).
@@ -232,53 +309,29 @@ impl Lane {
         self.journey.label()
     }
 
+    /// What the page reads of the lane.
+    pub fn view(&self) -> LaneView<'_> {
+        LaneView {
+            sim: self.sim(),
+            history: &self.history,
+            error: self.error.as_ref(),
+            label: self.label(),
+            progress: self.journey.progress(),
+        }
+    }
+
     /// The lane's counters and poses.
     pub fn stats(&self) -> LaneStats {
-        let m = self.sim().summary();
-        let u = self.sim().user();
-        let (gt, gc) = self.sim().last_gains();
-        LaneStats {
-            label: self.label(),
-            controller: None,
-            steps: m.steps,
-            resets: m.resets,
-            physical_m: m.physical_m,
-            virtual_m: m.virtual_m,
-            resets_per_100m: m.resets_per_100m,
-            pos: [u.phys_pos.x, u.phys_pos.y],
-            heading_deg: u.phys_heading.to_degrees(),
-            virt_pos: [u.virt_pos.x, u.virt_pos.y],
-            target: [u.target.x, u.target.y],
-            gains: [gt, gc],
-            clamped: None,
-            progress: self.journey.progress(),
-            error: self.error.clone(),
-        }
+        self.view().stats()
     }
 
     /// The share of the steps walked whose gains were beyond each threshold set.
     pub fn beyond(&self) -> Vec<Beyond> {
-        let h = &self.history;
-        let share = |n: u64| {
-            if h.steps == 0 {
-                0.0
-            } else {
-                n as f64 / h.steps as f64
-            }
-        };
-        SETS.iter()
-            .zip(&h.beyond)
-            .map(|(t, b)| Beyond {
-                name: t.name,
-                steps: h.steps,
-                translation: share(b[0]),
-                curvature: share(b[1]),
-            })
-            .collect()
+        self.history.beyond()
     }
 
     /// The gains of the last 100 m, flat: `[metres, g_T, g_C, ...]` (the gain plots' series).
     pub fn gains_flat(&self) -> Vec<f32> {
-        self.history.gains.iter().flatten().copied().collect()
+        self.history.gains_flat()
     }
 }

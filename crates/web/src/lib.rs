@@ -8,6 +8,7 @@
 pub mod assets;
 pub mod bench;
 pub mod catalogue;
+pub mod crowd;
 pub mod lane;
 pub mod playground;
 pub mod rank;

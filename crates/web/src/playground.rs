@@ -3,9 +3,12 @@
 //! it one line each (as rapier's and egui's JS bindings wrap their Rust types).
 
 use crate::assets;
-use crate::lane::{Lane, LaneStats};
+use crate::crowd::CrowdRun;
+use crate::lane::{Lane, LaneStats, LaneView};
 use crate::{from_js, js_err, to_js};
-use rdw_core::scenario::{FixedObstacle, RoomSpec, VirtualLayoutSpec, VirtualSpec};
+use rdw_core::scenario::{
+    FixedObstacle, MovingSpec, RoomSpec, UserRule, UserStart, VirtualLayoutSpec, VirtualSpec,
+};
 use rdw_core::{ControllerSpec, Scenario, Summary};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
@@ -57,6 +60,26 @@ pub fn lanes_for(
         .collect()
 }
 
+/// The walks of `s`: a lane per controller, or, for a crowd (`Scenario::is_crowd`), no lane
+/// and the crowd (one controller: race mode walks one user).
+pub fn walks_for(
+    s: &Scenario,
+    specs: &[ControllerSpec],
+    trail: usize,
+) -> Result<(Vec<Lane>, Option<CrowdRun>), String> {
+    if !s.is_crowd() {
+        return Ok((lanes_for(s, specs, trail)?, None));
+    }
+    if specs.len() > 1 {
+        return Err(format!(
+            "race: {} users walk one controller each; race mode needs one user",
+            s.user_count()
+        ));
+    }
+    let crowd = CrowdRun::new(&assets::registry(), s, trail).map_err(|e| e.to_string())?;
+    Ok((Vec::new(), Some(crowd)))
+}
+
 pub(crate) fn build_lanes(
     s: &Scenario,
     specs: &[ControllerSpec],
@@ -90,6 +113,8 @@ pub struct Walk {
     scenario: Scenario,
     controllers: Vec<ControllerSpec>,
     lanes: Vec<Lane>,
+    /// The crowd, when the scenario is one (then there are no lanes).
+    crowd: Option<CrowdRun>,
     trail: usize,
     undo: Vec<Scenario>,
     redo: Vec<Scenario>,
@@ -106,11 +131,12 @@ impl Walk {
         check_lane_count(controllers.len())?;
         s.controller = controllers[0].clone();
         let trail = 10_000;
-        let lanes = lanes_for(&s, &controllers, trail)?;
+        let (lanes, crowd) = walks_for(&s, &controllers, trail)?;
         Ok(Walk {
             scenario: s,
             controllers,
             lanes,
+            crowd,
             trail,
             undo: Vec::new(),
             redo: Vec::new(),
@@ -143,6 +169,21 @@ impl Walk {
     pub fn lanes(&self) -> &[Lane] {
         &self.lanes
     }
+    /// The crowd, when the scenario is one.
+    pub fn crowd(&self) -> Option<&CrowdRun> {
+        self.crowd.as_ref()
+    }
+    /// Walkers the page shows: the lanes, or the crowd's users.
+    pub fn walkers(&self) -> usize {
+        self.crowd.as_ref().map_or(self.lanes.len(), CrowdRun::len)
+    }
+    /// Walker `i` (lane `i`, or the crowd's user `i`) as the page reads it.
+    pub fn walker(&self, i: usize) -> Option<LaneView<'_>> {
+        match &self.crowd {
+            Some(c) => c.view(i),
+            None => self.lanes.get(i).map(Lane::view),
+        }
+    }
     pub fn link_problems(&self) -> &[String] {
         &self.link_problems
     }
@@ -154,11 +195,14 @@ impl Walk {
     pub fn step(&mut self, n: u32) {
         let trail = self.trail;
         self.lanes.iter_mut().for_each(|l| l.advance(n, trail));
+        if let Some(c) = &mut self.crowd {
+            c.advance(n, trail);
+        }
     }
 
     /// Every walk again from the scenario's start.
     pub fn restart(&mut self) -> Result<(), String> {
-        self.lanes = lanes_for(&self.scenario, &self.controllers, self.trail)?;
+        (self.lanes, self.crowd) = walks_for(&self.scenario, &self.controllers, self.trail)?;
         self.starts += 1;
         Ok(())
     }
@@ -173,7 +217,7 @@ impl Walk {
         let mut controllers = vec![self.scenario.controller.clone()];
         controllers.extend(others);
         check_lane_count(controllers.len())?;
-        self.lanes = lanes_for(&self.scenario, &controllers, self.trail)?;
+        (self.lanes, self.crowd) = walks_for(&self.scenario, &controllers, self.trail)?;
         self.controllers = controllers;
         self.starts += 1;
         Ok(())
@@ -259,6 +303,10 @@ impl Walk {
     /// differs; on an error nothing changes.
     fn apply(&mut self, next: Scenario) -> Result<(), String> {
         next.check_format().map_err(|e| e.to_string())?;
+        // A crowd's walk changes only from its start (its users share the obstacles).
+        if next.is_crowd() || self.scenario.is_crowd() {
+            return self.rebuild(next);
+        }
         let same_but = Scenario {
             obstacles: rdw_core::scenario::ObstacleSpec {
                 fixed: self.scenario.obstacles.fixed.clone(),
@@ -319,7 +367,7 @@ impl Walk {
         next.check_format().map_err(|e| e.to_string())?;
         let mut controllers = self.controllers.clone();
         controllers[0] = next.controller.clone();
-        self.lanes = lanes_for(&next, &controllers, self.trail)?;
+        (self.lanes, self.crowd) = walks_for(&next, &controllers, self.trail)?;
         self.controllers = controllers;
         self.scenario = next;
         self.starts += 1;
@@ -335,6 +383,19 @@ impl Walk {
             (next.room.size, next.room.width, next.room.depth) = (size, size, size);
         }
         self.edit(|s| *s = next)
+    }
+
+    /// `count` users (`crowd.count`, 1 to 8) placed by `crowd.placement`: the listed starts
+    /// go (they were as many as the users were).
+    pub fn set_users(&mut self, count: usize) -> Result<(), String> {
+        let max = rdw_core::scenario::crowd::MAX_USERS;
+        if !(1..=max).contains(&count) {
+            return Err(format!("crowd.count: 1 to {max} users, got {count}"));
+        }
+        self.edit(|s| {
+            s.crowd.count = count;
+            s.users.clear();
+        })
     }
 
     /// The scenario with a drawn outline (`[[x, z], ...]`) and obstacles as its room or, for
@@ -434,12 +495,12 @@ impl Playground {
 
     #[wasm_bindgen(js_name = laneCount)]
     pub fn lane_count(&self) -> usize {
-        self.0.lanes.len()
+        self.0.walkers()
     }
 
     /// Steps the first lane has walked since the walk started (every lane walks as many).
     pub fn steps(&self) -> u64 {
-        self.0.lanes.first().map_or(0, |l| l.sim().summary().steps)
+        self.0.walker(0).map_or(0, |l| l.sim.summary().steps)
     }
 
     /// Points kept per trail.
@@ -596,16 +657,15 @@ impl Playground {
     }
 
     /// The room file of a drawn outline and obstacles as the room (`rdw eval --room-file`
-    /// reads it; a virtual layout is written the same way, for `--virtual`).
+    /// reads it; a virtual layout is written the same way, for `--virtual`), with the
+    /// scenario's users, crowd settings and moving obstacles when it has them.
     #[wasm_bindgen(js_name = outlineRoomFile)]
     pub fn outline_room_file(
         &self,
         polygon: JsValue,
         obstacles: JsValue,
     ) -> Result<String, JsError> {
-        self.outline(false, polygon, obstacles)?
-            .room_file()
-            .map_err(js_err)
+        crate::crowd::room_file(&self.outline(false, polygon, obstacles)?).map_err(js_err)
     }
 
     /// The room preset the scenario's room is: `user-study`, `square`, `L`, `T`, `cross`, or
@@ -639,11 +699,9 @@ impl Playground {
             .start
             .map(|p| rdw_core::Vec2::new(p[0], p[1]))
             .unwrap_or(space.centre());
-        let mut keep: Vec<rdw_core::Vec2> = self
-            .0
-            .lanes
-            .iter()
-            .map(|l| l.sim().user().phys_pos)
+        let mut keep: Vec<rdw_core::Vec2> = (0..self.0.walkers())
+            .filter_map(|i| self.0.walker(i))
+            .map(|l| l.sim.user().phys_pos)
             .collect();
         keep.push(start);
         let layout = rdw_core::sim::layout::RandomLayout {
@@ -674,15 +732,54 @@ impl Playground {
         serde_json::to_string(&self.0.scenario).map_err(js_err)
     }
 
-    /// Counters and poses of every lane.
+    /// The crowd's figures, or null when the scenario walks one user: `{cycles, separate,
+    /// rooms, summary: CrowdSummary (resets by cause, per 100 virtual m, fairness), movers:
+    /// [{pos, outline, space}], error}`.
+    pub fn crowd(&self) -> Result<JsValue, JsError> {
+        match self.0.crowd() {
+            Some(c) => to_js(&c.stats()),
+            None => Ok(JsValue::NULL),
+        }
+    }
+
+    /// How many users walk (1 to 8, `crowd.count`); their starts are placed by
+    /// `crowd.placement` (listed starts are dropped). Every walk starts again.
+    #[wasm_bindgen(js_name = setUsers)]
+    pub fn set_users(&mut self, count: usize) -> Result<(), JsError> {
+        self.0.set_users(count).map_err(js)
+    }
+
+    /// The users' starts `[{x, z, heading}]` (`[[users]]`: heading in degrees counter-clockwise
+    /// from +x); every walk starts again.
+    #[wasm_bindgen(js_name = setUserStarts)]
+    pub fn set_user_starts(&mut self, starts: JsValue) -> Result<(), JsError> {
+        let starts: Vec<UserStart> = from_js(starts, "users")?;
+        self.0.edit(|s| s.users = starts).map_err(js)
+    }
+
+    /// The moving obstacles `[{path: [[x, z], ...], speed, radius | polygon, at_end}]`
+    /// (`[[obstacles.moving]]`); every walk starts again.
+    #[wasm_bindgen(js_name = setMoving)]
+    pub fn set_moving(&mut self, moving: JsValue) -> Result<(), JsError> {
+        let moving: Vec<MovingSpec> = from_js(moving, "obstacles.moving")?;
+        self.0.edit(|s| s.obstacles.moving = moving).map_err(js)
+    }
+
+    /// When users reset each other: `openrdw`, `pasumi` or `osp` (`crowd.rule`).
+    #[wasm_bindgen(js_name = setCrowdRule)]
+    pub fn set_crowd_rule(&mut self, rule: JsValue) -> Result<(), JsError> {
+        let rule: UserRule = from_js(rule, "crowd.rule")?;
+        self.0.edit(|s| s.crowd.rule = rule).map_err(js)
+    }
+
+    /// Counters and poses of every lane (of every user, for a crowd).
     pub fn stats(&self) -> Result<JsValue, JsError> {
-        let v: Vec<LaneStats> = self
-            .0
-            .lanes
-            .iter()
-            .zip(&self.0.controllers)
-            .map(|(l, c)| LaneStats {
-                controller: Some(c.clone()),
+        let c = &self.0.controllers;
+        let v: Vec<LaneStats> = (0..self.0.walkers())
+            .filter_map(|i| self.0.walker(i))
+            .enumerate()
+            .map(|(i, l)| LaneStats {
+                controller: Some(c.get(i).unwrap_or(&c[0]).clone()),
                 ..l.stats()
             })
             .collect();
@@ -691,12 +788,8 @@ impl Playground {
 
     /// The gains of the last 100 m of a lane: `[metres, g_T, g_C, ...]`.
     pub fn gains(&self, lane: usize) -> Result<js_sys::Float32Array, JsError> {
-        let l = self
-            .0
-            .lanes
-            .get(lane)
-            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        Ok(js_sys::Float32Array::from(&l.gains_flat()[..]))
+        let l = self.walker(lane)?;
+        Ok(js_sys::Float32Array::from(&l.history.gains_flat()[..]))
     }
 
     /// Where a lane's resets happened: `{lo: [x, z], cell, nx, nz, counts, max}` (counts row
@@ -712,11 +805,7 @@ impl Playground {
             counts: &'a [u32],
             max: u32,
         }
-        let l = self
-            .0
-            .lanes
-            .get(lane)
-            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
+        let l = self.walker(lane)?;
         let h = &l.history.heat;
         to_js(&H {
             lo: [h.lo.x, h.lo.y],
@@ -731,22 +820,14 @@ impl Playground {
     /// The share of a lane's steps whose gains were beyond each threshold set
     /// (`rdw_core::sim::thresholds::SETS`): `[{name, steps, translation, curvature}]`.
     pub fn beyond(&self, lane: usize) -> Result<JsValue, JsError> {
-        let l = self
-            .0
-            .lanes
-            .get(lane)
-            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        to_js(&l.beyond())
+        let l = self.walker(lane)?;
+        to_js(&l.history.beyond())
     }
 
     /// The trace of a lane (every 10th step and every reset) as CSV.
     #[wasm_bindgen(js_name = traceCsv)]
     pub fn trace_csv(&self, lane: usize) -> Result<String, JsError> {
-        let l = self
-            .0
-            .lanes
-            .get(lane)
-            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
+        let l = self.walker(lane)?;
         let mut s = String::with_capacity(64 * l.history.trace.len() + 80);
         s.push_str(rdw_core::TraceRow::CSV_HEADER);
         s.push('\n');
@@ -775,13 +856,9 @@ impl Playground {
         if !(fov_deg > 1.0 && fov_deg < 179.0) {
             return Err(JsError::new("fov_deg: between 1 and 179 degrees"));
         }
-        let l = self
-            .0
-            .lanes
-            .get(lane)
-            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        let u = l.sim().user();
-        let layout = l.sim().world().map(|w| w.space());
+        let l = self.walker(lane)?;
+        let u = l.sim.user();
+        let layout = l.sim.world().map(|w| w.space());
         let fov = fov_deg.to_radians();
         let mut out = Vec::with_capacity(columns + 2);
         for i in 0..columns {
@@ -813,7 +890,7 @@ impl Playground {
             start: [f32; 2],
             nodes: usize,
         }
-        let Some(w) = self.0.lanes.first().and_then(|l| l.sim().world()) else {
+        let Some(w) = self.0.walker(0).and_then(|l| l.sim.world()) else {
             return Ok(JsValue::NULL);
         };
         let space = w.space();
@@ -839,16 +916,17 @@ impl Playground {
         struct R<'a> {
             scenario: &'a Scenario,
             lanes: Vec<(String, Summary, Option<String>)>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            crowd: Option<rdw_core::sim::crowd::CrowdSummary>,
         }
-        let lanes = self
-            .0
-            .lanes
-            .iter()
-            .map(|l| (l.label(), l.sim().summary(), l.error.clone()))
+        let lanes = (0..self.0.walkers())
+            .filter_map(|i| self.0.walker(i))
+            .map(|l| (l.label.clone(), l.sim.summary(), l.error.cloned()))
             .collect();
         serde_json::to_string_pretty(&R {
             scenario: &self.0.scenario,
             lanes,
+            crowd: self.0.crowd().map(|c| c.stats().summary),
         })
         .map_err(js_err)
     }
@@ -857,6 +935,18 @@ impl Playground {
 impl Playground {
     pub fn lane(&self, i: usize) -> Option<&Lane> {
         self.0.lanes.get(i)
+    }
+
+    /// Lane `i`, or the crowd's user `i`, as the page reads it.
+    pub fn walker(&self, i: usize) -> Result<LaneView<'_>, JsError> {
+        self.0
+            .walker(i)
+            .ok_or_else(|| JsError::new(&format!("no lane {i}")))
+    }
+
+    /// The walk (the views draw a crowd from it).
+    pub fn walk(&self) -> &Walk {
+        &self.0
     }
 
     fn outline(
@@ -933,6 +1023,64 @@ mod tests {
         w.undo().unwrap();
         assert_eq!(w.scenario().controller, ControllerSpec::default());
         assert_eq!(w.controllers()[1], ControllerSpec::whole("arc"));
+    }
+
+    #[test]
+    fn a_crowd_walks_in_place_of_the_lanes_and_its_edits_name_their_field() {
+        let mut w = Walk::from_link(None);
+        w.set_users(4).unwrap();
+        assert_eq!((w.walkers(), w.lanes().len()), (4, 0));
+        w.step(300);
+        assert_eq!(w.walker(3).unwrap().stats().steps, 300);
+        assert_eq!(w.crowd().unwrap().stats().cycles, 300);
+        // Race mode walks one user; a crowd refuses it and keeps walking.
+        let e = w.set_race(vec![ControllerSpec::whole("arc")]).unwrap_err();
+        assert!(e.starts_with("race:"), "{e}");
+        assert_eq!(w.walkers(), 4);
+        // A moving obstacle whose path leaves the room: refused, naming its field.
+        let out = MovingSpec {
+            path: vec![[0.0, 3.0], [40.0, 3.0]],
+            speed: 0.3,
+            radius: Some(0.3),
+            polygon: None,
+            at_end: Default::default(),
+            space: 0,
+        };
+        let e = w
+            .edit(|s| s.obstacles.moving = vec![out.clone()])
+            .unwrap_err();
+        assert!(e.contains("obstacles.moving[0]"), "{e}");
+        assert!(w.scenario().obstacles.moving.is_empty());
+        assert!(w.set_users(9).unwrap_err().starts_with("crowd.count"));
+        // A start outside the room.
+        let e = w
+            .edit(|s| {
+                s.users = (0..3)
+                    .map(|i| UserStart {
+                        x: if i == 2 { 30.0 } else { i as f32 * 2.0 },
+                        z: 0.0,
+                        heading: 90.0,
+                        space: 0,
+                    })
+                    .collect()
+            })
+            .unwrap_err();
+        assert!(e.contains("users[2]"), "{e}");
+        // Back to one user: a lane again.
+        w.set_users(1).unwrap();
+        assert_eq!((w.walkers(), w.lanes().len()), (1, 1));
+        assert!(w.crowd().is_none());
+        // A link's broken user start is removed and named; the crowd walks the rest.
+        let w = Walk::from_link(Some(
+            r#"{"users": [{"x": -2, "z": 0}, {"x": 2, "z": 0}, {"x": 50, "z": 0}], "obstacles": {"moving": [{"path": [[-3, 4], [3, 4]], "radius": 0.3}]}}"#,
+        ));
+        assert_eq!(w.walkers(), 2, "{:?}", w.link_problems());
+        assert!(
+            w.link_problems()[0].starts_with("users[2]"),
+            "{:?}",
+            w.link_problems()
+        );
+        assert_eq!(w.scenario().obstacles.moving.len(), 1);
     }
 
     #[test]

@@ -90,13 +90,18 @@ const BG: Rgba = [0.98, 0.98, 0.96, 1.0];
 const WALL: Rgba = [0.15, 0.15, 0.2, 1.0];
 const OBSTACLE: Rgba = [0.45, 0.45, 0.5, 0.85];
 const SELECTED: Rgba = [0.95, 0.55, 0.0, 0.9];
-/// Each lane's colour (trail, counter, plot line): the one list the page reads back too
-/// (`laneColours`), so a race's lanes match on the canvases and in the plots.
-pub const LANE_COLOURS: [[u8; 3]; 4] = [
+/// Each lane's colour (trail, counter, plot line), and each crowd user's (a race's four
+/// lanes take the first four): the one list the page reads back too (`laneColours`), so
+/// lanes and users match on the canvases and in the plots.
+pub const LANE_COLOURS: [[u8; 3]; 8] = [
     [0x22, 0x66, 0xdd],
     [0xdd, 0x44, 0x22],
     [0x22, 0xaa, 0x55],
     [0xaa, 0x22, 0xaa],
+    [0xcc, 0x99, 0x00],
+    [0x00, 0x99, 0xaa],
+    [0x88, 0x55, 0x22],
+    [0x55, 0x55, 0x55],
 ];
 
 fn lane_trail(lane: usize) -> Rgba {
@@ -116,11 +121,24 @@ const VIRT_TRAIL: Rgba = [0.1, 0.6, 0.3, 0.8];
 const RESET: Rgba = [0.85, 0.15, 0.15, 0.9];
 const USER: Rgba = [0.0, 0.0, 0.0, 1.0];
 const TARGET: Rgba = [0.95, 0.55, 0.0, 1.0];
+/// A moving obstacle (issue 25): a warm red, apart from the fixed ones' grey.
+const MOVING: Rgba = [0.8, 0.3, 0.25, 0.75];
 
 /// A space's boundary (closed line) and obstacles (filled rects and polygons; `selected`
 /// highlighted),
 /// the first shapes of both views: the tracked room and the virtual layout.
 fn space_shapes(t: &Transform, space: &rdw_core::Space, selected: i32) -> Vec<Shape> {
+    space_shapes_moving(t, space, selected, usize::MAX)
+}
+
+/// The same, the obstacles from index `moving_from` on drawn as moving ones (a crowd's
+/// spaces hold the moving obstacles where they are after the fixed ones).
+fn space_shapes_moving(
+    t: &Transform,
+    space: &rdw_core::Space,
+    selected: i32,
+    moving_from: usize,
+) -> Vec<Shape> {
     let mut shapes = Vec::with_capacity(8 + space.obstacles().len());
     shapes.push(Shape::Line {
         pts: space.boundary().iter().map(|p| t.px(*p)).collect(),
@@ -131,6 +149,8 @@ fn space_shapes(t: &Transform, space: &rdw_core::Space, selected: i32) -> Vec<Sh
     for (i, o) in space.obstacles().iter().enumerate() {
         let color = if i as i32 == selected {
             SELECTED
+        } else if i >= moving_from {
+            MOVING
         } else {
             OBSTACLE
         };
@@ -341,6 +361,9 @@ impl View {
         lane: usize,
         selected: i32,
     ) -> Result<(), JsError> {
+        if let Some(c) = pg.walk().crowd() {
+            return self.draw_crowd(pg, c, lane, selected);
+        }
         let l = pg
             .lane(lane)
             .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
@@ -376,11 +399,9 @@ impl View {
     /// layout, or on the open plane the trail (at least the room's extent).
     #[wasm_bindgen(js_name = drawVirtual)]
     pub fn draw_virtual(&mut self, pg: &Playground, lane: usize) -> Result<(), JsError> {
-        let l = pg
-            .lane(lane)
-            .ok_or_else(|| JsError::new(&format!("no lane {lane}")))?;
-        let u = l.sim().user();
-        let layout = l.sim().world().map(|w| w.space());
+        let l = pg.walker(lane)?;
+        let u = l.sim.user();
+        let layout = l.sim.world().map(|w| w.space());
         let (t, mut shapes) = match layout {
             Some(space) => {
                 let (lo, hi) = space.bounds();
@@ -394,7 +415,7 @@ impl View {
                     hi = hi.max(*p);
                 }
                 let c = (lo + hi) / 2.0;
-                let e = (hi - lo).max(l.sim().space().extent()) / 2.0;
+                let e = (hi - lo).max(l.sim.space().extent()) / 2.0;
                 let t = Transform::fit(c - e, c + e, self.width, self.height);
                 (t, Vec::with_capacity(4))
             }
@@ -437,6 +458,69 @@ impl View {
 }
 
 impl View {
+    /// A crowd's physical view: the room of user `user` (the one the virtual view shows),
+    /// its fixed obstacles, its moving obstacles where they are, and every user of that room
+    /// with its trail in its colour (reset marks or the chosen user's heat map), the chosen
+    /// user drawn larger.
+    fn draw_crowd(
+        &mut self,
+        pg: &Playground,
+        c: &crate::crowd::CrowdRun,
+        user: usize,
+        selected: i32,
+    ) -> Result<(), JsError> {
+        let crowd = &c.journey.crowd;
+        let chosen = user.min(crowd.len().saturating_sub(1));
+        let room = crowd.room_of(chosen);
+        let space = crowd.user(chosen).space();
+        let moving = crowd
+            .movers()
+            .iter()
+            .filter(|m| m.spec.space == room)
+            .count();
+        let fixed = space.obstacles().len().saturating_sub(moving);
+        let (lo, hi) = space.bounds();
+        let t = Transform::fit(lo, hi, self.width, self.height);
+        let mut shapes = space_shapes_moving(&t, space, selected, fixed);
+        let here: Vec<usize> = (0..crowd.len())
+            .filter(|&i| crowd.room_of(i) == room)
+            .collect();
+        if self.heat
+            && let Some(h) = c.histories.get(chosen)
+        {
+            heat_shapes(&t, &h.heat, &mut shapes);
+        }
+        for &i in &here {
+            let l = pg.walker(i)?;
+            faded_trail(&t, &l.history.phys, lane_trail(i), &mut shapes);
+            if !self.heat {
+                for p in &l.history.reset_marks {
+                    shapes.push(Shape::Dot {
+                        at: t.px(*p),
+                        radius: 2.5,
+                        color: RESET,
+                    });
+                }
+            }
+        }
+        // The heading ticks under the dots: each dot shows its user's colour at its centre.
+        for &i in &here {
+            let u = crowd.user(i).user();
+            shapes.push(heading_tick(&t, u.phys_pos, u.phys_heading, 12.0));
+        }
+        for &i in &here {
+            let u = crowd.user(i).user();
+            let mut colour = lane_trail(i);
+            colour[3] = 1.0;
+            shapes.push(Shape::Dot {
+                at: t.px(u.phys_pos),
+                radius: if i == chosen { 6.0 } else { 4.5 },
+                color: colour,
+            });
+        }
+        self.present(t, shapes)
+    }
+
     /// Draws `shapes` and keeps `t` for `to_world`.
     fn present(&mut self, t: Transform, shapes: Vec<Shape>) -> Result<(), JsError> {
         self.last = Some(t);

@@ -19,15 +19,25 @@ pub fn problems(s: &Scenario) -> Vec<Problem> {
     if !found.is_empty() {
         return found;
     }
-    match reg.journey(s) {
-        Ok(_) => Vec::new(),
+    match build(&reg, s) {
+        Ok(()) => Vec::new(),
         Err(e) => vec![Problem::from(e)],
+    }
+}
+
+/// Builds the walk: one user's journey, or a crowd's (`Scenario::is_crowd`: its users'
+/// starts, rooms and moving obstacles are checked there, each naming its field).
+fn build(reg: &rdw_core::Registry, s: &Scenario) -> Result<(), Error> {
+    if s.is_crowd() {
+        reg.crowd(s).map(|_| ())
+    } else {
+        reg.journey(s).map(|_| ())
     }
 }
 
 /// Whether a walk can start from the scenario.
 pub fn check(s: &Scenario) -> Result<(), Error> {
-    assets::registry().journey(s).map(|_| ())
+    build(&assets::registry(), s)
 }
 
 /// A path as the messages write it (`scenario` for the whole).
