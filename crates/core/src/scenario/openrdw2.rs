@@ -395,21 +395,21 @@ impl OpenRdw2File {
             let end = rest.find(']')?;
             Some((rest[..end].parse().ok()?, rest[end + 1..].to_string()))
         };
+        // An obstacle's own line, else (a problem of all of a room's obstacles) its room's.
+        let room_line = |room: usize| self.rooms.get(room).map(|r| r.outline.line);
         let obstacle = |room: usize, rest: &str| -> Option<usize> {
-            let (i, _) = index(rest)?;
-            Some(self.rooms.get(room)?.obstacles.get(i)?.line)
+            index(rest)
+                .and_then(|(i, _)| Some(self.rooms.get(room)?.obstacles.get(i)?.line))
+                .or_else(|| room_line(room))
         };
         let line = if let Some(rest) = field.strip_prefix("obstacles.fixed") {
             obstacle(0, rest)
         } else if field.starts_with("room") {
-            Some(self.rooms[0].outline.line)
+            room_line(0)
         } else if let Some(rest) = field.strip_prefix("spaces") {
-            index(rest).and_then(|(k, tail)| {
-                let room = k + 1;
-                match tail.strip_prefix(".obstacles") {
-                    Some(t) => obstacle(room, t),
-                    None => Some(self.rooms.get(room)?.outline.line),
-                }
+            index(rest).and_then(|(k, tail)| match tail.strip_prefix(".obstacles") {
+                Some(t) => obstacle(k + 1, t),
+                None => room_line(k + 1),
             })
         } else if let Some(rest) = field.strip_prefix("users") {
             index(rest).and_then(|(i, _)| {
@@ -424,7 +424,8 @@ impl OpenRdw2File {
         };
         match line {
             Some(n) => at(n, message),
-            None => Error::invalid(format!("openrdw2 ({field})"), message),
+            // A problem of the whole file: on the first line, with the scenario's field.
+            None => at(1, format!("{message} ({field})")),
         }
     }
 }
@@ -451,6 +452,7 @@ impl Scenario {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec2;
 
     const ONE: &str = "1\n\n-100,-100\n100,-100\n100,100\n-100,100\n\n//\n\n-5,-5\n5,-5\n5,5\n-5,5\n\n/\n\n0,0\n-1,0\n0,0\n-1,0\n\n//\n";
 
@@ -546,5 +548,23 @@ mod tests {
         }
         let e = Scenario::from_openrdw2(&t).unwrap_err().to_string();
         assert!(e.contains("more than 8 rooms"), "{e}");
+        // 40 obstacles of 256 corners: more than the 10,000 corners a room's obstacles may
+        // have in all, a problem of the room, named on its outline's line.
+        let mut t =
+            String::from("1\n\n-9,-9\n9,-9\n9,9\n-9,9\n\n//\n\n-50,-50\n50,-50\n50,50\n-50,50\n\n");
+        for k in 0..40 {
+            let c = Vec2::new((k % 8) as f32 * 5.0 - 20.0, (k / 8) as f32 * 5.0 + 10.0);
+            for j in 0..256 {
+                let p = c + 0.5 * crate::geom::math::dir(std::f32::consts::TAU * j as f32 / 256.0);
+                t.push_str(&format!("{},{}\n", p.x, p.y));
+            }
+            t.push('\n');
+        }
+        t.push_str("/\n\n0,0\n1,0\n0,0\n1,0\n\n//\n");
+        let e = Scenario::from_openrdw2(&t).unwrap_err().to_string();
+        assert!(
+            e.starts_with("openrdw2 line 10:") && e.contains("10240 polygon corners"),
+            "{e}"
+        );
     }
 }
