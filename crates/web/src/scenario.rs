@@ -169,7 +169,14 @@ pub fn lenient(text: &str) -> (Scenario, Vec<String>) {
             ));
         }
     };
-    let default = serde_json::to_value(Scenario::default()).unwrap_or_default();
+    let mut default = serde_json::to_value(Scenario::default()).unwrap_or_default();
+    // The default scenario writes no `[crowd]` (one user); its fields' defaults are still the
+    // values a broken one is repaired to (else a bad `crowd.count` lost the whole table).
+    if let Value::Object(m) = &mut default
+        && let Ok(c) = serde_json::to_value(rdw_core::scenario::CrowdSpec::default())
+    {
+        m.entry("crowd").or_insert(c);
+    }
     let mut said = Vec::new();
     // Each round repairs one field; a scenario has far fewer than this many.
     for _ in 0..64 {
@@ -293,12 +300,32 @@ mod tests {
     #[test]
     fn a_field_of_a_newer_build_is_left_out_and_the_rest_kept() {
         let one = r#"{"x": -3, "z": -3, "size": 1}"#;
-        let (s, p) = lenient(&link(one, r#", "crowd": {"users": 3}"#));
+        let (s, p) = lenient(&link(one, r#", "weather": {"wind": 3}"#));
         kept(&s);
         assert_eq!(s.obstacles.fixed.len(), 1);
         assert_eq!(p.len(), 1, "{p:?}");
         assert!(
-            p[0].starts_with("crowd:") && p[0].ends_with("left out"),
+            p[0].starts_with("weather:") && p[0].ends_with("left out"),
+            "{p:?}"
+        );
+        // In the crowd's table: that key only; a bad count gets the default, the rule stays.
+        let (s, p) = lenient(&link(
+            one,
+            r#", "crowd": {"count": 20, "rule": "osp", "users": 3}"#,
+        ));
+        kept(&s);
+        assert_eq!(
+            (s.crowd.count, s.crowd.rule),
+            (1, rdw_core::scenario::UserRule::Osp)
+        );
+        assert!(
+            p.iter()
+                .any(|m| m.starts_with("crowd.users:") && m.ends_with("left out")),
+            "{p:?}"
+        );
+        assert!(
+            p.iter()
+                .any(|m| m.starts_with("crowd.count:") && m.ends_with("using the default")),
             "{p:?}"
         );
         // Inside a table too, and a bad value beside it is repaired on its own.
