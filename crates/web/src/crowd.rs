@@ -153,56 +153,6 @@ impl CrowdRun {
     }
 }
 
-/// A scenario's room file with its crowd: `Scenario::room_file` (the format, the reset buffer,
-/// `[room]`, `[[obstacles.fixed]]`) and, when the scenario has them, `[[users]]`, `[crowd]`,
-/// `[[spaces]]` and `[[obstacles.moving]]`, each number written as its shortest f32 decimal,
-/// so that `rdw eval --room-file` walks the crowd the page walks.
-pub fn room_file(s: &Scenario) -> Result<String, rdw_core::Error> {
-    use toml::Value;
-    let text = s.room_file()?;
-    if !s.is_crowd() && s.users.is_empty() {
-        return Ok(text);
-    }
-    let mut file: toml::Table = text.parse().map_err(|e| bad(&e))?;
-    if !s.users.is_empty() {
-        file.insert("users".into(), value(&s.users)?);
-    }
-    if !s.crowd.is_default() {
-        file.insert("crowd".into(), value(&s.crowd)?);
-    }
-    if !s.spaces.is_empty() {
-        file.insert("spaces".into(), value(&s.spaces)?);
-    }
-    if !s.obstacles.moving.is_empty() {
-        let moving = value(&s.obstacles.moving)?;
-        if let Some(Value::Table(o)) = file.get_mut("obstacles") {
-            o.insert("moving".into(), moving);
-        }
-    }
-    toml::to_string(&file).map_err(|e| bad(&e))
-}
-
-fn bad(e: &dyn std::fmt::Display) -> rdw_core::Error {
-    rdw_core::Error::invalid("room file", e.to_string())
-}
-
-/// A scenario's field as a TOML value, its floats shortest.
-fn value<T: Serialize>(v: &T) -> Result<toml::Value, rdw_core::Error> {
-    toml::Value::try_from(v).map(shortest).map_err(|e| bad(&e))
-}
-
-/// Every float of a TOML value written as its f32's shortest decimal (0.3, not
-/// 0.30000001192092896; the value reads back to the same f32).
-fn shortest(v: toml::Value) -> toml::Value {
-    use toml::Value;
-    match v {
-        Value::Float(f) => Value::Float((f as f32).to_string().parse::<f64>().unwrap_or(f)),
-        Value::Array(a) => Value::Array(a.into_iter().map(shortest).collect()),
-        Value::Table(t) => Value::Table(t.into_iter().map(|(k, v)| (k, shortest(v))).collect()),
-        v => v,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -266,7 +216,7 @@ mod tests {
                 space: 0,
             },
         ];
-        let text = room_file(&s).unwrap();
+        let text = s.room_file().unwrap();
         assert!(text.contains("[[users]]"), "{text}");
         assert!(text.contains("[[obstacles.moving]]"), "{text}");
         assert!(text.contains("speed = 0.3\n"), "{text}");
@@ -274,10 +224,8 @@ mod tests {
         assert_eq!(back.users, s.users);
         assert_eq!(back.crowd, s.crowd);
         assert_eq!(back.obstacles.moving, s.obstacles.moving);
-        // One user and no crowd: the plain room file.
-        assert_eq!(
-            room_file(&Scenario::default()).unwrap(),
-            Scenario::default().room_file().unwrap()
-        );
+        // One user and no crowd: the plain room file, no crowd key.
+        let plain = Scenario::default().room_file().unwrap();
+        assert!(!plain.contains("users") && !plain.contains("crowd"), "{plain}");
     }
 }

@@ -665,7 +665,7 @@ impl Playground {
         polygon: JsValue,
         obstacles: JsValue,
     ) -> Result<String, JsError> {
-        crate::crowd::room_file(&self.outline(false, polygon, obstacles)?).map_err(js_err)
+        self.outline(false, polygon, obstacles)?.room_file().map_err(js_err)
     }
 
     /// The room preset the scenario's room is: `user-study`, `square`, `L`, `T`, `cross`, or

@@ -75,7 +75,8 @@ impl Scenario {
     }
 
     /// This scenario's room as a room file (what `with_room_file` and `--room-file` read):
-    /// `format`, `reset_buffer`, `[room]` and `[[obstacles.fixed]]`, each number written as
+    /// `format`, `reset_buffer`, `[room]` and `[[obstacles.fixed]]`, and its crowd's
+    /// `[[users]]`, `[crowd]`, `[[spaces]]` and `[[obstacles.moving]]` if it has them, each number written as
     /// its shortest f32 decimal (2.35, not 2.3499999046), so the file reads back bit for bit.
     pub fn room_file(&self) -> Result<String, Error> {
         use toml::Value;
@@ -112,9 +113,40 @@ impl Scenario {
         file.insert("format".into(), Value::Integer(self.format.into()));
         file.insert("reset_buffer".into(), num(self.reset_buffer));
         file.insert("room".into(), Value::Table(room));
+        // The crowd (issue 25), when the scenario has one: `rdw eval --room-file` then walks
+        // the crowd the page walks.
+        if !self.obstacles.moving.is_empty() {
+            obstacles.insert("moving".into(), value(&self.obstacles.moving)?);
+        }
         file.insert("obstacles".into(), Value::Table(obstacles));
+        if !self.users.is_empty() {
+            file.insert("users".into(), value(&self.users)?);
+        }
+        if !self.crowd.is_default() {
+            file.insert("crowd".into(), value(&self.crowd)?);
+        }
+        if !self.spaces.is_empty() {
+            file.insert("spaces".into(), value(&self.spaces)?);
+        }
         toml::to_string(&file).map_err(|e| Error::invalid("room file", e.to_string()))
     }
+}
+
+/// A scenario field as a TOML value, every float written as its f32's shortest decimal (0.3,
+/// not 0.30000001192092896; it reads back to the same f32).
+fn value<T: serde::Serialize>(v: &T) -> Result<toml::Value, Error> {
+    fn shortest(v: toml::Value) -> toml::Value {
+        use toml::Value;
+        match v {
+            Value::Float(f) => Value::Float((f as f32).to_string().parse::<f64>().unwrap_or(f)),
+            Value::Array(a) => Value::Array(a.into_iter().map(shortest).collect()),
+            Value::Table(t) => Value::Table(t.into_iter().map(|(k, v)| (k, shortest(v))).collect()),
+            v => v,
+        }
+    }
+    toml::Value::try_from(v)
+        .map(shortest)
+        .map_err(|e| Error::invalid("room file", e.to_string()))
 }
 
 /// Puts every key of `over` into `base`, descending into tables (arrays are replaced whole).
