@@ -1,9 +1,9 @@
 //! The user-aware fields by hand, one user alone bit for bit, and two users in a room.
 
 use super::*;
-use crate::Registry;
 use crate::geom::math::dir;
 use crate::geom::space::{RoomShape, Space};
+use crate::registry::Registry;
 use crate::scenario::Scenario;
 use crate::sim::observe::{Observer, ResetCause, ResetEvent, StepEvent};
 use crate::sim::{Pose, User};
