@@ -158,6 +158,11 @@ pub struct MessingerUsers {
     steer: ApfSteering,
     /// Dong et al. 2020: ghosts ahead of the users and a priority.
     dynamic: bool,
+    /// The wall force `priority` computed, for the same cycle's gains: (step, position bits,
+    /// force). The crowd asks the priority at a cycle's start and the gains in the same cycle,
+    /// before anyone moves and before moving obstacles move, so the room and the position are
+    /// the ones the force was read at; the step and position are compared all the same.
+    walls_at: Option<((u64, u32, u32), Vec2)>,
 }
 
 impl MessingerUsers {
@@ -167,6 +172,7 @@ impl MessingerUsers {
             field: ApfField::new(ApfKind::Messinger),
             steer: ApfSteering::messinger_paper(),
             dynamic: false,
+            walls_at: None,
         }
     }
     /// `dynamic-apf`.
@@ -176,10 +182,24 @@ impl MessingerUsers {
             ..Self::new()
         }
     }
+    /// Where `walls_at` is keyed.
+    fn key(ctx: &Context) -> (u64, u32, u32) {
+        let p = ctx.user().phys_pos;
+        (ctx.step(), p.x.to_bits(), p.y.to_bits())
+    }
+
+    /// The walls' force at the user: the one `priority` read this cycle if any, else read now.
+    fn walls(&mut self, ctx: &Context) -> Result<Vec2, Error> {
+        match self.walls_at {
+            Some((k, f)) if k == Self::key(ctx) => Ok(f),
+            _ => self.field.force(ctx.space(), ctx.user().phys_pos),
+        }
+    }
+
     /// The unnormalised force the steering follows: walls, users and (Dynamic APF) ghosts.
     pub fn force(&mut self, ctx: &Context) -> Result<Vec2, Error> {
         let u = ctx.user();
-        let walls = self.field.force(ctx.space(), u.phys_pos)?;
+        let walls = self.walls(ctx)?;
         let others = ctx.others();
         Ok(with_users(walls, others, || {
             users_force(u.phys_pos, u.phys_dir(), others, self.dynamic)
@@ -196,6 +216,8 @@ impl Default for MessingerUsers {
 impl CurvatureGain for MessingerUsers {
     fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
         let want = self.force(ctx)?.normalize_or_zero();
+        // The cycle's last use of the priority's wall force.
+        self.walls_at = None;
         Ok(self.steer.gain_toward(ctx, want))
     }
     fn rotation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
@@ -215,6 +237,7 @@ impl CurvatureGain for MessingerUsers {
         }
         let u = ctx.user();
         let walls = self.field.force(ctx.space(), u.phys_pos)?;
+        self.walls_at = Some((Self::key(ctx), walls));
         let others = ctx.others();
         let f = with_users(walls, others, || {
             users_force(u.phys_pos, u.phys_dir(), others, false)
@@ -223,6 +246,7 @@ impl CurvatureGain for MessingerUsers {
     }
     fn restart(&mut self) {
         self.field = ApfField::new(ApfKind::Messinger);
+        self.walls_at = None;
     }
 }
 

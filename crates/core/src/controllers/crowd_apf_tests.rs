@@ -286,3 +286,119 @@ fn crowd_figures() {
         }
     }
 }
+
+/// `dynamic-apf` with a check in its gain: the wall force its priority kept for the cycle is
+/// the force read afresh (same room, same position), bit for bit; counts the cycles it served.
+struct CheckedCache {
+    inner: MessingerUsers,
+    hits: std::sync::Arc<std::sync::atomic::AtomicU64>,
+}
+
+impl CurvatureGain for CheckedCache {
+    fn gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        if let Some((k, f)) = self.inner.walls_at
+            && k == MessingerUsers::key(ctx)
+        {
+            let fresh = self.inner.field.force(ctx.space(), ctx.user().phys_pos)?;
+            assert_eq!(
+                f.to_array().map(f32::to_bits),
+                fresh.to_array().map(f32::to_bits)
+            );
+            self.hits.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        self.inner.gain(ctx)
+    }
+    fn rotation_gain(&mut self, ctx: &Context) -> Result<f32, Error> {
+        self.inner.rotation_gain(ctx)
+    }
+    fn max_curvature(&self) -> f32 {
+        self.inner.max_curvature()
+    }
+    fn priority(&mut self, ctx: &Context) -> Result<Option<f32>, Error> {
+        self.inner.priority(ctx)
+    }
+}
+
+/// Four users with `dynamic-apf` in a 10 x 10 m room with a moving obstacle: the wall force the
+/// priority reads is reused by the same cycle's gain only when it is the force there (checked
+/// each cycle), and the walk is the same as `dynamic-apf`'s.
+#[test]
+fn the_priority_force_serves_the_same_cycle_only() {
+    let hits = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+    let mut reg = Registry::builtin();
+    let h = hits.clone();
+    reg.register_part(
+        Slot::Curvature,
+        Info::new("dynamic-apf-checked", "test", "test"),
+        move || {
+            Part::Curvature(Box::new(CheckedCache {
+                inner: MessingerUsers::dynamic(),
+                hits: h.clone(),
+            }))
+        },
+    );
+    let walk = |curvature: &str| {
+        let mut s = Scenario::from_toml(
+            "steps = 3000\n[room]\nwidth = 10.0\ndepth = 10.0\n[crowd]\ncount = 4\n[[obstacles.moving]]\npath = [[-3.0, 0.0], [3.0, 0.0]]\nspeed = 0.5\nradius = 0.3\n",
+        )
+        .unwrap();
+        s.controller = ControllerSpec::parts("none", "apf-users", curvature);
+        let mut c = reg.crowd(&s).unwrap();
+        c.run_to_stop(&mut ()).unwrap();
+        c.crowd.summaries()
+    };
+    let checked = walk("dynamic-apf-checked");
+    assert!(hits.load(std::sync::atomic::Ordering::Relaxed) > 10_000);
+    assert_eq!(checked, walk("dynamic-apf"));
+}
+
+/// The kept wall force is used only at the step and position it was read at. Alone in a
+/// 10 x 10 m room heading +z, the walls' push decides the turn's side: at (-4, 0) it points
+/// east (clockwise, g_C > 0), at (4, 0) west (g_C < 0), and at (-1, 0) east but west once a
+/// 1 m box stands at x 0..1. Priority read at (-4, 0) then the gain at (4, 0) at the same
+/// step, or at (-1, 0) a step later with the box, give what a fresh part gives there.
+#[test]
+fn the_priority_force_is_not_used_elsewhere() {
+    let s = Space::new(&RoomShape::Rect {
+        width: 10.0,
+        depth: 10.0,
+    })
+    .unwrap();
+    let mut with_box = s.clone();
+    with_box
+        .set_obstacles(vec![crate::geom::space::Obstacle::square(
+            Vec2::new(0.5, 0.0),
+            1.0,
+        )])
+        .unwrap();
+    let north = 90f32.to_radians();
+    let (west, east, mid) = (
+        User::at(Vec2::new(-4.0, 0.0), north),
+        User::at(Vec2::new(4.0, 0.0), north),
+        User::at(Vec2::new(-1.0, 0.0), north),
+    );
+    let gain = |u: &User, space: &Space, step: u64, part: &mut MessingerUsers| {
+        part.gain(&Context::new(u, space, 0.2, step, (1.0, 0.0), NO_HISTORY))
+            .unwrap()
+    };
+    let fresh =
+        |u: &User, space: &Space, step: u64| gain(u, space, step, &mut MessingerUsers::dynamic());
+    assert!(fresh(&west, &s, 0) > 0.0 && fresh(&east, &s, 0) < 0.0);
+    assert!(fresh(&mid, &s, 1) > 0.0 && fresh(&mid, &with_box, 1) < 0.0);
+    // Elsewhere at the same step.
+    let mut part = MessingerUsers::dynamic();
+    part.priority(&Context::new(&west, &s, 0.2, 0, (1.0, 0.0), NO_HISTORY))
+        .unwrap();
+    assert_eq!(
+        gain(&east, &s, 0, &mut part).to_bits(),
+        fresh(&east, &s, 0).to_bits()
+    );
+    // The same place a step later, the box there now.
+    let mut part = MessingerUsers::dynamic();
+    part.priority(&Context::new(&mid, &s, 0.2, 0, (1.0, 0.0), NO_HISTORY))
+        .unwrap();
+    assert_eq!(
+        gain(&mid, &with_box, 1, &mut part).to_bits(),
+        fresh(&mid, &with_box, 1).to_bits()
+    );
+}
