@@ -59,6 +59,9 @@ fn bench(c: &mut Criterion) {
         });
         let s = j.crowd.summary();
         let steps = (j.crowd.cycles() * USERS) as f64 / 1000.0;
+        if steps == 0.0 {
+            continue; // filtered out
+        }
         eprintln!(
             "{name}: {:.1} resets per 1,000 user-steps ({:.1} wall, {:.1} user)",
             s.resets as f64 / steps,
@@ -76,6 +79,9 @@ fn bench(c: &mut Criterion) {
             b.iter(|| j.run(CYCLES, &mut ()).unwrap())
         });
         let steps = j.sim.metrics().steps as f64 / 1000.0;
+        if steps == 0.0 {
+            continue; // filtered out
+        }
         eprintln!(
             "{name}: {:.1} resets per 1,000 steps",
             j.summary().resets as f64 / steps
