@@ -185,7 +185,7 @@ fn allowed_heading_if(
     chosen: f32,
     also: impl Fn(f32) -> bool,
 ) -> Option<(f32, bool)> {
-    let ok = |a: f32| space.step_ok(p, dir(a), STEP, buffer) && also(a);
+    let ok = |a: f32| also(a) && space.step_ok(p, dir(a), STEP, buffer);
     let new = wrap_angle(chosen);
     if ok(new) {
         return Some((new, false));
@@ -585,7 +585,8 @@ impl Sim {
     fn heading_among_others(&self, p: Vec2, chosen: f32) -> Option<(f32, bool)> {
         let (rule, ub, others) = (self.user_rule, self.user_buffer, &self.others);
         let clear = |a: f32| !any_triggers(rule, p, dir(a), others, ub);
-        let ok = |a: f32| self.space.step_ok(p, dir(a), STEP, self.buffer) && clear(a);
+        // The user check first: it is the cheap one.
+        let ok = |a: f32| clear(a) && self.space.step_ok(p, dir(a), STEP, self.buffer);
         let chosen = wrap_angle(chosen);
         if ok(chosen) {
             return Some((chosen, false));
