@@ -107,7 +107,11 @@ fn four_users_walk_the_single_room_file() {
     let p = j.crowd.user(3).user();
     assert_eq!(p.phys_pos, Vec2::new(4.0, 0.0));
     // Direction (0, -1): the heading -90 degrees (its cosine is -4e-8 in f32).
-    assert!((p.phys_dir - Vec2::new(0.0, -1.0)).length() < 1e-6, "{}", p.phys_dir);
+    assert!(
+        (p.phys_dir - Vec2::new(0.0, -1.0)).length() < 1e-6,
+        "{}",
+        p.phys_dir
+    );
     let mut obs = Resets::default();
     while !j.done() {
         j.step(&mut obs).unwrap();

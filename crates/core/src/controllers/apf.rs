@@ -592,6 +592,24 @@ impl ApfReset {
     }
 }
 
+/// Where the APF reset reads the field from `p`: how far out along the nearest surface's
+/// normal `n` (half a piece, unless that point is nearer another surface: a gap narrower than
+/// a piece, where the probe would read the far side's push), and `n`.
+pub(crate) fn reset_probe(space: &Space, p: Vec2) -> (f32, Vec2) {
+    let (_, dist, n) = nearest_surface(space, p);
+    let half = PIECE_LENGTH / 2.0;
+    let want = (half - dist).max(0.0);
+    let out = if want > 0.0
+        && space.free_length(p, n, 0.0, want) >= want
+        && space.clearance(p + want * n) >= half - SURFACE_EPS
+    {
+        want
+    } else {
+        0.0
+    };
+    (out, n)
+}
+
 impl ResetPolicy for ApfReset {
     fn heading(&mut self, ctx: &Context) -> Result<f32, Error> {
         let space = ctx.space();
@@ -603,19 +621,7 @@ impl ResetPolicy for ApfReset {
             }
             return Ok(angle_of(f));
         }
-        let (_, dist, n) = nearest_surface(space, p);
-        // Half a piece out along the normal, unless that point is nearer another surface (a
-        // gap narrower than a piece, where the probe would read the far side's push).
-        let half = PIECE_LENGTH / 2.0;
-        let want = (half - dist).max(0.0);
-        let out = if want > 0.0
-            && space.free_length(p, n, 0.0, want) >= want
-            && space.clearance(p + want * n) >= half - SURFACE_EPS
-        {
-            want
-        } else {
-            0.0
-        };
+        let (out, n) = reset_probe(space, p);
         let f = self.field.direction(space, p + out * n)?;
         if f == Vec2::ZERO {
             return Ok(space.furthest_free(p, ctx.reset_buffer()).0);

@@ -36,13 +36,12 @@
 //! users.
 
 use crate::controllers::apf::{
-    ApfField, ApfKind, ApfReset, ApfSteering, Falloff, PIECE_LENGTH, thomas_sum,
+    ApfField, ApfKind, ApfReset, ApfSteering, Falloff, reset_probe, thomas_sum,
 };
 use crate::error::Error;
 use crate::geom::fastpow::pow_pos;
 use crate::geom::math::angle_of;
-use crate::geom::nearest::{ON_SURFACE2, nearest_surface};
-use crate::geom::space::SURFACE_EPS;
+use crate::geom::nearest::ON_SURFACE2;
 use crate::registry::{Info, Part, Registry, Slot};
 use crate::scenario::ControllerSpec;
 use crate::sim::others::OtherUser;
@@ -336,19 +335,8 @@ impl ResetPolicy for UsersReset {
         let space = ctx.space();
         let u = ctx.user();
         let p = u.phys_pos;
-        let (_, dist, n) = nearest_surface(space, p);
-        // Half a piece out along the normal, unless that point is nearer another surface
-        // (`ApfReset`'s probe).
-        let half = PIECE_LENGTH / 2.0;
-        let want = (half - dist).max(0.0);
-        let out = if want > 0.0
-            && space.free_length(p, n, 0.0, want) >= want
-            && space.clearance(p + want * n) >= half - SURFACE_EPS
-        {
-            want
-        } else {
-            0.0
-        };
+        // `ApfReset`'s probe.
+        let (out, n) = reset_probe(space, p);
         let walls = self.field.force(space, p + out * n)?;
         let f = (walls + users_force(p, u.phys_dir(), others, false)).normalize_or_zero();
         if f == Vec2::ZERO {
