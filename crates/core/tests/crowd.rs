@@ -295,3 +295,41 @@ fn crowd_fields_are_checked_with_their_names() {
         assert!(p.first().is_some_and(|p| p.field == field), "{text}: {p:?}");
     }
 }
+
+/// `settle` then `step` is one cycle: a crowd settled before every cycle (as an RL
+/// environment observes it) walks exactly as one that only steps, resets and all.
+#[test]
+fn settling_first_walks_the_same_cycles() {
+    let reg = Registry::builtin();
+    let s = scenario(
+        "steps = 3000\n[room]\nwidth = 8.0\ndepth = 8.0\n[crowd]\ncount = 4\n[[obstacles.moving]]\npath = [[-2.0, 2.0], [2.0, 2.0]]\nradius = 0.3\n",
+    );
+    let walk = |settle: bool| {
+        let mut c = reg.crowd(&s).unwrap();
+        let mut seen = Resets::default();
+        for _ in 0..3000 {
+            if settle {
+                let mut rs: Vec<&mut dyn rdw_core::sim::Redirector> =
+                    c.controllers.iter_mut().map(|c| c.redirector()).collect();
+                c.crowd.settle(&mut rs, &mut seen).unwrap();
+            }
+            c.step(&mut seen).unwrap();
+        }
+        let poses: Vec<[u32; 3]> = c
+            .crowd
+            .users()
+            .iter()
+            .map(|u| {
+                let u = u.user();
+                [u.phys_pos.x, u.phys_pos.y, u.phys_heading].map(f32::to_bits)
+            })
+            .collect();
+        (seen.0, poses)
+    };
+    let (a, b) = (walk(false), walk(true));
+    assert!(
+        a.0.iter().any(|r| r.2 == ResetCause::User)
+            && a.0.iter().any(|r| r.2 == ResetCause::Obstacle)
+    );
+    assert_eq!(a, b);
+}

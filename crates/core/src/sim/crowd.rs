@@ -149,6 +149,8 @@ pub struct Crowd {
     others: Vec<OtherUser>,
     prio: Vec<Option<f32>>,
     reset_rooms: Vec<bool>,
+    /// Whether this cycle's opening ran (`settle`, then `step`).
+    opened: bool,
 }
 
 /// The per-user seed: user 0 keeps the scenario's (one user is the paper's run), the others
@@ -199,6 +201,7 @@ impl Crowd {
             others: Vec::with_capacity(n),
             prio: Vec::with_capacity(n),
             reset_rooms: vec![false; layout.spaces.len()],
+            opened: false,
             sims,
         };
         if !c.movers.is_empty() {
@@ -272,13 +275,11 @@ impl Crowd {
         }
     }
 
-    /// One cycle: every user's decisions in priority order, then every move, then the moving
-    /// obstacles'. `rs[i]` decides for user `i`.
-    pub fn step<O: CrowdObserver + ?Sized>(
-        &mut self,
-        rs: &mut [&mut dyn Redirector],
-        obs: &mut O,
-    ) -> Result<(), Error> {
+    /// The cycle's opening, once per cycle: every user's view of the others, the resets
+    /// others call for (users of its room, a moving obstacle touching), the priority order,
+    /// and in separate rooms the synchronised reset. Every decision of the cycle reads the
+    /// others as they stood at its start, so no rule depends on who decides first.
+    fn open(&mut self, rs: &mut [&mut dyn Redirector]) -> Result<(), Error> {
         let n = self.sims.len();
         if rs.len() != n {
             return Err(Error::invalid(
@@ -286,10 +287,9 @@ impl Crowd {
                 format!("{} for {n} users", rs.len()),
             ));
         }
-        // The cycle's start: every user's view of the others, its priority, and the resets
-        // others call for (users of its room, a moving obstacle touching). Every decision of
-        // the cycle reads the others as they stood at its start, so no rule depends on who
-        // decides first.
+        if self.opened {
+            return Ok(());
+        }
         let mut prio = std::mem::take(&mut self.prio);
         prio.clear();
         for i in 0..n {
@@ -344,6 +344,41 @@ impl Crowd {
             }
         }
         self.reset_rooms.fill(false);
+        self.opened = true;
+        Ok(())
+    }
+
+    /// The cycle up to its gains: the opening, then each user's next target, turn and reset
+    /// in priority order, nothing moved (an RL environment takes its observation here, after
+    /// the reset its last action led to). The next `step` finishes the same cycle.
+    pub fn settle<O: CrowdObserver + ?Sized>(
+        &mut self,
+        rs: &mut [&mut dyn Redirector],
+        obs: &mut O,
+    ) -> Result<(), Error> {
+        self.open(rs)?;
+        for k in 0..self.sims.len() {
+            let i = self.order[k];
+            let mut tag = Tagged {
+                user: i,
+                inner: &mut *obs,
+            };
+            if self.sims[i].settle(&mut *rs[i], &mut tag)?.is_some() {
+                self.reset_rooms[self.rooms[i]] = true;
+            }
+        }
+        Ok(())
+    }
+
+    /// One cycle: every user's decisions in priority order, then every move, then the moving
+    /// obstacles'. `rs[i]` decides for user `i`. After `settle` it finishes that cycle.
+    pub fn step<O: CrowdObserver + ?Sized>(
+        &mut self,
+        rs: &mut [&mut dyn Redirector],
+        obs: &mut O,
+    ) -> Result<(), Error> {
+        self.open(rs)?;
+        let n = self.sims.len();
         for k in 0..n {
             let i = self.order[k];
             let mut tag = Tagged {
@@ -364,6 +399,7 @@ impl Crowd {
             };
             self.sims[i].apply(d, &mut tag)?;
         }
+        self.opened = false;
         self.cycles += 1;
         if self.movers.is_empty() {
             Ok(())
