@@ -143,3 +143,17 @@ def test_bad_input_names_the_field():
         env.step({"user_0": float("nan"), "user_1": 0.0})
     with pytest.raises(ValueError, match="agent"):
         env.action_space("user_5")
+
+
+def test_evaluate_of_a_crowd_is_rdw_eval_json(rdw_bin, tmp_path):
+    import json
+    import subprocess
+
+    f = tmp_path / "four.toml"
+    f.write_text(FOUR_USERS)
+    got = rdw.evaluate({"room_file": f}, steps=1500)
+    out = subprocess.run([rdw_bin, "eval", "--json", "--room-file", str(f), "--steps", "1500"],
+                         check=True, capture_output=True, text=True).stdout
+    assert got == json.loads(out)
+    assert list(got) == ["crowd", "users"] and len(got["users"]) == 4
+    assert got["crowd"]["resets"] == sum(u["resets"] for u in got["users"]) > 0

@@ -13,6 +13,13 @@
 //! check, turn and reset are made in the cycle's priority order, and the cycle stops before
 //! any user moves. The next `step` runs the cycle again with the agents' gains; its settling
 //! finds nothing left to do. So one user walks exactly as `Env` does, bit for bit.
+//!
+//! Two things differ from a `CrowdJourney` of several users because each step runs the
+//! cycle's opening twice (settling, then walking): a moving obstacle's touch cooldown
+//! (`crowd::TOUCH_COOLDOWN`, 10 cycles) counts down twice a step, so it lasts 5 steps; and
+//! the user-user check is asked again after the settling resets (a user whose reset found no
+//! heading away from the others resets again before walking). A `Crowd` method that settles
+//! without moving would remove both.
 
 use crate::error::Error;
 use crate::registry::Registry;
