@@ -19,6 +19,11 @@ pub struct Config {
     pub seed: u64,
     /// Environments stepped in parallel.
     pub envs: usize,
+    /// Users walking each environment's room at once (issue 25; 1-8, the curvature part):
+    /// one policy acts for every user (parameter sharing over `rdw_core::rl::crowd_env`),
+    /// each user's experiences a trajectory of its own. 1: the paper's single user.
+    #[serde(skip_serializing_if = "is_one")]
+    pub users: usize,
     /// Simulation steps per episode.
     pub episode_steps: u64,
     /// Experiences per update.
@@ -68,6 +73,10 @@ pub struct Config {
     pub scenario: Option<rdw_core::Scenario>,
 }
 
+fn is_one(n: &usize) -> bool {
+    *n == 1
+}
+
 impl Default for Config {
     fn default() -> Self {
         Config {
@@ -77,6 +86,7 @@ impl Default for Config {
             steps: 16_000_000,
             seed: 1,
             envs: 16,
+            users: 1,
             episode_steps: 10_000,
             buffer_size: 20_480,
             batch_size: 2_048,
@@ -182,6 +192,26 @@ impl Config {
             if v > max {
                 return Err(format!("{k} must be at most {max}, got {v}"));
             }
+        }
+        if !(1..=rdw_core::scenario::crowd::MAX_USERS).contains(&self.users) {
+            return Err(format!(
+                "users must be in 1..={}, got {}",
+                rdw_core::scenario::crowd::MAX_USERS,
+                self.users
+            ));
+        }
+        if self.users > 1 && self.component != "curvature" {
+            return Err(format!(
+                "users: several users train the curvature part only, not {}",
+                self.component
+            ));
+        }
+        if self.users > 1 && !(self.buffer_size / self.envs.max(1)).is_multiple_of(self.users) {
+            return Err(format!(
+                "users: buffer_size / envs ({}) must be a multiple of users ({})",
+                self.buffer_size / self.envs.max(1),
+                self.users
+            ));
         }
         if self.buffer_size < self.batch_size || !self.buffer_size.is_multiple_of(self.envs) {
             return Err(format!(

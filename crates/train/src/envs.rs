@@ -1,5 +1,6 @@
-//! Training environments: the redirected-walking `rdw_core::Env` and gymnasium's
-//! Pendulum-v1 (the PPO validation task).
+//! Training environments: the redirected-walking `rdw_core::Env`, several users of one crowd
+//! (`rdw_core::rl::crowd_env::CrowdEnv`, one policy for all: parameter sharing) and
+//! gymnasium's Pendulum-v1 (the PPO validation task).
 
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -24,6 +25,19 @@ pub trait TrainEnv: Send {
     fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String>;
     /// `action` is the raw Gaussian sample; the environment clips it.
     fn step(&mut self, action: &[f32]) -> Result<StepOut, String>;
+    /// Agents acting at once with one policy (parameter sharing); 1 but for a crowd.
+    fn agents(&self) -> usize {
+        1
+    }
+    /// Every agent's first observation (one agent: `reset`'s).
+    fn reset_agents(&mut self, seed: u64) -> Result<Vec<Vec<f32>>, String> {
+        Ok(vec![self.reset(seed)?])
+    }
+    /// One step of every agent, `actions()` values each, agent after agent (one agent:
+    /// `step`'s).
+    fn step_agents(&mut self, actions: &[f32]) -> Result<Vec<StepOut>, String> {
+        Ok(vec![self.step(actions)?])
+    }
 }
 
 /// The training scenario: the configuration's own, or the paper's room (15 x 15 m) with
@@ -103,6 +117,83 @@ impl TrainEnv for RdwEnv {
             resets: t.resets,
             metres,
         })
+    }
+}
+
+/// Several users of one crowd (`train --users N`): each user's curvature gain is an agent's
+/// action, observed and rewarded as the single-user environment does (`CrowdEnv`).
+pub struct CrowdTrainEnv {
+    env: rdw_core::rl::crowd_env::CrowdEnv,
+}
+
+impl CrowdTrainEnv {
+    /// The crowd of `scenario` with `users` users (`[crowd] count`, as `rdw eval --users`).
+    pub fn new(
+        mut scenario: Scenario,
+        users: usize,
+        episode_steps: u64,
+        delta_penalty: f32,
+    ) -> Result<Self, String> {
+        if scenario.users.is_empty() {
+            scenario.crowd.count = users;
+        } else if scenario.users.len() != users {
+            return Err(format!(
+                "users: {users}, but the scenario lists {} [[users]]",
+                scenario.users.len()
+            ));
+        }
+        let env =
+            rdw_core::rl::crowd_env::CrowdEnv::with_registry(scenario, episode_steps, registry())
+                .and_then(|e| e.with_delta_penalty(delta_penalty))
+                .map_err(|e| e.to_string())?;
+        Ok(CrowdTrainEnv { env })
+    }
+}
+
+impl TrainEnv for CrowdTrainEnv {
+    fn obs_size(&self) -> usize {
+        rdw_core::OBS_SIZE
+    }
+    fn actions(&self) -> usize {
+        1
+    }
+    fn agents(&self) -> usize {
+        self.env.users()
+    }
+    /// User 0's first observation (the shape probe); training resets every agent.
+    fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String> {
+        self.reset_agents(seed).map(|mut o| o.swap_remove(0))
+    }
+    fn step(&mut self, _action: &[f32]) -> Result<StepOut, String> {
+        Err("a crowd steps every user at once (step_agents)".into())
+    }
+    fn reset_agents(&mut self, seed: u64) -> Result<Vec<Vec<f32>>, String> {
+        self.env
+            .reset(seed)
+            .map(|o| o.iter().map(|o| o.to_vec()).collect())
+            .map_err(|e| e.to_string())
+    }
+    fn step_agents(&mut self, actions: &[f32]) -> Result<Vec<StepOut>, String> {
+        let before: Vec<f64> = self
+            .env
+            .crowd()
+            .users()
+            .iter()
+            .map(|s| s.metrics().physical_m)
+            .collect();
+        let ts = self.env.step(actions).map_err(|e| e.to_string())?;
+        Ok(ts
+            .into_iter()
+            .enumerate()
+            .map(|(i, t)| StepOut {
+                obs: t.obs.to_vec(),
+                reward: t.reward,
+                done: t.truncated,
+                sim_steps: t.sim_steps,
+                resets: t.resets,
+                metres: self.env.crowd().user(i).metrics().physical_m - before[i],
+            })
+            .collect())
     }
 }
 

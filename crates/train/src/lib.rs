@@ -101,6 +101,12 @@ pub fn component(cfg: &Config) -> Option<Component> {
 
 pub fn make_env(cfg: &Config) -> Result<Box<dyn TrainEnv>, String> {
     Ok(match component(cfg) {
+        Some(_) if cfg.users > 1 => Box::new(envs::CrowdTrainEnv::new(
+            envs::scenario(cfg),
+            cfg.users,
+            cfg.episode_steps,
+            cfg.delta_penalty as f32,
+        )?),
         Some(c) => Box::new(RdwEnv::new(
             c,
             envs::scenario(cfg),

@@ -34,6 +34,10 @@ struct Cli {
     /// Parallel environments.
     #[arg(long)]
     envs: Option<usize>,
+    /// Users walking each environment's room at once, one policy for all (parameter
+    /// sharing; the curvature part; 1-8).
+    #[arg(long)]
+    users: Option<usize>,
     /// Simulation steps per episode.
     #[arg(long)]
     episode_steps: Option<u64>,
@@ -117,6 +121,7 @@ fn job(cli: Cli) -> Result<Job, Fail> {
         lambda,
         delta_penalty,
         envs,
+        users,
         episode_steps,
         eval_steps
     );

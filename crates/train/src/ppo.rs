@@ -122,6 +122,9 @@ struct Rec {
 pub struct Slot {
     env: Box<dyn TrainEnv>,
     obs: Vec<f32>,
+    /// A crowd's agents' observations (`TrainEnv::agents` > 1; empty otherwise) and returns.
+    agent_obs: Vec<Vec<f32>>,
+    agent_reward: Vec<f64>,
     index: u64,
     episode: u64,
     ep_reward: f64,
@@ -149,10 +152,17 @@ impl Slot {
         episode: u64,
         base_seed: u64,
     ) -> Result<Self, String> {
-        let obs = env.reset(episode_seed(base_seed, index, episode))?;
+        let seed = episode_seed(base_seed, index, episode);
+        let (obs, agent_obs) = if env.agents() > 1 {
+            (vec![], env.reset_agents(seed)?)
+        } else {
+            (env.reset(seed)?, vec![])
+        };
         Ok(Slot {
+            agent_reward: vec![0.0; agent_obs.len()],
             env,
             obs,
+            agent_obs,
             index,
             episode,
             ep_reward: 0.0,
@@ -174,6 +184,116 @@ struct Collected {
     t_act: f64,
 }
 
+impl Collected {
+    fn with_capacity(steps: usize) -> Self {
+        Collected {
+            recs: Vec::with_capacity(steps),
+            last_value: 0.0,
+            finished: vec![],
+            sim_steps: 0,
+            resets: 0,
+            metres: 0.0,
+            reward: 0.0,
+            t_env: 0.0,
+            t_act: 0.0,
+        }
+    }
+}
+
+/// A crowd's rollout (parameter sharing): `steps` experiences in all, `steps / agents`
+/// cycles, each agent's actions drawn from the one policy in agent order; one trajectory
+/// (`Collected`) per agent, so GAE runs per user.
+fn collect_agents(
+    slot: &mut Slot,
+    steps: usize,
+    nets: &Nets,
+    norm: &Normalizer,
+    rng: &mut Pcg64Mcg,
+) -> Result<Vec<Collected>, Stop> {
+    let std: Vec<f32> = nets.log_std().iter().map(|l| l.exp()).collect();
+    let log_std_sum: f32 = nets.log_std().iter().sum();
+    let k = nets.actions;
+    let m = slot.agent_obs.len();
+    let cycles = steps / m;
+    let mut cs: Vec<Collected> = (0..m).map(|_| Collected::with_capacity(cycles)).collect();
+    let mut actions = vec![0.0f32; m * k];
+    let mut drawn: Vec<(f32, f32)> = vec![(0.0, 0.0); m];
+    for _ in 0..cycles {
+        let t0 = Instant::now();
+        for j in 0..m {
+            let x = normalize_rows(norm, &slot.agent_obs[j]);
+            let (mu, value) = nets.forward(&x);
+            let mut logp = -log_std_sum - 0.5 * LN_2PI as f32 * k as f32;
+            for i in 0..k {
+                let z = normal(rng);
+                actions[j * k + i] = mu[i] + std[i] * z;
+                logp -= 0.5 * z * z;
+            }
+            if let Some(a) = actions[j * k..(j + 1) * k]
+                .iter()
+                .chain([&value, &logp])
+                .find(|a| !a.is_finite())
+            {
+                return Err(Stop::Diverged(format!(
+                    "the policy gave a non-finite action or value ({a}) in environment {}, user {j}",
+                    slot.index
+                )));
+            }
+            drawn[j] = (value, logp);
+        }
+        let t1 = Instant::now();
+        let outs = slot.env.step_agents(&actions)?;
+        let t2 = Instant::now();
+        if outs.len() != m {
+            return Err(Stop::Failed(format!(
+                "environment {} gave {} transitions for {m} users",
+                slot.index,
+                outs.len()
+            )));
+        }
+        let done = outs[0].done;
+        for (j, out) in outs.into_iter().enumerate() {
+            let c = &mut cs[j];
+            c.t_env += if j == 0 { (t2 - t1).as_secs_f64() } else { 0.0 };
+            slot.agent_reward[j] += out.reward as f64;
+            c.sim_steps += out.sim_steps;
+            c.resets += out.resets;
+            c.metres += out.metres;
+            c.reward += out.reward as f64;
+            let obs = std::mem::replace(&mut slot.agent_obs[j], out.obs);
+            let mut final_value = 0.0;
+            if done {
+                final_value = nets.value(&normalize_rows(norm, &slot.agent_obs[j]));
+                c.finished.push(slot.agent_reward[j]);
+                slot.agent_reward[j] = 0.0;
+            }
+            c.recs.push(Rec {
+                obs,
+                action: actions[j * k..(j + 1) * k].to_vec(),
+                logp: drawn[j].1,
+                value: drawn[j].0,
+                reward: out.reward,
+                done,
+                final_value,
+                sim_steps: out.sim_steps,
+            });
+        }
+        if done {
+            slot.episode += 1;
+            let t3 = Instant::now();
+            slot.agent_obs =
+                slot.env
+                    .reset_agents(episode_seed(slot.base_seed, slot.index, slot.episode))?;
+            cs[0].t_env += t3.elapsed().as_secs_f64();
+        }
+        cs[0].t_act += (t1 - t0).as_secs_f64() + (Instant::now() - t2).as_secs_f64();
+    }
+    for (j, c) in cs.iter_mut().enumerate() {
+        c.last_value = nets.value(&normalize_rows(norm, &slot.agent_obs[j]));
+    }
+    Ok(cs)
+}
+
 fn collect(
     slot: &mut Slot,
     steps: usize,
@@ -184,17 +304,7 @@ fn collect(
     let std: Vec<f32> = nets.log_std().iter().map(|l| l.exp()).collect();
     let log_std_sum: f32 = nets.log_std().iter().sum();
     let k = nets.actions;
-    let mut c = Collected {
-        recs: Vec::with_capacity(steps),
-        last_value: 0.0,
-        finished: vec![],
-        sim_steps: 0,
-        resets: 0,
-        metres: 0.0,
-        reward: 0.0,
-        t_env: 0.0,
-        t_act: 0.0,
-    };
+    let mut c = Collected::with_capacity(steps);
     for _ in 0..steps {
         let t0 = Instant::now();
         let x = normalize_rows(norm, &slot.obs);
@@ -311,15 +421,23 @@ pub fn iterate(state: &mut State, slots: &mut [Slot]) -> Result<Row, Stop> {
         .map(|s| {
             let mut rng =
                 Pcg64Mcg::seed_from_u64(episode_seed(cfg.seed ^ 0x726f_6c6c, s.index, update));
-            collect(s, per_env, nets, norm, &mut rng)
+            if s.agent_obs.is_empty() {
+                collect(s, per_env, nets, norm, &mut rng).map(|c| vec![c])
+            } else {
+                collect_agents(s, per_env, nets, norm, &mut rng)
+            }
         })
-        .collect::<Result<_, _>>()?;
+        .collect::<Result<Vec<Vec<Collected>>, _>>()?
+        .into_iter()
+        .flatten()
+        .collect();
     let t_rollout = start.elapsed().as_secs_f64();
 
     // GAE per environment, cut at episode ends and every time_horizon experiences.
     let n = state.nets.obs;
     let k = state.nets.actions;
-    let total = per_env * slots.len();
+    // per_env * slots (a crowd's users share its per_env experiences).
+    let total: usize = collected.iter().map(|c| c.recs.len()).sum();
     let mut obs = Vec::with_capacity(total * n);
     let mut act = Vec::with_capacity(total * k);
     let (mut logp, mut vold, mut adv, mut ret) = (vec![], vec![], vec![], vec![]);
