@@ -6,7 +6,7 @@
 use crate::scenario_args::ScenarioArgs;
 use crate::{output, progress};
 use clap::Args;
-use rdw_core::sim::crowd::{CrowdJourney, CrowdSummary};
+use rdw_core::sim::crowd::{CrowdJourney, CrowdObserver, CrowdSummary};
 use rdw_core::{Error, Registry, Scenario, Summary, TraceRecorder, TraceRow};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -59,21 +59,15 @@ pub fn eval(reg: &Registry, a: &EvalArgs) -> Result<(), Error> {
     if let Some(n) = a.users {
         set_users(&mut s, n)?;
     }
-    if s.is_crowd() {
-        if a.trace.is_some() {
-            return Err(Error::invalid(
-                "trace",
-                "a crowd (several users, rooms or moving obstacles) writes no trace yet",
-            ));
-        }
-        return eval_crowd(reg, &s, a.json);
-    }
     if let Some(p) = &a.trace {
         // Checked before the walk: the trace must not replace an input or an existing file.
         let mut inputs = a.scenario.inputs();
         output::scenario_inputs(reg, &s, &mut inputs);
         rdw_io::create_parent(p).map_err(output::io_err("trace"))?;
         rdw_io::check_output(p, a.overwrite, &inputs).map_err(output::io_err("trace"))?;
+    }
+    if s.is_crowd() {
+        return eval_crowd(reg, &s, a);
     }
     let mut journey = reg.journey(&s)?;
     let label = journey.label();
@@ -125,17 +119,56 @@ pub fn set_users(s: &mut Scenario, n: usize) -> Result<(), Error> {
     Ok(())
 }
 
-/// Walks a crowd scenario to its stop rule with the progress bar; prints the table or JSON.
-fn eval_crowd(reg: &Registry, s: &Scenario, json: bool) -> Result<(), Error> {
+/// A crowd's trace: each user's rows (`TraceRecorder`, every `stride` steps and every reset).
+struct CrowdTrace(Vec<TraceRecorder>);
+
+impl CrowdObserver for CrowdTrace {
+    fn on_reset(&mut self, user: usize, e: &rdw_core::ResetEvent) {
+        rdw_core::Observer::on_reset(&mut self.0[user], e);
+    }
+    fn on_step(&mut self, user: usize, e: &rdw_core::StepEvent) {
+        rdw_core::Observer::on_step(&mut self.0[user], e);
+    }
+}
+
+/// The CSV of a crowd's trace: the single-user trace's columns after a `user` column, user 0's
+/// rows first.
+fn crowd_trace_csv(trace: &mut CrowdTrace) -> String {
+    let mut csv = format!("user,{}\n", TraceRow::CSV_HEADER);
+    for (i, rec) in trace.0.iter_mut().enumerate() {
+        for row in rec.take() {
+            let _ = writeln!(csv, "{i},{}", row.csv());
+        }
+    }
+    csv
+}
+
+/// Walks a crowd scenario to its stop rule with the progress bar, writes its trace if asked
+/// (checked before by `eval`); prints the table or JSON.
+fn eval_crowd(reg: &Registry, s: &Scenario, a: &EvalArgs) -> Result<(), Error> {
     let mut journey = reg.crowd(s)?;
+    let mut trace = CrowdTrace(
+        (0..journey.crowd.len())
+            .map(|_| TraceRecorder::new(a.trace_stride))
+            .collect(),
+    );
     let bar = progress::bar(1000, "walking");
     let t0 = std::time::Instant::now();
     while !journey.done() {
-        journey.advance(10_000, &mut ())?;
+        if a.trace.is_some() {
+            journey.advance(10_000, &mut trace)?;
+        } else {
+            journey.advance(10_000, &mut ())?;
+        }
         bar.set_position((journey.progress() * 1000.0) as u64);
+    }
+    if let Some(p) = &a.trace {
+        let csv = crowd_trace_csv(&mut trace);
+        rdw_io::write_atomic(p, csv.as_bytes()).map_err(output::io_err("trace"))?;
     }
     let seconds = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
+    let json = a.json;
     let text = if json {
         format!("{}\n", crowd_json(&journey))
     } else {

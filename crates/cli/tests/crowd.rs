@@ -1,5 +1,5 @@
 //! `rdw eval` on crowds (issue 25): several users in a room file, `--users N`, separate rooms
-//! and moving obstacles through `Registry::crowd`; the JSON's shape and its sums; errors
+//! and moving obstacles through `Registry::crowd`; the JSON's shape and its sums; the trace; errors
 //! exit 2 with one line naming the field.
 
 mod common;
@@ -218,15 +218,6 @@ fn crowd_errors_name_the_field() {
             ],
             "obstacles.random",
         ),
-        (
-            vec![
-                "--users".into(),
-                "2".into(),
-                "--trace".into(),
-                d.join("t.csv").display().to_string(),
-            ],
-            "trace",
-        ),
     ];
     for (extra, field) in cases {
         let mut args = vec!["eval".to_string(), "--steps".into(), "100".into()];
@@ -237,6 +228,52 @@ fn crowd_errors_name_the_field() {
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
         assert!(err.contains(field), "{args:?}: expected {field} in {err}");
     }
-    assert!(!d.join("t.csv").exists(), "no trace written");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// `--trace` on a crowd: the single-user trace's columns after a `user` column; every user's
+/// rows, a row per reset (the JSON's resets of that user) and every 100th step; an existing
+/// file is not replaced without --overwrite.
+#[test]
+fn a_crowd_trace_has_a_user_column_and_every_reset() {
+    let d = dir("trace");
+    let f = d.join("four.toml");
+    std::fs::write(&f, FOUR).unwrap();
+    let t = d.join("t.csv");
+    let common = [
+        "eval",
+        "--room-file",
+        f.to_str().unwrap(),
+        "--steps",
+        "1500",
+    ];
+    let (code, _, err) = rdw(&[
+        &common[..],
+        &["--trace", t.to_str().unwrap(), "--trace-stride", "100"],
+    ]
+    .concat());
+    assert_eq!(code, 0, "{err}");
+    let v = json(&[&common[..], &["--json"]].concat());
+    let csv = std::fs::read_to_string(&t).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("user,step,phys_x,phys_z,phys_heading_deg,virt_x,virt_z,translation,curvature,reset")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    for (i, s) in v["users"].as_array().unwrap().iter().enumerate() {
+        let mine: Vec<&Vec<&str>> = rows.iter().filter(|r| r[0] == i.to_string()).collect();
+        let resets = mine.iter().filter(|r| r[9] == "1").count() as u64;
+        assert_eq!(resets, u(s, "resets"), "user {i}");
+        let strided = mine
+            .iter()
+            .filter(|r| r[1].parse::<u64>().unwrap() % 100 == 0)
+            .count();
+        assert!(strided >= 15, "user {i}: {strided} strided rows");
+    }
+    let (code, _, err) = rdw(&[&common[..], &["--trace", t.to_str().unwrap()]].concat());
+    assert_eq!(code, 2, "an existing trace is kept: {err}");
+    assert!(err.contains("trace"), "{err}");
+    assert_eq!(std::fs::read_to_string(&t).unwrap(), csv);
     std::fs::remove_dir_all(&d).unwrap();
 }
