@@ -331,6 +331,9 @@ impl CrowdEnv {
             self.crowd.step(&mut rs, &mut self.seen)?;
         }
         let applied = std::mem::take(&mut self.seen.gains);
+        // A reset the walking cycle made before its move (several users only: the user-user
+        // check asked again, see the module doc) is charged to this action too.
+        let walked_reset = std::mem::take(&mut self.seen.reset);
         // Settle the next targets and resets now, so this action is charged its reset.
         self.settle()?;
         let mut out = Vec::with_capacity(n);
@@ -348,7 +351,7 @@ impl CrowdEnv {
                     last_curvature: last[i].1,
                     translation: g.translation,
                     last_translation: last[i].0,
-                    reset: self.seen.reset[i],
+                    reset: self.seen.reset[i] || walked_reset[i],
                     rays: &r,
                     delta_weight: self.delta_weight,
                 },
