@@ -461,6 +461,40 @@ mod tests {
         assert!(CrowdEnv::new(Scenario::default(), 0).is_err());
     }
 
+    /// Separate rooms (OpenRDW2): a reset of one user is a reset of every user, in the same
+    /// step, and each is charged the reset penalty; and a moving obstacle is in the rays.
+    #[test]
+    fn separate_rooms_reset_together_and_movers_are_seen() {
+        let toml = "[room]\nwidth = 5.0\ndepth = 5.0\n[[spaces]]\n[spaces.room]\nwidth = 6.0\ndepth = 4.0\n";
+        let mut env = CrowdEnv::new(Scenario::from_toml(toml).unwrap(), 600).unwrap();
+        assert_eq!(env.users(), 2);
+        env.reset(2).unwrap();
+        let mut together = 0;
+        loop {
+            let t = env.step(&[0.2, -0.2]).unwrap();
+            assert_eq!(t[0].resets, t[1].resets, "synchronised");
+            if t[0].resets > 0 {
+                together += 1;
+                assert!(t.iter().all(|t| t.reward < -40.0), "{:?}", t[0].reward);
+            }
+            if t[0].truncated {
+                break;
+            }
+        }
+        let s = env.summary();
+        assert!(together > 0 && s.by_cause.sync > 0, "{s:?}");
+
+        // A 0.5 m circle parked 1 m in front of the only user: a ray stops at it.
+        let toml = "[room]\nwidth = 8.0\ndepth = 8.0\n[[users]]\nx = 0.0\nz = 0.0\nheading = 0.0\n[[obstacles.moving]]\npath = [[1.5, 0.0], [1.5, 0.01]]\nspeed = 0.0001\nradius = 0.5\nat_end = \"stop\"\n";
+        let mut env = CrowdEnv::new(Scenario::from_toml(toml).unwrap(), 10).unwrap();
+        let o = env.reset(1).unwrap();
+        let s = env.crowd().user(0);
+        let diag = s.space().diagonal();
+        let near = o[0][3..63].iter().fold(f32::MAX, |a, &b| a.min(b)) * diag;
+        // The wall is 4 m away; the circle's near side 1 m (its 16-gon a little farther).
+        assert!((0.99..1.05).contains(&near), "{near}");
+    }
+
     /// The observation's rays stop at another user: two users facing each other 2 m apart
     /// see each other about 2 - 0.3 m away (the room's walls are farther).
     #[test]
