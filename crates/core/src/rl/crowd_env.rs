@@ -13,6 +13,13 @@
 //! check, turn and reset are made in the cycle's priority order, and the cycle stops before
 //! any user moves. The next `step` runs the cycle again with the agents' gains; its settling
 //! finds nothing left to do. So one user walks exactly as `Env` does, bit for bit.
+//!
+//! Two things differ from a `CrowdJourney` of several users because each step runs the
+//! cycle's opening twice (settling, then walking): a moving obstacle's touch cooldown
+//! (`crowd::TOUCH_COOLDOWN`, 10 cycles) counts down twice a step, so it lasts 5 steps; and
+//! the user-user check is asked again after the settling resets (a user whose reset found no
+//! heading away from the others resets again before walking). A `Crowd` method that settles
+//! without moving would remove both.
 
 use crate::error::Error;
 use crate::registry::Registry;
@@ -324,6 +331,9 @@ impl CrowdEnv {
             self.crowd.step(&mut rs, &mut self.seen)?;
         }
         let applied = std::mem::take(&mut self.seen.gains);
+        // A reset the walking cycle made before its move (several users only: the user-user
+        // check asked again, see the module doc) is charged to this action too.
+        let walked_reset = std::mem::take(&mut self.seen.reset);
         // Settle the next targets and resets now, so this action is charged its reset.
         self.settle()?;
         let mut out = Vec::with_capacity(n);
@@ -341,7 +351,7 @@ impl CrowdEnv {
                     last_curvature: last[i].1,
                     translation: g.translation,
                     last_translation: last[i].0,
-                    reset: self.seen.reset[i],
+                    reset: self.seen.reset[i] || walked_reset[i],
                     rays: &r,
                     delta_weight: self.delta_weight,
                 },
@@ -449,6 +459,40 @@ mod tests {
         assert!(e.contains("action") && e.contains("4 users"), "{e}");
         assert!(env.step(&[0.0, f32::NAN, 0.0, 0.0]).is_err());
         assert!(CrowdEnv::new(Scenario::default(), 0).is_err());
+    }
+
+    /// Separate rooms (OpenRDW2): a reset of one user is a reset of every user, in the same
+    /// step, and each is charged the reset penalty; and a moving obstacle is in the rays.
+    #[test]
+    fn separate_rooms_reset_together_and_movers_are_seen() {
+        let toml = "[room]\nwidth = 5.0\ndepth = 5.0\n[[spaces]]\n[spaces.room]\nwidth = 6.0\ndepth = 4.0\n";
+        let mut env = CrowdEnv::new(Scenario::from_toml(toml).unwrap(), 600).unwrap();
+        assert_eq!(env.users(), 2);
+        env.reset(2).unwrap();
+        let mut together = 0;
+        loop {
+            let t = env.step(&[0.2, -0.2]).unwrap();
+            assert_eq!(t[0].resets, t[1].resets, "synchronised");
+            if t[0].resets > 0 {
+                together += 1;
+                assert!(t.iter().all(|t| t.reward < -40.0), "{:?}", t[0].reward);
+            }
+            if t[0].truncated {
+                break;
+            }
+        }
+        let s = env.summary();
+        assert!(together > 0 && s.by_cause.sync > 0, "{s:?}");
+
+        // A 0.5 m circle parked 1 m in front of the only user: a ray stops at it.
+        let toml = "[room]\nwidth = 8.0\ndepth = 8.0\n[[users]]\nx = 0.0\nz = 0.0\nheading = 0.0\n[[obstacles.moving]]\npath = [[1.5, 0.0], [1.5, 0.01]]\nspeed = 0.0001\nradius = 0.5\nat_end = \"stop\"\n";
+        let mut env = CrowdEnv::new(Scenario::from_toml(toml).unwrap(), 10).unwrap();
+        let o = env.reset(1).unwrap();
+        let s = env.crowd().user(0);
+        let diag = s.space().diagonal();
+        let near = o[0][3..63].iter().fold(f32::MAX, |a, &b| a.min(b)) * diag;
+        // The wall is 4 m away; the circle's near side 1 m (its 16-gon a little farther).
+        assert!((0.99..1.05).contains(&near), "{near}");
     }
 
     /// The observation's rays stop at another user: two users facing each other 2 m apart
