@@ -7,19 +7,10 @@
 //!
 //! The decision point is the single-user environment's: after a step's move, the next
 //! target, turn and any reset are settled before the observation is taken, so the action is
-//! charged the reset it led to. A crowd cycle (`Crowd::step`, OpenRDW's `MakeOneStepCycle`)
-//! settles every user and asks its gains inside one call; the environment settles the crowd
-//! by running a cycle whose last decision refuses to answer (`Probe`): every user's reset
-//! check, turn and reset are made in the cycle's priority order, and the cycle stops before
-//! any user moves. The next `step` runs the cycle again with the agents' gains; its settling
-//! finds nothing left to do. So one user walks exactly as `Env` does, bit for bit.
-//!
-//! Two things differ from a `CrowdJourney` of several users because each step runs the
-//! cycle's opening twice (settling, then walking): a moving obstacle's touch cooldown
-//! (`crowd::TOUCH_COOLDOWN`, 10 cycles) counts down twice a step, so it lasts 5 steps; and
-//! the user-user check is asked again after the settling resets (a user whose reset found no
-//! heading away from the others resets again before walking). A `Crowd` method that settles
-//! without moving would remove both.
+//! charged the reset it led to. `Crowd::settle` runs a crowd cycle up to its gains (its
+//! opening, then every user's target, turn and reset in priority order); the next `step`
+//! finishes that cycle with the agents' gains. So one user walks exactly as `Env` does, bit
+//! for bit, and several walk exactly as a `CrowdJourney` would with these gains.
 
 use crate::error::Error;
 use crate::registry::Registry;
@@ -36,31 +27,18 @@ use crate::sim::redirector::{Controller, Gains, Redirector};
 use crate::sim::{Context, rays};
 use crate::units::{RAYS, STEP_SECONDS};
 
-/// The message of the refusal that ends a settling cycle (never seen outside this module).
-const PROBE: &str = "settling: the cycle stops before the moves";
-
 /// One user's controller: the default heuristic, with the agent's curvature gain.
 struct Acting {
     heuristic: Controller,
     /// The agent's action in [-1, 1].
     action: f32,
-    /// Settling: the gains are not asked (the cycle's moves are not made).
-    probe: bool,
-    /// The last user of the cycle's order: refuses its gains while settling, which stops the
-    /// cycle after every user settled.
-    last: bool,
-    /// Set when this user refused (so the refusal is told from a real error).
-    refused: bool,
 }
 
 impl Acting {
-    fn new(registry: &Registry, last: bool) -> Result<Self, Error> {
+    fn new(registry: &Registry) -> Result<Self, Error> {
         Ok(Acting {
             heuristic: registry.controller(&ControllerSpec::default())?,
             action: 0.0,
-            probe: false,
-            last,
-            refused: false,
         })
     }
 }
@@ -73,17 +51,6 @@ impl Redirector for Acting {
         Ok(curvature_from_action(self.action))
     }
     fn gains(&mut self, ctx: &Context) -> Result<Gains, Error> {
-        if self.probe {
-            if self.last {
-                self.refused = true;
-                return Err(Error::invalid("crowd_env", PROBE));
-            }
-            // Not used: the cycle stops at the last user, before any move.
-            return Ok(Gains {
-                translation: 1.0,
-                curvature: 0.0,
-            });
-        }
         Ok(Gains {
             translation: self.translation_gain(ctx)?,
             curvature: self.curvature_gain(ctx)?,
@@ -181,7 +148,7 @@ impl CrowdEnv {
         let crowd = registry.crowd(s)?.crowd;
         let n = crowd.len();
         let acting = (0..n)
-            .map(|i| Acting::new(registry, i + 1 == n))
+            .map(|_| Acting::new(registry))
             .collect::<Result<Vec<_>, _>>()?;
         Ok((crowd, acting))
     }
@@ -189,13 +156,7 @@ impl CrowdEnv {
     /// Weighs the reward's gain-change term by `w` instead of the paper's 0.1 (field
     /// `delta_penalty`), as `Env::with_delta_penalty`.
     pub fn with_delta_penalty(mut self, w: f32) -> Result<Self, Error> {
-        if !w.is_finite() || w < 0.0 {
-            return Err(Error::invalid(
-                "delta_penalty",
-                format!("must be a finite number >= 0, got {w}"),
-            ));
-        }
-        self.delta_weight = w;
+        self.delta_weight = crate::rl::env::check_delta_penalty(w)?;
         Ok(self)
     }
 
@@ -215,35 +176,15 @@ impl CrowdEnv {
         self.crowd.summary()
     }
 
-    /// Settles every user for the next decision: runs a cycle that stops before the moves
-    /// (see the module doc); returns which users reset.
+    /// Settles every user for the next decision (`Crowd::settle`).
     fn settle(&mut self) -> Result<(), Error> {
-        let n = self.crowd.len();
-        self.seen.clear(n);
-        for a in &mut self.acting {
-            a.probe = true;
-            a.refused = false;
-        }
-        let r = {
-            let mut rs: Vec<&mut dyn Redirector> = self
-                .acting
-                .iter_mut()
-                .map(|a| a as &mut dyn Redirector)
-                .collect();
-            self.crowd.step(&mut rs, &mut self.seen)
-        };
-        let refused = self.acting.last().is_some_and(|a| a.refused);
-        for a in &mut self.acting {
-            a.probe = false;
-        }
-        match r {
-            Err(_) if refused => Ok(()),
-            Err(e) => Err(e),
-            Ok(()) => Err(Error::invalid(
-                "crowd_env",
-                "the settling cycle walked (internal: the last user did not refuse)",
-            )),
-        }
+        self.seen.clear(self.crowd.len());
+        let mut rs: Vec<&mut dyn Redirector> = self
+            .acting
+            .iter_mut()
+            .map(|a| a as &mut dyn Redirector)
+            .collect();
+        self.crowd.settle(&mut rs, &mut self.seen)
     }
 
     /// User `i`'s rays: the room's (with the moving obstacles where they are) cut at the
@@ -331,8 +272,8 @@ impl CrowdEnv {
             self.crowd.step(&mut rs, &mut self.seen)?;
         }
         let applied = std::mem::take(&mut self.seen.gains);
-        // A reset the walking cycle made before its move (several users only: the user-user
-        // check asked again, see the module doc) is charged to this action too.
+        // A reset the walking cycle made before its move is charged to this action too (none
+        // after a settle: kept so a step without one stays honest).
         let walked_reset = std::mem::take(&mut self.seen.reset);
         // Settle the next targets and resets now, so this action is charged its reset.
         self.settle()?;

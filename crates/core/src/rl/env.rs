@@ -140,13 +140,7 @@ impl Env {
     /// Weighs the reward's gain-change term |delta g| by `w` instead of the paper's 0.1;
     /// `w` must be finite and at least 0 (field `delta_penalty`).
     pub fn with_delta_penalty(mut self, w: f32) -> Result<Self, Error> {
-        if !w.is_finite() || w < 0.0 {
-            return Err(Error::invalid(
-                "delta_penalty",
-                format!("must be a finite number >= 0, got {w}"),
-            ));
-        }
-        self.delta_weight = w;
+        self.delta_weight = check_delta_penalty(w)?;
         Ok(self)
     }
 
@@ -312,6 +306,17 @@ impl Env {
             ..t
         })
     }
+}
+
+/// The reward's gain-change weight checked: finite and at least 0 (field `delta_penalty`).
+pub(crate) fn check_delta_penalty(w: f32) -> Result<f32, Error> {
+    if !w.is_finite() || w < 0.0 {
+        return Err(Error::invalid(
+            "delta_penalty",
+            format!("must be a finite number >= 0, got {w}"),
+        ));
+    }
+    Ok(w)
 }
 
 #[cfg(test)]
