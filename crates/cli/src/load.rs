@@ -46,6 +46,27 @@ pub fn room_file(path: &Path, base: Scenario) -> Result<Scenario, Error> {
     })
 }
 
+/// Reads an OpenRDW2 tracking-space file (`Scenario::from_openrdw2`): its room (or rooms),
+/// fixed obstacles and users replace those of `base`; the rest of `base` stays. Errors name
+/// the file and its line.
+pub fn openrdw2(path: &Path, base: Scenario) -> Result<Scenario, Error> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::invalid("openrdw2", format!("cannot read {}: {e}", path.display())))?;
+    let file = Scenario::from_openrdw2(&text).map_err(|e| match e {
+        Error::Invalid { field, message } => Error::invalid(
+            format!("openrdw2 {}", path.display()),
+            format!("{field}: {message}"),
+        ),
+        e => e,
+    })?;
+    let mut s = base;
+    s.room = file.room;
+    s.obstacles.fixed = file.obstacles.fixed;
+    s.users = file.users;
+    s.spaces = file.spaces;
+    Ok(s)
+}
+
 /// Registers `replay:FILE_OR_DIR` (files on this machine; `rdw_io::walks`).
 pub fn register_replay(reg: &mut Registry) {
     rdw_io::walks::register_replay(reg);

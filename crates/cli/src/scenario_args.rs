@@ -23,6 +23,10 @@ pub struct ScenarioArgs {
     /// A room file: TOML with a [room] table (shape/width/depth/size/polygon) and optional [[obstacles.fixed]].
     #[arg(long, conflicts_with = "room")]
     pub room_file: Option<PathBuf>,
+    /// An OpenRDW2 tracking-space file (`TrackingSpaces/*.txt`): its room or separate rooms,
+    /// obstacles and users' starts replace the scenario's (`Scenario::from_openrdw2`).
+    #[arg(long, conflicts_with_all = ["room", "room_file"])]
+    pub openrdw2: Option<PathBuf>,
     /// Number of random square obstacles, re-placed every 1,000 steps.
     #[arg(long, allow_negative_numbers = true)]
     pub obstacles: Option<usize>,
@@ -64,7 +68,11 @@ impl ScenarioArgs {
     /// (the scenario's own inputs come from `output::scenario_inputs`).
     pub fn inputs(&self) -> rdw_io::Inputs {
         let mut inputs = rdw_io::Inputs::new();
-        for (flag, p) in [("scenario", &self.scenario), ("room-file", &self.room_file)] {
+        for (flag, p) in [
+            ("scenario", &self.scenario),
+            ("room-file", &self.room_file),
+            ("openrdw2", &self.openrdw2),
+        ] {
             if let Some(p) = p {
                 inputs.add(format!("--{flag} {}", p.display()), p);
             }
@@ -114,6 +122,9 @@ impl ScenarioArgs {
         }
         if let Some(f) = &self.room_file {
             s = load::room_file(f, s)?;
+        }
+        if let Some(f) = &self.openrdw2 {
+            s = load::openrdw2(f, s)?;
         }
         let note = |flag: &str, given: &dyn Display, key: &str, file: &dyn Display| {
             if keys.contains(key) {

@@ -277,3 +277,32 @@ fn a_crowd_trace_has_a_user_column_and_every_reset() {
     assert_eq!(std::fs::read_to_string(&t).unwrap(), csv);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// `--openrdw2 FILE` walks OpenRDW2's three separate squares as a crowd: three users, one per
+/// room, their resets synchronised; a broken file exits 2 naming the flag, file and line.
+#[test]
+fn openrdw2_files_walk_as_crowds() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/openrdw2");
+    let f = root.join("3_squares.txt");
+    let v = json(&[
+        "eval",
+        "--openrdw2",
+        f.to_str().unwrap(),
+        "--steps",
+        "3000",
+        "--json",
+    ]);
+    let users = v["users"].as_array().unwrap();
+    assert_eq!(users.len(), 3);
+    assert!(u(&v["crowd"]["by_cause"], "sync") > 0, "{v}");
+    let resets: Vec<u64> = users.iter().map(|x| u(x, "resets")).collect();
+    assert!(resets.iter().all(|r| *r == resets[0]), "{resets:?}");
+    let d = dir("openrdw2");
+    let bad = d.join("bad.txt");
+    std::fs::write(&bad, "1\n\n0,0\n1,0\n\n//\n").unwrap();
+    let (code, _, err) = rdw(&["eval", "--openrdw2", bad.to_str().unwrap(), "--steps", "10"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("openrdw2") && err.contains("line"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    std::fs::remove_dir_all(&d).unwrap();
+}

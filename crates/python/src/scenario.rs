@@ -45,6 +45,7 @@ impl PyScenario {
             scenario: scenario_file,
             room,
             room_file,
+            openrdw2: None,
             obstacles: count("obstacles", obstacles)?.map(|n| n as usize),
             obstacle_size,
             reset_buffer,

@@ -226,6 +226,9 @@ mod tests {
         assert_eq!(back.obstacles.moving, s.obstacles.moving);
         // One user and no crowd: the plain room file, no crowd key.
         let plain = Scenario::default().room_file().unwrap();
-        assert!(!plain.contains("users") && !plain.contains("crowd"), "{plain}");
+        assert!(
+            !plain.contains("users") && !plain.contains("crowd"),
+            "{plain}"
+        );
     }
 }

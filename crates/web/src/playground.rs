@@ -665,7 +665,9 @@ impl Playground {
         polygon: JsValue,
         obstacles: JsValue,
     ) -> Result<String, JsError> {
-        self.outline(false, polygon, obstacles)?.room_file().map_err(js_err)
+        self.outline(false, polygon, obstacles)?
+            .room_file()
+            .map_err(js_err)
     }
 
     /// The room preset the scenario's room is: `user-study`, `square`, `L`, `T`, `cross`, or
