@@ -4,7 +4,7 @@
 use super::files::{checked_results, short};
 use clap::Args;
 use rdw_core::{Error, Registry};
-use rdw_suite::{METRICS_V3, Results, stats};
+use rdw_suite::{METRICS_V4_CROWD, Results, stats};
 use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
 
@@ -38,13 +38,14 @@ pub fn compare(reg: &Registry, c: &CompareArgs) -> Result<(), Error> {
         .metric
         .clone()
         .unwrap_or_else(|| rules.rank_metric().to_string());
-    if !METRICS_V3.iter().any(|(m, _, _)| *m == metric) {
+    // Every metric a run can hold: rdw-2027.3's, and rdw-2027.4's crowd cells' own.
+    if !METRICS_V4_CROWD.iter().any(|(m, _, _)| *m == metric) {
         return Err(Error::invalid(
             "metric",
             format!(
                 "'{}' (allowed: {})",
                 metric,
-                METRICS_V3
+                METRICS_V4_CROWD
                     .iter()
                     .map(|m| m.0)
                     .collect::<Vec<_>>()

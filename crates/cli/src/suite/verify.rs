@@ -11,7 +11,7 @@ use crate::progress::bar;
 use clap::Args;
 use rayon::prelude::*;
 use rdw_core::{Error, Registry};
-use rdw_suite::{METRICS_V3, RunRecord, walk};
+use rdw_suite::{METRICS_V4_CROWD, RunRecord, walk};
 use std::path::PathBuf;
 
 /// The flags of `rdw suite verify`.
@@ -42,7 +42,7 @@ fn difference(here: &RunRecord, there: &RunRecord) -> String {
     }
     let fields = ["steps", "virtual_m", "resets"]
         .into_iter()
-        .chain(METRICS_V3.iter().map(|m| m.0));
+        .chain(METRICS_V4_CROWD.iter().map(|m| m.0));
     for f in fields {
         let (a, b) = (here.metrics.get(f), there.metrics.get(f));
         // Compared by bits: the shortest text that reads back exactly.
