@@ -11,6 +11,7 @@ mod paper_tests;
 #[cfg(test)]
 mod reset_tests;
 pub mod resets;
+pub mod separate;
 pub mod steering;
 pub mod translation;
 pub mod turns;
@@ -42,6 +43,7 @@ pub fn register(r: &mut Registry) {
     vispoly::register(r);
     constant::register(r);
     crowd_apf::register(r);
+    separate::register(r);
 }
 
 impl Registry {

@@ -23,7 +23,29 @@ pub struct Context<'a> {
     last_rotation: f32,
     history: &'a VecDeque<Pose>,
     others: &'a [OtherUser],
+    peers: &'a [Peer<'a>],
     rays: OnceCell<[f32; RAYS]>,
+}
+
+/// A user of another physical room of the same crowd (OpenRDW2's separate spaces, Xu et al.
+/// 2023): where it stands in its own room's frame, that room, and how far it still walks
+/// (virtual metres) to its current target. A decision sees the peers only in separate rooms.
+#[derive(Clone, Copy)]
+pub struct Peer<'a> {
+    /// The user's index in the crowd.
+    pub id: usize,
+    /// Physical position in its own room's frame.
+    pub pos: Vec2,
+    /// Physical heading (radians).
+    pub heading: f32,
+    /// Unit physical direction.
+    pub dir: Vec2,
+    /// Its room (walls and obstacles, moving ones where they are).
+    pub space: &'a Space,
+    /// Virtual metres still to walk to its current target (`User::remaining`).
+    pub remaining: f32,
+    /// Its reset buffer (m).
+    pub buffer: f32,
 }
 
 impl<'a> Context<'a> {
@@ -49,6 +71,7 @@ impl<'a> Context<'a> {
             last_rotation: 1.0,
             history,
             others: &[],
+            peers: &[],
             rays: OnceCell::new(),
         }
     }
@@ -61,6 +84,17 @@ impl<'a> Context<'a> {
     /// separate rooms). A single-user method ignores them; resets keep the users apart.
     pub fn others(&self) -> &'a [OtherUser] {
         self.others
+    }
+    /// The same context with the users of the other rooms (the crowd simulation's, separate
+    /// rooms only).
+    pub fn with_peers(mut self, peers: &'a [Peer<'a>]) -> Self {
+        self.peers = peers;
+        self
+    }
+    /// The users of the other physical rooms, each with its room (separate rooms, OpenRDW2);
+    /// none when the user walks alone or shares its room.
+    pub fn peers(&self) -> &'a [Peer<'a>] {
+        self.peers
     }
     /// The same context in a virtual world with walls (`virtual_layout`).
     pub fn with_virtual(mut self, layout: Option<&'a Space>) -> Self {

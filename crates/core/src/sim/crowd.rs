@@ -12,6 +12,7 @@ use crate::error::Error;
 use crate::geom::nearest::nearest_on_box;
 use crate::geom::space::{Obstacle, SURFACE_EPS};
 use crate::scenario::{AtEnd, CrowdLayout, MovingSpec, UserRule};
+use crate::sim::context::Peer;
 use crate::sim::metrics::{ByCause, Summary, per_100m};
 use crate::sim::observe::{Observer, ResetCause, ResetEvent, StepEvent};
 use crate::sim::others::{OtherUser, any_triggers};
@@ -127,6 +128,34 @@ fn distance_to(p: Vec2, o: &Obstacle) -> f32 {
     } else {
         (p - nearest_on_box(p, o).0).length()
     }
+}
+
+/// User `i`'s simulation, borrowed mutably, and in separate rooms (`separate`) every other
+/// user as a `Peer` with its room, borrowed from the other simulations; no peers otherwise
+/// (no allocation either).
+fn split_peers(sims: &mut [Sim], i: usize, separate: bool) -> (&mut Sim, Vec<Peer<'_>>) {
+    let (before, rest) = sims.split_at_mut(i);
+    let (me, after) = rest.split_first_mut().expect("i is a user");
+    let mut peers = Vec::new();
+    if separate {
+        let others = before
+            .iter()
+            .enumerate()
+            .chain(after.iter().enumerate().map(|(k, s)| (i + 1 + k, s)));
+        for (j, s) in others {
+            let u = s.user();
+            peers.push(Peer {
+                id: j,
+                pos: u.phys_pos,
+                heading: u.phys_heading,
+                dir: u.phys_dir,
+                space: s.space(),
+                remaining: u.remaining,
+                buffer: s.reset_buffer(),
+            });
+        }
+    }
+    (me, peers)
 }
 
 /// Several users walking at once, each with its own redirector (`step` takes them all).
@@ -363,7 +392,8 @@ impl Crowd {
                 user: i,
                 inner: &mut *obs,
             };
-            if self.sims[i].settle(&mut *rs[i], &mut tag)?.is_some() {
+            let (me, peers) = split_peers(&mut self.sims, i, self.separate);
+            if me.settle_among(&mut *rs[i], &mut tag, &peers)?.is_some() {
                 self.reset_rooms[self.rooms[i]] = true;
             }
         }
@@ -385,7 +415,8 @@ impl Crowd {
                 user: i,
                 inner: &mut *obs,
             };
-            let d = self.sims[i].decide(&mut *rs[i], &mut tag)?;
+            let (me, peers) = split_peers(&mut self.sims, i, self.separate);
+            let d = me.decide_among(&mut *rs[i], &mut tag, &peers)?;
             if d.reset.is_some() {
                 self.reset_rooms[self.rooms[i]] = true;
             }

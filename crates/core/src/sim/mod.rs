@@ -19,7 +19,7 @@ pub mod user;
 pub mod walker;
 pub mod world;
 
-pub use context::{Context, rays};
+pub use context::{Context, Peer, rays};
 pub use driven::{Driven, Frame, HeadPose, ResetPhase, WorldTransform};
 pub use journey::Journey;
 pub use metrics::{Metrics, Summary};

@@ -3,7 +3,7 @@
 //! reset at walls and obstacles. Observers see each step and reset; the metrics are one.
 
 use crate::sim::user::REACHED;
-use crate::sim::{Context, Pose, User};
+use crate::sim::{Context, Peer, Pose, User};
 
 use crate::error::Error;
 use crate::geom::math::{dir, wrap_angle, wrap_deg_360};
@@ -535,10 +535,11 @@ impl Sim {
         &mut self,
         r: &mut R,
         obs: &mut O,
+        peers: &[Peer],
     ) -> Result<ResetEvent, Error> {
         let old = self.user.phys_heading;
         let chosen = finite(
-            r.reset_heading(&self.context())?,
+            r.reset_heading(&self.context().with_peers(peers))?,
             "reset",
             "heading",
             self.step,
@@ -616,8 +617,18 @@ impl Sim {
         r: &mut R,
         obs: &mut O,
     ) -> Result<Option<ResetEvent>, Error> {
+        self.settle_among(r, obs, &[])
+    }
+
+    /// `settle` with the users of the other rooms in the reset's context (`Context::peers`).
+    pub fn settle_among<R: Redirector + ?Sized, O: Observer + ?Sized>(
+        &mut self,
+        r: &mut R,
+        obs: &mut O,
+        peers: &[Peer],
+    ) -> Result<Option<ResetEvent>, Error> {
         match self.pending(r)? {
-            Some(Decision::Reset) => self.do_reset(r, obs).map(Some),
+            Some(Decision::Reset) => self.do_reset(r, obs, peers).map(Some),
             None => Ok(None),
         }
     }
@@ -638,8 +649,19 @@ impl Sim {
         r: &mut R,
         obs: &mut O,
     ) -> Result<Decided, Error> {
-        let reset = self.settle(r, obs)?;
-        let asked = r.gains(&self.context())?;
+        self.decide_among(r, obs, &[])
+    }
+
+    /// `decide` with the users of the other rooms in its contexts (`Context::peers`; the
+    /// crowd passes them in separate rooms only).
+    pub fn decide_among<R: Redirector + ?Sized, O: Observer + ?Sized>(
+        &mut self,
+        r: &mut R,
+        obs: &mut O,
+        peers: &[Peer],
+    ) -> Result<Decided, Error> {
+        let reset = self.settle_among(r, obs, peers)?;
+        let asked = r.gains(&self.context().with_peers(peers))?;
         let (gt, gc) = clamped_gains(asked, r.max_curvature(), self.step)?;
         Ok(Decided {
             reset,
