@@ -66,3 +66,43 @@ fn alone_it_walks_and_is_deterministic() {
     assert_eq!(a, run());
     println!("alone: {} resets in {:.0} virtual m", a.resets, a.virtual_m);
 }
+
+/// The figures of the notes (`--ignored --nocapture`): per user per 100 virtual and per 100
+/// physical m, for separate-space, S2C+T2F and CTG+S2C+T2F (a translation gain of 1.26 away
+/// from the centre, to see how much of a difference the translation gain alone makes).
+#[test]
+#[ignore]
+fn figures() {
+    for c in [
+        ControllerSpec::whole("separate-space"),
+        ControllerSpec::parts("none", "t2f", "s2c"),
+        ControllerSpec::parts("ctg", "t2f", "s2c"),
+    ] {
+        let (per_v, sums) = walk(&c, 10, 10_000);
+        let resets: u64 = sums.iter().map(|s| s.resets).sum();
+        let sync: u64 = sums.iter().map(|s| s.by_cause.sync).sum();
+        let pm: f64 = sums.iter().map(|s| s.physical_m).sum();
+        let vm: f64 = sums.iter().map(|s| s.virtual_m).sum();
+        println!(
+            "{c:?}: {per_v:.3} /100 virtual m, {:.3} /100 physical m; {resets} resets ({sync} sync), {vm:.0} virtual m, {pm:.0} physical m",
+            100.0 * resets as f64 / pm
+        );
+    }
+    // Alone in a 5 x 5 room, 5000 steps.
+    let reg = Registry::builtin();
+    for c in [
+        ControllerSpec::whole("separate-space"),
+        ControllerSpec::parts("none", "t2f", "s2c"),
+    ] {
+        let mut s =
+            Scenario::from_toml("steps = 5000\n[room]\nwidth = 5.0\ndepth = 5.0\n").unwrap();
+        s.controller = c.clone();
+        let mut j = reg.journey(&s).unwrap();
+        j.run(5000, &mut ()).unwrap();
+        let a = j.summary();
+        println!(
+            "alone {c:?}: {} resets, {:.0} virtual m, {:.0} physical m",
+            a.resets, a.virtual_m, a.physical_m
+        );
+    }
+}

@@ -48,6 +48,7 @@ use crate::registry::{Info, Registry};
 use crate::sim::{Context, Gains, Redirector};
 use crate::units::{MAX_CURVATURE, MAX_TRANSLATION, MIN_TRANSLATION, STEP};
 use glam::Vec2;
+use libm::{cosf, sinf};
 use std::f32::consts::{PI, TAU};
 
 /// Side of a position square (m), OpenRDW2's `SQUARELENGTH`.
@@ -64,21 +65,22 @@ const SAMPLES: usize = 5;
 pub fn options() -> [f32; 1 + 2 * RADII] {
     let mut o = [0.0; 1 + 2 * RADII];
     for i in 0..RADII {
-        let r = (1.0 / MAX_CURVATURE) / (PI / (2 * RADII) as f32 * i as f32).cos();
+        let r = (1.0 / MAX_CURVATURE) / cosf(PI / (2 * RADII) as f32 * i as f32);
         o[1 + 2 * i] = -1.0 / r; // left: counter-clockwise
         o[2 + 2 * i] = 1.0 / r; // right: clockwise
     }
     o
 }
 
-/// Where a user at `p` heading `h` is after `s` physical metres at curvature gain `gc`.
+/// Where a user at `p` heading `h` is after `s` physical metres at curvature gain `gc`
+/// (libm's sine and cosine: the same bits native and in wasm32).
 pub fn point_on(p: Vec2, h: f32, gc: f32, s: f32) -> Vec2 {
     if gc == 0.0 {
         return p + s * dir(h);
     }
     let k = -gc; // heading grows by k per metre
     let a = h + k * s;
-    p + Vec2::new(a.sin() - h.sin(), h.cos() - a.cos()) / k
+    p + Vec2::new(sinf(a) - sinf(h), cosf(h) - cosf(a)) / k
 }
 
 /// Physical metres a user at `p` heading `h` can walk at curvature gain `gc` before coming
