@@ -500,4 +500,69 @@ mod tests {
         assert!((o[1] + MAX_CURVATURE).abs() < 1e-7 && (o[2] - MAX_CURVATURE).abs() < 1e-7);
         assert!(o[9].abs() < o[7].abs() && o[9] < 0.0);
     }
+
+    fn ctx_plan(me: &crate::sim::User, peers: &[crate::sim::Peer], at_reset: bool) -> Plan {
+        let space = room5();
+        let history = std::collections::VecDeque::new();
+        let ctx = Context::new(me, &space, 0.4, 0, (1.0, 0.0), &history).with_peers(peers);
+        SeparateSpace::new().decide(&ctx, at_reset)
+    }
+
+    /// The common time: alone and far from its target, the user takes its furthest option at
+    /// gain 1.26; with a peer whose latest collision comes sooner, it instead steers so that
+    /// at that time (the peer's latest collision) it stands where there is most room, on an
+    /// option free at least that far.
+    #[test]
+    fn a_sooner_peer_sets_the_common_time() {
+        let space = room5();
+        let mut me = crate::sim::User::at(Vec2::ZERO, 0.0);
+        me.remaining = 100.0;
+        let d = collision_params(&space, Vec2::ZERO, 0.0, 0.4);
+        let (_, mine) = range(&d);
+        let alone = ctx_plan(&me, &[], false);
+        let best = options()[d.iter().position(|x| *x == mine).unwrap()];
+        assert_eq!(
+            (alone.curvature, alone.translation),
+            (best, MAX_TRANSLATION)
+        );
+
+        let peer_pos = Vec2::new(1.5, 1.0);
+        let peer = crate::sim::Peer {
+            id: 1,
+            pos: peer_pos,
+            heading: 0.0,
+            dir: Vec2::X,
+            space: &space,
+            remaining: 100.0,
+            buffer: 0.4,
+        };
+        let t = range(&collision_params(&space, peer_pos, 0.0, 0.4)).1;
+        assert!(t < mine, "{t} {mine}");
+        let p = ctx_plan(&me, &[peer], false);
+        let k = options().iter().position(|g| *g == p.curvature).unwrap();
+        assert!(d[k] >= t, "the option is free to t*: {} < {t}", d[k]);
+        let sq = Squares::new(&space, 0.4);
+        let room = |k: usize| {
+            sq.at(point_on(Vec2::ZERO, 0.0, options()[k], t))
+                .map(|c| c.1)
+        };
+        let most = (0..options().len())
+            .filter(|k| d[*k] >= t)
+            .filter_map(room)
+            .fold(0.0f32, f32::max);
+        assert_eq!(room(k), Some(most));
+        assert_eq!(p.translation, MAX_TRANSLATION);
+
+        // Nobody must reset (the targets are near): the gain meets the target at the square.
+        me.remaining = 1.0;
+        let mut near = peer;
+        near.remaining = 0.5;
+        let p = ctx_plan(&me, &[near], false);
+        assert!(p.translation >= MIN_TRANSLATION && p.translation <= MAX_TRANSLATION);
+        // At a reset the heading is one of the 30 directions and its first step is free.
+        let r = ctx_plan(&me, &[near], true);
+        let k = (r.heading / (TAU / DIRECTIONS as f32)).round();
+        assert!((r.heading - k * TAU / DIRECTIONS as f32).abs() < 1e-5);
+        assert!(space.step_ok(Vec2::ZERO, dir(r.heading), STEP, 0.4));
+    }
 }
