@@ -38,6 +38,10 @@
 //! - The decision is re-made when this user or a peer reaches a target (a peer's `remaining`
 //!   grows) and at resets; between, the gains stay. `IsResetValuable` (a voluntary reset) is
 //!   not used.
+//! - The reset (OpenRDW2 `SeparateSpace_Resetter.cs`) turns to the chosen direction the long
+//!   way, as every reset of this simulation does (`ResetStyle::FullTurn`); the resetter's
+//!   extra turn of the virtual view toward the waypoint (`angle2Waypoint`) is not modelled:
+//!   a reset here changes the physical heading only.
 //! - Alone (no peers) the same rules hold with one user: it takes its furthest option at gain
 //!   1.26 when it cannot reach its target, else steers to the safest square at the target.
 
