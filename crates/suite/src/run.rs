@@ -103,8 +103,9 @@ pub struct RunMetrics {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CrowdMetrics {
     pub users: usize,
-    /// Resets per user per 100 virtual m by cause: a wall or fixed obstacle, a moving obstacle,
-    /// another user in the room, another room's reset (separate rooms, synchronised).
+    /// Resets per user per 100 virtual m by cause: a wall, an obstacle (fixed or moving: the
+    /// core's `ResetCause::Obstacle`; rdw-2027.4's crowd cells have moving ones only), another
+    /// user in the room, another room's reset (separate rooms, synchronised).
     pub wall_per_100m_virtual: f64,
     pub obstacle_per_100m_virtual: f64,
     pub user_per_100m_virtual: f64,
@@ -214,7 +215,7 @@ pub const METRICS_CROWD: [Metric; 6] = [
     ),
     (
         "obstacle_per_100m_virtual",
-        "moving-obstacle resets per user per 100 m virtual",
+        "obstacle resets per user per 100 m virtual (fixed or moving)",
         true,
     ),
     (
