@@ -22,19 +22,15 @@ pub struct PyCrowdEnv {
 /// `state` columns per user, the Gymnasium environment's (`vec_env::STATE_NAMES`: physical
 /// and virtual metres this episode, g_T and g_C of the last step, physical x, z, heading,
 /// virtual x, z, heading), then the resets this episode.
-pub const CROWD_STATE_NAMES: [&str; 11] = [
-    "physical_m",
-    "virtual_m",
-    "translation_gain",
-    "curvature_gain",
-    "phys_x",
-    "phys_z",
-    "phys_heading",
-    "virt_x",
-    "virt_z",
-    "virt_heading",
-    "episode_resets",
-];
+pub const CROWD_STATE_NAMES: [&str; 11] = {
+    let mut out = ["episode_resets"; 11];
+    let mut i = 0;
+    while i < crate::vec_env::STATE_NAMES.len() {
+        out[i] = crate::vec_env::STATE_NAMES[i];
+        i += 1;
+    }
+    out
+};
 
 fn state(env: &CrowdEnv) -> Vec<f64> {
     let mut out = Vec::with_capacity(env.users() * CROWD_STATE_NAMES.len());
