@@ -35,22 +35,8 @@ pub const CROWD_STATE_NAMES: [&str; 11] = {
 fn state(env: &CrowdEnv) -> Vec<f64> {
     let mut out = Vec::with_capacity(env.users() * CROWD_STATE_NAMES.len());
     for s in env.crowd().users() {
-        let u = s.user();
-        let m = s.metrics();
-        let (gt, gc) = s.last_gains();
-        out.extend_from_slice(&[
-            m.physical_m,
-            m.virtual_m,
-            gt as f64,
-            gc as f64,
-            u.phys_pos.x as f64,
-            u.phys_pos.y as f64,
-            u.phys_heading as f64,
-            u.virt_pos.x as f64,
-            u.virt_pos.y as f64,
-            u.virt_heading as f64,
-            m.resets as f64,
-        ]);
+        out.extend_from_slice(&crate::vec_env::state_of(s));
+        out.push(s.metrics().resets as f64);
     }
     out
 }

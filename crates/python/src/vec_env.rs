@@ -94,12 +94,16 @@ struct Row<'a> {
 }
 
 fn fill_state(env: &Env, counts: &mut [u64], state: &mut [f64]) {
-    let sim = env.sim();
+    counts[2] = env.sim().metrics().resets;
+    state.copy_from_slice(&state_of(env.sim()));
+}
+
+/// A simulation's `state` columns (`STATE_NAMES`), for the vector env and the crowd env.
+pub(crate) fn state_of(sim: &rdw_core::Sim) -> [f64; STATE] {
     let m = sim.metrics();
     let u = sim.user();
     let (gt, gc) = sim.last_gains();
-    counts[2] = m.resets;
-    state.copy_from_slice(&[
+    [
         m.physical_m,
         m.virtual_m,
         gt as f64,
@@ -110,7 +114,7 @@ fn fill_state(env: &Env, counts: &mut [u64], state: &mut [f64]) {
         u.virt_pos.x as f64,
         u.virt_pos.y as f64,
         u.virt_heading as f64,
-    ]);
+    ]
 }
 
 impl Slot {

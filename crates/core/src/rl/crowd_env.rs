@@ -22,10 +22,9 @@ use crate::scenario::{ControllerSpec, Scenario};
 use crate::sim::context::cut_at_users;
 use crate::sim::crowd::{Crowd, CrowdObserver, CrowdSummary};
 use crate::sim::observe::{ResetEvent, StepEvent};
-use crate::sim::others::OtherUser;
 use crate::sim::redirector::{Controller, Gains, Redirector};
 use crate::sim::{Context, rays};
-use crate::units::{RAYS, STEP_SECONDS};
+use crate::units::RAYS;
 
 /// One user's controller: the default heuristic, with the agent's curvature gain.
 struct Acting {
@@ -192,23 +191,9 @@ impl CrowdEnv {
     fn user_rays(&self, i: usize) -> [f32; RAYS] {
         let s = self.crowd.user(i);
         let mut r = rays(s.space(), s.user());
-        if !self.crowd.separate() {
-            let others: Vec<OtherUser> = (0..self.crowd.len())
-                .filter(|&j| j != i && self.crowd.room_of(j) == self.crowd.room_of(i))
-                .map(|j| {
-                    let o = self.crowd.user(j);
-                    let u = o.user();
-                    OtherUser {
-                        id: j,
-                        pos: u.phys_pos,
-                        heading: u.phys_heading,
-                        dir: u.phys_dir,
-                        speed: o.last_physical_m() / STEP_SECONDS as f32,
-                    }
-                })
-                .collect();
-            cut_at_users(&mut r, s.user(), &others);
-        }
+        let mut others = Vec::new();
+        self.crowd.others_of(i, &mut others);
+        cut_at_users(&mut r, s.user(), &others);
         r
     }
 

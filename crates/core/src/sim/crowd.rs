@@ -284,16 +284,17 @@ impl Crowd {
         Ok(())
     }
 
-    /// The other users in user `i`'s room as they stand now.
-    fn fill_others(&mut self, i: usize) {
-        self.others.clear();
+    /// The other users in user `i`'s room as they stand now (none in separate rooms): what
+    /// user `i`'s decisions and rays see.
+    pub fn others_of(&self, i: usize, out: &mut Vec<OtherUser>) {
+        out.clear();
         if self.separate {
             return;
         }
         for (j, s) in self.sims.iter().enumerate() {
             if j != i && self.rooms[j] == self.rooms[i] {
                 let u = s.user();
-                self.others.push(OtherUser {
+                out.push(OtherUser {
                     id: j,
                     pos: u.phys_pos,
                     heading: u.phys_heading,
@@ -302,6 +303,13 @@ impl Crowd {
                 });
             }
         }
+    }
+
+    /// `others_of` into the crowd's scratch list.
+    fn fill_others(&mut self, i: usize) {
+        let mut others = std::mem::take(&mut self.others);
+        self.others_of(i, &mut others);
+        self.others = others;
     }
 
     /// The cycle's opening, once per cycle: every user's view of the others, the resets
