@@ -16,17 +16,9 @@ const trainBuilt = () => existsSync(join(WWW, 'pkg-train/rdw_train_web_bg.wasm')
  * (`openXr`'s responses), and the training module's only when it is built. */
 export const pageErrors = (errors) => errors.filter((e) => !/Failed to load resource/.test(e) || trainBuilt());
 
-/**
- * Opens the page on scenario `s` with the emulated headset (`window.__xrDevice`), in a small
- * window (the emulator's layer is the window's size: software rendering keeps up); errors
- * go to `errors`.
- */
-export async function openXr(ctx, url, s, errors) {
-  const page = await ctx.newPage();
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
-  page.on('pageerror', (e) => errors.push(`page: ${e.message}`));
-  page.on('response', (r) => { if (r.status() >= 400 && (trainBuilt() || !r.url().includes('/pkg-train/'))) errors.push(`HTTP ${r.status()} ${r.url()}`); });
-  await page.setViewportSize({ width: 640, height: 400 });
+/** Injects the emulated headset into `page` before its scripts: iwer's Quest 3 as
+ * `window.__xrDevice`, with iwer 2.5's offset reference spaces mended. */
+export async function installHeadset(page) {
   await page.addInitScript({ path: IWER });
   await page.addInitScript(() => {
     const w = /** @type {any} */ (window);
@@ -38,6 +30,20 @@ export async function openXr(ctx, url, s, errors) {
     const offset = w.XRReferenceSpace.prototype.getOffsetReferenceSpace;
     w.XRReferenceSpace.prototype.getOffsetReferenceSpace = function (t) { return offset.call(this, t && t.matrix ? t.matrix : t); };
   });
+}
+
+/**
+ * Opens the page on scenario `s` with the emulated headset (`window.__xrDevice`), in a small
+ * window (the emulator's layer is the window's size: software rendering keeps up); errors
+ * go to `errors`.
+ */
+export async function openXr(ctx, url, s, errors) {
+  const page = await ctx.newPage();
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
+  page.on('pageerror', (e) => errors.push(`page: ${e.message}`));
+  page.on('response', (r) => { if (r.status() >= 400 && (trainBuilt() || !r.url().includes('/pkg-train/'))) errors.push(`HTTP ${r.status()} ${r.url()}`); });
+  await page.setViewportSize({ width: 640, height: 400 });
+  await installHeadset(page);
   await page.goto(`${url}#s=${encodeURIComponent(JSON.stringify(s))}`);
   await page.waitForFunction(() => window.rdwPage && window.rdwPage.isReady, null, { timeout: 60000 });
   await page.waitForSelector('#xr-enter:not([hidden])', { timeout: 10000 });

@@ -12,7 +12,7 @@ import { readFile } from 'node:fs/promises';
 import { spawnSync } from 'node:child_process';
 import { join } from 'node:path';
 import { serve, browser, open, shot, rdwBin } from './harness.mjs';
-import { person, openXr, pageErrors } from './xr-harness.mjs';
+import { person, openXr, pageErrors, installHeadset } from './xr-harness.mjs';
 
 let server, ctx;
 before(async () => { server = await serve(); ctx = await browser(); });
@@ -181,17 +181,9 @@ test('a headset\'s bounds become the room, and its recenter re-anchors without a
   page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
   // iwer gives bounded-floor no boundsGeometry: this one reports a 6 x 5 m rectangle,
   // clockwise seen from above as WebXR's (x, z) go, the way a browser may.
-  const { IWER } = await import('./xr-harness.mjs');
-  await page.addInitScript({ path: IWER });
+  await installHeadset(page);
   await page.addInitScript(() => {
     const w = /** @type {any} */ (window);
-    const d = new w.IWER.XRDevice(w.IWER.metaQuest3);
-    d.installRuntime({ forceInstall: true });
-    w.__xrDevice = d;
-    // iwer 2.5 keeps getOffsetReferenceSpace's XRRigidTransform as if it were its matrix
-    // (mat4.clone of the object), so the offset is lost: given its matrix, it holds.
-    const offset = w.XRReferenceSpace.prototype.getOffsetReferenceSpace;
-    w.XRReferenceSpace.prototype.getOffsetReferenceSpace = function (t) { return offset.call(this, t && t.matrix ? t.matrix : t); };
     const orig = w.XRSession.prototype.requestReferenceSpace;
     w.XRSession.prototype.requestReferenceSpace = async function (type) {
       const space = await orig.call(this, type);
