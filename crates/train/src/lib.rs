@@ -172,12 +172,19 @@ pub fn evaluate_model(
     Ok((a?, b?))
 }
 
-/// Checks the exported file against the trainer's own forward pass on random observations;
-/// returns the largest difference.
-pub fn check_export(state: &State, onnx: &[u8], samples: usize, seed: u64) -> Result<f32, String> {
+/// Checks the exported file against the trainer's own forward pass on random observations,
+/// run by `engine` (`Auto`: our exports run in `rdw_policy::mlp`, as `rl:` does; `Tract`: as
+/// `rl-tract:` does); returns the largest difference.
+pub fn check_export(
+    state: &State,
+    onnx: &[u8],
+    samples: usize,
+    seed: u64,
+    engine: rdw_policy::Engine,
+) -> Result<f32, String> {
     use rand::{RngExt, SeedableRng};
-    let policy =
-        rdw_policy::Policy::from_bytes(onnx, state.nets.actions).map_err(|e| e.to_string())?;
+    let policy = rdw_policy::Policy::from_bytes_with(onnx, state.nets.actions, engine)
+        .map_err(|e| e.to_string())?;
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
     let mut worst = 0.0f32;
     for _ in 0..samples {

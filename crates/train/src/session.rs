@@ -110,17 +110,23 @@ impl Session {
             },
         });
         if component(cfg).is_some() {
-            let diff = check_export(state, &onnx, 200, cfg.seed).map_err(Fail::Run)?;
-            if diff > 1e-5 {
-                return Err(Fail::Run(format!(
-                    "the exported model differs from the trainer by {diff} (> 1e-5)"
-                )));
+            // Both engines that run our exports: `rl:` (mlp) and `rl-tract:` (tract).
+            let check = |engine| check_export(state, &onnx, 200, cfg.seed, engine);
+            let diff = check(rdw_policy::Engine::Auto).map_err(Fail::Run)?;
+            let diff_tract = check(rdw_policy::Engine::Tract).map_err(Fail::Run)?;
+            for (d, engine) in [(diff, "rl: (mlp)"), (diff_tract, "rl-tract: (tract)")] {
+                if d > 1e-5 {
+                    return Err(Fail::Run(format!(
+                        "the exported model run by {engine} differs from the trainer by {d} (> 1e-5)"
+                    )));
+                }
             }
             let eval_seed = cfg.seed.wrapping_add(1_000_003);
             let t0 = Instant::now();
             let (rl, heuristic) =
                 evaluate_model(cfg, &onnx, cfg.eval_steps, eval_seed).map_err(Fail::Run)?;
             card["export_max_abs_diff"] = serde_json::json!(diff);
+            card["export_max_abs_diff_tract"] = serde_json::json!(diff_tract);
             card["evaluation"] = serde_json::json!({
                 "steps": cfg.eval_steps,
                 "km": cfg.eval_steps as f64 * rdw_core::STEP as f64 / 1000.0,

@@ -65,7 +65,10 @@ fn tiny_curvature_run_writes_model_card_curve_and_checkpoint() {
     assert_eq!(csv.lines().count(), 1 + 2, "{csv}");
     assert!(card["evaluation"]["rl"]["steps"].as_u64() == Some(2000));
     assert!(card["evaluation"]["heuristic"]["resets"].as_u64().is_some());
-    assert!(card["export_max_abs_diff"].as_f64().unwrap() <= 1e-5);
+    // Our exports run in mlp, the trainer's own loop: the same bits. tract within 1e-5.
+    assert_eq!(card["export_max_abs_diff"].as_f64(), Some(0.0));
+    let tract = card["export_max_abs_diff_tract"].as_f64().unwrap();
+    assert!(tract <= 1e-5, "{tract}");
 
     // A second run neither silently replaces the checkpoint nor resumes another configuration.
     let e = run(&job(tiny("curvature"), out.clone())).unwrap_err();
