@@ -67,6 +67,10 @@ pub struct Policy {
     label: String,
     /// The part it was trained for, from its metadata (`onnx::METADATA_COMPONENT`).
     component: Option<String>,
+    /// Its observation layout (`onnx::METADATA_OBSERVATION`).
+    observation: rdw_core::rl::Observation,
+    /// How its reset action becomes a heading (`onnx::METADATA_RESET_ACTION`).
+    reset_action: rdw_core::rl::ResetAction,
 }
 
 impl std::fmt::Debug for Policy {
@@ -274,11 +278,26 @@ impl Policy {
         }
         let proto = pb::ModelProto::decode(bytes).map_err(|e| Error::Corrupt(e.to_string()))?;
         check_proto(&proto, actions)?;
-        let component = proto
-            .metadata_props
-            .iter()
-            .find(|p| p.key == onnx::METADATA_COMPONENT)
-            .map(|p| p.value.clone());
+        let meta = |key: &str| {
+            proto
+                .metadata_props
+                .iter()
+                .find(|p| p.key == key)
+                .map(|p| p.value.clone())
+        };
+        let component = meta(onnx::METADATA_COMPONENT);
+        // A layout this build does not know would run the model on the wrong inputs.
+        let corrupt = |e: rdw_core::Error| Error::Corrupt(e.to_string());
+        let observation = match meta(onnx::METADATA_OBSERVATION) {
+            Some(v) => rdw_core::rl::Observation::from_name(onnx::METADATA_OBSERVATION, &v)
+                .map_err(corrupt)?,
+            None => Default::default(),
+        };
+        let reset_action = match meta(onnx::METADATA_RESET_ACTION) {
+            Some(v) => rdw_core::rl::ResetAction::from_name(onnx::METADATA_RESET_ACTION, &v)
+                .map_err(corrupt)?,
+            None => Default::default(),
+        };
         let own = match engine {
             Engine::Auto => onnx::MlpPolicy::from_proto(&proto)
                 .filter(|p| p.obs_size == OBS_SIZE && p.actions() == actions),
@@ -290,6 +309,8 @@ impl Policy {
                 actions,
                 label: "policy".into(),
                 component,
+                observation,
+                reset_action,
             });
         }
         // tract should return errors, but a model built to trip it must not crash the caller.
@@ -309,6 +330,8 @@ impl Policy {
             actions,
             label: "policy".into(),
             component,
+            observation,
+            reset_action,
         })
     }
 
@@ -340,6 +363,14 @@ impl Policy {
     /// file says so.
     pub fn component(&self) -> Option<&str> {
         self.component.as_deref()
+    }
+    /// The observation layout it reads (its metadata's `rdw.observation`).
+    pub fn observation(&self) -> rdw_core::rl::Observation {
+        self.observation
+    }
+    /// How its reset action becomes a heading (its metadata's `rdw.reset_action`).
+    pub fn reset_action(&self) -> rdw_core::rl::ResetAction {
+        self.reset_action
     }
     /// Number of action values k.
     pub fn actions(&self) -> usize {

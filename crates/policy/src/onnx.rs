@@ -22,6 +22,12 @@ pub const STOCHASTIC: &str = "continuous_actions";
 pub const VERSION_NUMBER: f32 = 3.0;
 /// The `metadata_props` key naming the part a model was trained for.
 pub const METADATA_COMPONENT: &str = "rdw.component";
+/// The `metadata_props` key naming the observation layout (`rdw_core::rl::Observation`;
+/// absent: the paper's).
+pub const METADATA_OBSERVATION: &str = "rdw.observation";
+/// The `metadata_props` key naming how the reset action becomes a heading
+/// (`rdw_core::rl::ResetAction`; absent: the paper's turn).
+pub const METADATA_RESET_ACTION: &str = "rdw.reset_action";
 /// ML-Agents' clip of normalised observations.
 pub const CLIP_OBS: f32 = 5.0;
 
@@ -86,12 +92,18 @@ impl MlpPolicy {
     /// The ONNX file, with the part it was trained for (`curvature`, `translation`, `reset`
     /// or `joint`) in its metadata (`METADATA_COMPONENT`), so loaders can refuse it elsewhere.
     pub fn to_onnx_for(&self, component: Option<&str>) -> Result<Vec<u8>, String> {
+        let meta: Vec<(&str, &str)> = component.map(|c| (METADATA_COMPONENT, c)).into_iter().collect();
+        self.to_onnx_with(&meta)
+    }
+
+    /// The ONNX file with `metadata` (key, value) pairs in its `metadata_props`, in order.
+    pub fn to_onnx_with(&self, metadata: &[(&str, &str)]) -> Result<Vec<u8>, String> {
         self.check()?;
         let mut m = model_proto(self);
-        if let Some(c) = component {
+        for (k, v) in metadata {
             m.metadata_props.push(pb::StringStringEntryProto {
-                key: METADATA_COMPONENT.into(),
-                value: c.into(),
+                key: (*k).into(),
+                value: (*v).into(),
             });
         }
         Ok(m.encode_to_vec())

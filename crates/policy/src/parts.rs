@@ -1,13 +1,11 @@
-//! ONNX policies as controller parts and redirectors. Each builds the observation with
-//! `rdw_core::rl::observe_with` from the context's rays and its own previous action, exactly
-//! as `rdw_core::Env` does in training, and maps the action with the core's mappings.
+//! ONNX policies as controller parts and redirectors. Each builds the observation in the
+//! model's layout (`rdw_core::rl::Observation`, its metadata's `rdw.observation`) from the
+//! context's rays and its own previous action, exactly as `rdw_core::Env` does in training,
+//! and maps the action with the core's mappings (the reset's by its `rdw.reset_action`).
 //! `register` puts the `rl:` prefix into a registry.
 
 use crate::{Engine, Error, Policy};
-use rdw_core::rl::action::{
-    JointAction, curvature_from_action, reset_turn_from_action, translation_from_action,
-};
-use rdw_core::rl::observe_with;
+use rdw_core::rl::action::{JointAction, curvature_from_action, translation_from_action};
 use rdw_core::{
     Context, CurvatureGain, Gains, Info, Part, Redirector, Registry, ResetPolicy, Resolver, Slot,
     TranslationGain,
@@ -25,7 +23,9 @@ fn part_error(part: &str, ctx: &Context, policy: &Policy, e: Error) -> rdw_core:
 /// Runs `policy` on the context's observation with `prev` in the previous-action slot;
 /// returns its actions clipped to [-1, 1].
 fn act(policy: &Policy, part: &str, ctx: &Context, prev: f32) -> Result<Vec<f32>, rdw_core::Error> {
-    let obs = observe_with(ctx.space(), ctx.user(), ctx.rays(), prev);
+    let obs = policy
+        .observation()
+        .observe_with(ctx.space(), ctx.user(), ctx.rays(), prev);
     let a = policy
         .act(&obs)
         .map_err(|e| part_error(part, ctx, policy, e))?;
@@ -71,7 +71,8 @@ impl TranslationGain for RlPart {
 
 impl ResetPolicy for RlPart {
     fn heading(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
-        Ok(ctx.user().phys_heading + reset_turn_from_action(self.act("reset", ctx)?))
+        let a = self.act("reset", ctx)?;
+        Ok(self.policy.reset_action().heading(a, ctx))
     }
     fn restart(&mut self) {
         self.prev = 0.0;
@@ -109,7 +110,7 @@ impl Redirector for Joint {
     }
     fn reset_heading(&mut self, ctx: &Context) -> Result<f32, rdw_core::Error> {
         let a = JointAction::from_slice(&act(&self.policy, "reset", ctx, self.prev)?);
-        Ok(a.reset_heading(ctx.user().phys_heading))
+        Ok(a.reset_heading_as(self.policy.reset_action(), ctx))
     }
     fn restart(&mut self) {
         self.prev = 0.0;

@@ -364,3 +364,52 @@ proptest::proptest! {
         }
     }
 }
+
+/// A model names its observation layout and reset action in its metadata (issue 28): the
+/// loader reads them (absent: the paper's), refuses a layout it does not know (naming the
+/// key), and the `rl:` parts observe and reset by them.
+#[test]
+fn metadata_names_the_observation_and_the_reset_action() {
+    use rdw_core::rl::{Observation, ResetAction};
+    let p = tiny(64, 3, 5);
+    let plain = Policy::from_bytes(&p.to_onnx_for(Some("joint")).unwrap(), 3).unwrap();
+    assert_eq!((plain.observation(), plain.reset_action()), (Observation::Paper, ResetAction::Turn));
+    let bytes = p
+        .to_onnx_with(&[
+            ("rdw.component", "joint"),
+            (rdw_policy::onnx::METADATA_OBSERVATION, "metric"),
+            (rdw_policy::onnx::METADATA_RESET_ACTION, "t2f-offset"),
+        ])
+        .unwrap();
+    for engine in [Engine::Auto, Engine::Tract] {
+        let m = Policy::from_bytes_with(&bytes, 3, engine).unwrap();
+        assert_eq!(m.observation(), Observation::Metric);
+        assert_eq!(m.reset_action(), ResetAction::T2fOffset);
+        assert_eq!(m.component(), Some("joint"));
+    }
+    let bad = p
+        .to_onnx_with(&[(rdw_policy::onnx::METADATA_OBSERVATION, "polar-96")])
+        .unwrap();
+    let e = Policy::from_bytes(&bad, 3).err().unwrap().to_string();
+    assert!(e.contains("rdw.observation") && e.contains("polar-96"), "{e}");
+
+    // Through `rl:`: the metric model walks differently from the same weights under the
+    // paper's layout (it sees other inputs), and each is deterministic.
+    let walk = |bytes: Vec<u8>| {
+        let mut reg = rdw_core::Registry::builtin();
+        rdw_policy::register(&mut reg, move |_| Ok(bytes.clone()));
+        let sc = rdw_core::Scenario {
+            steps: 3_000,
+            seed: 4,
+            controller: rdw_core::ControllerSpec::parts("rl:m", "rl:m", "rl:m"),
+            ..rdw_core::Scenario::default()
+        };
+        let mut j = reg.journey(&sc).unwrap();
+        j.run_to_stop(&mut ()).unwrap();
+        let u = *j.sim.user();
+        (j.summary().resets, u.phys_pos.x.to_bits(), u.phys_heading.to_bits())
+    };
+    let a = walk(bytes.clone());
+    assert_eq!(a, walk(bytes));
+    assert_ne!(a, walk(p.to_onnx_for(Some("joint")).unwrap()));
+}

@@ -236,7 +236,7 @@ pub struct CellGroup {
 
 /// A suite file that extends another (`extends = "rdw-2027.3.toml"`, rdw-2027.4): the base's
 /// rows, statistics, baseline and settings, its rooms, paths, cells and quick cells, then
-/// this file's rooms, paths, cells and quick cells after them; its own version, description
+/// this file's rows, rooms, paths, cells and quick cells after them; its own version, description
 /// and rules. The base stays as it is (a frozen version), and its cells are this version's
 /// too, walked the same way (same ids, scenarios and seeds). The base sits in the same
 /// folder (its relative paths, models, walks and room files, stay right) and extends none.
@@ -248,6 +248,10 @@ struct Extension {
     #[serde(default)]
     description: String,
     rules: Option<String>,
+    /// Rows this version adds after the base's (new models, issue 28); a name the base has
+    /// is refused.
+    #[serde(default)]
+    controllers: Vec<Row>,
     #[serde(default)]
     rooms: Vec<RoomDef>,
     #[serde(default)]
@@ -336,6 +340,15 @@ impl Extension {
         file.version = self.version;
         file.description = self.description;
         file.rules = self.rules;
+        for r in &self.controllers {
+            if file.controllers.iter().any(|b| b.name == r.name) {
+                return Err(inv(
+                    "controllers",
+                    format!("'{}' is a row of the base: name a new row", r.name),
+                ));
+            }
+        }
+        file.controllers.extend(self.controllers);
         file.rooms.extend(self.rooms);
         file.paths.extend(self.paths);
         file.cells.extend(self.cells);

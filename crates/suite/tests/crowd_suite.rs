@@ -450,4 +450,17 @@ fn crowd_keys_are_checked_with_their_names() {
     let s = Suite::load(&dir.join("ext.toml"), &Registry::builtin()).unwrap();
     let ids: Vec<&str> = s.cells.iter().map(|c| c.id.as_str()).collect();
     assert_eq!(ids, ["sq/p/b0.2", "sq/p/b0.2/u2"]);
+    // An extension adds rows after the base's (issue 28's models); a base row's name is refused.
+    let row = |name: &str| {
+        format!("extends = \"base.toml\"\nversion = \"u\"\nrules = \"rdw-2027.4\"\n[[controllers]]\nname = \"{name}\"\ngroup = \"heuristic\"\npreset = \"heuristic\"\n")
+    };
+    std::fs::write(dir.join("ext.toml"), row("h")).unwrap();
+    let s = Suite::load(&dir.join("ext.toml"), &Registry::builtin()).unwrap();
+    let names: Vec<&str> = s.rows.iter().map(|(r, _)| r.name.as_str()).collect();
+    assert_eq!(names, ["r", "h"]);
+    std::fs::write(dir.join("ext.toml"), row("r")).unwrap();
+    let e = Suite::load(&dir.join("ext.toml"), &Registry::builtin())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("controllers") && e.contains("'r'"), "{e}");
 }

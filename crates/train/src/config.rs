@@ -61,6 +61,27 @@ pub struct Config {
     /// Weight of the reward's gain-change term |delta g| (the paper's 0.1,
     /// `rdw_core::rl::DELTA_PENALTY`; more for smoother gains), at most 10.
     pub delta_penalty: f64,
+    /// The observation layout (`rdw_core::rl::Observation`): "paper" (the 64 values of SPEC
+    /// section 6) or "metric" (scale and rays in metres, for any room); written into the
+    /// model's metadata as `rdw.observation`.
+    #[serde(skip_serializing_if = "is_paper")]
+    pub observation: String,
+    /// How the reset action becomes a heading (`rdw_core::rl::ResetAction`): "turn" (the
+    /// paper's 180 a degrees) or "t2f-offset" (90 a degrees from T2F's heading); written into
+    /// the model's metadata as `rdw.reset_action`.
+    #[serde(skip_serializing_if = "is_turn")]
+    pub reset_action: String,
+    /// The joint model's reset head's initial log-std (absent: `init_log_std`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub init_log_std_reset: Option<f64>,
+    /// "fixed" (the scenario's room) or "generated": each episode a room drawn by
+    /// `rdw_core::scenario::generate::RoomDraw::training` (20-600 m^2 polygons, 0-5 fixed and
+    /// 0-3 random obstacles, one of `room_paths`; never a held-out room).
+    #[serde(skip_serializing_if = "is_fixed")]
+    pub rooms: String,
+    /// The paths of generated rooms, one drawn per episode (path models or `replay:DIR`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub room_paths: Vec<String>,
     /// Updates between checkpoints.
     pub checkpoint_every: u64,
     /// Length of the evaluation written to the card, in simulation steps (1e6 = 100 km).
@@ -75,6 +96,15 @@ pub struct Config {
 
 fn is_one(n: &usize) -> bool {
     *n == 1
+}
+fn is_paper(s: &str) -> bool {
+    s == "paper"
+}
+fn is_turn(s: &str) -> bool {
+    s == "turn"
+}
+fn is_fixed(s: &str) -> bool {
+    s == "fixed"
 }
 
 impl Default for Config {
@@ -107,6 +137,11 @@ impl Default for Config {
             normalize: true,
             init_log_std: 0.0,
             delta_penalty: rdw_core::rl::DELTA_PENALTY as f64,
+            observation: "paper".into(),
+            reset_action: "turn".into(),
+            init_log_std_reset: None,
+            rooms: "fixed".into(),
+            room_paths: vec![],
             checkpoint_every: 5,
             eval_steps: 1_000_000,
             scenario: None,
@@ -235,6 +270,39 @@ impl Config {
             if !v.is_finite() {
                 return Err(format!("{k} must be a finite number, got {v}"));
             }
+        }
+        rdw_core::rl::Observation::from_name("observation", &self.observation)
+            .map_err(|e| e.to_string())?;
+        rdw_core::rl::ResetAction::from_name("reset_action", &self.reset_action)
+            .map_err(|e| e.to_string())?;
+        if let Some(v) = self.init_log_std_reset {
+            if self.component != "joint" {
+                return Err(format!(
+                    "init_log_std_reset: only a joint model has a reset head beside others, not {}",
+                    self.component
+                ));
+            }
+            if !(LOG_STD.0..=LOG_STD.1).contains(&v) {
+                return Err(format!(
+                    "init_log_std_reset must be in [{}, {}], got {v}",
+                    LOG_STD.0, LOG_STD.1
+                ));
+            }
+        }
+        if !matches!(self.rooms.as_str(), "fixed" | "generated") {
+            return Err(format!(
+                "rooms: unknown '{}' (allowed: fixed, generated)",
+                self.rooms
+            ));
+        }
+        if self.rooms == "generated" && (self.users > 1 || self.component == "pendulum") {
+            return Err("rooms: generated rooms train one user's parts only".into());
+        }
+        if !self.room_paths.is_empty() && self.rooms != "generated" {
+            return Err("room_paths: only with rooms = \"generated\"".into());
+        }
+        if self.room_paths.len() > 64 {
+            return Err(format!("room_paths: at most 64, got {}", self.room_paths.len()));
         }
         if !(LOG_STD.0..=LOG_STD.1).contains(&self.init_log_std) {
             return Err(format!(

@@ -77,16 +77,32 @@ pub struct RdwEnv {
 }
 
 impl RdwEnv {
-    pub fn new(
-        component: Component,
-        scenario: Scenario,
-        episode_steps: u64,
-        delta_penalty: f32,
-    ) -> Result<Self, String> {
+    /// The environment `cfg` asks for: its scenario, part, episode length, reward weight,
+    /// observation layout, reset action and rooms.
+    pub fn new(component: Component, cfg: &crate::config::Config) -> Result<Self, String> {
+        let e = |e: rdw_core::Error| e.to_string();
+        let mut env = Env::with_registry(scenario(cfg), component, cfg.episode_steps, registry())
+            .and_then(|e| e.with_delta_penalty(cfg.delta_penalty as f32))
+            .map_err(e)?
+            .with_observation(
+                rdw_core::rl::Observation::from_name("observation", &cfg.observation).map_err(e)?,
+            )
+            .with_reset_action(
+                rdw_core::rl::ResetAction::from_name("reset_action", &cfg.reset_action)
+                    .map_err(e)?,
+            );
+        if cfg.rooms == "generated" {
+            let paths = if cfg.room_paths.is_empty() {
+                vec![scenario(cfg).path]
+            } else {
+                cfg.room_paths.clone()
+            };
+            env = env
+                .with_rooms(rdw_core::scenario::generate::RoomDraw::training(paths))
+                .map_err(e)?;
+        }
         Ok(RdwEnv {
-            env: Env::with_registry(scenario, component, episode_steps, registry())
-                .and_then(|e| e.with_delta_penalty(delta_penalty))
-                .map_err(|e| e.to_string())?,
+            env,
             actions: component.actions(),
         })
     }

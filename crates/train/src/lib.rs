@@ -107,12 +107,7 @@ pub fn make_env(cfg: &Config) -> Result<Box<dyn TrainEnv>, String> {
             cfg.episode_steps,
             cfg.delta_penalty as f32,
         )?),
-        Some(c) => Box::new(RdwEnv::new(
-            c,
-            envs::scenario(cfg),
-            cfg.episode_steps,
-            cfg.delta_penalty as f32,
-        )?),
+        Some(c) => Box::new(RdwEnv::new(c, cfg)?),
         None => Box::new(Pendulum::new(cfg.episode_steps)),
     })
 }

@@ -388,6 +388,11 @@ impl State {
             config.init_log_std as f32,
             config.seed,
         );
+        let mut nets = nets;
+        if let (Some(v), true) = (config.init_log_std_reset, actions == 3) {
+            // The joint model's reset head (`JointAction`'s third action).
+            nets.log_std_mut()[2] = v as f32;
+        }
         let norm = Normalizer::new(obs, config.normalize);
         State {
             config,

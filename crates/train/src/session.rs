@@ -80,14 +80,27 @@ impl Session {
         let (state, cfg) = (&self.state, &self.state.config);
         let (obs_n, k) = (state.nets.obs, state.nets.actions);
         let policy = state.nets.to_policy(&state.norm);
-        // The part goes into the file itself, so a loader can refuse it for another part.
-        let onnx = policy
-            .to_onnx_for(component(cfg).map(|c| c.name()))
-            .map_err(Fail::Run)?;
+        // The part goes into the file itself, so a loader can refuse it for another part;
+        // so do a layout other than the paper's and a reset action other than the turn.
+        let mut meta: Vec<(&str, &str)> = component(cfg)
+            .map(|c| (rdw_policy::onnx::METADATA_COMPONENT, c.name()))
+            .into_iter()
+            .collect();
+        if cfg.observation != "paper" {
+            meta.push((rdw_policy::onnx::METADATA_OBSERVATION, &cfg.observation));
+        }
+        if cfg.reset_action != "turn" {
+            meta.push((rdw_policy::onnx::METADATA_RESET_ACTION, &cfg.reset_action));
+        }
+        let onnx = policy.to_onnx_with(&meta).map_err(Fail::Run)?;
         let sc = crate::envs::scenario(cfg);
         let mut card = serde_json::json!({
             "component": cfg.component,
-            "room": room_label(&sc),
+            "room": if cfg.rooms == "generated" {
+                "generated rooms (20-600 m^2 polygons, 0-5 fixed and 0-3 random obstacles; evaluated in the scenario's room)".to_string()
+            } else {
+                room_label(&sc)
+            },
             "obstacles": sc.obstacles.random,
             "path": sc.path,
             "scenario": sc,

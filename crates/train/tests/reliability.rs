@@ -249,6 +249,43 @@ fn every_float_key_must_be_finite_and_in_range() {
     }
 }
 
+/// Issue 28's keys: each bad value is refused naming its key; good ones pass.
+#[test]
+fn observation_reset_action_and_rooms_are_checked() {
+    type Set = fn(&mut Config);
+    let bad: [(&str, Set); 7] = [
+        ("observation", |c| c.observation = "polar".into()),
+        ("reset_action", |c| c.reset_action = "spin".into()),
+        ("init_log_std_reset", |c| c.init_log_std_reset = Some(-1.0)),
+        ("init_log_std_reset", |c| {
+            c.component = "joint".into();
+            c.init_log_std_reset = Some(f64::NAN)
+        }),
+        ("rooms", |c| c.rooms = "drawn".into()),
+        ("room_paths", |c| c.room_paths = vec!["random".into()]),
+        ("rooms", |c| {
+            c.rooms = "generated".into();
+            c.users = 2
+        }),
+    ];
+    for (k, set) in bad {
+        let mut c = tiny("curvature");
+        set(&mut c);
+        let e = c.check().unwrap_err();
+        assert!(e.contains(k), "{k}: {e}");
+    }
+    let c = Config {
+        component: "joint".into(),
+        observation: "metric".into(),
+        reset_action: "t2f-offset".into(),
+        init_log_std_reset: Some(-1.0),
+        rooms: "generated".into(),
+        room_paths: vec!["random".into(), "office".into()],
+        ..tiny("joint")
+    };
+    c.check().unwrap();
+}
+
 // Case 4: outputs.
 
 #[test]

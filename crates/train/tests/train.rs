@@ -293,3 +293,30 @@ fn a_joint_policy_trains_exports_and_runs_as_one_controller() {
     j.run_to_stop(&mut ()).unwrap();
     assert_eq!(j.summary().steps, 3_000);
 }
+
+/// Issue 28: a joint run with the metric layout, the T2F-offset reset and generated rooms
+/// writes both into the model's metadata, starts the reset head at its own std, and the model
+/// evaluates through `rl:` (which reads them back).
+#[test]
+fn tiny_general_joint_run_names_its_layouts() {
+    let d = dir("general");
+    let out = d.join("g.onnx");
+    let cfg = Config {
+        observation: "metric".into(),
+        reset_action: "t2f-offset".into(),
+        init_log_std_reset: Some(-1.5),
+        rooms: "generated".into(),
+        room_paths: vec!["random".into(), "office".into()],
+        ..tiny("joint")
+    };
+    let card = run(&job(cfg, out.clone())).unwrap();
+    let p = rdw_policy::Policy::load_file(&out, 3).unwrap();
+    assert_eq!(p.observation(), rdw_core::rl::Observation::Metric);
+    assert_eq!(p.reset_action(), rdw_core::rl::ResetAction::T2fOffset);
+    assert!(card["room"].as_str().unwrap().starts_with("generated rooms"));
+    assert!(card["evaluation"]["rl"]["resets"].as_u64().is_some());
+    let ckpt: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.with_extension("ckpt.json")).unwrap())
+            .unwrap();
+    assert_eq!(ckpt["state"]["config"]["init_log_std_reset"].as_f64(), Some(-1.5));
+}

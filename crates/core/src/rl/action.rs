@@ -3,6 +3,7 @@
 
 use crate::error::Error;
 use crate::scenario::{ControllerSpec, Slot};
+use crate::sim::Context;
 use crate::units::MAX_CURVATURE;
 use std::f32::consts::PI;
 
@@ -19,6 +20,58 @@ pub fn reset_turn_from_action(a: f32) -> f32 {
 /// Maps an action in [-1, 1] (clipped) to a curvature gain.
 pub fn curvature_from_action(a: f32) -> f32 {
     MAX_CURVATURE * a.clamp(-1.0, 1.0)
+}
+
+/// How a reset action in [-1, 1] becomes a heading: the layout a model names in its metadata
+/// (`rdw.reset_action`; absent: `Turn`, the paper's). The one rule the env, the trainer and
+/// the `rl:` parts use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum ResetAction {
+    /// The paper's (SPEC section 6): a turn of `180 a` degrees from the current heading.
+    #[default]
+    #[serde(rename = "turn")]
+    Turn,
+    /// An offset of `90 a` degrees from T2F's heading (the longest free line; issue 28 item
+    /// 2): a = 0 is T2F, so an untrained head starts from the paper's best heuristic reset
+    /// and learns where to leave it, within a quarter turn either side.
+    #[serde(rename = "t2f-offset")]
+    T2fOffset,
+}
+
+impl ResetAction {
+    pub const ALL: [ResetAction; 2] = [ResetAction::Turn, ResetAction::T2fOffset];
+    /// Its name in configurations and model metadata.
+    pub fn name(self) -> &'static str {
+        match self {
+            ResetAction::Turn => "turn",
+            ResetAction::T2fOffset => "t2f-offset",
+        }
+    }
+    /// The layout of that name (errors name `field`).
+    pub fn from_name(field: &str, s: &str) -> Result<Self, Error> {
+        Self::ALL.into_iter().find(|r| r.name() == s).ok_or_else(|| {
+            Error::invalid(
+                field,
+                format!(
+                    "unknown reset action '{s}' (allowed: {})",
+                    Self::ALL.map(ResetAction::name).join(", ")
+                ),
+            )
+        })
+    }
+    /// The heading (radians) action `a` (clipped to [-1, 1]) resets to, from `ctx`'s user.
+    pub fn heading(self, a: f32, ctx: &Context) -> f32 {
+        let a = a.clamp(-1.0, 1.0);
+        match self {
+            ResetAction::Turn => ctx.user().phys_heading + reset_turn_from_action(a),
+            ResetAction::T2fOffset => {
+                let (t2f, _) = ctx
+                    .space()
+                    .furthest_free(ctx.user().phys_pos, ctx.reset_buffer());
+                t2f + std::f32::consts::FRAC_PI_2 * a
+            }
+        }
+    }
 }
 
 /// A joint model's three actions in their output order (curvature, translation, reset): the
@@ -52,9 +105,13 @@ impl JointAction {
     pub fn curvature_gain(self) -> f32 {
         curvature_from_action(self.curvature)
     }
-    /// The heading a reset turns to from `heading` (radians).
+    /// The heading a reset turns to from `heading` (radians), the paper's turn.
     pub fn reset_heading(self, heading: f32) -> f32 {
         heading + reset_turn_from_action(self.reset)
+    }
+    /// The heading its reset action gives under `layout`.
+    pub fn reset_heading_as(self, layout: ResetAction, ctx: &Context) -> f32 {
+        layout.heading(self.reset, ctx)
     }
 }
 

@@ -6,10 +6,8 @@ use crate::sim::Context;
 use crate::error::Error;
 use crate::registry::Registry;
 use crate::rl::action::Component;
-use crate::rl::action::{
-    JointAction, curvature_from_action, reset_turn_from_action, translation_from_action,
-};
-use crate::rl::observation::{OBS_SIZE, observe, observe_with};
+use crate::rl::action::{JointAction, ResetAction, curvature_from_action, translation_from_action};
+use crate::rl::observation::{OBS_SIZE, Observation};
 use crate::rl::reward::{DELTA_PENALTY, RESET_REWARD, RewardInput, near_obstacle_reward, reward};
 use crate::scenario::{ControllerSpec, Scenario};
 use crate::sim::rays;
@@ -22,6 +20,8 @@ struct Acting {
     component: Component,
     /// The agent's actions: [the part's action] or, joint, [curvature, translation, reset].
     action: [f32; 3],
+    /// How the reset action becomes a heading.
+    reset_action: ResetAction,
 }
 
 impl Acting {
@@ -30,6 +30,7 @@ impl Acting {
             heuristic: registry.controller(&ControllerSpec::default())?,
             component,
             action: [0.0; 3],
+            reset_action: ResetAction::Turn,
         })
     }
 }
@@ -54,11 +55,9 @@ impl Redirector for Acting {
     }
     fn reset_heading(&mut self, ctx: &Context) -> Result<f32, Error> {
         match self.component {
-            Component::Reset => {
-                Ok(ctx.user().phys_heading + reset_turn_from_action(self.action[0]))
-            }
+            Component::Reset => Ok(self.reset_action.heading(self.action[0], ctx)),
             Component::Joint => {
-                Ok(JointAction::from_slice(&self.action).reset_heading(ctx.user().phys_heading))
+                Ok(JointAction::from_slice(&self.action).reset_heading_as(self.reset_action, ctx))
             }
             _ => self.heuristic.redirector().reset_heading(ctx),
         }
@@ -98,6 +97,9 @@ pub struct Env {
     /// Joint: a reset is due and the next action is its heading.
     reset_due: bool,
     delta_weight: f32,
+    observation: Observation,
+    /// Rooms drawn anew each episode in place of the scenario's (issue 28 item 1).
+    rooms: Option<crate::scenario::generate::RoomDraw>,
 }
 
 impl Env {
@@ -134,6 +136,8 @@ impl Env {
             prev_action: 0.0,
             reset_due: false,
             delta_weight: DELTA_PENALTY,
+            observation: Observation::Paper,
+            rooms: None,
         })
     }
 
@@ -142,6 +146,30 @@ impl Env {
     pub fn with_delta_penalty(mut self, w: f32) -> Result<Self, Error> {
         self.delta_weight = check_delta_penalty(w)?;
         Ok(self)
+    }
+
+    /// Observes in `layout` instead of the paper's.
+    pub fn with_observation(mut self, layout: Observation) -> Self {
+        self.observation = layout;
+        self
+    }
+
+    /// Maps the reset action to a heading by `layout` instead of the paper's turn.
+    pub fn with_reset_action(mut self, layout: ResetAction) -> Self {
+        self.redirector.reset_action = layout;
+        self
+    }
+
+    /// Walks each episode in a room drawn by `rooms` from the episode's seed, with the
+    /// scenario's path, buffer and random obstacles (its room and fixed obstacles replaced).
+    pub fn with_rooms(mut self, rooms: crate::scenario::generate::RoomDraw) -> Result<Self, Error> {
+        rooms.check()?;
+        self.rooms = Some(rooms);
+        Ok(self)
+    }
+
+    pub fn observation(&self) -> Observation {
+        self.observation
     }
 
     pub fn component(&self) -> Component {
@@ -153,10 +181,24 @@ impl Env {
 
     /// Starts an episode with `seed` and returns the first observation.
     pub fn reset(&mut self, seed: u64) -> Result<[f32; OBS_SIZE], Error> {
-        let mut sc = self.scenario.clone();
+        let mut sc = match &self.rooms {
+            Some(d) => d.scenario(&self.scenario, seed)?,
+            None => self.scenario.clone(),
+        };
         sc.seed = seed;
-        self.sim = self.registry.sim(&sc)?;
+        self.sim = loop {
+            match self.registry.sim(&sc) {
+                // A drawn room too tight for its random squares: fewer of them (a few rooms
+                // in a hundred; the same seed always gives the same count).
+                Err(Error::Placement { .. }) if self.rooms.is_some() && sc.obstacles.random > 0 => {
+                    sc.obstacles.random -= 1
+                }
+                r => break r?,
+            }
+        };
+        let layout = self.redirector.reset_action;
         self.redirector = Acting::new(&self.registry, self.component)?;
+        self.redirector.reset_action = layout;
         self.prev_action = 0.0;
         self.reset_due = false;
         match self.component {
@@ -167,11 +209,11 @@ impl Env {
             }
             Component::Joint => {
                 self.reset_due = self.sim.pending(&mut self.redirector)? == Some(Decision::Reset);
-                Ok(observe(self.sim.space(), self.sim.user(), 0.0))
+                Ok(self.observation.observe(self.sim.space(), self.sim.user(), 0.0))
             }
             _ => {
                 self.sim.settle(&mut self.redirector, &mut ())?;
-                Ok(observe(self.sim.space(), self.sim.user(), 0.0))
+                Ok(self.observation.observe(self.sim.space(), self.sim.user(), 0.0))
             }
         }
     }
@@ -183,14 +225,14 @@ impl Env {
         let mut n = 0;
         loop {
             if self.sim.steps() >= self.episode_steps {
-                let obs = observe(self.sim.space(), self.sim.user(), self.prev_action);
+                let obs = self.observation.observe(self.sim.space(), self.sim.user(), self.prev_action);
                 return Ok((obs, total, true, n));
             }
             if self.sim.pending(&mut self.redirector)? == Some(Decision::Reset) {
                 let r = rays(self.sim.space(), self.sim.user());
                 total += RESET_REWARD;
                 return Ok((
-                    observe_with(self.sim.space(), self.sim.user(), &r, self.prev_action),
+                    self.observation.observe_with(self.sim.space(), self.sim.user(), &r, self.prev_action),
                     total,
                     false,
                     n,
@@ -256,7 +298,7 @@ impl Env {
                 self.reset_due = false;
                 let r = rays(self.sim.space(), self.sim.user());
                 Transition {
-                    obs: observe_with(self.sim.space(), self.sim.user(), &r, self.prev_action),
+                    obs: self.observation.observe_with(self.sim.space(), self.sim.user(), &r, self.prev_action),
                     reward: near_obstacle_reward(&r),
                     terminated: false,
                     truncated: self.sim.steps() >= self.episode_steps,
@@ -290,7 +332,7 @@ impl Env {
                         delta_weight: self.delta_weight,
                     },
                 );
-                let obs = observe_with(self.sim.space(), self.sim.user(), &r, a[0]);
+                let obs = self.observation.observe_with(self.sim.space(), self.sim.user(), &r, a[0]);
                 Transition {
                     obs,
                     reward,
@@ -325,6 +367,7 @@ mod tests {
     use crate::geom::Space;
     use crate::geom::space::RoomShape;
     use crate::rl::action::*;
+    use crate::rl::observation::{Observation, observe};
     use crate::rl::reward::*;
     use crate::sim::{Context, User};
     use crate::units::*;
@@ -356,6 +399,79 @@ mod tests {
         assert!((o[3 + 45] - 3.75 / diag).abs() < 1e-5);
         assert_eq!(o[63], 0.25);
         assert!(o.iter().all(|x| (-1.0..=1.0).contains(x)));
+    }
+
+    /// The metric layout (issue 28 item 1) by hand: scale, distance to the centre and rays in
+    /// metres over 40 m; the angle and previous action as the paper's.
+    #[test]
+    fn metric_observation_by_hand() {
+        let (s, u) = centre_user(PI / 2.0);
+        let p = observe(&s, &u, 0.25);
+        let o = Observation::Metric.observe(&s, &u, 0.25);
+        let diag = 15.0 * 2f32.sqrt();
+        assert!((o[0] - diag / 40.0).abs() < 1e-6, "{}", o[0]);
+        assert!((o[1] - 3.75 / 40.0).abs() < 1e-6, "{}", o[1]);
+        assert_eq!(o[2], p[2]);
+        assert!((o[3] - 7.5 / 40.0).abs() < 1e-6);
+        assert!((o[3 + 15] - 11.25 / 40.0).abs() < 1e-6);
+        assert_eq!(o[63], 0.25);
+        assert_eq!(Observation::Paper.observe(&s, &u, 0.25), p);
+        assert_eq!(Observation::from_name("observation", "metric").unwrap(), Observation::Metric);
+        let e = Observation::from_name("observation", "box").unwrap_err().to_string();
+        assert!(e.contains("observation") && e.contains("paper, metric"), "{e}");
+    }
+
+    /// The T2F-offset reset action (issue 28 item 2): 0 is T2F's heading, +-1 a quarter turn
+    /// either side; the turn layout is the paper's mapping bit for bit.
+    #[test]
+    fn reset_action_layouts() {
+        let (s, u) = centre_user(0.3);
+        let history = std::collections::VecDeque::new();
+        let ctx = Context::new(&u, &s, 0.2, 0, (1.0, 0.0), &history);
+        let (t2f, _) = s.furthest_free(u.phys_pos, 0.2);
+        assert_eq!(ResetAction::T2fOffset.heading(0.0, &ctx), t2f);
+        assert!((ResetAction::T2fOffset.heading(1.0, &ctx) - (t2f + PI / 2.0)).abs() < 1e-6);
+        assert_eq!(ResetAction::T2fOffset.heading(-3.0, &ctx), ResetAction::T2fOffset.heading(-1.0, &ctx));
+        for a in [-1.0f32, -0.3, 0.0, 0.7, 1.0] {
+            assert_eq!(
+                ResetAction::Turn.heading(a, &ctx).to_bits(),
+                (0.3 + reset_turn_from_action(a)).to_bits()
+            );
+        }
+        let e = ResetAction::from_name("reset_action", "spin").unwrap_err().to_string();
+        assert!(e.contains("reset_action") && e.contains("t2f-offset"), "{e}");
+    }
+
+    /// Generated rooms (issue 28 item 1): each episode's room comes from its seed (the same seed,
+    /// the same room and walk), different seeds give different rooms, and the paper's
+    /// environment is untouched without them.
+    #[test]
+    fn generated_rooms_follow_the_episode_seed() {
+        use crate::scenario::generate::RoomDraw;
+        let sc = Scenario::default();
+        let make = || {
+            Env::new(sc.clone(), Component::Curvature, 300)
+                .unwrap()
+                .with_observation(Observation::Metric)
+                .with_rooms(RoomDraw::training(vec!["random".into(), "office".into()]))
+                .unwrap()
+        };
+        let (mut a, mut b) = (make(), make());
+        let mut rooms = vec![];
+        for seed in [5u64, 6, 7, 8] {
+            let oa = a.reset(seed).unwrap();
+            let ob = b.reset(seed).unwrap();
+            assert_eq!(oa, ob);
+            for _ in 0..200 {
+                assert_eq!(a.step(0.4).unwrap().obs, b.step(0.4).unwrap().obs);
+            }
+            rooms.push(a.sim().space().diagonal());
+        }
+        assert!(rooms.windows(2).any(|w| w[0] != w[1]), "{rooms:?}");
+        let mut plain = Env::new(sc.clone(), Component::Curvature, 300).unwrap();
+        let o = plain.reset(5).unwrap();
+        assert_eq!(plain.sim().space().diagonal(), 15.0 * 2f32.sqrt());
+        assert_eq!(o, observe(plain.sim().space(), plain.sim().user(), 0.0));
     }
 
     #[test]
@@ -495,5 +611,40 @@ mod tests {
         let e = env.step(0.5).unwrap_err().to_string();
         assert!(e.contains("action") && e.contains("3 expected"), "{e}");
         assert!(env.step_actions(&[0.0, f32::NAN, 0.0]).is_err());
+    }
+}
+
+#[cfg(test)]
+mod generated_room_tests {
+    use super::*;
+    use crate::scenario::generate::RoomDraw;
+
+    /// Every training episode of generated rooms walks (issue 28 item 1): the random squares
+    /// place at the start (fewer where a room is too tight) and at every re-placement.
+    /// `RDW_LONG=1 cargo test --release -p rdw-core --lib episodes_of_generated_rooms_walk`
+    /// walks 300 episodes of 5,000 steps (it passed, 17 s); by default 40 of 1,500.
+    #[test]
+    fn episodes_of_generated_rooms_walk() {
+        let long = std::env::var("RDW_LONG").is_ok();
+        let (episodes, steps) = if long { (300u64, 5_000) } else { (40, 1_500) };
+        let mut env = Env::new(Scenario::default(), Component::Curvature, steps)
+            .unwrap()
+            .with_rooms(RoomDraw::training(vec!["random".into()]))
+            .unwrap();
+        let mut failed = vec![];
+        for ep in 0..episodes {
+            env.reset(ep).unwrap();
+            loop {
+                match env.step(0.0) {
+                    Ok(t) if t.truncated => break,
+                    Ok(_) => {}
+                    Err(e) => {
+                        failed.push((ep, e.to_string()));
+                        break;
+                    }
+                }
+            }
+        }
+        assert!(failed.is_empty(), "{} failed: {:?}", failed.len(), &failed[..failed.len().min(3)]);
     }
 }

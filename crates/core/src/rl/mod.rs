@@ -10,8 +10,8 @@ pub mod reward;
 
 pub use action::Component;
 pub use action::{
-    JointAction, curvature_from_action, reset_turn_from_action, translation_from_action,
+    JointAction, ResetAction, curvature_from_action, reset_turn_from_action, translation_from_action,
 };
 pub use env::*;
-pub use observation::{OBS_SIZE, observe, observe_with};
+pub use observation::{OBS_SIZE, Observation, observe, observe_with};
 pub use reward::{DELTA_PENALTY, RESET_REWARD, RewardInput, near_obstacle_reward, reward};

@@ -40,3 +40,75 @@ pub fn observe_with(
 pub fn observe(space: &Space, user: &User, prev_action: f32) -> [f32; OBS_SIZE] {
     observe_with(space, user, &rays(space, user), prev_action)
 }
+
+/// The observation layouts a model can name in its metadata (`rdw.observation`; absent:
+/// `Paper`). Both are 64 values, so every engine and the ONNX input stay `[batch, 64]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Observation {
+    /// The paper's (SPEC section 6): position in the room's box, the angle to the centre, rays
+    /// over the room's diagonal, the previous action. Relative to one room's size, so a model
+    /// knows neither how big its room is nor how far a wall is in metres.
+    #[default]
+    #[serde(rename = "paper")]
+    Paper,
+    /// What carries over between rooms (issue 28 item 1): the room's scale (its diagonal over
+    /// `METRIC_SCALE_M`), the distance to the centre and the rays in metres over
+    /// `METRIC_SCALE_M` (rays capped there), the angle to the centre and the previous action as
+    /// the paper's. Gains and the buffer are in metres, so a wall 3 m ahead means the same in
+    /// every room.
+    #[serde(rename = "metric")]
+    Metric,
+}
+
+/// The metric layout's length scale (m): a little more than the diagonal of the largest
+/// training room (600 m^2 as a square is 34.6 m across).
+pub const METRIC_SCALE_M: f32 = 40.0;
+
+impl Observation {
+    pub const ALL: [Observation; 2] = [Observation::Paper, Observation::Metric];
+    /// Its name in configurations and model metadata.
+    pub fn name(self) -> &'static str {
+        match self {
+            Observation::Paper => "paper",
+            Observation::Metric => "metric",
+        }
+    }
+    /// The layout of that name (errors name `field`).
+    pub fn from_name(field: &str, s: &str) -> Result<Self, crate::Error> {
+        Self::ALL.into_iter().find(|o| o.name() == s).ok_or_else(|| {
+            crate::Error::invalid(
+                field,
+                format!(
+                    "unknown observation layout '{s}' (allowed: {})",
+                    Self::ALL.map(Observation::name).join(", ")
+                ),
+            )
+        })
+    }
+    /// The observation in this layout from precomputed rays.
+    pub fn observe_with(
+        self,
+        space: &Space,
+        user: &User,
+        rays: &[f32; RAYS],
+        prev_action: f32,
+    ) -> [f32; OBS_SIZE] {
+        match self {
+            Observation::Paper => observe_with(space, user, rays, prev_action),
+            Observation::Metric => {
+                let inv = 1.0 / METRIC_SCALE_M;
+                let mut o = observe_with(space, user, rays, prev_action);
+                o[0] = (space.diagonal() * inv).min(2.0);
+                o[1] = ((space.centre() - user.phys_pos).length() * inv).min(2.0);
+                for k in 0..RAYS {
+                    o[3 + k] = rays[k].min(METRIC_SCALE_M) * inv;
+                }
+                o
+            }
+        }
+    }
+    /// The observation in this layout.
+    pub fn observe(self, space: &Space, user: &User, prev_action: f32) -> [f32; OBS_SIZE] {
+        self.observe_with(space, user, &rays(space, user), prev_action)
+    }
+}

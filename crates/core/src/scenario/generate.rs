@@ -114,6 +114,111 @@ impl RoomParams {
     }
 }
 
+impl RoomParams {
+    /// The training rooms of issue 28 item 1 (the general policy): 20-600 m^2, 0-5 fixed
+    /// obstacles, otherwise the held-out family's rules. Drawn from `TRAINING_SEED`, never
+    /// `HELD_OUT_SEED`, so no training room is a held-out one (test
+    /// `training_rooms_are_not_held_out`).
+    pub const TRAINING: RoomParams = RoomParams {
+        area: [20.0, 600.0],
+        obstacles: [0, 5],
+        ..RoomParams::HELD_OUT
+    };
+}
+
+/// The family seed of the training rooms ("rdw-TRAIN" and the issue).
+pub const TRAINING_SEED: u64 = 0x5452_4149_4e20_0028;
+
+/// A room drawn anew for each training episode (issue 28 item 1): room `episode_seed mod
+/// pool` of the family `seed` under `params`, with 0 to `random_obstacles` of the paper's
+/// random 2.5 m squares (each count equally likely) and one of `paths` (equally likely), all
+/// chosen by the episode's seed. The base scenario's buffer, walk and settings stay.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoomDraw {
+    pub params: RoomParams,
+    pub seed: u64,
+    /// Rooms in the pool, 1 to `MAX_POOL`.
+    pub pool: u64,
+    /// The most random obstacles an episode adds (the paper's 0 to 3).
+    pub random_obstacles: usize,
+    /// Path models or recorded walks (`replay:FILE`), one drawn per episode; empty: the base
+    /// scenario's.
+    pub paths: Vec<String>,
+}
+
+/// The most rooms a training pool holds.
+pub const MAX_POOL: u64 = 1 << 32;
+
+impl RoomDraw {
+    /// The general policy's training rooms: `RoomParams::TRAINING` from `TRAINING_SEED`, a
+    /// pool of a million, 0-3 random obstacles, the paths given.
+    pub fn training(paths: Vec<String>) -> RoomDraw {
+        RoomDraw {
+            params: RoomParams::TRAINING,
+            seed: TRAINING_SEED,
+            pool: 1_000_000,
+            random_obstacles: 3,
+            paths,
+        }
+    }
+
+    /// Checks the ranges (errors name the field: `rooms.pool`, `area` ...).
+    pub fn check(&self) -> Result<(), Error> {
+        self.params.check()?;
+        if self.seed == HELD_OUT_SEED {
+            return Err(Error::invalid(
+                "rooms.seed",
+                "is the held-out family's seed: training rooms must not be held-out rooms",
+            ));
+        }
+        if self.pool == 0 || self.pool > MAX_POOL {
+            return Err(Error::invalid(
+                "rooms.pool",
+                format!("{}: 1 to {MAX_POOL}", self.pool),
+            ));
+        }
+        if self.random_obstacles > super::MAX_RANDOM_OBSTACLES {
+            return Err(Error::invalid(
+                "rooms.random_obstacles",
+                format!(
+                    "{}: at most {}",
+                    self.random_obstacles,
+                    super::MAX_RANDOM_OBSTACLES
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The index in the family of the room an episode with `episode_seed` walks.
+    pub fn index(&self, episode_seed: u64) -> usize {
+        (mix(episode_seed, 0) % self.pool) as usize
+    }
+
+    /// The scenario of the episode with `episode_seed`: `base` in the drawn room.
+    pub fn scenario(&self, base: &Scenario, episode_seed: u64) -> Result<Scenario, Error> {
+        let room = room(&self.params, self.seed, self.index(episode_seed))?;
+        let mut s = base.clone();
+        s.room = room.room;
+        s.obstacles.fixed = room.obstacles.fixed;
+        s.obstacles.random = (mix(episode_seed, 1) % (self.random_obstacles as u64 + 1)) as usize;
+        s.start = None;
+        if !self.paths.is_empty() {
+            s.path = self.paths[(mix(episode_seed, 2) % self.paths.len() as u64) as usize].clone();
+        }
+        Ok(s)
+    }
+}
+
+/// An episode seed's `k`-th draw (FNV-1a: unrelated for neighbouring seeds).
+fn mix(seed: u64, k: u64) -> u64 {
+    let mut h = crate::hash::Fnv::with_basis(crate::hash::OFFSET);
+    h.bytes(b"rdw-draw");
+    h.bytes(&seed.to_le_bytes());
+    h.bytes(&k.to_le_bytes());
+    h.finish()
+}
+
 /// The kinds of outline, in the order rooms take them by index.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OutlineKind {
@@ -476,6 +581,40 @@ mod tests {
 
     fn family() -> Vec<Scenario> {
         rooms(&RoomParams::HELD_OUT, HELD_OUT_SEED, 12).unwrap()
+    }
+
+    /// Issue 28 item 1: the general policy's training rooms are disjoint from the held-out
+    /// family: another family seed, no room stream in common with the held-out twelve over the
+    /// first 10,000 episodes' draws, and no outline equal to a held-out one among 200 drawn.
+    #[test]
+    fn training_rooms_are_not_held_out() {
+        let held = family();
+        let held_streams: Vec<u64> = (0..12).map(|i| room_seed(HELD_OUT_SEED, i)).collect();
+        let d = RoomDraw::training(vec!["random".into()]);
+        assert_ne!(d.seed, HELD_OUT_SEED);
+        for ep in 0..10_000u64 {
+            let i = d.index(ep);
+            assert!(!held_streams.contains(&room_seed(d.seed, i)), "episode {ep}");
+        }
+        let base = Scenario::default();
+        let mut areas = vec![];
+        for ep in 0..200u64 {
+            let s = d.scenario(&base, ep).unwrap();
+            assert!(held.iter().all(|h| h.room != s.room), "episode {ep}");
+            assert!(s.obstacles.random <= 3 && s.obstacles.fixed.len() <= 5);
+            s.checked().unwrap();
+            let poly = polygon_of(&s);
+            areas.push(polygon_area(&poly).abs());
+        }
+        // The range is used: small and large rooms alike.
+        let (lo, hi) = areas.iter().fold((f32::MAX, 0.0f32), |(a, b), &v| (a.min(v), b.max(v)));
+        assert!(lo < 40.0 && hi > 400.0 && lo >= 20.0 - 1.0 && hi <= 600.0 + 1.0, "{lo} {hi}");
+        // A draw with the held-out seed is refused, naming the field.
+        let bad = RoomDraw {
+            seed: HELD_OUT_SEED,
+            ..d
+        };
+        assert!(bad.check().unwrap_err().to_string().contains("rooms.seed"));
     }
 
     #[test]
