@@ -131,11 +131,23 @@ pub fn models() -> Result<JsValue, JsError> {
     to_js(&assets::models())
 }
 
-/// `n` user poses along a walk of the default scenario (the decision timings' inputs).
+/// The scenario the decision timings walk: `toml` (a scenario file's text), else the default
+/// (the paper's 15 x 15 m room, no obstacles), so a timing can name its room and obstacles.
 #[cfg(feature = "rl")]
-fn timing_walk(n: u32) -> Result<(rdw_core::Journey, Vec<rdw_core::User>), JsError> {
-    let s = rdw_core::Scenario::default();
-    let mut j = rdw_core::Registry::builtin().journey(&s).map_err(js_err)?;
+fn timing_scenario(toml: Option<String>) -> Result<rdw_core::Scenario, JsError> {
+    toml.map_or_else(
+        || Ok(rdw_core::Scenario::default()),
+        |t| rdw_core::Scenario::from_toml(&t).map_err(js_err),
+    )
+}
+
+/// `n` user poses along a walk of scenario `s` (the decision timings' inputs).
+#[cfg(feature = "rl")]
+fn timing_walk(
+    s: &rdw_core::Scenario,
+    n: u32,
+) -> Result<(rdw_core::Journey, Vec<rdw_core::User>), JsError> {
+    let mut j = rdw_core::Registry::builtin().journey(s).map_err(js_err)?;
     let mut users = Vec::with_capacity(n.max(1) as usize);
     for _ in 0..n.max(1) {
         users.push(*j.sim.user());
@@ -158,13 +170,19 @@ fn timing_policy(name: &str, tract: bool) -> Result<rdw_policy::Policy, JsError>
 }
 
 /// Microseconds per RL decision (60 rays, the observation and one forward pass) of a
-/// registered one-action model, averaged over `n` decisions along a walk of the default
-/// scenario; `tract`: the forward pass in tract rather than as `rl:` runs it.
+/// registered one-action model, averaged over `n` decisions along a walk of `scenario` (TOML;
+/// default: the default scenario); `tract`: the forward pass in tract rather than as `rl:`
+/// runs it. Timed as one loop inside wasm.
 #[cfg(feature = "rl")]
 #[wasm_bindgen(js_name = timeDecision)]
-pub fn time_decision(name: &str, n: u32, tract: Option<bool>) -> Result<f64, JsError> {
+pub fn time_decision(
+    name: &str,
+    n: u32,
+    tract: Option<bool>,
+    scenario: Option<String>,
+) -> Result<f64, JsError> {
     let policy = timing_policy(name, tract.unwrap_or(false))?;
-    let (j, users) = timing_walk(n)?;
+    let (j, users) = timing_walk(&timing_scenario(scenario)?, n)?;
     let sim = &j.sim;
     let t = js_sys::Date::now();
     let mut acc = 0.0;
@@ -176,15 +194,22 @@ pub fn time_decision(name: &str, n: u32, tract: Option<bool>) -> Result<f64, JsE
     Ok(if acc.is_finite() { per } else { f64::NAN })
 }
 
-/// The decision's two halves timed apart over the same `n` poses:
-/// `{observe_us, forward_us, engine, observations}` with the observations (n x 64, flat) so
-/// a page can time another runtime (onnxruntime-web) on exactly the same inputs; `tract` as
-/// for `timeDecision`.
+/// The decision's two halves timed apart over the same `n` poses, each as one loop inside
+/// wasm: `{observe_us, forward_us, engine, observations, room, obstacles}` with the
+/// observations (n x 64, flat) so a page can time another runtime (onnxruntime-web) on
+/// exactly the same inputs, and the room and obstacles they were walked in; `tract` and
+/// `scenario` as for `timeDecision`.
 #[cfg(feature = "rl")]
 #[wasm_bindgen(js_name = timeDecisionParts)]
-pub fn time_decision_parts(name: &str, n: u32, tract: Option<bool>) -> Result<JsValue, JsError> {
+pub fn time_decision_parts(
+    name: &str,
+    n: u32,
+    tract: Option<bool>,
+    scenario: Option<String>,
+) -> Result<JsValue, JsError> {
     let policy = timing_policy(name, tract.unwrap_or(false))?;
-    let (j, users) = timing_walk(n)?;
+    let s = timing_scenario(scenario)?;
+    let (j, users) = timing_walk(&s, n)?;
     let sim = &j.sim;
     let t = js_sys::Date::now();
     let obs: Vec<[f32; rdw_core::OBS_SIZE]> = users
@@ -215,7 +240,44 @@ pub fn time_decision_parts(name: &str, n: u32, tract: Option<bool>) -> Result<Js
     .map_err(|_| JsError::new("timing: set"))?;
     set("observations", js_sys::Float32Array::from(&flat[..]).into())
         .map_err(|_| JsError::new("timing: set"))?;
+    set("room", to_js(&s.room)?).map_err(|_| JsError::new("timing: set"))?;
+    set("obstacles", to_js(&s.obstacles)?).map_err(|_| JsError::new("timing: set"))?;
     Ok(out.into())
+}
+
+/// A registered model's forward pass called once per observation from JavaScript (batch 1),
+/// as `rl:` runs it: loaded once, like an onnxruntime-web session, so a page can time the
+/// two the same way (per call, the copies in and out included).
+#[cfg(feature = "rl")]
+#[wasm_bindgen]
+pub struct ForwardPass(rdw_policy::Policy);
+
+#[cfg(feature = "rl")]
+#[wasm_bindgen]
+impl ForwardPass {
+    /// Loads registered model `name`; `tract` as for `timeDecision`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(name: &str, tract: Option<bool>) -> Result<ForwardPass, JsError> {
+        timing_policy(name, tract.unwrap_or(false)).map(ForwardPass)
+    }
+
+    /// What runs the forward pass: "mlp" (ours) or "tract".
+    #[wasm_bindgen(getter)]
+    pub fn engine(&self) -> String {
+        self.0.engine().into()
+    }
+
+    /// The deterministic action values for one observation of 64 values.
+    pub fn run(&self, obs: &[f32]) -> Result<Vec<f32>, JsError> {
+        let obs: &[f32; rdw_core::OBS_SIZE] = obs.try_into().map_err(|_| {
+            JsError::new(&format!(
+                "obs: {} values, {} expected",
+                obs.len(),
+                rdw_core::OBS_SIZE
+            ))
+        })?;
+        self.0.act(obs).map_err(js_err)
+    }
 }
 
 /// Keeps a recorded walk (`x, z` lines) as the path `replay:NAME`; returns its length in metres.
