@@ -4,7 +4,7 @@
 // `rdw_policy` path `rl:` runs) and onnxruntime-web's (wasm backend, one thread) through
 // `await session.run()`, on the same observations of a walk, each timed with performance.now()
 // over blocks of --block calls (Chromium coarsens performance.now() to 100 us, 5 us when
-// cross-origin isolated; a call takes a few microseconds), the rows taking turns block by
+// cross-origin isolated, as this page is; a call takes a few microseconds), the rows taking turns block by
 // block, and their actions compared. Also
 // the older figures timed as one loop inside wasm (`timeDecisionParts`, `timeDecision`), as
 // their own rows. The walk's room and obstacles are printed with the figures.
@@ -67,8 +67,13 @@ try {
       return readFile(file).then((body) => route.fulfill({ body, contentType: type }), () => route.fulfill({ status: 404 }));
     });
   }
-  // A document of the page's origin without the playground (its frame loop would share the CPU).
-  await p.goto(`${server.url}models/index.json`);
+  // A document of the page's origin without the playground (its frame loop would share the
+  // CPU), served cross-origin isolated so that performance.now() is finer (5 us, not 100 us).
+  await p.route('**/measure-decision.html', (route) => route.fulfill({
+    body: '<!doctype html><title>measure-decision</title>', contentType: 'text/html',
+    headers: { 'Cross-Origin-Opener-Policy': 'same-origin', 'Cross-Origin-Embedder-Policy': 'require-corp' },
+  }));
+  await p.goto(`${server.url}measure-decision.html`);
   r = await p.evaluate(async ({ bytes, n, block, scenario, ort }) => {
     const rdw = await import('/pkg/rdw_web.js');
     await rdw.default();
@@ -177,7 +182,7 @@ const lines = [
   `$ node tests/e2e/measure-decision.mjs ${process.argv.slice(2).join(' ')}`.trimEnd(),
   `${new Date().toISOString().slice(0, 16)}Z, load average ${load0} before, ${load1} after (2 cores)`,
   `browser: ${r.ua.match(/(Headless)?Chrome\/[\d.]+/)?.[0] ?? r.ua}, one page of the built page's origin without the playground`,
-  `model: models/rl-curvature.onnx; ${n} observations (60 rays, 64 values) along a walk of the default scenario in: room ${roomName}, ${obName}${(ob.fixed?.length ? `, ${ob.fixed.length} fixed` : '')}`,
+  `model: models/rl-curvature.onnx; ${n} observations (60 rays, 64 values) along a walk (the default scenario's path, controller and seed) in: room ${roomName}, ${obName}${(ob.fixed?.length ? `, ${ob.fixed.length} fixed` : '')}`,
   `performance.now() resolution: ${r.tick_us.toFixed(1)} us (cross-origin isolated: ${r.isolated}); so each call's time is a block of ${block} calls / ${block}, identically on every row`,
   '',
   `per call from JavaScript, batch 1, warm (3000 calls first), rows taking turns per block:  median   p95    mean  (us per call)`,
