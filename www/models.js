@@ -65,7 +65,9 @@ export function cardInfo(c) {
   const spread = sp?.models?.length > 1
     ? `over ${sp.models.length} training seeds ${sp.resets_vs_heuristic.mean.toFixed(3)}x ± ${sp.resets_vs_heuristic.sd.toFixed(3)} the heuristic's resets`
     : null;
-  return { room: `${c.room}${obst ? `, ${obst}` : ''}`, scenario, spread };
+  // Trained over generated rooms (issue 28: `train` with `rooms = "generated"`): for any room.
+  const general = c.hyperparameters?.rooms === 'generated';
+  return { room: `${c.room}${obst ? `, ${obst}` : ''}`, scenario, spread, general };
 }
 
 /** A bundled model's card (`cardInfo`), or null without one. */
@@ -98,15 +100,17 @@ function canonical(v) {
 
 /**
  * The models in menu order: those trained for the room on screen (same room, then same
- * obstacles) first; any model still runs in any room (as the paper's Simulation 2 runs the
- * obstacle-free model with obstacles).
+ * obstacles) first, then those trained over generated rooms (for any room: the default in a
+ * room drawn in the editor); any model still runs in any room (as the paper's Simulation 2
+ * runs the obstacle-free model with obstacles).
  */
 export function modelsForRoom(list, s) {
   const room = canonical(s.room);
   const score = (n) => {
     const c = st.modelCards.get(n);
-    if (!c) return 2;
-    if (canonical(c.scenario.room) !== room) return 2;
+    if (!c) return 3;
+    if (c.general) return 2;
+    if (canonical(c.scenario.room) !== room) return 3;
     const o = c.scenario.obstacles, so = s.obstacles;
     return o.random === so.random && canonical(o.fixed) === canonical(so.fixed) ? 0 : 1;
   };

@@ -620,7 +620,8 @@ mod generated_room_tests {
     use crate::scenario::generate::RoomDraw;
 
     /// Every training episode of generated rooms walks (issue 28 item 1): the random squares
-    /// place at the start (fewer where a room is too tight) and at every re-placement.
+    /// place at the start (fewer where a room is too tight), once an episode. Re-placed every
+    /// 1,000 steps, 2 of 32 runs of 16 environments failed mid-walk in a tight room.
     /// `RDW_LONG=1 cargo test --release -p rdw-core --lib episodes_of_generated_rooms_walk`
     /// walks 300 episodes of 5,000 steps (it passed, 17 s); by default 40 of 1,500.
     #[test]

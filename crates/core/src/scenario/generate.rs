@@ -131,8 +131,8 @@ pub const TRAINING_SEED: u64 = 0x5452_4149_4e20_0028;
 
 /// A room drawn anew for each training episode (issue 28 item 1): room `episode_seed mod
 /// pool` of the family `seed` under `params`, with 0 to `random_obstacles` of the paper's
-/// random 2.5 m squares (each count equally likely) and one of `paths` (equally likely), all
-/// chosen by the episode's seed. The base scenario's buffer, walk and settings stay.
+/// random 2.5 m squares (each count equally likely, placed once at the episode's start) and
+/// one of `paths` (equally likely), all chosen by the episode's seed. The base scenario's buffer, walk and settings stay.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RoomDraw {
     pub params: RoomParams,
@@ -202,6 +202,9 @@ impl RoomDraw {
         s.room = room.room;
         s.obstacles.fixed = room.obstacles.fixed;
         s.obstacles.random = (mix(episode_seed, 1) % (self.random_obstacles as u64 + 1)) as usize;
+        // Placed once an episode: a re-placement mid-walk can find no layout clear of the
+        // user in a tight room, and the next episode brings a new room anyway.
+        s.obstacles.replace_every = 0;
         s.start = None;
         if !self.paths.is_empty() {
             s.path = self.paths[(mix(episode_seed, 2) % self.paths.len() as u64) as usize].clone();
