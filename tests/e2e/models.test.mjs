@@ -1,5 +1,6 @@
 // End-to-end: the page says which room each bundled model was trained for (its card) and
-// lists the models trained for the room on screen first.
+// lists the models trained for the room on screen first, then the one trained over generated
+// rooms (the default learned controller for any other room).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { serve, browser, open } from './harness.mjs';
@@ -34,8 +35,16 @@ test('model menus name the training room and put the models of the room on scree
   opts = await rlOptions(page);
   assert.equal(opts[0][0], 'rl:rl-curvature-user-study');
   assert.match(opts[0][1], /trained for rect 8 x 8 m, 2 fixed obstacle\(s\)(;|$)/);
-  const rest = opts.slice(1).map(([v]) => v);
+  // The model trained over generated rooms (issue 28) comes right after the room's own.
+  assert.equal(opts[1][0], 'rl:rl-general');
+  const rest = opts.slice(2).map(([v]) => v);
   assert.deepEqual(rest, [...rest].sort());
+  // In a room no model was trained for (the cross), it is the first learned controller.
+  await page.selectOption('#room-shape', 'cross');
+  await page.waitForFunction(() => window.rdwPage.scenario().room.shape === 'cross');
+  opts = await rlOptions(page);
+  assert.equal(opts[0][0], 'rl:rl-general');
+  assert.match(opts[0][1], /trained for generated rooms/);
   assert.deepEqual(errors, []);
   await page.close();
 });
