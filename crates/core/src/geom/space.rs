@@ -46,6 +46,7 @@ struct SegmentFan<'a> {
 const PARRY_EPS: f32 = f32::EPSILON;
 
 impl<'a> SegmentFan<'a> {
+    #[inline(always)]
     fn new(seg: &'a Segment, origin: Vec2) -> Self {
         let sd = seg.b - seg.a;
         let r = origin - seg.a;
@@ -91,7 +92,8 @@ impl<'a> SegmentFan<'a> {
 
 /// One segment against a fan of rays (directions `dx`, `dy`), lowering `best` where a ray
 /// hits it closer: a branch-free pass the compiler vectorises, then parry2d for the pairs
-/// left undecided.
+/// left undecided (most segments have none: one pass finds whether any).
+#[inline(always)]
 fn fan_segment<const N: usize>(
     seg: &Segment,
     origin: Vec2,
@@ -104,9 +106,12 @@ fn fan_segment<const N: usize>(
     for k in 0..N {
         (best[k], parallel[k]) = p.toi(Vec2::new(dx[k], dy[k]), best[k]);
     }
-    for k in 0..N {
-        if parallel[k] {
-            best[k] = p.cast(Vec2::new(dx[k], dy[k]), best[k]);
+    // `|` over every lane (no early exit) keeps this pass vectorised.
+    if parallel.iter().fold(false, |any, &q| any | q) {
+        for k in 0..N {
+            if parallel[k] {
+                best[k] = p.cast(Vec2::new(dx[k], dy[k]), best[k]);
+            }
         }
     }
 }
