@@ -1,6 +1,8 @@
-"""Environment steps per second from Python, in one run: a minimal pure-Python reference
+"""Environment steps per second from Python, and CPU time per step (``time.process_time``
+over the calls: every thread of the process), in one run: a minimal pure-Python reference
 step (naive redirected walking with the 60-ray observation, for comparison only), the single
-Gymnasium env, and the vector env (one Rust call for N environments, GIL released).
+Gymnasium env, the vector env (one Rust call for N environments, GIL released) with and
+without ``copy``, and the native calls alone.
 
     python crates/python/bench/speed.py [--seconds S] [--n 64]
 
@@ -77,13 +79,16 @@ class PurePythonRdw:
         return obs, reward
 
 
-def rate(fn, seconds: float, per_call: int) -> float:
+def rate(fn, seconds: float, per_call: int) -> tuple[float, float]:
+    """Env steps per second (wall clock) and CPU microseconds per env step (all threads of
+    the process, ``time.process_time``) over repeated calls of ``fn``."""
     fn()  # warm
-    n, t0 = 0, time.perf_counter()
+    n, t0, c0 = 0, time.perf_counter(), time.process_time()
     while time.perf_counter() - t0 < seconds:
         fn()
         n += 1
-    return n * per_call / (time.perf_counter() - t0)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return n * per_call / wall, cpu / (n * per_call) * 1e6
 
 
 def main() -> None:
@@ -92,7 +97,7 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=64)
     a = ap.parse_args()
     episode = 1_000_000  # long episodes: the figure is steps, not resets of episodes
-    out: dict[str, float] = {}
+    out: dict[str, tuple[float, float]] = {}
 
     ref = PurePythonRdw()
     out["pure_python_reference"] = rate(lambda: ref.step(0.3), a.seconds, 1)
@@ -102,23 +107,30 @@ def main() -> None:
     act = np.array([0.3], np.float32)
     out["single_env"] = rate(lambda: env.step(act), a.seconds, 1)
 
-    vec = rdw.RdwVectorEnv("curvature", a.n, episode_steps=episode)
-    vec.reset(seed=1)
     acts = np.full((a.n, 1), 0.3, np.float32)
-    out[f"vector_env_n{a.n}"] = rate(lambda: vec.step(acts), a.seconds, a.n)
+    # The vector env: copy=False (the env's own arrays, nothing made per step) and the
+    # default copy=True (Gymnasium's SyncVectorEnv default: copies of them).
+    for copy in (False, True):
+        vec = rdw.RdwVectorEnv("curvature", a.n, episode_steps=episode, copy=copy)
+        vec.reset(seed=1)
+        out[f"vector_env_n{a.n}" + ("_copy" if copy else "")] = rate(lambda: vec.step(acts), a.seconds, a.n)
 
-    # The native call alone (no info dict): what the Python layer costs on top.
+    # The native calls alone (no Python layer): into the env's own arrays, and the older
+    # call that returns new arrays.
     nat = _rdw.VecEnv(rdw.scenario(), "curvature", episode, a.n)
-    nat.reset(np.arange(a.n, dtype=np.uint64))
+    nat.reset_into(np.arange(a.n, dtype=np.uint64))
     flat, seeds = acts.reshape(-1), np.zeros(a.n, np.uint64)
-    out[f"native_vecenv_n{a.n}"] = rate(lambda: nat.step(flat, seeds, True), a.seconds, a.n)
+    out[f"native_step_into_n{a.n}"] = rate(lambda: nat.step_into(flat, seeds, True), a.seconds, a.n)
+    out[f"native_step_n{a.n}"] = rate(lambda: nat.step(flat, seeds, True), a.seconds, a.n)
 
-    ref_rate = out["pure_python_reference"]
+    ref_rate = out["pure_python_reference"][0]
     print(f"rdw speed ({platform.processor() or platform.machine()}, {os.cpu_count()} logical cores, "
-          f"Python {platform.python_version()}, curvature env, {a.seconds:.0f} s each)")
-    for k, v in out.items():
-        print(f"  {k:<26} {v:>12,.0f} env steps/s   {v / ref_rate:>7.1f}x the pure-Python reference")
-    print(json.dumps({k: round(v) for k, v in out.items()}))
+          f"Python {platform.python_version()}, curvature env, {a.seconds:.0f} s each, "
+          f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())})")
+    for k, (v, cpu) in out.items():
+        print(f"  {k:<26} {v:>12,.0f} env steps/s  {cpu:>7.3f} us CPU/step  "
+              f"{v / ref_rate:>7.1f}x the pure-Python reference")
+    print(json.dumps({k: {"steps_per_s": round(v), "cpu_us_per_step": round(cpu, 4)} for k, (v, cpu) in out.items()}))
 
 
 if __name__ == "__main__":

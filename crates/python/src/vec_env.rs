@@ -1,9 +1,11 @@
 //! `rdw.VecEnv`: N environments of one RL part stepped in one call, the GIL released,
-//! in parallel over the environments, results moved into numpy arrays.
+//! in parallel over the environments. Two ways out: `step`/`reset` move fresh arrays into
+//! numpy; `step_into`/`reset_into` write into the env's own numpy arrays (`buffers`),
+//! allocated once, so a step creates no Python object but the two counts it returns.
 
 use crate::errors::{count, err, invalid};
 use crate::scenario::PyScenario;
-use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -66,6 +68,17 @@ impl Batch {
         }
     }
 
+    fn out(&mut self) -> Out<'_> {
+        Out {
+            obs: &mut self.obs,
+            reward: &mut self.reward,
+            done: &mut self.done,
+            autoreset: &mut self.autoreset,
+            counts: &mut self.counts,
+            state: &mut self.state,
+        }
+    }
+
     fn into_py<'py>(self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
         // Vec -> numpy moves the buffer (no copy); reshape makes a view.
         let obs = self.obs.into_pyarray(py).reshape([n, OBS_SIZE])?;
@@ -81,6 +94,17 @@ impl Batch {
         )
             .into_pyobject(py)
     }
+}
+
+/// Where a call's outputs go: a fresh `Batch`, or the env's own numpy arrays (`Buffers`).
+/// Every slice holds `n` rows (`OBS_SIZE`, 1, 1, 1, `COUNTS`, `STATE` values each).
+struct Out<'a> {
+    obs: &'a mut [f32],
+    reward: &'a mut [f32],
+    done: &'a mut [bool],
+    autoreset: &'a mut [bool],
+    counts: &'a mut [u64],
+    state: &'a mut [f64],
 }
 
 /// One row's outputs: the slices of the batch for environment `i`.
@@ -160,7 +184,7 @@ impl Slot {
 const PARALLEL_FROM: usize = 8;
 
 /// The rows in order.
-fn rows(b: &mut Batch) -> impl Iterator<Item = Row<'_>> {
+fn rows<'a>(b: Out<'a>) -> impl Iterator<Item = Row<'a>> {
     b.obs
         .chunks_mut(OBS_SIZE)
         .zip(b.reward.iter_mut())
@@ -181,7 +205,8 @@ fn rows(b: &mut Batch) -> impl Iterator<Item = Row<'_>> {
 }
 
 /// Runs `f` for every (index, row, slot), in parallel from `PARALLEL_FROM` environments.
-fn each<F>(b: &mut Batch, slots: &mut [Slot], f: F) -> Result<(), Error>
+/// Allocates nothing: the rows are split in place (rayon's indexed zip).
+fn each<F>(b: Out, slots: &mut [Slot], f: F) -> Result<(), Error>
 where
     F: Fn(usize, Row, &mut Slot) -> Result<(), Error> + Sync,
 {
@@ -191,14 +216,72 @@ where
             .enumerate()
             .try_for_each(|(i, (row, slot))| f(i, row, slot))
     } else {
-        // The rows split once on this thread (a few slices each), then shared out.
-        rows(b)
-            .collect::<Vec<_>>()
-            .into_par_iter()
+        b.obs
+            .par_chunks_mut(OBS_SIZE)
+            .zip(b.reward.par_iter_mut())
+            .zip(b.done.par_iter_mut())
+            .zip(b.autoreset.par_iter_mut())
+            .zip(b.counts.par_chunks_mut(COUNTS))
+            .zip(b.state.par_chunks_mut(STATE))
             .zip(slots.par_iter_mut())
             .enumerate()
-            .try_for_each(|(i, (row, slot))| f(i, row, slot))
+            .try_for_each(
+                |(i, ((((((obs, reward), done), autoreset), counts), state), slot))| {
+                    let row = Row {
+                        obs,
+                        reward,
+                        done,
+                        autoreset,
+                        counts,
+                        state,
+                    };
+                    f(i, row, slot)
+                },
+            )
     }
+}
+
+/// The env's own output arrays, allocated once (`VecEnv.buffers`): `step_into` and
+/// `reset_into` write into them with the GIL released.
+struct Buffers {
+    obs: Py<PyArray2<f32>>,
+    reward: Py<PyArray1<f32>>,
+    done: Py<PyArray1<bool>>,
+    autoreset: Py<PyArray1<bool>>,
+    counts: Py<PyArray2<u64>>,
+    state: Py<PyArray2<f64>>,
+}
+
+impl Buffers {
+    fn new(py: Python<'_>, n: usize) -> Buffers {
+        Buffers {
+            obs: PyArray2::zeros(py, [n, OBS_SIZE], false).unbind(),
+            reward: PyArray1::zeros(py, n, false).unbind(),
+            done: PyArray1::zeros(py, n, false).unbind(),
+            autoreset: PyArray1::zeros(py, n, false).unbind(),
+            counts: PyArray2::zeros(py, [n, COUNTS], false).unbind(),
+            state: PyArray2::zeros(py, [n, STATE], false).unbind(),
+        }
+    }
+}
+
+/// A writable, contiguous view of one of the env's arrays of `len` values, or an error
+/// naming it (Python code can reshape an array in place, never move or shrink its data).
+fn slice_mut<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    name: &str,
+    a: &'a mut numpy::PyReadwriteArray<'_, T, D>,
+    len: usize,
+) -> PyResult<&'a mut [T]> {
+    let s = a
+        .as_slice_mut()
+        .map_err(|_| invalid(name, "the buffer is no longer contiguous"))?;
+    if s.len() != len {
+        return Err(invalid(
+            name,
+            format!("the buffer holds {} values, not {len}", s.len()),
+        ));
+    }
+    Ok(s)
 }
 
 /// N environments of one RL part (`rdw_core::Env`: the paper's observation and reward,
@@ -209,6 +292,7 @@ pub struct PyVecEnv {
     slots: Mutex<Vec<Slot>>,
     n: usize,
     component: Component,
+    buffers: Buffers,
 }
 
 #[pymethods]
@@ -216,6 +300,7 @@ impl PyVecEnv {
     #[new]
     #[pyo3(signature = (scenario, component, episode_steps, num_envs, delta_penalty=rdw_core::rl::DELTA_PENALTY))]
     fn new(
+        py: Python<'_>,
         scenario: PyScenario,
         component: &str,
         episode_steps: i128,
@@ -252,6 +337,7 @@ impl PyVecEnv {
             slots: Mutex::new(slots),
             n: num_envs as usize,
             component,
+            buffers: Buffers::new(py, num_envs as usize),
         })
     }
 
@@ -316,6 +402,73 @@ impl PyVecEnv {
             slot.step(&actions[i * k..(i + 1) * k], seeds[i], autoreset, row)
         })
     }
+
+    /// The env's own arrays (obs (n, 64), reward, done, autoreset, counts (n, 3), state
+    /// (n, 10)), the same objects on every call: `step_into` and `reset_into` overwrite them.
+    fn buffers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        let b = &self.buffers;
+        (
+            b.obs.bind(py),
+            b.reward.bind(py),
+            b.done.bind(py),
+            b.autoreset.bind(py),
+            b.counts.bind(py),
+            b.state.bind(py),
+        )
+            .into_pyobject(py)
+    }
+
+    /// `step`, its results written into `buffers` instead of new arrays. Returns (how many
+    /// episodes ended at this call, how many environments it autoreset): a caller skips its
+    /// per-episode work when both are 0.
+    #[pyo3(signature = (actions, next_seeds, autoreset=true))]
+    fn step_into<'py>(
+        &self,
+        py: Python<'py>,
+        actions: PyReadonlyArray1<'py, f32>,
+        next_seeds: PyReadonlyArray1<'py, u64>,
+        autoreset: bool,
+    ) -> PyResult<(usize, usize)> {
+        let k = self.component.actions();
+        let actions = self.slice("actions", &actions, k)?;
+        let seeds = self.slice("next_seeds", &next_seeds, 1)?;
+        if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
+            return Err(invalid("actions", format!("entry {i} is {}", actions[i])));
+        }
+        self.into_buffers(py, |i, row, slot| {
+            slot.step(&actions[i * k..(i + 1) * k], seeds[i], autoreset, row)
+        })
+    }
+
+    /// `reset`, its results written into `buffers`; returns (0, 0) as `step_into` counts.
+    #[pyo3(signature = (seeds, mask=None))]
+    fn reset_into<'py>(
+        &self,
+        py: Python<'py>,
+        seeds: PyReadonlyArray1<'py, u64>,
+        mask: Option<PyReadonlyArray1<'py, bool>>,
+    ) -> PyResult<(usize, usize)> {
+        let seeds = self.slice("seeds", &seeds, 1)?;
+        let mask = mask
+            .as_ref()
+            .map(|m| self.slice("mask", m, 1))
+            .transpose()?;
+        self.into_buffers(py, |i, row, slot| {
+            if mask.as_ref().is_none_or(|m| m[i]) {
+                slot.reset(seeds[i], row)
+            } else {
+                row.obs.copy_from_slice(&slot.obs);
+                *row.reward = 0.0;
+                *row.done = false;
+                *row.autoreset = false;
+                row.counts[0] = 0;
+                row.counts[1] = 0;
+                fill_state(&slot.env, row.counts, row.state);
+                Ok(())
+            }
+        })
+        .map(|_| (0, 0))
+    }
 }
 
 impl PyVecEnv {
@@ -331,11 +484,74 @@ impl PyVecEnv {
         let b = py
             .detach(|| {
                 let mut b = Batch::new(n);
-                each(&mut b, slots, f).map(|_| b)
+                each(b.out(), slots, f).map(|_| b)
             })
             .map_err(err)?;
         drop(guard);
         b.into_py(py, n)
+    }
+
+    /// Runs `f` for every (index, row, slot) with the GIL released, the rows being the
+    /// env's own arrays; the number of rows done and autoreset.
+    fn into_buffers<'py, F>(&self, py: Python<'py>, f: F) -> PyResult<(usize, usize)>
+    where
+        F: Fn(usize, Row, &mut Slot) -> Result<(), Error> + Sync + Send,
+    {
+        let n = self.n;
+        let b = &self.buffers;
+        let busy = |_| PyRuntimeError::new_err("VecEnv: its buffers are borrowed elsewhere");
+        let mut obs = b.obs.bind(py).try_readwrite().map_err(busy)?;
+        let mut reward = b.reward.bind(py).try_readwrite().map_err(busy)?;
+        let mut done = b.done.bind(py).try_readwrite().map_err(busy)?;
+        let mut autoreset = b.autoreset.bind(py).try_readwrite().map_err(busy)?;
+        let mut counts = b.counts.bind(py).try_readwrite().map_err(busy)?;
+        let mut state = b.state.bind(py).try_readwrite().map_err(busy)?;
+        let out = Out {
+            obs: slice_mut("obs", &mut obs, n * OBS_SIZE)?,
+            reward: slice_mut("reward", &mut reward, n)?,
+            done: slice_mut("done", &mut done, n)?,
+            autoreset: slice_mut("autoreset", &mut autoreset, n)?,
+            counts: slice_mut("counts", &mut counts, n * COUNTS)?,
+            state: slice_mut("state", &mut state, n * STATE)?,
+        };
+        let mut guard = self.lock()?;
+        let slots: &mut Vec<Slot> = &mut guard;
+        py.detach(|| each(out, slots, f)).map_err(err)?;
+        drop(guard);
+        let trues = |a: &numpy::PyReadwriteArray1<bool>| {
+            a.as_slice().map_or(0, |s| s.iter().filter(|x| **x).count())
+        };
+        Ok((trues(&done), trues(&autoreset)))
+    }
+
+    /// `a` as a slice of `per` values per environment (borrowed when contiguous), its
+    /// length checked.
+    fn slice<'a, T: numpy::Element + Copy>(
+        &self,
+        field: &str,
+        a: &'a PyReadonlyArray1<T>,
+        per: usize,
+    ) -> PyResult<std::borrow::Cow<'a, [T]>> {
+        let v = match a.as_slice() {
+            Ok(s) => std::borrow::Cow::Borrowed(s),
+            Err(_) => std::borrow::Cow::Owned(a.as_array().iter().copied().collect()),
+        };
+        if v.len() != self.n * per {
+            return Err(self.wrong_length(field, per, v.len()));
+        }
+        Ok(v)
+    }
+
+    fn wrong_length(&self, field: &str, per: usize, got: usize) -> PyErr {
+        let each = if per == 1 {
+            String::new()
+        } else {
+            format!(" ({per} per environment)")
+        };
+        invalid(
+            field,
+            format!("expected {} values{each}, got {got}", self.n * per),
+        )
     }
 
     fn lock(&self) -> PyResult<std::sync::MutexGuard<'_, Vec<Slot>>> {
@@ -352,15 +568,7 @@ impl PyVecEnv {
     ) -> PyResult<Vec<T>> {
         let v = a.as_array();
         if v.len() != self.n * per {
-            let each = if per == 1 {
-                String::new()
-            } else {
-                format!(" ({per} per environment)")
-            };
-            return Err(invalid(
-                field,
-                format!("expected {} values{each}, got {}", self.n * per, v.len()),
-            ));
+            return Err(self.wrong_length(field, per, v.len()));
         }
         Ok(v.iter().copied().collect())
     }

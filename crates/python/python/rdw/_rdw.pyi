@@ -62,6 +62,13 @@ class VecEnv:
     def actions(self) -> int: ...
     def reset(self, seeds: npt.NDArray[np.uint64], mask: npt.NDArray[np.bool_] | None = None) -> _Batch: ...
     def step(self, actions: npt.NDArray[np.float32], next_seeds: npt.NDArray[np.uint64], autoreset: bool = True) -> _Batch: ...
+    def buffers(self) -> _Batch:
+        """The env's own arrays, the same objects on every call; ``step_into`` and
+        ``reset_into`` overwrite them."""
+    def step_into(self, actions: npt.NDArray[np.float32], next_seeds: npt.NDArray[np.uint64], autoreset: bool = True) -> tuple[int, int]:
+        """``step`` into ``buffers``; (episodes ended, environments autoreset) at this call."""
+    def reset_into(self, seeds: npt.NDArray[np.uint64], mask: npt.NDArray[np.bool_] | None = None) -> tuple[int, int]:
+        """``reset`` into ``buffers``; (0, 0)."""
 
 class CrowdEnv:
     """Several users of one crowd, one curvature action each per step (under ``rdw.parallel_env``)."""

@@ -55,13 +55,26 @@ def _native(component: str, episode_steps: int, num_envs: int, scenario: Any, kw
     return _rdw.VecEnv(sc, component, int(episode_steps), int(num_envs), float(delta_penalty))
 
 
+#: ``RdwVectorEnv(info=...)``: when ``step`` builds its ``infos``.
+INFO_MODES = ("end", "step", "none")
+_GAINS = tuple(_rdw.STATE[:4])
+
+
 def _info_row(counts: np.ndarray, state: np.ndarray) -> dict[str, Any]:
-    info = {name: int(counts[j]) for j, name in enumerate(_rdw.COUNTS)}
-    for j, name in enumerate(_rdw.STATE[:4]):
-        info[name] = float(state[j])
+    # ``tolist`` converts a row at once (Python ints and floats, as ``int()``/``float()``).
+    info: dict[str, Any] = dict(zip(_rdw.COUNTS, counts.tolist()))
+    info.update(zip(_GAINS, state[:4].tolist()))
     info["phys_pose"] = state[4:7].copy()
     info["virt_pose"] = state[7:10].copy()
     return info
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    """A view of ``a`` that Python code cannot write through (the Rust side still writes
+    into ``a``)."""
+    v = a.view()
+    v.flags.writeable = False
+    return v
 
 
 def _actions(action: Any, n: int, k: int = 1) -> np.ndarray:
@@ -97,19 +110,23 @@ class RdwEnv(gym.Env):
         self.observation_space = OBSERVATION_SPACE
         self.action_space = action_space(component)
         self._zero_seed = np.zeros(1, dtype=np.uint64)
+        # The native env's own arrays, written by every call (the returned obs is a copy).
+        obs, reward, done, _, counts, state = self._env.buffers()
+        self._obs, self._reward, self._done = obs[0], reward, done
+        self._counts, self._state = counts[0], state[0]
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         core = seed if seed is not None else int(self.np_random.integers(0, _SEED_HIGH))
         if core < 0:
             raise ValueError(f"seed: must be >= 0, got {core}")
-        obs, _, _, _, counts, state = self._env.reset(np.array([core], dtype=np.uint64))
-        return obs[0], _info_row(counts[0], state[0])
+        self._env.reset_into(np.array([core], dtype=np.uint64))
+        return self._obs.copy(), _info_row(self._counts, self._state)
 
     def step(self, action: Any):
-        obs, reward, done, _, counts, state = self._env.step(
-            _actions(action, 1, self._env.actions), self._zero_seed, False)
-        return obs[0], float(reward[0]), False, bool(done[0]), _info_row(counts[0], state[0])
+        self._env.step_into(_actions(action, 1, self._env.actions), self._zero_seed, False)
+        return (self._obs.copy(), float(self._reward[0]), False, bool(self._done[0]),
+                _info_row(self._counts, self._state))
 
 
 class RdwVectorEnv(VectorEnv):
@@ -120,17 +137,39 @@ class RdwVectorEnv(VectorEnv):
     :class:`RdwEnv` does (``reset(seed=s)`` gives environment i the seed s + i, as
     ``SyncVectorEnv``), so the batch equals ``num_envs`` single environments.
 
+    The Rust side writes every step's results into arrays the env owns (allocated once,
+    written with the GIL released); autoreset happens in Rust. ``copy`` (as Gymnasium's
+    ``SyncVectorEnv``): True returns copies of them; False returns read-only views of the
+    env's own arrays, which the next ``step`` or ``reset`` overwrites (no array is made per
+    step: the fastest way, for a caller that uses a step's results before the next).
+
     ``infos`` holds one array per key of :class:`RdwEnv`'s info (``phys_pose`` and
-    ``virt_pose`` of shape (num_envs, 3)), each with its ``_key`` mask."""
+    ``virt_pose`` of shape (num_envs, 3)), each with its ``_key`` mask; always from
+    ``reset``, and from ``step`` as ``info`` asks (the arrays are copies):
+
+    * ``"end"`` (default): only at a step where an episode ended (truncated), the masks true
+      for those environments (next-step autoreset: that step's observation is the episode's
+      last, so there is no ``final_obs``); ``{}`` at other steps;
+    * ``"step"``: at every step, every mask true (each step builds about 20 Python objects);
+    * ``"none"``: never from ``step``.
+
+    :meth:`current_infos` builds the full ``infos`` of the last call at any time."""
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, component: str = "curvature", num_envs: int = 8, *,
                  episode_steps: int = DEFAULT_EPISODE_STEPS, scenario: Any = None,
-                 delta_penalty: float = DELTA_PENALTY, **scenario_kw: Any) -> None:
+                 delta_penalty: float = DELTA_PENALTY, copy: bool = True, info: str = "end",
+                 **scenario_kw: Any) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
             raise ValueError(f"num_envs: expected an integer, got {num_envs!r}")
+        if info not in INFO_MODES:
+            raise ValueError(f"info: expected one of {', '.join(INFO_MODES)}, got {info!r}")
+        if not isinstance(copy, bool):
+            raise ValueError(f"copy: expected True or False, got {copy!r}")
         self.component = component
+        self.copy = copy
+        self.info = info
         self._env = _native(component, episode_steps, int(num_envs), scenario, dict(scenario_kw), delta_penalty)
         self.num_envs = int(num_envs)
         self.episode_steps = int(episode_steps)
@@ -140,20 +179,38 @@ class RdwVectorEnv(VectorEnv):
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
         self._rngs: list[np.random.Generator] | None = None
         self._next = np.zeros(self.num_envs, dtype=np.uint64)
-        self._falses = np.zeros(self.num_envs, dtype=np.bool_)
+        obs, reward, done, autoreset, counts, state = self._env.buffers()
+        self._done, self._autoreset, self._counts, self._state = done, autoreset, counts, state
+        # What ``step`` returns without ``copy``: read-only views of the env's own arrays
+        # (terminated: always False).
+        self._out = (_readonly(obs), _readonly(reward), _readonly(np.zeros(self.num_envs, np.bool_)),
+                     _readonly(done))
 
-    def _infos(self, counts: np.ndarray, state: np.ndarray) -> dict[str, Any]:
-        mask = np.ones(self.num_envs, dtype=np.bool_)
+    def _infos(self, mask: np.ndarray | None) -> dict[str, Any]:
+        """``infos`` from the env's arrays (copies), with ``mask`` (None: all true)."""
+        counts, state = self._counts.copy(), self._state.copy()
+        if mask is None:
+            mask = np.ones(self.num_envs, dtype=np.bool_)
         infos: dict[str, Any] = {}
         for j, name in enumerate(_rdw.COUNTS):
             infos[name] = counts[:, j]
-        for j, name in enumerate(_rdw.STATE[:4]):
+        for j, name in enumerate(_GAINS):
             infos[name] = state[:, j]
         infos["phys_pose"] = state[:, 4:7]
         infos["virt_pose"] = state[:, 7:10]
         for k in list(infos):
             infos["_" + k] = mask
         return infos
+
+    def current_infos(self) -> dict[str, Any]:
+        """The full ``infos`` (every key, every mask true) of the last ``step`` or ``reset``,
+        as ``info="step"`` would have returned it."""
+        return self._infos(None)
+
+    def _results(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        if self.copy:
+            return tuple(a.copy() for a in self._out)  # type: ignore[return-value]
+        return self._out
 
     def _draw(self, i: int) -> None:
         assert self._rngs is not None
@@ -192,17 +249,26 @@ class RdwVectorEnv(VectorEnv):
             else:
                 core[i] = self._next[i]  # drawn from np_random when the last episode began
             self._draw(i)  # the seed of this environment's next episode, as RdwEnv draws it
-        obs, _, _, _, counts, state = self._env.reset(core, mask)
-        return obs, self._infos(counts, state)
+        self._env.reset_into(core, mask)
+        obs = self._out[0]
+        return (obs.copy() if self.copy else obs), self._infos(None)
 
     def step(self, actions: Any):
         if self._rngs is None:
             raise RuntimeError("step: call reset() first")
-        obs, reward, done, autoreset, counts, state = self._env.step(
+        ended, autoresets = self._env.step_into(
             _actions(actions, self.num_envs, self._env.actions), self._next, True)
-        for i in np.flatnonzero(autoreset):
-            self._draw(int(i))
-        return obs, reward, self._falses.copy(), done, self._infos(counts, state)
+        if autoresets:
+            for i in np.flatnonzero(self._autoreset):
+                self._draw(int(i))
+        if self.info == "step":
+            infos = self._infos(None)
+        elif ended and self.info == "end":
+            infos = self._infos(self._done.copy())
+        else:
+            infos = {}
+        obs, reward, terminated, truncated = self._results()
+        return obs, reward, terminated, truncated, infos
 
 
 def _make_single(component: str):

@@ -25,9 +25,13 @@ except ImportError:  # pragma: no cover
 
 class RdwSB3VecEnv(_Base):  # type: ignore[misc, valid-type]
     """``num_envs`` environments of one part as an SB3 ``VecEnv`` (same-step reset, the
-    batch stepped in one Rust call). Keywords go to :class:`rdw.RdwVectorEnv`."""
+    batch stepped in one Rust call). Keywords go to :class:`rdw.RdwVectorEnv`; by default
+    ``info="step"`` (SB3 hands every step's infos to its callbacks) and ``copy=False``
+    (``step_wait`` copies what it returns)."""
 
     def __init__(self, component: str = "curvature", num_envs: int = 8, **kw: Any) -> None:
+        kw.setdefault("info", "step")
+        kw.setdefault("copy", False)
         self.venv = RdwVectorEnv(component, num_envs, **kw)
         self.render_mode = None
         self._actions: np.ndarray | None = None
@@ -61,7 +65,8 @@ class RdwSB3VecEnv(_Base):  # type: ignore[misc, valid-type]
             raise RuntimeError("step: call reset() first")
         assert self._actions is not None
         obs, reward, _, done, infos = self.venv.step(self._actions)
-        obs = obs.copy()
+        # Copies first: the masked reset below rewrites the env's arrays.
+        obs, reward, done = obs.copy(), reward.astype(np.float32), done.copy()
         rows = self._rows(infos)
         if done.any():
             for i in np.flatnonzero(done):
@@ -69,7 +74,7 @@ class RdwSB3VecEnv(_Base):  # type: ignore[misc, valid-type]
                 rows[i]["TimeLimit.truncated"] = True
             new, _ = self.venv.reset(options={"reset_mask": done.copy()})
             obs[done] = new[done]
-        return obs, reward.astype(np.float32), done.copy(), rows
+        return obs, reward, done, rows
 
     def close(self) -> None:
         pass
