@@ -90,9 +90,10 @@ impl<'a> SegmentFan<'a> {
     }
 }
 
-/// One segment against a fan of rays (directions `dx`, `dy`), lowering `best` where a ray
-/// hits it closer: a branch-free pass the compiler vectorises, then parry2d for the pairs
-/// left undecided (most segments have none: one pass finds whether any).
+/// One segment against the rays `lanes.0..lanes.1` of a fan (directions `dx`, `dy`),
+/// lowering `best` where a ray hits it closer: a branch-free pass the compiler vectorises,
+/// then parry2d for the pairs left undecided (most segments have none: one pass finds
+/// whether any).
 #[inline(always)]
 fn fan_segment<const N: usize>(
     seg: &Segment,
@@ -100,15 +101,17 @@ fn fan_segment<const N: usize>(
     dx: &[f32; N],
     dy: &[f32; N],
     best: &mut [f32; N],
+    lanes: (usize, usize),
 ) {
+    let (lo, hi) = lanes;
     let p = SegmentFan::new(seg, origin);
     let mut parallel = [false; N];
-    for k in 0..N {
+    for k in lo..hi {
         (best[k], parallel[k]) = p.toi(Vec2::new(dx[k], dy[k]), best[k]);
     }
     // `|` over every lane (no early exit) keeps this pass vectorised.
-    if parallel.iter().fold(false, |any, &q| any | q) {
-        for k in 0..N {
+    if parallel[lo..hi].iter().fold(false, |any, &q| any | q) {
+        for k in lo..hi {
             if parallel[k] {
                 best[k] = p.cast(Vec2::new(dx[k], dy[k]), best[k]);
             }
@@ -116,22 +119,46 @@ fn fan_segment<const N: usize>(
     }
 }
 
-/// Writes into `lanes` the rays (directions `dx`, `dy` from `origin`) that can meet the
-/// obstacle box `b` or its lengthened edges, and returns how many. Conservative: the box is
-/// grown by a millimetre, far beyond the edges' `EDGE_OVERLAP` and any rounding of the cone
-/// test; from inside the grown box every ray counts.
-fn lanes_towards<const N: usize>(
+/// `atan2(v.y, v.x)` within 0.005 rad (an octant's `atan` as x (pi/4 + 0.273 (1 - x))),
+/// for bounds that keep a lane of margin; never for a distance.
+#[inline(always)]
+fn rough_angle(v: Vec2) -> f32 {
+    use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let (ax, ay) = (v.x.abs(), v.y.abs());
+    let (lo, hi) = (ax.min(ay), ax.max(ay));
+    if !(hi > 0.0) {
+        return 0.0;
+    }
+    let q = lo / hi;
+    let mut a = q * (FRAC_PI_4 + 0.273 * (1.0 - q));
+    if ay > ax {
+        a = FRAC_PI_2 - a;
+    }
+    if v.x < 0.0 {
+        a = PI - a;
+    }
+    if v.y < 0.0 { -a } else { a }
+}
+
+/// The rays of an `N`-ray fan from `origin` (ray `k` along `heading + 2 pi k / N`) that can
+/// meet the box `b` or the lengthened edges inside it: at most two index ranges `lo..hi`
+/// (the cone wraps past ray 0), or `None` for every ray. Conservative: the box is grown by
+/// a millimetre, far beyond the edges' `EDGE_OVERLAP` and any rounding of the cone test; from
+/// inside the grown box every ray counts. The cone's edges, as angles (`rough_angle`,
+/// within 0.005 rad; a ray's own angle is within 0.001 rad of `heading + 2 pi k / N` while
+/// |heading| <= 1e4), become ray indices with one whole ray (0.1 rad at 60 rays) of margin
+/// each side, so every ray inside the cone is in the ranges. A ray outside the cone cannot
+/// hit the box's edges, so skipping it changes no distance.
+#[inline(always)]
+fn lane_ranges<const N: usize>(
     b: &Aabb,
     origin: Vec2,
-    dx: &[f32; N],
-    dy: &[f32; N],
-    lanes: &mut [usize; N],
-) -> usize {
+    heading: f32,
+) -> Option<[(usize, usize); 2]> {
     const GROW: f32 = 1e-3;
     let (lo, hi) = (b.mins - Vec2::splat(GROW), b.maxs + Vec2::splat(GROW));
-    if origin.cmpgt(lo).all() && origin.cmplt(hi).all() {
-        (0..N).for_each(|k| lanes[k] = k);
-        return N;
+    if !(heading.abs() <= 1e4) || (origin.cmpgt(lo).all() && origin.cmplt(hi).all()) {
+        return None;
     }
     let c = [
         lo - origin,
@@ -141,21 +168,32 @@ fn lanes_towards<const N: usize>(
     ];
     // Seen from outside, a box spans less than half a turn: its cone runs from the corner
     // every other corner is left of (`right`) to the one every other is right of (`left`).
-    let right = c.iter().find(|v| c.iter().all(|w| v.perp_dot(*w) >= 0.0));
-    let left = c.iter().find(|v| c.iter().all(|w| w.perp_dot(**v) >= 0.0));
-    let (Some(&right), Some(&left)) = (right, left) else {
-        (0..N).for_each(|k| lanes[k] = k);
-        return N;
-    };
-    let mut m = 0;
-    for k in 0..N {
-        let d = Vec2::new(dx[k], dy[k]);
-        if right.perp_dot(d) >= 0.0 && d.perp_dot(left) >= 0.0 {
-            lanes[m] = k;
-            m += 1;
-        }
+    let right = c.iter().find(|v| c.iter().all(|w| v.perp_dot(*w) >= 0.0))?;
+    let left = c
+        .iter()
+        .find(|v| c.iter().all(|w| w.perp_dot(**v) >= 0.0))?;
+    let tau = 2.0 * std::f32::consts::PI;
+    let step = tau / N as f32;
+    let start = rough_angle(*right);
+    let mut width = rough_angle(*left) - start;
+    if width < 0.0 {
+        width += tau;
     }
-    m
+    // |from| < 2e5 (|heading| <= 1e4): exact in i64. One more ray either side than
+    // floor and ceil would give (truncation toward 0 instead of library calls).
+    let from = (start - heading) / step;
+    let first = (from - 1.0) as i64 - 1;
+    let last = (from + width / step + 1.0) as i64 + 1;
+    let count = last - first + 1;
+    if !(1..N as i64).contains(&count) {
+        return None;
+    }
+    let (first, count) = (first.rem_euclid(N as i64) as usize, count as usize);
+    Some(if first + count <= N {
+        [(first, first + count), (0, 0)]
+    } else {
+        [(first, N), (0, first + count - N)]
+    })
 }
 
 /// Margin (m) kept between the user and the buffer so that the user never starts a ray cast
@@ -974,22 +1012,23 @@ impl Space {
             }
             return best;
         }
-        for seg in &self.walls {
-            fan_segment(seg, origin, &dx, &dy, &mut best);
-        }
-        let mut lanes = [0usize; N];
-        for (b, edges) in &self.obstacle_edges {
-            // Only the rays inside the cone the (grown) box spans from `origin` can hit its
-            // edges; the others are skipped, which changes no distance.
-            let m = lanes_towards(b, origin, &dx, &dy, &mut lanes);
-            for seg in edges {
-                let p = SegmentFan::new(seg, origin);
-                for &k in &lanes[..m] {
-                    let d = Vec2::new(dx[k], dy[k]);
-                    let (t, parallel) = p.toi(d, best[k]);
-                    best[k] = if parallel { p.cast(d, best[k]) } else { t };
+        // Each wall and obstacle against only the rays that can meet its box (`lane_ranges`).
+        let mut fan = |segs: &[Segment], b: &Aabb| {
+            let ranges = lane_ranges::<N>(b, origin, heading).unwrap_or([(0, N), (0, 0)]);
+            for seg in segs {
+                for r in ranges.into_iter().filter(|r| r.0 < r.1) {
+                    fan_segment(seg, origin, &dx, &dy, &mut best, r);
                 }
             }
+        };
+        for seg in &self.walls {
+            fan(
+                std::slice::from_ref(seg),
+                &Aabb::new(seg.a.min(seg.b), seg.a.max(seg.b)),
+            );
+        }
+        for (b, edges) in &self.obstacle_edges {
+            fan(edges, b);
         }
         best
     }
@@ -1166,9 +1205,13 @@ mod tests {
                     if space.clearance(p) < 0.01 {
                         continue;
                     }
-                    let heading = match i % 4 {
+                    // Also headings far from [-pi, pi] (a walk's heading is not wrapped),
+                    // up to past the 1e4 rad where the fan stops bounding its lanes.
+                    let heading = match i % 6 {
                         0 => 0.0,
                         1 => PI / 2.0 * (i % 7) as f32,
+                        4 => (rng.random::<f32>() - 0.5) * 400.0,
+                        5 => (rng.random::<f32>() - 0.5) * 2.4e4,
                         _ => rng.random::<f32>() * 2.0 * PI - PI,
                     };
                     let max = space.diagonal();
