@@ -126,7 +126,7 @@ fn rough_angle(v: Vec2) -> f32 {
     use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
     let (ax, ay) = (v.x.abs(), v.y.abs());
     let (lo, hi) = (ax.min(ay), ax.max(ay));
-    if !(hi > 0.0) {
+    if hi.is_nan() || hi <= 0.0 {
         return 0.0;
     }
     let q = lo / hi;
@@ -157,7 +157,8 @@ fn lane_ranges<const N: usize>(
 ) -> Option<[(usize, usize); 2]> {
     const GROW: f32 = 1e-3;
     let (lo, hi) = (b.mins - Vec2::splat(GROW), b.maxs + Vec2::splat(GROW));
-    if !(heading.abs() <= 1e4) || (origin.cmpgt(lo).all() && origin.cmplt(hi).all()) {
+    let far = heading.is_nan() || heading.abs() > 1e4;
+    if far || !origin.is_finite() || (origin.cmpgt(lo).all() && origin.cmplt(hi).all()) {
         return None;
     }
     let c = [
