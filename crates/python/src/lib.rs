@@ -5,7 +5,7 @@
 //! across the FFI).
 //!
 //! The files: `scenario` (`Scenario`), `env` (one environment: `evaluate_json`, the
-//! fingerprint walk), `vec_env` (`VecEnv`), `suite` (the suite's jobs, walks and results),
+//! fingerprint walk), `vec_env` (`VecEnv`) and `pool` (the threads it steps on), `suite` (the suite's jobs, walks and results),
 //! `crowd_env` (`CrowdEnv`, under `rdw.parallel_env`), `policy` (`Policy`), `session` (`Session`, the driven core), and `errors` (conversions they all use). This file only registers
 //! them as the module `rdw._rdw`.
 
@@ -13,6 +13,7 @@ mod crowd_env;
 mod env;
 mod errors;
 mod policy;
+mod pool;
 mod scenario;
 mod session;
 mod suite;

@@ -8,7 +8,6 @@ use crate::scenario::PyScenario;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
-use rayon::prelude::*;
 use rdw_core::{Component, Env, Error, OBS_SIZE};
 use std::sync::Mutex;
 
@@ -179,8 +178,8 @@ impl Slot {
     }
 }
 
-/// Below this many environments a call steps them on the calling thread: rayon's hand-off
-/// to its pool costs more than it saves.
+/// Below this many environments a call steps them on the calling thread: waking a helper
+/// costs more than it saves.
 const PARALLEL_FROM: usize = 8;
 
 /// The rows in order.
@@ -204,40 +203,44 @@ fn rows<'a>(b: Out<'a>) -> impl Iterator<Item = Row<'a>> {
         )
 }
 
-/// Runs `f` for every (index, row, slot), in parallel from `PARALLEL_FROM` environments.
-/// Allocates nothing: the rows are split in place (rayon's indexed zip).
+/// Runs `f` for every (index, row, slot), from `PARALLEL_FROM` environments shared with the
+/// helper threads (`pool`); the error of the lowest index that failed.
 fn each<F>(b: Out, slots: &mut [Slot], f: F) -> Result<(), Error>
 where
     F: Fn(usize, Row, &mut Slot) -> Result<(), Error> + Sync,
 {
     if slots.len() < PARALLEL_FROM {
-        rows(b)
+        return rows(b)
             .zip(slots.iter_mut())
             .enumerate()
-            .try_for_each(|(i, (row, slot))| f(i, row, slot))
-    } else {
-        b.obs
-            .par_chunks_mut(OBS_SIZE)
-            .zip(b.reward.par_iter_mut())
-            .zip(b.done.par_iter_mut())
-            .zip(b.autoreset.par_iter_mut())
-            .zip(b.counts.par_chunks_mut(COUNTS))
-            .zip(b.state.par_chunks_mut(STATE))
-            .zip(slots.par_iter_mut())
-            .enumerate()
-            .try_for_each(
-                |(i, ((((((obs, reward), done), autoreset), counts), state), slot))| {
-                    let row = Row {
-                        obs,
-                        reward,
-                        done,
-                        autoreset,
-                        counts,
-                        state,
-                    };
-                    f(i, row, slot)
-                },
-            )
+            .try_for_each(|(i, (row, slot))| f(i, row, slot));
+    }
+    // One claim per environment: each is taken out of its cell by whoever claims it.
+    let items: Vec<Mutex<Option<(Row, &mut Slot)>>> = rows(b)
+        .zip(slots.iter_mut())
+        .map(|x| Mutex::new(Some(x)))
+        .collect();
+    let failed: Mutex<Option<(usize, Error)>> = Mutex::new(None);
+    let run = |i: usize| {
+        let item = items[i].lock().ok().and_then(|mut cell| cell.take());
+        let Some((row, slot)) = item else { return };
+        if let Err(e) = f(i, row, slot)
+            && let Ok(mut first) = failed.lock()
+            && first.as_ref().is_none_or(|(j, _)| i < *j)
+        {
+            *first = Some((i, e));
+        }
+    };
+    let ran = crate::pool::for_each_index(items.len(), &run);
+    let failed = failed.into_inner().ok().flatten();
+    match (ran, failed) {
+        (_, Some((_, e))) => Err(e),
+        (Err(()), None) => Err(Error::Part {
+            part: "VecEnv".into(),
+            step: 0,
+            message: "an environment's step panicked (a bug: please report it)".into(),
+        }),
+        (Ok(()), None) => Ok(()),
     }
 }
 
@@ -286,7 +289,8 @@ fn slice_mut<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
 
 /// N environments of one RL part (`rdw_core::Env`: the paper's observation and reward,
 /// Chang et al. 2021 SPEC section 6), stepped in one call with the GIL released, in parallel
-/// over the environments (rayon). Returns numpy arrays moved from Rust (no copy).
+/// over the environments (the calling thread and `pool`'s helpers). `step`/`reset` return
+/// numpy arrays moved from Rust (no copy); `step_into`/`reset_into` write into `buffers`.
 #[pyclass(name = "VecEnv", module = "rdw")]
 pub struct PyVecEnv {
     slots: Mutex<Vec<Slot>>,
@@ -435,7 +439,7 @@ impl PyVecEnv {
         if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
             return Err(invalid("actions", format!("entry {i} is {}", actions[i])));
         }
-        self.into_buffers(py, |i, row, slot| {
+        self.fill_buffers(py, |i, row, slot| {
             slot.step(&actions[i * k..(i + 1) * k], seeds[i], autoreset, row)
         })
     }
@@ -453,7 +457,7 @@ impl PyVecEnv {
             .as_ref()
             .map(|m| self.slice("mask", m, 1))
             .transpose()?;
-        self.into_buffers(py, |i, row, slot| {
+        self.fill_buffers(py, |i, row, slot| {
             if mask.as_ref().is_none_or(|m| m[i]) {
                 slot.reset(seeds[i], row)
             } else {
@@ -493,7 +497,7 @@ impl PyVecEnv {
 
     /// Runs `f` for every (index, row, slot) with the GIL released, the rows being the
     /// env's own arrays; the number of rows done and autoreset.
-    fn into_buffers<'py, F>(&self, py: Python<'py>, f: F) -> PyResult<(usize, usize)>
+    fn fill_buffers<'py, F>(&self, py: Python<'py>, f: F) -> PyResult<(usize, usize)>
     where
         F: Fn(usize, Row, &mut Slot) -> Result<(), Error> + Sync + Send,
     {

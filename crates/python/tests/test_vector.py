@@ -195,3 +195,54 @@ def test_native_buffers_check_their_input():
     v.step_into(strided, np.zeros(3, np.uint64))
     w.step_into(np.ascontiguousarray(strided), np.zeros(3, np.uint64))
     assert v.buffers()[0].tobytes() == w.buffers()[0].tobytes()
+
+
+def _walk(env, actions_seq, seeds_seq):
+    out = []
+    for a, s in zip(actions_seq, seeds_seq):
+        env.step_into(a, s, True)
+        out.append(tuple(b.tobytes() for b in env.buffers()))
+    return out
+
+
+def test_shared_steps_equal_one_env_at_a_time_and_threads_do_not_mix():
+    """From 8 environments a call shares them with helper threads: 16 of them in one call
+    equal 16 one-environment calls bit for bit; two Python threads stepping two vector envs
+    at once (one call has the helpers, the other works alone) each get their own walk."""
+    import threading
+
+    n, length, steps = 16, 31, 120
+    rng = np.random.default_rng(8)
+    actions = [rng.uniform(-1, 1, size=n).astype(np.float32) for _ in range(steps)]
+    seeds = [rng.integers(0, 2**63, size=n, dtype=np.uint64) for _ in range(steps)]
+    start = np.arange(500, 500 + n, dtype=np.uint64)
+
+    def batch():
+        v = _rdw.VecEnv(rdw.scenario(obstacles=1), "curvature", length, n)
+        v.reset_into(start)
+        return v
+
+    ones = [_rdw.VecEnv(rdw.scenario(obstacles=1), "curvature", length, 1) for _ in range(n)]
+    for i, e in enumerate(ones):
+        e.reset_into(start[i:i + 1])
+    want_obs = []
+    for a, s in zip(actions, seeds):
+        rows = []
+        for i, e in enumerate(ones):
+            e.step_into(a[i:i + 1], s[i:i + 1], True)
+            rows.append(e.buffers()[0].copy())
+        want_obs.append(np.concatenate(rows))
+    got = _walk(batch(), actions, seeds)
+    for k, (w, g) in enumerate(zip(want_obs, got)):
+        assert w.tobytes() == g[0], k
+    results = [None, None]
+
+    def run(j):
+        results[j] = _walk(batch(), actions, seeds)
+
+    threads = [threading.Thread(target=run, args=(j,)) for j in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert results[0] == got and results[1] == got
