@@ -60,13 +60,18 @@ INFO_MODES = ("end", "step", "none")
 _GAINS = tuple(_rdw.STATE[:4])
 
 
+if tuple(_rdw.COUNTS) != ("sim_steps", "resets", "episode_resets") or _GAINS != (
+        "physical_m", "virtual_m", "translation_gain", "curvature_gain"):
+    raise ImportError("rdw.envs: the native module's info columns changed; update _info_row")
+
+
 def _info_row(counts: np.ndarray, state: np.ndarray) -> dict[str, Any]:
-    # ``tolist`` converts a row at once (Python ints and floats, as ``int()``/``float()``).
-    info: dict[str, Any] = dict(zip(_rdw.COUNTS, counts.tolist()))
-    info.update(zip(_GAINS, state[:4].tolist()))
-    info["phys_pose"] = state[4:7].copy()
-    info["virt_pose"] = state[7:10].copy()
-    return info
+    # ``tolist`` converts a row at once (Python ints and floats, as ``int()``/``float()``);
+    # a dict display is the fastest way to build the dict (the columns checked above).
+    c, s = counts.tolist(), state.tolist()
+    return {"sim_steps": c[0], "resets": c[1], "episode_resets": c[2], "physical_m": s[0],
+            "virtual_m": s[1], "translation_gain": s[2], "curvature_gain": s[3],
+            "phys_pose": state[4:7].copy(), "virt_pose": state[7:10].copy()}
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
