@@ -30,6 +30,7 @@ fn _rdw(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<session::PySession>()?;
     m.add_class::<crowd_env::PyCrowdEnv>()?;
     m.add_function(wrap_pyfunction!(env::evaluate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(vec_env::vec_threads, m)?)?;
     m.add_function(wrap_pyfunction!(env::env_fingerprint, m)?)?;
     m.add_function(wrap_pyfunction!(env::fingerprint_action, m)?)?;
     m.add_function(wrap_pyfunction!(suite::suite_jobs, m)?)?;

@@ -32,11 +32,22 @@ struct Pool {
     helpers: usize,
 }
 
-/// The helper threads: one fewer than the CPUs (the caller is the other), at most 15.
+/// The threads a call steps on, the caller included: `RDW_VEC_THREADS` if it is a whole
+/// number from 1 (e.g. 1 on a machine shared with a trainer), else the CPUs; at most 16.
+fn threads() -> usize {
+    std::env::var("RDW_VEC_THREADS")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .filter(|n| *n >= 1)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .min(16)
+}
+
+/// The helper threads: one fewer than `threads()` (the caller is the other).
 fn pool() -> &'static Pool {
     static POOL: OnceLock<&'static Pool> = OnceLock::new();
     POOL.get_or_init(|| {
-        let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let cpus = threads();
         let pool: &'static Pool = Box::leak(Box::new(Pool {
             state: Mutex::new(State {
                 job: None,
@@ -46,7 +57,7 @@ fn pool() -> &'static Pool {
             work: Condvar::new(),
             idle: Condvar::new(),
             owner: Mutex::new(()),
-            helpers: cpus.saturating_sub(1).min(15),
+            helpers: cpus - 1,
         }));
         for i in 0..pool.helpers {
             // A helper that cannot start only leaves more work to the caller.
@@ -56,6 +67,11 @@ fn pool() -> &'static Pool {
         }
         pool
     })
+}
+
+/// The threads a shared call steps on, the caller included (`RDW_VEC_THREADS`, read once).
+pub fn threads_used() -> usize {
+    pool().helpers + 1
 }
 
 fn lock(m: &Mutex<State>) -> MutexGuard<'_, State> {

@@ -244,6 +244,13 @@ where
     }
 }
 
+/// The threads a vector env's call steps on, the caller included: `RDW_VEC_THREADS` (a whole
+/// number from 1, read at the first call) or the CPUs, at most 16.
+#[pyfunction]
+pub fn vec_threads() -> usize {
+    crate::pool::threads_used()
+}
+
 /// The env's own output arrays, allocated once (`VecEnv.buffers`): `step_into` and
 /// `reset_into` write into them with the GIL released.
 struct Buffers {

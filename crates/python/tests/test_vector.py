@@ -246,3 +246,22 @@ def test_shared_steps_equal_one_env_at_a_time_and_threads_do_not_mix():
     for t in threads:
         t.join()
     assert results[0] == got and results[1] == got
+
+
+@pytest.mark.parametrize("value, want", [("1", 1), ("3", 3), ("0", None), ("many", None)])
+def test_rdw_vec_threads_sets_the_threads(value, want):
+    """``RDW_VEC_THREADS`` (read once per process) sets the threads a call steps on; a value
+    that is not a whole number from 1 leaves the default (the CPUs, at most 16)."""
+    import os
+    import subprocess
+    import sys
+
+    def threads(**extra):
+        env = {k: v for k, v in os.environ.items() if k != "RDW_VEC_THREADS"} | extra
+        code = "from rdw import _rdw; print(_rdw.vec_threads())"
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+        return int(out.stdout)
+
+    default = threads()
+    assert 1 <= default <= 16
+    assert threads(RDW_VEC_THREADS=value) == (want if want is not None else default)

@@ -52,6 +52,9 @@ _Batch = tuple[
     npt.NDArray[np.float64],  # state (n, 10): STATE
 ]
 
+def vec_threads() -> int:
+    """The threads a vector env's call steps on, the caller included (``RDW_VEC_THREADS``)."""
+
 class VecEnv:
     def __init__(self, scenario: Scenario, component: str, episode_steps: int, num_envs: int, delta_penalty: float = 0.1) -> None: ...
     @property

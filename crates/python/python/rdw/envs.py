@@ -135,8 +135,10 @@ class RdwEnv(gym.Env):
 
 
 class RdwVectorEnv(VectorEnv):
-    """``num_envs`` environments of one part stepped in one Rust call (GIL released, rayon
-    over the environments). Gymnasium 1.x ``VectorEnv`` with ``AutoresetMode.NEXT_STEP`` (the
+    """``num_envs`` environments of one part stepped in one Rust call (GIL released; from 8
+    environments shared between the calling thread and helper threads that sleep between
+    calls: ``RDW_VEC_THREADS`` threads in all, default the CPUs; 1 on a machine busy with
+    other work can be faster). Gymnasium 1.x ``VectorEnv`` with ``AutoresetMode.NEXT_STEP`` (the
     1.x default): the step after an episode ends resets that environment, ignores its action
     and returns its first observation with reward 0. Each sub-environment seeds and draws as
     :class:`RdwEnv` does (``reset(seed=s)`` gives environment i the seed s + i, as
