@@ -32,6 +32,23 @@ def test_adapter_same_step_reset():
     assert len(infos) == n and "sim_steps" in infos[1]
 
 
+def test_adapter_returns_arrays_the_caller_owns():
+    """SB3 keeps the last observation across the next step (``_last_obs``) and wrappers such
+    as ``VecNormalize`` write into it: what the adapter returns is the caller's own copy, not
+    the vector env's arrays (it steps them with ``copy=False``)."""
+    v = RdwSB3VecEnv("curvature", 2, episode_steps=5)
+    assert v.venv.copy is False and v.venv.info == "step"
+    obs = v.reset()
+    first = obs.copy()
+    for _ in range(7):  # through an episode end and its same-step reset
+        v.step_async(np.full((2, 1), 0.8, np.float32))
+        new, rew, dones, infos = v.step_wait()
+        assert np.array_equal(obs, first)  # not overwritten by the step
+        for a in (new, rew, dones):
+            a[...] = a  # writable
+        obs, first = new, new.copy()
+
+
 @pytest.mark.skipif(not HAVE_SB3, reason="stable-baselines3 is not installed")
 def test_sb3_ppo_runs():  # pragma: no cover - optional
     from stable_baselines3 import PPO

@@ -55,7 +55,7 @@ class RdwSB3VecEnv(_Base):  # type: ignore[misc, valid-type]
         obs, _ = self.venv.reset(seed=seeds)
         self._seeds = [None] * self.num_envs
         self._reset_called = True
-        return obs
+        return obs.copy()  # SB3 keeps it across the next step (the env's arrays change)
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, -1)
