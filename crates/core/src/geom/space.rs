@@ -1001,10 +1001,10 @@ impl Space {
         let step = 2.0 * std::f32::consts::PI / N as f32;
         let mut dx = [0.0f32; N];
         let mut dy = [0.0f32; N];
-        for k in 0..N {
-            // `sincosf` gives `dir`'s cosf and sinf bits (the same kernels) in one reduction.
-            (dy[k], dx[k]) = libm::sincosf(heading + step * k as f32);
-        }
+        let angle: [f32; N] = std::array::from_fn(|k| heading + step * k as f32);
+        // `sincosf` gives `dir`'s cosf and sinf bits (the same kernels) in one reduction;
+        // `sincosf_fan` is that, bit for bit, four rays at a time.
+        crate::geom::sincos::sincosf_fan(&angle, &mut dy, &mut dx);
         let mut best = [max; N];
         if self.wall_index.is_some() || self.obstacle_index.is_some() {
             // Many segments: one indexed cast per ray (what `ray` computes, bit for bit).
