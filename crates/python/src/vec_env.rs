@@ -1,7 +1,8 @@
 //! `rdw.VecEnv`: N environments of one RL part stepped in one call, the GIL released,
 //! in parallel over the environments. Two ways out: `step`/`reset` move fresh arrays into
 //! numpy; `step_into`/`reset_into` write into the env's own numpy arrays (`buffers`),
-//! allocated once, so a step creates no Python object but the two counts it returns.
+//! allocated once, so a step creates no Python object but the (ended, autoreset) pair it
+//! returns.
 
 use crate::errors::{count, err, invalid};
 use crate::scenario::PyScenario;
