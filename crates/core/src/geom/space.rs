@@ -91,9 +91,9 @@ impl<'a> SegmentFan<'a> {
 }
 
 /// One segment against the rays `lanes.0..lanes.1` of a fan (directions `dx`, `dy`),
-/// lowering `best` where a ray hits it closer: a branch-free pass the compiler vectorises,
-/// then parry2d for the pairs left undecided (most segments have none: one pass finds
-/// whether any).
+/// lowering `best` where a ray hits it closer: a branch-free pass (eight rays at a time in
+/// AVX2 where the CPU has it, else the compiler's vectorisation of `SegmentFan::toi`), then
+/// parry2d for the pairs left undecided (most segments have none).
 #[inline(always)]
 fn fan_segment<const N: usize>(
     seg: &Segment,
@@ -105,6 +105,19 @@ fn fan_segment<const N: usize>(
 ) {
     let (lo, hi) = lanes;
     let p = SegmentFan::new(seg, origin);
+    #[cfg(target_arch = "x86_64")]
+    if N <= 64 && std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above); lo <= hi <= N.
+        let parallel = unsafe { fan_avx2::toi_lanes(&p, dx, dy, best, lo, hi) };
+        if parallel != 0 {
+            for k in lo..hi {
+                if parallel & (1u64 << k) != 0 {
+                    best[k] = p.cast(Vec2::new(dx[k], dy[k]), best[k]);
+                }
+            }
+        }
+        return;
+    }
     let mut parallel = [false; N];
     for k in lo..hi {
         (best[k], parallel[k]) = p.toi(Vec2::new(dx[k], dy[k]), best[k]);
@@ -115,6 +128,92 @@ fn fan_segment<const N: usize>(
             if parallel[k] {
                 best[k] = p.cast(Vec2::new(dx[k], dy[k]), best[k]);
             }
+        }
+    }
+}
+
+/// `SegmentFan::toi` eight rays at a time: the same f32 operations in the same order (glam's
+/// `dot` is `x * x' + y * y'`), the same comparisons (ordered, but `!=`, as Rust's), no fused
+/// multiply-add. Lanes past `hi` are masked off: never read, written or decided.
+#[cfg(target_arch = "x86_64")]
+mod fan_avx2 {
+    use super::{PARRY_EPS, SegmentFan};
+    use core::arch::x86_64::*;
+
+    /// Lowers `best[lo..hi]` where `p`'s segment is hit closer; returns the rays parry2d
+    /// must decide (bit k: parallel to the segment, or the segment degenerate).
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn toi_lanes<const N: usize>(
+        p: &SegmentFan,
+        dx: &[f32; N],
+        dy: &[f32; N],
+        best: &mut [f32; N],
+        lo: usize,
+        hi: usize,
+    ) -> u64 {
+        // SAFETY: masked loads and stores touch only lanes k < hi <= N of the arrays.
+        unsafe {
+            let splat = _mm256_set1_ps;
+            let (sdx, sdy, rx, ry) = (splat(p.sd.x), splat(p.sd.y), splat(p.r.x), splat(p.r.y));
+            let (e, f, nx, ny) = (splat(p.e), splat(p.f), splat(p.n.x), splat(p.n.y));
+            let eps = splat(PARRY_EPS);
+            let (zero, one) = (_mm256_setzero_ps(), splat(1.0));
+            let e_small = _mm256_cmp_ps::<_CMP_LE_OQ>(e, eps);
+            let four = _mm256_set1_epi32(4);
+            let iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            let mut parallel = 0u64;
+            let mut k = lo;
+            while k < hi {
+                let valid = _mm256_cmpgt_epi32(_mm256_set1_epi32((hi - k) as i32), iota);
+                let (x, y) = (
+                    _mm256_maskload_ps(dx.as_ptr().add(k), valid),
+                    _mm256_maskload_ps(dy.as_ptr().add(k), valid),
+                );
+                let old = _mm256_maskload_ps(best.as_ptr().add(k), valid);
+                let a = _mm256_add_ps(_mm256_mul_ps(x, x), _mm256_mul_ps(y, y));
+                let c = _mm256_add_ps(_mm256_mul_ps(x, rx), _mm256_mul_ps(y, ry));
+                let b = _mm256_add_ps(_mm256_mul_ps(x, sdx), _mm256_mul_ps(y, sdy));
+                let (ae, bb) = (_mm256_mul_ps(a, e), _mm256_mul_ps(b, b));
+                let denom = _mm256_sub_ps(ae, bb);
+                // parry2d: `denom <= eps || ulps_eq!(ae, bb)`: |bits(ae) - bits(bb)| <= 4.
+                let (ia, ib) = (_mm256_castps_si256(ae), _mm256_castps_si256(bb));
+                let diff = _mm256_sub_epi32(_mm256_max_epu32(ia, ib), _mm256_min_epu32(ia, ib));
+                let ulps =
+                    _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_min_epu32(diff, four), diff));
+                let par = _mm256_or_ps(
+                    _mm256_or_ps(e_small, _mm256_cmp_ps::<_CMP_LE_OQ>(a, eps)),
+                    _mm256_or_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(denom, eps), ulps),
+                );
+                let s = _mm256_div_ps(
+                    _mm256_sub_ps(_mm256_mul_ps(b, f), _mm256_mul_ps(c, e)),
+                    denom,
+                );
+                let t = _mm256_div_ps(_mm256_add_ps(_mm256_mul_ps(b, s), f), e);
+                let facing = _mm256_add_ps(_mm256_mul_ps(nx, x), _mm256_mul_ps(ny, y));
+                let hit = _mm256_and_ps(
+                    _mm256_and_ps(
+                        _mm256_cmp_ps::<_CMP_GE_OQ>(s, zero),
+                        _mm256_cmp_ps::<_CMP_LE_OQ>(s, old),
+                    ),
+                    _mm256_and_ps(
+                        _mm256_and_ps(
+                            _mm256_cmp_ps::<_CMP_LE_OQ>(zero, t),
+                            _mm256_cmp_ps::<_CMP_LE_OQ>(t, one),
+                        ),
+                        _mm256_cmp_ps::<_CMP_NEQ_UQ>(facing, zero),
+                    ),
+                );
+                let hit = _mm256_andnot_ps(par, hit);
+                _mm256_maskstore_ps(
+                    best.as_mut_ptr().add(k),
+                    valid,
+                    _mm256_blendv_ps(old, s, hit),
+                );
+                let undecided = _mm256_and_ps(par, _mm256_castsi256_ps(valid));
+                parallel |= (_mm256_movemask_ps(undecided) as u64) << k;
+                k += 8;
+            }
+            parallel
         }
     }
 }
@@ -1166,6 +1265,66 @@ mod tests {
     /// The fan of rays equals one `ray` call per ray bit for bit: rectangles, an L, a
     /// polygon with slanted walls, with and without obstacles, from random free points and at
     /// headings along the walls (where parry2d's parallel branch decides).
+    /// The AVX2 pass of a segment against a fan gives `SegmentFan::toi`'s distances and its
+    /// undecided (parallel) rays, lane for lane, bit for bit: random segments (some
+    /// degenerate, some axis-aligned), origins, directions (some along the segment), bests
+    /// and ranges.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_fan_pass_is_toi() {
+        use rand::{RngExt, SeedableRng};
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(29);
+        let mut v = |r: &mut rand_pcg::Pcg64Mcg| {
+            Vec2::new(
+                r.random::<f32>() * 20.0 - 10.0,
+                r.random::<f32>() * 20.0 - 10.0,
+            )
+        };
+        let (mut undecided, mut hits) = (0, 0);
+        for i in 0..20_000 {
+            let a = v(&mut rng);
+            let b = match i % 5 {
+                0 => a,                                                 // degenerate
+                1 => Vec2::new(a.x, rng.random::<f32>() * 20.0 - 10.0), // axis-aligned
+                _ => v(&mut rng),
+            };
+            let seg = Segment::new(a, b);
+            let origin = v(&mut rng);
+            let p = SegmentFan::new(&seg, origin);
+            let (mut dx, mut dy) = ([0.0f32; 60], [0.0f32; 60]);
+            for k in 0..60 {
+                let d = match k % 7 {
+                    0 => (b - a).normalize_or_zero(),
+                    1 => Vec2::new(0.0, 1.0),
+                    _ => crate::geom::math::dir(rng.random::<f32>() * 7.0),
+                };
+                (dx[k], dy[k]) = (d.x, d.y);
+            }
+            let best0: [f32; 60] = std::array::from_fn(|_| rng.random::<f32>() * 30.0);
+            let lo = rng.random_range(0..60);
+            let hi = rng.random_range(lo..=60);
+            let mut best = best0;
+            // SAFETY: the CPU has AVX2 (checked above); lo <= hi <= 60.
+            let par = unsafe { fan_avx2::toi_lanes(&p, &dx, &dy, &mut best, lo, hi) };
+            for k in 0..60 {
+                if !(lo..hi).contains(&k) {
+                    assert_eq!(best[k].to_bits(), best0[k].to_bits(), "lane {k} outside");
+                    assert_eq!(par & (1 << k), 0);
+                    continue;
+                }
+                let (t, parallel) = p.toi(Vec2::new(dx[k], dy[k]), best0[k]);
+                assert_eq!(best[k].to_bits(), t.to_bits(), "{seg:?} {origin} lane {k}");
+                assert_eq!(par & (1 << k) != 0, parallel, "{seg:?} {origin} lane {k}");
+                undecided += parallel as usize;
+                hits += (t != best0[k]) as usize;
+            }
+        }
+        assert!(undecided > 1000 && hits > 10_000, "{undecided} {hits}");
+    }
+
     #[test]
     fn ray_fan_is_ray_by_ray() {
         use rand::{RngExt, SeedableRng};
