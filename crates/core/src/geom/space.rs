@@ -1277,7 +1277,7 @@ mod tests {
             return;
         }
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(29);
-        let mut v = |r: &mut rand_pcg::Pcg64Mcg| {
+        let v = |r: &mut rand_pcg::Pcg64Mcg| {
             Vec2::new(
                 r.random::<f32>() * 20.0 - 10.0,
                 r.random::<f32>() * 20.0 - 10.0,
