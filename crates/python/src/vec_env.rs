@@ -236,12 +236,18 @@ where
     let failed = failed.into_inner().ok().flatten();
     match (ran, failed) {
         (_, Some((_, e))) => Err(e),
-        (Err(()), None) => Err(Error::Part {
-            part: "VecEnv".into(),
-            step: 0,
-            message: "an environment's step panicked (a bug: please report it)".into(),
-        }),
+        (Err(()), None) => Err(panicked()),
         (Ok(()), None) => Ok(()),
+    }
+}
+
+/// The error of a call in which an environment's step panicked (a bug); the env refuses
+/// every later call, as a poisoned lock would.
+fn panicked() -> Error {
+    Error::Part {
+        part: "VecEnv".into(),
+        step: 0,
+        message: "an environment's step panicked (a bug: please report it)".into(),
     }
 }
 
@@ -302,6 +308,8 @@ fn slice_mut<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
 #[pyclass(name = "VecEnv", module = "rdw")]
 pub struct PyVecEnv {
     slots: Mutex<Vec<Slot>>,
+    /// A step panicked: the environments may be half-stepped, so every later call fails.
+    broken: std::sync::atomic::AtomicBool,
     n: usize,
     component: Component,
     buffers: Buffers,
@@ -347,6 +355,7 @@ impl PyVecEnv {
             .map_err(err)?;
         Ok(PyVecEnv {
             slots: Mutex::new(slots),
+            broken: Default::default(),
             n: num_envs as usize,
             component,
             buffers: Buffers::new(py, num_envs as usize),
@@ -498,7 +507,7 @@ impl PyVecEnv {
                 let mut b = Batch::new(n);
                 each(b.out(), slots, f).map(|_| b)
             })
-            .map_err(err)?;
+            .map_err(|e| self.fail(e))?;
         drop(guard);
         b.into_py(py, n)
     }
@@ -528,7 +537,8 @@ impl PyVecEnv {
         };
         let mut guard = self.lock()?;
         let slots: &mut Vec<Slot> = &mut guard;
-        py.detach(|| each(out, slots, f)).map_err(err)?;
+        py.detach(|| each(out, slots, f))
+            .map_err(|e| self.fail(e))?;
         drop(guard);
         let trues = |a: &numpy::PyReadwriteArray1<bool>| {
             a.as_slice().map_or(0, |s| s.iter().filter(|x| **x).count())
@@ -566,7 +576,21 @@ impl PyVecEnv {
         )
     }
 
+    /// `e` as a Python exception; after a panic the env refuses later calls (`lock`).
+    fn fail(&self, e: Error) -> PyErr {
+        if e == panicked() {
+            self.broken
+                .store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        err(e)
+    }
+
     fn lock(&self) -> PyResult<std::sync::MutexGuard<'_, Vec<Slot>>> {
+        if self.broken.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(PyRuntimeError::new_err(
+                "VecEnv: an earlier call failed mid-step",
+            ));
+        }
         self.slots
             .lock()
             .map_err(|_| PyRuntimeError::new_err("VecEnv: an earlier call failed mid-step"))
