@@ -5,7 +5,7 @@
 //! across the FFI).
 //!
 //! The files: `scenario` (`Scenario`), `env` (one environment: `evaluate_json`, the
-//! fingerprint walk), `vec_env` (`VecEnv`), `suite` (the suite's jobs, walks and results),
+//! fingerprint walk), `vec_env` (`VecEnv`) and `pool` (the threads it steps on), `suite` (the suite's jobs, walks and results),
 //! `crowd_env` (`CrowdEnv`, under `rdw.parallel_env`), `policy` (`Policy`), `session` (`Session`, the driven core), and `errors` (conversions they all use). This file only registers
 //! them as the module `rdw._rdw`.
 
@@ -13,6 +13,7 @@ mod crowd_env;
 mod env;
 mod errors;
 mod policy;
+mod pool;
 mod scenario;
 mod session;
 mod suite;
@@ -29,6 +30,7 @@ fn _rdw(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<session::PySession>()?;
     m.add_class::<crowd_env::PyCrowdEnv>()?;
     m.add_function(wrap_pyfunction!(env::evaluate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(vec_env::vec_threads, m)?)?;
     m.add_function(wrap_pyfunction!(env::env_fingerprint, m)?)?;
     m.add_function(wrap_pyfunction!(env::fingerprint_action, m)?)?;
     m.add_function(wrap_pyfunction!(suite::suite_jobs, m)?)?;

@@ -46,6 +46,7 @@ struct SegmentFan<'a> {
 const PARRY_EPS: f32 = f32::EPSILON;
 
 impl<'a> SegmentFan<'a> {
+    #[inline(always)]
     fn new(seg: &'a Segment, origin: Vec2) -> Self {
         let sd = seg.b - seg.a;
         let r = origin - seg.a;
@@ -89,44 +90,175 @@ impl<'a> SegmentFan<'a> {
     }
 }
 
-/// One segment against a fan of rays (directions `dx`, `dy`), lowering `best` where a ray
-/// hits it closer: a branch-free pass the compiler vectorises, then parry2d for the pairs
-/// left undecided.
+/// One segment against the rays `lanes.0..lanes.1` of a fan (directions `dx`, `dy`),
+/// lowering `best` where a ray hits it closer: a branch-free pass (eight rays at a time in
+/// AVX2 where the CPU has it, else the compiler's vectorisation of `SegmentFan::toi`), then
+/// parry2d for the pairs left undecided (most segments have none).
+#[inline(always)]
 fn fan_segment<const N: usize>(
     seg: &Segment,
     origin: Vec2,
     dx: &[f32; N],
     dy: &[f32; N],
     best: &mut [f32; N],
+    lanes: (usize, usize),
 ) {
+    let (lo, hi) = lanes;
     let p = SegmentFan::new(seg, origin);
+    #[cfg(target_arch = "x86_64")]
+    if N <= 64 && std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above); lo <= hi <= N.
+        let parallel = unsafe { fan_avx2::toi_lanes(&p, dx, dy, best, lo, hi) };
+        if parallel != 0 {
+            for k in lo..hi {
+                if parallel & (1u64 << k) != 0 {
+                    best[k] = p.cast(Vec2::new(dx[k], dy[k]), best[k]);
+                }
+            }
+        }
+        return;
+    }
     let mut parallel = [false; N];
-    for k in 0..N {
+    for k in lo..hi {
         (best[k], parallel[k]) = p.toi(Vec2::new(dx[k], dy[k]), best[k]);
     }
-    for k in 0..N {
-        if parallel[k] {
-            best[k] = p.cast(Vec2::new(dx[k], dy[k]), best[k]);
+    // `|` over every lane (no early exit) keeps this pass vectorised.
+    if parallel[lo..hi].iter().fold(false, |any, &q| any | q) {
+        for k in lo..hi {
+            if parallel[k] {
+                best[k] = p.cast(Vec2::new(dx[k], dy[k]), best[k]);
+            }
         }
     }
 }
 
-/// Writes into `lanes` the rays (directions `dx`, `dy` from `origin`) that can meet the
-/// obstacle box `b` or its lengthened edges, and returns how many. Conservative: the box is
-/// grown by a millimetre, far beyond the edges' `EDGE_OVERLAP` and any rounding of the cone
-/// test; from inside the grown box every ray counts.
-fn lanes_towards<const N: usize>(
+/// `SegmentFan::toi` eight rays at a time: the same f32 operations in the same order (glam's
+/// `dot` is `x * x' + y * y'`), the same comparisons (ordered, but `!=`, as Rust's), no fused
+/// multiply-add. Lanes past `hi` are masked off: never read, written or decided.
+#[cfg(target_arch = "x86_64")]
+mod fan_avx2 {
+    use super::{PARRY_EPS, SegmentFan};
+    use core::arch::x86_64::*;
+
+    /// Lowers `best[lo..hi]` where `p`'s segment is hit closer; returns the rays parry2d
+    /// must decide (bit k: parallel to the segment, or the segment degenerate).
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn toi_lanes<const N: usize>(
+        p: &SegmentFan,
+        dx: &[f32; N],
+        dy: &[f32; N],
+        best: &mut [f32; N],
+        lo: usize,
+        hi: usize,
+    ) -> u64 {
+        // SAFETY: masked loads and stores touch only lanes k < hi <= N of the arrays.
+        unsafe {
+            let splat = _mm256_set1_ps;
+            let (sdx, sdy, rx, ry) = (splat(p.sd.x), splat(p.sd.y), splat(p.r.x), splat(p.r.y));
+            let (e, f, nx, ny) = (splat(p.e), splat(p.f), splat(p.n.x), splat(p.n.y));
+            let eps = splat(PARRY_EPS);
+            let (zero, one) = (_mm256_setzero_ps(), splat(1.0));
+            let e_small = _mm256_cmp_ps::<_CMP_LE_OQ>(e, eps);
+            let four = _mm256_set1_epi32(4);
+            let iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            let mut parallel = 0u64;
+            let mut k = lo;
+            while k < hi {
+                let valid = _mm256_cmpgt_epi32(_mm256_set1_epi32((hi - k) as i32), iota);
+                let (x, y) = (
+                    _mm256_maskload_ps(dx.as_ptr().add(k), valid),
+                    _mm256_maskload_ps(dy.as_ptr().add(k), valid),
+                );
+                let old = _mm256_maskload_ps(best.as_ptr().add(k), valid);
+                let a = _mm256_add_ps(_mm256_mul_ps(x, x), _mm256_mul_ps(y, y));
+                let c = _mm256_add_ps(_mm256_mul_ps(x, rx), _mm256_mul_ps(y, ry));
+                let b = _mm256_add_ps(_mm256_mul_ps(x, sdx), _mm256_mul_ps(y, sdy));
+                let (ae, bb) = (_mm256_mul_ps(a, e), _mm256_mul_ps(b, b));
+                let denom = _mm256_sub_ps(ae, bb);
+                // parry2d: `denom <= eps || ulps_eq!(ae, bb)`: |bits(ae) - bits(bb)| <= 4.
+                let (ia, ib) = (_mm256_castps_si256(ae), _mm256_castps_si256(bb));
+                let diff = _mm256_sub_epi32(_mm256_max_epu32(ia, ib), _mm256_min_epu32(ia, ib));
+                let ulps =
+                    _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_min_epu32(diff, four), diff));
+                let par = _mm256_or_ps(
+                    _mm256_or_ps(e_small, _mm256_cmp_ps::<_CMP_LE_OQ>(a, eps)),
+                    _mm256_or_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(denom, eps), ulps),
+                );
+                let s = _mm256_div_ps(
+                    _mm256_sub_ps(_mm256_mul_ps(b, f), _mm256_mul_ps(c, e)),
+                    denom,
+                );
+                let t = _mm256_div_ps(_mm256_add_ps(_mm256_mul_ps(b, s), f), e);
+                let facing = _mm256_add_ps(_mm256_mul_ps(nx, x), _mm256_mul_ps(ny, y));
+                let hit = _mm256_and_ps(
+                    _mm256_and_ps(
+                        _mm256_cmp_ps::<_CMP_GE_OQ>(s, zero),
+                        _mm256_cmp_ps::<_CMP_LE_OQ>(s, old),
+                    ),
+                    _mm256_and_ps(
+                        _mm256_and_ps(
+                            _mm256_cmp_ps::<_CMP_LE_OQ>(zero, t),
+                            _mm256_cmp_ps::<_CMP_LE_OQ>(t, one),
+                        ),
+                        _mm256_cmp_ps::<_CMP_NEQ_UQ>(facing, zero),
+                    ),
+                );
+                let hit = _mm256_andnot_ps(par, hit);
+                _mm256_maskstore_ps(
+                    best.as_mut_ptr().add(k),
+                    valid,
+                    _mm256_blendv_ps(old, s, hit),
+                );
+                let undecided = _mm256_and_ps(par, _mm256_castsi256_ps(valid));
+                parallel |= (_mm256_movemask_ps(undecided) as u64) << k;
+                k += 8;
+            }
+            parallel
+        }
+    }
+}
+
+/// `atan2(v.y, v.x)` within 0.005 rad (an octant's `atan` as x (pi/4 + 0.273 (1 - x))),
+/// for bounds that keep a lane of margin; never for a distance.
+#[inline(always)]
+fn rough_angle(v: Vec2) -> f32 {
+    use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let (ax, ay) = (v.x.abs(), v.y.abs());
+    let (lo, hi) = (ax.min(ay), ax.max(ay));
+    if hi.is_nan() || hi <= 0.0 {
+        return 0.0;
+    }
+    let q = lo / hi;
+    let mut a = q * (FRAC_PI_4 + 0.273 * (1.0 - q));
+    if ay > ax {
+        a = FRAC_PI_2 - a;
+    }
+    if v.x < 0.0 {
+        a = PI - a;
+    }
+    if v.y < 0.0 { -a } else { a }
+}
+
+/// The rays of an `N`-ray fan from `origin` (ray `k` along `heading + 2 pi k / N`) that can
+/// meet the box `b` or the lengthened edges inside it: at most two index ranges `lo..hi`
+/// (the cone wraps past ray 0), or `None` for every ray. Conservative: the box is grown by
+/// a millimetre, far beyond the edges' `EDGE_OVERLAP` and any rounding of the cone test; from
+/// inside the grown box every ray counts. The cone's edges, as angles (`rough_angle`,
+/// within 0.005 rad; a ray's own angle is within 0.001 rad of `heading + 2 pi k / N` while
+/// |heading| <= 1e4), become ray indices with one whole ray (0.1 rad at 60 rays) of margin
+/// each side, so every ray inside the cone is in the ranges. A ray outside the cone cannot
+/// hit the box's edges, so skipping it changes no distance.
+#[inline(always)]
+fn lane_ranges<const N: usize>(
     b: &Aabb,
     origin: Vec2,
-    dx: &[f32; N],
-    dy: &[f32; N],
-    lanes: &mut [usize; N],
-) -> usize {
+    heading: f32,
+) -> Option<[(usize, usize); 2]> {
     const GROW: f32 = 1e-3;
     let (lo, hi) = (b.mins - Vec2::splat(GROW), b.maxs + Vec2::splat(GROW));
-    if origin.cmpgt(lo).all() && origin.cmplt(hi).all() {
-        (0..N).for_each(|k| lanes[k] = k);
-        return N;
+    let far = heading.is_nan() || heading.abs() > 1e4;
+    if far || !origin.is_finite() || (origin.cmpgt(lo).all() && origin.cmplt(hi).all()) {
+        return None;
     }
     let c = [
         lo - origin,
@@ -136,21 +268,32 @@ fn lanes_towards<const N: usize>(
     ];
     // Seen from outside, a box spans less than half a turn: its cone runs from the corner
     // every other corner is left of (`right`) to the one every other is right of (`left`).
-    let right = c.iter().find(|v| c.iter().all(|w| v.perp_dot(*w) >= 0.0));
-    let left = c.iter().find(|v| c.iter().all(|w| w.perp_dot(**v) >= 0.0));
-    let (Some(&right), Some(&left)) = (right, left) else {
-        (0..N).for_each(|k| lanes[k] = k);
-        return N;
-    };
-    let mut m = 0;
-    for k in 0..N {
-        let d = Vec2::new(dx[k], dy[k]);
-        if right.perp_dot(d) >= 0.0 && d.perp_dot(left) >= 0.0 {
-            lanes[m] = k;
-            m += 1;
-        }
+    let right = c.iter().find(|v| c.iter().all(|w| v.perp_dot(*w) >= 0.0))?;
+    let left = c
+        .iter()
+        .find(|v| c.iter().all(|w| w.perp_dot(**v) >= 0.0))?;
+    let tau = 2.0 * std::f32::consts::PI;
+    let step = tau / N as f32;
+    let start = rough_angle(*right);
+    let mut width = rough_angle(*left) - start;
+    if width < 0.0 {
+        width += tau;
     }
-    m
+    // |from| < 2e5 (|heading| <= 1e4): exact in i64. One more ray either side than
+    // floor and ceil would give (truncation toward 0 instead of library calls).
+    let from = (start - heading) / step;
+    let first = (from - 1.0) as i64 - 1;
+    let last = (from + width / step + 1.0) as i64 + 1;
+    let count = last - first + 1;
+    if !(1..N as i64).contains(&count) {
+        return None;
+    }
+    let (first, count) = (first.rem_euclid(N as i64) as usize, count as usize);
+    Some(if first + count <= N {
+        [(first, first + count), (0, 0)]
+    } else {
+        [(first, N), (0, first + count - N)]
+    })
 }
 
 /// Margin (m) kept between the user and the buffer so that the user never starts a ray cast
@@ -957,10 +1100,10 @@ impl Space {
         let step = 2.0 * std::f32::consts::PI / N as f32;
         let mut dx = [0.0f32; N];
         let mut dy = [0.0f32; N];
-        for k in 0..N {
-            // `sincosf` gives `dir`'s cosf and sinf bits (the same kernels) in one reduction.
-            (dy[k], dx[k]) = libm::sincosf(heading + step * k as f32);
-        }
+        let angle: [f32; N] = std::array::from_fn(|k| heading + step * k as f32);
+        // `sincosf` gives `dir`'s cosf and sinf bits (the same kernels) in one reduction;
+        // `sincosf_fan` is that, bit for bit, four rays at a time.
+        crate::geom::sincos::sincosf_fan(&angle, &mut dy, &mut dx);
         let mut best = [max; N];
         if self.wall_index.is_some() || self.obstacle_index.is_some() {
             // Many segments: one indexed cast per ray (what `ray` computes, bit for bit).
@@ -969,22 +1112,23 @@ impl Space {
             }
             return best;
         }
-        for seg in &self.walls {
-            fan_segment(seg, origin, &dx, &dy, &mut best);
-        }
-        let mut lanes = [0usize; N];
-        for (b, edges) in &self.obstacle_edges {
-            // Only the rays inside the cone the (grown) box spans from `origin` can hit its
-            // edges; the others are skipped, which changes no distance.
-            let m = lanes_towards(b, origin, &dx, &dy, &mut lanes);
-            for seg in edges {
-                let p = SegmentFan::new(seg, origin);
-                for &k in &lanes[..m] {
-                    let d = Vec2::new(dx[k], dy[k]);
-                    let (t, parallel) = p.toi(d, best[k]);
-                    best[k] = if parallel { p.cast(d, best[k]) } else { t };
+        // Each wall and obstacle against only the rays that can meet its box (`lane_ranges`).
+        let mut fan = |segs: &[Segment], b: &Aabb| {
+            let ranges = lane_ranges::<N>(b, origin, heading).unwrap_or([(0, N), (0, 0)]);
+            for seg in segs {
+                for r in ranges.into_iter().filter(|r| r.0 < r.1) {
+                    fan_segment(seg, origin, &dx, &dy, &mut best, r);
                 }
             }
+        };
+        for seg in &self.walls {
+            fan(
+                std::slice::from_ref(seg),
+                &Aabb::new(seg.a.min(seg.b), seg.a.max(seg.b)),
+            );
+        }
+        for (b, edges) in &self.obstacle_edges {
+            fan(edges, b);
         }
         best
     }
@@ -1121,6 +1265,66 @@ mod tests {
     /// The fan of rays equals one `ray` call per ray bit for bit: rectangles, an L, a
     /// polygon with slanted walls, with and without obstacles, from random free points and at
     /// headings along the walls (where parry2d's parallel branch decides).
+    /// The AVX2 pass of a segment against a fan gives `SegmentFan::toi`'s distances and its
+    /// undecided (parallel) rays, lane for lane, bit for bit: random segments (some
+    /// degenerate, some axis-aligned), origins, directions (some along the segment), bests
+    /// and ranges.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_fan_pass_is_toi() {
+        use rand::{RngExt, SeedableRng};
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(29);
+        let v = |r: &mut rand_pcg::Pcg64Mcg| {
+            Vec2::new(
+                r.random::<f32>() * 20.0 - 10.0,
+                r.random::<f32>() * 20.0 - 10.0,
+            )
+        };
+        let (mut undecided, mut hits) = (0, 0);
+        for i in 0..20_000 {
+            let a = v(&mut rng);
+            let b = match i % 5 {
+                0 => a,                                                 // degenerate
+                1 => Vec2::new(a.x, rng.random::<f32>() * 20.0 - 10.0), // axis-aligned
+                _ => v(&mut rng),
+            };
+            let seg = Segment::new(a, b);
+            let origin = v(&mut rng);
+            let p = SegmentFan::new(&seg, origin);
+            let (mut dx, mut dy) = ([0.0f32; 60], [0.0f32; 60]);
+            for k in 0..60 {
+                let d = match k % 7 {
+                    0 => (b - a).normalize_or_zero(),
+                    1 => Vec2::new(0.0, 1.0),
+                    _ => crate::geom::math::dir(rng.random::<f32>() * 7.0),
+                };
+                (dx[k], dy[k]) = (d.x, d.y);
+            }
+            let best0: [f32; 60] = std::array::from_fn(|_| rng.random::<f32>() * 30.0);
+            let lo = rng.random_range(0..60);
+            let hi = rng.random_range(lo..=60);
+            let mut best = best0;
+            // SAFETY: the CPU has AVX2 (checked above); lo <= hi <= 60.
+            let par = unsafe { fan_avx2::toi_lanes(&p, &dx, &dy, &mut best, lo, hi) };
+            for k in 0..60 {
+                if !(lo..hi).contains(&k) {
+                    assert_eq!(best[k].to_bits(), best0[k].to_bits(), "lane {k} outside");
+                    assert_eq!(par & (1 << k), 0);
+                    continue;
+                }
+                let (t, parallel) = p.toi(Vec2::new(dx[k], dy[k]), best0[k]);
+                assert_eq!(best[k].to_bits(), t.to_bits(), "{seg:?} {origin} lane {k}");
+                assert_eq!(par & (1 << k) != 0, parallel, "{seg:?} {origin} lane {k}");
+                undecided += parallel as usize;
+                hits += (t != best0[k]) as usize;
+            }
+        }
+        assert!(undecided > 1000 && hits > 10_000, "{undecided} {hits}");
+    }
+
     #[test]
     fn ray_fan_is_ray_by_ray() {
         use rand::{RngExt, SeedableRng};
@@ -1161,9 +1365,13 @@ mod tests {
                     if space.clearance(p) < 0.01 {
                         continue;
                     }
-                    let heading = match i % 4 {
+                    // Also headings far from [-pi, pi] (a walk's heading is not wrapped),
+                    // up to past the 1e4 rad where the fan stops bounding its lanes.
+                    let heading = match i % 6 {
                         0 => 0.0,
                         1 => PI / 2.0 * (i % 7) as f32,
+                        4 => (rng.random::<f32>() - 0.5) * 400.0,
+                        5 => (rng.random::<f32>() - 0.5) * 2.4e4,
                         _ => rng.random::<f32>() * 2.0 * PI - PI,
                     };
                     let max = space.diagonal();
