@@ -318,7 +318,7 @@ pub struct PyVecEnv {
 #[pymethods]
 impl PyVecEnv {
     #[new]
-    #[pyo3(signature = (scenario, component, episode_steps, num_envs, delta_penalty=rdw_core::rl::DELTA_PENALTY))]
+    #[pyo3(signature = (scenario, component, episode_steps, num_envs, delta_penalty=rdw_core::rl::DELTA_PENALTY, observation="paper"))]
     fn new(
         py: Python<'_>,
         scenario: PyScenario,
@@ -326,8 +326,10 @@ impl PyVecEnv {
         episode_steps: i128,
         num_envs: i64,
         delta_penalty: f32,
+        observation: &str,
     ) -> PyResult<Self> {
         let component = Component::from_name(component).map_err(err)?;
+        let layout = rdw_core::rl::Observation::from_name("observation", observation).map_err(err)?;
         if !(1..=MAX_ENVS).contains(&num_envs) {
             return Err(invalid(
                 "num_envs",
@@ -345,6 +347,7 @@ impl PyVecEnv {
                     rdw::default_registry(),
                 )
                 .and_then(|env| env.with_delta_penalty(delta_penalty))
+                .map(|env| env.with_observation(layout))
                 .map(|env| Slot {
                     env,
                     ended: false,

@@ -139,3 +139,29 @@ def test_delta_penalty_weighs_the_gain_change():
     assert flips(1.0) < flips(0.1) - 50
     with pytest.raises(ValueError, match="delta_penalty"):
         rdw.RdwEnv("curvature", delta_penalty=-1.0)
+
+
+def test_metric_observation_layout():
+    """``observation="metric"`` (issue 28): the room's scale and the rays in metres over 40 m,
+    the same walk as the paper's layout (only what is observed differs)."""
+    paper = rdw.RdwEnv("curvature", episode_steps=200)
+    metric = rdw.RdwEnv("curvature", episode_steps=200, observation="metric")
+    check_env(metric, skip_render_check=True)
+    diag = 15.0 * np.sqrt(2.0)
+    po, _ = paper.reset(seed=3)
+    mo, _ = metric.reset(seed=3)
+    for _ in range(50):
+        assert metric.observation_space.contains(mo)
+        assert abs(mo[0] - diag / 40.0) < 1e-6
+        np.testing.assert_allclose(mo[3:63], po[3:63] * diag / 40.0, rtol=1e-5, atol=1e-6)
+        assert mo[2] == po[2] and mo[63] == po[63]
+        a = np.array([0.3], np.float32)
+        po, pr, *_ = paper.step(a)
+        mo, mr, *_ = metric.step(a)
+        assert pr == mr
+    vec = rdw.RdwVectorEnv("curvature", 2, episode_steps=200, observation="metric")
+    vo, _ = vec.reset(seed=[3, 4])
+    mo, _ = metric.reset(seed=3)
+    np.testing.assert_array_equal(vo[0], mo)
+    with pytest.raises(ValueError, match="observation"):
+        rdw.RdwEnv("curvature", observation="polar")

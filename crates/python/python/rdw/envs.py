@@ -29,6 +29,20 @@ DELTA_PENALTY = 0.1
 _SEED_HIGH = 2**63
 
 OBSERVATION_SPACE = spaces.Box(-1.0, 1.0, shape=(_rdw.OBS_SIZE,), dtype=np.float32)
+#: The observation layouts (``rdw_core::rl::Observation``; a model names its own in its
+#: metadata, ``rdw.observation``): ``paper`` (SPEC section 6, relative to the room's size) and
+#: ``metric`` (the room's scale, the distance to the centre and the rays in metres over 40 m;
+#: for policies meant for any room, issue 28). The metric scale and distance reach 2.
+OBSERVATIONS = ("paper", "metric")
+_METRIC_HIGH = np.ones(_rdw.OBS_SIZE, dtype=np.float32)
+_METRIC_HIGH[:2] = 2.0
+
+
+def observation_space(observation: str = "paper") -> spaces.Box:
+    """The observation space of one environment in that layout."""
+    if observation == "metric":
+        return spaces.Box(-1.0, _METRIC_HIGH, dtype=np.float32)
+    return OBSERVATION_SPACE
 ACTION_SPACE = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
 #: ``joint``: curvature, translation and reset-heading actions at once (a decision at a reset
 #: uses the third; the gains' decisions the first two), as ``rdw_policy::Joint`` acts.
@@ -41,7 +55,7 @@ def action_space(component: str) -> spaces.Box:
 
 
 def _native(component: str, episode_steps: int, num_envs: int, scenario: Any, kw: dict[str, Any],
-            delta_penalty: float = DELTA_PENALTY):
+            delta_penalty: float = DELTA_PENALTY, observation: str = "paper"):
     from . import scenario as make_scenario
 
     if component not in COMPONENTS:
@@ -52,7 +66,9 @@ def _native(component: str, episode_steps: int, num_envs: int, scenario: Any, kw
     sc = make_scenario(scenario if scenario is not None else file, **kw)
     if isinstance(episode_steps, bool) or not isinstance(episode_steps, (int, np.integer)):
         raise ValueError(f"episode_steps: expected an integer, got {episode_steps!r}")
-    return _rdw.VecEnv(sc, component, int(episode_steps), int(num_envs), float(delta_penalty))
+    if observation not in OBSERVATIONS:
+        raise ValueError(f"observation: unknown layout {observation!r} (allowed: {', '.join(OBSERVATIONS)})")
+    return _rdw.VecEnv(sc, component, int(episode_steps), int(num_envs), float(delta_penalty), observation)
 
 
 #: ``RdwVectorEnv(info=...)``: when ``step`` builds its ``infos``.
@@ -107,12 +123,14 @@ class RdwEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, component: str = "curvature", *, episode_steps: int = DEFAULT_EPISODE_STEPS,
-                 scenario: Any = None, delta_penalty: float = DELTA_PENALTY, **scenario_kw: Any) -> None:
+                 scenario: Any = None, delta_penalty: float = DELTA_PENALTY, observation: str = "paper",
+                 **scenario_kw: Any) -> None:
         super().__init__()
         self.component = component
-        self._env = _native(component, episode_steps, 1, scenario, dict(scenario_kw), delta_penalty)
+        self._env = _native(component, episode_steps, 1, scenario, dict(scenario_kw), delta_penalty, observation)
         self.episode_steps = int(episode_steps)
-        self.observation_space = OBSERVATION_SPACE
+        self.observation = observation
+        self.observation_space = observation_space(observation)
         self.action_space = action_space(component)
         self._zero_seed = np.zeros(1, dtype=np.uint64)
         # The native env's own arrays, written by every call (the returned obs is a copy).
@@ -167,7 +185,7 @@ class RdwVectorEnv(VectorEnv):
     def __init__(self, component: str = "curvature", num_envs: int = 8, *,
                  episode_steps: int = DEFAULT_EPISODE_STEPS, scenario: Any = None,
                  delta_penalty: float = DELTA_PENALTY, copy: bool = True, info: str = "end",
-                 **scenario_kw: Any) -> None:
+                 observation: str = "paper", **scenario_kw: Any) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
             raise ValueError(f"num_envs: expected an integer, got {num_envs!r}")
         if info not in INFO_MODES:
@@ -177,12 +195,14 @@ class RdwVectorEnv(VectorEnv):
         self.component = component
         self.copy = copy
         self.info = info
-        self._env = _native(component, episode_steps, int(num_envs), scenario, dict(scenario_kw), delta_penalty)
+        self._env = _native(component, episode_steps, int(num_envs), scenario, dict(scenario_kw), delta_penalty,
+                            observation)
         self.num_envs = int(num_envs)
         self.episode_steps = int(episode_steps)
-        self.single_observation_space = OBSERVATION_SPACE
+        self.observation = observation
+        self.single_observation_space = observation_space(observation)
         self.single_action_space = action_space(component)
-        self.observation_space = gym.vector.utils.batch_space(OBSERVATION_SPACE, self.num_envs)
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
         self._rngs: list[np.random.Generator] | None = None
         self._next = np.zeros(self.num_envs, dtype=np.uint64)
