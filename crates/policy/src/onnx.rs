@@ -92,7 +92,10 @@ impl MlpPolicy {
     /// The ONNX file, with the part it was trained for (`curvature`, `translation`, `reset`
     /// or `joint`) in its metadata (`METADATA_COMPONENT`), so loaders can refuse it elsewhere.
     pub fn to_onnx_for(&self, component: Option<&str>) -> Result<Vec<u8>, String> {
-        let meta: Vec<(&str, &str)> = component.map(|c| (METADATA_COMPONENT, c)).into_iter().collect();
+        let meta: Vec<(&str, &str)> = component
+            .map(|c| (METADATA_COMPONENT, c))
+            .into_iter()
+            .collect();
         self.to_onnx_with(&meta)
     }
 

@@ -373,7 +373,10 @@ fn metadata_names_the_observation_and_the_reset_action() {
     use rdw_core::rl::{Observation, ResetAction};
     let p = tiny(64, 3, 5);
     let plain = Policy::from_bytes(&p.to_onnx_for(Some("joint")).unwrap(), 3).unwrap();
-    assert_eq!((plain.observation(), plain.reset_action()), (Observation::Paper, ResetAction::Turn));
+    assert_eq!(
+        (plain.observation(), plain.reset_action()),
+        (Observation::Paper, ResetAction::Turn)
+    );
     let bytes = p
         .to_onnx_with(&[
             ("rdw.component", "joint"),
@@ -391,7 +394,10 @@ fn metadata_names_the_observation_and_the_reset_action() {
         .to_onnx_with(&[(rdw_policy::onnx::METADATA_OBSERVATION, "polar-96")])
         .unwrap();
     let e = Policy::from_bytes(&bad, 3).err().unwrap().to_string();
-    assert!(e.contains("rdw.observation") && e.contains("polar-96"), "{e}");
+    assert!(
+        e.contains("rdw.observation") && e.contains("polar-96"),
+        "{e}"
+    );
 
     // Through `rl:`: the metric model walks differently from the same weights under the
     // paper's layout (it sees other inputs), and each is deterministic.
@@ -407,7 +413,11 @@ fn metadata_names_the_observation_and_the_reset_action() {
         let mut j = reg.journey(&sc).unwrap();
         j.run_to_stop(&mut ()).unwrap();
         let u = *j.sim.user();
-        (j.summary().resets, u.phys_pos.x.to_bits(), u.phys_heading.to_bits())
+        (
+            j.summary().resets,
+            u.phys_pos.x.to_bits(),
+            u.phys_heading.to_bits(),
+        )
     };
     let a = walk(bytes.clone());
     assert_eq!(a, walk(bytes));

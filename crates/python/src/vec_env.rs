@@ -329,7 +329,8 @@ impl PyVecEnv {
         observation: &str,
     ) -> PyResult<Self> {
         let component = Component::from_name(component).map_err(err)?;
-        let layout = rdw_core::rl::Observation::from_name("observation", observation).map_err(err)?;
+        let layout =
+            rdw_core::rl::Observation::from_name("observation", observation).map_err(err)?;
         if !(1..=MAX_ENVS).contains(&num_envs) {
             return Err(invalid(
                 "num_envs",

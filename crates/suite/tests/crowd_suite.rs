@@ -86,7 +86,8 @@ fn rdw_2027_3_stays_frozen_and_2027_4_keeps_its_cells() {
         .collect();
     let ids3: Vec<&str> = v3.cells.iter().map(|c| c.id.as_str()).collect();
     assert_eq!(ids3, ids, "rdw-2027.3's cells are the committed result's");
-    // rdw-2027.4: the same rows and settings, rdw-2027.3's 65 cells first and unchanged.
+    // rdw-2027.4: rdw-2027.3's rows and settings, then issue 28's two models; rdw-2027.3's
+    // 65 cells first and unchanged.
     assert_eq!(v4.file.version, "rdw-2027.4");
     assert_eq!(v4.file.baseline, v3.file.baseline);
     let names = |s: &Suite| -> Vec<(String, rdw_core::ControllerSpec)> {
@@ -95,7 +96,10 @@ fn rdw_2027_3_stays_frozen_and_2027_4_keeps_its_cells() {
             .map(|(r, c)| (r.name.clone(), c.clone()))
             .collect()
     };
-    assert_eq!(names(&v4), names(&v3));
+    let (n3, n4) = (names(&v3), names(&v4));
+    assert_eq!(n4[..n3.len()], n3[..]);
+    let added: Vec<&str> = n4[n3.len()..].iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(added, ["rl-general", "rl-joint-t2f-obs3"]);
     assert_eq!(v4.cells.len(), v3.cells.len() + 10);
     for (a, b) in v3.cells.iter().zip(&v4.cells) {
         assert_eq!(
@@ -452,7 +456,9 @@ fn crowd_keys_are_checked_with_their_names() {
     assert_eq!(ids, ["sq/p/b0.2", "sq/p/b0.2/u2"]);
     // An extension adds rows after the base's (issue 28's models); a base row's name is refused.
     let row = |name: &str| {
-        format!("extends = \"base.toml\"\nversion = \"u\"\nrules = \"rdw-2027.4\"\n[[controllers]]\nname = \"{name}\"\ngroup = \"heuristic\"\npreset = \"heuristic\"\n")
+        format!(
+            "extends = \"base.toml\"\nversion = \"u\"\nrules = \"rdw-2027.4\"\n[[controllers]]\nname = \"{name}\"\ngroup = \"heuristic\"\npreset = \"heuristic\"\n"
+        )
     };
     std::fs::write(dir.join("ext.toml"), row("h")).unwrap();
     let s = Suite::load(&dir.join("ext.toml"), &Registry::builtin()).unwrap();

@@ -302,7 +302,10 @@ impl Config {
             return Err("room_paths: only with rooms = \"generated\"".into());
         }
         if self.room_paths.len() > 64 {
-            return Err(format!("room_paths: at most 64, got {}", self.room_paths.len()));
+            return Err(format!(
+                "room_paths: at most 64, got {}",
+                self.room_paths.len()
+            ));
         }
         if !(LOG_STD.0..=LOG_STD.1).contains(&self.init_log_std) {
             return Err(format!(

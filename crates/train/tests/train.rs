@@ -313,10 +313,18 @@ fn tiny_general_joint_run_names_its_layouts() {
     let p = rdw_policy::Policy::load_file(&out, 3).unwrap();
     assert_eq!(p.observation(), rdw_core::rl::Observation::Metric);
     assert_eq!(p.reset_action(), rdw_core::rl::ResetAction::T2fOffset);
-    assert!(card["room"].as_str().unwrap().starts_with("generated rooms"));
+    assert!(
+        card["room"]
+            .as_str()
+            .unwrap()
+            .starts_with("generated rooms")
+    );
     assert!(card["evaluation"]["rl"]["resets"].as_u64().is_some());
     let ckpt: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.with_extension("ckpt.json")).unwrap())
             .unwrap();
-    assert_eq!(ckpt["state"]["config"]["init_log_std_reset"].as_f64(), Some(-1.5));
+    assert_eq!(
+        ckpt["state"]["config"]["init_log_std_reset"].as_f64(),
+        Some(-1.5)
+    );
 }

@@ -49,15 +49,18 @@ impl ResetAction {
     }
     /// The layout of that name (errors name `field`).
     pub fn from_name(field: &str, s: &str) -> Result<Self, Error> {
-        Self::ALL.into_iter().find(|r| r.name() == s).ok_or_else(|| {
-            Error::invalid(
-                field,
-                format!(
-                    "unknown reset action '{s}' (allowed: {})",
-                    Self::ALL.map(ResetAction::name).join(", ")
-                ),
-            )
-        })
+        Self::ALL
+            .into_iter()
+            .find(|r| r.name() == s)
+            .ok_or_else(|| {
+                Error::invalid(
+                    field,
+                    format!(
+                        "unknown reset action '{s}' (allowed: {})",
+                        Self::ALL.map(ResetAction::name).join(", ")
+                    ),
+                )
+            })
     }
     /// The heading (radians) action `a` (clipped to [-1, 1]) resets to, from `ctx`'s user.
     pub fn heading(self, a: f32, ctx: &Context) -> f32 {

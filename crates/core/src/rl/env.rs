@@ -209,11 +209,15 @@ impl Env {
             }
             Component::Joint => {
                 self.reset_due = self.sim.pending(&mut self.redirector)? == Some(Decision::Reset);
-                Ok(self.observation.observe(self.sim.space(), self.sim.user(), 0.0))
+                Ok(self
+                    .observation
+                    .observe(self.sim.space(), self.sim.user(), 0.0))
             }
             _ => {
                 self.sim.settle(&mut self.redirector, &mut ())?;
-                Ok(self.observation.observe(self.sim.space(), self.sim.user(), 0.0))
+                Ok(self
+                    .observation
+                    .observe(self.sim.space(), self.sim.user(), 0.0))
             }
         }
     }
@@ -225,14 +229,21 @@ impl Env {
         let mut n = 0;
         loop {
             if self.sim.steps() >= self.episode_steps {
-                let obs = self.observation.observe(self.sim.space(), self.sim.user(), self.prev_action);
+                let obs =
+                    self.observation
+                        .observe(self.sim.space(), self.sim.user(), self.prev_action);
                 return Ok((obs, total, true, n));
             }
             if self.sim.pending(&mut self.redirector)? == Some(Decision::Reset) {
                 let r = rays(self.sim.space(), self.sim.user());
                 total += RESET_REWARD;
                 return Ok((
-                    self.observation.observe_with(self.sim.space(), self.sim.user(), &r, self.prev_action),
+                    self.observation.observe_with(
+                        self.sim.space(),
+                        self.sim.user(),
+                        &r,
+                        self.prev_action,
+                    ),
                     total,
                     false,
                     n,
@@ -298,7 +309,12 @@ impl Env {
                 self.reset_due = false;
                 let r = rays(self.sim.space(), self.sim.user());
                 Transition {
-                    obs: self.observation.observe_with(self.sim.space(), self.sim.user(), &r, self.prev_action),
+                    obs: self.observation.observe_with(
+                        self.sim.space(),
+                        self.sim.user(),
+                        &r,
+                        self.prev_action,
+                    ),
                     reward: near_obstacle_reward(&r),
                     terminated: false,
                     truncated: self.sim.steps() >= self.episode_steps,
@@ -332,7 +348,9 @@ impl Env {
                         delta_weight: self.delta_weight,
                     },
                 );
-                let obs = self.observation.observe_with(self.sim.space(), self.sim.user(), &r, a[0]);
+                let obs =
+                    self.observation
+                        .observe_with(self.sim.space(), self.sim.user(), &r, a[0]);
                 Transition {
                     obs,
                     reward,
@@ -416,9 +434,17 @@ mod tests {
         assert!((o[3 + 15] - 11.25 / 40.0).abs() < 1e-6);
         assert_eq!(o[63], 0.25);
         assert_eq!(Observation::Paper.observe(&s, &u, 0.25), p);
-        assert_eq!(Observation::from_name("observation", "metric").unwrap(), Observation::Metric);
-        let e = Observation::from_name("observation", "box").unwrap_err().to_string();
-        assert!(e.contains("observation") && e.contains("paper, metric"), "{e}");
+        assert_eq!(
+            Observation::from_name("observation", "metric").unwrap(),
+            Observation::Metric
+        );
+        let e = Observation::from_name("observation", "box")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("observation") && e.contains("paper, metric"),
+            "{e}"
+        );
     }
 
     /// The T2F-offset reset action (issue 28 item 2): 0 is T2F's heading, +-1 a quarter turn
@@ -431,15 +457,23 @@ mod tests {
         let (t2f, _) = s.furthest_free(u.phys_pos, 0.2);
         assert_eq!(ResetAction::T2fOffset.heading(0.0, &ctx), t2f);
         assert!((ResetAction::T2fOffset.heading(1.0, &ctx) - (t2f + PI / 2.0)).abs() < 1e-6);
-        assert_eq!(ResetAction::T2fOffset.heading(-3.0, &ctx), ResetAction::T2fOffset.heading(-1.0, &ctx));
+        assert_eq!(
+            ResetAction::T2fOffset.heading(-3.0, &ctx),
+            ResetAction::T2fOffset.heading(-1.0, &ctx)
+        );
         for a in [-1.0f32, -0.3, 0.0, 0.7, 1.0] {
             assert_eq!(
                 ResetAction::Turn.heading(a, &ctx).to_bits(),
                 (0.3 + reset_turn_from_action(a)).to_bits()
             );
         }
-        let e = ResetAction::from_name("reset_action", "spin").unwrap_err().to_string();
-        assert!(e.contains("reset_action") && e.contains("t2f-offset"), "{e}");
+        let e = ResetAction::from_name("reset_action", "spin")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("reset_action") && e.contains("t2f-offset"),
+            "{e}"
+        );
     }
 
     /// Generated rooms (issue 28 item 1): each episode's room comes from its seed (the same seed,
@@ -646,6 +680,11 @@ mod generated_room_tests {
                 }
             }
         }
-        assert!(failed.is_empty(), "{} failed: {:?}", failed.len(), &failed[..failed.len().min(3)]);
+        assert!(
+            failed.is_empty(),
+            "{} failed: {:?}",
+            failed.len(),
+            &failed[..failed.len().min(3)]
+        );
     }
 }

@@ -10,7 +10,8 @@ pub mod reward;
 
 pub use action::Component;
 pub use action::{
-    JointAction, ResetAction, curvature_from_action, reset_turn_from_action, translation_from_action,
+    JointAction, ResetAction, curvature_from_action, reset_turn_from_action,
+    translation_from_action,
 };
 pub use env::*;
 pub use observation::{OBS_SIZE, Observation, observe, observe_with};

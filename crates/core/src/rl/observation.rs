@@ -75,15 +75,18 @@ impl Observation {
     }
     /// The layout of that name (errors name `field`).
     pub fn from_name(field: &str, s: &str) -> Result<Self, crate::Error> {
-        Self::ALL.into_iter().find(|o| o.name() == s).ok_or_else(|| {
-            crate::Error::invalid(
-                field,
-                format!(
-                    "unknown observation layout '{s}' (allowed: {})",
-                    Self::ALL.map(Observation::name).join(", ")
-                ),
-            )
-        })
+        Self::ALL
+            .into_iter()
+            .find(|o| o.name() == s)
+            .ok_or_else(|| {
+                crate::Error::invalid(
+                    field,
+                    format!(
+                        "unknown observation layout '{s}' (allowed: {})",
+                        Self::ALL.map(Observation::name).join(", ")
+                    ),
+                )
+            })
     }
     /// The observation in this layout from precomputed rays.
     pub fn observe_with(

@@ -597,7 +597,10 @@ mod tests {
         assert_ne!(d.seed, HELD_OUT_SEED);
         for ep in 0..10_000u64 {
             let i = d.index(ep);
-            assert!(!held_streams.contains(&room_seed(d.seed, i)), "episode {ep}");
+            assert!(
+                !held_streams.contains(&room_seed(d.seed, i)),
+                "episode {ep}"
+            );
         }
         let base = Scenario::default();
         let mut areas = vec![];
@@ -610,8 +613,13 @@ mod tests {
             areas.push(polygon_area(&poly).abs());
         }
         // The range is used: small and large rooms alike.
-        let (lo, hi) = areas.iter().fold((f32::MAX, 0.0f32), |(a, b), &v| (a.min(v), b.max(v)));
-        assert!(lo < 40.0 && hi > 400.0 && lo >= 20.0 - 1.0 && hi <= 600.0 + 1.0, "{lo} {hi}");
+        let (lo, hi) = areas
+            .iter()
+            .fold((f32::MAX, 0.0f32), |(a, b), &v| (a.min(v), b.max(v)));
+        assert!(
+            lo < 40.0 && hi > 400.0 && lo >= 20.0 - 1.0 && hi <= 600.0 + 1.0,
+            "{lo} {hi}"
+        );
         // A draw with the held-out seed is refused, naming the field.
         let bad = RoomDraw {
             seed: HELD_OUT_SEED,
