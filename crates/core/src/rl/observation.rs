@@ -74,12 +74,12 @@ impl Observation {
         }
     }
     /// The layout of that name (errors name `field`).
-    pub fn from_name(field: &str, s: &str) -> Result<Self, crate::Error> {
+    pub fn from_name(field: &str, s: &str) -> Result<Self, crate::error::Error> {
         Self::ALL
             .into_iter()
             .find(|o| o.name() == s)
             .ok_or_else(|| {
-                crate::Error::invalid(
+                crate::error::Error::invalid(
                     field,
                     format!(
                         "unknown observation layout '{s}' (allowed: {})",
