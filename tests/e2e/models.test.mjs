@@ -28,6 +28,13 @@ test('model menus name the training room and put the models of the room on scree
   opts = await rlOptions(page);
   assert.equal(opts[0][0], 'rl:rl-curvature-L');
   assert.match(opts[0][1], /trained for L 15 m(;|$)/);
+  // In a room no model was trained for (the cross), the model trained over generated rooms
+  // (issue 28) is the first learned controller.
+  await page.selectOption('#room-shape', 'cross');
+  await page.waitForFunction(() => window.rdwPage.scenario().room.shape === 'cross');
+  opts = await rlOptions(page);
+  assert.equal(opts[0][0], 'rl:rl-general');
+  assert.match(opts[0][1], /trained for generated rooms/);
   // In the user-study room (8 x 8 m, two fixed obstacles) the model trained for it, obstacles
   // and all, comes first; the others keep their plain order.
   await page.selectOption('#room-shape', 'user-study');
@@ -39,12 +46,6 @@ test('model menus name the training room and put the models of the room on scree
   assert.equal(opts[1][0], 'rl:rl-general');
   const rest = opts.slice(2).map(([v]) => v);
   assert.deepEqual(rest, [...rest].sort());
-  // In a room no model was trained for (the cross), it is the first learned controller.
-  await page.selectOption('#room-shape', 'cross');
-  await page.waitForFunction(() => window.rdwPage.scenario().room.shape === 'cross');
-  opts = await rlOptions(page);
-  assert.equal(opts[0][0], 'rl:rl-general');
-  assert.match(opts[0][1], /trained for generated rooms/);
   assert.deepEqual(errors, []);
   await page.close();
 });
