@@ -142,6 +142,19 @@ pub(crate) fn state_of(sim: &rdw_core::Sim) -> [f64; STATE] {
 }
 
 impl Slot {
+    /// A row a masked `reset` leaves alone: its last observation and current state, no
+    /// reward, not done, not autoreset (written whole: `reset_into`'s buffers keep the last
+    /// call's values).
+    fn unreset(&self, row: Row) {
+        row.obs.copy_from_slice(&self.obs);
+        *row.reward = 0.0;
+        *row.done = false;
+        *row.autoreset = false;
+        row.counts[0] = 0;
+        row.counts[1] = 0;
+        fill_state(&self.env, row.counts, row.state);
+    }
+
     fn reset(&mut self, seed: u64, row: Row) -> Result<(), Error> {
         self.obs = self.env.reset(seed)?;
         self.ended = false;
@@ -398,9 +411,7 @@ impl PyVecEnv {
             if mask.as_ref().is_none_or(|m| m[i]) {
                 slot.reset(seeds[i], row)
             } else {
-                // Not reset: its last observation and current state.
-                row.obs.copy_from_slice(&slot.obs);
-                fill_state(&slot.env, row.counts, row.state);
+                slot.unreset(row);
                 Ok(())
             }
         })
@@ -420,9 +431,7 @@ impl PyVecEnv {
         let k = self.component.actions();
         let actions = self.vector("actions", &actions, k)?;
         let seeds = self.vector("next_seeds", &next_seeds, 1)?;
-        if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
-            return Err(invalid("actions", format!("entry {i} is {}", actions[i])));
-        }
+        check_finite(&actions)?;
         self.batch(py, |i, row, slot| {
             slot.step(&actions[i * k..(i + 1) * k], seeds[i], autoreset, row)
         })
@@ -457,9 +466,7 @@ impl PyVecEnv {
         let k = self.component.actions();
         let actions = self.slice("actions", &actions, k)?;
         let seeds = self.slice("next_seeds", &next_seeds, 1)?;
-        if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
-            return Err(invalid("actions", format!("entry {i} is {}", actions[i])));
-        }
+        check_finite(&actions)?;
         self.fill_buffers(py, |i, row, slot| {
             slot.step(&actions[i * k..(i + 1) * k], seeds[i], autoreset, row)
         })
@@ -482,17 +489,19 @@ impl PyVecEnv {
             if mask.as_ref().is_none_or(|m| m[i]) {
                 slot.reset(seeds[i], row)
             } else {
-                row.obs.copy_from_slice(&slot.obs);
-                *row.reward = 0.0;
-                *row.done = false;
-                *row.autoreset = false;
-                row.counts[0] = 0;
-                row.counts[1] = 0;
-                fill_state(&slot.env, row.counts, row.state);
+                slot.unreset(row);
                 Ok(())
             }
         })
         .map(|_| (0, 0))
+    }
+}
+
+/// Every action a finite number (field `actions`, naming the first entry that is not).
+fn check_finite(actions: &[f32]) -> PyResult<()> {
+    match actions.iter().position(|a| !a.is_finite()) {
+        Some(i) => Err(invalid("actions", format!("entry {i} is {}", actions[i]))),
+        None => Ok(()),
     }
 }
 

@@ -97,10 +97,12 @@ pub struct Config {
 fn is_one(n: &usize) -> bool {
     *n == 1
 }
-fn is_paper(s: &str) -> bool {
+/// The paper's observation layout (written to neither the card's settings nor the model).
+pub(crate) fn is_paper(s: &str) -> bool {
     s == "paper"
 }
-fn is_turn(s: &str) -> bool {
+/// The paper's reset action (written to neither the card's settings nor the model).
+pub(crate) fn is_turn(s: &str) -> bool {
     s == "turn"
 }
 fn is_fixed(s: &str) -> bool {

@@ -86,10 +86,10 @@ impl Session {
             .map(|c| (rdw_policy::onnx::METADATA_COMPONENT, c.name()))
             .into_iter()
             .collect();
-        if cfg.observation != "paper" {
+        if !crate::config::is_paper(&cfg.observation) {
             meta.push((rdw_policy::onnx::METADATA_OBSERVATION, &cfg.observation));
         }
-        if cfg.reset_action != "turn" {
+        if !crate::config::is_turn(&cfg.reset_action) {
             meta.push((rdw_policy::onnx::METADATA_RESET_ACTION, &cfg.reset_action));
         }
         let onnx = policy.to_onnx_with(&meta).map_err(Fail::Run)?;

@@ -25,12 +25,16 @@ struct Acting {
 }
 
 impl Acting {
-    fn new(registry: &Registry, component: Component) -> Result<Self, Error> {
+    fn new(
+        registry: &Registry,
+        component: Component,
+        reset_action: ResetAction,
+    ) -> Result<Self, Error> {
         Ok(Acting {
             heuristic: registry.controller(&ControllerSpec::default())?,
             component,
             action: [0.0; 3],
-            reset_action: ResetAction::Turn,
+            reset_action,
         })
     }
 }
@@ -125,7 +129,7 @@ impl Env {
             return Err(Error::invalid("episode_steps", "must be at least 1"));
         }
         let sim = registry.sim(&scenario)?;
-        let redirector = Acting::new(&registry, component)?;
+        let redirector = Acting::new(&registry, component, ResetAction::Turn)?;
         Ok(Env {
             scenario,
             registry,
@@ -196,9 +200,8 @@ impl Env {
                 r => break r?,
             }
         };
-        let layout = self.redirector.reset_action;
-        self.redirector = Acting::new(&self.registry, self.component)?;
-        self.redirector.reset_action = layout;
+        self.redirector =
+            Acting::new(&self.registry, self.component, self.redirector.reset_action)?;
         self.prev_action = 0.0;
         self.reset_due = false;
         match self.component {

@@ -213,13 +213,9 @@ impl RoomDraw {
     }
 }
 
-/// An episode seed's `k`-th draw (FNV-1a: unrelated for neighbouring seeds).
+/// An episode seed's `k`-th draw.
 fn mix(seed: u64, k: u64) -> u64 {
-    let mut h = crate::hash::Fnv::with_basis(crate::hash::OFFSET);
-    h.bytes(b"rdw-draw");
-    h.bytes(&seed.to_le_bytes());
-    h.bytes(&k.to_le_bytes());
-    h.finish()
+    stream(b"rdw-draw", seed, k)
 }
 
 /// The kinds of outline, in the order rooms take them by index.
@@ -307,10 +303,16 @@ pub fn room_file(params: &RoomParams, seed: u64, index: usize) -> Result<String,
 /// The stream of room `index`: the family seed and the index through FNV-1a (neighbouring
 /// seeds and indices give unrelated streams).
 fn room_seed(seed: u64, index: usize) -> u64 {
+    stream(b"rdw-room", seed, index as u64)
+}
+
+/// FNV-1a of a tag and two numbers: unrelated values for neighbouring inputs, and another
+/// tag another stream.
+fn stream(tag: &[u8], a: u64, b: u64) -> u64 {
     let mut h = crate::hash::Fnv::with_basis(crate::hash::OFFSET);
-    h.bytes(b"rdw-room");
-    h.bytes(&seed.to_le_bytes());
-    h.bytes(&(index as u64).to_le_bytes());
+    h.bytes(tag);
+    h.bytes(&a.to_le_bytes());
+    h.bytes(&b.to_le_bytes());
     h.finish()
 }
 
